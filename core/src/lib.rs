@@ -1,0 +1,1 @@
+//! tandem-core: the pure heart of Tandem.
