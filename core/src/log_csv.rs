@@ -1,0 +1,237 @@
+//! The log CSV of DESIGN §6: the authors' 18 columns in order, then Tandem's
+//! own. A writer that formats every float in its shortest exact form (so a
+//! log reads back bit for bit) and a tolerant reader that finds columns by
+//! name, accepts spaces after commas and names the row and column of any bad
+//! cell.
+
+use std::io::{self, Read, Write};
+
+use thiserror::Error;
+
+use crate::admittance::TickOutput;
+
+/// The authors' header, exactly, in order (DESIGN §6).
+pub const AUTHORS_COLUMNS: [&str; 18] = [
+    "time(sec)",
+    "v_x(m/s)",
+    "v_y(m/s)",
+    "omega_z(rad/s)",
+    "f_x(N)",
+    "f_y(N)",
+    "tau_z(Nm)",
+    "p_x(m)",
+    "p_y(m)",
+    "theta_z(rad)",
+    "Power(Watt)",
+    "d_factor",
+    "f_1(N)",
+    "f_2(N)",
+    "f_3(N)",
+    "f_4(N)",
+    "f_m(N)",
+    "-f_v",
+];
+
+/// Tandem's columns after the authors' (DESIGN §6, then the tick's dt and
+/// the barrier flag).
+pub const TANDEM_COLUMNS: [&str; 6] = [
+    "W(J)",
+    "dW_dfm",
+    "E(J)",
+    "detached",
+    "dt(sec)",
+    "barrier_violated",
+];
+
+/// One log row: a tick's output at its scheduled time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogRow {
+    /// t_k (s): the tick's scheduled time.
+    pub time_s: f64,
+    /// The tick's signals.
+    pub tick: TickOutput,
+    /// The object has left the cup.
+    pub detached: bool,
+}
+
+impl LogRow {
+    /// The row's values in column order (authors' then Tandem's).
+    #[must_use]
+    pub fn values(&self) -> [f64; 24] {
+        let t = &self.tick;
+        [
+            self.time_s,
+            t.v[0],
+            t.v[1],
+            t.v[2],
+            t.u_h[0],
+            t.u_h[1],
+            t.u_h[2],
+            t.pose[0],
+            t.pose[1],
+            t.pose[2],
+            t.power_w,
+            t.zeta,
+            t.f[0],
+            t.f[1],
+            t.f[2],
+            t.f[3],
+            t.f_m,
+            t.f_v,
+            t.w,
+            t.dw_dfm,
+            t.energy_j,
+            f64::from(u8::from(self.detached)),
+            t.dt_s,
+            f64::from(u8::from(t.barrier_violated)),
+        ]
+    }
+}
+
+/// Writes the header, then rows. Floats use Rust's shortest round-trip form.
+#[derive(Debug)]
+pub struct LogWriter<W: Write> {
+    out: W,
+}
+
+impl<W: Write> LogWriter<W> {
+    /// Writes the header line and returns the writer.
+    ///
+    /// # Errors
+    /// Any I/O error of `out`.
+    pub fn new(mut out: W) -> io::Result<Self> {
+        let header: Vec<&str> = AUTHORS_COLUMNS
+            .iter()
+            .chain(&TANDEM_COLUMNS)
+            .copied()
+            .collect();
+        writeln!(out, "{}", header.join(","))?;
+        Ok(Self { out })
+    }
+
+    /// Appends one row.
+    ///
+    /// # Errors
+    /// Any I/O error of the underlying writer.
+    pub fn write_row(&mut self, row: &LogRow) -> io::Result<()> {
+        for (i, v) in row.values().iter().enumerate() {
+            if i > 0 {
+                self.out.write_all(b",")?;
+            }
+            write!(self.out, "{v}")?;
+        }
+        self.out.write_all(b"\n")
+    }
+
+    /// Flushes and returns the inner writer.
+    ///
+    /// # Errors
+    /// Any I/O error on flush.
+    pub fn into_inner(mut self) -> io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
+    }
+
+    /// Flushes the inner writer.
+    ///
+    /// # Errors
+    /// Any I/O error on flush.
+    pub fn flush(&mut self) -> io::Result<()> {
+        self.out.flush()
+    }
+}
+
+/// Why a log could not be read.
+#[derive(Debug, Error)]
+pub enum LogReadError {
+    /// The CSV itself is broken (unbalanced quotes, ragged rows, I/O).
+    #[error("malformed CSV: {0}")]
+    Csv(#[from] csv::Error),
+    /// A required column is missing from the header.
+    #[error("missing column `{column}`")]
+    MissingColumn {
+        /// The column's name.
+        column: String,
+    },
+    /// A cell is not a finite number.
+    #[error("row {row}, column `{column}`: `{value}` is not a finite number")]
+    NotANumber {
+        /// 1-based data row (the header is row 0).
+        row: usize,
+        /// The column's name.
+        column: String,
+        /// The cell as written.
+        value: String,
+    },
+    /// Time did not strictly increase.
+    #[error("row {row}, column `time(sec)`: time {time} does not increase on {previous}")]
+    NonIncreasingTime {
+        /// 1-based data row.
+        row: usize,
+        /// Its time.
+        time: f64,
+        /// The previous row's time.
+        previous: f64,
+    },
+    /// Fewer rows than needed.
+    #[error("no data rows")]
+    Empty,
+}
+
+/// A whole log read into memory: its header and numeric rows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogTable {
+    /// Column names as written, trimmed.
+    pub headers: Vec<String>,
+    /// Rows of the wanted columns, in the order asked for.
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// Reads the columns `wanted` (by name; others are ignored) from a CSV log.
+/// Every wanted cell of every row must be a finite number.
+///
+/// # Errors
+/// [`LogReadError`] naming the missing column or the bad row and column.
+pub fn read_columns<R: Read>(input: R, wanted: &[&str]) -> Result<LogTable, LogReadError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .flexible(false)
+        .from_reader(input);
+    let headers: Vec<String> = reader.headers()?.iter().map(str::to_owned).collect();
+    let index: Vec<usize> = wanted
+        .iter()
+        .map(|w| {
+            headers
+                .iter()
+                .position(|h| h == w)
+                .ok_or_else(|| LogReadError::MissingColumn {
+                    column: (*w).to_owned(),
+                })
+        })
+        .collect::<Result<_, _>>()?;
+    let mut rows = Vec::new();
+    for (k, record) in reader.records().enumerate() {
+        let record = record?;
+        let row = index
+            .iter()
+            .zip(wanted)
+            .map(|(&i, name)| {
+                let cell = record.get(i).unwrap_or("");
+                match cell.parse::<f64>() {
+                    Ok(x) if x.is_finite() => Ok(x),
+                    _ => Err(LogReadError::NotANumber {
+                        row: k + 1,
+                        column: (*name).to_owned(),
+                        value: cell.to_owned(),
+                    }),
+                }
+            })
+            .collect::<Result<Vec<f64>, _>>()?;
+        rows.push(row);
+    }
+    Ok(LogTable { headers, rows })
+}
+
+#[cfg(test)]
+#[path = "log_csv_tests.rs"]
+mod tests;

@@ -1,0 +1,447 @@
+//! Controller parameters: the names of DESIGN.md §6, the paper's §V defaults
+//! (DESIGN §3), validation that names the field and the rule, and partial
+//! updates ("patches") that either apply whole or not at all.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// How the damping factor ζ is chosen each tick (DESIGN §3 step 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum DampingMode {
+    /// The paper's power-based law, eq. (damping_factor).
+    #[default]
+    Variable,
+    /// ζ fixed at `zeta_low`.
+    Low,
+    /// ζ fixed at `zeta_high`.
+    High,
+}
+
+impl DampingMode {
+    /// The wire name ("variable" | "low" | "high").
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Variable => "variable",
+            Self::Low => "low",
+            Self::High => "high",
+        }
+    }
+}
+
+impl std::str::FromStr for DampingMode {
+    type Err = ParamError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "variable" => Ok(Self::Variable),
+            "low" => Ok(Self::Low),
+            "high" => Ok(Self::High),
+            _ => Err(ParamError {
+                field: "damping_mode",
+                rule: "must be one of \"variable\", \"low\", \"high\"",
+            }),
+        }
+    }
+}
+
+/// A parameter that broke its rule. Both parts are fixed strings so the error
+/// can be built on the control path without allocating.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[error("invalid parameter `{field}`: {rule}")]
+pub struct ParamError {
+    /// The DESIGN §6 name of the offending parameter.
+    pub field: &'static str,
+    /// The rule it broke, in words.
+    pub rule: &'static str,
+}
+
+/// Every controller parameter, in SI units (DESIGN §3, §6).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Params {
+    /// Target translational inertia M_d (kg), the same on x and y.
+    pub mass_xy: f64,
+    /// Target rotational inertia m_θ (kg·m²).
+    pub inertia_theta: f64,
+    /// Base translational damping D_1 (N·s/m), the same on x and y.
+    pub damping_xy: f64,
+    /// Base rotational damping d_θ (N·m·s/rad).
+    pub damping_theta: f64,
+    /// Minimum damping factor ζ_low.
+    pub zeta_low: f64,
+    /// Maximum damping factor ζ_high.
+    pub zeta_high: f64,
+    /// Rate λ (1/W) of the exponential in ζ(P⁺).
+    pub lambda: f64,
+    /// Barrier gain k1 of the non-linear term.
+    pub k1: f64,
+    /// Barrier gain k2 of the linear term.
+    pub k2: f64,
+    /// Region of effect f0 (N) of the barrier potential.
+    pub f0: f64,
+    /// Chamber distance β (m) from the cup centre along y of {B}.
+    pub beta: f64,
+    /// Stiffness κ of the cup's deformable part (N/m as in the paper).
+    pub kappa: f64,
+    /// Chamber force (N) below which the object detaches; negative.
+    pub f_min: f64,
+    /// Clamp (N·m) on the BAP torque F_v,z.
+    pub tau_v_max: f64,
+    /// Limit (m/s) on each of v_x, v_y.
+    pub v_max_xy: f64,
+    /// Limit (rad/s) on the yaw rate.
+    pub omega_max: f64,
+    /// Whether the barrier torque is applied.
+    pub bap: bool,
+    /// How ζ is chosen.
+    pub damping_mode: DampingMode,
+}
+
+impl Default for Params {
+    /// The paper's §V values (DESIGN §3).
+    fn default() -> Self {
+        Self {
+            mass_xy: 13.0,
+            inertia_theta: 1.5,
+            damping_xy: 20.0,
+            damping_theta: 5.0,
+            zeta_low: 0.1,
+            zeta_high: 1.0,
+            lambda: 3.0,
+            k1: 10.0,
+            k2: 1.0,
+            f0: 20.0,
+            beta: 0.04,
+            kappa: 20.0,
+            f_min: -48.0,
+            tau_v_max: 20.0,
+            v_max_xy: 1.0,
+            omega_max: 3.52,
+            bap: true,
+            damping_mode: DampingMode::Variable,
+        }
+    }
+}
+
+const POSITIVE: &str = "must be finite and > 0";
+
+impl Params {
+    /// Checks every rule of the issue/DESIGN: masses, dampings, f0, k1, k2,
+    /// λ, β, κ and the limits finite and > 0; 0 < zeta_low ≤ zeta_high;
+    /// f_min finite and < 0. Returns the first violation.
+    ///
+    /// # Errors
+    /// The first field that breaks its rule.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let positive = [
+            ("mass_xy", self.mass_xy),
+            ("inertia_theta", self.inertia_theta),
+            ("damping_xy", self.damping_xy),
+            ("damping_theta", self.damping_theta),
+            ("zeta_low", self.zeta_low),
+            ("zeta_high", self.zeta_high),
+            ("lambda", self.lambda),
+            ("k1", self.k1),
+            ("k2", self.k2),
+            ("f0", self.f0),
+            ("beta", self.beta),
+            ("kappa", self.kappa),
+            ("tau_v_max", self.tau_v_max),
+            ("v_max_xy", self.v_max_xy),
+            ("omega_max", self.omega_max),
+        ];
+        for (field, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ParamError {
+                    field,
+                    rule: POSITIVE,
+                });
+            }
+        }
+        if self.zeta_low > self.zeta_high {
+            return Err(ParamError {
+                field: "zeta_low",
+                rule: "must be ≤ zeta_high",
+            });
+        }
+        if !(self.f_min.is_finite() && self.f_min < 0.0) {
+            return Err(ParamError {
+                field: "f_min",
+                rule: "must be finite and < 0",
+            });
+        }
+        Ok(())
+    }
+
+    /// Target inertia per axis `[M_d, M_d, m_θ]` (DESIGN §3 step 5).
+    #[must_use]
+    pub fn inertia(&self) -> [f64; 3] {
+        [self.mass_xy, self.mass_xy, self.inertia_theta]
+    }
+
+    /// Base damping per axis `[D_1, D_1, d_θ]` (DESIGN §3 step 5).
+    #[must_use]
+    pub fn damping(&self) -> [f64; 3] {
+        [self.damping_xy, self.damping_xy, self.damping_theta]
+    }
+
+    /// Velocity limits per axis `[v_max, v_max, ω_max]`.
+    #[must_use]
+    pub fn velocity_limits(&self) -> [f64; 3] {
+        [self.v_max_xy, self.v_max_xy, self.omega_max]
+    }
+
+    /// Applies a patch, validating the result as a whole: on error `self`
+    /// is untouched.
+    ///
+    /// # Errors
+    /// The first rule the patched parameters break.
+    pub fn apply(&mut self, patch: &ParamsPatch) -> Result<(), ParamError> {
+        let next = self.patched(patch);
+        next.validate()?;
+        *self = next;
+        Ok(())
+    }
+
+    /// The parameters with `patch` laid over them, not validated.
+    #[must_use]
+    pub fn patched(&self, patch: &ParamsPatch) -> Self {
+        let mut p = *self;
+        macro_rules! lay {
+            ($($f:ident),*) => { $( if let Some(v) = patch.$f { p.$f = v; } )* };
+        }
+        lay!(
+            mass_xy,
+            inertia_theta,
+            damping_xy,
+            damping_theta,
+            zeta_low,
+            zeta_high,
+            lambda,
+            k1,
+            k2,
+            f0,
+            beta,
+            kappa,
+            f_min,
+            tau_v_max,
+            v_max_xy,
+            omega_max,
+            bap,
+            damping_mode
+        );
+        p
+    }
+
+    /// Parses a parameter file or request body: a JSON object holding any
+    /// subset of the names, laid over `self` and validated.
+    ///
+    /// # Errors
+    /// [`ParamsParseError::Json`] for malformed JSON, an unknown field or a
+    /// wrong type; [`ParamsParseError::Invalid`] for a broken rule.
+    pub fn patched_from_json(&self, json: &str) -> Result<Self, ParamsParseError> {
+        let patch: ParamsPatch = serde_json::from_str(json).map_err(ParamsParseError::Json)?;
+        let next = self.patched(&patch);
+        next.validate().map_err(ParamsParseError::Invalid)?;
+        Ok(next)
+    }
+}
+
+/// Why a parameter document was refused.
+#[derive(Debug, Error)]
+pub enum ParamsParseError {
+    /// Not JSON, an unknown field, or a value of the wrong type.
+    #[error("malformed parameters: {0}")]
+    Json(#[source] serde_json::Error),
+    /// Well-formed, but a value breaks its rule.
+    #[error(transparent)]
+    Invalid(ParamError),
+}
+
+/// A partial update: every field optional, unknown fields refused. Used by
+/// parameter files, `PATCH /api/params` and experiment runs.
+#[allow(missing_docs)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParamsPatch {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_xy: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inertia_theta: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_xy: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_theta: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zeta_low: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zeta_high: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lambda: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k1: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k2: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub f0: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kappa: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub f_min: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tau_v_max: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub v_max_xy: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub omega_max: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bap: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_mode: Option<DampingMode>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_papers_and_valid() {
+        let p = Params::default();
+        assert_eq!(p.validate(), Ok(()));
+        assert_eq!(p.inertia(), [13.0, 13.0, 1.5]);
+        assert_eq!(p.damping(), [20.0, 20.0, 5.0]);
+        assert_eq!(p.velocity_limits(), [1.0, 1.0, 3.52]);
+    }
+
+    #[test]
+    fn each_positive_field_rejects_zero_negative_and_nan() {
+        let names = [
+            "mass_xy",
+            "inertia_theta",
+            "damping_xy",
+            "damping_theta",
+            "zeta_low",
+            "zeta_high",
+            "lambda",
+            "k1",
+            "k2",
+            "f0",
+            "beta",
+            "kappa",
+            "tau_v_max",
+            "v_max_xy",
+            "omega_max",
+        ];
+        for name in names {
+            for bad in ["0", "-1", "1e400"] {
+                let json = format!("{{\"{name}\": {bad}}}");
+                let err = Params::default().patched_from_json(&json);
+                match err {
+                    Err(ParamsParseError::Invalid(e)) => assert_eq!(e.field, name, "{json}"),
+                    // 1e400 is not representable: serde refuses it as JSON.
+                    Err(ParamsParseError::Json(_)) if bad == "1e400" => {}
+                    other => panic!("{json}: expected a rule violation, got {other:?}"),
+                }
+            }
+            let mut p = Params::default();
+            let mut patch = ParamsPatch::default();
+            set_by_name(&mut patch, name, f64::NAN);
+            assert_eq!(p.apply(&patch).map_err(|e| e.field), Err(name));
+            assert_eq!(p, Params::default(), "a refused patch changes nothing");
+        }
+    }
+
+    fn set_by_name(patch: &mut ParamsPatch, name: &str, v: f64) {
+        macro_rules! put {
+            ($($f:ident),*) => { $( if stringify!($f) == name { patch.$f = Some(v); } )* };
+        }
+        put!(
+            mass_xy,
+            inertia_theta,
+            damping_xy,
+            damping_theta,
+            zeta_low,
+            zeta_high,
+            lambda,
+            k1,
+            k2,
+            f0,
+            beta,
+            kappa,
+            f_min,
+            tau_v_max,
+            v_max_xy,
+            omega_max
+        );
+    }
+
+    #[test]
+    fn zeta_order_and_f_min_sign() {
+        let p = Params::default();
+        let e = p.patched_from_json(r#"{"zeta_low": 2.0}"#).unwrap_err();
+        assert!(matches!(
+            e,
+            ParamsParseError::Invalid(ParamError {
+                field: "zeta_low",
+                ..
+            })
+        ));
+        assert!(
+            p.patched_from_json(r#"{"zeta_low": 1.0}"#).is_ok(),
+            "equal is allowed"
+        );
+        for bad in ["0", "5"] {
+            let e = p
+                .patched_from_json(&format!("{{\"f_min\": {bad}}}"))
+                .unwrap_err();
+            assert!(matches!(
+                e,
+                ParamsParseError::Invalid(ParamError { field: "f_min", .. })
+            ));
+        }
+    }
+
+    #[test]
+    fn unknown_field_and_wrong_type_are_json_errors_naming_the_field() {
+        let p = Params::default();
+        let e = p.patched_from_json(r#"{"mass": 3}"#).unwrap_err();
+        assert!(matches!(e, ParamsParseError::Json(_)));
+        assert!(e.to_string().contains("mass"), "{e}");
+        let e = p.patched_from_json(r#"{"bap": "yes"}"#).unwrap_err();
+        assert!(matches!(e, ParamsParseError::Json(_)), "{e}");
+        let e = p
+            .patched_from_json(r#"{"damping_mode": "medium"}"#)
+            .unwrap_err();
+        assert!(e.to_string().contains("medium"), "{e}");
+        assert!(p.patched_from_json("not json").is_err());
+    }
+
+    #[test]
+    fn patch_lays_only_given_fields() {
+        let p = Params::default()
+            .patched_from_json(r#"{"k2": 3.5, "bap": false, "damping_mode": "high"}"#)
+            .expect("valid");
+        assert!((p.k2 - 3.5).abs() < f64::EPSILON);
+        assert!(!p.bap);
+        assert_eq!(p.damping_mode, DampingMode::High);
+        assert!((p.k1 - 10.0).abs() < f64::EPSILON);
+    }
+
+    #[test]
+    fn damping_mode_names_roundtrip() {
+        for m in [DampingMode::Variable, DampingMode::Low, DampingMode::High] {
+            assert_eq!(m.as_str().parse::<DampingMode>(), Ok(m));
+            assert_eq!(
+                serde_json::to_string(&m).expect("ser"),
+                format!("\"{}\"", m.as_str())
+            );
+        }
+        assert_eq!(
+            "Variable".parse::<DampingMode>().map_err(|e| e.field),
+            Err("damping_mode")
+        );
+    }
+}
