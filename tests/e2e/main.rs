@@ -1,0 +1,5 @@
+//! End-to-end tests of the `tandem` binary: one test binary made of modules
+//! (one link step), each running the real executable.
+
+mod replay;
+mod support;
