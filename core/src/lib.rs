@@ -1,1 +1,3 @@
 //! tandem-core: the pure heart of Tandem.
+
+pub mod go1;
