@@ -1,6 +1,7 @@
 //! Unitree Go1 high-level UDP protocol (DESIGN.md §5): packed little-endian
 //! `HighCmd` (129 bytes, to the robot) and `HighState` (1087 bytes, from
-//! it), the SDK's CRC. No I/O here: bytes in, bytes out.
+//! it), the SDK's CRC, and [`FakeGo1`], a pure model of the robot for a
+//! local stand-in peer. No I/O here: bytes in, bytes out.
 //!
 //! ```
 //! use tandem_core::go1::{HighCmd, HIGH_LEVEL_FLAG};
@@ -13,6 +14,7 @@
 
 mod crc;
 mod error;
+mod fake_robot;
 mod high_cmd;
 mod high_state;
 mod mode;
@@ -24,6 +26,7 @@ mod proptests;
 
 pub use crc::{CrcForm, crc32_words, decrypt_crc, encrypt_crc, packet_crc};
 pub use error::Go1Error;
+pub use fake_robot::FakeGo1;
 pub use high_cmd::{
     HIGH_CMD_LEN, HighCmd, VX_MAX_M_PER_S, VX_MIN_M_PER_S, VY_MAX_M_PER_S, YAW_SPEED_MAX_RAD_PER_S,
 };
