@@ -20,11 +20,11 @@ fn tick(c: &mut Criterion) {
             dt_s: 0.002,
         };
         c.bench_function(name, |b| {
-            b.iter(|| black_box(controller.step(black_box(&input))))
+            b.iter(|| black_box(controller.step(black_box(&input))));
         });
     }
     c.bench_function("wrench_map", |b| {
-        b.iter(|| black_box(map.apply(black_box(&[-5.0; 4]))))
+        b.iter(|| black_box(map.apply(black_box(&[-5.0; 4]))));
     });
 }
 

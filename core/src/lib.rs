@@ -30,6 +30,7 @@ pub mod admittance;
 pub mod barrier;
 pub mod calibration;
 pub mod damping;
+pub mod go1;
 pub mod log_csv;
 pub mod mighty;
 pub mod params;
