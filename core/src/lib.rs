@@ -35,3 +35,4 @@ pub mod log_csv;
 pub mod mighty;
 pub mod params;
 pub mod replay;
+pub mod sim;

@@ -1,0 +1,447 @@
+//! Scenario files (DESIGN §7): the two scripted experiments of the paper §V
+//! and every constant of the simulated world, as a flat JSON object whose
+//! keys are all optional, laid over the defaults of the chosen kind and
+//! validated as a whole. Unknown keys are errors.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::go1::{VX_MAX_M_PER_S, VX_MIN_M_PER_S, VY_MAX_M_PER_S, YAW_SPEED_MAX_RAD_PER_S};
+
+/// Which scripted experiment the person performs (paper §V).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ScenarioKind {
+    /// Move the object `distance_m` along the robot's initial x axis, then hold.
+    #[default]
+    Translate,
+    /// Carry the object `angle_deg` around the robot (counter-clockwise for
+    /// a positive angle), then hold.
+    Arc,
+}
+
+impl ScenarioKind {
+    /// The wire name ("translate" | "arc").
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Translate => "translate",
+            Self::Arc => "arc",
+        }
+    }
+}
+
+impl std::str::FromStr for ScenarioKind {
+    type Err = ScenarioError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "translate" => Ok(Self::Translate),
+            "arc" => Ok(Self::Arc),
+            _ => Err(ScenarioError {
+                field: "scenario",
+                rule: "must be one of \"translate\", \"arc\"",
+            }),
+        }
+    }
+}
+
+/// A scenario value that broke its rule (fixed strings: no allocation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[error("invalid scenario `{field}`: {rule}")]
+pub struct ScenarioError {
+    /// The JSON key of the offending value.
+    pub field: &'static str,
+    /// The rule it broke, in words.
+    pub rule: &'static str,
+}
+
+/// Why a scenario document was refused.
+#[derive(Debug, Error)]
+pub enum ScenarioParseError {
+    /// Not JSON, an unknown key, or a value of the wrong type.
+    #[error("malformed scenario: {0}")]
+    Json(#[source] serde_json::Error),
+    /// Well-formed, but a value breaks its rule.
+    #[error(transparent)]
+    Invalid(ScenarioError),
+}
+
+/// One complete, validated-on-use scenario: the person's script and every
+/// model constant of the world (SI units; names carry them). See
+/// `docs/simulation.md` for the reason behind each default.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Which experiment.
+    pub kind: ScenarioKind,
+    /// Translate: signed distance (m) the hand moves along the robot's
+    /// initial x axis (positive: away from the robot).
+    pub distance_m: f64,
+    /// Arc: signed angle (°) the hand travels around the robot's initial
+    /// position (positive: counter-clockwise, to the robot's left).
+    pub angle_deg: f64,
+    /// Duration (s) of the hand's minimum-jerk move.
+    pub move_time_s: f64,
+    /// Time (s) the hand waits before it starts to move.
+    pub start_delay_s: f64,
+    /// Length (s) of the run.
+    pub duration_s: f64,
+    /// Arm stiffness K (N/m) pulling the object end toward the hand reference.
+    pub person_stiffness_n_per_m: f64,
+    /// Arm damping D (N·s/m) on the velocity error of the object end.
+    pub person_damping_ns_per_m: f64,
+    /// Distance (m) from the cup to the person's end of the object.
+    pub lever_m: f64,
+    /// Distance (m) from the robot's CoM to the cup along body x (p_bs,x).
+    pub cup_offset_m: f64,
+    /// Chamber force (N) below which the vacuum lets go: the physical limit,
+    /// which the controller's `f_min` estimates (paper: −48 N).
+    pub detach_force_n: f64,
+    /// Time constant (s) of the robot's first-order velocity tracking (0: none).
+    pub robot_lag_s: f64,
+    /// Largest forward body velocity (m/s) the gait delivers.
+    pub robot_vx_max_m_per_s: f64,
+    /// Largest backward body velocity (m/s, a positive number).
+    pub robot_vx_back_max_m_per_s: f64,
+    /// Largest lateral body velocity (m/s) either way.
+    pub robot_vy_max_m_per_s: f64,
+    /// Largest yaw rate (rad/s) either way.
+    pub robot_yaw_rate_max_rad_per_s: f64,
+    /// Largest translational acceleration (m/s²) per axis.
+    pub robot_accel_max_m_per_s2: f64,
+    /// Largest yaw acceleration (rad/s²).
+    pub robot_yaw_accel_max_rad_per_s2: f64,
+    /// Rate (Hz) at which the cup's forces are sampled; held between samples.
+    pub sensor_hz: f64,
+    /// Dead-zone (N) of each chamber force: readings within ±this are 0
+    /// (the firmware's ±5 pressure units are ±2.09 N with c = 0.4172).
+    pub sensor_dead_zone_n: f64,
+}
+
+impl Scenario {
+    /// The defaults of `kind`: the paper's experiments as simulated (the
+    /// constants and their reasons are in `docs/simulation.md`).
+    #[must_use]
+    pub fn new(kind: ScenarioKind) -> Self {
+        // (move, wait, arm stiffness, arm damping): a firm pull for the
+        // translation, a relaxed arm leading the arc (docs/simulation.md).
+        let (move_time_s, start_delay_s, stiffness, damping) = match kind {
+            ScenarioKind::Translate => (4.0, 0.5, 150.0, 20.0),
+            ScenarioKind::Arc => (3.0, 4.0, 20.0, 6.0),
+        };
+        Self {
+            kind,
+            distance_m: 1.0,
+            angle_deg: 90.0,
+            move_time_s,
+            start_delay_s,
+            duration_s: 12.0,
+            person_stiffness_n_per_m: stiffness,
+            person_damping_ns_per_m: damping,
+            lever_m: 0.6,
+            cup_offset_m: 0.33,
+            detach_force_n: -48.0,
+            robot_lag_s: 0.1,
+            robot_vx_max_m_per_s: f64::from(VX_MAX_M_PER_S),
+            robot_vx_back_max_m_per_s: -f64::from(VX_MIN_M_PER_S),
+            robot_vy_max_m_per_s: f64::from(VY_MAX_M_PER_S),
+            robot_yaw_rate_max_rad_per_s: f64::from(YAW_SPEED_MAX_RAD_PER_S),
+            robot_accel_max_m_per_s2: 4.0,
+            robot_yaw_accel_max_rad_per_s2: 12.0,
+            sensor_hz: 10.0,
+            sensor_dead_zone_n: 0.0,
+        }
+    }
+
+    /// Distance (m) from the robot's CoM to the person's end of the object.
+    #[must_use]
+    pub fn end_radius_m(&self) -> f64 {
+        self.cup_offset_m + self.lever_m
+    }
+
+    /// Checks every rule; returns the first violation.
+    ///
+    /// # Errors
+    /// The first key that breaks its rule.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        const FINITE: &str = "must be finite";
+        const POSITIVE: &str = "must be finite and > 0";
+        const NON_NEGATIVE: &str = "must be finite and ≥ 0";
+        for (field, value) in [
+            ("distance_m", self.distance_m),
+            ("angle_deg", self.angle_deg),
+        ] {
+            if !value.is_finite() {
+                return Err(ScenarioError {
+                    field,
+                    rule: FINITE,
+                });
+            }
+        }
+        let positive = [
+            ("move_time_s", self.move_time_s),
+            ("duration_s", self.duration_s),
+            ("person_stiffness_n_per_m", self.person_stiffness_n_per_m),
+            ("lever_m", self.lever_m),
+            ("robot_vx_max_m_per_s", self.robot_vx_max_m_per_s),
+            ("robot_vx_back_max_m_per_s", self.robot_vx_back_max_m_per_s),
+            ("robot_vy_max_m_per_s", self.robot_vy_max_m_per_s),
+            (
+                "robot_yaw_rate_max_rad_per_s",
+                self.robot_yaw_rate_max_rad_per_s,
+            ),
+            ("robot_accel_max_m_per_s2", self.robot_accel_max_m_per_s2),
+            (
+                "robot_yaw_accel_max_rad_per_s2",
+                self.robot_yaw_accel_max_rad_per_s2,
+            ),
+            ("sensor_hz", self.sensor_hz),
+        ];
+        for (field, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ScenarioError {
+                    field,
+                    rule: POSITIVE,
+                });
+            }
+        }
+        let non_negative = [
+            ("start_delay_s", self.start_delay_s),
+            ("person_damping_ns_per_m", self.person_damping_ns_per_m),
+            ("cup_offset_m", self.cup_offset_m),
+            ("robot_lag_s", self.robot_lag_s),
+            ("sensor_dead_zone_n", self.sensor_dead_zone_n),
+        ];
+        for (field, value) in non_negative {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ScenarioError {
+                    field,
+                    rule: NON_NEGATIVE,
+                });
+            }
+        }
+        if !(self.detach_force_n.is_finite() && self.detach_force_n < 0.0) {
+            return Err(ScenarioError {
+                field: "detach_force_n",
+                rule: "must be finite and < 0",
+            });
+        }
+        if self.duration_s > MAX_DURATION_S {
+            return Err(ScenarioError {
+                field: "duration_s",
+                rule: "must be ≤ 3600 s",
+            });
+        }
+        Ok(())
+    }
+
+    /// The scenario with `patch` laid over it, not validated.
+    #[must_use]
+    pub fn patched(&self, patch: &ScenarioPatch) -> Self {
+        let mut s = *self;
+        macro_rules! lay {
+            ($($f:ident),*) => { $( if let Some(v) = patch.$f { s.$f = v; } )* };
+        }
+        lay!(
+            distance_m,
+            angle_deg,
+            move_time_s,
+            start_delay_s,
+            duration_s,
+            person_stiffness_n_per_m,
+            person_damping_ns_per_m,
+            lever_m,
+            cup_offset_m,
+            detach_force_n,
+            robot_lag_s,
+            robot_vx_max_m_per_s,
+            robot_vx_back_max_m_per_s,
+            robot_vy_max_m_per_s,
+            robot_yaw_rate_max_rad_per_s,
+            robot_accel_max_m_per_s2,
+            robot_yaw_accel_max_rad_per_s2,
+            sensor_hz,
+            sensor_dead_zone_n
+        );
+        s
+    }
+
+    /// Parses a scenario file: a flat JSON object with any subset of the
+    /// keys, laid over `self` and validated.
+    ///
+    /// # Errors
+    /// [`ScenarioParseError::Json`] for malformed JSON, an unknown key or a
+    /// wrong type; [`ScenarioParseError::Invalid`] for a broken rule.
+    pub fn patched_from_json(&self, json: &str) -> Result<Self, ScenarioParseError> {
+        let patch: ScenarioPatch = serde_json::from_str(json).map_err(ScenarioParseError::Json)?;
+        let next = self.patched(&patch);
+        next.validate().map_err(ScenarioParseError::Invalid)?;
+        Ok(next)
+    }
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self::new(ScenarioKind::default())
+    }
+}
+
+/// Longest run (s) a scenario may ask for: bounds memory of a recorded run.
+pub const MAX_DURATION_S: f64 = 3600.0;
+
+/// A scenario file: every key optional, unknown keys refused (DESIGN §7).
+#[allow(missing_docs)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioPatch {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distance_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub angle_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub move_time_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_delay_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub person_stiffness_n_per_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub person_damping_ns_per_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lever_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cup_offset_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detach_force_n: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot_lag_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot_vx_max_m_per_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot_vx_back_max_m_per_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot_vy_max_m_per_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot_yaw_rate_max_rad_per_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot_accel_max_m_per_s2: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot_yaw_accel_max_rad_per_s2: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor_hz: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor_dead_zone_n: Option<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_for_both_kinds() {
+        for kind in [ScenarioKind::Translate, ScenarioKind::Arc] {
+            let s = Scenario::new(kind);
+            assert_eq!(s.validate(), Ok(()));
+            assert_eq!(s.kind, kind);
+            assert_eq!(kind.as_str().parse::<ScenarioKind>(), Ok(kind));
+        }
+        assert_eq!(
+            "circle".parse::<ScenarioKind>().map_err(|e| e.field),
+            Err("scenario")
+        );
+    }
+
+    #[test]
+    fn every_design_key_is_accepted_and_laid() {
+        let json = r#"{"distance_m": 2, "angle_deg": -45, "move_time_s": 4,
+            "duration_s": 9, "person_stiffness_n_per_m": 300,
+            "person_damping_ns_per_m": 30, "lever_m": 0.8, "robot_lag_s": 0.2,
+            "sensor_hz": 50}"#;
+        let s = Scenario::new(ScenarioKind::Arc)
+            .patched_from_json(json)
+            .expect("valid");
+        assert_eq!(
+            [
+                s.distance_m,
+                s.angle_deg,
+                s.move_time_s,
+                s.duration_s,
+                s.person_stiffness_n_per_m,
+                s.person_damping_ns_per_m,
+                s.lever_m,
+                s.robot_lag_s,
+                s.sensor_hz
+            ],
+            [2.0, -45.0, 4.0, 9.0, 300.0, 30.0, 0.8, 0.2, 50.0]
+        );
+        assert_eq!(
+            s.kind,
+            ScenarioKind::Arc,
+            "the file does not change the kind"
+        );
+        assert_eq!(
+            s.start_delay_s,
+            Scenario::new(ScenarioKind::Arc).start_delay_s
+        );
+    }
+
+    #[test]
+    fn unknown_keys_and_wrong_types_are_json_errors_naming_the_key() {
+        let base = Scenario::default();
+        let e = base.patched_from_json(r#"{"speed": 3}"#).unwrap_err();
+        assert!(matches!(e, ScenarioParseError::Json(_)));
+        assert!(e.to_string().contains("speed"), "{e}");
+        let e = base
+            .patched_from_json(r#"{"sensor_hz": "fast"}"#)
+            .unwrap_err();
+        assert!(matches!(e, ScenarioParseError::Json(_)), "{e}");
+        assert!(base.patched_from_json("[1, 2]").is_err());
+    }
+
+    #[test]
+    fn each_rule_names_its_field() {
+        let base = Scenario::default();
+        let cases = [
+            (r#"{"move_time_s": 0}"#, "move_time_s"),
+            (r#"{"duration_s": -1}"#, "duration_s"),
+            (r#"{"duration_s": 4000}"#, "duration_s"),
+            (r#"{"sensor_hz": 0}"#, "sensor_hz"),
+            (
+                r#"{"person_stiffness_n_per_m": 0}"#,
+                "person_stiffness_n_per_m",
+            ),
+            (
+                r#"{"person_damping_ns_per_m": -1}"#,
+                "person_damping_ns_per_m",
+            ),
+            (r#"{"lever_m": 0}"#, "lever_m"),
+            (r#"{"robot_lag_s": -0.1}"#, "robot_lag_s"),
+            (r#"{"detach_force_n": 5}"#, "detach_force_n"),
+            (r#"{"start_delay_s": -1}"#, "start_delay_s"),
+            (
+                r#"{"robot_accel_max_m_per_s2": 0}"#,
+                "robot_accel_max_m_per_s2",
+            ),
+        ];
+        for (json, field) in cases {
+            match base.patched_from_json(json) {
+                Err(ScenarioParseError::Invalid(e)) => {
+                    assert_eq!(e.field, field, "{json}");
+                    assert!(e.to_string().contains(field));
+                }
+                other => panic!("{json}: expected a rule violation, got {other:?}"),
+            }
+        }
+        let nan = base.patched(&ScenarioPatch {
+            distance_m: Some(f64::NAN),
+            ..ScenarioPatch::default()
+        });
+        assert_eq!(nan.validate().map_err(|e| e.field), Err("distance_m"));
+        // Zero lag and zero damping are allowed.
+        assert!(
+            base.patched_from_json(r#"{"robot_lag_s": 0, "person_damping_ns_per_m": 0}"#)
+                .is_ok()
+        );
+    }
+}

@@ -1,0 +1,218 @@
+//! [`SimWorld`]: the robot, the object on the cup, the person and the
+//! sensor, stepped together. One `step` per control tick; allocation-free,
+//! so a real-time thread can drive it, and serialisable, so a run can be
+//! saved and resumed bit for bit.
+
+use serde::{Deserialize, Serialize};
+
+use super::cup::{Sensor, chamber_forces, lets_go, load_at_cup};
+use super::person::{HandInput, PersonMode, arm_force, hand_reference};
+use super::robot::{RobotModel, RobotState};
+use super::scenario::{Scenario, ScenarioError};
+use crate::mighty::WrenchMap;
+
+/// What the world shows after a step: what the controller may use (the
+/// held sensor sample) and the ground truth (for plots, metrics and tests).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SimSample {
+    /// World time (s) of this sample.
+    pub time_s: f64,
+    /// The held sensor sample f_1..f_4 (N, compression positive): the
+    /// controller's input.
+    pub f_n: [f64; 4],
+    /// u_h = WrenchMap(f) = [f_x (N), f_y (N), τ_z (N·m)] of the held sample.
+    pub u_h: [f64; 3],
+    /// A new sensor sample arrived at this step.
+    pub new_sample: bool,
+    /// The true chamber forces now (N); 0 once detached.
+    pub true_f_n: [f64; 4],
+    /// Robot pose [x (m), y (m), θ (rad)], world frame.
+    pub robot_pose: [f64; 3],
+    /// Robot body velocity [v_x (m/s), v_y (m/s), ω (rad/s)] in {B}.
+    pub robot_velocity: [f64; 3],
+    /// The person's hand (m, world): the scripted reference, or the object's
+    /// end under an operator's force.
+    pub hand_m: [f64; 2],
+    /// The object's far end (m, world); it stays in the hand once detached.
+    pub object_end_m: [f64; 2],
+    /// The person's force on the object's end (N, {B}); 0 once detached.
+    pub person_force_body_n: [f64; 2],
+    /// The yaw moment (N·m) the person applies about the cup (lever · F_y
+    /// plus the hand's own moment); 0 once detached.
+    pub person_tau_cup_nm: f64,
+    /// The object has dropped (latched until `reset`).
+    pub detached: bool,
+    /// When it dropped (s); `None` while held.
+    pub detached_at_s: Option<f64>,
+}
+
+/// The whole simulated world. Serialises without the wrench map, which is
+/// a constant rebuilt on load.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimWorld {
+    scenario: Scenario,
+    model: RobotModel,
+    person: PersonMode,
+    hand_input: Option<HandInput>,
+    robot: RobotState,
+    sensor: Sensor,
+    last: SimSample,
+    #[serde(skip)]
+    wrench_map: WrenchMap,
+}
+
+impl SimWorld {
+    /// A world at t = 0 for `scenario` (validated), with the robot at the
+    /// origin facing +x, the object resting on the cup and the hand on its
+    /// end. The sensor takes its first sample at t = 0.
+    ///
+    /// # Errors
+    /// The first scenario value that breaks its rule.
+    pub fn new(scenario: Scenario, person: PersonMode) -> Result<Self, ScenarioError> {
+        scenario.validate()?;
+        let mut world = Self {
+            scenario,
+            model: RobotModel::from_scenario(&scenario),
+            person,
+            hand_input: None,
+            robot: RobotState::default(),
+            sensor: Sensor::new(scenario.sensor_hz, scenario.sensor_dead_zone_n),
+            last: SimSample::default(),
+            wrench_map: WrenchMap::default(),
+        };
+        world.reset();
+        Ok(world)
+    }
+
+    /// Back to t = 0: robot at the origin and at rest, object attached,
+    /// sensor restarted. The person mode and the operator's input are kept.
+    pub fn reset(&mut self) {
+        self.robot = RobotState::default();
+        self.sensor = Sensor::new(self.scenario.sensor_hz, self.scenario.sensor_dead_zone_n);
+        self.last = SimSample::default();
+        self.settle(0.0, true);
+    }
+
+    /// The scenario in force.
+    #[must_use]
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// Who moves the object's end.
+    #[must_use]
+    pub fn person(&self) -> PersonMode {
+        self.person
+    }
+
+    /// Switches between the scripted person and an operator (takes effect
+    /// at the next step).
+    pub fn set_person(&mut self, person: PersonMode) {
+        self.person = person;
+    }
+
+    /// Sets (`Some`) or clears (`None`) the operator's hand force; used in
+    /// [`PersonMode::External`]. A non-finite input is ignored (cleared).
+    pub fn set_hand_input(&mut self, input: Option<HandInput>) {
+        self.hand_input = input.filter(HandInput::is_finite);
+    }
+
+    /// The operator's hand force in force, if any.
+    #[must_use]
+    pub fn hand_input(&self) -> Option<HandInput> {
+        self.hand_input
+    }
+
+    /// The robot's physical state.
+    #[must_use]
+    pub fn robot(&self) -> &RobotState {
+        &self.robot
+    }
+
+    /// Places the robot (tests, a server's "move robot"); the forces and
+    /// the detachment check follow at the current time, and the sensor
+    /// reads the new forces at once (off its grid, which it keeps).
+    pub fn set_robot(&mut self, robot: RobotState) {
+        self.robot = robot;
+        self.settle(self.last.time_s, false);
+        self.sensor.force_sample(&self.last.true_f_n);
+        self.last.f_n = self.sensor.held_n;
+        self.last.u_h = self.wrench_map.apply(&self.last.f_n);
+        self.last.new_sample = true;
+    }
+
+    /// The latest sample without stepping.
+    #[must_use]
+    pub fn observe(&self) -> SimSample {
+        self.last
+    }
+
+    /// Advances the world by `dt_s` with the robot walking on `command_v`
+    /// ([v_x, v_y, ω] in {B}); returns the sample at the end of the step.
+    /// A `dt_s` that is not finite and > 0 moves nothing.
+    pub fn step(&mut self, command_v: [f64; 3], dt_s: f64) -> SimSample {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            self.last.new_sample = false;
+            return self.last;
+        }
+        self.robot.step(&self.model, command_v, dt_s);
+        let t_s = self.last.time_s + dt_s;
+        self.settle(t_s, true);
+        self.last
+    }
+
+    /// Recomputes the person's force, the chamber forces and the detachment
+    /// at `t_s` for the current robot state, and lets the sensor sample.
+    fn settle(&mut self, t_s: f64, sample: bool) {
+        let s = &self.scenario;
+        let end_x = s.end_radius_m();
+        let (end_m, end_v) = self.robot.point_on_x_axis(end_x);
+        let (sin, cos) = self.robot.pose_world[2].sin_cos();
+        let (hand_m, force_body, tau_hand) = match self.person {
+            PersonMode::Scripted => {
+                let hand = hand_reference(s, t_s);
+                let fw = arm_force(s, &hand, end_m, end_v);
+                // World to body: Rᵀ(θ).
+                let fb = [cos * fw[0] + sin * fw[1], -sin * fw[0] + cos * fw[1]];
+                (hand.position_m, fb, 0.0)
+            }
+            PersonMode::External => {
+                let h = self.hand_input.unwrap_or_default();
+                (end_m, [h.fx_n, h.fy_n], h.tau_nm)
+            }
+        };
+        let was_detached = self.last.detached;
+        let mut next = SimSample {
+            time_s: t_s,
+            robot_pose: self.robot.pose_world,
+            robot_velocity: self.robot.velocity_body,
+            hand_m,
+            object_end_m: hand_m,
+            detached: was_detached,
+            detached_at_s: self.last.detached_at_s,
+            ..SimSample::default()
+        };
+        if !was_detached {
+            let (fx, tau) = load_at_cup(force_body, tau_hand, s.lever_m);
+            let f = chamber_forces(fx, tau);
+            next.true_f_n = f;
+            next.object_end_m = end_m;
+            next.person_force_body_n = force_body;
+            next.person_tau_cup_nm = tau;
+            // The tick that breaks the seal still shows the breaking forces;
+            // from the next one on the cup is unloaded.
+            if lets_go(&f, s.detach_force_n) {
+                next.detached = true;
+                next.detached_at_s = Some(t_s);
+            }
+        }
+        next.new_sample = sample && self.sensor.update(t_s, &next.true_f_n);
+        next.f_n = self.sensor.held_n;
+        next.u_h = self.wrench_map.apply(&next.f_n);
+        self.last = next;
+    }
+}
+
+#[cfg(test)]
+#[path = "world_tests.rs"]
+mod tests;
