@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Everything CI runs, in order: prerequisites (idempotent), formatting, lints,
+# the purity of tandem-core, and the whole test suite. README's test command.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "prerequisites"
+scripts/prerequisites.sh
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+
+step "cargo clippy --workspace --all-targets -D warnings"
+cargo clippy --workspace --all-targets --locked -- -D warnings
+
+step "tandem-core stays pure (no tokio, axum, egui or serial crates)"
+if cargo tree -p tandem-core --edges normal --prefix none --locked \
+    | grep -E '^(tokio|axum|hyper|tower|egui|eframe|wgpu|serialport|tokio-serial|mio) ' ; then
+  echo "tandem-core depends on an I/O or UI crate (DESIGN §2)" >&2
+  exit 1
+fi
+
+step "tandem-core builds for wasm32 (the dashboard reuses its types)"
+cargo check -p tandem-core --target wasm32-unknown-unknown --locked
+
+step "cargo test --workspace"
+cargo test --workspace --locked

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs what the build and tests need on a fresh Debian machine, and
+# nothing when it is already there. Runs as root (CI, the lab machines) or
+# through sudo.
+set -euo pipefail
+
+need_apt=()
+command -v python3 >/dev/null || need_apt+=(python3)
+command -v cc >/dev/null || need_apt+=(gcc)
+command -v pkg-config >/dev/null || need_apt+=(pkg-config)
+
+if [ ${#need_apt[@]} -gt 0 ]; then
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  echo "installing: ${need_apt[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${need_apt[@]}"
+fi
+
+# The toolchain (and its components) named in rust-toolchain.toml.
+rustup show active-toolchain >/dev/null 2>&1 || rustup toolchain install
