@@ -17,11 +17,15 @@ struct Cli {
 enum Command {
     /// Run the controller alone over a logged force profile (DESIGN §6).
     Replay(cmd::replay::ReplayArgs),
+    /// Run one of the paper's experiments in the simulator (DESIGN §7):
+    /// log CSV to --output, metrics as JSON on stdout.
+    Sim(cmd::sim::SimArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Replay(args) => cmd::replay::run(&args),
+        Command::Sim(args) => cmd::sim::run(&args),
     }
 }

@@ -2,3 +2,4 @@
 
 pub mod controller_args;
 pub mod replay;
+pub mod sim;
