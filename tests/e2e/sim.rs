@@ -57,8 +57,11 @@ fn arc_without_bap_drops_the_object_and_logs_it() {
 fn flags_override_the_scenario_file() {
     let scratch = Scratch::new("sim-flags");
     let file = scratch.path("s.json");
-    std::fs::write(&file, r#"{"duration_s": 5, "sensor_hz": 50, "distance_m": 0.5}"#)
-        .expect("write");
+    std::fs::write(
+        &file,
+        r#"{"duration_s": 5, "sensor_hz": 50, "distance_m": 0.5}"#,
+    )
+    .expect("write");
     let file = file.to_str().expect("utf-8 path");
     let (out, csv) = sim(
         &scratch,
@@ -77,10 +80,17 @@ fn flags_override_the_scenario_file() {
     assert_eq!(m["detached"], false);
     let log = Csv::read(&csv);
     assert_eq!(log.rows.len(), 1000, "--duration 2 wins over the file's 5");
-    assert!(log.column("d_factor").iter().all(|z| (z - 1.0).abs() < 1e-12));
+    assert!(
+        log.column("d_factor")
+            .iter()
+            .all(|z| (z - 1.0).abs() < 1e-12)
+    );
     // 50 Hz from the file: the held f_1 changes at most every 10 ticks.
     let f1 = log.column("f_1(N)");
-    let changes = f1.windows(2).filter(|w| w[0].to_bits() != w[1].to_bits()).count();
+    let changes = f1
+        .windows(2)
+        .filter(|w| w[0].to_bits() != w[1].to_bits())
+        .count();
     assert!(changes > 10 && changes <= 100, "{changes} changes");
 }
 
@@ -93,7 +103,10 @@ fn bad_scenarios_are_refused_naming_the_key() {
     let (out, csv) = sim(&scratch, &["--scenario", "arc", "--scenario-file", file]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("walk_speed") && err.contains("bad.json"), "{err}");
+    assert!(
+        err.contains("walk_speed") && err.contains("bad.json"),
+        "{err}"
+    );
     assert!(!csv.exists(), "nothing written");
     let (out, _) = sim(&scratch, &["--scenario", "arc", "--sensor-hz", "0"]);
     assert!(!out.status.success());

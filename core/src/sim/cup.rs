@@ -21,8 +21,16 @@ use serde::{Deserialize, Serialize};
 /// on the left (+y of {B}), P2 (+,−) and P3 (−,−) on the right (DESIGN §4).
 pub const CHAMBER_YAW_SIGNS: [f64; 4] = [1.0, -1.0, -1.0, 1.0];
 
-/// Chamber spacing b (m) across the cup (DESIGN §4), the arm of the couple.
+/// Sign of each chamber's share of a nose-down pitch moment: sensor x is
+/// body −z (R_bs, DESIGN §4), so P1, P2 (x = +a/2) are the lower chambers
+/// (compressed) and P3, P4 the upper ones (in tension).
+pub const CHAMBER_PITCH_SIGNS: [f64; 4] = [1.0, 1.0, -1.0, -1.0];
+
+/// Chamber spacing b (m) across the cup (DESIGN §4), the arm of the yaw couple.
 pub const CHAMBER_SPACING_M: f64 = 0.028;
+
+/// Chamber spacing a (m) up the cup (DESIGN §4), the arm of the pitch couple.
+pub const CHAMBER_HEIGHT_SPACING_M: f64 = 0.025;
 
 /// The load at the cup of a force `force_body_n` = [F_x, F_y] (N, {B})
 /// applied `lever_m` ahead of it, plus a moment `tau_hand_nm` (N·m) of the
@@ -34,11 +42,16 @@ pub fn load_at_cup(force_body_n: [f64; 2], tau_hand_nm: f64, lever_m: f64) -> (f
 }
 
 /// Chamber forces f_i (N, compression positive) of a pull `fx_n` along body
-/// x and a yaw moment `tau_nm` about the cup: f_i = −F_x/4 + s_i τ/(2b).
+/// x, a yaw moment `tau_nm` about the cup and a nose-down pitch moment
+/// `pitch_nm`: f_i = −F_x/4 + s_i τ/(2b) + q_i M_p/(2a). The pitch couple
+/// is invisible in u_h (it maps to τ_y of {B}, which Λ drops).
 #[must_use]
-pub fn chamber_forces(fx_n: f64, tau_nm: f64) -> [f64; 4] {
-    let share = tau_nm / (2.0 * CHAMBER_SPACING_M);
-    CHAMBER_YAW_SIGNS.map(|s| -0.25 * fx_n + s * share)
+pub fn chamber_forces(fx_n: f64, tau_nm: f64, pitch_nm: f64) -> [f64; 4] {
+    let yaw = tau_nm / (2.0 * CHAMBER_SPACING_M);
+    let pitch = pitch_nm / (2.0 * CHAMBER_HEIGHT_SPACING_M);
+    std::array::from_fn(|i| {
+        -0.25 * fx_n + CHAMBER_YAW_SIGNS[i] * yaw + CHAMBER_PITCH_SIGNS[i] * pitch
+    })
 }
 
 /// The holding criterion (paper eq. holding_criterion) as physics: the
@@ -120,18 +133,18 @@ mod tests {
     #[test]
     fn property_i_pulling_away_puts_every_chamber_in_tension() {
         for pull in [0.1, 5.0, 80.0] {
-            let f = chamber_forces(pull, 0.0);
+            let f = chamber_forces(pull, 0.0, 0.0);
             assert!(f.iter().all(|fi| *fi < 0.0), "{f:?}");
             // And pushing compresses them all.
-            assert!(chamber_forces(-pull, 0.0).iter().all(|fi| *fi > 0.0));
+            assert!(chamber_forces(-pull, 0.0, 0.0).iter().all(|fi| *fi > 0.0));
         }
     }
 
     #[test]
     fn property_ii_a_yaw_moment_loads_left_and_unloads_right() {
         let tau = 0.7;
-        let base = chamber_forces(8.0, 0.0);
-        let f = chamber_forces(8.0, tau);
+        let base = chamber_forces(8.0, 0.0, 0.2);
+        let f = chamber_forces(8.0, tau, 0.2);
         let d = tau / (2.0 * CHAMBER_SPACING_M);
         let expect = [d, -d, -d, d];
         for i in 0..4 {
@@ -144,15 +157,39 @@ mod tests {
         let map = WrenchMap::default();
         let (fx, tau) = load_at_cup([12.0, -3.0], 0.25, 0.6);
         assert!(close(tau, -1.55));
-        let u = map.apply(&chamber_forces(fx, tau));
+        let u = map.apply(&chamber_forces(fx, tau, 0.0));
         assert!((u[0] - 12.0).abs() < 1e-12, "{u:?}");
         assert!(u[1].abs() < 1e-12);
         assert!((u[2] - tau).abs() < 1e-12);
+        // The weight's pitch couple changes the chambers, not u_h.
+        let pitched = chamber_forces(fx, tau, 0.3);
+        assert!((pitched[2] - chamber_forces(fx, tau, 0.0)[2] + 6.0).abs() < 1e-12);
+        let v = map.apply(&pitched);
+        for j in 0..3 {
+            assert!((u[j] - v[j]).abs() < 1e-12, "{u:?} vs {v:?}");
+        }
+    }
+
+    #[test]
+    fn pitch_couple_follows_the_sensor_mounting() {
+        // The pitch couple is a torque about body y: Γ_bs maps it there.
+        let geo = crate::mighty::CupGeometry::default();
+        let f = chamber_forces(0.0, 0.0, 1.0);
+        let fb = geo.body_from_sensor_wrench() * geo.sensor_wrench(&f);
+        assert!(fb[0].abs() < 1e-12 && fb[5].abs() < 1e-12, "{fb}");
+        // s·Γ F_s is the load on the cup: +1 N·m about body y (x forward,
+        // z up) is nose down, the moment of a weight ahead of the cup.
+        let load = crate::mighty::HUMAN_WRENCH_SIGN * fb[4];
+        assert!((load - 1.0).abs() < 1e-12, "{fb}");
     }
 
     #[test]
     fn spacing_is_the_cup_geometry_of_design_4() {
         let b = crate::mighty::CupGeometry::default().b_m;
+        assert!(close(
+            CHAMBER_HEIGHT_SPACING_M,
+            crate::mighty::CupGeometry::default().a_m
+        ));
         assert!(close(CHAMBER_SPACING_M, b));
     }
 

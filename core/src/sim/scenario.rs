@@ -94,6 +94,9 @@ pub struct Scenario {
     pub lever_m: f64,
     /// Distance (m) from the robot's CoM to the cup along body x (p_bs,x).
     pub cup_offset_m: f64,
+    /// Pitch moment (N·m) the object's weight puts on the cup, nose down:
+    /// tension on the upper chambers P3, P4, compression on the lower P1, P2.
+    pub cup_pitch_moment_nm: f64,
     /// Chamber force (N) below which the vacuum lets go: the physical limit,
     /// which the controller's `f_min` estimates (paper: −48 N).
     pub detach_force_n: f64,
@@ -140,6 +143,7 @@ impl Scenario {
             person_damping_ns_per_m: damping,
             lever_m: 0.6,
             cup_offset_m: 0.33,
+            cup_pitch_moment_nm: 0.15,
             detach_force_n: -48.0,
             robot_lag_s: 0.1,
             robot_vx_max_m_per_s: f64::from(VX_MAX_M_PER_S),
@@ -252,6 +256,7 @@ impl Scenario {
             person_damping_ns_per_m,
             lever_m,
             cup_offset_m,
+            cup_pitch_moment_nm,
             detach_force_n,
             robot_lag_s,
             robot_vx_max_m_per_s,
@@ -312,6 +317,8 @@ pub struct ScenarioPatch {
     pub lever_m: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cup_offset_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cup_pitch_moment_nm: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub detach_force_n: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -194,7 +194,7 @@ impl SimWorld {
         };
         if !was_detached {
             let (fx, tau) = load_at_cup(force_body, tau_hand, s.lever_m);
-            let f = chamber_forces(fx, tau);
+            let f = chamber_forces(fx, tau, s.cup_pitch_moment_nm);
             next.true_f_n = f;
             next.object_end_m = end_m;
             next.person_force_body_n = force_body;

@@ -47,7 +47,13 @@ fn starts_at_rest_with_a_first_sample() {
     let s = w.observe();
     assert_eq!(s.time_s, 0.0);
     assert!(s.new_sample && !s.detached && s.detached_at_s.is_none());
-    assert!(s.true_f_n.iter().all(|f| f.abs() < 1e-12));
+    // At rest the chambers carry only the weight's pitch couple, which u_h
+    // does not see.
+    let d = w.scenario().cup_pitch_moment_nm / (2.0 * 0.025);
+    for (f, q) in s.true_f_n.iter().zip([d, d, -d, -d]) {
+        assert!((f - q).abs() < 1e-12, "{:?}", s.true_f_n);
+    }
+    assert!(s.u_h.iter().all(|u| u.abs() < 1e-12), "{:?}", s.u_h);
     assert_eq!(s.hand_m, s.object_end_m);
     let r = w.scenario().end_radius_m();
     assert!((s.object_end_m[0] - r).abs() < 1e-15);
