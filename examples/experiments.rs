@@ -367,10 +367,57 @@ fn study(out: &mut String) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The fastest arc (shortest arc time on a grid) that BAP still holds,
+/// with every slower one, per sensor rate and robot lag.
+fn fastest_held(out: &mut String) -> anyhow::Result<()> {
+    let move_times = [1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0, 3.5, 4.0];
+    let lags = [0.0, 0.05, 0.1, 0.2];
+    out.push_str("| sensor | BAP |");
+    for lag in lags {
+        out.push_str(&format!(" lag {lag} s |"));
+    }
+    out.push_str("\n|---|---|");
+    out.push_str(&"---|".repeat(lags.len()));
+    out.push('\n');
+    for hz in [10.0, 50.0, 500.0] {
+        for on in [false, true] {
+            out.push_str(&format!("| {hz} Hz | {} |", if on { "on" } else { "off" }));
+            for lag in lags {
+                let mut fastest = None;
+                for mt in move_times.iter().rev() {
+                    let scenario = Scenario {
+                        move_time_s: *mt,
+                        sensor_hz: hz,
+                        robot_lag_s: lag,
+                        ..Scenario::new(ScenarioKind::Arc)
+                    };
+                    if run_scenario(&scenario, bap(on), |_, _| {})?.detached {
+                        break;
+                    }
+                    fastest = Some(*mt);
+                }
+                let cell = fastest.map_or_else(|| "> 4 s".to_owned(), |mt| format!("{mt} s"));
+                out.push_str(&format!(" {cell} |"));
+            }
+            out.push('\n');
+        }
+    }
+    Ok(())
+}
+
+/// "holds" for a margin ≥ 0 up to rounding, else the margin.
+fn verdict(margin_j: f64) -> String {
+    if margin_j >= -1e-9 {
+        "holds".to_owned()
+    } else {
+        format!("broken by {:.1e} J", -margin_j)
+    }
+}
+
 /// The passivity audit along the figures' runs, and the still-hand case
 /// at three sensor rates.
 fn passivity(out: &mut String) -> anyhow::Result<()> {
-    out.push_str("| run | min step margin (J) | min L(t) − L(0) ≤ ∫v·u_h margin (J) | at t (s) | max W (J) |\n");
+    out.push_str("| run | ΔK ≤ ∫v·u dt and ≤ ¼uᵀ(ζD)⁻¹u dt, every step | L(t) − L(0) ≤ ∫v·u_h dt: worst margin (J) | at t (s) | max W (J) |\n");
     out.push_str("|---|---|---|---|---|\n");
     let runs = [
         (
@@ -405,10 +452,12 @@ fn passivity(out: &mut String) -> anyhow::Result<()> {
             w_max = w_max.max(row.tick.w);
         })?;
         out.push_str(&format!(
-            "| {name} | {:.1e} | {:.3} | {:.2} | {:.1} |\n",
-            audit
-                .min_step_supply_margin_j
-                .min(audit.min_step_bound_margin_j),
+            "| {name} | {} | {:.3} | {:.2} | {:.1} |\n",
+            verdict(
+                audit
+                    .min_step_supply_margin_j
+                    .min(audit.min_step_bound_margin_j)
+            ),
             audit.min_storage_margin_j,
             audit.worst_storage_time_s,
             w_max
@@ -440,10 +489,12 @@ fn passivity(out: &mut String) -> anyhow::Result<()> {
             sample = world.step(tick.v, DT);
         }
         out.push_str(&format!(
-            "| still hand, robot 0.2 rad off, {hz} Hz, BAP on | {:.1e} | {:.3} | {:.2} | {:.1} |\n",
-            audit
-                .min_step_supply_margin_j
-                .min(audit.min_step_bound_margin_j),
+            "| still hand, robot 0.2 rad off, {hz} Hz, BAP on | {} | {:.3} | {:.2} | {:.1} |\n",
+            verdict(
+                audit
+                    .min_step_supply_margin_j
+                    .min(audit.min_step_bound_margin_j)
+            ),
             audit.min_storage_margin_j,
             audit.worst_storage_time_s,
             w_max
@@ -484,6 +535,8 @@ fn main() -> anyhow::Result<()> {
     arc(&mut out).context("arc figure")?;
     out.push_str("\n## Sensor rate × walking speed\n\n");
     study(&mut out).context("study")?;
+    out.push_str("\nShortest arc time held (every slower arc held too):\n\n");
+    fastest_held(&mut out).context("fastest arc")?;
     out.push_str("\n## Passivity\n\n");
     passivity(&mut out).context("passivity")?;
     out.push_str("\n## Batch\n\n");
