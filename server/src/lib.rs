@@ -1,1 +1,3 @@
+//! tandem-server: the imperative shell around tandem-core.
 
+pub mod experiments;

@@ -12,6 +12,7 @@
 //! - [`world`]: [`SimWorld`], all of it stepped together (what a live
 //!   server drives from its control thread).
 //! - [`run`]: [`run_scenario`], controller and world coupled at 2 ms.
+//! - [`run_spec`]: [`RunSpec`], one run of an experiment batch.
 //! - [`metrics`], [`passivity`]: what a run measured.
 //!
 //! ```
@@ -30,12 +31,14 @@ pub mod passivity;
 pub mod person;
 pub mod robot;
 pub mod run;
+pub mod run_spec;
 pub mod scenario;
 pub mod world;
 
 pub use metrics::Metrics;
 pub use person::{HandInput, PersonMode};
 pub use run::{SimError, run_scenario, run_scenario_rows, tick_count};
+pub use run_spec::{RunSpec, RunSpecError};
 pub use scenario::{Scenario, ScenarioError, ScenarioKind, ScenarioParseError, ScenarioPatch};
 pub use world::{SimSample, SimWorld};
 

@@ -1,0 +1,11 @@
+//! Scripted experiment batches (`/api/experiments`): the store and worker
+//! pool, and the regeneration of a run's log CSV.
+
+mod log;
+mod store;
+
+pub use log::run_log_csv;
+pub use store::{
+    BatchError, BatchReport, BatchStatus, ExperimentStore, MAX_RUNS_PER_BATCH, RETAINED_BATCHES,
+    RunFailure, RunResult,
+};
