@@ -29,9 +29,12 @@
 pub mod admittance;
 pub mod barrier;
 pub mod calibration;
+pub mod control;
 pub mod damping;
 pub mod go1;
 pub mod log_csv;
+pub mod loop_stats;
 pub mod mighty;
 pub mod params;
 pub mod replay;
+pub mod telemetry;

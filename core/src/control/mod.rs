@@ -1,0 +1,34 @@
+//! The pure part of the live control loop: the control state machine and
+//! its one fault policy, the stop ramp, the tick schedule on the 2 ms grid
+//! and the [`Supervisor`] that wraps the admittance controller with all of
+//! them. The server's control thread only adds clocks and links around
+//! [`Supervisor::tick`].
+//!
+//! ```
+//! use tandem_core::control::{ControlMode, ControlRequest, Supervisor, SupervisorInput, SupervisorConfig};
+//! use tandem_core::params::Params;
+//!
+//! let mut sup = Supervisor::new(Params::default(), SupervisorConfig::default()).expect("valid");
+//! sup.request(ControlRequest::Start).expect("idle → running");
+//! let pull = SupervisorInput { u_h: [10.0, 0.0, 0.0], f: [-3.0; 4], dt_s: 0.002, ..SupervisorInput::default() };
+//! let out = sup.tick(&pull);
+//! assert_eq!(out.mode, ControlMode::Running);
+//! assert!(out.command.velocity_body[0] > 0.0);
+//! sup.request(ControlRequest::Estop).expect("always allowed");
+//! assert_eq!(sup.tick(&pull).command.velocity_body, [0.0; 3]);
+//! ```
+
+mod fault;
+mod mode;
+mod schedule;
+mod stop_ramp;
+mod supervisor;
+
+pub use fault::{Fault, FaultAction, fault_policy};
+pub use mode::{ControlMode, ControlRequest, TransitionRefused, transition};
+pub use schedule::{TickPlan, TickSchedule};
+pub use stop_ramp::StopRamp;
+pub use supervisor::{
+    DriveMode, LinkStatus, RobotCommand, Supervisor, SupervisorConfig, SupervisorInput,
+    SupervisorOutput,
+};

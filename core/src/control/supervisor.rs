@@ -1,0 +1,325 @@
+//! The supervisor: the admittance controller inside the control state
+//! machine, the fault policy and the stop ramp. One call per tick; pure.
+
+use serde::{Deserialize, Serialize};
+
+use super::fault::{Fault, FaultAction, fault_policy};
+use super::mode::{ControlMode, ControlRequest, TransitionRefused, transition};
+use super::stop_ramp::StopRamp;
+use crate::admittance::{Controller, ControllerInput, ControllerState, TickOutput};
+use crate::params::{ParamError, Params};
+use crate::{barrier, damping};
+
+/// Health of one link as the loop sees it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinkStatus {
+    /// Samples (or acknowledgements) arrive as expected.
+    #[default]
+    Ok,
+    /// Connected, but nothing new for longer than the stale limit.
+    Stale,
+    /// Not connected.
+    Down,
+}
+
+impl LinkStatus {
+    /// Classifies a link from whether it is connected and the age of its
+    /// newest sample against the stale limit.
+    #[must_use]
+    pub fn classify(connected: bool, age_s: f64, stale_after_s: f64) -> Self {
+        if !connected {
+            Self::Down
+        } else if age_s.is_finite() && age_s <= stale_after_s {
+            Self::Ok
+        } else {
+            Self::Stale
+        }
+    }
+
+    /// The wire name.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Ok => "ok",
+            Self::Stale => "stale",
+            Self::Down => "down",
+        }
+    }
+}
+
+/// What the robot link is told to do with the velocity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DriveMode {
+    /// Walk at the commanded body velocity (Go1 mode 2).
+    Walk,
+    /// Stand still (Go1 mode 0); the velocity is zero.
+    #[default]
+    Stand,
+}
+
+/// The command of one tick to the robot link.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct RobotCommand {
+    /// [v_x, v_y, ω] in {B} (m/s, m/s, rad/s).
+    pub velocity_body: [f64; 3],
+    /// Walk or stand.
+    pub drive: DriveMode,
+}
+
+impl RobotCommand {
+    /// Zero velocity, standing.
+    pub const STOP: Self = Self {
+        velocity_body: [0.0; 3],
+        drive: DriveMode::Stand,
+    };
+}
+
+/// One tick's inputs: the held sensor sample and the links' health.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SupervisorInput {
+    /// Human wrench u_h in {B} (N, N, N·m).
+    pub u_h: [f64; 3],
+    /// Chamber forces f_1..f_4 (N).
+    pub f: [f64; 4],
+    /// The dt (s) this tick integrates over.
+    pub dt_s: f64,
+    /// The object has left the cup (sim: dropped; MIGHTY: vacuum lost).
+    pub detached: bool,
+    /// The sensor link.
+    pub sensor_link: LinkStatus,
+    /// The robot link.
+    pub robot_link: LinkStatus,
+}
+
+/// Settings of the supervisor that are not controller parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SupervisorConfig {
+    /// The stop ramp's deceleration limits.
+    pub stop_ramp: StopRamp,
+}
+
+/// One tick's result.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SupervisorOutput {
+    /// What to send to the robot.
+    pub command: RobotCommand,
+    /// Every signal of the tick (v is the commanded velocity).
+    pub tick: TickOutput,
+    /// The state after the tick.
+    pub mode: ControlMode,
+    /// The object is off (latched until a reset).
+    pub detached: bool,
+    /// The most severe fault of the tick, if any.
+    pub fault: Option<Fault>,
+}
+
+/// The controller inside the state machine. Its state serialises through
+/// the controller's, so a run can be recorded and replayed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Supervisor {
+    controller: Controller,
+    mode: ControlMode,
+    config: SupervisorConfig,
+    detached: bool,
+}
+
+impl Supervisor {
+    /// An idle supervisor at rest.
+    ///
+    /// # Errors
+    /// The first parameter that breaks its rule.
+    pub fn new(params: Params, config: SupervisorConfig) -> Result<Self, ParamError> {
+        Ok(Self {
+            controller: Controller::new(params)?,
+            mode: ControlMode::Idle,
+            config,
+            detached: false,
+        })
+    }
+
+    /// The state.
+    #[must_use]
+    pub fn mode(&self) -> ControlMode {
+        self.mode
+    }
+
+    /// The parameters in force.
+    #[must_use]
+    pub fn params(&self) -> &Params {
+        self.controller.params()
+    }
+
+    /// The controller's state (v, E, pose).
+    #[must_use]
+    pub fn controller_state(&self) -> &ControllerState {
+        self.controller.state()
+    }
+
+    /// Swaps in a whole parameter set for the next tick; the admittance
+    /// state is kept. An invalid set changes nothing.
+    ///
+    /// # Errors
+    /// The first parameter that breaks its rule.
+    pub fn set_params(&mut self, params: Params) -> Result<(), ParamError> {
+        self.controller.set_params(params)
+    }
+
+    /// Applies an operator request (effective from the next tick). Reset
+    /// also clears the controller state and the detachment latch; e-stop
+    /// zeroes the admittance state at once.
+    ///
+    /// # Errors
+    /// [`TransitionRefused`]; nothing changes then.
+    pub fn request(&mut self, request: ControlRequest) -> Result<ControlMode, TransitionRefused> {
+        let next = transition(self.mode, request)?;
+        match request {
+            ControlRequest::Reset => {
+                self.controller.reset();
+                self.detached = false;
+            }
+            ControlRequest::Estop => self.controller.halt(),
+            ControlRequest::Start | ControlRequest::Stop => {}
+        }
+        self.mode = next;
+        Ok(next)
+    }
+
+    /// One tick. Running: the admittance law (DESIGN §3). Idle: the command
+    /// ramps to zero. E-stopped or detached: zero. In every state the
+    /// barrier and ζ are evaluated for telemetry, and E and the pose
+    /// integrate the command actually sent.
+    pub fn tick(&mut self, input: &SupervisorInput) -> SupervisorOutput {
+        let mut fault = self.react_to_faults(input);
+        let mut tick = match self.mode {
+            ControlMode::Running => self.controller.step(&ControllerInput {
+                u_h: input.u_h,
+                f: input.f,
+                dt_s: input.dt_s,
+            }),
+            ControlMode::Idle => {
+                let v = self
+                    .config
+                    .stop_ramp
+                    .step(self.controller.state().v, input.dt_s);
+                self.coast(input, v)
+            }
+            ControlMode::Estopped | ControlMode::Detached => self.coast(input, [0.0; 3]),
+        };
+        if fault.is_none() && tick.input_rejected {
+            // Hold: the controller has already zeroed its state.
+            fault = Some(Fault::InputRejected);
+        }
+        if fault.is_none() && tick.barrier_violated {
+            fault = Some(Fault::BarrierViolated);
+        }
+        let drive = if self.mode == ControlMode::Running
+            || (self.mode == ControlMode::Idle && !StopRamp::at_rest(&tick.v))
+        {
+            DriveMode::Walk
+        } else {
+            DriveMode::Stand
+        };
+        if drive == DriveMode::Stand {
+            tick.v = [0.0; 3];
+        }
+        SupervisorOutput {
+            command: RobotCommand {
+                velocity_body: tick.v,
+                drive,
+            },
+            tick,
+            mode: self.mode,
+            detached: self.detached,
+            fault,
+        }
+    }
+
+    /// The fault policy applied before the tick's control step: acts on
+    /// the most severe fault of the inputs and returns it.
+    fn react_to_faults(&mut self, input: &SupervisorInput) -> Option<Fault> {
+        let mut worst: Option<(FaultAction, Fault)> = None;
+        let mut consider = |fault: Fault| {
+            let action = fault_policy(fault);
+            if worst.is_none_or(|(a, _)| action > a) {
+                worst = Some((action, fault));
+            }
+        };
+        if input.detached {
+            consider(Fault::Detached);
+        }
+        match input.sensor_link {
+            LinkStatus::Ok => {}
+            LinkStatus::Stale => consider(Fault::SensorStale),
+            LinkStatus::Down => consider(Fault::SensorDown),
+        }
+        if input.robot_link != LinkStatus::Ok {
+            consider(Fault::RobotLinkDown);
+        }
+        let (action, fault) = worst?;
+        match action {
+            FaultAction::Continue | FaultAction::Hold => {}
+            FaultAction::Stop => {
+                if self.mode == ControlMode::Running {
+                    self.mode = ControlMode::Idle;
+                }
+            }
+            FaultAction::Latch => {
+                self.detached = true;
+                self.controller.halt();
+                if self.mode != ControlMode::Estopped {
+                    self.mode = ControlMode::Detached;
+                }
+            }
+        }
+        Some(fault)
+    }
+
+    /// A tick outside the admittance law: the command is `v`; ζ, the
+    /// barrier, P, E and the pose are computed as in DESIGN §3 steps 1–3
+    /// and 6 so telemetry stays continuous.
+    fn coast(&mut self, input: &SupervisorInput, v: [f64; 3]) -> TickOutput {
+        let clean = |x: f64| if x.is_finite() { x } else { 0.0 };
+        let u_h = input.u_h.map(clean);
+        let f = input.f.map(clean);
+        let dt_s = if input.dt_s.is_finite() && input.dt_s > 0.0 {
+            input.dt_s
+        } else {
+            0.0
+        };
+        let p = *self.controller.params();
+        let mut s = *self.controller.state();
+        let power_w: f64 = s.v.iter().zip(u_h).map(|(v, u)| v * u).sum();
+        let zeta = damping::zeta(power_w, &p);
+        let bar = barrier::evaluate(&f, &p);
+        s.energy_j += power_w * dt_s;
+        let (sin, cos) = s.pose[2].sin_cos();
+        s.pose[0] += (cos * v[0] - sin * v[1]) * dt_s;
+        s.pose[1] += (sin * v[0] + cos * v[1]) * dt_s;
+        s.pose[2] += v[2] * dt_s;
+        s.v = v;
+        self.controller.set_state(s);
+        TickOutput {
+            v,
+            u_h,
+            u: [u_h[0], u_h[1], u_h[2]],
+            power_w,
+            zeta,
+            f,
+            f_m: bar.f_m,
+            w: bar.w,
+            dw_dfm: bar.dw_dfm,
+            f_v: 0.0,
+            energy_j: s.energy_j,
+            pose: s.pose,
+            barrier_violated: bar.violated,
+            input_rejected: false,
+            dt_s,
+        }
+    }
+}
+
+#[cfg(test)]
+#[path = "supervisor_tests.rs"]
+mod tests;

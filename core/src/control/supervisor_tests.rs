@@ -1,0 +1,197 @@
+use super::*;
+
+const DT: f64 = 0.002;
+
+fn pull(fx: f64) -> SupervisorInput {
+    SupervisorInput {
+        u_h: [fx, 0.0, 0.0],
+        f: [-fx / 4.0; 4],
+        dt_s: DT,
+        ..SupervisorInput::default()
+    }
+}
+
+fn running() -> Supervisor {
+    let mut s = Supervisor::new(Params::default(), SupervisorConfig::default()).expect("valid");
+    s.request(ControlRequest::Start).expect("start");
+    s
+}
+
+fn run_ticks(s: &mut Supervisor, input: &SupervisorInput, n: usize) -> SupervisorOutput {
+    let mut out = SupervisorOutput::default();
+    for _ in 0..n {
+        out = s.tick(input);
+    }
+    out
+}
+
+#[test]
+fn idle_commands_zero_and_stands() {
+    let mut s = Supervisor::new(Params::default(), SupervisorConfig::default()).expect("valid");
+    let out = run_ticks(&mut s, &pull(20.0), 100);
+    assert_eq!(out.command, RobotCommand::STOP);
+    assert_eq!(out.mode, ControlMode::Idle);
+    assert!(out.tick.f_m.is_finite(), "the barrier is still evaluated");
+    assert_eq!(s.controller_state().pose, [0.0; 3]);
+}
+
+#[test]
+fn running_follows_the_admittance_law_exactly() {
+    let mut s = running();
+    let mut reference = Controller::new(Params::default()).expect("valid");
+    for _ in 0..50 {
+        let out = s.tick(&pull(10.0));
+        let want = reference.step(&ControllerInput {
+            u_h: [10.0, 0.0, 0.0],
+            f: [-2.5; 4],
+            dt_s: DT,
+        });
+        assert_eq!(out.tick, want);
+        assert_eq!(out.command.velocity_body, want.v);
+        assert_eq!(out.command.drive, DriveMode::Walk);
+    }
+}
+
+#[test]
+fn estop_zeroes_the_very_next_tick_and_latches() {
+    let mut s = running();
+    let moving = run_ticks(&mut s, &pull(20.0), 200);
+    assert!(moving.command.velocity_body[0] > 0.05);
+    s.request(ControlRequest::Estop).expect("estop");
+    let out = s.tick(&pull(20.0));
+    assert_eq!(out.command, RobotCommand::STOP);
+    assert_eq!(out.tick.v, [0.0; 3]);
+    assert_eq!(out.mode, ControlMode::Estopped);
+    assert!(s.request(ControlRequest::Start).is_err(), "latched");
+    assert_eq!(
+        run_ticks(&mut s, &pull(20.0), 10).command,
+        RobotCommand::STOP
+    );
+    s.request(ControlRequest::Reset).expect("reset");
+    assert_eq!(s.mode(), ControlMode::Idle);
+    assert_eq!(*s.controller_state(), ControllerState::default());
+    s.request(ControlRequest::Start).expect("start after reset");
+}
+
+#[test]
+fn stop_ramps_then_stands_and_start_resumes_from_the_ramp() {
+    let mut s = running();
+    let v0 = run_ticks(&mut s, &pull(20.0), 300).command.velocity_body[0];
+    assert!(v0 > 0.1);
+    s.request(ControlRequest::Stop).expect("stop");
+    let first = s.tick(&pull(20.0));
+    assert_eq!(first.mode, ControlMode::Idle);
+    assert!((first.command.velocity_body[0] - (v0 - 2.0 * DT)).abs() < 1e-12);
+    assert_eq!(first.command.drive, DriveMode::Walk);
+    let mut prev = first.command.velocity_body[0];
+    let mut ticks = 1;
+    loop {
+        let out = s.tick(&pull(20.0));
+        ticks += 1;
+        let v = out.command.velocity_body[0];
+        assert!(v <= prev);
+        prev = v;
+        if out.command.drive == DriveMode::Stand {
+            assert_eq!(out.command, RobotCommand::STOP);
+            break;
+        }
+        assert!(ticks < 1000);
+    }
+    // Restart mid-ramp continues from the current command, no jump.
+    let mut s = running();
+    run_ticks(&mut s, &pull(20.0), 300);
+    s.request(ControlRequest::Stop).expect("stop");
+    let mid = run_ticks(&mut s, &pull(0.0), 10).command.velocity_body[0];
+    s.request(ControlRequest::Start).expect("restart");
+    let next = s.tick(&pull(0.0)).command.velocity_body[0];
+    assert!(next > 0.0 && next <= mid);
+}
+
+#[test]
+fn params_swap_keeps_the_admittance_state() {
+    let mut s = running();
+    let before = run_ticks(&mut s, &pull(20.0), 100);
+    let p = Params {
+        bap: false,
+        damping_mode: crate::params::DampingMode::High,
+        ..Params::default()
+    };
+    s.set_params(p).expect("valid");
+    assert_eq!(s.controller_state().v, before.tick.v);
+    let after = s.tick(&pull(20.0));
+    assert!(
+        (after.tick.zeta - 1.0).abs() < f64::EPSILON,
+        "high mode next tick"
+    );
+    let bad = Params {
+        mass_xy: -1.0,
+        ..Params::default()
+    };
+    assert!(s.set_params(bad).is_err());
+    assert!(!s.params().bap, "a refused set changes nothing");
+}
+
+#[test]
+fn detachment_latches_zero_until_reset() {
+    let mut s = running();
+    run_ticks(&mut s, &pull(20.0), 100);
+    let mut input = pull(20.0);
+    input.detached = true;
+    let out = s.tick(&input);
+    assert_eq!(out.mode, ControlMode::Detached);
+    assert_eq!(out.command, RobotCommand::STOP);
+    assert!(out.detached);
+    assert_eq!(out.fault, Some(Fault::Detached));
+    // Still latched after the cause goes away.
+    let out = s.tick(&pull(20.0));
+    assert_eq!((out.mode, out.detached), (ControlMode::Detached, true));
+    s.request(ControlRequest::Reset).expect("reset");
+    let out = s.tick(&pull(20.0));
+    assert_eq!((out.mode, out.detached), (ControlMode::Idle, false));
+}
+
+#[test]
+fn stale_sensor_or_robot_link_stops_with_a_ramp() {
+    for (sensor, robot) in [
+        (LinkStatus::Stale, LinkStatus::Ok),
+        (LinkStatus::Down, LinkStatus::Ok),
+        (LinkStatus::Ok, LinkStatus::Down),
+    ] {
+        let mut s = running();
+        let v0 = run_ticks(&mut s, &pull(20.0), 300).command.velocity_body[0];
+        let mut input = pull(20.0);
+        input.sensor_link = sensor;
+        input.robot_link = robot;
+        let out = s.tick(&input);
+        assert_eq!(out.mode, ControlMode::Idle, "{sensor:?} {robot:?}");
+        assert!(out.command.velocity_body[0] < v0 && out.command.velocity_body[0] > 0.0);
+        assert!(out.fault.is_some());
+    }
+}
+
+#[test]
+fn a_non_finite_sample_holds_zero_and_keeps_running() {
+    let mut s = running();
+    run_ticks(&mut s, &pull(20.0), 100);
+    let mut input = pull(20.0);
+    input.f[2] = f64::NAN;
+    let out = s.tick(&input);
+    assert_eq!(out.command.velocity_body, [0.0; 3]);
+    assert_eq!(out.fault, Some(Fault::InputRejected));
+    assert_eq!(out.mode, ControlMode::Running);
+    // Idle ticks clean non-finite values too.
+    s.request(ControlRequest::Stop).expect("stop");
+    let out = s.tick(&input);
+    assert!(out.tick.f.iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn link_classification() {
+    assert_eq!(LinkStatus::classify(false, 0.0, 0.5), LinkStatus::Down);
+    assert_eq!(LinkStatus::classify(true, 0.1, 0.5), LinkStatus::Ok);
+    assert_eq!(LinkStatus::classify(true, 0.6, 0.5), LinkStatus::Stale);
+    assert_eq!(
+        LinkStatus::classify(true, f64::INFINITY, 0.5),
+        LinkStatus::Stale
+    );
+}
