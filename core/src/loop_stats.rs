@@ -64,6 +64,16 @@ impl DurationHistogram {
         self.min_ns = self.min_ns.min(ns);
     }
 
+    /// Adds every count of `other` (merging per-client histograms).
+    pub fn merge(&mut self, other: &Self) {
+        for (a, b) in self.counts.iter_mut().zip(other.counts.iter()) {
+            *a += b;
+        }
+        self.total += other.total;
+        self.max_ns = self.max_ns.max(other.max_ns);
+        self.min_ns = self.min_ns.min(other.min_ns);
+    }
+
     /// How many durations were counted.
     #[must_use]
     pub fn count(&self) -> u64 {
@@ -255,6 +265,10 @@ mod tests {
         assert_eq!(h.min_ns(), 1000);
         let s = h.summary();
         assert!((s.max_us - 1000.0).abs() < 1e-9);
+        let mut m = DurationHistogram::default();
+        m.record(5);
+        m.merge(&h);
+        assert_eq!((m.count(), m.min_ns(), m.max_ns()), (1001, 5, 1_000_000));
     }
 
     #[test]

@@ -1,1 +1,91 @@
+//! tandem-server: the imperative shell of Tandem. It owns the 2 ms control
+//! thread (a named OS thread on absolute deadlines, real-time where the OS
+//! allows), the backends it drives (the embedded simulator by default), the
+//! telemetry pump and WebSocket fan-out, and the REST API — see
+//! `docs/server.md`.
+//!
+//! ```no_run
+//! # async fn demo() -> Result<(), tandem_server::ServerError> {
+//! use tandem_server::{Listeners, ServerConfig, run};
+//!
+//! let http = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+//! let shutdown = async { let _ = tokio::signal::ctrl_c().await; };
+//! run(Listeners { http }, ServerConfig::default(), shutdown).await
+//! # }
+//! ```
 
+pub mod api;
+pub mod backend;
+pub mod bench;
+pub mod clock;
+pub mod config;
+pub mod control;
+mod error;
+pub mod realtime;
+pub mod safety;
+mod server;
+pub mod telemetry;
+
+use std::future::Future;
+use std::io::Write;
+
+pub use api::router;
+pub use config::{ConfigError, ConfigFile, ServerConfig};
+pub use error::ServerError;
+pub use server::{Server, dashboard_url, random_token};
+
+/// The sockets the binary bound for the server.
+#[derive(Debug)]
+pub struct Listeners {
+    /// HTTP + WebSocket.
+    pub http: std::net::TcpListener,
+}
+
+/// Runs the server until `shutdown` resolves: installs the panic fail-safe,
+/// starts the control thread and the pump, prints the dashboard URL line
+/// (with the token) on stdout, serves, and on shutdown commands zero
+/// velocity for at least 10 ticks before returning. `config.token` must be
+/// resolved (flags, `TANDEM_TOKEN`, file); without one a random token is
+/// made.
+///
+/// # Errors
+/// Start-up failures (backend, threads, sockets).
+pub async fn run(
+    listeners: Listeners,
+    config: ServerConfig,
+    shutdown: impl Future<Output = ()> + Send + 'static,
+) -> Result<(), ServerError> {
+    safety::install_panic_hook();
+    let token = match &config.token {
+        Some(t) => t.clone(),
+        None => random_token()?,
+    };
+    listeners
+        .http
+        .set_nonblocking(true)
+        .map_err(ServerError::io("configuring the listener"))?;
+    let listener = tokio::net::TcpListener::from_std(listeners.http)
+        .map_err(ServerError::io("registering the listener"))?;
+    let addr = listener
+        .local_addr()
+        .map_err(ServerError::io("reading the listen address"))?;
+    if !addr.ip().is_loopback() {
+        tracing::warn!(
+            "listening on non-loopback address {addr}: anyone who can reach it and holds the token can move the robot"
+        );
+    }
+    let server = Server::start(&config, token.clone())?;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "Tandem dashboard: {}", dashboard_url(addr, &token));
+    let _ = out.flush();
+    drop(out);
+    tracing::info!(backend = config.backend.as_str(), %addr, "serving");
+    let report = server.serve(listener, shutdown).await?;
+    tracing::info!(
+        ticks = report.stats.ticks,
+        overruns = report.stats.overruns,
+        zero_ticks = report.zero_ticks,
+        "control loop ended"
+    );
+    Ok(())
+}

@@ -1,0 +1,138 @@
+//! The live API: REST under `/api`, the telemetry WebSocket at
+//! `/ws/telemetry`, bearer-token auth on all but `/api/health`. Handlers
+//! validate whole requests before anything reaches the control loop, send
+//! it whole values through its inbox, and answer once a telemetry record
+//! shows the loop applied them.
+
+mod auth;
+mod control;
+mod error;
+mod openapi;
+mod params;
+mod sim;
+mod state;
+mod ws;
+
+use std::sync::atomic::{AtomicU64, AtomicUsize};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use axum::Router;
+use axum::http::Method;
+use axum::middleware;
+use axum::response::{Html, IntoResponse};
+use axum::routing::{get, post};
+use tandem_core::params::Params;
+use tokio::sync::broadcast;
+
+pub use auth::authorized;
+pub use error::ApiError;
+pub use openapi::OPENAPI_JSON;
+
+use crate::backend::BackendKind;
+use crate::backend::sim::SimHandle;
+use crate::control::ControlInbox;
+use crate::realtime::RealtimeReport;
+use crate::telemetry::{StatusBoard, TelemetryBatch};
+
+/// How long a handler waits for the loop to show its command applied.
+pub const ACK_TIMEOUT: Duration = Duration::from_millis(500);
+
+/// What every handler shares.
+#[derive(Debug)]
+pub struct Shared {
+    /// The API token.
+    pub token: String,
+    /// Which backend runs.
+    pub backend: BackendKind,
+    /// The parameters sent last (what the loop has, or gets next tick).
+    pub params: Mutex<Params>,
+    /// The control loop's inbox.
+    pub inbox: ControlInbox,
+    /// E-stop requests bypass the inbox: the loop reads this counter every tick.
+    pub estop: Arc<AtomicU64>,
+    /// The sim's inbox (sim backend only).
+    pub sim: Option<SimHandle>,
+    /// Latest record and statistics.
+    pub board: Arc<StatusBoard>,
+    /// Subscribe here for telemetry (weak: the pump's drop ends the stream).
+    pub telemetry: broadcast::WeakSender<Arc<TelemetryBatch>>,
+    /// WebSocket clients now.
+    pub clients: AtomicUsize,
+    /// Most clients at once.
+    pub max_clients: usize,
+    /// Messages lost by lagging clients, all together.
+    pub lost_messages: AtomicU64,
+    /// The loop period (s).
+    pub period_s: f64,
+    /// What real-time support the loop got.
+    pub realtime: RealtimeReport,
+}
+
+/// Handler state: cheap to clone.
+pub type AppState = Arc<Shared>;
+
+/// Every route: (method, path). The OpenAPI document is checked against it.
+pub const ROUTES: &[(Method, &str)] = &[
+    (Method::GET, "/api/health"),
+    (Method::GET, "/api/state"),
+    (Method::GET, "/api/params"),
+    (Method::PATCH, "/api/params"),
+    (Method::POST, "/api/control/start"),
+    (Method::POST, "/api/control/stop"),
+    (Method::POST, "/api/control/estop"),
+    (Method::POST, "/api/control/reset"),
+    (Method::POST, "/api/sim/hand"),
+    (Method::POST, "/api/sim/scenario"),
+    (Method::GET, "/api/openapi.json"),
+    (Method::GET, "/ws/telemetry"),
+];
+
+/// The whole HTTP surface.
+pub fn router(state: AppState) -> Router {
+    let protected = Router::new()
+        .route("/api/state", get(state::get_state))
+        .route(
+            "/api/params",
+            get(params::get_params).patch(params::patch_params),
+        )
+        .route("/api/control/start", post(control::start))
+        .route("/api/control/stop", post(control::stop))
+        .route("/api/control/estop", post(control::estop))
+        .route("/api/control/reset", post(control::reset))
+        .route("/api/sim/hand", post(sim::hand))
+        .route("/api/sim/scenario", post(sim::scenario))
+        .route("/api/openapi.json", get(openapi::document))
+        .route("/ws/telemetry", get(ws::telemetry))
+        .route_layer(middleware::from_fn_with_state(
+            state.clone(),
+            auth::require_token,
+        ));
+    Router::new()
+        .route("/api/health", get(health))
+        .route("/", get(index))
+        .merge(protected)
+        .fallback(|| async { ApiError::NotFound })
+        .with_state(state)
+}
+
+async fn health() -> impl IntoResponse {
+    axum::Json(serde_json::json!({
+        "status": "ok",
+        "version": env!("CARGO_PKG_VERSION"),
+    }))
+}
+
+/// The page shell. The dashboard (the UI issue) replaces it; it holds no
+/// data, so it needs no token (it reads `?token=` from its own URL).
+async fn index() -> Html<&'static str> {
+    Html(concat!(
+        "<!doctype html><meta charset=utf-8><title>Tandem</title>",
+        "<h1>Tandem server</h1><p>The dashboard is not built into this binary yet. ",
+        "The API is described at <code>/api/openapi.json</code> (send the token), ",
+        "telemetry streams at <code>/ws/telemetry?token=…</code>.</p>"
+    ))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,103 @@
+//! `GET /api/state`: backend, control state, BAP and damping mode, the
+//! parameters, link health, the loop's statistics and the telemetry fan-out.
+
+use std::sync::atomic::Ordering;
+
+use axum::Json;
+use axum::extract::State;
+use serde::Serialize;
+use tandem_core::control::{ControlMode, LinkStatus};
+use tandem_core::loop_stats::LoopStatsSnapshot;
+use tandem_core::params::{DampingMode, Params};
+
+use super::AppState;
+use super::error::ApiError;
+use crate::backend::BackendKind;
+use crate::realtime::RealtimeReport;
+
+/// The body of `GET /api/state`.
+#[derive(Debug, Serialize)]
+pub struct StateReply {
+    /// `sim` | `go1`.
+    pub backend: BackendKind,
+    /// idle | running | estopped | detached.
+    pub control: ControlMode,
+    /// BAP on.
+    pub bap: bool,
+    /// variable | low | high.
+    pub damping_mode: DampingMode,
+    /// All parameters.
+    pub params: Params,
+    /// The object is off.
+    pub detached: bool,
+    /// Grid time (s) of the newest tick.
+    pub t: f64,
+    /// Link health.
+    pub links: Links,
+    /// Loop statistics.
+    #[serde(rename = "loop")]
+    pub loop_stats: LoopReply,
+    /// Fan-out.
+    pub telemetry: TelemetryReply,
+}
+
+/// Both links.
+#[derive(Debug, Serialize)]
+pub struct Links {
+    /// The robot link.
+    pub robot: LinkStatus,
+    /// The sensor link.
+    pub sensor: LinkStatus,
+}
+
+/// The loop's statistics and real-time set-up.
+#[derive(Debug, Serialize)]
+pub struct LoopReply {
+    /// Period (µs).
+    pub period_us: f64,
+    /// Figures since start.
+    #[serde(flatten)]
+    pub stats: LoopStatsSnapshot,
+    /// SCHED_FIFO and memory locking.
+    pub realtime: RealtimeReport,
+}
+
+/// Fan-out figures.
+#[derive(Debug, Serialize)]
+pub struct TelemetryReply {
+    /// WebSocket clients now.
+    pub clients: usize,
+    /// Messages lagging clients lost, all together.
+    pub lost_messages: u64,
+}
+
+/// The server's state now.
+pub async fn get_state(State(state): State<AppState>) -> Result<Json<StateReply>, ApiError> {
+    let params = *state.params.lock().map_err(|_| ApiError::Unavailable {
+        message: "parameters unavailable",
+    })?;
+    let latest = state.board.latest();
+    let record = latest.unwrap_or_default();
+    Ok(Json(StateReply {
+        backend: state.backend,
+        control: record.control,
+        bap: latest.map_or(params.bap, |r| r.bap),
+        damping_mode: latest.map_or(params.damping_mode, |r| r.damping_mode),
+        params,
+        detached: record.detached,
+        t: record.t,
+        links: Links {
+            robot: record.robot_link,
+            sensor: record.sensor_link,
+        },
+        loop_stats: LoopReply {
+            period_us: state.period_s * 1e6,
+            stats: state.board.stats(),
+            realtime: state.realtime.clone(),
+        },
+        telemetry: TelemetryReply {
+            clients: state.clients.load(Ordering::Relaxed),
+            lost_messages: state.lost_messages.load(Ordering::Relaxed),
+        },
+    }))
+}

@@ -1,0 +1,283 @@
+//! Handler tests through `router(state)` with `tower::ServiceExt::oneshot`,
+//! against a real control thread (sim backend, no real-time).
+
+use axum::Router;
+use axum::body::Body;
+use axum::http::{Request, StatusCode};
+use http_body_util::BodyExt;
+use serde_json::{Value, json};
+use tower::ServiceExt;
+
+use super::*;
+use crate::{Server, ServerConfig};
+
+const TOKEN: &str = "test-token-123";
+
+fn config() -> ServerConfig {
+    let mut c = ServerConfig::default();
+    c.control.realtime_priority = 0;
+    c.control.lock_memory = false;
+    c
+}
+
+fn start() -> (Server, Router) {
+    let server = Server::start(&config(), TOKEN.to_owned()).expect("start");
+    let app = router(server.state());
+    (server, app)
+}
+
+async fn call(
+    app: &Router,
+    method: &str,
+    uri: &str,
+    token: Option<&str>,
+    body: Option<Value>,
+) -> (StatusCode, Value) {
+    let mut req = Request::builder().method(method).uri(uri);
+    if let Some(t) = token {
+        req = req.header("authorization", format!("Bearer {t}"));
+    }
+    let body = body.map_or_else(Body::empty, |b| Body::from(b.to_string()));
+    let resp = app
+        .clone()
+        .oneshot(req.body(body).expect("request"))
+        .await
+        .expect("infallible");
+    let status = resp.status();
+    let bytes = resp.into_body().collect().await.expect("body").to_bytes();
+    let value = serde_json::from_slice(&bytes).unwrap_or(Value::Null);
+    (status, value)
+}
+
+#[tokio::test]
+async fn token_required_everywhere_but_health() {
+    let (server, app) = start();
+    assert_eq!(
+        call(&app, "GET", "/api/health", None, None).await.0,
+        StatusCode::OK
+    );
+    for (method, path) in ROUTES.iter().filter(|(_, p)| *p != "/api/health") {
+        let (status, body) = call(&app, method.as_str(), path, None, None).await;
+        assert_eq!(status, StatusCode::UNAUTHORIZED, "{method} {path}");
+        assert!(body["error"].as_str().is_some_and(|e| e.contains("token")));
+        let (status, _) = call(&app, method.as_str(), path, Some("wrong-token-000"), None).await;
+        assert_eq!(status, StatusCode::UNAUTHORIZED, "{method} {path}");
+    }
+    let (status, _) = call(
+        &app,
+        "GET",
+        &format!("/api/state?token={TOKEN}"),
+        None,
+        None,
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK, "query token");
+    // A bad token changes nothing.
+    let (status, _) = call(
+        &app,
+        "PATCH",
+        "/api/params",
+        Some("nope-nope-nope"),
+        Some(json!({"bap": false})),
+    )
+    .await;
+    assert_eq!(status, StatusCode::UNAUTHORIZED);
+    let (_, params) = call(&app, "GET", "/api/params", Some(TOKEN), None).await;
+    assert_eq!(params["bap"], true);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn patch_round_trip_and_refusals_change_nothing() {
+    let (server, app) = start();
+    let (status, body) = call(
+        &app,
+        "PATCH",
+        "/api/params",
+        Some(TOKEN),
+        Some(json!({"bap": false, "zeta_low": 0.2, "damping_mode": "high"})),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK, "{body}");
+    let (_, params) = call(&app, "GET", "/api/params", Some(TOKEN), None).await;
+    assert_eq!(params, body);
+    assert_eq!(params["bap"], false);
+    assert_eq!(params["zeta_low"], 0.2);
+    let (_, state) = call(&app, "GET", "/api/state", Some(TOKEN), None).await;
+    assert_eq!(state["bap"], false, "the loop has it: {state}");
+    assert_eq!(state["damping_mode"], "high");
+
+    let (status, err) = call(
+        &app,
+        "PATCH",
+        "/api/params",
+        Some(TOKEN),
+        Some(json!({"k1": 5.0, "mass_xy": -1.0})),
+    )
+    .await;
+    assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(err["field"], "mass_xy");
+    assert_eq!(err["rule"], "must be finite and > 0");
+    let (status, err) = call(
+        &app,
+        "PATCH",
+        "/api/params",
+        Some(TOKEN),
+        Some(json!({"k1": 5.0, "mass": 3.0})),
+    )
+    .await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert_eq!(err["field"], "mass");
+    let (status, _) = call(
+        &app,
+        "PATCH",
+        "/api/params",
+        Some(TOKEN),
+        Some(json!({"bap": "yes"})),
+    )
+    .await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    let (_, after) = call(&app, "GET", "/api/params", Some(TOKEN), None).await;
+    assert_eq!(after, params, "nothing applied");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn control_state_machine_over_http() {
+    let (server, app) = start();
+    let post = |path: &'static str| {
+        let app = app.clone();
+        async move { call(&app, "POST", path, Some(TOKEN), None).await }
+    };
+    let (s, b) = post("/api/control/start").await;
+    assert_eq!(
+        (s, b["control"].clone()),
+        (StatusCode::OK, json!("running"))
+    );
+    let (s, b) = post("/api/control/reset").await;
+    assert_eq!(s, StatusCode::CONFLICT);
+    assert!(
+        b["rule"].as_str().is_some_and(|r| r.contains("stop first")),
+        "{b}"
+    );
+    let (s, b) = post("/api/control/estop").await;
+    assert_eq!(
+        (s, b["control"].clone()),
+        (StatusCode::OK, json!("estopped"))
+    );
+    let (s, _) = post("/api/control/start").await;
+    assert_eq!(s, StatusCode::CONFLICT, "latched");
+    let (s, b) = post("/api/control/reset").await;
+    assert_eq!((s, b["control"].clone()), (StatusCode::OK, json!("idle")));
+    let (s, b) = post("/api/control/stop").await;
+    assert_eq!((s, b["control"].clone()), (StatusCode::OK, json!("idle")));
+    let (_, state) = call(&app, "GET", "/api/state", Some(TOKEN), None).await;
+    assert_eq!(state["backend"], "sim");
+    assert_eq!(state["links"]["robot"], "ok");
+    assert!(
+        state["loop"]["ticks"].is_u64() && state["loop"]["lateness"]["p99_us"].is_number(),
+        "{state}"
+    );
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn sim_inputs_are_validated() {
+    let (server, app) = start();
+    let (s, b) = call(
+        &app,
+        "POST",
+        "/api/sim/hand",
+        Some(TOKEN),
+        Some(json!({"fx": 10.0, "tau": 0.5})),
+    )
+    .await;
+    assert_eq!(
+        (s, b["person"].clone()),
+        (StatusCode::OK, json!("operator"))
+    );
+    let (s, b) = call(
+        &app,
+        "POST",
+        "/api/sim/hand",
+        Some(TOKEN),
+        Some(json!({"fx": 1e6})),
+    )
+    .await;
+    assert_eq!(
+        (s, b["field"].clone()),
+        (StatusCode::UNPROCESSABLE_ENTITY, json!("fx"))
+    );
+    let (s, b) = call(
+        &app,
+        "POST",
+        "/api/sim/hand",
+        Some(TOKEN),
+        Some(json!({"fz": 1.0})),
+    )
+    .await;
+    assert_eq!(
+        (s, b["field"].clone()),
+        (StatusCode::BAD_REQUEST, json!("fz"))
+    );
+    let (s, b) = call(
+        &app,
+        "POST",
+        "/api/sim/scenario",
+        Some(TOKEN),
+        Some(json!({"scenario": "arc", "angle_deg": 90.0})),
+    )
+    .await;
+    assert_eq!((s, b["person"].clone()), (StatusCode::OK, json!("arc")));
+    let (s, b) = call(
+        &app,
+        "POST",
+        "/api/sim/scenario",
+        Some(TOKEN),
+        Some(json!({"scenario": "translate", "move_time_s": -1.0})),
+    )
+    .await;
+    assert_eq!(
+        (s, b["field"].clone()),
+        (StatusCode::UNPROCESSABLE_ENTITY, json!("move_time_s"))
+    );
+    let (s, _) = call(
+        &app,
+        "POST",
+        "/api/sim/scenario",
+        Some(TOKEN),
+        Some(json!({"scenario": "spin"})),
+    )
+    .await;
+    assert_eq!(s, StatusCode::BAD_REQUEST);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn openapi_document_lists_exactly_the_routes() {
+    let (server, app) = start();
+    let (s, doc) = call(&app, "GET", "/api/openapi.json", Some(TOKEN), None).await;
+    assert_eq!(s, StatusCode::OK);
+    let mut documented: Vec<(String, String)> = Vec::new();
+    for (path, item) in doc["paths"].as_object().expect("paths") {
+        for method in item.as_object().expect("item").keys() {
+            documented.push((method.to_uppercase(), path.clone()));
+        }
+    }
+    let mut routed: Vec<(String, String)> = ROUTES
+        .iter()
+        .map(|(m, p)| (m.as_str().to_owned(), (*p).to_owned()))
+        .collect();
+    documented.sort();
+    routed.sort();
+    assert_eq!(documented, routed);
+    // Every listed route exists (answers something other than 404).
+    for (method, path) in ROUTES {
+        let (s, _) = call(&app, method.as_str(), path, Some(TOKEN), None).await;
+        assert_ne!(s, StatusCode::NOT_FOUND, "{method} {path}");
+    }
+    let (s, b) = call(&app, "GET", "/api/nothing", Some(TOKEN), None).await;
+    assert_eq!(s, StatusCode::NOT_FOUND);
+    assert!(b["error"].is_string());
+    server.stop().await;
+}

@@ -1,0 +1,98 @@
+//! The seam between the control loop and the world: a [`Backend`] gives the
+//! latest sensor sample (sample-and-hold) and takes the robot command, once
+//! per tick, on the control thread. The sim backend is the default; the
+//! Go1 (UDP) + MIGHTY (serial) hardware backend plugs in here too.
+//!
+//! Rules for an implementation (the control thread is sacred): `read` and
+//! `command` never block, never allocate and never log in steady state;
+//! their only syscalls are link I/O (non-blocking sends, or reads of a
+//! latest-value cell a link thread fills). Work that can block (serial
+//! reads, UDP receive) lives on the backend's own named threads and hands
+//! over through lock-free cells or rings.
+
+pub mod sim;
+
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+use tandem_core::control::{LinkStatus, RobotCommand};
+
+/// Which backend the server runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BackendKind {
+    /// The embedded simulator (DESIGN §7).
+    #[default]
+    Sim,
+    /// The Unitree Go1 over UDP and the MIGHTY cup over serial (DESIGN §4–5).
+    Go1,
+}
+
+impl BackendKind {
+    /// The wire name.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Sim => "sim",
+            Self::Go1 => "go1",
+        }
+    }
+}
+
+/// The time of the tick a backend is asked to serve.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TickTime {
+    /// t_k (s) on the grid since the loop's epoch.
+    pub t_s: f64,
+    /// The dt (s) this tick integrates over (real elapsed, capped).
+    pub dt_s: f64,
+    /// CLOCK_MONOTONIC at wake-up (ns).
+    pub now_ns: u64,
+}
+
+/// The latest sensor sample and the links' health, as of one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensorReading {
+    /// Human wrench u_h in {B} (N, N, N·m), DESIGN §3.
+    pub u_h: [f64; 3],
+    /// Chamber forces f_1..f_4 (N), compression positive.
+    pub f: [f64; 4],
+    /// A new sample arrived since the previous tick (else this one is held).
+    pub fresh: bool,
+    /// The object is off the cup (sim: dropped; MIGHTY: vacuum lost).
+    pub detached: bool,
+    /// The robot's pose [x, y, θ] (m, m, rad) as the backend knows it.
+    pub robot_pose: [f64; 3],
+    /// The sensor link's health.
+    pub sensor_link: LinkStatus,
+    /// The robot link's health.
+    pub robot_link: LinkStatus,
+}
+
+/// Commands zero velocity from any thread, at any time, without locks:
+/// what the panic hook calls when the control thread may be gone. For the
+/// Go1 this is a pre-encoded zero `HighCmd` sent on a cloned socket.
+pub trait EmergencyStop: Send + Sync {
+    /// Sends (or forces) a zero-velocity command now.
+    fn command_zero(&self);
+}
+
+/// A robot + sensor pair driven by the control thread.
+pub trait Backend: Send + 'static {
+    /// Which backend this is.
+    fn kind(&self) -> BackendKind;
+
+    /// The latest sensor sample for the tick at `time`. The sim advances
+    /// its world by `time.dt_s` under the last command here.
+    fn read(&mut self, time: &TickTime) -> SensorReading;
+
+    /// Sends the tick's command (non-blocking).
+    fn command(&mut self, command: &RobotCommand);
+
+    /// `POST /api/control/reset`: clears what the backend can clear (the
+    /// sim resets its world; hardware re-checks its links).
+    fn reset(&mut self);
+
+    /// The handle the panic hook uses.
+    fn emergency_stop(&self) -> Arc<dyn EmergencyStop>;
+}

@@ -1,0 +1,236 @@
+//! `tandem bench loop`: runs the real server (sim backend) in-process for
+//! a while per client count, with that many WebSocket clients reading
+//! full-rate telemetry, and reports the loop's lateness and overruns and
+//! the tick-to-client latency (receive time minus the tick's scheduled
+//! time on the grid, for every record and for the newest of each message).
+
+use std::time::Duration;
+
+use futures_util::StreamExt;
+use serde::{Deserialize, Serialize};
+use tandem_core::loop_stats::{DurationHistogram, DurationSummary, LoopStatsSnapshot};
+use tokio::sync::watch;
+use tokio_tungstenite::tungstenite::Message;
+
+use crate::config::ServerConfig;
+use crate::error::ServerError;
+use crate::realtime::RealtimeReport;
+use crate::{Server, clock, random_token};
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct BenchConfig {
+    /// Seconds per phase.
+    pub seconds: f64,
+    /// One phase per client count.
+    pub clients: Vec<usize>,
+    /// Server settings (listen address and backend are overridden).
+    pub server: ServerConfig,
+}
+
+/// Tick-to-client latency of one phase (all clients together).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct LatencyReport {
+    /// Every record: receive time − its tick's grid time.
+    pub every_record: DurationSummary,
+    /// The newest record of each message.
+    pub newest_record: DurationSummary,
+    /// Records received, all clients.
+    pub records: u64,
+    /// Messages lost by lagging clients.
+    pub lost_messages: u64,
+}
+
+/// One phase's figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct PhaseReport {
+    /// WebSocket clients.
+    pub clients: usize,
+    /// Seconds run.
+    pub seconds: f64,
+    /// What real-time support the loop got.
+    pub realtime: RealtimeReport,
+    /// The loop's statistics over the phase.
+    #[serde(rename = "loop")]
+    pub loop_stats: LoopStatsSnapshot,
+    /// Latency, if there were clients.
+    pub latency: Option<LatencyReport>,
+}
+
+#[derive(Deserialize)]
+struct Rec {
+    seq: u64,
+}
+
+#[derive(Deserialize)]
+struct Msg {
+    #[serde(rename = "type")]
+    kind: String,
+    #[serde(default)]
+    records: Vec<Rec>,
+    #[serde(default)]
+    lost_messages: u64,
+}
+
+struct ClientResult {
+    every: Box<DurationHistogram>,
+    newest: Box<DurationHistogram>,
+    lost: u64,
+}
+
+async fn client(
+    url: String,
+    epoch_ns: u64,
+    period_ns: u64,
+    mut stop: watch::Receiver<bool>,
+) -> Option<ClientResult> {
+    let (mut ws, _) = tokio_tungstenite::connect_async(url.as_str()).await.ok()?;
+    let mut result = ClientResult {
+        every: Box::default(),
+        newest: Box::default(),
+        lost: 0,
+    };
+    loop {
+        tokio::select! {
+            _ = stop.changed() => break,
+            msg = ws.next() => {
+                let Some(Ok(Message::Text(text))) = msg else { break };
+                let now = clock::now_ns();
+                let Ok(m) = serde_json::from_str::<Msg>(text.as_str()) else { continue };
+                match m.kind.as_str() {
+                    "telemetry" => {
+                        for r in &m.records {
+                            result.every.record(now.saturating_sub(epoch_ns + r.seq * period_ns));
+                        }
+                        if let Some(r) = m.records.last() {
+                            result.newest.record(now.saturating_sub(epoch_ns + r.seq * period_ns));
+                        }
+                    }
+                    "lagged" => result.lost += m.lost_messages,
+                    _ => {}
+                }
+            }
+        }
+    }
+    let _ = ws.close(None).await;
+    Some(result)
+}
+
+async fn phase(config: &BenchConfig, clients: usize) -> Result<PhaseReport, ServerError> {
+    let token = random_token()?;
+    let server = Server::start(&config.server, token.clone())?;
+    let epoch_ns = server.epoch_ns();
+    let state = server.state();
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+        .await
+        .map_err(ServerError::io("binding the bench listener"))?;
+    let addr = listener
+        .local_addr()
+        .map_err(ServerError::io("reading the bench address"))?;
+    let (stop_server, server_stopped) = tokio::sync::oneshot::channel::<()>();
+    let serving = tokio::spawn(server.serve(listener, async {
+        let _ = server_stopped.await;
+    }));
+    let (stop_tx, stop_rx) = watch::channel(false);
+    let url = format!("ws://{addr}/ws/telemetry?token={token}");
+    let period_ns = config.server.control.period_ns;
+    let tasks: Vec<_> = (0..clients)
+        .map(|_| tokio::spawn(client(url.clone(), epoch_ns, period_ns, stop_rx.clone())))
+        .collect();
+    tokio::time::sleep(Duration::from_secs_f64(config.seconds)).await;
+    let _ = stop_tx.send(true);
+    let mut every = Box::<DurationHistogram>::default();
+    let mut newest = Box::<DurationHistogram>::default();
+    let mut lost = 0;
+    for t in tasks {
+        if let Ok(Some(r)) = t.await {
+            every.merge(&r.every);
+            newest.merge(&r.newest);
+            lost += r.lost;
+        }
+    }
+    let _ = stop_server.send(());
+    let report = serving.await.map_err(|e| ServerError::Io {
+        context: "joining the bench server",
+        source: std::io::Error::other(e.to_string()),
+    })??;
+    Ok(PhaseReport {
+        clients,
+        seconds: config.seconds,
+        realtime: state.realtime.clone(),
+        loop_stats: report.stats,
+        latency: (clients > 0).then(|| LatencyReport {
+            every_record: every.summary(),
+            newest_record: newest.summary(),
+            records: every.count(),
+            lost_messages: lost,
+        }),
+    })
+}
+
+/// Runs every phase in turn.
+///
+/// # Errors
+/// The server could not start.
+pub async fn bench_loop(config: &BenchConfig) -> Result<Vec<PhaseReport>, ServerError> {
+    let mut out = Vec::with_capacity(config.clients.len());
+    for &n in &config.clients {
+        out.push(phase(config, n).await?);
+    }
+    Ok(out)
+}
+
+/// The phases as a text table.
+#[must_use]
+pub fn format_table(reports: &[PhaseReport]) -> String {
+    let mut s = String::new();
+    if let Some(first) = reports.first() {
+        let rt = &first.realtime;
+        s += &format!(
+            "real-time: SCHED_FIFO {}, memory {}\n",
+            rt.fifo_priority.map_or_else(
+                || "not granted".to_owned(),
+                |p| format!("priority {p} granted")
+            ),
+            if rt.memory_locked {
+                "locked"
+            } else {
+                "not locked"
+            },
+        );
+    }
+    s += "clients  seconds  ticks    overruns  lateness µs p50 / p99 / p99.9 / max      period µs p50 / p99.9 / max       tick→client ms (every record) p50 / p99 / max   (newest) p50 / p99   lost msgs\n";
+    for r in reports {
+        let l = &r.loop_stats.lateness;
+        let p = &r.loop_stats.period;
+        let lat = r.latency.map_or_else(
+            || "-".to_owned(),
+            |x| {
+                format!(
+                    "{:.2} / {:.2} / {:.2}   {:.2} / {:.2}   {}",
+                    x.every_record.p50_us / 1e3,
+                    x.every_record.p99_us / 1e3,
+                    x.every_record.max_us / 1e3,
+                    x.newest_record.p50_us / 1e3,
+                    x.newest_record.p99_us / 1e3,
+                    x.lost_messages
+                )
+            },
+        );
+        s += &format!(
+            "{:<8} {:<8.0} {:<8} {:<9} {:.1} / {:.1} / {:.1} / {:.1}    {:.1} / {:.1} / {:.1}    {lat}\n",
+            r.clients,
+            r.seconds,
+            r.loop_stats.ticks,
+            r.loop_stats.overruns,
+            l.p50_us,
+            l.p99_us,
+            l.p999_us,
+            l.max_us,
+            p.p50_us,
+            p.p999_us,
+            p.max_us,
+        );
+    }
+    s
+}

@@ -1,0 +1,436 @@
+//! Server configuration: the `tandem.toml` file (every key optional,
+//! unknown keys refused), laid over defaults and validated into
+//! [`ServerConfig`] at start-up. Command-line flags override the file.
+
+use std::net::SocketAddr;
+use std::path::Path;
+
+use serde::Deserialize;
+use tandem_core::control::{StopRamp, SupervisorConfig};
+use tandem_core::params::{ParamError, Params, ParamsPatch};
+use thiserror::Error;
+
+use crate::backend::BackendKind;
+use crate::backend::sim::SimConfig;
+
+/// Why a configuration was refused.
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("reading {path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not TOML, an unknown key, or a wrong type.
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// What the parser said (it names the key and line).
+        message: String,
+    },
+    /// A value that breaks its rule.
+    #[error("invalid configuration `{field}`: {rule}")]
+    Invalid {
+        /// The key, with its table (`control.period_us`).
+        field: String,
+        /// The rule.
+        rule: &'static str,
+    },
+}
+
+/// The file as written.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ConfigFile {
+    /// `[server]`.
+    pub server: ServerSection,
+    /// `[control]`.
+    pub control: ControlSection,
+    /// `[telemetry]`.
+    pub telemetry: TelemetrySection,
+    /// `[sim]`.
+    pub sim: SimSection,
+    /// `[params]`: DESIGN §6 names over the paper's defaults.
+    pub params: ParamsPatch,
+}
+
+/// `[server]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ServerSection {
+    /// Listen address (default 127.0.0.1:8080).
+    pub listen: Option<String>,
+    /// `sim` (default) or `go1`.
+    pub backend: Option<BackendKind>,
+    /// API token (default random; `TANDEM_TOKEN` and `--token` win).
+    pub token: Option<String>,
+}
+
+/// `[control]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControlSection {
+    /// Control period (µs).
+    pub period_us: u64,
+    /// Spin before each deadline (µs).
+    pub spin_us: u64,
+    /// SCHED_FIFO priority 1–99; 0 disables.
+    pub realtime_priority: u8,
+    /// Lock the process's memory.
+    pub lock_memory: bool,
+    /// Cap on a late tick's dt (ms).
+    pub max_dt_ms: f64,
+    /// Stop ramp deceleration on x, y (m/s²).
+    pub stop_decel_xy_m_per_s2: f64,
+    /// Stop ramp deceleration in yaw (rad/s²).
+    pub stop_decel_yaw_rad_per_s2: f64,
+}
+
+impl Default for ControlSection {
+    fn default() -> Self {
+        let ramp = StopRamp::default();
+        Self {
+            period_us: 2000,
+            spin_us: 200,
+            realtime_priority: 80,
+            lock_memory: true,
+            max_dt_ms: 50.0,
+            stop_decel_xy_m_per_s2: ramp.decel_xy_m_per_s2,
+            stop_decel_yaw_rad_per_s2: ramp.decel_yaw_rad_per_s2,
+        }
+    }
+}
+
+/// `[telemetry]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TelemetrySection {
+    /// The pump flushes every this many ms (1–20).
+    pub flush_ms: u64,
+    /// Ring between the loop and the pump (ticks).
+    pub ring_ticks: usize,
+    /// Messages a client may fall behind before it loses the oldest.
+    pub client_backlog_messages: usize,
+    /// Most WebSocket clients at once.
+    pub max_clients: usize,
+}
+
+impl Default for TelemetrySection {
+    fn default() -> Self {
+        Self {
+            flush_ms: 4,
+            ring_ticks: 16_384,
+            client_backlog_messages: 1024,
+            max_clients: 256,
+        }
+    }
+}
+
+/// `[sim]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSection {
+    /// The operator's hand falls back to zero after this long (ms).
+    pub hand_timeout_ms: u64,
+}
+
+impl Default for SimSection {
+    fn default() -> Self {
+        Self {
+            hand_timeout_ms: 200,
+        }
+    }
+}
+
+/// Validated settings of the control loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlConfig {
+    /// Period (ns).
+    pub period_ns: u64,
+    /// Spin (ns).
+    pub spin_ns: u64,
+    /// dt cap (ns).
+    pub max_dt_ns: u64,
+    /// SCHED_FIFO priority (0: off).
+    pub realtime_priority: u8,
+    /// mlockall.
+    pub lock_memory: bool,
+    /// Supervisor settings.
+    pub supervisor: SupervisorConfig,
+}
+
+/// Validated telemetry settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TelemetryConfig {
+    /// Flush period (ns).
+    pub flush_ns: u64,
+    /// Ring length (ticks).
+    pub ring_ticks: usize,
+    /// Per-client backlog (messages).
+    pub client_backlog_messages: usize,
+    /// Client limit.
+    pub max_clients: usize,
+}
+
+/// Everything the server needs, validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ServerConfig {
+    /// Where to listen.
+    pub listen: SocketAddr,
+    /// Which backend.
+    pub backend: BackendKind,
+    /// The token from the file, if any (flags and env decide the rest).
+    pub token: Option<String>,
+    /// Control loop.
+    pub control: ControlConfig,
+    /// Telemetry.
+    pub telemetry: TelemetryConfig,
+    /// Sim.
+    pub sim: SimConfig,
+    /// Parameters at start.
+    pub params: Params,
+}
+
+/// The default listen address.
+pub const DEFAULT_LISTEN: &str = "127.0.0.1:8080";
+
+fn invalid(field: &str, rule: &'static str) -> ConfigError {
+    ConfigError::Invalid {
+        field: field.to_owned(),
+        rule,
+    }
+}
+
+impl Default for ServerConfig {
+    fn default() -> Self {
+        #[allow(clippy::expect_used)]
+        ConfigFile::default()
+            .validate()
+            .expect("the defaults are valid")
+    }
+}
+
+impl ConfigFile {
+    /// Parses TOML text (`path` names it in errors).
+    ///
+    /// # Errors
+    /// [`ConfigError::Parse`] naming the key.
+    pub fn parse(text: &str, path: &str) -> Result<Self, ConfigError> {
+        toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Reads and parses a file.
+    ///
+    /// # Errors
+    /// Unreadable or unparsable.
+    pub fn read(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// Checks every rule and builds the domain types.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] naming the first key that breaks its rule.
+    pub fn validate(&self) -> Result<ServerConfig, ConfigError> {
+        let listen_text = self.server.listen.as_deref().unwrap_or(DEFAULT_LISTEN);
+        let listen = listen_text
+            .parse()
+            .map_err(|_| invalid("server.listen", "must be an IP address and port"))?;
+        if let Some(t) = &self.server.token {
+            check_token(t).map_err(|rule| invalid("server.token", rule))?;
+        }
+        let c = &self.control;
+        if !(500..=100_000).contains(&c.period_us) {
+            return Err(invalid("control.period_us", "must be within 500..=100000"));
+        }
+        if c.spin_us >= c.period_us {
+            return Err(invalid("control.spin_us", "must be < control.period_us"));
+        }
+        if c.realtime_priority > 99 {
+            return Err(invalid(
+                "control.realtime_priority",
+                "must be within 0..=99",
+            ));
+        }
+        let period_ms = c.period_us as f64 / 1000.0;
+        if !(c.max_dt_ms.is_finite() && c.max_dt_ms >= period_ms && c.max_dt_ms <= 1000.0) {
+            return Err(invalid(
+                "control.max_dt_ms",
+                "must be finite, ≥ the period and ≤ 1000",
+            ));
+        }
+        for (field, v) in [
+            ("control.stop_decel_xy_m_per_s2", c.stop_decel_xy_m_per_s2),
+            (
+                "control.stop_decel_yaw_rad_per_s2",
+                c.stop_decel_yaw_rad_per_s2,
+            ),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(field, "must be finite and > 0"));
+            }
+        }
+        let t = &self.telemetry;
+        if !(1..=20).contains(&t.flush_ms) {
+            return Err(invalid("telemetry.flush_ms", "must be within 1..=20"));
+        }
+        if !(64..=1_048_576).contains(&t.ring_ticks) {
+            return Err(invalid(
+                "telemetry.ring_ticks",
+                "must be within 64..=1048576",
+            ));
+        }
+        if !(1..=65_536).contains(&t.client_backlog_messages) {
+            return Err(invalid(
+                "telemetry.client_backlog_messages",
+                "must be within 1..=65536",
+            ));
+        }
+        if !(1..=10_000).contains(&t.max_clients) {
+            return Err(invalid("telemetry.max_clients", "must be within 1..=10000"));
+        }
+        if !(1..=60_000).contains(&self.sim.hand_timeout_ms) {
+            return Err(invalid("sim.hand_timeout_ms", "must be within 1..=60000"));
+        }
+        let mut params = Params::default();
+        params
+            .apply(&self.params)
+            .map_err(|ParamError { field, rule }| invalid(&format!("params.{field}"), rule))?;
+        Ok(ServerConfig {
+            listen,
+            backend: self.server.backend.unwrap_or_default(),
+            token: self.server.token.clone(),
+            control: ControlConfig {
+                period_ns: c.period_us * 1000,
+                spin_ns: c.spin_us * 1000,
+                max_dt_ns: (c.max_dt_ms * 1e6) as u64,
+                realtime_priority: c.realtime_priority,
+                lock_memory: c.lock_memory,
+                supervisor: SupervisorConfig {
+                    stop_ramp: StopRamp {
+                        decel_xy_m_per_s2: c.stop_decel_xy_m_per_s2,
+                        decel_yaw_rad_per_s2: c.stop_decel_yaw_rad_per_s2,
+                    },
+                },
+            },
+            telemetry: TelemetryConfig {
+                flush_ns: t.flush_ms * 1_000_000,
+                ring_ticks: t.ring_ticks,
+                client_backlog_messages: t.client_backlog_messages,
+                max_clients: t.max_clients,
+            },
+            sim: SimConfig {
+                hand_timeout_s: self.sim.hand_timeout_ms as f64 / 1000.0,
+            },
+            params,
+        })
+    }
+}
+
+/// A token must be 8–256 visible ASCII characters (it travels in a URL).
+///
+/// # Errors
+/// The rule it breaks.
+pub fn check_token(token: &str) -> Result<(), &'static str> {
+    let ok_len = (8..=256).contains(&token.len());
+    let ok_chars = token
+        .bytes()
+        .all(|b| b.is_ascii_alphanumeric() || b"-._~".contains(&b));
+    if ok_len && ok_chars {
+        Ok(())
+    } else {
+        Err("must be 8–256 characters of A–Z, a–z, 0–9, '-', '.', '_', '~'")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_example_file_is_valid_and_the_defaults() {
+        let text = include_str!("../../tandem.toml");
+        let file = ConfigFile::parse(text, "tandem.toml").expect("parses");
+        assert_eq!(file.validate().expect("valid"), ServerConfig::default());
+        let d = ServerConfig::default();
+        assert_eq!(d.listen.to_string(), DEFAULT_LISTEN);
+        assert_eq!(d.backend, BackendKind::Sim);
+        assert_eq!(d.control.period_ns, 2_000_000);
+        assert_eq!(d.params, Params::default());
+    }
+
+    #[test]
+    fn unknown_keys_are_errors_naming_the_key() {
+        for text in [
+            "[control]\nperiod = 2",
+            "[params]\nmass = 3",
+            "colour = 1",
+            "[sim]\nx=1",
+        ] {
+            let e = ConfigFile::parse(text, "t.toml").expect_err(text);
+            let msg = e.to_string();
+            assert!(msg.contains("unknown field"), "{msg}");
+        }
+    }
+
+    #[test]
+    fn rules_name_the_field() {
+        let cases = [
+            ("[control]\nperiod_us = 10", "control.period_us"),
+            ("[control]\nspin_us = 5000", "control.spin_us"),
+            ("[control]\nmax_dt_ms = 1.0", "control.max_dt_ms"),
+            (
+                "[control]\nstop_decel_xy_m_per_s2 = -1.0",
+                "control.stop_decel_xy_m_per_s2",
+            ),
+            ("[telemetry]\nflush_ms = 50", "telemetry.flush_ms"),
+            ("[server]\nlisten = \"nowhere\"", "server.listen"),
+            ("[server]\ntoken = \"a b\"", "server.token"),
+            ("[params]\nmass_xy = -1.0", "params.mass_xy"),
+            ("[params]\nzeta_low = 5.0", "params.zeta_low"),
+        ];
+        for (text, field) in cases {
+            let e = ConfigFile::parse(text, "t.toml")
+                .expect("parses")
+                .validate()
+                .expect_err(text);
+            assert!(
+                matches!(&e, ConfigError::Invalid { field: f, .. } if f == field),
+                "{text}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn params_and_backend_from_the_file() {
+        let c = ConfigFile::parse(
+            "[server]\nbackend = \"go1\"\n[params]\nbap = false\ndamping_mode = \"high\"",
+            "t",
+        )
+        .expect("parses")
+        .validate()
+        .expect("valid");
+        assert_eq!(c.backend, BackendKind::Go1);
+        assert!(!c.params.bap);
+    }
+
+    #[test]
+    fn tokens() {
+        assert!(check_token("abcdefgh").is_ok());
+        assert!(check_token("short").is_err());
+        assert!(check_token("has space in it").is_err());
+        assert!(check_token("quote\"quote").is_err());
+    }
+}

@@ -1,0 +1,236 @@
+//! The control thread: a named OS thread ticking on the absolute 2 ms
+//! grid. Per tick, in order: wait for the deadline (sleep, then spin), plan
+//! the tick (skip missed periods, real dt), apply queued commands, read
+//! the backend, run the supervisor, send the command, push one telemetry
+//! record, count the statistics. In steady state it never allocates,
+//! locks, logs, or makes a syscall other than the sleep and link I/O.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::thread::JoinHandle;
+
+use rtrb::{Consumer, Producer};
+use tandem_core::control::{
+    ControlRequest, RobotCommand, Supervisor, SupervisorConfig, SupervisorInput, TickSchedule,
+};
+use tandem_core::loop_stats::{LoopStats, LoopStatsSnapshot};
+use tandem_core::params::Params;
+use tandem_core::telemetry::{RecordContext, TelemetryRecord};
+
+use super::inbox::ControlCommand;
+use crate::backend::{Backend, TickTime};
+use crate::clock;
+use crate::realtime::{RealtimeReport, make_current_thread_realtime};
+use crate::safety::{self, CONTROL_THREAD_NAME};
+
+/// Zero-velocity ticks sent on shutdown (SIGINT/SIGTERM) before the loop
+/// ends, and after a panic before the hook lets the process die.
+pub const SHUTDOWN_ZERO_TICKS: u64 = 10;
+
+/// The loop publishes its statistics every this many ticks (0.25 s).
+const STATS_EVERY_TICKS: u64 = 125;
+
+/// Commands applied per tick at most (the rest wait for the next one).
+const COMMANDS_PER_TICK: usize = 16;
+
+/// Timing and set-up of the loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlThreadConfig {
+    /// The grid period (ns): 2 ms.
+    pub period_ns: u64,
+    /// Spin this long before each deadline (ns).
+    pub spin_ns: u64,
+    /// Cap on a late tick's dt (ns).
+    pub max_dt_ns: u64,
+    /// SCHED_FIFO priority (0: none).
+    pub realtime_priority: u8,
+    /// mlockall.
+    pub lock_memory: bool,
+    /// Parameters at start.
+    pub params: Params,
+    /// Stop ramp etc.
+    pub supervisor: SupervisorConfig,
+}
+
+/// The rings and flags the loop talks through.
+#[derive(Debug)]
+pub struct ControlLinks {
+    /// Operator commands in.
+    pub commands: Consumer<ControlCommand>,
+    /// One record per tick out.
+    pub records: Producer<TelemetryRecord>,
+    /// Statistics snapshots out.
+    pub stats: Producer<LoopStatsSnapshot>,
+    /// Set to end the loop (after [`SHUTDOWN_ZERO_TICKS`] zero ticks).
+    pub shutdown: Arc<AtomicBool>,
+    /// E-stop requests: the loop e-stops whenever this counter moves. It
+    /// bypasses the command ring, so a full ring cannot delay an e-stop.
+    pub estop: Arc<AtomicU64>,
+}
+
+/// What the loop hands back when it ends.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoopReport {
+    /// Final statistics.
+    pub stats: LoopStatsSnapshot,
+    /// Zero ticks sent at the end.
+    pub zero_ticks: u64,
+}
+
+/// A running control thread.
+#[derive(Debug)]
+pub struct ControlThread {
+    /// Join to get the final report.
+    pub join: JoinHandle<LoopReport>,
+    /// CLOCK_MONOTONIC (ns) of grid point 0 (t = 0).
+    pub epoch_ns: u64,
+    /// What real-time support the thread got.
+    pub realtime: RealtimeReport,
+}
+
+/// Spawns the control thread around `backend`, and waits until it has set
+/// itself up (real-time, memory) and fixed its epoch.
+///
+/// # Errors
+/// The thread could not be spawned, or died during set-up.
+pub fn spawn<B: Backend>(
+    backend: B,
+    config: ControlThreadConfig,
+    links: ControlLinks,
+) -> std::io::Result<ControlThread> {
+    let supervisor = Supervisor::new(config.params, config.supervisor)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
+    let stats = Box::<LoopStats>::default();
+    let (ready_tx, ready_rx) = std::sync::mpsc::sync_channel(1);
+    let join = std::thread::Builder::new()
+        .name(CONTROL_THREAD_NAME.to_owned())
+        .stack_size(2 * 1024 * 1024)
+        .spawn(move || {
+            let realtime =
+                make_current_thread_realtime(config.realtime_priority, config.lock_memory);
+            // Start on a whole period from now so set-up costs no overrun.
+            let epoch_ns = clock::now_ns() + config.period_ns;
+            let _ = ready_tx.send((epoch_ns, realtime));
+            safety::loop_running(true);
+            let report = run_loop(backend, supervisor, stats, config, links, epoch_ns);
+            safety::loop_running(false);
+            report
+        })?;
+    let (epoch_ns, realtime) = ready_rx
+        .recv()
+        .map_err(|_| std::io::Error::other("control thread died during set-up"))?;
+    Ok(ControlThread {
+        join,
+        epoch_ns,
+        realtime,
+    })
+}
+
+#[allow(clippy::needless_pass_by_value)] // the loop owns its inputs
+fn run_loop<B: Backend>(
+    mut backend: B,
+    mut supervisor: Supervisor,
+    mut stats: Box<LoopStats>,
+    config: ControlThreadConfig,
+    mut links: ControlLinks,
+    epoch_ns: u64,
+) -> LoopReport {
+    let mut schedule = TickSchedule::new(epoch_ns, config.period_ns, config.max_dt_ns);
+    let period_s = config.period_ns as f64 * 1e-9;
+    let mut cmd_seq = 0;
+    let mut zero_ticks = 0;
+    let mut since_stats = 0;
+    let mut estops_seen = links.estop.load(Ordering::Relaxed);
+    loop {
+        clock::wait_until(schedule.next_deadline_ns(), config.spin_ns);
+        let wake_ns = clock::now_ns();
+        let plan = schedule.on_wake(wake_ns);
+        let estops = links.estop.load(Ordering::Relaxed);
+        if estops != estops_seen {
+            estops_seen = estops;
+            let _ = supervisor.request(ControlRequest::Estop);
+        }
+        for _ in 0..COMMANDS_PER_TICK {
+            let Ok(cmd) = links.commands.pop() else { break };
+            cmd_seq = cmd.seq();
+            match cmd {
+                ControlCommand::Request { request, .. } => {
+                    if supervisor.request(request).is_ok() && request == ControlRequest::Reset {
+                        backend.reset();
+                    }
+                }
+                ControlCommand::Params { params, .. } => {
+                    // Validated by the API; an invalid set is refused whole.
+                    let _ = supervisor.set_params(params);
+                }
+            }
+        }
+        let panicked = safety::panicked();
+        let stopping = panicked || links.shutdown.load(Ordering::Relaxed);
+        if stopping {
+            let _ = supervisor.request(ControlRequest::Estop);
+        }
+        let dt_s = plan.dt_ns as f64 * 1e-9;
+        let time = TickTime {
+            t_s: plan.index as f64 * period_s,
+            dt_s,
+            now_ns: wake_ns,
+        };
+        let reading = backend.read(&time);
+        let out = supervisor.tick(&SupervisorInput {
+            u_h: reading.u_h,
+            f: reading.f,
+            dt_s,
+            detached: reading.detached,
+            sensor_link: reading.sensor_link,
+            robot_link: reading.robot_link,
+        });
+        let command = if stopping {
+            RobotCommand::STOP
+        } else {
+            out.command
+        };
+        backend.command(&command);
+        let record = TelemetryRecord::new(
+            &out,
+            supervisor.params(),
+            &RecordContext {
+                seq: plan.index,
+                period_s,
+                robot_pose: reading.robot_pose,
+                robot_link: reading.robot_link,
+                sensor_link: reading.sensor_link,
+                sample_fresh: reading.fresh,
+                cmd_seq,
+            },
+        );
+        if links.records.push(record).is_err() {
+            stats.telemetry_dropped += 1;
+        }
+        if plan.dt_capped {
+            stats.dt_capped += 1;
+        }
+        let work_ns = clock::now_ns().saturating_sub(wake_ns);
+        stats.record_tick(plan.lateness_ns, plan.period_ns, work_ns, plan.skipped);
+        since_stats += 1;
+        if since_stats >= STATS_EVERY_TICKS {
+            since_stats = 0;
+            let _ = links.stats.push(stats.snapshot());
+        }
+        if stopping {
+            zero_ticks += 1;
+            if panicked {
+                // Keep commanding zero until the panic hook ends the process.
+                safety::count_zero_tick_after_panic();
+            } else if zero_ticks >= SHUTDOWN_ZERO_TICKS {
+                break;
+            }
+        }
+    }
+    let snapshot = stats.snapshot();
+    let _ = links.stats.push(snapshot);
+    LoopReport {
+        stats: snapshot,
+        zero_ticks,
+    }
+}

@@ -1,0 +1,37 @@
+//! Why the server could not start or run.
+
+use thiserror::Error;
+
+use crate::config::ConfigError;
+
+/// A server failure (start-up or I/O); handled once, by the binary.
+#[derive(Debug, Error)]
+pub enum ServerError {
+    /// A refused configuration.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The backend cannot run in this build.
+    #[error("backend `{backend}` is not available: {reason}")]
+    BackendUnavailable {
+        /// Its name.
+        backend: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
+    /// An OS call failed.
+    #[error("{context}: {source}")]
+    Io {
+        /// What was being done.
+        context: &'static str,
+        /// The error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl ServerError {
+    /// Wraps an I/O error with what was being done.
+    pub fn io(context: &'static str) -> impl FnOnce(std::io::Error) -> Self {
+        move |source| Self::Io { context, source }
+    }
+}

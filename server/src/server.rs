@@ -1,0 +1,225 @@
+//! Assembling and running the server: the control thread around a
+//! backend, the telemetry pump, the HTTP API, and the orderly shutdown
+//! (zero velocity for at least 10 ticks, then exit).
+
+use std::future::Future;
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use rtrb::RingBuffer;
+use tokio::sync::broadcast;
+
+use crate::api::{AppState, Shared, router};
+use crate::backend::sim::{SimBackend, SimHandle};
+use crate::backend::{Backend, BackendKind};
+use crate::config::ServerConfig;
+use crate::control::{self, ControlInbox, ControlLinks, ControlThreadConfig, LoopReport};
+use crate::error::ServerError;
+use crate::safety;
+use crate::telemetry::{PumpConfig, StatusBoard, spawn_pump};
+
+/// The pump wakes this long after each control deadline.
+const PUMP_OFFSET_NS: u64 = 300_000;
+
+/// Stats snapshots the ring between loop and pump holds.
+const STATS_RING: usize = 64;
+
+/// A started server: control thread and pump running, no HTTP yet.
+#[derive(Debug)]
+pub struct Server {
+    state: AppState,
+    control: JoinHandle<LoopReport>,
+    pump: JoinHandle<()>,
+    shutdown: Arc<AtomicBool>,
+    epoch_ns: u64,
+}
+
+impl Server {
+    /// Starts the control thread (with the configured backend) and the
+    /// telemetry pump. Call inside a tokio runtime.
+    ///
+    /// # Errors
+    /// The backend is unavailable or a thread could not be started.
+    pub fn start(config: &ServerConfig, token: String) -> Result<Self, ServerError> {
+        match config.backend {
+            BackendKind::Sim => {
+                let (backend, handle) = SimBackend::new(config.sim);
+                Self::start_with(backend, Some(handle), config, token)
+            }
+            BackendKind::Go1 => Err(ServerError::BackendUnavailable {
+                backend: "go1",
+                reason: "the Go1 UDP + MIGHTY serial links come with the hardware-link issue; use --backend sim",
+            }),
+        }
+    }
+
+    /// Starts around any backend (the seam for the hardware backend).
+    ///
+    /// # Errors
+    /// A thread could not be started.
+    pub fn start_with<B: Backend>(
+        backend: B,
+        sim: Option<SimHandle>,
+        config: &ServerConfig,
+        token: String,
+    ) -> Result<Self, ServerError> {
+        safety::register(backend.emergency_stop());
+        let kind = backend.kind();
+        let (inbox, commands) = ControlInbox::new();
+        let (records_tx, records_rx) = RingBuffer::new(config.telemetry.ring_ticks);
+        let (stats_tx, stats_rx) = RingBuffer::new(STATS_RING);
+        let shutdown = Arc::new(AtomicBool::new(false));
+        let estop = Arc::new(AtomicU64::new(0));
+        let c = &config.control;
+        let thread = control::spawn(
+            backend,
+            ControlThreadConfig {
+                period_ns: c.period_ns,
+                spin_ns: c.spin_ns,
+                max_dt_ns: c.max_dt_ns,
+                realtime_priority: c.realtime_priority,
+                lock_memory: c.lock_memory,
+                params: config.params,
+                supervisor: c.supervisor,
+            },
+            ControlLinks {
+                commands,
+                records: records_tx,
+                stats: stats_tx,
+                shutdown: shutdown.clone(),
+                estop: estop.clone(),
+            },
+        )
+        .map_err(ServerError::io("starting the control thread"))?;
+        if let Some(w) = &thread.realtime.warning {
+            tracing::warn!("{w}");
+        }
+        let board = Arc::new(StatusBoard::default());
+        let (tx, _) = broadcast::channel(config.telemetry.client_backlog_messages);
+        let weak = tx.downgrade();
+        let pump = spawn_pump(
+            records_rx,
+            stats_rx,
+            board.clone(),
+            tx,
+            PumpConfig {
+                flush_ns: config.telemetry.flush_ns,
+                offset_ns: PUMP_OFFSET_NS,
+                epoch_ns: thread.epoch_ns,
+            },
+        )
+        .map_err(ServerError::io("starting the telemetry pump"))?;
+        let state = Arc::new(Shared {
+            token,
+            backend: kind,
+            params: Mutex::new(config.params),
+            inbox,
+            estop,
+            sim,
+            board,
+            telemetry: weak,
+            clients: AtomicUsize::new(0),
+            max_clients: config.telemetry.max_clients,
+            lost_messages: AtomicU64::new(0),
+            period_s: c.period_ns as f64 * 1e-9,
+            realtime: thread.realtime.clone(),
+        });
+        Ok(Self {
+            state,
+            control: thread.join,
+            pump,
+            shutdown,
+            epoch_ns: thread.epoch_ns,
+        })
+    }
+
+    /// The handlers' state (for [`router`] and tests).
+    #[must_use]
+    pub fn state(&self) -> AppState {
+        self.state.clone()
+    }
+
+    /// CLOCK_MONOTONIC (ns) of t = 0 of the telemetry.
+    #[must_use]
+    pub fn epoch_ns(&self) -> u64 {
+        self.epoch_ns
+    }
+
+    /// Serves HTTP on `listener` until `shutdown` resolves, then stops.
+    ///
+    /// # Errors
+    /// Never at present (HTTP errors end the serve task and are logged).
+    pub async fn serve(
+        self,
+        listener: tokio::net::TcpListener,
+        shutdown: impl Future<Output = ()> + Send + 'static,
+    ) -> Result<LoopReport, ServerError> {
+        let app = router(self.state.clone());
+        let (stop_http, http_stopped) = tokio::sync::oneshot::channel::<()>();
+        let http = tokio::spawn(async move {
+            let graceful = async {
+                let _ = http_stopped.await;
+            };
+            if let Err(e) = axum::serve(listener, app)
+                .with_graceful_shutdown(graceful)
+                .await
+            {
+                tracing::error!("HTTP server: {e}");
+            }
+        });
+        shutdown.await;
+        tracing::info!("shutting down: commanding zero velocity");
+        let report = self.stop().await;
+        let _ = stop_http.send(());
+        let _ = tokio::time::timeout(Duration::from_secs(2), http).await;
+        Ok(report)
+    }
+
+    /// Ends the loop (at least 10 zero-velocity ticks), drains telemetry,
+    /// lets WebSocket clients close, and returns the loop's report.
+    pub async fn stop(self) -> LoopReport {
+        self.shutdown.store(true, Ordering::SeqCst);
+        let control = self.control;
+        let report = tokio::task::spawn_blocking(move || control.join())
+            .await
+            .ok()
+            .and_then(Result::ok)
+            .unwrap_or_default();
+        let pump = self.pump;
+        let _ = tokio::task::spawn_blocking(move || pump.join()).await;
+        let wait_clients = async {
+            while self.state.clients.load(Ordering::Relaxed) > 0 {
+                tokio::time::sleep(Duration::from_millis(5)).await;
+            }
+        };
+        let _ = tokio::time::timeout(Duration::from_secs(1), wait_clients).await;
+        report
+    }
+}
+
+/// The dashboard URL for a bound address (an unspecified address shows as
+/// loopback, where the browser on this machine finds it).
+#[must_use]
+pub fn dashboard_url(addr: SocketAddr, token: &str) -> String {
+    let mut shown = addr;
+    if shown.ip().is_unspecified() {
+        shown.set_ip(std::net::Ipv4Addr::LOCALHOST.into());
+    }
+    format!("http://{shown}/?token={token}")
+}
+
+/// A fresh random token: 128 bits as 32 hex digits.
+///
+/// # Errors
+/// The OS random source failed.
+pub fn random_token() -> Result<String, ServerError> {
+    let mut bytes = [0u8; 16];
+    getrandom::fill(&mut bytes).map_err(|e| ServerError::Io {
+        context: "reading the OS random source",
+        source: std::io::Error::other(e.to_string()),
+    })?;
+    Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
+}

@@ -1,0 +1,110 @@
+//! The telemetry pump: a named helper thread that wakes on a steady grid
+//! just after the control ticks, drains the record ring, cuts the records
+//! into messages of consecutive ticks (≤ 20 ms each), serialises each once
+//! and broadcasts it. A bounded broadcast channel: a lagging client loses
+//! old messages (and is told), nobody waits, the loop never notices.
+
+use std::sync::Arc;
+use std::thread::JoinHandle;
+
+use axum::extract::ws::Utf8Bytes;
+use rtrb::Consumer;
+use serde::Serialize;
+use tandem_core::loop_stats::LoopStatsSnapshot;
+use tandem_core::telemetry::{TelemetryRecord, batches};
+use tokio::sync::broadcast;
+
+use super::status::StatusBoard;
+use crate::clock;
+
+/// One message: consecutive records, and their JSON, serialised once for
+/// every full-rate client.
+#[derive(Debug)]
+pub struct TelemetryBatch {
+    /// The records, oldest first.
+    pub records: Box<[TelemetryRecord]>,
+    /// `{"type":"telemetry","records":[…]}`.
+    pub json: Utf8Bytes,
+}
+
+#[derive(Serialize)]
+struct Wire<'a> {
+    #[serde(rename = "type")]
+    kind: &'static str,
+    records: &'a [TelemetryRecord],
+}
+
+impl TelemetryBatch {
+    /// Serialises `records` as a telemetry message.
+    #[must_use]
+    pub fn encode(records: &[TelemetryRecord]) -> Utf8Bytes {
+        let wire = Wire {
+            kind: "telemetry",
+            records,
+        };
+        serde_json::to_string(&wire).unwrap_or_default().into()
+    }
+}
+
+/// Pump timing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PumpConfig {
+    /// Flush every this long (ns).
+    pub flush_ns: u64,
+    /// Wake this long after a control tick's deadline (ns).
+    pub offset_ns: u64,
+    /// The control loop's epoch (ns).
+    pub epoch_ns: u64,
+}
+
+/// Spawns the pump. It ends after the control thread has gone and the ring
+/// is drained, dropping the broadcast sender so every client sees the end.
+///
+/// # Errors
+/// The thread could not be spawned.
+pub fn spawn_pump(
+    mut records: Consumer<TelemetryRecord>,
+    mut stats: Consumer<LoopStatsSnapshot>,
+    board: Arc<StatusBoard>,
+    tx: broadcast::Sender<Arc<TelemetryBatch>>,
+    config: PumpConfig,
+) -> std::io::Result<JoinHandle<()>> {
+    std::thread::Builder::new()
+        .name("tandem-telemetry".to_owned())
+        .spawn(move || {
+            let flush_ns = config.flush_ns.max(1);
+            let mut next = config.epoch_ns + config.offset_ns;
+            let mut buf: Vec<TelemetryRecord> = Vec::with_capacity(records.buffer().capacity());
+            loop {
+                clock::sleep_until(next);
+                let now = clock::now_ns();
+                // Steady grid; after a stall, no burst of catch-up wakes.
+                next += flush_ns;
+                if next <= now {
+                    next += (now - next) / flush_ns * flush_ns + flush_ns;
+                }
+                let ended = records.is_abandoned();
+                while let Ok(r) = records.pop() {
+                    buf.push(r);
+                }
+                let mut snapshot = None;
+                while let Ok(s) = stats.pop() {
+                    snapshot = Some(s);
+                }
+                for chunk in batches(&buf) {
+                    let batch = TelemetryBatch {
+                        records: chunk.into(),
+                        json: TelemetryBatch::encode(chunk),
+                    };
+                    // No receiver is fine: nobody is watching.
+                    let _ = tx.send(Arc::new(batch));
+                }
+                board.publish(buf.last().copied(), snapshot);
+                buf.clear();
+                if ended {
+                    board.mark_loop_ended();
+                    break;
+                }
+            }
+        })
+}

@@ -1,0 +1,86 @@
+//! The status board: the latest telemetry record and loop statistics as
+//! the pump last saw them, for `GET /api/state` and for handlers that wait
+//! until the loop has applied their command. Only the pump writes it (the
+//! control thread never touches it).
+
+use std::sync::Mutex;
+use std::time::Duration;
+
+use tandem_core::loop_stats::LoopStatsSnapshot;
+use tandem_core::telemetry::TelemetryRecord;
+use tokio::sync::Notify;
+
+#[derive(Debug, Default, Clone, Copy)]
+struct Board {
+    latest: Option<TelemetryRecord>,
+    stats: LoopStatsSnapshot,
+    loop_ended: bool,
+}
+
+/// Shared between the pump thread (writer) and the API (readers).
+#[derive(Debug, Default)]
+pub struct StatusBoard {
+    board: Mutex<Board>,
+    changed: Notify,
+}
+
+impl StatusBoard {
+    /// The newest record, if the loop has ticked.
+    #[must_use]
+    pub fn latest(&self) -> Option<TelemetryRecord> {
+        self.board.lock().ok().and_then(|b| b.latest)
+    }
+
+    /// The newest statistics snapshot.
+    #[must_use]
+    pub fn stats(&self) -> LoopStatsSnapshot {
+        self.board.lock().map(|b| b.stats).unwrap_or_default()
+    }
+
+    /// Whether the control loop has ended.
+    #[must_use]
+    pub fn loop_ended(&self) -> bool {
+        self.board.lock().map(|b| b.loop_ended).unwrap_or(true)
+    }
+
+    /// Pump: a newer record and/or statistics; wakes the waiters.
+    pub fn publish(&self, latest: Option<TelemetryRecord>, stats: Option<LoopStatsSnapshot>) {
+        if let Ok(mut b) = self.board.lock() {
+            if latest.is_some() {
+                b.latest = latest;
+            }
+            if let Some(s) = stats {
+                b.stats = s;
+            }
+        }
+        self.changed.notify_waiters();
+    }
+
+    /// Pump: the loop has ended.
+    pub fn mark_loop_ended(&self) {
+        if let Ok(mut b) = self.board.lock() {
+            b.loop_ended = true;
+        }
+        self.changed.notify_waiters();
+    }
+
+    /// Waits until a record shows command `seq` applied, and returns that
+    /// record; None after `timeout` or if the loop ended first.
+    pub async fn wait_for_ack(&self, seq: u64, timeout: Duration) -> Option<TelemetryRecord> {
+        let wait = async {
+            loop {
+                let notified = self.changed.notified();
+                tokio::pin!(notified);
+                notified.as_mut().enable();
+                if let Some(r) = self.latest().filter(|r| r.cmd_seq >= seq) {
+                    return Some(r);
+                }
+                if self.loop_ended() {
+                    return None;
+                }
+                notified.await;
+            }
+        };
+        tokio::time::timeout(timeout, wait).await.ok().flatten()
+    }
+}
