@@ -1,5 +1,6 @@
 //! `tandem`: the one binary. It parses the command line and hands each
 //! command to its module under `cmd/`; all logic lives in the libraries.
+//! A bare `tandem` (hence `cargo run --release`) serves.
 
 use clap::{Parser, Subcommand};
 
@@ -10,18 +11,26 @@ mod cmd;
 #[command(name = "tandem", version, about)]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the server: the 2 ms control loop, the live API and telemetry
+    /// (the default command).
+    Serve(cmd::serve::ServeArgs),
     /// Run the controller alone over a logged force profile (DESIGN §6).
     Replay(cmd::replay::ReplayArgs),
+    /// Measure the server (`tandem bench loop`).
+    Bench(cmd::bench::BenchArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Replay(args) => cmd::replay::run(&args),
+        None => cmd::serve::run(&cmd::serve::ServeArgs::default()),
+        Some(Command::Serve(args)) => cmd::serve::run(&args),
+        Some(Command::Replay(args)) => cmd::replay::run(&args),
+        Some(Command::Bench(args)) => cmd::bench::run(&args),
     }
 }

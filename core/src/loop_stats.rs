@@ -146,10 +146,16 @@ pub struct DurationSummary {
 /// Everything the control loop measures about itself.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LoopStats {
+    /// The nominal period (ns) the jitter is measured against.
+    pub nominal_period_ns: u64,
     /// Wake-up time minus the deadline slept for.
     pub lateness: DurationHistogram,
-    /// Time between the starts of consecutive ticks.
-    pub period: DurationHistogram,
+    /// |time between the starts of consecutive ticks − nominal period|.
+    pub period_jitter: DurationHistogram,
+    /// Shortest time between consecutive tick starts (ns; 0 before two ticks).
+    pub period_min_ns: u64,
+    /// Longest time between consecutive tick starts (ns).
+    pub period_max_ns: u64,
     /// Time from wake-up to the end of the tick's work.
     pub work: DurationHistogram,
     /// Ticks run.
@@ -165,6 +171,15 @@ pub struct LoopStats {
 }
 
 impl LoopStats {
+    /// Empty statistics for a loop of `nominal_period_ns`.
+    #[must_use]
+    pub fn new(nominal_period_ns: u64) -> Self {
+        Self {
+            nominal_period_ns,
+            ..Self::default()
+        }
+    }
+
     /// Counts one tick: its lateness, the period since the previous tick
     /// (None for the first) and its work time, all in nanoseconds, and the
     /// periods it skipped.
@@ -178,7 +193,14 @@ impl LoopStats {
         self.ticks += 1;
         self.lateness.record(lateness_ns);
         if let Some(p) = period_ns {
-            self.period.record(p);
+            self.period_jitter
+                .record(p.abs_diff(self.nominal_period_ns));
+            self.period_min_ns = if self.period_jitter.count() == 1 {
+                p
+            } else {
+                self.period_min_ns.min(p)
+            };
+            self.period_max_ns = self.period_max_ns.max(p);
         }
         self.work.record(work_ns);
         if skipped > 0 {
@@ -197,8 +219,9 @@ impl LoopStats {
             telemetry_dropped: self.telemetry_dropped,
             dt_capped: self.dt_capped,
             lateness: self.lateness.summary(),
-            period: self.period.summary(),
-            period_min_us: self.period.min_ns() as f64 / 1e3,
+            period_jitter: self.period_jitter.summary(),
+            period_min_us: self.period_min_ns as f64 / 1e3,
+            period_max_us: self.period_max_ns as f64 / 1e3,
             work: self.work.summary(),
         }
     }
@@ -219,10 +242,12 @@ pub struct LoopStatsSnapshot {
     pub dt_capped: u64,
     /// Wake-up lateness against the absolute deadline.
     pub lateness: DurationSummary,
-    /// Tick-to-tick period.
-    pub period: DurationSummary,
+    /// |tick-to-tick period − nominal|.
+    pub period_jitter: DurationSummary,
     /// Shortest tick-to-tick period (µs).
     pub period_min_us: f64,
+    /// Longest tick-to-tick period (µs).
+    pub period_max_us: f64,
     /// Work per tick (read, control, command, telemetry).
     pub work: DurationSummary,
 }
@@ -273,15 +298,18 @@ mod tests {
 
     #[test]
     fn overruns_and_counts() {
-        let mut s = LoopStats::default();
+        let mut s = LoopStats::new(2_000_000);
         s.record_tick(100, None, 5_000, 0);
         s.record_tick(7_300_000, Some(9_300_000), 5_000, 3);
+        s.record_tick(0, Some(1_999_000), 5_000, 0);
         let snap = s.snapshot();
-        assert_eq!(snap.ticks, 2);
+        assert_eq!(snap.ticks, 3);
         assert_eq!(snap.overruns, 3);
         assert_eq!(snap.overrun_events, 1);
         assert!((snap.lateness.max_us - 7300.0).abs() < 1e-9);
-        assert!((snap.period_min_us - 9300.0).abs() < 1e-9);
+        assert!((snap.period_min_us - 1999.0).abs() < 1e-9);
+        assert!((snap.period_max_us - 9300.0).abs() < 1e-9);
+        assert!((snap.period_jitter.max_us - 7300.0).abs() < 1e-9);
     }
 
     proptest! {

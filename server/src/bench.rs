@@ -199,10 +199,9 @@ pub fn format_table(reports: &[PhaseReport]) -> String {
             },
         );
     }
-    s += "clients  seconds  ticks    overruns  lateness µs p50 / p99 / p99.9 / max      period µs p50 / p99.9 / max       tick→client ms (every record) p50 / p99 / max   (newest) p50 / p99   lost msgs\n";
+    s += "clients  seconds  ticks    overruns  lateness µs p50 / p99 / p99.9 / max   period µs min / max   tick→client ms, every record p50 / p99 / max; newest p50 / p99; lost msgs\n";
     for r in reports {
         let l = &r.loop_stats.lateness;
-        let p = &r.loop_stats.period;
         let lat = r.latency.map_or_else(
             || "-".to_owned(),
             |x| {
@@ -218,7 +217,7 @@ pub fn format_table(reports: &[PhaseReport]) -> String {
             },
         );
         s += &format!(
-            "{:<8} {:<8.0} {:<8} {:<9} {:.1} / {:.1} / {:.1} / {:.1}    {:.1} / {:.1} / {:.1}    {lat}\n",
+            "{:<8} {:<8.0} {:<8} {:<9} {:.1} / {:.1} / {:.1} / {:.1}    {:.1} / {:.1}    {lat}\n",
             r.clients,
             r.seconds,
             r.loop_stats.ticks,
@@ -227,9 +226,8 @@ pub fn format_table(reports: &[PhaseReport]) -> String {
             l.p99_us,
             l.p999_us,
             l.max_us,
-            p.p50_us,
-            p.p999_us,
-            p.max_us,
+            r.loop_stats.period_min_us,
+            r.loop_stats.period_max_us,
         );
     }
     s

@@ -1,4 +1,6 @@
 //! One module per subcommand, plus the flags they share.
 
+pub mod bench;
 pub mod controller_args;
 pub mod replay;
+pub mod serve;

@@ -2,4 +2,5 @@
 //! (one link step), each running the real executable.
 
 mod replay;
+mod server;
 mod support;

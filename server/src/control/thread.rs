@@ -100,7 +100,7 @@ pub fn spawn<B: Backend>(
 ) -> std::io::Result<ControlThread> {
     let supervisor = Supervisor::new(config.params, config.supervisor)
         .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
-    let stats = Box::<LoopStats>::default();
+    let stats = Box::new(LoopStats::new(config.period_ns));
     let (ready_tx, ready_rx) = std::sync::mpsc::sync_channel(1);
     let join = std::thread::Builder::new()
         .name(CONTROL_THREAD_NAME.to_owned())

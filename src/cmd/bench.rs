@@ -1,0 +1,71 @@
+//! `tandem bench loop --seconds S --clients N[,M…]`: the control loop's
+//! lateness and overruns and the tick-to-client latency, per client count.
+
+use clap::{Args, Subcommand};
+use tandem_server::bench::{BenchConfig, bench_loop, format_table};
+
+use super::serve::{ServeArgs, init_logging, resolve, runtime};
+
+/// `tandem bench …`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    what: BenchCommand,
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// The control loop with WebSocket clients.
+    Loop(LoopArgs),
+}
+
+#[derive(Debug, Args)]
+struct LoopArgs {
+    /// Seconds per phase.
+    #[arg(long, default_value_t = 60.0)]
+    seconds: f64,
+    /// Client counts, one phase each.
+    #[arg(long, value_delimiter = ',', default_value = "0,50")]
+    clients: Vec<usize>,
+    /// Server configuration (as for `tandem serve`).
+    #[arg(long, value_name = "tandem.toml")]
+    config: Option<std::path::PathBuf>,
+    /// Override `telemetry.flush_ms`.
+    #[arg(long)]
+    flush_ms: Option<u64>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the bench and prints the figures on stdout.
+///
+/// # Errors
+/// Invalid arguments or configuration, or a server that cannot start.
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    let BenchCommand::Loop(a) = &args.what;
+    if !(a.seconds.is_finite() && a.seconds > 0.0) {
+        anyhow::bail!("--seconds must be finite and > 0");
+    }
+    init_logging();
+    let mut server = resolve(&ServeArgs {
+        config: a.config.clone(),
+        ..ServeArgs::default()
+    })?;
+    if let Some(ms) = a.flush_ms {
+        anyhow::ensure!((1..=20).contains(&ms), "--flush-ms must be within 1..=20");
+        server.telemetry.flush_ns = ms * 1_000_000;
+    }
+    let config = BenchConfig {
+        seconds: a.seconds,
+        clients: a.clients.clone(),
+        server,
+    };
+    let reports = runtime()?.block_on(bench_loop(&config))?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&reports)?);
+    } else {
+        print!("{}", format_table(&reports));
+    }
+    Ok(())
+}
