@@ -50,6 +50,10 @@ pub struct PhaseReport {
     pub seconds: f64,
     /// What real-time support the loop got.
     pub realtime: RealtimeReport,
+    /// SCHED_FIFO priority asked for the pump and async workers (0: none).
+    pub fanout_priority: u8,
+    /// Telemetry flush period (ms).
+    pub flush_ms: f64,
     /// The loop's statistics over the phase.
     #[serde(rename = "loop")]
     pub loop_stats: LoopStatsSnapshot,
@@ -58,18 +62,20 @@ pub struct PhaseReport {
 }
 
 #[derive(Deserialize)]
-struct Rec {
-    seq: u64,
+struct Lag {
+    lost_messages: u64,
 }
 
-#[derive(Deserialize)]
-struct Msg {
-    #[serde(rename = "type")]
-    kind: String,
-    #[serde(default)]
-    records: Vec<Rec>,
-    #[serde(default)]
-    lost_messages: u64,
+/// The `seq` of every record in a telemetry message, by a plain scan: the
+/// bench's clients share the server's two cores, so they stay cheap (a
+/// full JSON parse of every message would measure the clients).
+fn seqs(text: &str) -> impl Iterator<Item = u64> + '_ {
+    text.split("\"seq\":").skip(1).filter_map(|rest| {
+        let end = rest
+            .find(|c: char| !c.is_ascii_digit())
+            .unwrap_or(rest.len());
+        rest[..end].parse().ok()
+    })
 }
 
 struct ClientResult {
@@ -96,18 +102,18 @@ async fn client(
             msg = ws.next() => {
                 let Some(Ok(Message::Text(text))) = msg else { break };
                 let now = clock::now_ns();
-                let Ok(m) = serde_json::from_str::<Msg>(text.as_str()) else { continue };
-                match m.kind.as_str() {
-                    "telemetry" => {
-                        for r in &m.records {
-                            result.every.record(now.saturating_sub(epoch_ns + r.seq * period_ns));
-                        }
-                        if let Some(r) = m.records.last() {
-                            result.newest.record(now.saturating_sub(epoch_ns + r.seq * period_ns));
-                        }
+                let text = text.as_str();
+                if text.starts_with("{\"type\":\"telemetry\"") {
+                    let mut newest = None;
+                    for seq in seqs(text) {
+                        result.every.record(now.saturating_sub(epoch_ns + seq * period_ns));
+                        newest = Some(seq);
                     }
-                    "lagged" => result.lost += m.lost_messages,
-                    _ => {}
+                    if let Some(seq) = newest {
+                        result.newest.record(now.saturating_sub(epoch_ns + seq * period_ns));
+                    }
+                } else if let Ok(lag) = serde_json::from_str::<Lag>(text) {
+                    result.lost += lag.lost_messages;
                 }
             }
         }
@@ -158,6 +164,8 @@ async fn phase(config: &BenchConfig, clients: usize) -> Result<PhaseReport, Serv
         clients,
         seconds: config.seconds,
         realtime: state.realtime.clone(),
+        fanout_priority: config.server.telemetry.fanout_priority,
+        flush_ms: config.server.telemetry.flush_ns as f64 / 1e6,
         loop_stats: report.stats,
         latency: (clients > 0).then(|| LatencyReport {
             every_record: every.summary(),
@@ -231,4 +239,23 @@ pub fn format_table(reports: &[PhaseReport]) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seq_scan_matches_the_wire() {
+        let recs: Vec<_> = [7u64, 8, 9]
+            .iter()
+            .map(|&seq| tandem_core::telemetry::TelemetryRecord {
+                seq,
+                ..Default::default()
+            })
+            .collect();
+        let text = crate::telemetry::TelemetryBatch::encode(&recs);
+        assert!(text.as_str().starts_with("{\"type\":\"telemetry\""));
+        assert_eq!(seqs(text.as_str()).collect::<Vec<_>>(), vec![7, 8, 9]);
+    }
 }

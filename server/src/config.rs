@@ -118,12 +118,15 @@ pub struct TelemetrySection {
     pub client_backlog_messages: usize,
     /// Most WebSocket clients at once.
     pub max_clients: usize,
+    /// SCHED_FIFO priority of the pump and the async workers (0: normal).
+    pub fanout_priority: u8,
 }
 
 impl Default for TelemetrySection {
     fn default() -> Self {
         Self {
-            flush_ms: 4,
+            fanout_priority: 0,
+            flush_ms: 2,
             ring_ticks: 16_384,
             client_backlog_messages: 1024,
             max_clients: 256,
@@ -175,6 +178,8 @@ pub struct TelemetryConfig {
     pub client_backlog_messages: usize,
     /// Client limit.
     pub max_clients: usize,
+    /// SCHED_FIFO priority of the pump and async workers (0: normal).
+    pub fanout_priority: u8,
 }
 
 /// Everything the server needs, validated.
@@ -298,6 +303,12 @@ impl ConfigFile {
                 "must be within 1..=65536",
             ));
         }
+        if t.fanout_priority > 0 && t.fanout_priority >= c.realtime_priority {
+            return Err(invalid(
+                "telemetry.fanout_priority",
+                "must be 0, or below control.realtime_priority",
+            ));
+        }
         if !(1..=10_000).contains(&t.max_clients) {
             return Err(invalid("telemetry.max_clients", "must be within 1..=10000"));
         }
@@ -330,6 +341,7 @@ impl ConfigFile {
                 ring_ticks: t.ring_ticks,
                 client_backlog_messages: t.client_backlog_messages,
                 max_clients: t.max_clients,
+                fanout_priority: t.fanout_priority,
             },
             sim: SimConfig {
                 hand_timeout_s: self.sim.hand_timeout_ms as f64 / 1000.0,
@@ -396,6 +408,10 @@ mod tests {
                 "control.stop_decel_xy_m_per_s2",
             ),
             ("[telemetry]\nflush_ms = 50", "telemetry.flush_ms"),
+            (
+                "[telemetry]\nfanout_priority = 90",
+                "telemetry.fanout_priority",
+            ),
             ("[server]\nlisten = \"nowhere\"", "server.listen"),
             ("[server]\ntoken = \"a b\"", "server.token"),
             ("[params]\nmass_xy = -1.0", "params.mass_xy"),

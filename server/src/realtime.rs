@@ -29,18 +29,7 @@ pub fn make_current_thread_realtime(priority: u8, lock_memory: bool) -> Realtime
     let mut report = RealtimeReport::default();
     let mut problems = Vec::new();
     if priority > 0 {
-        let policy = ThreadSchedulePolicy::Realtime(RealtimeThreadSchedulePolicy::Fifo);
-        let granted = ThreadPriorityValue::try_from(priority)
-            .map_err(|e| format!("priority {priority}: {e}"))
-            .and_then(|value| {
-                set_thread_priority_and_policy(
-                    thread_native_id(),
-                    ThreadPriority::Crossplatform(value),
-                    policy,
-                )
-                .map_err(|e| format!("SCHED_FIFO {priority} refused: {e:?}"))
-            });
-        match granted {
+        match set_current_thread_fifo(priority) {
             Ok(()) => report.fifo_priority = Some(priority),
             Err(e) => problems.push(e),
         }
@@ -60,6 +49,21 @@ pub fn make_current_thread_realtime(priority: u8, lock_memory: bool) -> Realtime
         ));
     }
     report
+}
+
+/// Puts the calling thread under SCHED_FIFO at `priority` (1–99).
+///
+/// # Errors
+/// Why the OS refused.
+pub fn set_current_thread_fifo(priority: u8) -> Result<(), String> {
+    let value =
+        ThreadPriorityValue::try_from(priority).map_err(|e| format!("priority {priority}: {e}"))?;
+    set_thread_priority_and_policy(
+        thread_native_id(),
+        ThreadPriority::Crossplatform(value),
+        ThreadSchedulePolicy::Realtime(RealtimeThreadSchedulePolicy::Fifo),
+    )
+    .map_err(|e| format!("SCHED_FIFO {priority} refused: {e:?}"))
 }
 
 fn prefault_stack() {

@@ -9,6 +9,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
+use axum::serve::ListenerExt;
 use rtrb::RingBuffer;
 use tokio::sync::broadcast;
 
@@ -109,6 +110,7 @@ impl Server {
                 flush_ns: config.telemetry.flush_ns,
                 offset_ns: PUMP_OFFSET_NS,
                 epoch_ns: thread.epoch_ns,
+                priority: config.telemetry.fanout_priority,
             },
         )
         .map_err(ServerError::io("starting the telemetry pump"))?;
@@ -158,6 +160,13 @@ impl Server {
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> Result<LoopReport, ServerError> {
         let app = router(self.state.clone());
+        // Telemetry is many small frames: without TCP_NODELAY, Nagle's
+        // algorithm and the peer's delayed ACK hold some for ~40 ms.
+        let listener = listener.tap_io(|tcp| {
+            if let Err(e) = tcp.set_nodelay(true) {
+                tracing::debug!("TCP_NODELAY refused: {e}");
+            }
+        });
         let (stop_http, http_stopped) = tokio::sync::oneshot::channel::<()>();
         let http = tokio::spawn(async move {
             let graceful = async {

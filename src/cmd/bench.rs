@@ -33,6 +33,9 @@ struct LoopArgs {
     /// Override `telemetry.flush_ms`.
     #[arg(long)]
     flush_ms: Option<u64>,
+    /// Override `telemetry.fanout_priority`.
+    #[arg(long)]
+    fanout_priority: Option<u8>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -56,12 +59,20 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         anyhow::ensure!((1..=20).contains(&ms), "--flush-ms must be within 1..=20");
         server.telemetry.flush_ns = ms * 1_000_000;
     }
+    if let Some(p) = a.fanout_priority {
+        anyhow::ensure!(
+            p < server.control.realtime_priority || p == 0,
+            "--fanout-priority must be below control.realtime_priority"
+        );
+        server.telemetry.fanout_priority = p;
+    }
+    let fanout_priority = server.telemetry.fanout_priority;
     let config = BenchConfig {
         seconds: a.seconds,
         clients: a.clients.clone(),
         server,
     };
-    let reports = runtime()?.block_on(bench_loop(&config))?;
+    let reports = runtime(fanout_priority)?.block_on(bench_loop(&config))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&reports)?);
     } else {

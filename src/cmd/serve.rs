@@ -77,14 +77,22 @@ pub fn init_logging() {
         .try_init();
 }
 
-/// The async runtime: two workers (the control thread is separate).
+/// The async runtime: two workers (the control thread is separate),
+/// under SCHED_FIFO at `fanout_priority` if it is > 0.
 ///
 /// # Errors
 /// The OS refused the threads.
-pub fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
+pub fn runtime(fanout_priority: u8) -> anyhow::Result<tokio::runtime::Runtime> {
     tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .thread_name("tandem-async")
+        .on_thread_start(move || {
+            if fanout_priority > 0
+                && let Err(e) = tandem_server::realtime::set_current_thread_fifo(fanout_priority)
+            {
+                tracing::warn!("async worker: {e}");
+            }
+        })
         .enable_all()
         .build()
         .context("starting the async runtime")
@@ -107,6 +115,10 @@ async fn shutdown_signal() {
     }
 }
 
+/// Fault injection for the end-to-end test of the panic fail-safe: when
+/// set, a task panics this many milliseconds after start.
+pub const PANIC_AFTER_ENV: &str = "TANDEM_TEST_PANIC_AFTER_MS";
+
 /// Runs the server.
 ///
 /// # Errors
@@ -117,11 +129,21 @@ pub fn run(args: &ServeArgs) -> anyhow::Result<()> {
     let config = resolve(args)?;
     let http = std::net::TcpListener::bind(config.listen)
         .with_context(|| format!("binding {}", config.listen))?;
-    runtime()?
-        .block_on(tandem_server::run(
-            Listeners { http },
-            config,
-            shutdown_signal(),
-        ))
-        .context("server")
+    let rt = runtime(config.telemetry.fanout_priority)?;
+    if let Some(ms) = std::env::var(PANIC_AFTER_ENV)
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        tracing::warn!("{PANIC_AFTER_ENV}={ms}: a task will panic after {ms} ms");
+        rt.spawn(async move {
+            tokio::time::sleep(std::time::Duration::from_millis(ms)).await;
+            panic!("injected panic ({PANIC_AFTER_ENV})");
+        });
+    }
+    rt.block_on(tandem_server::run(
+        Listeners { http },
+        config,
+        shutdown_signal(),
+    ))
+    .context("server")
 }

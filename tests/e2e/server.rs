@@ -505,6 +505,41 @@ async fn sigterm_commands_zero_for_10_ticks_then_exits_0() {
     );
 }
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_panic_commands_zero_before_the_process_dies() {
+    let mut served = Served::start_with(tandem().env("TANDEM_TEST_PANIC_AFTER_MS", "1500"));
+    let (mut ws, _) = telemetry(&served, "").await;
+    served.api("POST", "/api/control/start", None).await;
+    let pull = keep_pulling(&served, 30.0);
+    records_until(&mut ws, Duration::from_secs(5), |r| {
+        r["v"][0].as_f64().is_some_and(|v| v > 0.05)
+    })
+    .await;
+    let mut tail = Vec::new();
+    while let Some(msg) = next_json(&mut ws).await {
+        tail.extend(msg["records"].as_array().into_iter().flatten().cloned());
+    }
+    pull.abort();
+    let status = served
+        .wait_exit(Duration::from_secs(5))
+        .expect("dies within 5 s");
+    assert_eq!(status.code(), Some(101), "{status:?}");
+    assert!(
+        tail.iter()
+            .any(|r| r["v"][0].as_f64().is_some_and(|v| v > 0.05)),
+        "it was moving"
+    );
+    let zeros = tail
+        .iter()
+        .rev()
+        .take_while(|r| r["v"] == json!([0.0, 0.0, 0.0]))
+        .count();
+    assert!(
+        zeros >= 10,
+        "zero velocity before death, got {zeros} zero ticks at the end"
+    );
+}
+
 #[test]
 fn unknown_config_key_is_an_error_naming_it() {
     let scratch = Scratch::new("serve-config");

@@ -55,6 +55,8 @@ pub struct PumpConfig {
     pub offset_ns: u64,
     /// The control loop's epoch (ns).
     pub epoch_ns: u64,
+    /// SCHED_FIFO priority (0: normal scheduling).
+    pub priority: u8,
 }
 
 /// Spawns the pump. It ends after the control thread has gone and the ring
@@ -72,6 +74,11 @@ pub fn spawn_pump(
     std::thread::Builder::new()
         .name("tandem-telemetry".to_owned())
         .spawn(move || {
+            if config.priority > 0
+                && let Err(e) = crate::realtime::set_current_thread_fifo(config.priority)
+            {
+                tracing::warn!("telemetry pump: {e}");
+            }
             let flush_ns = config.flush_ns.max(1);
             let mut next = config.epoch_ns + config.offset_ns;
             let mut buf: Vec<TelemetryRecord> = Vec::with_capacity(records.buffer().capacity());
