@@ -194,17 +194,22 @@ pub fn format_table(reports: &[PhaseReport]) -> String {
     let mut s = String::new();
     if let Some(first) = reports.first() {
         let rt = &first.realtime;
+        let fifo = rt
+            .fifo_priority
+            .map_or_else(|| "not granted".to_owned(), |p| format!("{p} granted"));
+        let memory = if rt.memory_locked {
+            "locked"
+        } else {
+            "not locked"
+        };
+        let fanout = if first.fanout_priority > 0 {
+            format!("SCHED_FIFO {}", first.fanout_priority)
+        } else {
+            "normal scheduling".to_owned()
+        };
         s += &format!(
-            "real-time: SCHED_FIFO {}, memory {}\n",
-            rt.fifo_priority.map_or_else(
-                || "not granted".to_owned(),
-                |p| format!("priority {p} granted")
-            ),
-            if rt.memory_locked {
-                "locked"
-            } else {
-                "not locked"
-            },
+            "control thread SCHED_FIFO {fifo}, memory {memory}; telemetry flush {} ms, fan-out {fanout}\n",
+            first.flush_ms
         );
     }
     s += "clients  seconds  ticks    overruns  lateness µs p50 / p99 / p99.9 / max   period µs min / max   tick→client ms, every record p50 / p99 / max; newest p50 / p99; lost msgs\n";

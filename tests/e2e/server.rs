@@ -395,8 +395,21 @@ async fn patch_delay(
     patch: Value,
     shows: impl Fn(&Value) -> bool,
 ) -> f64 {
-    let seen = records_until(ws, Duration::from_secs(5), |_| true).await;
-    let t_seen = t_of(seen.last().expect("a record"));
+    // Catch up: read until nothing more is waiting, so t_seen is current.
+    let mut t_seen = t_of(
+        records_until(ws, Duration::from_secs(5), |_| true)
+            .await
+            .last()
+            .expect("a record"),
+    );
+    while let Ok(Some(Ok(Message::Text(text)))) =
+        tokio::time::timeout(Duration::from_millis(1), ws.next()).await
+    {
+        let msg: Value = serde_json::from_str(text.as_str()).expect("json");
+        if let Some(last) = msg["records"].as_array().and_then(|r| r.last()) {
+            t_seen = t_of(last);
+        }
+    }
     let (status, body) = served.api("PATCH", "/api/params", Some(patch)).await;
     assert_eq!(status, 200, "{body}");
     let after = records_until(ws, Duration::from_secs(5), shows).await;
