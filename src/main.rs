@@ -23,6 +23,9 @@ enum Command {
     Replay(cmd::replay::ReplayArgs),
     /// Measure the server (`tandem bench loop`).
     Bench(cmd::bench::BenchArgs),
+    /// Run one of the paper's experiments in the simulator (DESIGN §7):
+    /// log CSV to --output, metrics as JSON on stdout.
+    Sim(cmd::sim::SimArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -32,5 +35,6 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Serve(args)) => cmd::serve::run(&args),
         Some(Command::Replay(args)) => cmd::replay::run(&args),
         Some(Command::Bench(args)) => cmd::bench::run(&args),
+        Some(Command::Sim(args)) => cmd::sim::run(&args),
     }
 }

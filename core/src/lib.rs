@@ -37,4 +37,5 @@ pub mod loop_stats;
 pub mod mighty;
 pub mod params;
 pub mod replay;
+pub mod sim;
 pub mod telemetry;

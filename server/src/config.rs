@@ -8,6 +8,7 @@ use std::path::Path;
 use serde::Deserialize;
 use tandem_core::control::{StopRamp, SupervisorConfig};
 use tandem_core::params::{ParamError, Params, ParamsPatch};
+use tandem_core::sim::{Scenario, ScenarioError, ScenarioPatch};
 use thiserror::Error;
 
 use crate::backend::BackendKind;
@@ -140,12 +141,16 @@ impl Default for TelemetrySection {
 pub struct SimSection {
     /// The operator's hand falls back to zero after this long (ms).
     pub hand_timeout_ms: u64,
+    /// `[sim.world]`: scenario-file keys (DESIGN §7) for the live world,
+    /// laid under every scenario started through the API.
+    pub world: ScenarioPatch,
 }
 
 impl Default for SimSection {
     fn default() -> Self {
         Self {
             hand_timeout_ms: 200,
+            world: ScenarioPatch::default(),
         }
     }
 }
@@ -197,6 +202,8 @@ pub struct ServerConfig {
     pub telemetry: TelemetryConfig,
     /// Sim.
     pub sim: SimConfig,
+    /// The `[sim.world]` keys, laid under scenarios started live.
+    pub sim_world: ScenarioPatch,
     /// Parameters at start.
     pub params: Params,
 }
@@ -315,6 +322,12 @@ impl ConfigFile {
         if !(1..=60_000).contains(&self.sim.hand_timeout_ms) {
             return Err(invalid("sim.hand_timeout_ms", "must be within 1..=60000"));
         }
+        let scenario = Scenario::default().patched(&self.sim.world);
+        scenario
+            .validate()
+            .map_err(|ScenarioError { field, rule }| {
+                invalid(&format!("sim.world.{field}"), rule)
+            })?;
         let mut params = Params::default();
         params
             .apply(&self.params)
@@ -345,7 +358,9 @@ impl ConfigFile {
             },
             sim: SimConfig {
                 hand_timeout_s: self.sim.hand_timeout_ms as f64 / 1000.0,
+                scenario,
             },
+            sim_world: self.sim.world,
             params,
         })
     }
@@ -390,6 +405,7 @@ mod tests {
             "[params]\nmass = 3",
             "colour = 1",
             "[sim]\nx=1",
+            "[sim.world]\nspeed = 1",
         ] {
             let e = ConfigFile::parse(text, "t.toml").expect_err(text);
             let msg = e.to_string();
@@ -415,6 +431,7 @@ mod tests {
             ("[server]\nlisten = \"nowhere\"", "server.listen"),
             ("[server]\ntoken = \"a b\"", "server.token"),
             ("[params]\nmass_xy = -1.0", "params.mass_xy"),
+            ("[sim.world]\nsensor_hz = 0.0", "sim.world.sensor_hz"),
             ("[params]\nzeta_low = 5.0", "params.zeta_low"),
         ];
         for (text, field) in cases {

@@ -47,7 +47,11 @@ impl Server {
     pub fn start(config: &ServerConfig, token: String) -> Result<Self, ServerError> {
         match config.backend {
             BackendKind::Sim => {
-                let (backend, handle) = SimBackend::new(config.sim);
+                let (backend, handle) =
+                    SimBackend::new(config.sim).map_err(|e| ServerError::BackendUnavailable {
+                        backend: "sim",
+                        reason: e.rule,
+                    })?;
                 Self::start_with(backend, Some(handle), config, token)
             }
             BackendKind::Go1 => Err(ServerError::BackendUnavailable {
@@ -121,6 +125,7 @@ impl Server {
             inbox,
             estop,
             sim,
+            sim_world: config.sim_world,
             board,
             telemetry: weak,
             clients: AtomicUsize::new(0),

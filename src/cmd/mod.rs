@@ -4,3 +4,4 @@ pub mod bench;
 pub mod controller_args;
 pub mod replay;
 pub mod serve;
+pub mod sim;

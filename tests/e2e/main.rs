@@ -3,4 +3,5 @@
 
 mod replay;
 mod server;
+mod sim;
 mod support;

@@ -567,3 +567,35 @@ fn unknown_config_key_is_an_error_naming_it() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("speed"), "{err}");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_scripted_scenario_leads_the_robot() {
+    let served = Served::start();
+    let (mut ws, _) = telemetry(&served, "&rate=50").await;
+    let (status, body) = served
+        .api(
+            "POST",
+            "/api/sim/scenario",
+            Some(json!({"scenario": "translate", "start_delay_s": 0.0, "move_time_s": 2.0})),
+        )
+        .await;
+    assert_eq!(
+        (status, body["person"].clone()),
+        (200, json!("translate")),
+        "{body}"
+    );
+    assert_eq!(served.api("POST", "/api/control/start", None).await.0, 200);
+    let seen = records_until(&mut ws, Duration::from_secs(5), |r| {
+        r["robot_pose"][0].as_f64().is_some_and(|x| x > 0.2)
+    })
+    .await;
+    assert!(seen.iter().all(|r| r["detached"] == false));
+    let (status, err) = served
+        .api(
+            "POST",
+            "/api/sim/scenario",
+            Some(json!({"scenario": "arc", "move_time_s": -1.0})),
+        )
+        .await;
+    assert_eq!((status, err["field"].clone()), (422, json!("move_time_s")));
+}

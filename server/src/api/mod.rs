@@ -53,6 +53,8 @@ pub struct Shared {
     pub estop: Arc<AtomicU64>,
     /// The sim's inbox (sim backend only).
     pub sim: Option<SimHandle>,
+    /// `[sim.world]` keys, laid under scenarios started live.
+    pub sim_world: tandem_core::sim::ScenarioPatch,
     /// Latest record and statistics.
     pub board: Arc<StatusBoard>,
     /// Subscribe here for telemetry (weak: the pump's drop ends the stream).

@@ -4,10 +4,12 @@ use axum::Json;
 use axum::body::Bytes;
 use axum::extract::State;
 use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use tandem_core::sim::{HandInput, Scenario, ScenarioKind, ScenarioPatch};
 
 use super::AppState;
 use super::error::ApiError;
-use crate::backend::sim::{HandInput, ScenarioSpec, SimCommand, SimHandle};
+use crate::backend::sim::{SimCommand, SimHandle};
 
 /// Largest hand force the operator may apply (N).
 pub const HAND_FORCE_MAX_N: f64 = 500.0;
@@ -102,22 +104,44 @@ pub async fn hand(State(state): State<AppState>, body: Bytes) -> Result<Json<Sim
     }))
 }
 
-/// Starts a scripted person now: `{"scenario": "translate"|"arc", …}` with
-/// the scenario file's keys.
+/// Parses `{"scenario": "translate"|"arc", …scenario-file keys}`: the
+/// kind's defaults, then the server's `[sim.world]` keys, then the body's.
+fn parse_scenario(body: &[u8], world: &ScenarioPatch) -> Result<Scenario, ApiError> {
+    let value: Value = serde_json::from_slice(body).map_err(|e| ApiError::bad_json(&e))?;
+    let Value::Object(mut keys) = value else {
+        return Err(ApiError::BadRequest {
+            message: "malformed request body: expected a JSON object".to_owned(),
+            field: None,
+        });
+    };
+    let kind: ScenarioKind = keys
+        .remove("scenario")
+        .as_ref()
+        .and_then(Value::as_str)
+        .ok_or_else(|| ApiError::invalid("scenario", "is required: \"translate\" or \"arc\""))?
+        .parse()
+        .map_err(|e: tandem_core::sim::ScenarioError| ApiError::invalid(e.field, e.rule))?;
+    let patch: ScenarioPatch =
+        serde_json::from_value(Value::Object(keys)).map_err(|e| ApiError::bad_json(&e))?;
+    let scenario = Scenario::new(kind).patched(world).patched(&patch);
+    scenario
+        .validate()
+        .map_err(|e| ApiError::invalid(e.field, e.rule))?;
+    Ok(scenario)
+}
+
+/// Starts a scripted person now. The simulated world restarts with the
+/// scenario (robot at the origin, object attached, script at t = 0); the
+/// controller's state is untouched (reset and start it for a clean run).
 pub async fn scenario(
     State(state): State<AppState>,
     body: Bytes,
 ) -> Result<Json<SimReply>, ApiError> {
     let handle = sim(&state)?;
-    let spec: ScenarioSpec = serde_json::from_slice(&body).map_err(|e| ApiError::bad_json(&e))?;
-    spec.validate()
-        .map_err(|e| ApiError::invalid(e.field, e.rule))?;
-    send(handle, SimCommand::Scenario(spec))?;
+    let scenario = parse_scenario(&body, &state.sim_world)?;
+    send(handle, SimCommand::Scenario(scenario))?;
     Ok(Json(SimReply {
         accepted: true,
-        person: match spec.scenario {
-            crate::backend::sim::ScenarioKind::Translate => "translate",
-            crate::backend::sim::ScenarioKind::Arc => "arc",
-        },
+        person: scenario.kind.as_str(),
     }))
 }

@@ -241,15 +241,25 @@ async fn sim_inputs_are_validated() {
         (s, b["field"].clone()),
         (StatusCode::UNPROCESSABLE_ENTITY, json!("move_time_s"))
     );
-    let (s, _) = call(
-        &app,
-        "POST",
-        "/api/sim/scenario",
-        Some(TOKEN),
-        Some(json!({"scenario": "spin"})),
-    )
-    .await;
-    assert_eq!(s, StatusCode::BAD_REQUEST);
+    let scenario = |body: Value| {
+        let app = app.clone();
+        async move { call(&app, "POST", "/api/sim/scenario", Some(TOKEN), Some(body)).await }
+    };
+    let (s, b) = scenario(json!({"scenario": "spin"})).await;
+    assert_eq!(
+        (s, b["field"].clone()),
+        (StatusCode::UNPROCESSABLE_ENTITY, json!("scenario"))
+    );
+    let (s, b) = scenario(json!({"distance_m": 1.0})).await;
+    assert_eq!(
+        (s, b["field"].clone()),
+        (StatusCode::UNPROCESSABLE_ENTITY, json!("scenario"))
+    );
+    let (s, b) = scenario(json!({"scenario": "arc", "wobble": 1.0})).await;
+    assert_eq!(
+        (s, b["field"].clone()),
+        (StatusCode::BAD_REQUEST, json!("wobble"))
+    );
     server.stop().await;
 }
 
