@@ -36,6 +36,7 @@ pub mod log_csv;
 pub mod loop_stats;
 pub mod mighty;
 pub mod params;
+pub mod recording;
 pub mod replay;
 pub mod sim;
 pub mod telemetry;

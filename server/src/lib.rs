@@ -19,6 +19,7 @@ pub mod backend;
 pub mod bench;
 pub mod clock;
 pub mod experiments;
+pub mod recorder;
 pub mod config;
 pub mod control;
 mod error;

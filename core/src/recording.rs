@@ -1,0 +1,218 @@
+//! What a recording of the live loop is made of, without the files: cutting
+//! the telemetry stream into trials (every start … stop of the loop), the
+//! log row of a record, and the events of a trial (parameter changes and
+//! toggles announced by the API).
+
+use serde::Serialize;
+
+use crate::admittance::TickOutput;
+use crate::control::ControlMode;
+use crate::log_csv::LogRow;
+use crate::params::Params;
+use crate::telemetry::TelemetryRecord;
+
+/// Longest (s) a trial stays open after the loop left `running` while the
+/// command ramps down; after that it closes even if the ramp has not ended.
+pub const RAMP_GRACE_S: f64 = 5.0;
+
+/// What one record means for the trial in progress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrialStep {
+    /// Not in a trial: nothing to record.
+    Outside,
+    /// A trial begins with this record.
+    Begin,
+    /// A record inside the trial.
+    Inside,
+    /// The trial's last record.
+    End,
+}
+
+/// Cuts the stream into trials: a trial begins with the first `running`
+/// record and ends once the loop has left `running` and the command is zero
+/// (the stop ramp recorded too), or [`RAMP_GRACE_S`] after it left.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TrialCutter {
+    open: bool,
+    left_running_at_s: Option<f64>,
+}
+
+impl TrialCutter {
+    /// Classifies the next record.
+    pub fn push(&mut self, r: &TelemetryRecord) -> TrialStep {
+        let running = r.control == ControlMode::Running;
+        if !self.open {
+            if running {
+                self.open = true;
+                self.left_running_at_s = None;
+                return TrialStep::Begin;
+            }
+            return TrialStep::Outside;
+        }
+        if running {
+            self.left_running_at_s = None;
+            return TrialStep::Inside;
+        }
+        let left = *self.left_running_at_s.get_or_insert(r.t);
+        if r.v.iter().all(|v| *v == 0.0) || r.t - left >= RAMP_GRACE_S {
+            self.open = false;
+            return TrialStep::End;
+        }
+        TrialStep::Inside
+    }
+
+    /// A trial is open.
+    #[must_use]
+    pub fn is_open(&self) -> bool {
+        self.open
+    }
+}
+
+/// The log row (DESIGN §6) of a record, time measured from the trial's
+/// first record `t0_s`.
+#[must_use]
+pub fn log_row(r: &TelemetryRecord, t0_s: f64) -> LogRow {
+    LogRow {
+        time_s: r.t - t0_s,
+        tick: TickOutput {
+            v: r.v,
+            u_h: r.u_h,
+            u: [r.u_h[0], r.u_h[1], r.u_h[2] + r.f_v],
+            power_w: r.power,
+            zeta: r.zeta,
+            f: r.f,
+            f_m: r.f_m,
+            w: r.w,
+            dw_dfm: r.dw_dfm,
+            f_v: r.f_v,
+            energy_j: r.energy,
+            pose: r.pose,
+            barrier_violated: r.barrier_violated,
+            input_rejected: false,
+            dt_s: r.dt,
+        },
+        detached: r.detached,
+    }
+}
+
+/// One event of a trial.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialEvent {
+    /// Trial time (s) of the record at or after which it took effect.
+    pub t: f64,
+    /// `"param"`: a parameter change.
+    pub kind: &'static str,
+    /// The parameter name (DESIGN §6).
+    pub field: &'static str,
+    /// Value before, as JSON.
+    pub from: serde_json::Value,
+    /// Value after, as JSON.
+    pub to: serde_json::Value,
+}
+
+/// The parameters that differ between `old` and `new`, as events at `t`.
+#[must_use]
+pub fn param_changes(old: &Params, new: &Params, t: f64) -> Vec<TrialEvent> {
+    let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
+        (serde_json::to_value(old), serde_json::to_value(new))
+    else {
+        return Vec::new();
+    };
+    PARAM_NAMES
+        .iter()
+        .filter_map(|name| {
+            let (from, to) = (a.get(*name)?, b.get(*name)?);
+            (from != to).then(|| TrialEvent {
+                t,
+                kind: "param",
+                field: name,
+                from: from.clone(),
+                to: to.clone(),
+            })
+        })
+        .collect()
+}
+
+/// Every parameter name of DESIGN §6, in its order.
+pub const PARAM_NAMES: [&str; 18] = [
+    "mass_xy",
+    "inertia_theta",
+    "damping_xy",
+    "damping_theta",
+    "zeta_low",
+    "zeta_high",
+    "lambda",
+    "k1",
+    "k2",
+    "f0",
+    "beta",
+    "kappa",
+    "f_min",
+    "tau_v_max",
+    "v_max_xy",
+    "omega_max",
+    "bap",
+    "damping_mode",
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::DampingMode;
+
+    fn rec(t: f64, control: ControlMode, vx: f64) -> TelemetryRecord {
+        TelemetryRecord { t, control, v: [vx, 0.0, 0.0], ..TelemetryRecord::default() }
+    }
+
+    #[test]
+    fn a_trial_spans_start_to_the_end_of_the_stop_ramp() {
+        let mut c = TrialCutter::default();
+        let steps: Vec<TrialStep> = [
+            rec(0.000, ControlMode::Idle, 0.0),
+            rec(0.002, ControlMode::Running, 0.0),
+            rec(0.004, ControlMode::Running, 0.3),
+            rec(0.006, ControlMode::Idle, 0.2),
+            rec(0.008, ControlMode::Idle, 0.0),
+            rec(0.010, ControlMode::Idle, 0.0),
+            rec(0.012, ControlMode::Running, 0.1),
+            rec(0.014, ControlMode::Estopped, 0.0),
+        ]
+        .iter()
+        .map(|r| c.push(r))
+        .collect();
+        use TrialStep::*;
+        assert_eq!(steps, vec![Outside, Begin, Inside, Inside, End, Outside, Begin, End]);
+    }
+
+    #[test]
+    fn a_ramp_that_never_ends_closes_after_the_grace() {
+        let mut c = TrialCutter::default();
+        assert_eq!(c.push(&rec(0.0, ControlMode::Running, 1.0)), TrialStep::Begin);
+        assert_eq!(c.push(&rec(1.0, ControlMode::Idle, 1.0)), TrialStep::Inside);
+        assert_eq!(c.push(&rec(5.9, ControlMode::Idle, 1.0)), TrialStep::Inside);
+        assert_eq!(c.push(&rec(6.0, ControlMode::Idle, 1.0)), TrialStep::End);
+        assert!(!c.is_open());
+    }
+
+    #[test]
+    fn log_row_carries_the_record_and_rebases_time() {
+        let r = TelemetryRecord { t: 10.5, f_v: 2.0, u_h: [1.0, 0.0, 0.5], dt: 0.002, ..rec(10.5, ControlMode::Running, 0.2) };
+        let row = log_row(&r, 10.0);
+        assert_eq!(row.time_s, 0.5);
+        assert_eq!(row.tick.u, [1.0, 0.0, 2.5]);
+        assert_eq!(row.tick.v, [0.2, 0.0, 0.0]);
+        assert_eq!(row.tick.dt_s, 0.002);
+    }
+
+    #[test]
+    fn param_changes_name_each_changed_field() {
+        let old = Params::default();
+        let new = Params { k2: 3.0, bap: false, damping_mode: DampingMode::High, ..old };
+        let ev = param_changes(&old, &new, 1.25);
+        let fields: Vec<&str> = ev.iter().map(|e| e.field).collect();
+        assert_eq!(fields, vec!["k2", "bap", "damping_mode"]);
+        assert_eq!(ev[2].to, serde_json::json!("high"));
+        assert!(ev.iter().all(|e| e.t == 1.25 && e.kind == "param"));
+        assert!(param_changes(&old, &old, 0.0).is_empty());
+    }
+}

@@ -1,0 +1,226 @@
+//! The files of one trial: the log CSV (DESIGN §6, the authors' plotting
+//! scripts read it), the MCAP file (one JSON channel per signal group,
+//! parameters and trial metadata as MCAP metadata) and an events list.
+//! Both data files are flushed at least every second so a killed server
+//! loses at most the last second: the CSV line by line, the MCAP by ending
+//! its chunk (a reader recovers every finished chunk).
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use mcap::records::MessageHeader;
+use tandem_core::log_csv::LogWriter;
+use tandem_core::params::Params;
+use tandem_core::recording::{TrialEvent, log_row};
+use tandem_core::telemetry::TelemetryRecord;
+
+use super::channels::{CHANNELS, EVENTS, encode_event, encode_record};
+
+/// How often the files are flushed at least.
+pub const FLUSH_EVERY: Duration = Duration::from_secs(1);
+
+/// Why a trial's files failed.
+#[derive(Debug, thiserror::Error)]
+pub enum TrialError {
+    /// File I/O.
+    #[error("recording {name}: {source}")]
+    Io {
+        /// The trial.
+        name: String,
+        /// The error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The MCAP writer.
+    #[error("recording {name}: {source}")]
+    Mcap {
+        /// The trial.
+        name: String,
+        /// The error.
+        #[source]
+        source: mcap::McapError,
+    },
+}
+
+/// What a trial is started with.
+#[derive(Debug, Clone)]
+pub struct TrialMeta {
+    /// File stem.
+    pub name: String,
+    /// The backend (`sim` or `go1`).
+    pub backend: &'static str,
+    /// Parameters in force at the start.
+    pub params: Params,
+    /// Wall-clock start (ns since the Unix epoch): the MCAP log times.
+    pub start_unix_ns: u64,
+}
+
+/// An open trial.
+pub struct Trial {
+    name: String,
+    csv: LogWriter<BufWriter<File>>,
+    mcap: mcap::Writer<BufWriter<File>>,
+    events: BufWriter<File>,
+    channel_ids: [u16; 6],
+    sequence: u32,
+    t0_s: f64,
+    last_t_s: f64,
+    start_unix_ns: u64,
+    last_flush: Instant,
+    scratch: [Vec<u8>; 5],
+}
+
+impl std::fmt::Debug for Trial {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Trial").field("name", &self.name).finish_non_exhaustive()
+    }
+}
+
+impl Trial {
+    /// Creates `<dir>/<name>.csv`, `.mcap` and `.events.jsonl`, starting at
+    /// the record time `t0_s`.
+    ///
+    /// # Errors
+    /// A file could not be created or written.
+    pub fn create(dir: &Path, meta: &TrialMeta, t0_s: f64) -> Result<Self, TrialError> {
+        let name = meta.name.clone();
+        let io = |source| TrialError::Io { name: name.clone(), source };
+        let mc = |source| TrialError::Mcap { name: name.clone(), source };
+        let file = |ext: &str| File::create(dir.join(format!("{name}.{ext}"))).map_err(io);
+        let csv = LogWriter::new(BufWriter::new(file("csv")?)).map_err(io)?;
+        let events = BufWriter::new(file("events.jsonl")?);
+        let mut mcap = mcap::WriteOptions::new()
+            .profile("")
+            .library(concat!("tandem ", env!("CARGO_PKG_VERSION")))
+            .create(BufWriter::new(file("mcap")?))
+            .map_err(mc)?;
+        let mut channel_ids = [0u16; 6];
+        for (id, c) in channel_ids.iter_mut().zip(CHANNELS) {
+            let schema = mcap.add_schema(c.schema_name, "jsonschema", c.schema.as_bytes()).map_err(mc)?;
+            *id = mcap.add_channel(schema, c.topic, "json", &BTreeMap::new()).map_err(mc)?;
+        }
+        let params: BTreeMap<String, String> = match serde_json::to_value(meta.params) {
+            Ok(serde_json::Value::Object(m)) => m.into_iter().map(|(k, v)| (k, v.to_string())).collect(),
+            _ => BTreeMap::new(),
+        };
+        mcap.write_metadata(&mcap::records::Metadata { name: "params".into(), metadata: params })
+            .map_err(mc)?;
+        let trial = BTreeMap::from([
+            ("name".to_owned(), name.clone()),
+            ("backend".to_owned(), meta.backend.to_owned()),
+            ("start_unix_ns".to_owned(), meta.start_unix_ns.to_string()),
+            ("tandem_version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
+        ]);
+        mcap.write_metadata(&mcap::records::Metadata { name: "trial".into(), metadata: trial })
+            .map_err(mc)?;
+        Ok(Self {
+            name,
+            csv,
+            mcap,
+            events,
+            channel_ids,
+            sequence: 0,
+            t0_s,
+            last_t_s: 0.0,
+            start_unix_ns: meta.start_unix_ns,
+            last_flush: Instant::now(),
+            scratch: Default::default(),
+        })
+    }
+
+    /// The trial's file stem.
+    #[must_use]
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Trial time (s) of the newest record written.
+    #[must_use]
+    pub fn last_t_s(&self) -> f64 {
+        self.last_t_s
+    }
+
+    fn log_time(&self, t_s: f64) -> u64 {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let offset = (t_s.max(0.0) * 1e9) as u64;
+        self.start_unix_ns.saturating_add(offset)
+    }
+
+    fn io(&self) -> impl Fn(std::io::Error) -> TrialError + '_ {
+        |source| TrialError::Io { name: self.name.clone(), source }
+    }
+
+    fn mc(&self) -> impl Fn(mcap::McapError) -> TrialError + '_ {
+        |source| TrialError::Mcap { name: self.name.clone(), source }
+    }
+
+    /// Appends one record to every file.
+    ///
+    /// # Errors
+    /// A write failed.
+    pub fn write(&mut self, r: &TelemetryRecord) -> Result<(), TrialError> {
+        let row = log_row(r, self.t0_s);
+        self.last_t_s = row.time_s;
+        self.csv.write_row(&row).map_err(self.io())?;
+        for b in &mut self.scratch {
+            b.clear();
+        }
+        let mut scratch = std::mem::take(&mut self.scratch);
+        encode_record(r, row.time_s, &mut scratch);
+        let log_time = self.log_time(row.time_s);
+        for (data, id) in scratch.iter().zip(self.channel_ids) {
+            self.sequence = self.sequence.wrapping_add(1);
+            let header = MessageHeader { channel_id: id, sequence: self.sequence, log_time, publish_time: log_time };
+            self.mcap.write_to_known_channel(&header, data).map_err(self.mc())?;
+        }
+        self.scratch = scratch;
+        if self.last_flush.elapsed() >= FLUSH_EVERY {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Records an event (MCAP `/events` and the events list).
+    ///
+    /// # Errors
+    /// A write failed.
+    pub fn event(&mut self, e: &TrialEvent) -> Result<(), TrialError> {
+        let data = encode_event(e);
+        let log_time = self.log_time(e.t);
+        self.sequence = self.sequence.wrapping_add(1);
+        let header = MessageHeader {
+            channel_id: self.channel_ids[EVENTS],
+            sequence: self.sequence,
+            log_time,
+            publish_time: log_time,
+        };
+        self.mcap.write_to_known_channel(&header, &data).map_err(self.mc())?;
+        self.events.write_all(&data).map_err(self.io())?;
+        self.events.write_all(b"\n").map_err(self.io())
+    }
+
+    /// Flushes every file (ending the MCAP chunk).
+    ///
+    /// # Errors
+    /// A write failed.
+    pub fn flush(&mut self) -> Result<(), TrialError> {
+        self.csv.flush().map_err(self.io())?;
+        self.events.flush().map_err(self.io())?;
+        self.mcap.flush().map_err(self.mc())?;
+        self.last_flush = Instant::now();
+        Ok(())
+    }
+
+    /// Closes the trial: the MCAP summary and footer, every file flushed.
+    ///
+    /// # Errors
+    /// A write failed.
+    pub fn finish(mut self) -> Result<(), TrialError> {
+        self.flush()?;
+        self.mcap.finish().map_err(self.mc())?;
+        Ok(())
+    }
+}
