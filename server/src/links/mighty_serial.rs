@@ -1,0 +1,413 @@
+//! The MIGHTY cup's serial link (DESIGN §4): a named reader thread that
+//! frames the Teensy's `p3,p4,p5,p1,p2` lines, parses them, converts them
+//! through the calibration and the wrench map, and publishes the latest
+//! sample lock-free for the control thread.
+//!
+//! The port is a USB CDC device (`/dev/ttyACM*`, 115200 8N1) or, for the
+//! stand-in cup, a pseudo-terminal slave: both are ttys and open the same
+//! way. A malformed line is counted and dropped, never half-used; after a
+//! read error the thread reopens the port and drops the first fragment.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+use serialport::{DataBits, FlowControl, Parity, StopBits, TTYPort};
+use tandem_core::mighty::{Calibration, Pressures, WrenchMap, parse_line};
+use thiserror::Error;
+
+use super::latest_sample::{SamplePublisher, SampleReader, SensorSample, latest_sample};
+use super::line_framer::{FrameEvent, LineFramer};
+
+/// The Teensy's baud rate (DESIGN §4).
+pub const MIGHTY_BAUD: u32 = 115_200;
+/// Longest line accepted: five numbers and commas fit in well under this.
+pub const MAX_LINE_BYTES: usize = 128;
+/// Where auto-detection looks.
+pub const DETECT_DIR: &str = "/dev";
+/// Prefix of the device names auto-detection accepts.
+pub const DETECT_PREFIX: &str = "ttyACM";
+
+/// How to open and read the cup.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SerialConfig {
+    /// `--sensor PATH`; `None` picks the first `/dev/ttyACM*`.
+    pub port: Option<PathBuf>,
+    /// Baud rate (ignored by a pty).
+    pub baud: u32,
+    /// The pressure-to-force map.
+    pub calibration: Calibration,
+    /// Longest line accepted, bytes.
+    pub max_line_bytes: usize,
+    /// How long a read waits before checking for shutdown.
+    pub read_timeout: Duration,
+    /// Pause between reopen attempts after the port failed.
+    pub reopen_interval: Duration,
+}
+
+impl Default for SerialConfig {
+    fn default() -> Self {
+        Self {
+            port: None,
+            baud: MIGHTY_BAUD,
+            calibration: Calibration::default(),
+            max_line_bytes: MAX_LINE_BYTES,
+            read_timeout: Duration::from_millis(50),
+            reopen_interval: Duration::from_millis(250),
+        }
+    }
+}
+
+/// Why the link could not start.
+#[derive(Debug, Error)]
+pub enum SerialError {
+    /// `--sensor` was not given and no `/dev/ttyACM*` exists.
+    #[error(
+        "no MIGHTY serial port found: no {DETECT_DIR}/{DETECT_PREFIX}* device (give --sensor PATH)"
+    )]
+    NoPortFound,
+    /// The port exists but could not be opened or configured.
+    #[error("opening MIGHTY serial port {path}: {source}")]
+    Open {
+        /// The port.
+        path: PathBuf,
+        /// The serial library's error.
+        source: serialport::Error,
+    },
+    /// The reader thread could not be started.
+    #[error("starting the MIGHTY reader thread: {0}")]
+    Thread(std::io::Error),
+}
+
+/// The first `/dev/ttyACM*` in name order.
+///
+/// # Errors
+/// [`SerialError::NoPortFound`] when there is none.
+pub fn detect_port() -> Result<PathBuf, SerialError> {
+    detect_port_in(Path::new(DETECT_DIR))
+}
+
+fn detect_port_in(dir: &Path) -> Result<PathBuf, SerialError> {
+    let entries = std::fs::read_dir(dir).map_err(|_| SerialError::NoPortFound)?;
+    let mut found: Vec<PathBuf> = entries
+        .filter_map(Result::ok)
+        .filter(|e| e.file_name().to_string_lossy().starts_with(DETECT_PREFIX))
+        .map(|e| e.path())
+        .collect();
+    found.sort();
+    found.into_iter().next().ok_or(SerialError::NoPortFound)
+}
+
+/// Opens `path` as 8N1 at `baud`, raw, with `timeout` on reads.
+///
+/// # Errors
+/// [`SerialError::Open`].
+pub fn open_port(path: &Path, baud: u32, timeout: Duration) -> Result<TTYPort, SerialError> {
+    serialport::new(path.to_string_lossy(), baud)
+        .data_bits(DataBits::Eight)
+        .parity(Parity::None)
+        .stop_bits(StopBits::One)
+        .flow_control(FlowControl::None)
+        .timeout(timeout)
+        .open_native()
+        .map_err(|source| SerialError::Open {
+            path: path.to_owned(),
+            source,
+        })
+}
+
+/// Pressures → forces → wrench, precomputed once (DESIGN §4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleConverter {
+    /// The pressure-to-force map.
+    pub calibration: Calibration,
+    /// The force-to-wrench map.
+    pub wrench: WrenchMap,
+}
+
+impl SampleConverter {
+    /// A converter with the default cup geometry.
+    #[must_use]
+    pub fn new(calibration: Calibration) -> Self {
+        Self {
+            calibration,
+            wrench: WrenchMap::default(),
+        }
+    }
+
+    /// The calibrated sample of `pressures`, read at `received_at`.
+    #[must_use]
+    pub fn convert(&self, pressures: Pressures, seq: u64, received_at: Instant) -> SensorSample {
+        let chamber_forces_n = self.calibration.chamber_forces(&pressures);
+        SensorSample {
+            seq,
+            received_at,
+            pressures,
+            chamber_forces_n,
+            u_h: self.wrench.apply(&chamber_forces_n),
+            vacuum_lost: self.calibration.vacuum_lost(&pressures),
+        }
+    }
+}
+
+/// Serial link health (a snapshot of the reader thread's counters).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct SerialHealth {
+    /// Lines parsed and published.
+    pub lines_ok: u64,
+    /// Lines dropped: wrong field count, not a number, not UTF-8.
+    pub malformed: u64,
+    /// Lines dropped for exceeding the maximum length.
+    pub overlong: u64,
+    /// Leading fragments dropped after an open (the port opened mid-line).
+    pub partial_dropped: u64,
+    /// Read errors (device gone, hang-up); each is followed by a reopen.
+    pub read_errors: u64,
+    /// Successful reopens after an error.
+    pub reopens: u64,
+    /// Whether the port is open now.
+    pub connected: bool,
+}
+
+#[derive(Debug, Default)]
+struct Counters {
+    lines_ok: AtomicU64,
+    malformed: AtomicU64,
+    overlong: AtomicU64,
+    partial_dropped: AtomicU64,
+    read_errors: AtomicU64,
+    reopens: AtomicU64,
+    connected: AtomicBool,
+}
+
+/// A clonable view of the serial link's counters, for the control thread
+/// or the API (loads only, never blocks).
+#[derive(Debug, Clone)]
+pub struct SerialHealthReader {
+    counters: Arc<Counters>,
+}
+
+impl SerialHealthReader {
+    /// The counters now.
+    #[must_use]
+    pub fn health(&self) -> SerialHealth {
+        let c = &*self.counters;
+        let load = |a: &AtomicU64| a.load(Ordering::Relaxed);
+        SerialHealth {
+            lines_ok: load(&c.lines_ok),
+            malformed: load(&c.malformed),
+            overlong: load(&c.overlong),
+            partial_dropped: load(&c.partial_dropped),
+            read_errors: load(&c.read_errors),
+            reopens: load(&c.reopens),
+            connected: c.connected.load(Ordering::Relaxed),
+        }
+    }
+}
+
+/// The running link: the reader thread and the handles to its output.
+/// Dropping it stops and joins the thread.
+#[derive(Debug)]
+pub struct MightyLink {
+    path: PathBuf,
+    samples: SampleReader,
+    health: SerialHealthReader,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl MightyLink {
+    /// Opens the port (or the first `/dev/ttyACM*`) and starts the reader
+    /// thread `mighty-reader`.
+    ///
+    /// # Errors
+    /// No port found, the port cannot be opened, or no thread.
+    pub fn open(config: &SerialConfig) -> Result<Self, SerialError> {
+        let path = match &config.port {
+            Some(p) => p.clone(),
+            None => detect_port()?,
+        };
+        let port = open_port(&path, config.baud, config.read_timeout)?;
+        let (publisher, samples) = latest_sample();
+        let counters = Arc::new(Counters::default());
+        counters.connected.store(true, Ordering::Relaxed);
+        let stop = Arc::new(AtomicBool::new(false));
+        let reader = Reader {
+            path: path.clone(),
+            config: config.clone(),
+            converter: SampleConverter::new(config.calibration),
+            publisher,
+            counters: Arc::clone(&counters),
+            stop: Arc::clone(&stop),
+        };
+        let thread = std::thread::Builder::new()
+            .name("mighty-reader".into())
+            .spawn(move || reader.run(port))
+            .map_err(SerialError::Thread)?;
+        Ok(Self {
+            path,
+            samples,
+            health: SerialHealthReader { counters },
+            stop,
+            thread: Some(thread),
+        })
+    }
+
+    /// The port in use.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// A reader of the latest sample (clone it into the control thread).
+    #[must_use]
+    pub fn samples(&self) -> SampleReader {
+        self.samples.clone()
+    }
+
+    /// A reader of the link's counters.
+    #[must_use]
+    pub fn health_reader(&self) -> SerialHealthReader {
+        self.health.clone()
+    }
+
+    /// The counters now.
+    #[must_use]
+    pub fn health(&self) -> SerialHealth {
+        self.health.health()
+    }
+}
+
+impl Drop for MightyLink {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(thread) = self.thread.take() {
+            // A panicked reader has nothing left to clean up.
+            let _ = thread.join();
+        }
+    }
+}
+
+/// The reader thread's state.
+struct Reader {
+    path: PathBuf,
+    config: SerialConfig,
+    converter: SampleConverter,
+    publisher: SamplePublisher,
+    counters: Arc<Counters>,
+    stop: Arc<AtomicBool>,
+}
+
+impl Reader {
+    fn run(self, first: TTYPort) {
+        let mut framer = LineFramer::new(self.config.max_line_bytes);
+        let mut port = Some(first);
+        let mut buf = [0u8; 256];
+        while !self.stop.load(Ordering::Relaxed) {
+            let Some(open) = port.as_mut() else {
+                std::thread::sleep(self.config.reopen_interval);
+                port = self.reopen();
+                framer.resync();
+                continue;
+            };
+            match std::io::Read::read(open, &mut buf) {
+                Ok(0) => self.lost(&mut port),
+                Ok(n) => framer.push(&buf[..n], |event| self.on_event(event)),
+                Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(_) => self.lost(&mut port),
+            }
+        }
+        self.counters.connected.store(false, Ordering::Relaxed);
+    }
+
+    fn lost(&self, port: &mut Option<TTYPort>) {
+        self.counters.read_errors.fetch_add(1, Ordering::Relaxed);
+        self.counters.connected.store(false, Ordering::Relaxed);
+        *port = None;
+    }
+
+    fn reopen(&self) -> Option<TTYPort> {
+        let port = open_port(&self.path, self.config.baud, self.config.read_timeout).ok()?;
+        self.counters.reopens.fetch_add(1, Ordering::Relaxed);
+        self.counters.connected.store(true, Ordering::Relaxed);
+        Some(port)
+    }
+
+    fn on_event(&self, event: FrameEvent<'_>) {
+        let c = &*self.counters;
+        match event {
+            FrameEvent::Line(bytes) => {
+                let parsed = std::str::from_utf8(bytes).ok().map(parse_line);
+                if let Some(Ok(pressures)) = parsed {
+                    let seq = c.lines_ok.fetch_add(1, Ordering::Relaxed) + 1;
+                    let sample = self.converter.convert(pressures, seq, Instant::now());
+                    self.publisher.publish(&sample);
+                } else {
+                    c.malformed.fetch_add(1, Ordering::Relaxed);
+                }
+            }
+            FrameEvent::Overlong => {
+                c.overlong.fetch_add(1, Ordering::Relaxed);
+            }
+            FrameEvent::PartialDropped => {
+                c.partial_dropped.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn detection_takes_the_first_tty_acm_in_name_order() {
+        let dir = std::env::temp_dir().join(format!("tandem-detect-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        assert!(matches!(
+            detect_port_in(&dir),
+            Err(SerialError::NoPortFound)
+        ));
+        for name in ["ttyUSB0", "ttyACM1", "ttyACM0"] {
+            std::fs::write(dir.join(name), b"").expect("file");
+        }
+        assert_eq!(detect_port_in(&dir).expect("found"), dir.join("ttyACM0"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn conversion_applies_calibration_and_wrench_map() {
+        let cal = Calibration::default();
+        let converter = SampleConverter::new(cal);
+        // 10 N of pull shared by the four chambers: r_i = −2.5 / c each.
+        let pv = 300.0;
+        let chambers = std::array::from_fn(|i| cal.a[i] * pv + cal.b[i] - 2.5 / cal.c);
+        let s = converter.convert(
+            Pressures {
+                chambers,
+                vacuum: pv,
+            },
+            1,
+            Instant::now(),
+        );
+        for f in s.chamber_forces_n {
+            assert!((f + 2.5).abs() < 1e-9, "{f}");
+        }
+        assert!((s.u_h[0] - 10.0).abs() < 1e-9, "{:?}", s.u_h);
+        assert!(s.u_h[1].abs() < 1e-9 && s.u_h[2].abs() < 1e-9);
+        assert!(!s.vacuum_lost);
+        let lost = converter.convert(
+            Pressures {
+                chambers,
+                vacuum: 600.0,
+            },
+            2,
+            Instant::now(),
+        );
+        assert!(lost.vacuum_lost);
+    }
+}
