@@ -34,4 +34,5 @@ pub mod go1;
 pub mod log_csv;
 pub mod mighty;
 pub mod params;
+pub mod pressure_csv;
 pub mod replay;

@@ -1,4 +1,8 @@
 //! One module per subcommand, plus the flags they share.
 
+pub mod bench;
+pub mod calibrate;
 pub mod controller_args;
+pub mod fake_go1;
+pub mod fake_mighty;
 pub mod replay;

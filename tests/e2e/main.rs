@@ -1,5 +1,6 @@
 //! End-to-end tests of the `tandem` binary: one test binary made of modules
 //! (one link step), each running the real executable.
 
+mod calibrate;
 mod replay;
 mod support;

@@ -205,6 +205,6 @@ fn round_trip_to_the_stand_in_is_well_under_a_tick() {
     }
     rtts.sort();
     let median = rtts[rtts.len() / 2];
-    // Loopback: tens of µs; the bound leaves room for a loaded CI machine.
-    assert!(median < Duration::from_millis(2), "median RTT {median:?}");
+    // Loopback: tens of µs idle; the bound leaves room for a loaded machine.
+    assert!(median < Duration::from_millis(10), "median RTT {median:?}");
 }

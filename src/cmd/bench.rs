@@ -1,0 +1,85 @@
+//! `tandem bench udp`: round-trip time to the (stand-in) Go1 and the
+//! send-time jitter of HighCmd at the control rate.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use tandem_server::links::udp_bench::{Quantiles, UdpBenchConfig, run as run_udp};
+
+/// Arguments of `tandem bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub what: BenchWhat,
+}
+
+/// What to measure.
+#[derive(Debug, Subcommand)]
+pub enum BenchWhat {
+    /// Go1 link: UDP RTT and HighCmd send-time jitter.
+    Udp(UdpArgs),
+}
+
+/// `tandem bench udp`.
+#[derive(Debug, Args)]
+pub struct UdpArgs {
+    /// How long to run, s.
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
+    /// Send rate, Hz.
+    #[arg(long, default_value_t = 500.0)]
+    pub rate_hz: f64,
+    /// A running robot or `tandem fake-go1`; default: an in-process stand-in on loopback.
+    #[arg(long, value_name = "ADDR")]
+    pub robot: Option<SocketAddr>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the chosen benchmark and prints its report.
+///
+/// # Errors
+/// Bad arguments or a socket error.
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    match &args.what {
+        BenchWhat::Udp(a) => udp(a),
+    }
+}
+
+fn udp(args: &UdpArgs) -> anyhow::Result<()> {
+    if !(args.seconds.is_finite() && args.seconds > 0.0) {
+        anyhow::bail!("--seconds must be finite and > 0");
+    }
+    let report = run_udp(&UdpBenchConfig {
+        duration: Duration::from_secs_f64(args.seconds),
+        rate_hz: args.rate_hz,
+        robot_addr: args.robot,
+        ..UdpBenchConfig::default()
+    })
+    .context("UDP bench")?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    let row = |name: &str, q: &Quantiles| {
+        println!(
+            "{name:<28} {:>8.1} {:>8.1} {:>8.1} {:>9.1}   ({} samples)",
+            q.p50_us, q.p99_us, q.p999_us, q.max_us, q.count
+        );
+    };
+    println!(
+        "{} periods at {} Hz, {} missed, {} replies lost",
+        report.periods, report.rate_hz, report.missed_periods, report.replies_lost
+    );
+    println!(
+        "{:<28} {:>8} {:>8} {:>8} {:>9}",
+        "µs", "p50", "p99", "p99.9", "max"
+    );
+    row("UDP round trip", &report.round_trip);
+    row("HighCmd send lateness", &report.send_lateness);
+    row("HighCmd interval jitter", &report.send_interval_jitter);
+    Ok(())
+}

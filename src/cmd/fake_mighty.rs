@@ -1,0 +1,173 @@
+//! `tandem fake-mighty --pty`: the stand-in MIGHTY cup on a pseudo-terminal
+//! (DESIGN §4). Prints the pty's path, then streams pressure lines; keys
+//! drive it when stdin is a terminal, command lines (`pull 10`, `stall`,
+//! `vacuum lost`, …) when it is a pipe.
+
+use std::io::{BufRead, IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use clap::Args;
+use tandem_server::links::calibration_file;
+use tandem_server::links::cup_commands::{CupCommand, CupScript, parse_command};
+use tandem_server::links::fake_mighty::{DEFAULT_RATE_HZ, FakeMighty, FakeMightyConfig};
+use tandem_server::links::keyboard::{KEY_HELP, KeyDecoder, RawTerminal};
+use tandem_server::links::simulated_cup::CupInput;
+
+/// Arguments of `tandem fake-mighty`.
+#[derive(Debug, Args)]
+pub struct FakeMightyArgs {
+    /// Serve on a new pseudo-terminal (the only mode; accepted for clarity).
+    #[arg(long)]
+    pub pty: bool,
+    /// Also make a symlink to the pty here (e.g. /tmp/mighty), replacing an old link.
+    #[arg(long, value_name = "PATH")]
+    pub link: Option<PathBuf>,
+    /// Lines per second.
+    #[arg(long, default_value_t = DEFAULT_RATE_HZ)]
+    pub rate_hz: f64,
+    /// Calibration whose inverse makes the pressures (use the server's).
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
+    /// Constant pull away from the robot at the start, N.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub pull_n: f64,
+    /// Constant yaw moment at the start, N·m.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub turn_nm: f64,
+    /// JSON script of timed events: {"events": [{"at_s": 1, "pull_n": 10}, …]}.
+    #[arg(long, value_name = "FILE")]
+    pub script: Option<PathBuf>,
+    /// Uniform noise amplitude on each pressure (pressure units).
+    #[arg(long, default_value_t = 0.0)]
+    pub noise: f64,
+    /// Noise seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Stop after this long, s (default: run until `quit`, q or a signal).
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+}
+
+/// Runs the stand-in cup.
+///
+/// # Errors
+/// Bad arguments, files, or no pty.
+pub fn run(args: &FakeMightyArgs) -> anyhow::Result<()> {
+    if !(args.noise.is_finite() && args.noise >= 0.0) {
+        anyhow::bail!("--noise must be finite and >= 0");
+    }
+    let script = match &args.script {
+        Some(path) => CupScript::load(path)?,
+        None => CupScript::default(),
+    };
+    let config = FakeMightyConfig {
+        rate_hz: args.rate_hz,
+        calibration: calibration_file::load(args.calibration.as_deref())?,
+        noise_pressure: args.noise,
+        seed: args.seed,
+        initial: CupInput {
+            pull_n: args.pull_n,
+            turn_nm: args.turn_nm,
+            ..CupInput::default()
+        },
+        script,
+    };
+    let cup = Arc::new(FakeMighty::start(config).context("starting the stand-in cup")?);
+    if let Some(link) = &args.link {
+        replace_symlink(cup.slave_path(), link)?;
+    }
+    println!("{}", cup.slave_path().display());
+    std::io::stdout().flush()?;
+
+    let stdin = std::io::stdin();
+    let interactive = stdin.is_terminal();
+    // Held by this thread, so the terminal is restored however we leave.
+    let _raw = if interactive {
+        eprintln!(
+            "fake-mighty on {}; {KEY_HELP}\r",
+            cup.slave_path().display()
+        );
+        Some(RawTerminal::enable(std::io::stdin()).context("raw mode on the terminal")?)
+    } else {
+        None
+    };
+    let input_cup = Arc::clone(&cup);
+    std::thread::Builder::new()
+        .name("fake-mighty-input".into())
+        .spawn(move || {
+            if interactive {
+                keys(&input_cup);
+            } else {
+                command_lines(&input_cup);
+            }
+        })
+        .context("starting the input thread")?;
+
+    let end = args
+        .duration_s
+        .map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0)));
+    while !cup.is_finished() && end.is_none_or(|e| Instant::now() < e) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    if let Some(link) = &args.link {
+        let _ = std::fs::remove_file(link);
+    }
+    Ok(())
+}
+
+/// Points `link` at `target`, replacing an existing symlink (never a file).
+fn replace_symlink(target: &Path, link: &Path) -> anyhow::Result<()> {
+    if let Ok(meta) = std::fs::symlink_metadata(link) {
+        if !meta.file_type().is_symlink() {
+            anyhow::bail!("--link {}: exists and is not a symlink", link.display());
+        }
+        std::fs::remove_file(link).with_context(|| format!("removing old {}", link.display()))?;
+    }
+    std::os::unix::fs::symlink(target, link)
+        .with_context(|| format!("linking {} to {}", link.display(), target.display()))
+}
+
+/// Keyboard control; prints the state after every key.
+fn keys(cup: &FakeMighty) {
+    let mut decoder = KeyDecoder::default();
+    let mut byte = [0u8; 1];
+    let mut stdin = std::io::stdin().lock();
+    while let Ok(1) = stdin.read(&mut byte) {
+        let Some(cmd) = decoder.push(byte[0]) else {
+            continue;
+        };
+        if !cup.apply(&cmd) {
+            return;
+        }
+        let s = cup.state();
+        eprint!(
+            "\r\x1b[Kpull {:+.1} N  turn {:+.2} N·m  vacuum {}  stream {}",
+            s.input.pull_n,
+            s.input.turn_nm,
+            if s.input.vacuum_lost { "LOST" } else { "held" },
+            if s.stalled { "STALLED" } else { "on" }
+        );
+    }
+}
+
+/// One command per stdin line; errors are reported and skipped. At end of
+/// input the stream goes on (a background run has /dev/null as stdin).
+fn command_lines(cup: &FakeMighty) {
+    for line in std::io::stdin().lock().lines() {
+        let Ok(line) = line else { return };
+        match parse_command(&line) {
+            Ok(Some(CupCommand::Quit)) => {
+                cup.apply(&CupCommand::Quit);
+                return;
+            }
+            Ok(Some(cmd)) => {
+                cup.apply(&cmd);
+            }
+            Ok(None) => {}
+            Err(e) => eprintln!("fake-mighty: {e}"),
+        }
+    }
+}
