@@ -26,6 +26,28 @@ pub const MAX_DATAGRAMS_PER_DRAIN: u32 = 64;
 /// as a wrong length rather than being cut to a plausible one.
 const RX_BUFFER_BYTES: usize = 2048;
 
+/// What "stop" means on the wire (a setting: DESIGN §5 allows either).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StandCommand {
+    /// Mode 0 (idle): the robot stands in its default posture.
+    #[default]
+    Idle,
+    /// Mode 2 (walk, trot) at zero velocity: the robot marks time in place.
+    ZeroWalk,
+}
+
+impl StandCommand {
+    /// The zero-velocity HighCmd of this kind.
+    #[must_use]
+    pub fn high_cmd(self, level_flag: u8) -> HighCmd {
+        match self {
+            Self::Idle => HighCmd::stand(level_flag),
+            Self::ZeroWalk => HighCmd::walk(0.0, 0.0, 0.0, level_flag),
+        }
+    }
+}
+
 /// Where the link talks to and how.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Go1LinkConfig {
@@ -37,6 +59,8 @@ pub struct Go1LinkConfig {
     pub local_port: u16,
     /// `levelFlag` byte, `--level-flag` (0xEE; some non-EDU dogs want 0x00).
     pub level_flag: u8,
+    /// What a stop sends.
+    pub stand: StandCommand,
 }
 
 impl Default for Go1LinkConfig {
@@ -46,6 +70,7 @@ impl Default for Go1LinkConfig {
             bind_ip: IpAddr::V4(Ipv4Addr::UNSPECIFIED),
             local_port: DEFAULT_LOCAL_PORT,
             level_flag: HIGH_LEVEL_FLAG,
+            stand: StandCommand::Idle,
         }
     }
 }
@@ -64,6 +89,27 @@ pub enum Go1LinkError {
     /// Making the socket non-blocking failed.
     #[error("making the Go1 link's UDP socket non-blocking: {0}")]
     NonBlocking(std::io::Error),
+    /// Cloning the socket for the emergency sender failed.
+    #[error("cloning the Go1 link's UDP socket: {0}")]
+    Clone(std::io::Error),
+}
+
+/// Sends a pre-encoded zero-velocity HighCmd from any thread, without
+/// locks or allocation, on a clone of the link's socket (same local port,
+/// so the robot takes it from the client it serves): the panic hook's and
+/// the e-stop's path to the robot.
+#[derive(Debug)]
+pub struct Go1ZeroSender {
+    socket: UdpSocket,
+    robot_addr: SocketAddr,
+    packet: [u8; tandem_core::go1::HIGH_CMD_LEN],
+}
+
+impl Go1ZeroSender {
+    /// Sends the zero command once; returns whether the kernel took it.
+    pub fn send_zero(&self) -> bool {
+        self.socket.send_to(&self.packet, self.robot_addr).is_ok()
+    }
 }
 
 /// The part of a `HighState` the controller and telemetry use.
@@ -139,6 +185,7 @@ pub struct Go1Link {
     socket: UdpSocket,
     robot_addr: SocketAddr,
     level_flag: u8,
+    stand: StandCommand,
     rx: Box<[u8; RX_BUFFER_BYTES]>,
     latest: Option<RobotState>,
     last_sent: Option<HighCmd>,
@@ -160,6 +207,7 @@ impl Go1Link {
             socket,
             robot_addr: config.robot_addr,
             level_flag: config.level_flag,
+            stand: config.stand,
             rx: Box::new([0; RX_BUFFER_BYTES]),
             latest: None,
             last_sent: None,
@@ -185,6 +233,24 @@ impl Go1Link {
     #[must_use]
     pub fn level_flag(&self) -> u8 {
         self.level_flag
+    }
+
+    /// The configured stop command (zero velocity).
+    #[must_use]
+    pub fn stand_cmd(&self) -> HighCmd {
+        self.stand.high_cmd(self.level_flag)
+    }
+
+    /// A sender of the stop command for other threads.
+    ///
+    /// # Errors
+    /// [`Go1LinkError::Clone`].
+    pub fn zero_sender(&self) -> Result<Go1ZeroSender, Go1LinkError> {
+        Ok(Go1ZeroSender {
+            socket: self.socket.try_clone().map_err(Go1LinkError::Clone)?,
+            robot_addr: self.robot_addr,
+            packet: self.stand_cmd().encode(),
+        })
     }
 
     /// Sends one HighCmd. Returns whether the kernel took it; a refusal is

@@ -21,6 +21,7 @@ use thiserror::Error;
 
 use super::latest_sample::{SamplePublisher, SampleReader, SensorSample, latest_sample};
 use super::line_framer::{FrameEvent, LineFramer};
+use super::pressure_recorder::PressureRecorder;
 
 /// The Teensy's baud rate (DESIGN §4).
 pub const MIGHTY_BAUD: u32 = 115_200;
@@ -215,6 +216,7 @@ pub struct MightyLink {
     path: PathBuf,
     samples: SampleReader,
     health: SerialHealthReader,
+    recorder: Arc<PressureRecorder>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
@@ -235,7 +237,9 @@ impl MightyLink {
         let counters = Arc::new(Counters::default());
         counters.connected.store(true, Ordering::Relaxed);
         let stop = Arc::new(AtomicBool::new(false));
+        let recorder = Arc::new(PressureRecorder::default());
         let reader = Reader {
+            recorder: Arc::clone(&recorder),
             path: path.clone(),
             config: config.clone(),
             converter: SampleConverter::new(config.calibration),
@@ -251,6 +255,7 @@ impl MightyLink {
             path,
             samples,
             health: SerialHealthReader { counters },
+            recorder,
             stop,
             thread: Some(thread),
         })
@@ -279,6 +284,12 @@ impl MightyLink {
     pub fn health(&self) -> SerialHealth {
         self.health.health()
     }
+
+    /// The raw-pressure recorder fed by the reader thread (calibration).
+    #[must_use]
+    pub fn recorder(&self) -> Arc<PressureRecorder> {
+        Arc::clone(&self.recorder)
+    }
 }
 
 impl Drop for MightyLink {
@@ -297,6 +308,7 @@ struct Reader {
     config: SerialConfig,
     converter: SampleConverter,
     publisher: SamplePublisher,
+    recorder: Arc<PressureRecorder>,
     counters: Arc<Counters>,
     stop: Arc<AtomicBool>,
 }
@@ -344,8 +356,10 @@ impl Reader {
                 let parsed = std::str::from_utf8(bytes).ok().map(parse_line);
                 if let Some(Ok(pressures)) = parsed {
                     let seq = c.lines_ok.fetch_add(1, Ordering::Relaxed) + 1;
-                    let sample = self.converter.convert(pressures, seq, Instant::now());
+                    let now = Instant::now();
+                    let sample = self.converter.convert(pressures, seq, now);
                     self.publisher.publish(&sample);
+                    self.recorder.push(now, &pressures);
                 } else {
                     c.malformed.fetch_add(1, Ordering::Relaxed);
                 }

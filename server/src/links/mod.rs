@@ -39,6 +39,7 @@ pub mod keyboard;
 pub mod latest_sample;
 pub mod line_framer;
 pub mod mighty_serial;
+pub mod pressure_recorder;
 pub mod pty;
 pub mod simulated_cup;
 pub mod udp_bench;

@@ -137,6 +137,7 @@ pub fn run(config: &UdpBenchConfig) -> std::io::Result<UdpBenchReport> {
         },
         local_port: 0,
         level_flag: HIGH_LEVEL_FLAG,
+        ..Go1LinkConfig::default()
     })
     .map_err(std::io::Error::other)?;
 

@@ -26,6 +26,7 @@ fn link_to(robot_addr: SocketAddr) -> Go1Link {
         bind_ip: [127, 0, 0, 1].into(),
         local_port: 0,
         level_flag: HIGH_LEVEL_FLAG,
+        ..Go1LinkConfig::default()
     })
     .expect("bind")
 }
@@ -207,4 +208,37 @@ fn round_trip_to_the_stand_in_is_well_under_a_tick() {
     let median = rtts[rtts.len() / 2];
     // Loopback: tens of µs idle; the bound leaves room for a loaded machine.
     assert!(median < Duration::from_millis(10), "median RTT {median:?}");
+}
+
+#[test]
+fn the_zero_sender_reaches_the_robot_from_another_thread() {
+    use super::super::go1_udp::StandCommand;
+    let robot = peer(CrcForm::Plain);
+    let mut link = Go1Link::bind(&Go1LinkConfig {
+        robot_addr: robot.local_addr(),
+        bind_ip: [127, 0, 0, 1].into(),
+        local_port: 0,
+        stand: StandCommand::ZeroWalk,
+        ..Go1LinkConfig::default()
+    })
+    .expect("bind");
+    link.send(&HighCmd::walk(0.4, 0.0, 0.0, HIGH_LEVEL_FLAG));
+    let zero = link.zero_sender().expect("clone");
+    std::thread::Builder::new()
+        .name("zero-sender".into())
+        .spawn(move || assert!(zero.send_zero()))
+        .expect("spawn")
+        .join()
+        .expect("join");
+    wait_until(Duration::from_secs(1), || robot.commands().len() == 2);
+    let last = robot.commands()[1];
+    assert_eq!(
+        last.from,
+        link.local_addr().expect("addr"),
+        "same client port"
+    );
+    assert_eq!(last.cmd, link.stand_cmd());
+    assert_eq!(last.cmd.mode, Mode::WALK);
+    assert_eq!(last.cmd.velocity_m_per_s, [0.0; 2]);
+    assert_eq!(StandCommand::Idle.high_cmd(0).mode, Mode::IDLE);
 }

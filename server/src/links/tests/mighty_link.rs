@@ -173,3 +173,24 @@ fn a_vanished_port_is_a_counted_read_error() {
     wait_until(Duration::from_secs(2), || link.health().read_errors >= 1);
     assert!(!link.health().connected);
 }
+
+#[test]
+fn the_recorder_takes_raw_pressures_while_on() {
+    let cup = FakeMighty::start(FakeMightyConfig {
+        rate_hz: 100.0,
+        ..FakeMightyConfig::default()
+    })
+    .expect("fake cup");
+    let link = open(cup.slave_path());
+    wait_for_seq(&link, 1);
+    let recorder = link.recorder();
+    recorder.start().expect("start");
+    let from = link.samples().latest().expect("sample").seq;
+    wait_for_seq(&link, from + 10);
+    let rec = recorder.finish();
+    assert!(rec.samples.len() >= 9, "{}", rec.samples.len());
+    let cal = Calibration::default();
+    let (_, p) = rec.samples[0];
+    assert!((p.vacuum - 300.0).abs() < 0.01);
+    assert_eq!(cal.chamber_forces(&p), [0.0; 4], "no load, no noise");
+}
