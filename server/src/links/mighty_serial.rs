@@ -15,7 +15,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
-use serialport::{DataBits, FlowControl, Parity, StopBits, TTYPort};
+use serialport::{ClearBuffer, DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort};
 use tandem_core::mighty::{Calibration, Pressures, WrenchMap, parse_line};
 use thiserror::Error;
 
@@ -102,12 +102,14 @@ fn detect_port_in(dir: &Path) -> Result<PathBuf, SerialError> {
     found.into_iter().next().ok_or(SerialError::NoPortFound)
 }
 
-/// Opens `path` as 8N1 at `baud`, raw, with `timeout` on reads.
+/// Opens `path` as 8N1 at `baud`, raw, with `timeout` on reads, and
+/// discards what the driver buffered before: lines that waited there are
+/// old, and would otherwise arrive looking fresh.
 ///
 /// # Errors
 /// [`SerialError::Open`].
 pub fn open_port(path: &Path, baud: u32, timeout: Duration) -> Result<TTYPort, SerialError> {
-    serialport::new(path.to_string_lossy(), baud)
+    let port = serialport::new(path.to_string_lossy(), baud)
         .data_bits(DataBits::Eight)
         .parity(Parity::None)
         .stop_bits(StopBits::One)
@@ -117,7 +119,10 @@ pub fn open_port(path: &Path, baud: u32, timeout: Duration) -> Result<TTYPort, S
         .map_err(|source| SerialError::Open {
             path: path.to_owned(),
             source,
-        })
+        })?;
+    // A device that cannot flush still works; its first lines are just old.
+    let _ = port.clear(ClearBuffer::Input);
+    Ok(port)
 }
 
 /// Pressures → forces → wrench, precomputed once (DESIGN §4).
