@@ -1,5 +1,6 @@
 //! `tandem`: the one binary. It parses the command line and hands each
 //! command to its module under `cmd/`; all logic lives in the libraries.
+//! A bare `tandem` (hence `cargo run --release`) serves.
 
 use clap::{Parser, Subcommand};
 
@@ -10,11 +11,14 @@ mod cmd;
 #[command(name = "tandem", version, about)]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the server: the 2 ms control loop, the live API and telemetry
+    /// (the default command).
+    Serve(cmd::serve::ServeArgs),
     /// Run the controller alone over a logged force profile (DESIGN §6).
     Replay(cmd::replay::ReplayArgs),
     /// Fit the MIGHTY calibration from recorded pressures (DESIGN §4).
@@ -23,17 +27,23 @@ enum Command {
     FakeGo1(cmd::fake_go1::FakeGo1Args),
     /// A stand-in MIGHTY cup on a pseudo-terminal (DESIGN §4).
     FakeMighty(cmd::fake_mighty::FakeMightyArgs),
-    /// Measure the hardware links (UDP round trip and send jitter).
+    /// Measure the server (`tandem bench loop`) or the Go1 link (`tandem bench udp`).
     Bench(cmd::bench::BenchArgs),
+    /// Run one of the paper's experiments in the simulator (DESIGN §7):
+    /// log CSV to --output, metrics as JSON on stdout.
+    Sim(cmd::sim::SimArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Replay(args) => cmd::replay::run(&args),
-        Command::Calibrate(args) => cmd::calibrate::run(&args),
-        Command::FakeGo1(args) => cmd::fake_go1::run(&args),
-        Command::FakeMighty(args) => cmd::fake_mighty::run(&args),
-        Command::Bench(args) => cmd::bench::run(&args),
+        None => cmd::serve::run(&cmd::serve::ServeArgs::default()),
+        Some(Command::Serve(args)) => cmd::serve::run(&args),
+        Some(Command::Replay(args)) => cmd::replay::run(&args),
+        Some(Command::Bench(args)) => cmd::bench::run(&args),
+        Some(Command::Calibrate(args)) => cmd::calibrate::run(&args),
+        Some(Command::FakeGo1(args)) => cmd::fake_go1::run(&args),
+        Some(Command::FakeMighty(args)) => cmd::fake_mighty::run(&args),
+        Some(Command::Sim(args)) => cmd::sim::run(&args),
     }
 }

@@ -1,85 +1,87 @@
-//! `tandem bench udp`: round-trip time to the (stand-in) Go1 and the
-//! send-time jitter of HighCmd at the control rate.
+//! `tandem bench loop --seconds S --clients N[,M…]`: the control loop's
+//! lateness and overruns and the tick-to-client latency, per client count.
 
-use std::net::SocketAddr;
-use std::time::Duration;
-
-use anyhow::Context;
 use clap::{Args, Subcommand};
-use tandem_server::links::udp_bench::{Quantiles, UdpBenchConfig, run as run_udp};
+use tandem_server::bench::{BenchConfig, bench_loop, format_table};
 
-/// Arguments of `tandem bench`.
+use super::serve::{ServeArgs, init_logging, resolve, runtime};
+
+/// `tandem bench …`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     #[command(subcommand)]
-    pub what: BenchWhat,
+    what: BenchCommand,
 }
 
-/// What to measure.
 #[derive(Debug, Subcommand)]
-pub enum BenchWhat {
-    /// Go1 link: UDP RTT and HighCmd send-time jitter.
-    Udp(UdpArgs),
+enum BenchCommand {
+    /// The control loop with WebSocket clients.
+    Loop(LoopArgs),
+    /// Go1 link: UDP round trip and HighCmd send-time jitter.
+    Udp(super::bench_udp::UdpArgs),
 }
 
-/// `tandem bench udp`.
 #[derive(Debug, Args)]
-pub struct UdpArgs {
-    /// How long to run, s.
-    #[arg(long, default_value_t = 10.0)]
-    pub seconds: f64,
-    /// Send rate, Hz.
-    #[arg(long, default_value_t = 500.0)]
-    pub rate_hz: f64,
-    /// A running robot or `tandem fake-go1`; default: an in-process stand-in on loopback.
-    #[arg(long, value_name = "ADDR")]
-    pub robot: Option<SocketAddr>,
-    /// Print the report as JSON.
+struct LoopArgs {
+    /// Seconds per phase.
+    #[arg(long, default_value_t = 60.0)]
+    seconds: f64,
+    /// Client counts, one phase each.
+    #[arg(long, value_delimiter = ',', default_value = "0,50")]
+    clients: Vec<usize>,
+    /// Server configuration (as for `tandem serve`).
+    #[arg(long, value_name = "tandem.toml")]
+    config: Option<std::path::PathBuf>,
+    /// Override `telemetry.flush_ms`.
     #[arg(long)]
-    pub json: bool,
+    flush_ms: Option<u64>,
+    /// Override `telemetry.fanout_priority`.
+    #[arg(long)]
+    fanout_priority: Option<u8>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
 }
 
-/// Runs the chosen benchmark and prints its report.
+/// Runs the bench and prints the figures on stdout.
 ///
 /// # Errors
-/// Bad arguments or a socket error.
+/// Invalid arguments or configuration, or a server that cannot start.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    match &args.what {
-        BenchWhat::Udp(a) => udp(a),
-    }
-}
-
-fn udp(args: &UdpArgs) -> anyhow::Result<()> {
-    if !(args.seconds.is_finite() && args.seconds > 0.0) {
+    let a = match &args.what {
+        BenchCommand::Loop(a) => a,
+        BenchCommand::Udp(u) => return super::bench_udp::run(u),
+    };
+    if !(a.seconds.is_finite() && a.seconds > 0.0) {
         anyhow::bail!("--seconds must be finite and > 0");
     }
-    let report = run_udp(&UdpBenchConfig {
-        duration: Duration::from_secs_f64(args.seconds),
-        rate_hz: args.rate_hz,
-        robot_addr: args.robot,
-        ..UdpBenchConfig::default()
-    })
-    .context("UDP bench")?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-        return Ok(());
+    init_logging();
+    let mut server = resolve(&ServeArgs {
+        config: a.config.clone(),
+        ..ServeArgs::default()
+    })?;
+    if let Some(ms) = a.flush_ms {
+        anyhow::ensure!((1..=20).contains(&ms), "--flush-ms must be within 1..=20");
+        server.telemetry.flush_ns = ms * 1_000_000;
     }
-    let row = |name: &str, q: &Quantiles| {
-        println!(
-            "{name:<28} {:>8.1} {:>8.1} {:>8.1} {:>9.1}   ({} samples)",
-            q.p50_us, q.p99_us, q.p999_us, q.max_us, q.count
+    if let Some(p) = a.fanout_priority {
+        anyhow::ensure!(
+            p < server.control.realtime_priority || p == 0,
+            "--fanout-priority must be below control.realtime_priority"
         );
+        server.telemetry.fanout_priority = p;
+    }
+    let fanout_priority = server.telemetry.fanout_priority;
+    let config = BenchConfig {
+        seconds: a.seconds,
+        clients: a.clients.clone(),
+        server,
     };
-    println!(
-        "{} periods at {} Hz, {} missed, {} replies lost",
-        report.periods, report.rate_hz, report.missed_periods, report.replies_lost
-    );
-    println!(
-        "{:<28} {:>8} {:>8} {:>8} {:>9}",
-        "µs", "p50", "p99", "p99.9", "max"
-    );
-    row("UDP round trip", &report.round_trip);
-    row("HighCmd send lateness", &report.send_lateness);
-    row("HighCmd interval jitter", &report.send_interval_jitter);
+    let reports = runtime(fanout_priority)?.block_on(bench_loop(&config))?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&reports)?);
+    } else {
+        print!("{}", format_table(&reports));
+    }
     Ok(())
 }

@@ -3,4 +3,6 @@
 
 mod calibrate;
 mod replay;
+mod server;
+mod sim;
 mod support;
