@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{ControlMode, LinkStatus, SupervisorOutput};
+use crate::control::{ControlMode, Fault, LinkStatus, SupervisorOutput};
 use crate::params::{DampingMode, Params};
 
 /// Version of the WebSocket message schema (`hello.schema_version`).
@@ -67,6 +67,9 @@ pub struct TelemetryRecord {
     pub sensor_link: LinkStatus,
     /// A new sensor sample arrived for this tick (else it was held).
     pub sample_fresh: bool,
+    /// The tick's most severe fault (the alarm: `sensor_stale`,
+    /// `robot_link_down`, `detached`, …), `null` when none.
+    pub fault: Option<Fault>,
     /// Sequence number of the last operator command (start, stop, params…)
     /// the loop had applied by this tick.
     pub cmd_seq: u64,
@@ -120,6 +123,7 @@ impl TelemetryRecord {
             robot_link: ctx.robot_link,
             sensor_link: ctx.sensor_link,
             sample_fresh: ctx.sample_fresh,
+            fault: out.fault,
             cmd_seq: ctx.cmd_seq,
         }
     }
@@ -245,9 +249,11 @@ mod tests {
             "control",
             "robot_link",
             "sensor_link",
+            "fault",
         ] {
             assert!(json.get(key).is_some(), "missing {key}");
         }
+        assert_eq!(json["fault"], serde_json::Value::Null);
         assert_eq!(json["control"], "idle");
         assert_eq!(json["robot_link"], "ok");
     }

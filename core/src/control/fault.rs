@@ -33,6 +33,9 @@ pub enum FaultAction {
     Hold,
     /// Ramp the command to zero and go idle.
     Stop,
+    /// Zero velocity now (the admittance state is zeroed) and go idle; not
+    /// latched: start again once the link is back.
+    Halt,
     /// Zero velocity now, latched until a reset.
     Latch,
 }
@@ -47,9 +50,12 @@ pub const fn fault_policy(fault: Fault) -> FaultAction {
         Fault::Overrun | Fault::BarrierViolated => FaultAction::Continue,
         // One bad sample: the controller already zeroed its state.
         Fault::InputRejected => FaultAction::Hold,
-        // Without fresh forces or without the robot the admittance law has
-        // nothing to follow: come to rest smoothly.
-        Fault::SensorStale | Fault::SensorDown | Fault::RobotLinkDown => FaultAction::Stop,
+        // Without fresh forces the admittance law follows a force nobody
+        // applies any more, and without the robot's state nobody knows
+        // what it does: zero at once (issue 6: zero-velocity HighCmds
+        // within 3 ticks of the 300 ms sensor limit; the robot's own
+        // velocity loop, ~0.1 s, smooths the step).
+        Fault::SensorStale | Fault::SensorDown | Fault::RobotLinkDown => FaultAction::Halt,
         // The person no longer leads anything.
         Fault::Detached => FaultAction::Latch,
     }
@@ -63,9 +69,11 @@ mod tests {
     fn severities() {
         assert_eq!(fault_policy(Fault::Overrun), FaultAction::Continue);
         assert_eq!(fault_policy(Fault::InputRejected), FaultAction::Hold);
-        assert_eq!(fault_policy(Fault::SensorStale), FaultAction::Stop);
-        assert_eq!(fault_policy(Fault::RobotLinkDown), FaultAction::Stop);
+        assert_eq!(fault_policy(Fault::SensorStale), FaultAction::Halt);
+        assert_eq!(fault_policy(Fault::SensorDown), FaultAction::Halt);
+        assert_eq!(fault_policy(Fault::RobotLinkDown), FaultAction::Halt);
         assert_eq!(fault_policy(Fault::Detached), FaultAction::Latch);
-        assert!(FaultAction::Latch > FaultAction::Stop && FaultAction::Stop > FaultAction::Hold);
+        assert!(FaultAction::Latch > FaultAction::Halt && FaultAction::Halt > FaultAction::Stop);
+        assert!(FaultAction::Stop > FaultAction::Hold);
     }
 }

@@ -265,6 +265,12 @@ impl Supervisor {
                     self.mode = ControlMode::Idle;
                 }
             }
+            FaultAction::Halt => {
+                if self.mode == ControlMode::Running {
+                    self.mode = ControlMode::Idle;
+                }
+                self.controller.halt();
+            }
             FaultAction::Latch => {
                 self.detached = true;
                 self.controller.halt();

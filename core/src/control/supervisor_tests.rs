@@ -151,21 +151,32 @@ fn detachment_latches_zero_until_reset() {
 }
 
 #[test]
-fn stale_sensor_or_robot_link_stops_with_a_ramp() {
+fn stale_sensor_or_robot_link_halts_at_once() {
     for (sensor, robot) in [
         (LinkStatus::Stale, LinkStatus::Ok),
         (LinkStatus::Down, LinkStatus::Ok),
+        (LinkStatus::Ok, LinkStatus::Stale),
         (LinkStatus::Ok, LinkStatus::Down),
     ] {
         let mut s = running();
         let v0 = run_ticks(&mut s, &pull(20.0), 300).command.velocity_body[0];
+        assert!(v0 > 0.0);
         let mut input = pull(20.0);
         input.sensor_link = sensor;
         input.robot_link = robot;
         let out = s.tick(&input);
         assert_eq!(out.mode, ControlMode::Idle, "{sensor:?} {robot:?}");
-        assert!(out.command.velocity_body[0] < v0 && out.command.velocity_body[0] > 0.0);
+        assert_eq!(
+            out.command,
+            RobotCommand::STOP,
+            "zero on the first faulty tick"
+        );
         assert!(out.fault.is_some());
+        // Not latched: once the link is back, start works again.
+        let out = s.tick(&pull(20.0));
+        assert_eq!(out.command, RobotCommand::STOP);
+        s.request(ControlRequest::Start).expect("start again");
+        assert!(s.tick(&pull(20.0)).command.velocity_body[0] > 0.0);
     }
 }
 
