@@ -12,6 +12,7 @@ use tandem_core::sim::{Scenario, ScenarioError, ScenarioPatch};
 use thiserror::Error;
 
 use crate::backend::BackendKind;
+use crate::backend::go1_config::{Go1Section, Go1Settings};
 use crate::backend::sim::SimConfig;
 
 /// Why a configuration was refused.
@@ -56,6 +57,8 @@ pub struct ConfigFile {
     pub telemetry: TelemetrySection,
     /// `[sim]`.
     pub sim: SimSection,
+    /// `[go1]`: the hardware backend.
+    pub go1: Go1Section,
     /// `[params]`: DESIGN §6 names over the paper's defaults.
     pub params: ParamsPatch,
 }
@@ -204,6 +207,8 @@ pub struct ServerConfig {
     pub sim: SimConfig,
     /// The `[sim.world]` keys, laid under scenarios started live.
     pub sim_world: ScenarioPatch,
+    /// The hardware backend.
+    pub go1: Go1Settings,
     /// Parameters at start.
     pub params: Params,
 }
@@ -328,6 +333,7 @@ impl ConfigFile {
             .map_err(|ScenarioError { field, rule }| {
                 invalid(&format!("sim.world.{field}"), rule)
             })?;
+        let go1 = self.go1.validate()?;
         let mut params = Params::default();
         params
             .apply(&self.params)
@@ -361,6 +367,7 @@ impl ConfigFile {
                 scenario,
             },
             sim_world: self.sim.world,
+            go1,
             params,
         })
     }

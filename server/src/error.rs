@@ -18,6 +18,9 @@ pub enum ServerError {
         /// Why.
         reason: &'static str,
     },
+    /// The hardware backend could not open its links.
+    #[error("the go1 backend: {0}")]
+    Hardware(#[from] crate::backend::go1::Go1BackendError),
     /// An OS call failed.
     #[error("{context}: {source}")]
     Io {

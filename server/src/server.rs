@@ -14,8 +14,9 @@ use rtrb::RingBuffer;
 use tokio::sync::broadcast;
 
 use crate::api::{AppState, Shared, router};
-use crate::backend::sim::{SimBackend, SimHandle};
-use crate::backend::{Backend, BackendKind};
+use crate::backend::go1::Go1Backend;
+use crate::backend::sim::SimBackend;
+use crate::backend::{Backend, BackendHandles, BackendKind};
 use crate::config::ServerConfig;
 use crate::control::{self, ControlInbox, ControlLinks, ControlThreadConfig, LoopReport};
 use crate::error::ServerError;
@@ -52,12 +53,21 @@ impl Server {
                         backend: "sim",
                         reason: e.rule,
                     })?;
-                Self::start_with(backend, Some(handle), config, token)
+                let handles = BackendHandles {
+                    sim: Some(handle),
+                    hardware: None,
+                };
+                Self::start_with(backend, handles, config, token)
             }
-            BackendKind::Go1 => Err(ServerError::BackendUnavailable {
-                backend: "go1",
-                reason: "the Go1 UDP + MIGHTY serial links come with the hardware-link issue; use --backend sim",
-            }),
+            BackendKind::Go1 => {
+                let (backend, handle) =
+                    Go1Backend::open(&config.go1).map_err(ServerError::Hardware)?;
+                let handles = BackendHandles {
+                    sim: None,
+                    hardware: Some(handle),
+                };
+                Self::start_with(backend, handles, config, token)
+            }
         }
     }
 
@@ -67,7 +77,7 @@ impl Server {
     /// A thread could not be started.
     pub fn start_with<B: Backend>(
         backend: B,
-        sim: Option<SimHandle>,
+        handles: BackendHandles,
         config: &ServerConfig,
         token: String,
     ) -> Result<Self, ServerError> {
@@ -124,7 +134,8 @@ impl Server {
             params: Mutex::new(config.params),
             inbox,
             estop,
-            sim,
+            sim: handles.sim,
+            hardware: handles.hardware,
             sim_world: config.sim_world,
             board,
             telemetry: weak,

@@ -1,5 +1,7 @@
 //! `tandem serve [--config tandem.toml] [--backend sim|go1] [--listen ADDR]
-//! [--token T]`: binds the socket, resolves the configuration (flags over
+//! [--token T]` plus the go1 backend's `--robot ADDR --local-port P
+//! --level-flag F --stand idle|zero-walk --sensor PATH --calibration FILE`
+//! (docs/hardware.md): binds the socket, resolves the configuration (flags over
 //! `TANDEM_TOKEN` over the file over defaults) and runs the server until
 //! SIGINT or SIGTERM.
 
@@ -8,7 +10,9 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use tandem_server::backend::BackendKind;
+use tandem_server::backend::go1_config::{Go1Settings, parse_level_flag};
 use tandem_server::config::check_token;
+use tandem_server::links::go1_udp::StandCommand;
 use tandem_server::{ConfigFile, Listeners, ServerConfig};
 
 /// `--backend`.
@@ -35,6 +39,73 @@ pub struct ServeArgs {
     /// API token (default: TANDEM_TOKEN, the file's, else random).
     #[arg(long, value_name = "T")]
     pub token: Option<String>,
+    #[command(flatten)]
+    pub go1: Go1Args,
+}
+
+/// `--stand`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StandArg {
+    /// Mode 0: stand in the default posture.
+    Idle,
+    /// Mode 2 at zero velocity: trot in place.
+    ZeroWalk,
+}
+
+/// The go1 backend's flags (over `[go1]` of the file).
+#[derive(Debug, Default, Args)]
+pub struct Go1Args {
+    /// The Go1 (default 192.168.123.161:8082; Wi-Fi: 192.168.12.1:8082).
+    #[arg(long, value_name = "ADDR")]
+    pub robot: Option<String>,
+    /// Local UDP port for the Go1 link (default 8090; 0 picks one).
+    #[arg(long, value_name = "P")]
+    pub local_port: Option<u16>,
+    /// HighCmd levelFlag, decimal or hex (default 0xEE; some non-EDU dogs want 0x00).
+    #[arg(long, value_name = "F", value_parser = parse_level_flag)]
+    pub level_flag: Option<u8>,
+    /// What a stop sends (default idle).
+    #[arg(long, value_enum)]
+    pub stand: Option<StandArg>,
+    /// The MIGHTY serial port or a pty (default: the first /dev/ttyACM*).
+    #[arg(long, value_name = "PATH")]
+    pub sensor: Option<PathBuf>,
+    /// Calibration JSON (default: the authors' constants).
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
+}
+
+impl Go1Args {
+    /// Lays the flags over the file's settings.
+    ///
+    /// # Errors
+    /// An unparsable `--robot`.
+    fn apply(&self, go1: &mut Go1Settings) -> anyhow::Result<()> {
+        if let Some(robot) = &self.robot {
+            go1.robot_addr = robot
+                .parse()
+                .with_context(|| format!("--robot {robot}: must be an IP address and port"))?;
+        }
+        if let Some(p) = self.local_port {
+            go1.local_port = p;
+        }
+        if let Some(f) = self.level_flag {
+            go1.level_flag = f;
+        }
+        if let Some(s) = self.stand {
+            go1.stand = match s {
+                StandArg::Idle => StandCommand::Idle,
+                StandArg::ZeroWalk => StandCommand::ZeroWalk,
+            };
+        }
+        if let Some(s) = &self.sensor {
+            go1.sensor = Some(s.clone());
+        }
+        if let Some(c) = &self.calibration {
+            go1.calibration = Some(c.clone());
+        }
+        Ok(())
+    }
 }
 
 /// The configuration these flags describe.
@@ -53,6 +124,7 @@ pub fn resolve(args: &ServeArgs) -> anyhow::Result<ServerConfig> {
             BackendArg::Go1 => BackendKind::Go1,
         };
     }
+    args.go1.apply(&mut config.go1)?;
     if let Some(listen) = &args.listen {
         config.listen = listen
             .parse()

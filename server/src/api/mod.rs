@@ -5,6 +5,7 @@
 //! shows the loop applied them.
 
 mod auth;
+mod calibration;
 mod control;
 mod error;
 mod openapi;
@@ -30,6 +31,7 @@ pub use error::ApiError;
 pub use openapi::OPENAPI_JSON;
 
 use crate::backend::BackendKind;
+use crate::backend::go1::HardwareHandle;
 use crate::backend::sim::SimHandle;
 use crate::control::ControlInbox;
 use crate::realtime::RealtimeReport;
@@ -55,6 +57,8 @@ pub struct Shared {
     pub sim: Option<SimHandle>,
     /// `[sim.world]` keys, laid under scenarios started live.
     pub sim_world: tandem_core::sim::ScenarioPatch,
+    /// The hardware links (go1 backend only).
+    pub hardware: Option<HardwareHandle>,
     /// Latest record and statistics.
     pub board: Arc<StatusBoard>,
     /// Subscribe here for telemetry (weak: the pump's drop ends the stream).
@@ -86,6 +90,7 @@ pub const ROUTES: &[(Method, &str)] = &[
     (Method::POST, "/api/control/reset"),
     (Method::POST, "/api/sim/hand"),
     (Method::POST, "/api/sim/scenario"),
+    (Method::POST, "/api/calibration/record"),
     (Method::GET, "/api/openapi.json"),
     (Method::GET, "/ws/telemetry"),
 ];
@@ -104,6 +109,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/control/reset", post(control::reset))
         .route("/api/sim/hand", post(sim::hand))
         .route("/api/sim/scenario", post(sim::scenario))
+        .route("/api/calibration/record", post(calibration::record))
         .route("/api/openapi.json", get(openapi::document))
         .route("/ws/telemetry", get(ws::telemetry))
         .route_layer(middleware::from_fn_with_state(

@@ -13,6 +13,7 @@ use tandem_core::params::{DampingMode, Params};
 use super::AppState;
 use super::error::ApiError;
 use crate::backend::BackendKind;
+use crate::backend::go1_status::HardwareReport;
 use crate::realtime::RealtimeReport;
 
 /// The body of `GET /api/state`.
@@ -34,6 +35,9 @@ pub struct StateReply {
     pub t: f64,
     /// Link health.
     pub links: Links,
+    /// The hardware links' counters (go1 backend only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hardware: Option<HardwareReport>,
     /// Loop statistics.
     #[serde(rename = "loop")]
     pub loop_stats: LoopReply,
@@ -90,6 +94,7 @@ pub async fn get_state(State(state): State<AppState>) -> Result<Json<StateReply>
             robot: record.robot_link,
             sensor: record.sensor_link,
         },
+        hardware: state.hardware.as_ref().map(|h| h.status.report()),
         loop_stats: LoopReply {
             period_us: state.period_s * 1e6,
             stats: state.board.stats(),

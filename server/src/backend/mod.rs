@@ -10,6 +10,9 @@
 //! reads, UDP receive) lives on the backend's own named threads and hands
 //! over through lock-free cells or rings.
 
+pub mod go1;
+pub mod go1_config;
+pub mod go1_status;
 pub mod sim;
 
 use std::sync::Arc;
@@ -67,6 +70,15 @@ pub struct SensorReading {
     pub sensor_link: LinkStatus,
     /// The robot link's health.
     pub robot_link: LinkStatus,
+}
+
+/// What the API keeps of the backend it drives (each only for its kind).
+#[derive(Debug, Default)]
+pub struct BackendHandles {
+    /// The sim's inbox.
+    pub sim: Option<sim::SimHandle>,
+    /// The hardware links' status and recorder.
+    pub hardware: Option<go1::HardwareHandle>,
 }
 
 /// Commands zero velocity from any thread, at any time, without locks:

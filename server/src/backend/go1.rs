@@ -1,0 +1,232 @@
+//! The hardware backend: the Unitree Go1 over its high-level UDP protocol
+//! (DESIGN §5) and the MIGHTY cup over its serial port (DESIGN §4).
+//!
+//! Per tick, on the control thread: `read` drains every HighState that has
+//! arrived, takes the latest MIGHTY sample from the reader thread's seqlock,
+//! and classifies both links against their timeouts (100 ms of no good
+//! HighState, 300 ms of no sample); `command` encodes one HighCmd on the
+//! stack and sends it (non-blocking). The safety rules live in the one
+//! fault policy (`tandem_core::control::fault_policy`): a stale or dead
+//! link halts at once, a lost vacuum latches `detached`. This backend adds
+//! one belt-and-braces rule of its own: it never sends a walking command
+//! while a link it reported is not ok, or while the vacuum is lost.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use tandem_core::control::{DriveMode, LinkStatus, RobotCommand};
+use tandem_core::go1::HighCmd;
+
+use super::go1_config::Go1Settings;
+use super::go1_status::HardwareStatus;
+use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
+use crate::links::calibration_file::{self, CalibrationFileError};
+use crate::links::go1_udp::{Go1Link, Go1LinkConfig, Go1LinkError, Go1ZeroSender};
+use crate::links::latest_sample::{SampleReader, SensorSample};
+use crate::links::mighty_serial::{MightyLink, SerialConfig, SerialError, SerialHealthReader};
+use crate::links::pressure_recorder::PressureRecorder;
+
+/// Why the hardware backend could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum Go1BackendError {
+    /// The calibration file.
+    #[error(transparent)]
+    Calibration(#[from] CalibrationFileError),
+    /// The UDP socket.
+    #[error(transparent)]
+    Link(#[from] Go1LinkError),
+    /// The serial port.
+    #[error(transparent)]
+    Serial(#[from] SerialError),
+}
+
+/// The panic hook's and e-stop's path to the robot: a flag the backend
+/// obeys from its next command on, and a zero HighCmd sent right away on
+/// a clone of the link's socket.
+#[derive(Debug)]
+struct Go1Stop {
+    zero: Go1ZeroSender,
+    forced: AtomicBool,
+}
+
+impl EmergencyStop for Go1Stop {
+    fn command_zero(&self) {
+        self.forced.store(true, Ordering::SeqCst);
+        // Best effort: the control thread keeps sending zero as well.
+        let _ = self.zero.send_zero();
+    }
+}
+
+/// What the API keeps of the hardware backend.
+#[derive(Debug, Clone)]
+pub struct HardwareHandle {
+    /// Link health for `GET /api/state`.
+    pub status: Arc<HardwareStatus>,
+    /// Raw pressures for `POST /api/calibration/record`.
+    pub recorder: Arc<PressureRecorder>,
+}
+
+/// The Go1 + MIGHTY backend.
+#[derive(Debug)]
+pub struct Go1Backend {
+    link: Go1Link,
+    // Owns the reader thread: dropped (and joined) with the backend.
+    _sensor: MightyLink,
+    samples: SampleReader,
+    serial: SerialHealthReader,
+    held: Option<SensorSample>,
+    robot_timeout: Duration,
+    sensor_timeout: Duration,
+    /// The links as the last `read` reported them.
+    links_ok: bool,
+    vacuum_lost: bool,
+    stop: Arc<Go1Stop>,
+    status: Arc<HardwareStatus>,
+}
+
+fn age_s(age: Option<Duration>) -> f64 {
+    age.map_or(f64::INFINITY, |d| d.as_secs_f64())
+}
+
+impl Go1Backend {
+    /// Loads the calibration, binds the UDP port, opens the serial port and
+    /// starts its reader thread.
+    ///
+    /// # Errors
+    /// [`Go1BackendError`] naming the file, socket or port.
+    pub fn open(settings: &Go1Settings) -> Result<(Self, HardwareHandle), Go1BackendError> {
+        let calibration = calibration_file::load(settings.calibration.as_deref())?;
+        let link = Go1Link::bind(&Go1LinkConfig {
+            robot_addr: settings.robot_addr,
+            local_port: settings.local_port,
+            level_flag: settings.level_flag,
+            stand: settings.stand,
+            ..Go1LinkConfig::default()
+        })?;
+        let sensor = MightyLink::open(&SerialConfig {
+            port: settings.sensor.clone(),
+            calibration,
+            ..SerialConfig::default()
+        })?;
+        let stop = Arc::new(Go1Stop {
+            zero: link.zero_sender()?,
+            forced: AtomicBool::new(false),
+        });
+        let status = Arc::new(HardwareStatus::new(
+            settings.robot_addr,
+            link.local_addr().ok(),
+            sensor.path().to_owned(),
+            sensor.health_reader(),
+        ));
+        let handle = HardwareHandle {
+            status: Arc::clone(&status),
+            recorder: sensor.recorder(),
+        };
+        let backend = Self {
+            samples: sensor.samples(),
+            serial: sensor.health_reader(),
+            _sensor: sensor,
+            link,
+            held: None,
+            robot_timeout: Duration::from_secs_f64(settings.robot_timeout_s),
+            sensor_timeout: Duration::from_secs_f64(settings.sensor_timeout_s),
+            links_ok: false,
+            vacuum_lost: false,
+            stop,
+            status,
+        };
+        Ok((backend, handle))
+    }
+
+    /// The HighCmd for a tick's command, after this backend's own rule.
+    fn high_cmd(&self, command: &RobotCommand) -> HighCmd {
+        let forced = self.stop.forced.load(Ordering::Relaxed);
+        let walking = command.drive == DriveMode::Walk;
+        if forced || !walking || !self.links_ok || self.vacuum_lost {
+            return self.link.stand_cmd();
+        }
+        #[allow(clippy::cast_possible_truncation)] // f32 is the wire's type
+        let [vx, vy, wz] = command.velocity_body.map(|x| x as f32);
+        HighCmd::walk(vx, vy, wz, self.link.level_flag())
+    }
+}
+
+impl Backend for Go1Backend {
+    fn kind(&self) -> BackendKind {
+        BackendKind::Go1
+    }
+
+    fn read(&mut self, _time: &TickTime) -> SensorReading {
+        let now = Instant::now();
+        self.link.drain(now);
+        let fresh = match self.samples.latest() {
+            Some(s) if self.held.is_none_or(|h| h.seq != s.seq) => {
+                self.held = Some(s);
+                true
+            }
+            _ => false,
+        };
+        let robot_age = self.link.last_good_age(now);
+        let sample_age = self.held.map(|s| s.age(now));
+        let robot_link =
+            LinkStatus::classify(true, age_s(robot_age), self.robot_timeout.as_secs_f64());
+        let sensor_link = LinkStatus::classify(
+            self.serial.health().connected,
+            age_s(sample_age),
+            self.sensor_timeout.as_secs_f64(),
+        );
+        let held = self.held.unwrap_or(SensorSample {
+            seq: 0,
+            received_at: now,
+            pressures: tandem_core::mighty::Pressures::default(),
+            chamber_forces_n: [0.0; 4],
+            u_h: [0.0; 3],
+            vacuum_lost: false,
+        });
+        self.links_ok = robot_link == LinkStatus::Ok && sensor_link == LinkStatus::Ok;
+        self.vacuum_lost = held.vacuum_lost;
+        let robot = self.link.latest();
+        let robot_pose = robot.map_or([0.0; 3], |r| {
+            [
+                f64::from(r.position_m[0]),
+                f64::from(r.position_m[1]),
+                f64::from(r.imu_rpy_rad[2]),
+            ]
+        });
+        self.status.store(
+            &self.link.health(now),
+            robot_age,
+            robot,
+            sample_age,
+            held.seq,
+            held.vacuum_lost,
+        );
+        SensorReading {
+            u_h: held.u_h,
+            f: held.chamber_forces_n,
+            fresh,
+            detached: held.vacuum_lost,
+            robot_pose,
+            sensor_link,
+            robot_link,
+        }
+    }
+
+    fn command(&mut self, command: &RobotCommand) {
+        let cmd = self.high_cmd(command);
+        // A refused send is counted in the link's health; the next tick
+        // sends again, and a robot that hears nothing stands within ~1 s.
+        self.link.send(&cmd);
+    }
+
+    fn reset(&mut self) {
+        // Re-check the links from scratch: the next read classifies them
+        // anew, and a sample still saying "vacuum lost" latches again.
+        self.held = None;
+    }
+
+    fn emergency_stop(&self) -> Arc<dyn EmergencyStop> {
+        self.stop.clone()
+    }
+}

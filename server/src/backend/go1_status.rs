@@ -1,0 +1,187 @@
+//! The hardware links' health for `GET /api/state`: the control thread
+//! stores the Go1 link's counters and the held sample's age in relaxed
+//! atomics every tick (no lock, no allocation); the API reads a snapshot.
+//! Each figure is exact; a snapshot may mix two adjacent ticks.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
+use std::time::Duration;
+
+use serde::Serialize;
+
+use crate::links::go1_udp::{Go1Health, RobotState};
+use crate::links::mighty_serial::{SerialHealth, SerialHealthReader};
+
+const NONE: u64 = u64::MAX;
+
+/// Shared between the control thread (writer) and the API (reader).
+#[derive(Debug)]
+pub struct HardwareStatus {
+    robot_addr: SocketAddr,
+    local_addr: Option<SocketAddr>,
+    sensor_path: PathBuf,
+    serial: SerialHealthReader,
+    go1: [AtomicU64; 9],
+    last_good_age_ns: AtomicU64,
+    robot_mode: AtomicU8,
+    robot_velocity_bits: [AtomicU64; 3],
+    sample_age_ns: AtomicU64,
+    sample_seq: AtomicU64,
+    vacuum_lost: AtomicBool,
+}
+
+/// The robot side of the snapshot.
+#[derive(Debug, Clone, Serialize)]
+pub struct RobotLinkReport {
+    /// The robot's address.
+    pub addr: SocketAddr,
+    /// The local socket.
+    pub local_addr: Option<SocketAddr>,
+    /// The link's counters and the last good state's age.
+    #[serde(flatten)]
+    pub health: Go1Health,
+    /// The robot's mode byte in its last good state.
+    pub mode: Option<u8>,
+    /// Its body velocity [forward m/s, sideways m/s, yaw rate rad/s].
+    pub velocity: Option<[f64; 3]>,
+}
+
+/// The sensor side of the snapshot.
+#[derive(Debug, Clone, Serialize)]
+pub struct SensorLinkReport {
+    /// The serial port.
+    pub path: PathBuf,
+    /// The reader thread's counters.
+    #[serde(flatten)]
+    pub health: SerialHealth,
+    /// Age of the sample the loop holds (s); `None` before the first.
+    pub sample_age_s: Option<f64>,
+    /// Its sequence number.
+    pub sample_seq: u64,
+    /// It says the vacuum is lost.
+    pub vacuum_lost: bool,
+}
+
+/// `GET /api/state` → `hardware`.
+#[derive(Debug, Clone, Serialize)]
+pub struct HardwareReport {
+    /// The Go1 link.
+    pub robot: RobotLinkReport,
+    /// The MIGHTY link.
+    pub sensor: SensorLinkReport,
+}
+
+fn nanos(d: Option<Duration>) -> u64 {
+    d.map_or(NONE, |d| u64::try_from(d.as_nanos()).unwrap_or(NONE - 1))
+}
+
+#[allow(clippy::cast_precision_loss)] // ages far below 2^52 ns
+fn secs(ns: u64) -> Option<f64> {
+    (ns != NONE).then_some(ns as f64 * 1e-9)
+}
+
+impl HardwareStatus {
+    /// A board for these links.
+    #[must_use]
+    pub fn new(
+        robot_addr: SocketAddr,
+        local_addr: Option<SocketAddr>,
+        sensor_path: PathBuf,
+        serial: SerialHealthReader,
+    ) -> Self {
+        Self {
+            robot_addr,
+            local_addr,
+            sensor_path,
+            serial,
+            go1: std::array::from_fn(|_| AtomicU64::new(0)),
+            last_good_age_ns: AtomicU64::new(NONE),
+            robot_mode: AtomicU8::new(0),
+            robot_velocity_bits: std::array::from_fn(|_| AtomicU64::new(NONE)),
+            sample_age_ns: AtomicU64::new(NONE),
+            sample_seq: AtomicU64::new(0),
+            vacuum_lost: AtomicBool::new(false),
+        }
+    }
+
+    /// Control thread: this tick's figures.
+    pub fn store(
+        &self,
+        health: &Go1Health,
+        last_good_age: Option<Duration>,
+        robot: Option<&RobotState>,
+        sample_age: Option<Duration>,
+        sample_seq: u64,
+        vacuum_lost: bool,
+    ) {
+        let h = health;
+        let counters = [
+            h.sent,
+            h.send_errors,
+            h.received,
+            h.good,
+            h.crc_errors,
+            h.bad_length,
+            h.bad_head,
+            h.foreign,
+            h.recv_errors,
+        ];
+        for (slot, v) in self.go1.iter().zip(counters) {
+            slot.store(v, Ordering::Relaxed);
+        }
+        self.last_good_age_ns
+            .store(nanos(last_good_age), Ordering::Relaxed);
+        if let Some(r) = robot {
+            self.robot_mode.store(r.mode.0, Ordering::Relaxed);
+            let v = [
+                r.velocity_m_per_s[0],
+                r.velocity_m_per_s[1],
+                r.yaw_speed_rad_per_s,
+            ];
+            for (slot, x) in self.robot_velocity_bits.iter().zip(v) {
+                slot.store(f64::from(x).to_bits(), Ordering::Relaxed);
+            }
+        }
+        self.sample_age_ns
+            .store(nanos(sample_age), Ordering::Relaxed);
+        self.sample_seq.store(sample_seq, Ordering::Relaxed);
+        self.vacuum_lost.store(vacuum_lost, Ordering::Relaxed);
+    }
+
+    /// API: a snapshot.
+    #[must_use]
+    pub fn report(&self) -> HardwareReport {
+        let g: [u64; 9] = std::array::from_fn(|i| self.go1[i].load(Ordering::Relaxed));
+        let velocity_bits: [u64; 3] =
+            std::array::from_fn(|i| self.robot_velocity_bits[i].load(Ordering::Relaxed));
+        let have_state = velocity_bits[0] != NONE;
+        HardwareReport {
+            robot: RobotLinkReport {
+                addr: self.robot_addr,
+                local_addr: self.local_addr,
+                health: Go1Health {
+                    sent: g[0],
+                    send_errors: g[1],
+                    received: g[2],
+                    good: g[3],
+                    crc_errors: g[4],
+                    bad_length: g[5],
+                    bad_head: g[6],
+                    foreign: g[7],
+                    recv_errors: g[8],
+                    last_good_age_s: secs(self.last_good_age_ns.load(Ordering::Relaxed)),
+                },
+                mode: have_state.then(|| self.robot_mode.load(Ordering::Relaxed)),
+                velocity: have_state.then(|| velocity_bits.map(f64::from_bits)),
+            },
+            sensor: SensorLinkReport {
+                path: self.sensor_path.clone(),
+                health: self.serial.health(),
+                sample_age_s: secs(self.sample_age_ns.load(Ordering::Relaxed)),
+                sample_seq: self.sample_seq.load(Ordering::Relaxed),
+                vacuum_lost: self.vacuum_lost.load(Ordering::Relaxed),
+            },
+        }
+    }
+}
