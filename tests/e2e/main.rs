@@ -2,6 +2,7 @@
 //! (one link step), each running the real executable.
 
 mod calibrate;
+mod hardware;
 mod replay;
 mod server;
 mod sim;
