@@ -20,6 +20,10 @@ pub struct UdpArgs {
     /// A running robot or `tandem fake-go1`; default: an in-process stand-in on loopback.
     #[arg(long, value_name = "ADDR")]
     pub robot: Option<SocketAddr>,
+    /// SCHED_FIFO priority of the sending thread (as the control loop's;
+    /// 0: normal scheduling).
+    #[arg(long, default_value_t = 80)]
+    pub realtime_priority: u8,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
@@ -37,6 +41,7 @@ pub fn run(args: &UdpArgs) -> anyhow::Result<()> {
         duration: Duration::from_secs_f64(args.seconds),
         rate_hz: args.rate_hz,
         robot_addr: args.robot,
+        realtime_priority: args.realtime_priority,
         ..UdpBenchConfig::default()
     })
     .context("UDP bench")?;
@@ -51,9 +56,19 @@ pub fn run(args: &UdpArgs) -> anyhow::Result<()> {
         );
     };
     println!(
-        "{} periods at {} Hz, {} missed, {} replies lost",
-        report.periods, report.rate_hz, report.missed_periods, report.replies_lost
+        "{} periods at {} Hz, {} missed, {} replies lost; SCHED_FIFO {}",
+        report.periods,
+        report.rate_hz,
+        report.missed_periods,
+        report.replies_lost,
+        report
+            .realtime
+            .fifo_priority
+            .map_or_else(|| "off".to_owned(), |p| p.to_string())
     );
+    if let Some(w) = &report.realtime.warning {
+        println!("({w})");
+    }
     println!(
         "{:<28} {:>8} {:>8} {:>8} {:>9}",
         "µs", "p50", "p99", "p99.9", "max"

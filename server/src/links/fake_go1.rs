@@ -29,6 +29,9 @@ pub struct FakeGo1Config {
     pub corrupt_every: u64,
     /// How many received commands to keep for [`FakeGo1Peer::commands`].
     pub history_len: usize,
+    /// SCHED_FIFO priority of the peer's thread (0: normal scheduling), so a
+    /// benchmark's stand-in answers like a robot with its own CPU would.
+    pub realtime_priority: u8,
 }
 
 impl Default for FakeGo1Config {
@@ -40,6 +43,7 @@ impl Default for FakeGo1Config {
             crc_form: CrcForm::Plain,
             corrupt_every: 0,
             history_len: 4096,
+            realtime_priority: 0,
         }
     }
 }
@@ -135,7 +139,16 @@ impl FakeGo1Peer {
         };
         let thread = std::thread::Builder::new()
             .name("fake-go1".into())
-            .spawn(move || server.run())?;
+            .spawn(move || {
+                if server.config.realtime_priority > 0 {
+                    // A refusal only makes the stand-in slower; the bench says so.
+                    let _ = crate::realtime::make_current_thread_realtime(
+                        server.config.realtime_priority,
+                        false,
+                    );
+                }
+                server.run();
+            })?;
         Ok(Self {
             shared,
             local_addr,

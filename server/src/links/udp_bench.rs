@@ -16,6 +16,7 @@ use tandem_core::go1::{HIGH_LEVEL_FLAG, HighCmd};
 
 use super::fake_go1::{FakeGo1Config, FakeGo1Peer};
 use super::go1_udp::{Go1Health, Go1Link, Go1LinkConfig};
+use crate::realtime::{RealtimeReport, make_current_thread_realtime};
 
 /// Sleep to this long before a deadline, then spin.
 const SPIN_MARGIN: Duration = Duration::from_micros(200);
@@ -31,6 +32,9 @@ pub struct UdpBenchConfig {
     pub robot_addr: Option<SocketAddr>,
     /// How long to wait for each reply, at most (less than a period).
     pub reply_window: Duration,
+    /// SCHED_FIFO priority of the sending thread, as the control thread's
+    /// (0: normal scheduling). The in-process stand-in runs one below.
+    pub realtime_priority: u8,
 }
 
 impl Default for UdpBenchConfig {
@@ -40,6 +44,7 @@ impl Default for UdpBenchConfig {
             rate_hz: 500.0,
             robot_addr: None,
             reply_window: Duration::from_micros(1500),
+            realtime_priority: 0,
         }
     }
 }
@@ -88,7 +93,7 @@ impl Quantiles {
 }
 
 /// What the benchmark measured.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct UdpBenchReport {
     /// The rate asked for, Hz.
     pub rate_hz: f64,
@@ -106,13 +111,28 @@ pub struct UdpBenchReport {
     pub round_trip: Quantiles,
     /// The link's counters at the end.
     pub health: Go1Health,
+    /// What real-time scheduling the sending thread got.
+    pub realtime: RealtimeReport,
 }
 
-/// Runs the benchmark.
+/// Runs the benchmark on a thread of its own (`udp-bench`, real-time if
+/// asked and allowed).
 ///
 /// # Errors
 /// The stand-in or the link could not bind, or the rate is not > 0.
 pub fn run(config: &UdpBenchConfig) -> std::io::Result<UdpBenchReport> {
+    let config = *config;
+    std::thread::Builder::new()
+        .name("udp-bench".into())
+        .spawn(move || {
+            let realtime = make_current_thread_realtime(config.realtime_priority, false);
+            run_here(&config).map(|r| UdpBenchReport { realtime, ..r })
+        })?
+        .join()
+        .map_err(|_| std::io::Error::other("the bench thread panicked"))?
+}
+
+fn run_here(config: &UdpBenchConfig) -> std::io::Result<UdpBenchReport> {
     if !(config.rate_hz.is_finite() && config.rate_hz > 0.0) {
         return Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
@@ -121,7 +141,13 @@ pub fn run(config: &UdpBenchConfig) -> std::io::Result<UdpBenchReport> {
     }
     let local_fake = match config.robot_addr {
         Some(_) => None,
-        None => Some(FakeGo1Peer::spawn(FakeGo1Config::default(), None)?),
+        None => Some(FakeGo1Peer::spawn(
+            FakeGo1Config {
+                realtime_priority: config.realtime_priority.saturating_sub(1),
+                ..FakeGo1Config::default()
+            },
+            None,
+        )?),
     };
     let robot_addr = config
         .robot_addr
@@ -192,6 +218,7 @@ pub fn run(config: &UdpBenchConfig) -> std::io::Result<UdpBenchReport> {
         send_interval_jitter: Quantiles::of(&mut intervals),
         round_trip: Quantiles::of(&mut rtts),
         health: link.health(Instant::now()),
+        realtime: RealtimeReport::default(),
     })
 }
 
