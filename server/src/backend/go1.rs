@@ -24,8 +24,9 @@ use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
 use crate::links::calibration_file::{self, CalibrationFileError};
 use crate::links::go1_udp::{Go1Link, Go1LinkConfig, Go1LinkError, Go1ZeroSender};
 use crate::links::latest_sample::{SampleReader, SensorSample};
-use crate::links::mighty_serial::{MightyLink, SerialConfig, SerialError, SerialHealthReader};
+use crate::links::mighty_serial::{MightyLink, SerialConfig, SerialError};
 use crate::links::pressure_recorder::PressureRecorder;
+use crate::links::serial_health::SerialHealthReader;
 
 /// Why the hardware backend could not start.
 #[derive(Debug, thiserror::Error)]
@@ -172,7 +173,7 @@ impl Backend for Go1Backend {
         let robot_link =
             LinkStatus::classify(true, age_s(robot_age), self.robot_timeout.as_secs_f64());
         let sensor_link = LinkStatus::classify(
-            self.serial.health().connected,
+            self.serial.connected(),
             age_s(sample_age),
             self.sensor_timeout.as_secs_f64(),
         );

@@ -11,7 +11,7 @@ use std::time::Duration;
 use serde::Serialize;
 
 use crate::links::go1_udp::{Go1Health, RobotState};
-use crate::links::mighty_serial::{SerialHealth, SerialHealthReader};
+use crate::links::serial_health::{SerialHealth, SerialHealthReader};
 
 const NONE: u64 = u64::MAX;
 

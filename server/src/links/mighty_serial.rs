@@ -10,11 +10,10 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use serde::Serialize;
 use serialport::{ClearBuffer, DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort};
 use tandem_core::mighty::{Calibration, Pressures, WrenchMap, parse_line};
 use thiserror::Error;
@@ -22,6 +21,7 @@ use thiserror::Error;
 use super::latest_sample::{SamplePublisher, SampleReader, SensorSample, latest_sample};
 use super::line_framer::{FrameEvent, LineFramer};
 use super::pressure_recorder::PressureRecorder;
+use super::serial_health::{Counters, SerialHealth, SerialHealthReader};
 
 /// The Teensy's baud rate (DESIGN §4).
 pub const MIGHTY_BAUD: u32 = 115_200;
@@ -159,61 +159,6 @@ impl SampleConverter {
     }
 }
 
-/// Serial link health (a snapshot of the reader thread's counters).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct SerialHealth {
-    /// Lines parsed and published.
-    pub lines_ok: u64,
-    /// Lines dropped: wrong field count, not a number, not UTF-8.
-    pub malformed: u64,
-    /// Lines dropped for exceeding the maximum length.
-    pub overlong: u64,
-    /// Leading fragments dropped after an open (the port opened mid-line).
-    pub partial_dropped: u64,
-    /// Read errors (device gone, hang-up); each is followed by a reopen.
-    pub read_errors: u64,
-    /// Successful reopens after an error.
-    pub reopens: u64,
-    /// Whether the port is open now.
-    pub connected: bool,
-}
-
-#[derive(Debug, Default)]
-struct Counters {
-    lines_ok: AtomicU64,
-    malformed: AtomicU64,
-    overlong: AtomicU64,
-    partial_dropped: AtomicU64,
-    read_errors: AtomicU64,
-    reopens: AtomicU64,
-    connected: AtomicBool,
-}
-
-/// A clonable view of the serial link's counters, for the control thread
-/// or the API (loads only, never blocks).
-#[derive(Debug, Clone)]
-pub struct SerialHealthReader {
-    counters: Arc<Counters>,
-}
-
-impl SerialHealthReader {
-    /// The counters now.
-    #[must_use]
-    pub fn health(&self) -> SerialHealth {
-        let c = &*self.counters;
-        let load = |a: &AtomicU64| a.load(Ordering::Relaxed);
-        SerialHealth {
-            lines_ok: load(&c.lines_ok),
-            malformed: load(&c.malformed),
-            overlong: load(&c.overlong),
-            partial_dropped: load(&c.partial_dropped),
-            read_errors: load(&c.read_errors),
-            reopens: load(&c.reopens),
-            connected: c.connected.load(Ordering::Relaxed),
-        }
-    }
-}
-
 /// The running link: the reader thread and the handles to its output.
 /// Dropping it stops and joins the thread.
 #[derive(Debug)]
@@ -259,7 +204,7 @@ impl MightyLink {
         Ok(Self {
             path,
             samples,
-            health: SerialHealthReader { counters },
+            health: SerialHealthReader::new(counters),
             recorder,
             stop,
             thread: Some(thread),
