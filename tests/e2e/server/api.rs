@@ -103,14 +103,20 @@ fn unknown_config_key_is_an_error_naming_it() {
 }
 
 #[test]
-fn the_go1_backend_is_refused_until_the_hardware_links_exist() {
+fn the_go1_backend_refuses_to_start_without_its_serial_port() {
+    // Loopback robot and a port that does not exist: nothing leaves the machine.
     let out = tandem()
         .args(["serve", "--listen", "127.0.0.1:0", "--backend", "go1"])
+        .args(["--robot", "127.0.0.1:9", "--local-port", "0"])
+        .args(["--sensor", "/nonexistent/ttyACM9"])
         .output()
         .expect("run");
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("go1"), "{err}");
+    assert!(
+        err.contains("go1") && err.contains("/nonexistent/ttyACM9"),
+        "{err}"
+    );
     assert!(
         out.stdout.is_empty(),
         "no URL line for a server that did not start"
