@@ -21,6 +21,7 @@ pub mod clock;
 pub mod config;
 pub mod control;
 mod error;
+pub mod links;
 pub mod realtime;
 pub mod safety;
 mod server;
