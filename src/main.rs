@@ -21,7 +21,13 @@ enum Command {
     Serve(cmd::serve::ServeArgs),
     /// Run the controller alone over a logged force profile (DESIGN §6).
     Replay(cmd::replay::ReplayArgs),
-    /// Measure the server (`tandem bench loop`).
+    /// Fit the MIGHTY calibration from recorded pressures (DESIGN §4).
+    Calibrate(cmd::calibrate::CalibrateArgs),
+    /// A stand-in Go1 on a UDP port (DESIGN §5).
+    FakeGo1(cmd::fake_go1::FakeGo1Args),
+    /// A stand-in MIGHTY cup on a pseudo-terminal (DESIGN §4).
+    FakeMighty(cmd::fake_mighty::FakeMightyArgs),
+    /// Measure the server (`tandem bench loop`) or the Go1 link (`tandem bench udp`).
     Bench(cmd::bench::BenchArgs),
     /// Run one of the paper's experiments in the simulator (DESIGN §7):
     /// log CSV to --output, metrics as JSON on stdout.
@@ -35,6 +41,9 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Serve(args)) => cmd::serve::run(&args),
         Some(Command::Replay(args)) => cmd::replay::run(&args),
         Some(Command::Bench(args)) => cmd::bench::run(&args),
+        Some(Command::Calibrate(args)) => cmd::calibrate::run(&args),
+        Some(Command::FakeGo1(args)) => cmd::fake_go1::run(&args),
+        Some(Command::FakeMighty(args)) => cmd::fake_mighty::run(&args),
         Some(Command::Sim(args)) => cmd::sim::run(&args),
     }
 }

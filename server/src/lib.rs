@@ -23,6 +23,7 @@ pub mod recorder;
 pub mod config;
 pub mod control;
 mod error;
+pub mod links;
 pub mod realtime;
 pub mod safety;
 mod server;

@@ -1,6 +1,8 @@
 //! End-to-end tests of the `tandem` binary: one test binary made of modules
 //! (one link step), each running the real executable.
 
+mod calibrate;
+mod hardware;
 mod replay;
 mod server;
 mod sim;
