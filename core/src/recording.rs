@@ -161,7 +161,12 @@ mod tests {
     use crate::params::DampingMode;
 
     fn rec(t: f64, control: ControlMode, vx: f64) -> TelemetryRecord {
-        TelemetryRecord { t, control, v: [vx, 0.0, 0.0], ..TelemetryRecord::default() }
+        TelemetryRecord {
+            t,
+            control,
+            v: [vx, 0.0, 0.0],
+            ..TelemetryRecord::default()
+        }
     }
 
     #[test]
@@ -181,13 +186,19 @@ mod tests {
         .map(|r| c.push(r))
         .collect();
         use TrialStep::*;
-        assert_eq!(steps, vec![Outside, Begin, Inside, Inside, End, Outside, Begin, End]);
+        assert_eq!(
+            steps,
+            vec![Outside, Begin, Inside, Inside, End, Outside, Begin, End]
+        );
     }
 
     #[test]
     fn a_ramp_that_never_ends_closes_after_the_grace() {
         let mut c = TrialCutter::default();
-        assert_eq!(c.push(&rec(0.0, ControlMode::Running, 1.0)), TrialStep::Begin);
+        assert_eq!(
+            c.push(&rec(0.0, ControlMode::Running, 1.0)),
+            TrialStep::Begin
+        );
         assert_eq!(c.push(&rec(1.0, ControlMode::Idle, 1.0)), TrialStep::Inside);
         assert_eq!(c.push(&rec(5.9, ControlMode::Idle, 1.0)), TrialStep::Inside);
         assert_eq!(c.push(&rec(6.0, ControlMode::Idle, 1.0)), TrialStep::End);
@@ -196,7 +207,13 @@ mod tests {
 
     #[test]
     fn log_row_carries_the_record_and_rebases_time() {
-        let r = TelemetryRecord { t: 10.5, f_v: 2.0, u_h: [1.0, 0.0, 0.5], dt: 0.002, ..rec(10.5, ControlMode::Running, 0.2) };
+        let r = TelemetryRecord {
+            t: 10.5,
+            f_v: 2.0,
+            u_h: [1.0, 0.0, 0.5],
+            dt: 0.002,
+            ..rec(10.5, ControlMode::Running, 0.2)
+        };
         let row = log_row(&r, 10.0);
         assert_eq!(row.time_s, 0.5);
         assert_eq!(row.tick.u, [1.0, 0.0, 2.5]);
@@ -207,7 +224,12 @@ mod tests {
     #[test]
     fn param_changes_name_each_changed_field() {
         let old = Params::default();
-        let new = Params { k2: 3.0, bap: false, damping_mode: DampingMode::High, ..old };
+        let new = Params {
+            k2: 3.0,
+            bap: false,
+            damping_mode: DampingMode::High,
+            ..old
+        };
         let ev = param_changes(&old, &new, 1.25);
         let fields: Vec<&str> = ev.iter().map(|e| e.field).collect();
         assert_eq!(fields, vec!["k2", "bap", "damping_mode"]);

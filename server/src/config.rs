@@ -59,6 +59,10 @@ pub struct ConfigFile {
     pub sim: SimSection,
     /// `[go1]`: the hardware backend.
     pub go1: Go1Section,
+    /// `[recordings]`: trials of the live loop.
+    pub recordings: RecordingsSection,
+    /// `[experiments]`: scripted batches.
+    pub experiments: ExperimentsSection,
     /// `[params]`: DESIGN §6 names over the paper's defaults.
     pub params: ParamsPatch,
 }
@@ -209,6 +213,10 @@ pub struct ServerConfig {
     pub sim_world: ScenarioPatch,
     /// The hardware backend.
     pub go1: Go1Settings,
+    /// Where trials are recorded (`None`: recording off).
+    pub recordings_dir: Option<std::path::PathBuf>,
+    /// Experiment worker threads.
+    pub experiment_workers: usize,
     /// Parameters at start.
     pub params: Params,
 }
@@ -368,9 +376,43 @@ impl ConfigFile {
             },
             sim_world: self.sim.world,
             go1,
+            recordings_dir: self.recordings.enabled.then(|| self.recordings.dir.clone()),
+            experiment_workers: match self.experiments.workers {
+                0 => std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
+                n if n <= 64 => n,
+                _ => return Err(invalid("experiments.workers", "must be within 0..=64")),
+            },
             params,
         })
     }
+}
+
+/// `[recordings]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecordingsSection {
+    /// Record every start … stop of the loop.
+    pub enabled: bool,
+    /// The directory (created if missing).
+    pub dir: std::path::PathBuf,
+}
+
+impl Default for RecordingsSection {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            dir: "recordings".into(),
+        }
+    }
+}
+
+/// `[experiments]`.
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExperimentsSection {
+    /// Worker threads for batch runs; 0 means one per CPU (the control
+    /// thread, real-time, preempts them).
+    pub workers: usize,
 }
 
 /// A token must be 8–256 visible ASCII characters (it travels in a URL).

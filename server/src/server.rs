@@ -20,6 +20,8 @@ use crate::backend::{Backend, BackendHandles, BackendKind};
 use crate::config::ServerConfig;
 use crate::control::{self, ControlInbox, ControlLinks, ControlThreadConfig, LoopReport};
 use crate::error::ServerError;
+use crate::experiments::ExperimentStore;
+use crate::recorder::Recorder;
 use crate::safety;
 use crate::telemetry::{PumpConfig, StatusBoard, spawn_pump};
 
@@ -37,6 +39,7 @@ pub struct Server {
     pump: JoinHandle<()>,
     shutdown: Arc<AtomicBool>,
     epoch_ns: u64,
+    recorder: Option<Recorder>,
 }
 
 impl Server {
@@ -112,6 +115,17 @@ impl Server {
         if let Some(w) = &thread.realtime.warning {
             tracing::warn!("{w}");
         }
+        let recorder = match &config.recordings_dir {
+            Some(dir) => Some(
+                Recorder::spawn(dir, kind.as_str(), config.params)
+                    .map_err(ServerError::io("starting the recorder"))?,
+            ),
+            None => None,
+        };
+        let experiments = Arc::new(
+            ExperimentStore::new(config.experiment_workers)
+                .map_err(ServerError::io("starting the experiment workers"))?,
+        );
         let board = Arc::new(StatusBoard::default());
         let (tx, _) = broadcast::channel(config.telemetry.client_backlog_messages);
         let weak = tx.downgrade();
@@ -120,6 +134,7 @@ impl Server {
             stats_rx,
             board.clone(),
             tx,
+            recorder.as_ref().map(Recorder::handle),
             PumpConfig {
                 flush_ns: config.telemetry.flush_ns,
                 offset_ns: PUMP_OFFSET_NS,
@@ -144,6 +159,9 @@ impl Server {
             lost_messages: AtomicU64::new(0),
             period_s: c.period_ns as f64 * 1e-9,
             realtime: thread.realtime.clone(),
+            experiments,
+            recorder: recorder.as_ref().map(Recorder::handle),
+            recordings_dir: recorder.as_ref().map(|r| r.dir().to_path_buf()),
         });
         Ok(Self {
             state,
@@ -151,6 +169,7 @@ impl Server {
             pump,
             shutdown,
             epoch_ns: thread.epoch_ns,
+            recorder,
         })
     }
 
@@ -215,6 +234,10 @@ impl Server {
             .unwrap_or_default();
         let pump = self.pump;
         let _ = tokio::task::spawn_blocking(move || pump.join()).await;
+        // Every record is with the recorder now: close the open trial.
+        if let Some(recorder) = self.recorder {
+            let _ = tokio::task::spawn_blocking(move || recorder.close()).await;
+        }
         let wait_clients = async {
             while self.state.clients.load(Ordering::Relaxed) > 0 {
                 tokio::time::sleep(Duration::from_millis(5)).await;

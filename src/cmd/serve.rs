@@ -39,6 +39,10 @@ pub struct ServeArgs {
     /// API token (default: TANDEM_TOKEN, the file's, else random).
     #[arg(long, value_name = "T")]
     pub token: Option<String>,
+    /// Record every start … stop as a trial (log CSV + MCAP) in this
+    /// directory (default `recordings/`, or `[recordings] dir`).
+    #[arg(long, value_name = "DIR")]
+    pub recordings: Option<PathBuf>,
     #[command(flatten)]
     pub go1: Go1Args,
 }
@@ -125,6 +129,9 @@ pub fn resolve(args: &ServeArgs) -> anyhow::Result<ServerConfig> {
         };
     }
     args.go1.apply(&mut config.go1)?;
+    if let Some(dir) = &args.recordings {
+        config.recordings_dir = Some(dir.clone());
+    }
     if let Some(listen) = &args.listen {
         config.listen = listen
             .parse()

@@ -8,8 +8,10 @@ mod auth;
 mod calibration;
 mod control;
 mod error;
+mod experiments;
 mod openapi;
 mod params;
+mod recordings;
 mod sim;
 mod state;
 mod ws;
@@ -73,6 +75,12 @@ pub struct Shared {
     pub period_s: f64,
     /// What real-time support the loop got.
     pub realtime: RealtimeReport,
+    /// Experiment batches and their workers.
+    pub experiments: Arc<crate::experiments::ExperimentStore>,
+    /// The recorder (absent when recording is off).
+    pub recorder: Option<crate::recorder::RecorderHandle>,
+    /// Where recordings are written (absent when recording is off).
+    pub recordings_dir: Option<std::path::PathBuf>,
 }
 
 /// Handler state: cheap to clone.
@@ -91,6 +99,12 @@ pub const ROUTES: &[(Method, &str)] = &[
     (Method::POST, "/api/sim/hand"),
     (Method::POST, "/api/sim/scenario"),
     (Method::POST, "/api/calibration/record"),
+    (Method::POST, "/api/experiments"),
+    (Method::GET, "/api/experiments/{id}"),
+    (Method::DELETE, "/api/experiments/{id}"),
+    (Method::GET, "/api/experiments/{id}/runs/{file}"),
+    (Method::GET, "/api/recordings"),
+    (Method::GET, "/api/recordings/{file}"),
     (Method::GET, "/api/openapi.json"),
     (Method::GET, "/ws/telemetry"),
 ];
@@ -110,6 +124,17 @@ pub fn router(state: AppState) -> Router {
         .route("/api/sim/hand", post(sim::hand))
         .route("/api/sim/scenario", post(sim::scenario))
         .route("/api/calibration/record", post(calibration::record))
+        .route("/api/experiments", post(experiments::submit))
+        .route(
+            "/api/experiments/{id}",
+            get(experiments::report).delete(experiments::cancel),
+        )
+        .route(
+            "/api/experiments/{id}/runs/{file}",
+            get(experiments::run_csv),
+        )
+        .route("/api/recordings", get(recordings::list))
+        .route("/api/recordings/{file}", get(recordings::file))
         .route("/api/openapi.json", get(openapi::document))
         .route("/ws/telemetry", get(ws::telemetry))
         .route_layer(middleware::from_fn_with_state(

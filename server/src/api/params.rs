@@ -49,5 +49,8 @@ pub async fn patch_params(
         .ok_or(ApiError::Unavailable {
             message: "the control loop did not confirm the change in time",
         })?;
+    if let Some(recorder) = &state.recorder {
+        recorder.params_changed(next);
+    }
     Ok(Json(next))
 }

@@ -281,8 +281,9 @@ async fn openapi_document_lists_exactly_the_routes() {
     documented.sort();
     routed.sort();
     assert_eq!(documented, routed);
-    // Every listed route exists (answers something other than 404).
-    for (method, path) in ROUTES {
+    // Every listed route exists (answers something other than 404); a
+    // templated path names no real batch or file, so it may 404.
+    for (method, path) in ROUTES.iter().filter(|(_, p)| !p.contains('{')) {
         let (s, _) = call(&app, method.as_str(), path, Some(TOKEN), None).await;
         assert_ne!(s, StatusCode::NOT_FOUND, "{method} {path}");
     }

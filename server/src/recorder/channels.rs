@@ -145,9 +145,25 @@ pub fn encode_record(r: &TelemetryRecord, t: f64, out: &mut [Vec<u8>; 5]) {
     // Serialising plain structs of numbers into a Vec cannot fail.
     let _ = serde_json::to_writer(
         &mut out[0],
-        &Command { t, v: &r.v, zeta: r.zeta, power: r.power, energy: r.energy, control: r.control, dt: r.dt },
+        &Command {
+            t,
+            v: &r.v,
+            zeta: r.zeta,
+            power: r.power,
+            energy: r.energy,
+            control: r.control,
+            dt: r.dt,
+        },
     );
-    let _ = serde_json::to_writer(&mut out[1], &Chambers { t, f: &r.f, u_h: &r.u_h, fresh: r.sample_fresh });
+    let _ = serde_json::to_writer(
+        &mut out[1],
+        &Chambers {
+            t,
+            f: &r.f,
+            u_h: &r.u_h,
+            fresh: r.sample_fresh,
+        },
+    );
     let _ = serde_json::to_writer(
         &mut out[2],
         &Barrier {
@@ -160,10 +176,21 @@ pub fn encode_record(r: &TelemetryRecord, t: f64, out: &mut [Vec<u8>; 5]) {
             detached: r.detached,
         },
     );
-    let _ = serde_json::to_writer(&mut out[3], &Pose { t, pose: &r.pose, robot_pose: &r.robot_pose });
+    let _ = serde_json::to_writer(
+        &mut out[3],
+        &Pose {
+            t,
+            pose: &r.pose,
+            robot_pose: &r.robot_pose,
+        },
+    );
     let _ = serde_json::to_writer(
         &mut out[4],
-        &Links { t, robot_link: r.robot_link, sensor_link: r.sensor_link },
+        &Links {
+            t,
+            robot_link: r.robot_link,
+            sensor_link: r.sensor_link,
+        },
     );
 }
 
@@ -188,7 +215,11 @@ mod tests {
 
     #[test]
     fn record_messages_carry_their_fields() {
-        let r = TelemetryRecord { f: [1.0, 2.0, 3.0, 4.0], w: 0.5, ..TelemetryRecord::default() };
+        let r = TelemetryRecord {
+            f: [1.0, 2.0, 3.0, 4.0],
+            w: 0.5,
+            ..TelemetryRecord::default()
+        };
         let mut out: [Vec<u8>; 5] = Default::default();
         encode_record(&r, 1.5, &mut out);
         let chambers: serde_json::Value = serde_json::from_slice(&out[1]).expect("json");

@@ -29,7 +29,9 @@ pub fn is_recording_file(file: &str) -> bool {
             .and_then(|s| s.strip_suffix('.'))
             .is_some_and(|stem| {
                 !stem.is_empty()
-                    && stem.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
+                    && stem
+                        .bytes()
+                        .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
             })
     })
 }
@@ -46,11 +48,17 @@ pub fn list_recordings(dir: &Path) -> std::io::Result<Vec<RecordingInfo>> {
     for entry in std::fs::read_dir(dir)? {
         let entry = entry?;
         let file = entry.file_name().to_string_lossy().into_owned();
-        let Some(stem) = file.strip_suffix(".csv") else { continue };
+        let Some(stem) = file.strip_suffix(".csv") else {
+            continue;
+        };
         if !is_recording_file(&file) {
             continue;
         }
-        let size = |ext: &str| std::fs::metadata(dir.join(format!("{stem}.{ext}"))).map(|m| m.len()).ok();
+        let size = |ext: &str| {
+            std::fs::metadata(dir.join(format!("{stem}.{ext}")))
+                .map(|m| m.len())
+                .ok()
+        };
         let files = EXTENSIONS
             .iter()
             .filter(|ext| size(ext).is_some())
@@ -108,7 +116,15 @@ mod tests {
         assert!(is_recording_file("trial-20261213-153045-001.csv"));
         assert!(is_recording_file("trial_1.mcap"));
         assert!(is_recording_file("t.events.jsonl"));
-        for bad in ["../x.csv", "a/b.csv", ".csv", "x.txt", "x.csv.bak", "x y.csv", "%2e%2e.csv"] {
+        for bad in [
+            "../x.csv",
+            "a/b.csv",
+            ".csv",
+            "x.txt",
+            "x.csv.bak",
+            "x y.csv",
+            "%2e%2e.csv",
+        ] {
             assert!(!is_recording_file(bad), "{bad}");
         }
     }

@@ -45,7 +45,8 @@ pub struct RecorderHandle {
 
 impl RecorderHandle {
     fn send(&self, input: RecorderInput) {
-        if let Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) = self.tx.try_send(input) {
+        if let Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) = self.tx.try_send(input)
+        {
             self.dropped.fetch_add(1, Ordering::Relaxed);
         }
     }
@@ -85,12 +86,19 @@ impl Recorder {
     pub fn spawn(dir: &Path, backend: &'static str, params: Params) -> std::io::Result<Self> {
         std::fs::create_dir_all(dir)?;
         let (tx, rx) = sync_channel(CHANNEL_BATCHES);
-        let handle = RecorderHandle { tx, dropped: Arc::new(AtomicU64::new(0)) };
+        let handle = RecorderHandle {
+            tx,
+            dropped: Arc::new(AtomicU64::new(0)),
+        };
         let worker_dir = dir.to_path_buf();
         let join = std::thread::Builder::new()
             .name("tandem-recorder".into())
             .spawn(move || record(&rx, &worker_dir, backend, params))?;
-        Ok(Self { handle, join, dir: dir.to_path_buf() })
+        Ok(Self {
+            handle,
+            join,
+            dir: dir.to_path_buf(),
+        })
     }
 
     /// A sender for the pump and the API.
@@ -114,7 +122,9 @@ impl Recorder {
 }
 
 fn unix_ns() -> u64 {
-    let d = SystemTime::now().duration_since(UNIX_EPOCH).unwrap_or_default();
+    let d = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap_or_default();
     u64::try_from(d.as_nanos()).unwrap_or(u64::MAX)
 }
 
@@ -139,7 +149,10 @@ fn record(rx: &Receiver<RecorderInput>, dir: &Path, backend: &'static str, mut p
                             count += 1;
                             let now = unix_ns();
                             let meta = TrialMeta {
-                                name: format!("trial-{}-{count:03}", utc_stamp(now / 1_000_000_000)),
+                                name: format!(
+                                    "trial-{}-{count:03}",
+                                    utc_stamp(now / 1_000_000_000)
+                                ),
                                 backend,
                                 params,
                                 start_unix_ns: now,

@@ -10,7 +10,14 @@ use super::*;
 fn rec(k: u64, control: ControlMode, vx: f64) -> TelemetryRecord {
     #[allow(clippy::cast_precision_loss)]
     let t = k as f64 * 0.002;
-    TelemetryRecord { seq: k, t, dt: 0.002, control, v: [vx, 0.0, 0.0], ..TelemetryRecord::default() }
+    TelemetryRecord {
+        seq: k,
+        t,
+        dt: 0.002,
+        control,
+        v: [vx, 0.0, 0.0],
+        ..TelemetryRecord::default()
+    }
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -26,35 +33,65 @@ fn a_trial_is_written_as_csv_mcap_and_events() {
     let h = recorder.handle();
     let idle: Vec<_> = (0..5).map(|k| rec(k, ControlMode::Idle, 0.0)).collect();
     h.records(&idle);
-    let running: Vec<_> = (5..505).map(|k| rec(k, ControlMode::Running, 0.1)).collect();
+    let running: Vec<_> = (5..505)
+        .map(|k| rec(k, ControlMode::Running, 0.1))
+        .collect();
     h.records(&running[..250]);
     std::thread::sleep(Duration::from_millis(50));
-    h.params_changed(Params { k2: 4.0, ..Params::default() });
+    h.params_changed(Params {
+        k2: 4.0,
+        ..Params::default()
+    });
     std::thread::sleep(Duration::from_millis(50));
     h.records(&running[250..]);
-    h.records(&[rec(505, ControlMode::Idle, 0.05), rec(506, ControlMode::Idle, 0.0), rec(507, ControlMode::Idle, 0.0)]);
+    h.records(&[
+        rec(505, ControlMode::Idle, 0.05),
+        rec(506, ControlMode::Idle, 0.0),
+        rec(507, ControlMode::Idle, 0.0),
+    ]);
     recorder.close();
 
     let list = list_recordings(&dir).expect("list");
     assert_eq!(list.len(), 1, "{list:?}");
     let name = &list[0].name;
-    assert!(name.starts_with("trial-") && name.ends_with("-001"), "{name}");
+    assert!(
+        name.starts_with("trial-") && name.ends_with("-001"),
+        "{name}"
+    );
     assert_eq!(list[0].files.len(), 3);
 
     let csv = std::fs::read(dir.join(format!("{name}.csv"))).expect("csv");
     let table = read_columns(csv.as_slice(), &["time(sec)", "v_x(m/s)"]).expect("readable");
     // 500 running records and the two of the ramp down to zero.
     assert_eq!(table.rows.len(), 502);
-    assert_eq!(table.rows[0][0], 0.0, "time from the trial's start");
+    assert!(
+        table.rows[0][0].abs() < f64::EPSILON,
+        "time from the trial's start"
+    );
 
     let mcap = std::fs::read(dir.join(format!("{name}.mcap"))).expect("mcap");
-    let summary = mcap::Summary::read(&mcap).expect("summary").expect("finished file has one");
+    let summary = mcap::Summary::read(&mcap)
+        .expect("summary")
+        .expect("finished file has one");
     assert_eq!(summary.channels.len(), 6);
-    let messages: Vec<_> = mcap::MessageStream::new(&mcap).expect("stream").collect::<Result<_, _>>().expect("all");
-    assert_eq!(messages.len(), 502 * 5 + 1, "five channels per record plus one event");
-    let event = messages.iter().find(|m| m.channel.topic == "/events").expect("event");
+    let messages: Vec<_> = mcap::MessageStream::new(&mcap)
+        .expect("stream")
+        .collect::<Result<_, _>>()
+        .expect("all");
+    assert_eq!(
+        messages.len(),
+        502 * 5 + 1,
+        "five channels per record plus one event"
+    );
+    let event = messages
+        .iter()
+        .find(|m| m.channel.topic == "/events")
+        .expect("event");
     let e: serde_json::Value = serde_json::from_slice(&event.data).expect("json");
-    assert_eq!((e["field"].as_str(), e["to"].as_f64()), (Some("k2"), Some(4.0)));
+    assert_eq!(
+        (e["field"].as_str(), e["to"].as_f64()),
+        (Some("k2"), Some(4.0))
+    );
 
     let events = std::fs::read_to_string(dir.join(format!("{name}.events.jsonl"))).expect("events");
     assert_eq!(events.lines().count(), 1);
@@ -65,18 +102,34 @@ fn a_trial_is_written_as_csv_mcap_and_events() {
 fn a_flushed_unfinished_trial_is_readable() {
     let dir = scratch("unfinished");
     std::fs::create_dir_all(&dir).expect("dir");
-    let meta = TrialMeta { name: "t".into(), backend: "sim", params: Params::default(), start_unix_ns: 0 };
+    let meta = TrialMeta {
+        name: "t".into(),
+        backend: "sim",
+        params: Params::default(),
+        start_unix_ns: 0,
+    };
     let mut trial = Trial::create(&dir, &meta, 0.0).expect("create");
     for k in 0..100 {
-        trial.write(&rec(k, ControlMode::Running, 0.1)).expect("write");
+        trial
+            .write(&rec(k, ControlMode::Running, 0.1))
+            .expect("write");
     }
     trial.flush().expect("flush");
     // Dropped without finish(): as if the process were killed here.
     std::mem::forget(trial);
     let mcap = std::fs::read(dir.join("t.mcap")).expect("mcap");
-    let got = mcap::MessageStream::new(&mcap).expect("stream").take_while(Result::is_ok).count();
+    let got = mcap::MessageStream::new(&mcap)
+        .expect("stream")
+        .take_while(Result::is_ok)
+        .count();
     assert_eq!(got, 500, "every flushed message recovers");
     let csv = std::fs::read(dir.join("t.csv")).expect("csv");
-    assert_eq!(read_columns(csv.as_slice(), &["time(sec)"]).expect("csv").rows.len(), 100);
+    assert_eq!(
+        read_columns(csv.as_slice(), &["time(sec)"])
+            .expect("csv")
+            .rows
+            .len(),
+        100
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -75,7 +75,9 @@ pub struct Trial {
 
 impl std::fmt::Debug for Trial {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Trial").field("name", &self.name).finish_non_exhaustive()
+        f.debug_struct("Trial")
+            .field("name", &self.name)
+            .finish_non_exhaustive()
     }
 }
 
@@ -87,8 +89,14 @@ impl Trial {
     /// A file could not be created or written.
     pub fn create(dir: &Path, meta: &TrialMeta, t0_s: f64) -> Result<Self, TrialError> {
         let name = meta.name.clone();
-        let io = |source| TrialError::Io { name: name.clone(), source };
-        let mc = |source| TrialError::Mcap { name: name.clone(), source };
+        let io = |source| TrialError::Io {
+            name: name.clone(),
+            source,
+        };
+        let mc = |source| TrialError::Mcap {
+            name: name.clone(),
+            source,
+        };
         let file = |ext: &str| File::create(dir.join(format!("{name}.{ext}"))).map_err(io);
         let csv = LogWriter::new(BufWriter::new(file("csv")?)).map_err(io)?;
         let events = BufWriter::new(file("events.jsonl")?);
@@ -99,23 +107,38 @@ impl Trial {
             .map_err(mc)?;
         let mut channel_ids = [0u16; 6];
         for (id, c) in channel_ids.iter_mut().zip(CHANNELS) {
-            let schema = mcap.add_schema(c.schema_name, "jsonschema", c.schema.as_bytes()).map_err(mc)?;
-            *id = mcap.add_channel(schema, c.topic, "json", &BTreeMap::new()).map_err(mc)?;
+            let schema = mcap
+                .add_schema(c.schema_name, "jsonschema", c.schema.as_bytes())
+                .map_err(mc)?;
+            *id = mcap
+                .add_channel(schema, c.topic, "json", &BTreeMap::new())
+                .map_err(mc)?;
         }
         let params: BTreeMap<String, String> = match serde_json::to_value(meta.params) {
-            Ok(serde_json::Value::Object(m)) => m.into_iter().map(|(k, v)| (k, v.to_string())).collect(),
+            Ok(serde_json::Value::Object(m)) => {
+                m.into_iter().map(|(k, v)| (k, v.to_string())).collect()
+            }
             _ => BTreeMap::new(),
         };
-        mcap.write_metadata(&mcap::records::Metadata { name: "params".into(), metadata: params })
-            .map_err(mc)?;
+        mcap.write_metadata(&mcap::records::Metadata {
+            name: "params".into(),
+            metadata: params,
+        })
+        .map_err(mc)?;
         let trial = BTreeMap::from([
             ("name".to_owned(), name.clone()),
             ("backend".to_owned(), meta.backend.to_owned()),
             ("start_unix_ns".to_owned(), meta.start_unix_ns.to_string()),
-            ("tandem_version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
+            (
+                "tandem_version".to_owned(),
+                env!("CARGO_PKG_VERSION").to_owned(),
+            ),
         ]);
-        mcap.write_metadata(&mcap::records::Metadata { name: "trial".into(), metadata: trial })
-            .map_err(mc)?;
+        mcap.write_metadata(&mcap::records::Metadata {
+            name: "trial".into(),
+            metadata: trial,
+        })
+        .map_err(mc)?;
         Ok(Self {
             name,
             csv,
@@ -150,11 +173,17 @@ impl Trial {
     }
 
     fn io(&self) -> impl Fn(std::io::Error) -> TrialError + '_ {
-        |source| TrialError::Io { name: self.name.clone(), source }
+        |source| TrialError::Io {
+            name: self.name.clone(),
+            source,
+        }
     }
 
     fn mc(&self) -> impl Fn(mcap::McapError) -> TrialError + '_ {
-        |source| TrialError::Mcap { name: self.name.clone(), source }
+        |source| TrialError::Mcap {
+            name: self.name.clone(),
+            source,
+        }
     }
 
     /// Appends one record to every file.
@@ -173,8 +202,15 @@ impl Trial {
         let log_time = self.log_time(row.time_s);
         for (data, id) in scratch.iter().zip(self.channel_ids) {
             self.sequence = self.sequence.wrapping_add(1);
-            let header = MessageHeader { channel_id: id, sequence: self.sequence, log_time, publish_time: log_time };
-            self.mcap.write_to_known_channel(&header, data).map_err(self.mc())?;
+            let header = MessageHeader {
+                channel_id: id,
+                sequence: self.sequence,
+                log_time,
+                publish_time: log_time,
+            };
+            self.mcap
+                .write_to_known_channel(&header, data)
+                .map_err(self.mc())?;
         }
         self.scratch = scratch;
         if self.last_flush.elapsed() >= FLUSH_EVERY {
@@ -197,7 +233,9 @@ impl Trial {
             log_time,
             publish_time: log_time,
         };
-        self.mcap.write_to_known_channel(&header, &data).map_err(self.mc())?;
+        self.mcap
+            .write_to_known_channel(&header, &data)
+            .map_err(self.mc())?;
         self.events.write_all(&data).map_err(self.io())?;
         self.events.write_all(b"\n").map_err(self.io())
     }

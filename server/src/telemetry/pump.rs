@@ -16,6 +16,7 @@ use tokio::sync::broadcast;
 
 use super::status::StatusBoard;
 use crate::clock;
+use crate::recorder::RecorderHandle;
 
 /// One message: consecutive records, and their JSON, serialised once for
 /// every full-rate client.
@@ -69,6 +70,7 @@ pub fn spawn_pump(
     mut stats: Consumer<LoopStatsSnapshot>,
     board: Arc<StatusBoard>,
     tx: broadcast::Sender<Arc<TelemetryBatch>>,
+    recorder: Option<RecorderHandle>,
     config: PumpConfig,
 ) -> std::io::Result<JoinHandle<()>> {
     std::thread::Builder::new()
@@ -105,6 +107,11 @@ pub fn spawn_pump(
                     };
                     // No receiver is fine: nobody is watching.
                     let _ = tx.send(Arc::new(batch));
+                }
+                // Before publishing: an API ack that follows the board sees
+                // its records already handed to the recorder.
+                if let Some(r) = &recorder {
+                    r.records(&buf);
                 }
                 board.publish(buf.last().copied(), snapshot);
                 buf.clear();

@@ -4,6 +4,8 @@
 //! submodules.
 
 mod api;
+mod experiments;
+mod recordings;
 mod safety;
 mod telemetry;
 
@@ -32,9 +34,21 @@ impl Served {
         Self::start_with(&mut tandem())
     }
 
+    /// `tandem serve` with extra flags after the harness's own.
+    fn start_args(extra: &[&str]) -> Self {
+        Self::start_spawned(
+            tandem()
+                .args(["serve", "--listen", "127.0.0.1:0", "--token", TOKEN])
+                .args(extra),
+        )
+    }
+
     fn start_with(cmd: &mut Command) -> Self {
+        Self::start_spawned(cmd.args(["serve", "--listen", "127.0.0.1:0", "--token", TOKEN]))
+    }
+
+    fn start_spawned(cmd: &mut Command) -> Self {
         let mut child = cmd
-            .args(["serve", "--listen", "127.0.0.1:0", "--token", TOKEN])
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()

@@ -54,7 +54,13 @@ fn commands_arrive_exactly_and_states_come_back() {
     let robot = peer(CrcForm::Plain);
     let mut link = link_to(robot.local_addr());
     let cmd = HighCmd::walk(0.3, -0.1, 0.5, HIGH_LEVEL_FLAG);
+    // At least 300 ms, longer on a loaded machine, until 50 have arrived.
     drive(&mut link, &cmd, Duration::from_millis(300));
+    let deadline = Instant::now() + Duration::from_secs(3);
+    while robot.commands().len() <= 50 && Instant::now() < deadline {
+        drive(&mut link, &cmd, Duration::from_millis(20));
+    }
+    drain_until_good(&mut link, 51);
     let got = robot.commands();
     assert!(got.len() > 50, "{} commands", got.len());
     for r in &got {

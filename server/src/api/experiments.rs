@@ -1,0 +1,153 @@
+//! `/api/experiments`: scripted batches of simulated runs (issue 7). A batch
+//! is validated whole (422 names the run index and the field), answered 202
+//! at once, and executed by the experiment workers, never the control thread.
+
+use axum::Json;
+use axum::body::Bytes;
+use axum::extract::{Path, State};
+use axum::http::{StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Deserialize;
+use tandem_core::sim::RunSpec;
+
+use super::AppState;
+use super::error::ApiError;
+use crate::experiments::{BatchError, BatchReport, run_log_csv};
+
+/// The body of `POST /api/experiments`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BatchRequest {
+    /// The runs, in order; results are reported by index.
+    pub runs: Vec<RunSpec>,
+}
+
+/// 422 naming the run and the field.
+fn invalid_run(run: Option<usize>, field: &str, rule: &str) -> Response {
+    let error = match run {
+        Some(k) => format!("run {k}: invalid `{field}`: {rule}"),
+        None => format!("invalid `{field}`: {rule}"),
+    };
+    let body = serde_json::json!({ "error": error, "run": run, "field": field, "rule": rule });
+    (StatusCode::UNPROCESSABLE_ENTITY, Json(body)).into_response()
+}
+
+/// Splits a serde path such as `runs[3].params.k1` into (3, `params.k1`).
+fn split_run_path(path: &str) -> (Option<usize>, String) {
+    let Some(rest) = path.strip_prefix("runs[") else {
+        return (None, path.to_owned());
+    };
+    let Some((index, field)) = rest.split_once(']') else {
+        return (None, path.to_owned());
+    };
+    let field = field.trim_start_matches('.');
+    (
+        index.parse().ok(),
+        if field.is_empty() {
+            "runs".into()
+        } else {
+            field.to_owned()
+        },
+    )
+}
+
+/// `POST /api/experiments`: 202 `{"id": …}`, or 400 for malformed JSON,
+/// 422 naming the run index and field for anything a run gets wrong.
+pub async fn submit(State(state): State<AppState>, body: Bytes) -> Response {
+    let de = &mut serde_json::Deserializer::from_slice(&body);
+    let request: BatchRequest = match serde_path_to_error::deserialize(de) {
+        Ok(r) => r,
+        Err(e) => {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            if inner.is_syntax() || inner.is_eof() || path == "." {
+                return ApiError::bad_json(&inner).into_response();
+            }
+            let (run, field) = split_run_path(&path);
+            let message = inner.to_string();
+            let rule = message.split(" at line ").next().unwrap_or(&message);
+            // An unknown key is named by serde in the message, not the path.
+            let field = match message
+                .split_once("unknown field `")
+                .and_then(|(_, r)| r.split_once('`'))
+            {
+                Some((name, _)) if field == "runs" || path.ends_with(name) => name.to_owned(),
+                Some((name, _)) => format!("{field}.{name}"),
+                None => field,
+            };
+            return invalid_run(run, &field, rule);
+        }
+    };
+    match state.experiments.submit(&request.runs) {
+        Ok(id) => (StatusCode::ACCEPTED, Json(serde_json::json!({ "id": id }))).into_response(),
+        Err(BatchError::Run { run, field, rule }) => invalid_run(Some(run), &field, rule),
+        Err(BatchError::Batch { rule }) => invalid_run(None, "runs", rule),
+    }
+}
+
+/// `GET /api/experiments/{id}`.
+pub async fn report(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<BatchReport>, ApiError> {
+    state
+        .experiments
+        .report(&id)
+        .map(Json)
+        .ok_or(ApiError::NotFound)
+}
+
+/// `DELETE /api/experiments/{id}`: no further run starts; the report.
+pub async fn cancel(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<BatchReport>, ApiError> {
+    if !state.experiments.cancel(&id) {
+        return Err(ApiError::NotFound);
+    }
+    state
+        .experiments
+        .report(&id)
+        .map(Json)
+        .ok_or(ApiError::NotFound)
+}
+
+/// `GET /api/experiments/{id}/runs/{k}.csv`: the run's log CSV, regenerated
+/// (bit for bit: runs are deterministic) on a blocking thread.
+pub async fn run_csv(
+    State(state): State<AppState>,
+    Path((id, file)): Path<(String, String)>,
+) -> Result<Response, ApiError> {
+    let k: usize = file
+        .strip_suffix(".csv")
+        .and_then(|k| k.parse().ok())
+        .ok_or(ApiError::NotFound)?;
+    let (scenario, params) = state
+        .experiments
+        .run_inputs(&id, k)
+        .ok_or(ApiError::NotFound)?;
+    let csv = tokio::task::spawn_blocking(move || run_log_csv(&scenario, params))
+        .await
+        .map_err(|_| ApiError::Unavailable {
+            message: "the log could not be made",
+        })?
+        .map_err(|_| ApiError::Unavailable {
+            message: "the log could not be made",
+        })?;
+    Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], csv).into_response())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::split_run_path;
+
+    #[test]
+    fn paths_split_into_run_and_field() {
+        assert_eq!(
+            split_run_path("runs[3].params.k1"),
+            (Some(3), "params.k1".into())
+        );
+        assert_eq!(split_run_path("runs[0]"), (Some(0), "runs".into()));
+        assert_eq!(split_run_path("runs"), (None, "runs".into()));
+    }
+}
