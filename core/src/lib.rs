@@ -37,6 +37,7 @@ pub mod loop_stats;
 pub mod mighty;
 pub mod params;
 pub mod pressure_csv;
+pub mod recording;
 pub mod replay;
 pub mod sim;
 pub mod telemetry;
