@@ -21,7 +21,7 @@ import urllib.request
 
 MODES = ["low", "high", "variable"]
 # Person variations: (stiffness N/m, move time s, distance m).
-PEOPLE = [(300.0, 3.0, 1.0), (200.0, 2.5, 1.0), (400.0, 3.5, 1.2), (300.0, 2.0, 0.8)]
+PEOPLE = [(150.0, 4.0, 1.0), (120.0, 4.0, 1.0), (180.0, 4.5, 1.2), (150.0, 3.5, 0.8)]
 
 
 def request(method, url, token, body=None):

@@ -124,6 +124,29 @@ impl Default for Params {
     }
 }
 
+/// Every parameter name of DESIGN §6, in its order (the JSON keys of
+/// [`Params`]).
+pub const PARAM_NAMES: [&str; 18] = [
+    "mass_xy",
+    "inertia_theta",
+    "damping_xy",
+    "damping_theta",
+    "zeta_low",
+    "zeta_high",
+    "lambda",
+    "k1",
+    "k2",
+    "f0",
+    "beta",
+    "kappa",
+    "f_min",
+    "tau_v_max",
+    "v_max_xy",
+    "omega_max",
+    "bap",
+    "damping_mode",
+];
+
 const POSITIVE: &str = "must be finite and > 0";
 
 impl Params {
@@ -428,6 +451,21 @@ mod tests {
         assert!(!p.bap);
         assert_eq!(p.damping_mode, DampingMode::High);
         assert!((p.k1 - 10.0).abs() < f64::EPSILON);
+    }
+
+    #[test]
+    fn param_names_are_the_json_keys() {
+        let v = serde_json::to_value(Params::default()).expect("ser");
+        let mut keys: Vec<&str> = v
+            .as_object()
+            .expect("object")
+            .keys()
+            .map(String::as_str)
+            .collect();
+        let mut names = PARAM_NAMES.to_vec();
+        keys.sort_unstable();
+        names.sort_unstable();
+        assert_eq!(keys, names);
     }
 
     #[test]

@@ -8,7 +8,7 @@ use serde::Serialize;
 use crate::admittance::TickOutput;
 use crate::control::ControlMode;
 use crate::log_csv::LogRow;
-use crate::params::Params;
+use crate::params::{PARAM_NAMES, Params};
 use crate::telemetry::TelemetryRecord;
 
 /// Longest (s) a trial stays open after the loop left `running` while the
@@ -132,28 +132,6 @@ pub fn param_changes(old: &Params, new: &Params, t: f64) -> Vec<TrialEvent> {
         })
         .collect()
 }
-
-/// Every parameter name of DESIGN §6, in its order.
-pub const PARAM_NAMES: [&str; 18] = [
-    "mass_xy",
-    "inertia_theta",
-    "damping_xy",
-    "damping_theta",
-    "zeta_low",
-    "zeta_high",
-    "lambda",
-    "k1",
-    "k2",
-    "f0",
-    "beta",
-    "kappa",
-    "f_min",
-    "tau_v_max",
-    "v_max_xy",
-    "omega_max",
-    "bap",
-    "damping_mode",
-];
 
 #[cfg(test)]
 mod tests {
