@@ -2,6 +2,7 @@
 //! unknown keys refused), laid over defaults and validated into
 //! [`ServerConfig`] at start-up. Command-line flags override the file.
 
+pub use crate::batch_config::{ExperimentsSection, RecordingsSection};
 use std::net::SocketAddr;
 use std::path::Path;
 
@@ -385,34 +386,6 @@ impl ConfigFile {
             params,
         })
     }
-}
-
-/// `[recordings]`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RecordingsSection {
-    /// Record every start … stop of the loop.
-    pub enabled: bool,
-    /// The directory (created if missing).
-    pub dir: std::path::PathBuf,
-}
-
-impl Default for RecordingsSection {
-    fn default() -> Self {
-        Self {
-            enabled: true,
-            dir: "recordings".into(),
-        }
-    }
-}
-
-/// `[experiments]`.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ExperimentsSection {
-    /// Worker threads for batch runs; 0 means one per CPU (the control
-    /// thread, real-time, preempts them).
-    pub workers: usize,
 }
 
 /// A token must be 8–256 visible ASCII characters (it travels in a URL).

@@ -16,6 +16,7 @@
 
 pub mod api;
 pub mod backend;
+mod batch_config;
 pub mod bench;
 pub mod clock;
 pub mod config;
