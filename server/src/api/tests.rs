@@ -17,6 +17,8 @@ fn config() -> ServerConfig {
     let mut c = ServerConfig::default();
     c.control.realtime_priority = 0;
     c.control.lock_memory = false;
+    // Router tests record nothing (the recorder has its own tests).
+    c.recordings_dir = None;
     c
 }
 
