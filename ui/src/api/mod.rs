@@ -1,0 +1,85 @@
+//! The seam between the dashboard and the server: every control goes
+//! through the REST API (so a script and the dashboard see the same state)
+//! and telemetry comes from `/ws/telemetry`.
+//!
+//! [`Api`] and [`TelemetryFeed`] are the two traits the app talks to. The
+//! real implementations are in `native_*` (named threads, ureq and
+//! tungstenite) and `web_*` (the browser's fetch and WebSocket); [`fake`]
+//! holds in-memory stand-ins for tests.
+
+mod endpoint;
+mod failure;
+pub mod fake;
+#[cfg(not(target_arch = "wasm32"))]
+mod native_http;
+#[cfg(not(target_arch = "wasm32"))]
+mod native_ws;
+mod request;
+mod retry;
+#[cfg(target_arch = "wasm32")]
+mod web_http;
+#[cfg(target_arch = "wasm32")]
+mod web_ws;
+
+pub use endpoint::Endpoint;
+pub use failure::ApiFailure;
+#[cfg(not(target_arch = "wasm32"))]
+pub use native_http::NativeApi;
+#[cfg(not(target_arch = "wasm32"))]
+pub use native_ws::NativeFeed;
+pub use request::{ControlAction, HandForce, Request, ScenarioKind, ScenarioRequest};
+pub use retry::Backoff;
+#[cfg(target_arch = "wasm32")]
+pub use web_http::WebApi;
+#[cfg(target_arch = "wasm32")]
+pub use web_ws::WebFeed;
+
+use crate::model::telemetry::ServerMessage;
+
+/// A finished request: what was asked and what came back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reply {
+    /// The request this answers.
+    pub request: Request,
+    /// The response body on a 2xx status, or why it failed.
+    pub outcome: Result<String, ApiFailure>,
+}
+
+/// The REST side. Sending never blocks the UI; replies arrive later.
+pub trait Api {
+    /// Queues `request`.
+    fn send(&mut self, request: Request);
+    /// Moves the replies that have arrived since the last call into `out`.
+    fn poll(&mut self, out: &mut Vec<Reply>);
+}
+
+/// What the telemetry connection reports.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FeedEvent {
+    /// A connection attempt has started (`attempt` counts from 1 since the
+    /// last success).
+    Connecting {
+        /// Attempts since the last open connection.
+        attempt: u32,
+    },
+    /// The socket is open.
+    Opened,
+    /// A parsed message.
+    Message(ServerMessage),
+    /// The socket closed or could not open; another attempt follows after
+    /// `retry_in_s`.
+    Closed {
+        /// Why, in words.
+        reason: String,
+        /// Seconds until the next attempt.
+        retry_in_s: f64,
+    },
+    /// Messages this side dropped because the app fell behind.
+    LocalDrop(u64),
+}
+
+/// The telemetry side, reconnecting on its own.
+pub trait TelemetryFeed {
+    /// Moves the events that have arrived since the last call into `out`.
+    fn poll(&mut self, out: &mut Vec<FeedEvent>);
+}

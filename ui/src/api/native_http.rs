@@ -1,0 +1,125 @@
+//! REST on native: two named worker threads running ureq (plain HTTP; the
+//! lab LAN needs no TLS). Stops (e-stop, stop) have their own worker so they
+//! never wait behind a slow request. Queues are bounded: a full one fails
+//! the request at once instead of blocking the UI.
+
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::time::Duration;
+
+use super::{Api, ApiFailure, Endpoint, Reply, Request};
+
+const QUEUE: usize = 64;
+
+/// The real REST client for the native app.
+#[derive(Debug)]
+pub struct NativeApi {
+    normal: SyncSender<Request>,
+    urgent: SyncSender<Request>,
+    replies: Receiver<Reply>,
+    /// Failures decided on this thread (queue full, worker gone).
+    local: Vec<Reply>,
+}
+
+impl NativeApi {
+    /// Starts the workers. `wake` is called after each reply so the UI
+    /// repaints (an `egui::Context::request_repaint`).
+    ///
+    /// # Errors
+    /// The OS refused to start a thread.
+    pub fn start(
+        endpoint: &Endpoint,
+        wake: impl Fn() + Send + Clone + 'static,
+    ) -> std::io::Result<Self> {
+        let (reply_tx, replies) = sync_channel(QUEUE * 4);
+        let normal = spawn_worker("tandem-ui-http", endpoint, reply_tx.clone(), wake.clone())?;
+        let urgent = spawn_worker("tandem-ui-http-stop", endpoint, reply_tx, wake)?;
+        Ok(Self {
+            normal,
+            urgent,
+            replies,
+            local: Vec::new(),
+        })
+    }
+}
+
+impl Api for NativeApi {
+    fn send(&mut self, request: Request) {
+        let queue = if request.is_urgent() {
+            &self.urgent
+        } else {
+            &self.normal
+        };
+        let why = match queue.try_send(request) {
+            Ok(()) => return,
+            Err(TrySendError::Full(r)) => (r, "request queue full: server too slow"),
+            Err(TrySendError::Disconnected(r)) => (r, "HTTP worker stopped"),
+        };
+        self.local.push(Reply {
+            request: why.0,
+            outcome: Err(ApiFailure::transport(why.1)),
+        });
+    }
+
+    fn poll(&mut self, out: &mut Vec<Reply>) {
+        out.append(&mut self.local);
+        out.extend(self.replies.try_iter());
+    }
+}
+
+fn spawn_worker(
+    name: &str,
+    endpoint: &Endpoint,
+    replies: SyncSender<Reply>,
+    wake: impl Fn() + Send + 'static,
+) -> std::io::Result<SyncSender<Request>> {
+    let (tx, rx) = sync_channel::<Request>(QUEUE);
+    let endpoint = endpoint.clone();
+    std::thread::Builder::new()
+        .name(name.to_owned())
+        .spawn(move || {
+            let agent: ureq::Agent = ureq::Agent::config_builder()
+                .timeout_global(Some(Duration::from_secs(5)))
+                .http_status_as_error(false)
+                .build()
+                .into();
+            // Ends when the app drops its sender.
+            for request in rx {
+                let outcome = call(&agent, &endpoint, &request);
+                // The app is gone if this fails; nothing left to do.
+                if replies.send(Reply { request, outcome }).is_err() {
+                    break;
+                }
+                wake();
+            }
+        })?;
+    Ok(tx)
+}
+
+fn call(agent: &ureq::Agent, endpoint: &Endpoint, request: &Request) -> Result<String, ApiFailure> {
+    let mut builder = ureq::http::Request::builder()
+        .method(request.method())
+        .uri(endpoint.http_url(&request.path()));
+    if let Some(auth) = endpoint.authorization() {
+        builder = builder.header("Authorization", auth);
+    }
+    let body = request.body();
+    if body.is_some() {
+        builder = builder.header("Content-Type", "application/json");
+    }
+    let http_request = builder
+        .body(body.unwrap_or_default())
+        .map_err(|e| ApiFailure::transport(format!("bad request: {e}")))?;
+    let mut response = agent
+        .run(http_request)
+        .map_err(|e| ApiFailure::transport(format!("server unreachable: {e}")))?;
+    let status = response.status().as_u16();
+    let text = response
+        .body_mut()
+        .read_to_string()
+        .map_err(|e| ApiFailure::transport(format!("reading the answer: {e}")))?;
+    if (200..300).contains(&status) {
+        Ok(text)
+    } else {
+        Err(ApiFailure::from_response(status, &text))
+    }
+}

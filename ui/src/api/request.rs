@@ -1,0 +1,179 @@
+//! The REST requests the dashboard makes, each mapped to its method, path
+//! and JSON body (the server issue's routes under `/api`).
+
+use serde::Serialize;
+use tandem_core::params::ParamsPatch;
+
+/// `POST /api/control/{action}`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControlAction {
+    /// Start the controller.
+    Start,
+    /// Stop: zero velocity, then idle.
+    Stop,
+    /// Emergency stop: latches until reset.
+    Estop,
+    /// Clear a stop or e-stop and the run's state.
+    Reset,
+}
+
+impl ControlAction {
+    /// The path segment.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Start => "start",
+            Self::Stop => "stop",
+            Self::Estop => "estop",
+            Self::Reset => "reset",
+        }
+    }
+}
+
+/// `POST /api/sim/hand`: the person's wrench on the object's end, body
+/// frame like u_h (N, N, N·m).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct HandForce {
+    /// Force along the robot's x axis (N).
+    pub fx: f64,
+    /// Force along the robot's y axis (N).
+    pub fy: f64,
+    /// Yaw moment about the cup (N·m).
+    pub tau: f64,
+}
+
+/// The scripted person moves of DESIGN §7.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ScenarioKind {
+    /// Straight move to a target, then hold.
+    Translate,
+    /// 90° (by default) arc around the robot.
+    Arc,
+}
+
+impl ScenarioKind {
+    /// The wire name.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Translate => "translate",
+            Self::Arc => "arc",
+        }
+    }
+}
+
+/// `POST /api/sim/scenario`: the scenario and the keys of DESIGN §7 that
+/// the launcher sets (the others keep the server's defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ScenarioRequest {
+    /// Which move.
+    pub scenario: ScenarioKind,
+    /// Translate: distance to the target (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distance_m: Option<f64>,
+    /// Arc: angle (deg).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub angle_deg: Option<f64>,
+    /// Duration of the hand's minimum-jerk move (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub move_time_s: Option<f64>,
+}
+
+/// One REST call.
+// A patch is the big variant (256 bytes); requests are a few per second,
+// so boxing it would buy nothing.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, PartialEq)]
+pub enum Request {
+    /// `GET /api/state`.
+    GetState,
+    /// `GET /api/params`.
+    GetParams,
+    /// `PATCH /api/params` with the given fields only.
+    PatchParams(ParamsPatch),
+    /// `POST /api/control/{action}`.
+    Control(ControlAction),
+    /// `POST /api/sim/hand`.
+    SimHand(HandForce),
+    /// `POST /api/sim/scenario`.
+    Scenario(ScenarioRequest),
+}
+
+impl Request {
+    /// HTTP method.
+    #[must_use]
+    pub fn method(&self) -> &'static str {
+        match self {
+            Self::GetState | Self::GetParams => "GET",
+            Self::PatchParams(_) => "PATCH",
+            Self::Control(_) | Self::SimHand(_) | Self::Scenario(_) => "POST",
+        }
+    }
+
+    /// Path below the server's base URL.
+    #[must_use]
+    pub fn path(&self) -> String {
+        match self {
+            Self::GetState => "/api/state".into(),
+            Self::GetParams | Self::PatchParams(_) => "/api/params".into(),
+            Self::Control(a) => format!("/api/control/{}", a.as_str()),
+            Self::SimHand(_) => "/api/sim/hand".into(),
+            Self::Scenario(_) => "/api/sim/scenario".into(),
+        }
+    }
+
+    /// JSON body, if the request has one.
+    #[must_use]
+    pub fn body(&self) -> Option<String> {
+        let json = match self {
+            Self::GetState | Self::GetParams => return None,
+            Self::Control(_) => return Some("{}".into()),
+            Self::PatchParams(p) => serde_json::to_string(p),
+            Self::SimHand(h) => serde_json::to_string(h),
+            Self::Scenario(s) => serde_json::to_string(s),
+        };
+        // These types always serialise; an empty object is a safe fallback.
+        Some(json.unwrap_or_else(|_| "{}".into()))
+    }
+
+    /// Whether it must not wait behind other requests (stops).
+    #[must_use]
+    pub fn is_urgent(&self) -> bool {
+        matches!(
+            self,
+            Self::Control(ControlAction::Estop | ControlAction::Stop)
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tandem_core::params::DampingMode;
+
+    #[test]
+    fn routes_and_bodies() {
+        let patch = ParamsPatch {
+            damping_mode: Some(DampingMode::Low),
+            ..ParamsPatch::default()
+        };
+        let r = Request::PatchParams(patch);
+        assert_eq!((r.method(), r.path().as_str()), ("PATCH", "/api/params"));
+        assert_eq!(r.body().as_deref(), Some(r#"{"damping_mode":"low"}"#));
+        let e = Request::Control(ControlAction::Estop);
+        assert_eq!(e.path(), "/api/control/estop");
+        assert!(e.is_urgent());
+        let s = Request::Scenario(ScenarioRequest {
+            scenario: ScenarioKind::Arc,
+            distance_m: None,
+            angle_deg: Some(90.0),
+            move_time_s: None,
+        });
+        assert_eq!(
+            s.body().as_deref(),
+            Some(r#"{"scenario":"arc","angle_deg":90.0}"#)
+        );
+        assert_eq!(Request::GetState.body(), None);
+    }
+}

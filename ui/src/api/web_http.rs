@@ -1,0 +1,79 @@
+//! REST in the browser: `fetch` through ehttp. Replies are queued by the
+//! callbacks and collected by [`Api::poll`].
+
+use std::sync::{Arc, Mutex};
+
+use super::{Api, ApiFailure, Endpoint, Reply, Request};
+
+/// The real REST client for the browser.
+#[derive(Clone)]
+pub struct WebApi {
+    endpoint: Endpoint,
+    replies: Arc<Mutex<Vec<Reply>>>,
+    wake: Arc<dyn Fn() + Send + Sync>,
+}
+
+impl std::fmt::Debug for WebApi {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WebApi")
+            .field("endpoint", &self.endpoint)
+            .finish_non_exhaustive()
+    }
+}
+
+impl WebApi {
+    /// A client of `endpoint`; `wake` repaints the UI after each reply.
+    #[must_use]
+    pub fn new(endpoint: Endpoint, wake: impl Fn() + Send + Sync + 'static) -> Self {
+        Self {
+            endpoint,
+            replies: Arc::default(),
+            wake: Arc::new(wake),
+        }
+    }
+}
+
+fn method(request: &Request) -> ehttp::Method {
+    match request.method() {
+        "GET" => ehttp::Method::GET,
+        "PATCH" => ehttp::Method::PATCH,
+        _ => ehttp::Method::POST,
+    }
+}
+
+impl Api for WebApi {
+    fn send(&mut self, request: Request) {
+        let mut http = ehttp::Request::get(self.endpoint.http_url(&request.path()))
+            .with_method(method(&request));
+        if let Some(auth) = self.endpoint.authorization() {
+            http = http.with_header("Authorization", auth);
+        }
+        if let Some(body) = request.body() {
+            http = http
+                .with_header("Content-Type", "application/json")
+                .with_body(body.into_bytes());
+        }
+        let replies = Arc::clone(&self.replies);
+        let wake = Arc::clone(&self.wake);
+        ehttp::fetch(http, move |result| {
+            let outcome = match result {
+                Ok(r) if r.ok => Ok(r.text().unwrap_or_default().to_owned()),
+                Ok(r) => Err(ApiFailure::from_response(
+                    r.status,
+                    r.text().unwrap_or_default(),
+                )),
+                Err(e) => Err(ApiFailure::transport(format!("server unreachable: {e}"))),
+            };
+            if let Ok(mut q) = replies.lock() {
+                q.push(Reply { request, outcome });
+            }
+            wake();
+        });
+    }
+
+    fn poll(&mut self, out: &mut Vec<Reply>) {
+        if let Ok(mut q) = self.replies.lock() {
+            out.append(&mut q);
+        }
+    }
+}

@@ -1,0 +1,204 @@
+//! The eframe app: [`App::logic`] drains telemetry and replies into the
+//! model, [`App::ui`] draws the panels and sends what they asked for.
+
+use tandem_core::params::Params;
+
+use crate::api::{Api, ControlAction, FeedEvent, Reply, Request, TelemetryFeed};
+use crate::model::params_form::patched_field;
+use crate::model::server_state::ServerState;
+use crate::model::telemetry::ServerMessage;
+use crate::state::Dashboard;
+
+/// How often the app re-reads `GET /api/state` (and the parameters), so a
+/// script's changes show up here too.
+const STATE_POLL_S: f64 = 1.0;
+
+/// The dashboard app, generic over its connections through two traits.
+pub struct App {
+    api: Box<dyn Api>,
+    feed: Box<dyn TelemetryFeed>,
+    /// The model the panels draw.
+    pub state: Dashboard,
+    events: Vec<FeedEvent>,
+    replies: Vec<Reply>,
+    next_poll_s: f64,
+}
+
+impl std::fmt::Debug for App {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("App")
+            .field("state", &self.state)
+            .finish_non_exhaustive()
+    }
+}
+
+impl App {
+    /// An app on the given connections, keeping `history_secs` of plots.
+    #[must_use]
+    pub fn new(api: Box<dyn Api>, feed: Box<dyn TelemetryFeed>, history_secs: f64) -> Self {
+        Self {
+            api,
+            feed,
+            state: Dashboard::new(history_secs),
+            events: Vec::new(),
+            replies: Vec::new(),
+            next_poll_s: 0.0,
+        }
+    }
+
+    /// Drains telemetry and replies, polls the state, handles the E-STOP
+    /// key. No drawing.
+    pub fn logic(&mut self, ctx: &egui::Context) {
+        let now = ctx.input(|i| i.time);
+        self.state.now_s = now;
+        // Space is the E-STOP key everywhere, also while a text box has
+        // focus (no parameter needs a space).
+        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Space)) {
+            self.state.control(ControlAction::Estop);
+        }
+        self.drain_feed(now);
+        self.drain_replies();
+        if now >= self.next_poll_s {
+            self.next_poll_s = now + STATE_POLL_S;
+            self.state.outbox.push(Request::GetState);
+            if !self.state.params_known {
+                self.state.outbox.push(Request::GetParams);
+            }
+        }
+        self.flush();
+        // Live plots move at 30 fps; otherwise wake a few times a second so
+        // reconnect timers and state polls keep running.
+        let live = self.state.window.live && self.state.link.is_connected();
+        ctx.request_repaint_after(std::time::Duration::from_millis(if live {
+            33
+        } else {
+            250
+        }));
+    }
+
+    /// Draws every panel, then sends the requests they made.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        crate::panels::dashboard_ui(ui, &mut self.state);
+        self.flush();
+        #[cfg(target_arch = "wasm32")]
+        crate::web::publish_probe(&self.state.probe);
+    }
+
+    fn flush(&mut self) {
+        for request in self.state.outbox.drain(..) {
+            self.api.send(request);
+        }
+    }
+
+    fn drain_feed(&mut self, now: f64) {
+        self.events.clear();
+        self.feed.poll(&mut self.events);
+        for event in self.events.drain(..) {
+            let s = &mut self.state;
+            s.link.apply(&event, now);
+            match event {
+                FeedEvent::Opened => {
+                    // Re-read everything after a (re)connect.
+                    s.outbox.push(Request::GetParams);
+                    s.outbox.push(Request::GetState);
+                }
+                FeedEvent::Message(ServerMessage::Batch(batch)) => {
+                    s.link.count_server_drops(batch.dropped);
+                    for r in &batch.ticks {
+                        let restarted = s.history.time_range().is_some_and(|(_, last)| r.t < last);
+                        if restarted {
+                            s.path.clear();
+                        }
+                        s.history.push_record(r);
+                        s.path.offer([r.pose[0], r.pose[1]]);
+                    }
+                    s.ticks_received += batch.ticks.len() as u64;
+                    if let Some(last) = batch.ticks.into_iter().last() {
+                        s.latest = Some(last);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
+    fn drain_replies(&mut self) {
+        self.replies.clear();
+        self.api.poll(&mut self.replies);
+        for Reply { request, outcome } in self.replies.drain(..) {
+            let s = &mut self.state;
+            match (request, outcome) {
+                (Request::GetState, Ok(body)) => {
+                    if let Some(state) = ServerState::from_json(&body) {
+                        if let Some(p) = state.params {
+                            set_params(s, p);
+                        }
+                        s.server = state;
+                    }
+                }
+                (Request::GetParams, Ok(body)) => {
+                    if let Ok(p) = serde_json::from_str::<Params>(&body) {
+                        set_params(s, p);
+                    }
+                }
+                (Request::PatchParams(patch), Ok(body)) => {
+                    let p = serde_json::from_str::<Params>(&body)
+                        .unwrap_or_else(|_| s.params.patched(&patch));
+                    set_params(s, p);
+                    if let Some(name) = patched_field(&patch) {
+                        s.form.accepted(name, &s.params);
+                    }
+                    s.last_error = None;
+                }
+                (Request::PatchParams(patch), Err(e)) => {
+                    match e.field.as_deref().or(patched_field(&patch)) {
+                        Some(name) if patch.bap.is_none() && patch.damping_mode.is_none() => {
+                            s.form.refused(name, &e.message);
+                        }
+                        _ => s.last_error = Some(format!("change refused: {e}")),
+                    }
+                    s.pending_bap = None;
+                    s.pending_damping = None;
+                }
+                (Request::Control(a), Err(e)) => {
+                    s.last_error = Some(format!("{} failed: {e}", a.as_str()));
+                }
+                (Request::Control(_), Ok(_)) => {
+                    s.last_error = None;
+                    s.outbox.push(Request::GetState);
+                }
+                (Request::SimHand(_) | Request::Scenario(_), Err(e)) => {
+                    s.last_error = Some(format!("sim: {e}"));
+                }
+                (Request::GetState | Request::GetParams, Err(e)) => {
+                    s.server.control = Some(format!("unknown ({e})"));
+                }
+                (Request::SimHand(_) | Request::Scenario(_), Ok(_)) => {}
+            }
+        }
+    }
+}
+
+/// Takes the server's parameters as the truth: the editor shows them and
+/// requested toggles that they confirm are no longer pending.
+fn set_params(s: &mut Dashboard, p: Params) {
+    if s.pending_bap == Some(p.bap) {
+        s.pending_bap = None;
+    }
+    if s.pending_damping == Some(p.damping_mode) {
+        s.pending_damping = None;
+    }
+    s.params = p;
+    s.params_known = true;
+    s.form.sync(&p);
+}
+
+impl eframe::App for App {
+    fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        Self::logic(self, ctx);
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        Self::ui(self, ui);
+    }
+}

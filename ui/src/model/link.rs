@@ -1,0 +1,175 @@
+//! The telemetry connection as the status panel tells it: connected or
+//! not, reconnect attempts, the server restarting, and every telemetry
+//! message lost on the way (dropped by the server for a slow client, or
+//! here when the app fell behind).
+
+use crate::api::FeedEvent;
+use crate::model::telemetry::Hello;
+
+/// Where the telemetry connection stands.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LinkState {
+    /// Trying to connect (attempt counts from 1).
+    Connecting {
+        /// Attempts since the last open connection.
+        attempt: u32,
+    },
+    /// Open.
+    Connected,
+    /// Closed; the next attempt is due at `retry_at_s` (app time).
+    Disconnected {
+        /// Why, in words.
+        reason: String,
+        /// App time of the next attempt.
+        retry_at_s: f64,
+    },
+}
+
+/// Connection state plus counters, fed by [`FeedEvent`]s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkStatus {
+    /// Current state.
+    pub state: LinkState,
+    /// The last server hello.
+    pub hello: Option<Hello>,
+    /// Records the server dropped for this client.
+    pub server_dropped: u64,
+    /// Messages this app dropped.
+    pub local_dropped: u64,
+    /// Times the connection came back after being lost.
+    pub reconnects: u32,
+    /// A line worth showing until the next change ("reconnected: …").
+    pub notice: Option<String>,
+    was_connected: bool,
+}
+
+impl Default for LinkStatus {
+    fn default() -> Self {
+        Self {
+            state: LinkState::Connecting { attempt: 1 },
+            hello: None,
+            server_dropped: 0,
+            local_dropped: 0,
+            reconnects: 0,
+            notice: None,
+            was_connected: false,
+        }
+    }
+}
+
+impl LinkStatus {
+    /// Applies a connection event (messages other than `hello` are the
+    /// app's business and change nothing here).
+    pub fn apply(&mut self, event: &FeedEvent, now_s: f64) {
+        match event {
+            FeedEvent::Connecting { attempt } => {
+                self.state = LinkState::Connecting { attempt: *attempt };
+            }
+            FeedEvent::Opened => {
+                if self.was_connected {
+                    self.reconnects += 1;
+                    self.notice = Some("reconnected to the server".into());
+                }
+                self.was_connected = true;
+                self.state = LinkState::Connected;
+            }
+            FeedEvent::Closed { reason, retry_in_s } => {
+                self.notice = Some(format!("telemetry lost: {reason}"));
+                self.state = LinkState::Disconnected {
+                    reason: reason.clone(),
+                    retry_at_s: now_s + retry_in_s,
+                };
+            }
+            FeedEvent::LocalDrop(n) => self.local_dropped += n,
+            FeedEvent::Message(crate::model::telemetry::ServerMessage::Hello(h)) => {
+                let restarted = self
+                    .hello
+                    .as_ref()
+                    .is_some_and(|old| !h.session.is_empty() && old.session != h.session);
+                if restarted {
+                    self.notice = Some("reconnected: the server restarted (new run)".into());
+                }
+                self.hello = Some(h.clone());
+            }
+            FeedEvent::Message(_) => {}
+        }
+    }
+
+    /// Counts records the server says it dropped.
+    pub fn count_server_drops(&mut self, n: u64) {
+        self.server_dropped += n;
+    }
+
+    /// Whether telemetry is flowing.
+    #[must_use]
+    pub fn is_connected(&self) -> bool {
+        self.state == LinkState::Connected
+    }
+
+    /// One line for the status bar.
+    #[must_use]
+    pub fn summary(&self, now_s: f64) -> String {
+        match &self.state {
+            LinkState::Connected => "connected".into(),
+            LinkState::Connecting { attempt: 1 } => "connecting…".into(),
+            LinkState::Connecting { attempt } => format!("reconnecting (attempt {attempt})…"),
+            LinkState::Disconnected { reason, retry_at_s } => {
+                format!(
+                    "disconnected ({reason}); retrying in {:.1} s",
+                    (retry_at_s - now_s).max(0.0)
+                )
+            }
+        }
+    }
+
+    /// All telemetry messages lost, either side.
+    #[must_use]
+    pub fn dropped(&self) -> u64 {
+        self.server_dropped + self.local_dropped
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::telemetry::ServerMessage;
+
+    fn hello(session: &str) -> FeedEvent {
+        FeedEvent::Message(ServerMessage::Hello(Hello {
+            session: session.into(),
+            ..Hello::default()
+        }))
+    }
+
+    #[test]
+    fn tells_a_restart_and_counts_drops() {
+        let mut l = LinkStatus::default();
+        assert_eq!(l.summary(0.0), "connecting…");
+        l.apply(&FeedEvent::Opened, 0.0);
+        l.apply(&hello("a"), 0.0);
+        assert!(l.is_connected() && l.notice.is_none());
+        l.apply(
+            &FeedEvent::Closed {
+                reason: "connection lost".into(),
+                retry_in_s: 0.5,
+            },
+            10.0,
+        );
+        assert_eq!(
+            l.summary(10.2),
+            "disconnected (connection lost); retrying in 0.3 s"
+        );
+        l.apply(&FeedEvent::Connecting { attempt: 2 }, 10.5);
+        assert_eq!(l.summary(10.5), "reconnecting (attempt 2)…");
+        l.apply(&FeedEvent::Opened, 11.0);
+        l.apply(&hello("b"), 11.0);
+        assert_eq!(l.reconnects, 1);
+        assert_eq!(
+            l.notice.as_deref(),
+            Some("reconnected: the server restarted (new run)")
+        );
+        l.apply(&FeedEvent::LocalDrop(2), 11.0);
+        l.count_server_drops(3);
+        assert_eq!(l.dropped(), 5);
+    }
+}

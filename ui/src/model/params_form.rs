@@ -1,0 +1,272 @@
+//! The parameter editor's state, without any drawing: one text buffer per
+//! numeric parameter of DESIGN §6, validated as it is typed with
+//! tandem-core's own `Params::patched` + `validate` (the rules the server
+//! applies), and the server's refusal kept next to the field it names.
+
+use tandem_core::params::{Params, ParamsPatch};
+
+/// One numeric parameter: its wire name, how it reads, and its unit.
+#[derive(Debug, Clone, Copy)]
+pub struct NumericField {
+    /// DESIGN §6 name.
+    pub name: &'static str,
+    /// Label in the editor.
+    pub label: &'static str,
+    /// Unit shown after the value.
+    pub unit: &'static str,
+    get: fn(&Params) -> f64,
+    set: fn(&mut ParamsPatch, f64),
+}
+
+impl NumericField {
+    /// The field's value in `p`.
+    #[must_use]
+    pub fn get(&self, p: &Params) -> f64 {
+        (self.get)(p)
+    }
+
+    /// A patch that sets only this field.
+    #[must_use]
+    pub fn patch(&self, value: f64) -> ParamsPatch {
+        let mut patch = ParamsPatch::default();
+        (self.set)(&mut patch, value);
+        patch
+    }
+}
+
+macro_rules! fields {
+    ($( $name:ident : $label:literal, $unit:literal; )*) => {
+        /// Every numeric parameter of DESIGN §6, in the editor's order.
+        pub const FIELDS: &[NumericField] = &[$(
+            NumericField {
+                name: stringify!($name),
+                label: $label,
+                unit: $unit,
+                get: |p| p.$name,
+                set: |patch, v| patch.$name = Some(v),
+            },
+        )*];
+    };
+}
+
+fields! {
+    mass_xy: "M_d", "kg";
+    inertia_theta: "m_θ", "kg·m²";
+    damping_xy: "D_1", "N·s/m";
+    damping_theta: "d_θ", "N·m·s/rad";
+    zeta_low: "ζ_low", "";
+    zeta_high: "ζ_high", "";
+    lambda: "λ", "1/W";
+    k1: "k1", "";
+    k2: "k2", "";
+    f0: "f0", "N";
+    beta: "β", "m";
+    kappa: "κ", "N/m";
+    f_min: "f_min", "N";
+    tau_v_max: "τ_v,max", "N·m";
+    v_max_xy: "v_max", "m/s";
+    omega_max: "ω_max", "rad/s";
+}
+
+/// The editor state of one field.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FieldState {
+    /// What is in the text box.
+    pub text: String,
+    /// The user has typed since the last value from the server.
+    pub dirty: bool,
+    /// Why the text cannot be applied (parse error or a broken rule).
+    pub local_error: Option<String>,
+    /// What the server said when it refused the last change.
+    pub server_error: Option<String>,
+    /// A change is on its way to the server.
+    pub pending: bool,
+}
+
+/// The whole editor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamsForm {
+    fields: Vec<FieldState>,
+}
+
+impl Default for ParamsForm {
+    fn default() -> Self {
+        let mut form = Self {
+            fields: vec![FieldState::default(); FIELDS.len()],
+        };
+        form.sync(&Params::default());
+        form
+    }
+}
+
+impl ParamsForm {
+    /// The state of field `i` of [`FIELDS`].
+    #[must_use]
+    pub fn field(&self, i: usize) -> &FieldState {
+        &self.fields[i]
+    }
+
+    /// The text buffer of field `i`, to hand to a text box.
+    pub fn text_mut(&mut self, i: usize) -> &mut String {
+        &mut self.fields[i].text
+    }
+
+    /// Shows the server's values in every field the user is not editing.
+    pub fn sync(&mut self, server: &Params) {
+        for (f, state) in FIELDS.iter().zip(&mut self.fields) {
+            if !state.dirty && !state.pending {
+                state.text = format!("{}", f.get(server));
+                state.local_error = None;
+            }
+        }
+    }
+
+    /// The text of field `i` changed: re-validate it against `server`.
+    pub fn edited(&mut self, i: usize, server: &Params) {
+        let state = &mut self.fields[i];
+        state.dirty = true;
+        state.server_error = None;
+        state.local_error = check(FIELDS[i], &state.text, server).err();
+    }
+
+    /// The user committed field `i` (Enter or leaving the box): the patch to
+    /// send, if the text is valid and differs from the server's value.
+    pub fn commit(&mut self, i: usize, server: &Params) -> Option<ParamsPatch> {
+        let field = FIELDS[i];
+        let state = &mut self.fields[i];
+        // Nothing typed, or the server already refused this very text: a
+        // refusal is answered by editing, not by sending it again.
+        if !state.dirty || state.pending || state.server_error.is_some() {
+            return None;
+        }
+        match check(field, &state.text, server) {
+            Ok(v) if v.to_bits() == field.get(server).to_bits() => {
+                state.dirty = false;
+                None
+            }
+            Ok(v) => {
+                state.pending = true;
+                Some(field.patch(v))
+            }
+            Err(e) => {
+                state.local_error = Some(e);
+                None
+            }
+        }
+    }
+
+    /// The server accepted a patch of field `name`.
+    pub fn accepted(&mut self, name: &str, server: &Params) {
+        if let Some(i) = index_of(name) {
+            let state = &mut self.fields[i];
+            *state = FieldState::default();
+            state.text = format!("{}", FIELDS[i].get(server));
+        }
+    }
+
+    /// The server refused a patch of field `name` with `message`; the text
+    /// stays as typed so the user sees what was refused.
+    pub fn refused(&mut self, name: &str, message: &str) {
+        if let Some(i) = index_of(name) {
+            let state = &mut self.fields[i];
+            state.pending = false;
+            state.dirty = true;
+            state.server_error = Some(message.to_owned());
+        }
+    }
+}
+
+/// Index in [`FIELDS`] of the parameter `name`.
+#[must_use]
+pub fn index_of(name: &str) -> Option<usize> {
+    FIELDS.iter().position(|f| f.name == name)
+}
+
+/// Parses `text` and validates the parameters with it laid over `server`.
+///
+/// # Errors
+/// The message to show: not a number, or tandem-core's rule.
+pub fn check(field: NumericField, text: &str, server: &Params) -> Result<f64, String> {
+    let v: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{}`: not a number", field.name))?;
+    server
+        .patched(&field.patch(v))
+        .validate()
+        .map(|()| v)
+        .map_err(|e| e.to_string())
+}
+
+/// The one numeric field a patch sets, if it sets exactly one.
+#[must_use]
+pub fn patched_field(patch: &ParamsPatch) -> Option<&'static str> {
+    let value = serde_json::to_value(patch).ok()?;
+    let object = value.as_object()?;
+    let mut keys = object.keys();
+    let (Some(key), None) = (keys.next(), keys.next()) else {
+        return None;
+    };
+    index_of(key).map(|i| FIELDS[i].name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn typing_validates_with_core_rules_and_commit_gives_a_one_field_patch() {
+        let server = Params::default();
+        let mut form = ParamsForm::default();
+        let k1 = index_of("k1").expect("k1");
+        assert_eq!(form.field(k1).text, "10");
+        *form.text_mut(k1) = "-3".into();
+        form.edited(k1, &server);
+        assert_eq!(
+            form.field(k1).local_error.as_deref(),
+            Some("invalid parameter `k1`: must be finite and > 0")
+        );
+        assert_eq!(form.commit(k1, &server), None, "invalid: nothing to send");
+        *form.text_mut(k1) = "12.5".into();
+        form.edited(k1, &server);
+        assert_eq!(form.field(k1).local_error, None);
+        let patch = form.commit(k1, &server).expect("valid change");
+        assert_eq!(patch.k1, Some(12.5));
+        assert_eq!(patched_field(&patch), Some("k1"));
+        form.refused("k1", "k1 too high for this robot");
+        assert_eq!(
+            form.field(k1).server_error.as_deref(),
+            Some("k1 too high for this robot")
+        );
+        assert_eq!(form.field(k1).text, "12.5", "the refused text stays");
+        assert_eq!(form.commit(k1, &server), None, "not sent again unedited");
+        form.edited(k1, &server);
+        assert!(form.commit(k1, &server).is_some(), "an edit may try again");
+    }
+
+    #[test]
+    fn cross_field_rules_and_unchanged_values() {
+        let server = Params::default();
+        let mut form = ParamsForm::default();
+        let hi = index_of("zeta_high").expect("zeta_high");
+        *form.text_mut(hi) = "0.05".into();
+        form.edited(hi, &server);
+        assert!(
+            form.field(hi)
+                .local_error
+                .as_deref()
+                .is_some_and(|e| e.contains("zeta_low"))
+        );
+        *form.text_mut(hi) = "1".into();
+        form.edited(hi, &server);
+        assert_eq!(form.commit(hi, &server), None, "same as the server's");
+        assert!(!form.field(hi).dirty);
+        *form.text_mut(hi) = "abc".into();
+        form.edited(hi, &server);
+        assert_eq!(
+            form.field(hi).local_error.as_deref(),
+            Some("`zeta_high`: not a number")
+        );
+        assert_eq!(FIELDS.len(), 16);
+    }
+}

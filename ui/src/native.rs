@@ -1,0 +1,50 @@
+//! The native operator console: `tandem ui --server URL --token T` (or
+//! `cargo run -p tandem-ui -- …`) opens a window rendered with wgpu.
+
+use crate::App;
+use crate::api::{Endpoint, NativeApi, NativeFeed};
+
+/// Command-line options of the native console.
+#[derive(Debug, Clone, clap::Args)]
+pub struct UiArgs {
+    /// Base URL of a running `tandem serve`.
+    #[arg(long, default_value = "http://127.0.0.1:8080")]
+    pub server: String,
+    /// API token (as printed by `tandem serve`).
+    #[arg(long, default_value = "")]
+    pub token: String,
+    /// Seconds of full-rate (500 Hz) history kept for the plots.
+    #[arg(long, default_value_t = 120.0)]
+    pub history_secs: f64,
+}
+
+/// Opens the window and runs until it is closed.
+///
+/// # Errors
+/// The window or the renderer could not be created.
+pub fn run(args: &UiArgs) -> eframe::Result {
+    let endpoint = Endpoint::new(&args.server, &args.token);
+    let history_secs = args.history_secs.max(1.0);
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title(format!("Tandem — {}", endpoint.base()))
+            .with_inner_size([1280.0, 800.0])
+            .with_min_inner_size([800.0, 500.0]),
+        ..eframe::NativeOptions::default()
+    };
+    eframe::run_native(
+        "tandem",
+        options,
+        Box::new(move |cc| {
+            let wake_api = cc.egui_ctx.clone();
+            let wake_feed = cc.egui_ctx.clone();
+            let api = NativeApi::start(&endpoint, move || wake_api.request_repaint())?;
+            let feed = NativeFeed::start(&endpoint, move || wake_feed.request_repaint())?;
+            Ok(Box::new(App::new(
+                Box::new(api),
+                Box::new(feed),
+                history_secs,
+            )))
+        }),
+    )
+}

@@ -1,0 +1,50 @@
+//! One file per panel; each draws from the [`Dashboard`] and queues the
+//! requests it wants sent. [`dashboard_ui`] lays them out: the control bar
+//! on top (E-STOP always visible), status at the bottom, parameters and
+//! scenarios on the left, the top-down view on the right, plots in the
+//! middle.
+
+mod params;
+mod plots;
+mod scenario;
+mod status;
+mod top_bar;
+mod topdown;
+
+pub use params::params_ui;
+pub use plots::plots_ui;
+pub use scenario::scenario_ui;
+pub use status::{status_details_ui, status_line_ui};
+pub use top_bar::{estop_ui, top_bar_ui};
+pub use topdown::topdown_ui;
+
+use crate::state::Dashboard;
+
+/// The whole dashboard.
+pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
+    egui::Panel::top("top_bar").show(ui, |ui| {
+        ui.add_space(4.0);
+        top_bar_ui(ui, s);
+        ui.add_space(2.0);
+    });
+    egui::Panel::bottom("status_bar").show(ui, |ui| status_line_ui(ui, s));
+    egui::Panel::left("left")
+        .default_size(250.0)
+        .resizable(true)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                params_ui(ui, s);
+                ui.separator();
+                scenario_ui(ui, s);
+            });
+        });
+    egui::Panel::right("right")
+        .default_size(300.0)
+        .resizable(true)
+        .show(ui, |ui| {
+            topdown_ui(ui, s);
+            ui.separator();
+            egui::ScrollArea::vertical().show(ui, |ui| status_details_ui(ui, s));
+        });
+    egui::CentralPanel::default().show(ui, |ui| plots_ui(ui, s));
+}

@@ -1,0 +1,54 @@
+//! The parameter editor: every numeric parameter of DESIGN §6, validated as
+//! it is typed (tandem-core's rules) and applied live on Enter or when the
+//! box loses focus. The server's refusal is shown under the field.
+
+use egui::{Color32, RichText, Ui};
+
+use crate::api::Request;
+use crate::model::params_form::FIELDS;
+use crate::state::Dashboard;
+
+const ERROR: Color32 = Color32::from_rgb(230, 80, 60);
+
+/// Draws the editor.
+pub fn params_ui(ui: &mut Ui, s: &mut Dashboard) {
+    ui.heading("Parameters");
+    if !s.params_known {
+        ui.weak("(server values not read yet: showing defaults)");
+    }
+    for (i, field) in FIELDS.iter().enumerate() {
+        ui.horizontal(|ui| {
+            let label = ui
+                .add_sized([64.0, 18.0], egui::Label::new(field.label))
+                .on_hover_text(field.name);
+            let state = s.form.field(i);
+            let invalid = state.local_error.is_some() || state.server_error.is_some();
+            let mut edit = egui::TextEdit::singleline(s.form.text_mut(i))
+                .desired_width(84.0)
+                .id_salt(field.name);
+            if invalid {
+                edit = edit.text_color(ERROR);
+            }
+            let r = ui.add(edit).labelled_by(label.id).on_hover_text(field.name);
+            s.probe.rect(field.name, r.rect);
+            if r.changed() {
+                s.form.edited(i, &s.params);
+            }
+            // Enter also ends the edit: a single-line box gives up focus.
+            if r.lost_focus()
+                && let Some(patch) = s.form.commit(i, &s.params)
+            {
+                s.outbox.push(Request::PatchParams(patch));
+            }
+            if s.form.field(i).pending {
+                ui.spinner();
+            } else {
+                ui.label(RichText::new(field.unit).weak());
+            }
+        });
+        let state = s.form.field(i);
+        if let Some(msg) = state.server_error.as_ref().or(state.local_error.as_ref()) {
+            ui.label(RichText::new(msg).color(ERROR).small());
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! Status: the connection (and its reconnects), backend, control state,
+//! link health, loop statistics and telemetry losses.
+
+use egui::{Color32, RichText, Ui};
+
+use crate::model::link::LinkState;
+use crate::state::Dashboard;
+
+const WARN: Color32 = Color32::from_rgb(230, 160, 40);
+const BAD: Color32 = Color32::from_rgb(230, 80, 60);
+const GOOD: Color32 = Color32::from_rgb(80, 190, 90);
+
+/// One line for the bottom bar.
+pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
+    ui.horizontal_wrapped(|ui| {
+        let colour = match s.link.state {
+            LinkState::Connected => GOOD,
+            LinkState::Connecting { .. } => WARN,
+            LinkState::Disconnected { .. } => BAD,
+        };
+        let link = s.link.summary(s.now_s);
+        ui.label(RichText::new(format!("telemetry {link}")).color(colour));
+        s.probe.value("link", link);
+        ui.separator();
+        let backend = s
+            .server
+            .backend
+            .clone()
+            .or_else(|| s.link.hello.as_ref().map(|h| h.backend.clone()))
+            .unwrap_or_else(|| "?".into());
+        ui.label(format!("backend {backend}"));
+        ui.separator();
+        let control = s
+            .server
+            .control
+            .clone()
+            .or_else(|| s.latest.as_ref().and_then(|r| r.control.clone()))
+            .unwrap_or_else(|| "?".into());
+        ui.label(format!("control {control}"));
+        ui.separator();
+        ui.label(format!("ticks {}", s.ticks_received));
+        s.probe.value("ticks", s.ticks_received.to_string());
+        ui.separator();
+        let dropped = s.link.dropped();
+        let text = format!(
+            "dropped {dropped} (server {}, here {})",
+            s.link.server_dropped, s.link.local_dropped
+        );
+        ui.label(if dropped > 0 {
+            RichText::new(text).color(WARN)
+        } else {
+            RichText::new(text)
+        });
+        if let Some(r) = &s.latest {
+            if r.detached {
+                ui.label(RichText::new("OBJECT DETACHED").color(BAD).strong());
+            } else if r.barrier_violated {
+                ui.label(RichText::new("barrier violated (f_m ≤ 0)").color(BAD));
+            }
+        }
+        if let Some(n) = &s.link.notice {
+            ui.separator();
+            ui.label(RichText::new(n).italics());
+        }
+    });
+}
+
+/// The detailed status: link health and loop statistics from
+/// `GET /api/state`, and the latest tick's link field.
+pub fn status_details_ui(ui: &mut Ui, s: &Dashboard) {
+    ui.heading("Status");
+    egui::Grid::new("status_grid")
+        .num_columns(2)
+        .striped(true)
+        .show(ui, |ui| {
+            let rows = s
+                .server
+                .links
+                .iter()
+                .map(|(k, v)| (format!("link {k}"), v.clone()))
+                .chain(
+                    s.server
+                        .loop_stats
+                        .iter()
+                        .map(|(k, v)| (format!("loop {k}"), v.clone())),
+                );
+            for (k, v) in rows {
+                ui.label(k);
+                ui.label(v);
+                ui.end_row();
+            }
+            if let Some(link) = s.latest.as_ref().and_then(|r| r.link.as_ref()) {
+                for (k, v) in crate::model::server_state::flatten(link) {
+                    ui.label(format!("tick link {k}"));
+                    ui.label(v);
+                    ui.end_row();
+                }
+            }
+        });
+}

@@ -1,0 +1,172 @@
+//! Everything the panels read and change, minus the connections: the
+//! panels draw from it and put the requests they want sent into
+//! [`Dashboard::outbox`]; the app sends them after the frame.
+
+use tandem_core::params::{DampingMode, Params};
+
+use crate::api::{ControlAction, HandForce, Request, ScenarioKind};
+use crate::model::link::LinkStatus;
+use crate::model::params_form::ParamsForm;
+use crate::model::path::Path;
+use crate::model::server_state::ServerState;
+use crate::model::telemetry::TickRecord;
+use crate::model::{Decimator, History};
+use crate::probe::Probe;
+
+/// Control period of the server (DESIGN §2), used until `hello` says.
+pub const DEFAULT_DT_S: f64 = 0.002;
+
+/// How the plots choose their time window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlotWindow {
+    /// Following the newest data (otherwise frozen for pan and zoom).
+    pub live: bool,
+    /// Width of the live window (s).
+    pub live_span_s: f64,
+    /// The frozen window (s), when not live.
+    pub frozen: (f64, f64),
+    /// Pixel columns of the plots at the last frame.
+    pub columns: usize,
+}
+
+impl Default for PlotWindow {
+    fn default() -> Self {
+        Self {
+            live: true,
+            live_span_s: 10.0,
+            frozen: (0.0, 10.0),
+            columns: 600,
+        }
+    }
+}
+
+/// The scenario launcher's inputs (DESIGN §7 keys).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScenarioForm {
+    /// Which move.
+    pub kind: ScenarioKind,
+    /// Translate distance (m).
+    pub distance_m: f64,
+    /// Arc angle (deg).
+    pub angle_deg: f64,
+    /// Hand move duration (s).
+    pub move_time_s: f64,
+}
+
+impl Default for ScenarioForm {
+    fn default() -> Self {
+        Self {
+            kind: ScenarioKind::Translate,
+            distance_m: 1.0,
+            angle_deg: 90.0,
+            move_time_s: 3.0,
+        }
+    }
+}
+
+/// Dragging the object's end in the top-down view (sim only).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HandDrag {
+    /// The force being applied, if a drag is on.
+    pub force: Option<HandForce>,
+    /// App time the last `POST /api/sim/hand` left.
+    pub last_sent_s: f64,
+}
+
+/// The dashboard's whole state.
+#[derive(Debug)]
+pub struct Dashboard {
+    /// Plotted history at the full rate.
+    pub history: History,
+    /// Decimated series of the last frame.
+    pub decimator: Decimator,
+    /// The robot's path.
+    pub path: Path,
+    /// The newest tick record.
+    pub latest: Option<TickRecord>,
+    /// Tick records received in all.
+    pub ticks_received: u64,
+    /// Telemetry connection.
+    pub link: LinkStatus,
+    /// The last `GET /api/state`.
+    pub server: ServerState,
+    /// The server's parameters as last heard.
+    pub params: Params,
+    /// Whether `params` came from the server yet.
+    pub params_known: bool,
+    /// The parameter editor.
+    pub form: ParamsForm,
+    /// BAP value requested and not yet confirmed.
+    pub pending_bap: Option<bool>,
+    /// Damping mode requested and not yet confirmed.
+    pub pending_damping: Option<DampingMode>,
+    /// The last failed command, shown in the top bar.
+    pub last_error: Option<String>,
+    /// Plot window.
+    pub window: PlotWindow,
+    /// Scenario launcher.
+    pub scenario: ScenarioForm,
+    /// Hand drag.
+    pub drag: HandDrag,
+    /// Requests the panels want sent.
+    pub outbox: Vec<Request>,
+    /// App time now (s), set at the start of each frame.
+    pub now_s: f64,
+    /// Where the key widgets are (for the browser test).
+    pub probe: Probe,
+}
+
+impl Dashboard {
+    /// An empty dashboard with room for `history_secs` at the control rate.
+    #[must_use]
+    pub fn new(history_secs: f64) -> Self {
+        Self {
+            history: History::for_telemetry(history_secs, DEFAULT_DT_S),
+            decimator: Decimator::default(),
+            path: Path::default(),
+            latest: None,
+            ticks_received: 0,
+            link: LinkStatus::default(),
+            server: ServerState::default(),
+            params: Params::default(),
+            params_known: false,
+            form: ParamsForm::default(),
+            pending_bap: None,
+            pending_damping: None,
+            last_error: None,
+            window: PlotWindow::default(),
+            scenario: ScenarioForm::default(),
+            drag: HandDrag::default(),
+            outbox: Vec::new(),
+            now_s: 0.0,
+            probe: Probe::default(),
+        }
+    }
+
+    /// Queues a control action.
+    pub fn control(&mut self, action: ControlAction) {
+        self.outbox.push(Request::Control(action));
+    }
+
+    /// The backend is the simulator (the hand drag and scenarios work).
+    #[must_use]
+    pub fn is_sim(&self) -> bool {
+        let backend = self
+            .server
+            .backend
+            .as_deref()
+            .or_else(|| self.link.hello.as_ref().map(|h| h.backend.as_str()));
+        backend.is_some_and(|b| b == "sim")
+    }
+
+    /// The time window the plots show now.
+    #[must_use]
+    pub fn plot_range(&self) -> (f64, f64) {
+        if self.window.live {
+            let end = self.history.time_range().map_or(0.0, |(_, last)| last);
+            (end - self.window.live_span_s, end)
+        } else {
+            self.window.frozen
+        }
+    }
+}

@@ -1,0 +1,9 @@
+//! The dashboard driven headless by egui_kittest, with a fake server and a
+//! fake telemetry feed: no GPU, no network. One test binary (link time),
+//! one module per area.
+
+mod controls;
+mod params;
+mod plots;
+mod snapshots;
+mod support;
