@@ -25,5 +25,8 @@ fi
 step "tandem-core builds for wasm32 (the dashboard reuses its types)"
 cargo check -p tandem-core --target wasm32-unknown-unknown --locked
 
+step "the dashboard's wasm code is clippy-clean (web.rs, web_* only build there)"
+cargo clippy -p tandem-ui --lib --target wasm32-unknown-unknown --locked -- -D warnings
+
 step "cargo test --workspace"
 cargo test --workspace --locked

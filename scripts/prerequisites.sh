@@ -8,6 +8,13 @@ need_apt=()
 command -v python3 >/dev/null || need_apt+=(python3)
 command -v cc >/dev/null || need_apt+=(gcc)
 command -v pkg-config >/dev/null || need_apt+=(pkg-config)
+# The dashboard's tests: headless Chromium (browser test), Xvfb with
+# software Vulkan/GL (lavapipe, llvmpipe) for the native window and the
+# snapshot renderer, ImageMagick's `import` for the X screenshot.
+for pkg in chromium xvfb xauth mesa-vulkan-drivers libgl1-mesa-dri libegl1 \
+    libegl-mesa0 libxkbcommon-x11-0 libvulkan1 imagemagick; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "ok installed" || need_apt+=("$pkg")
+done
 
 if [ ${#need_apt[@]} -gt 0 ]; then
   sudo=""

@@ -171,7 +171,8 @@ impl App {
                     s.last_error = Some(format!("sim: {e}"));
                 }
                 (Request::GetState | Request::GetParams, Err(e)) => {
-                    s.server.control = Some(format!("unknown ({e})"));
+                    let why = e.status.map_or(e.message, |c| format!("HTTP {c}"));
+                    s.server.control = Some(format!("unknown (state: {why})"));
                 }
                 (Request::SimHand(_) | Request::Scenario(_), Ok(_)) => {}
             }

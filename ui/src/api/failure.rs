@@ -24,9 +24,10 @@ impl ApiFailure {
         }
     }
 
-    /// A non-2xx answer. A JSON body's `message` (or `error`, or
-    /// `field` + `rule`) becomes the message, also when nested under
-    /// `error`; any other body is shown as it is, cut to a line.
+    /// A non-2xx answer. A JSON body's `message` (or `error`, the server's
+    /// shape `{"error", "field", "rule"}`, or else `field` + `rule`) becomes
+    /// the message, also when nested under `error`; any other body is shown
+    /// as it is, cut to a line.
     #[must_use]
     pub fn from_response(status: u16, body: &str) -> Self {
         let json: Option<Value> = serde_json::from_str(body).ok();
@@ -37,12 +38,11 @@ impl ApiFailure {
         let text = |key: &str| inner.and_then(|v| v.get(key)).and_then(Value::as_str);
         let field = text("field").map(str::to_owned);
         let message = match (text("message"), text("error"), text("rule")) {
-            (Some(m), _, _) => m.to_owned(),
-            (None, _, Some(rule)) => match &field {
+            (Some(m), _, _) | (None, Some(m), _) => m.to_owned(),
+            (None, None, Some(rule)) => match &field {
                 Some(f) => format!("invalid parameter `{f}`: {rule}"),
                 None => rule.to_owned(),
             },
-            (None, Some(e), None) => e.to_owned(),
             (None, None, None) => {
                 let line = body.lines().next().unwrap_or_default().trim();
                 if line.is_empty() {

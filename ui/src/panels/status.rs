@@ -58,7 +58,9 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
                 ui.label(RichText::new("barrier violated (f_m ≤ 0)").color(BAD));
             }
         }
-        if let Some(n) = &s.link.notice {
+        // A notice about a loss repeats the link state; show notices once
+        // the link is back (e.g. "reconnected").
+        if let Some(n) = s.link.notice.as_ref().filter(|_| s.link.is_connected()) {
             ui.separator();
             ui.label(RichText::new(n).italics());
         }

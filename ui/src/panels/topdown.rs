@@ -184,6 +184,10 @@ fn drag(
             Stroke::new(1.5, Color32::from_rgb(255, 220, 120)),
         );
         s.drag.force = Some(force);
+        // The server lets go of the hand unless it is refreshed (200 ms).
+        response
+            .ctx
+            .request_repaint_after(std::time::Duration::from_secs_f64(DRAG_PERIOD_S));
         if s.now_s - s.drag.last_sent_s >= DRAG_PERIOD_S {
             s.drag.last_sent_s = s.now_s;
             s.outbox.push(Request::SimHand(force));
