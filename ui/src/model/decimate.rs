@@ -41,10 +41,13 @@ impl Decimator {
     pub fn prepare(&mut self, history: &History, view: View) {
         let n = history.signal_count();
         self.points.resize_with(n, Vec::new);
+        self.view = Some(view);
+        if n == 0 {
+            return;
+        }
         for p in &mut self.points {
             p.clear();
         }
-        self.view = Some(view);
         let times = history.times();
         let span = times.span();
         let columns = view.columns.max(1);
@@ -67,14 +70,28 @@ impl Decimator {
             }
             return;
         }
+        // Column edges are snapped to whole blocks of one pyramid level
+        // (about a quarter of a column wide), so each column reads a few
+        // consecutive blocks per signal: O(columns) and cache-friendly,
+        // however long the history. Every sample still lands in exactly one
+        // column, so a one-tick spike is never lost; an edge moves by at
+        // most a quarter column, which no one can see.
+        let per_column = (end - first) / columns as u64;
+        let top = history.series(0).top_level();
+        let level = (per_column / 4).max(1).ilog2().min(top);
+        let block = 1u64 << level;
         self.edges.clear();
         self.edges.push(first);
         #[allow(clippy::cast_precision_loss)]
         let width_s = (view.end_s - view.start_s) / columns as f64;
+        let mut at = first;
         for c in 1..columns {
             #[allow(clippy::cast_precision_loss)]
             let t = view.start_s + width_s * c as f64;
-            self.edges.push(times.lower_bound(t).clamp(first, end));
+            at = times.lower_bound_from(at, t).min(end);
+            let snapped = (at / block * block).clamp(first, end);
+            self.edges
+                .push(snapped.max(*self.edges.last().unwrap_or(&first)));
         }
         self.edges.push(end);
         for pair in self.edges.windows(2) {
@@ -83,8 +100,21 @@ impl Decimator {
                 continue;
             }
             let x = 0.5 * (times.at(a) + times.at(b - 1));
+            // Whole blocks inside [a, b), and the ragged ends (only the
+            // first and last columns have them).
+            let inner_a = a.div_ceil(block);
+            let inner_b = b / block;
             for (s, out) in self.points.iter_mut().enumerate() {
-                if let Some((lo, hi)) = history.series(s).min_max(a, b) {
+                let ring = history.series(s);
+                let extremes = if inner_a < inner_b {
+                    let mid = ring.blocks_min_max(level, inner_a, inner_b);
+                    let head = ring.min_max(a, inner_a * block);
+                    let tail = ring.min_max(inner_b * block, b);
+                    merge(merge(mid, head), tail)
+                } else {
+                    ring.min_max(a, b)
+                };
+                if let Some((lo, hi)) = extremes {
                     out.push(PlotPoint::new(x, lo));
                     if hi > lo {
                         out.push(PlotPoint::new(x, hi));
@@ -116,6 +146,13 @@ impl Decimator {
     #[must_use]
     pub fn point_count(&self) -> usize {
         self.points.iter().map(Vec::len).sum()
+    }
+}
+
+fn merge(a: Option<(f32, f32)>, b: Option<(f32, f32)>) -> Option<(f32, f32)> {
+    match (a, b) {
+        (Some((l1, h1)), Some((l2, h2))) => Some((l1.min(l2), h1.max(h2))),
+        (x, None) | (None, x) => x,
     }
 }
 
@@ -172,6 +209,37 @@ mod tests {
         assert!(d.points(1).iter().all(|p| (p.y - 7.0).abs() < 1e-9));
         let xs: Vec<f64> = d.points(0).iter().map(|p| p.x).collect();
         assert!(xs.windows(2).all(|w| w[0] <= w[1]), "x stays sorted");
+    }
+
+    #[test]
+    fn the_extremes_of_a_wrapped_zoomed_out_window_are_exact() {
+        let mut h = History::new(1, 4096);
+        let mut all = Vec::new();
+        for i in 0..10_000u32 {
+            let v = ((i * 7919) % 1009) as f32 - 500.0;
+            h.push_row(f64::from(i) * 0.002, [v]);
+            all.push(v);
+        }
+        let mut d = Decimator::default();
+        // From mid-window to the end: ragged first block, wrapped ring.
+        let start_s = 7000.0 * 0.002 + 0.0007;
+        d.prepare(
+            &h,
+            View {
+                start_s,
+                end_s: 20.0,
+                columns: 97,
+            },
+        );
+        let ys: Vec<f64> = d.points(0).iter().map(|p| p.y).collect();
+        let lo = ys.iter().copied().fold(f64::MAX, f64::min);
+        let hi = ys.iter().copied().fold(f64::MIN, f64::max);
+        // The window starts inside sample 7000's tick: 7000.. are drawn.
+        let want = &all[7000..];
+        let want_lo = want.iter().copied().fold(f32::MAX, f32::min);
+        let want_hi = want.iter().copied().fold(f32::MIN, f32::max);
+        assert!((lo - f64::from(want_lo)).abs() < 1e-9 && (hi - f64::from(want_hi)).abs() < 1e-9);
+        assert!(d.points(0).len() <= 2 * 97);
     }
 
     #[test]

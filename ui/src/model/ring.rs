@@ -101,6 +101,35 @@ impl TimeRing {
         self.partition_point(|t| t < time_s)
     }
 
+    /// [`Self::lower_bound`] for a time at or after that of index `from`
+    /// (within the span): gallops forward from there, so successive edges a
+    /// few samples apart cost a few look-ups each.
+    #[must_use]
+    pub fn lower_bound_from(&self, from: u64, time_s: f64) -> u64 {
+        let Span { first, end } = self.span();
+        let mut lo = from.clamp(first, end);
+        let mut step = 1;
+        let mut hi = lo;
+        while hi < end && self.at(hi) < time_s {
+            lo = hi + 1;
+            hi = (hi + step).min(end);
+            step *= 2;
+        }
+        // Now every index < lo is before time_s and hi is at or after it.
+        let mut len = hi - lo;
+        while len > 0 {
+            let half = len / 2;
+            let mid = lo + half;
+            if self.at(mid) < time_s {
+                lo = mid + 1;
+                len -= half + 1;
+            } else {
+                len = half;
+            }
+        }
+        lo
+    }
+
     /// The first index (within the span) whose time is > `time_s`, or
     /// `span.end` if none.
     #[must_use]
@@ -240,6 +269,37 @@ impl MinMaxRing {
         (lo <= hi).then_some((lo, hi))
     }
 
+    /// The deepest pyramid level (blocks of 2^level samples).
+    #[must_use]
+    pub fn top_level(&self) -> u32 {
+        u32::try_from(self.levels.len()).unwrap_or(u32::MAX)
+    }
+
+    /// Minimum and maximum over the whole blocks `[first, end)` of `level`
+    /// (block b covers samples `[b·2^level, (b+1)·2^level)`); the blocks
+    /// must lie complete inside the window. Reads consecutive memory, so a
+    /// frame's columns stream through the cache; level 0 reads the values.
+    #[must_use]
+    pub fn blocks_min_max(&self, level: u32, first: u64, end: u64) -> Option<(f32, f32)> {
+        let mut lo = f32::INFINITY;
+        let mut hi = f32::NEG_INFINITY;
+        if level == 0 {
+            for i in first..end {
+                let v = self.at(i);
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        } else {
+            let (offset, mask) = self.levels[level as usize - 1];
+            for b in first..end {
+                let slot = offset + to_slot(b, mask);
+                lo = lo.min(self.mins[slot]);
+                hi = hi.max(self.maxs[slot]);
+            }
+        }
+        (lo <= hi).then_some((lo, hi))
+    }
+
     /// Forgets every sample (the capacity stays).
     pub fn clear(&mut self) {
         self.end = 0;
@@ -285,6 +345,26 @@ mod tests {
     }
 
     #[test]
+    fn whole_blocks_match_brute_force() {
+        let mut ring = MinMaxRing::new(64);
+        let mut all = Vec::new();
+        for i in 0..200u32 {
+            let v = ((i * 37) % 101) as f32;
+            ring.push(v);
+            all.push(v);
+        }
+        // Window: samples 136..200. Level 3 blocks 17..25 cover 136..200.
+        let lo = all[136..200].iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = all[136..200]
+            .iter()
+            .copied()
+            .fold(f32::NEG_INFINITY, f32::max);
+        assert_eq!(ring.blocks_min_max(3, 17, 25), Some((lo, hi)));
+        assert_eq!(ring.blocks_min_max(0, 136, 200), Some((lo, hi)));
+        assert_eq!(ring.top_level(), 5);
+    }
+
+    #[test]
     fn ranges_outside_the_window_are_clipped() {
         let mut ring = MinMaxRing::new(8);
         for v in 0..20 {
@@ -318,6 +398,12 @@ mod tests {
         assert_eq!(t.lower_bound(9.0), 6);
         assert_eq!(t.upper_bound(3.0), 4);
         assert_eq!(t.upper_bound(1.0), 2);
+        for from in 2..=6 {
+            for probe in [0.0, 2.0, 3.5, 4.0, 5.0, 9.0] {
+                let expected = t.lower_bound(probe).max(from);
+                assert_eq!(t.lower_bound_from(from, probe), expected, "{from} {probe}");
+            }
+        }
         assert_eq!(t.last(), Some(5.0));
         assert_eq!(capacity_for(30_000), 32_768);
     }
