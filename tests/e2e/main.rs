@@ -2,4 +2,6 @@
 //! (one link step), each running the real executable.
 
 mod replay;
+mod server;
+mod sim;
 mod support;
