@@ -26,6 +26,9 @@ enum Command {
     /// Run one of the paper's experiments in the simulator (DESIGN §7):
     /// log CSV to --output, metrics as JSON on stdout.
     Sim(cmd::sim::SimArgs),
+    /// Open the dashboard as a native window on a running server.
+    #[cfg(feature = "ui")]
+    Ui(tandem_ui::native::UiArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -36,5 +39,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Replay(args)) => cmd::replay::run(&args),
         Some(Command::Bench(args)) => cmd::bench::run(&args),
         Some(Command::Sim(args)) => cmd::sim::run(&args),
+        #[cfg(feature = "ui")]
+        Some(Command::Ui(args)) => cmd::ui::run(&args),
     }
 }

@@ -5,3 +5,5 @@ pub mod controller_args;
 pub mod replay;
 pub mod serve;
 pub mod sim;
+#[cfg(feature = "ui")]
+pub mod ui;

@@ -1,7 +1,11 @@
 //! End-to-end tests of the `tandem` binary: one test binary made of modules
 //! (one link step), each running the real executable.
 
+mod browser;
+mod cdp;
+mod native_ui;
 mod replay;
+mod served;
 mod server;
 mod sim;
 mod support;

@@ -102,19 +102,24 @@ impl App {
                     s.outbox.push(Request::GetParams);
                     s.outbox.push(Request::GetState);
                 }
-                FeedEvent::Message(ServerMessage::Batch(batch)) => {
-                    s.link.count_server_drops(batch.dropped);
-                    for r in &batch.ticks {
+                FeedEvent::Message(ServerMessage::Lagged(lagged)) => {
+                    s.link.count_server_drops(lagged.lost_messages);
+                }
+                FeedEvent::Message(ServerMessage::Telemetry(batch)) => {
+                    for r in &batch.records {
                         let restarted = s.history.time_range().is_some_and(|(_, last)| r.t < last);
                         if restarted {
+                            // Time went back: the server restarted (or a new
+                            // run began); the history restarts with it.
                             s.path.clear();
+                            s.link.notice = Some("the server restarted: new run".into());
                         }
                         s.history.push_record(r);
-                        s.path.offer([r.pose[0], r.pose[1]]);
+                        s.path.offer([r.robot_pose[0], r.robot_pose[1]]);
                     }
-                    s.ticks_received += batch.ticks.len() as u64;
-                    if let Some(last) = batch.ticks.into_iter().last() {
-                        s.latest = Some(last);
+                    s.ticks_received += batch.records.len() as u64;
+                    if let Some(last) = batch.records.last() {
+                        s.latest = Some(*last);
                     }
                 }
                 _ => {}

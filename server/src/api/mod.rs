@@ -11,6 +11,7 @@ mod openapi;
 mod params;
 mod sim;
 mod state;
+mod web;
 mod ws;
 
 use std::sync::atomic::{AtomicU64, AtomicUsize};
@@ -20,7 +21,7 @@ use std::time::Duration;
 use axum::Router;
 use axum::http::Method;
 use axum::middleware;
-use axum::response::{Html, IntoResponse};
+use axum::response::IntoResponse;
 use axum::routing::{get, post};
 use tandem_core::params::Params;
 use tokio::sync::broadcast;
@@ -112,9 +113,8 @@ pub fn router(state: AppState) -> Router {
         ));
     Router::new()
         .route("/api/health", get(health))
-        .route("/", get(index))
         .merge(protected)
-        .fallback(|| async { ApiError::NotFound })
+        .fallback(web::static_file)
         .with_state(state)
 }
 
@@ -123,17 +123,6 @@ async fn health() -> impl IntoResponse {
         "status": "ok",
         "version": env!("CARGO_PKG_VERSION"),
     }))
-}
-
-/// The page shell. The dashboard (the UI issue) replaces it; it holds no
-/// data, so it needs no token (it reads `?token=` from its own URL).
-async fn index() -> Html<&'static str> {
-    Html(concat!(
-        "<!doctype html><meta charset=utf-8><title>Tandem</title>",
-        "<h1>Tandem server</h1><p>The dashboard is not built into this binary yet. ",
-        "The API is described at <code>/api/openapi.json</code> (send the token), ",
-        "telemetry streams at <code>/ws/telemetry?token=…</code>.</p>"
-    ))
 }
 
 #[cfg(test)]

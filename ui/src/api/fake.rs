@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use tandem_core::params::Params;
 
 use super::{Api, ApiFailure, FeedEvent, Reply, Request, TelemetryFeed};
-use crate::model::telemetry::{Batch, Hello, ServerMessage, TickRecord};
+use crate::model::telemetry::{Batch, Hello, Lagged, ServerMessage, TickRecord};
 
 #[derive(Debug, Default)]
 struct ServerInner {
@@ -159,10 +159,10 @@ impl FakeFeed {
         let feed = Self::default();
         feed.push(FeedEvent::Opened);
         feed.push(FeedEvent::Message(ServerMessage::Hello(Hello {
-            version: 1,
+            schema_version: 1,
             backend: "sim".into(),
-            dt: 0.002,
-            session: "fake".into(),
+            period_s: 0.002,
+            params: None,
         })));
         feed
     }
@@ -175,11 +175,16 @@ impl FakeFeed {
             .push_back(event);
     }
 
-    /// Queues one batch of ticks.
-    pub fn push_ticks(&self, ticks: Vec<TickRecord>, dropped: u64) {
-        self.push(FeedEvent::Message(ServerMessage::Batch(Batch {
-            ticks,
-            dropped,
+    /// Queues one batch of ticks, after a `lagged` note if `lost` > 0.
+    pub fn push_ticks(&self, records: Vec<TickRecord>, lost: u64) {
+        if lost > 0 {
+            self.push(FeedEvent::Message(ServerMessage::Lagged(Lagged {
+                lost_messages: lost,
+                lost_messages_total: lost,
+            })));
+        }
+        self.push(FeedEvent::Message(ServerMessage::Telemetry(Batch {
+            records,
         })));
     }
 }
@@ -223,7 +228,8 @@ pub fn synthetic_ticks(t0_s: f64, n: usize) -> Vec<TickRecord> {
                 power: 3.0 * s + 1.0,
                 energy: t * 1.5,
                 pose: [0.3 * t, 0.05 * t, 0.1 * t],
-                control: Some("running".into()),
+                robot_pose: [0.3 * t, 0.05 * t, 0.1 * t],
+                control: tandem_core::control::ControlMode::Running,
                 ..TickRecord::default()
             }
         })

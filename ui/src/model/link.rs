@@ -82,13 +82,6 @@ impl LinkStatus {
             }
             FeedEvent::LocalDrop(n) => self.local_dropped += n,
             FeedEvent::Message(crate::model::telemetry::ServerMessage::Hello(h)) => {
-                let restarted = self
-                    .hello
-                    .as_ref()
-                    .is_some_and(|old| !h.session.is_empty() && old.session != h.session);
-                if restarted {
-                    self.notice = Some("reconnected: the server restarted (new run)".into());
-                }
                 self.hello = Some(h.clone());
             }
             FeedEvent::Message(_) => {}
@@ -134,9 +127,9 @@ mod tests {
     use super::*;
     use crate::model::telemetry::ServerMessage;
 
-    fn hello(session: &str) -> FeedEvent {
+    fn hello(backend: &str) -> FeedEvent {
         FeedEvent::Message(ServerMessage::Hello(Hello {
-            session: session.into(),
+            backend: backend.into(),
             ..Hello::default()
         }))
     }
@@ -164,10 +157,8 @@ mod tests {
         l.apply(&FeedEvent::Opened, 11.0);
         l.apply(&hello("b"), 11.0);
         assert_eq!(l.reconnects, 1);
-        assert_eq!(
-            l.notice.as_deref(),
-            Some("reconnected: the server restarted (new run)")
-        );
+        assert_eq!(l.notice.as_deref(), Some("reconnected to the server"));
+        assert_eq!(l.hello.as_ref().map(|h| h.backend.as_str()), Some("b"));
         l.apply(&FeedEvent::LocalDrop(2), 11.0);
         l.count_server_drops(3);
         assert_eq!(l.dropped(), 5);

@@ -34,7 +34,7 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
             .server
             .control
             .clone()
-            .or_else(|| s.latest.as_ref().and_then(|r| r.control.clone()))
+            .or_else(|| s.latest.as_ref().map(|r| r.control.as_str().to_owned()))
             .unwrap_or_else(|| "?".into());
         ui.label(format!("control {control}"));
         ui.separator();
@@ -91,9 +91,14 @@ pub fn status_details_ui(ui: &mut Ui, s: &Dashboard) {
                 ui.label(v);
                 ui.end_row();
             }
-            if let Some(link) = s.latest.as_ref().and_then(|r| r.link.as_ref()) {
-                for (k, v) in crate::model::server_state::flatten(link) {
-                    ui.label(format!("tick link {k}"));
+            if let Some(r) = &s.latest {
+                let sample = if r.sample_fresh { "fresh" } else { "held" };
+                for (k, v) in [
+                    ("tick robot link", r.robot_link.as_str()),
+                    ("tick sensor link", r.sensor_link.as_str()),
+                    ("tick sensor sample", sample),
+                ] {
+                    ui.label(k);
                     ui.label(v);
                     ui.end_row();
                 }

@@ -67,7 +67,8 @@ pub fn topdown_ui(ui: &mut Ui, s: &mut Dashboard) {
     s.probe.rect("topdown", response.rect);
     let rect = response.rect;
     painter.rect_filled(rect, 4.0, Color32::from_gray(24));
-    let pose = s.latest.as_ref().map_or([0.0; 3], |r| r.pose);
+    // The robot's own pose (the backend's), not the controller's integral.
+    let pose = s.latest.as_ref().map_or([0.0; 3], |r| r.robot_pose);
     #[allow(clippy::cast_possible_truncation)]
     let frame = Frame {
         centre: rect.center(),
@@ -95,7 +96,8 @@ pub fn topdown_ui(ui: &mut Ui, s: &mut Dashboard) {
         Stroke::new(5.0, object_colour),
     );
     painter.circle_filled(frame.to_screen(cup), 5.0, Color32::from_rgb(240, 240, 240));
-    let hand = s.latest.as_ref().and_then(|r| r.hand).unwrap_or(end);
+    // The person holds the object's far end.
+    let hand = end;
     painter.circle_filled(frame.to_screen(hand), 7.0, Color32::from_rgb(250, 200, 170));
     if let Some(r) = &s.latest {
         // u_h is in the body frame; draw it at the hand in the world frame.
