@@ -4,7 +4,8 @@
 //! picture changes as telemetry flows, and a click on the BAP box changes
 //! `GET /api/state`. egui draws everything into one canvas, so the test
 //! finds the box through the rectangles the app publishes on the canvas
-//! (`data-probe`).
+//! (`data-probe`). Then the server restarts on the same address and the
+//! page must say so and reconnect by itself.
 //!
 //! Needs Debian's `chromium`: skipped loudly without it, except in CI
 //! (`CI=true`), where it fails.
@@ -126,15 +127,40 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
         .filter_map(Value::as_f64)
         .collect();
     browser.click(r[0] + r[2] / 2.0, r[1] + r[3] / 2.0);
-    wait_for(
-        "GET /api/state to show BAP toggled",
-        Duration::from_secs(10),
-        || served.api("GET", "/api/state", None).1["bap"] != bap_before,
-    );
+    let start = Instant::now();
+    while served.api("GET", "/api/state", None).1["bap"] == bap_before {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "GET /api/state still shows bap = {bap_before} 20 s after the click at {r:?}; the page: {:?}",
+            probe(&mut browser)
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
     let expected = (!bap_before.as_bool().expect("bool")).to_string();
     wait_for(
         "the page to show the new value",
         Duration::from_secs(10),
         || probe(&mut browser).is_some_and(|p| p["values"]["bap"] == expected.as_str()),
+    );
+
+    // The server restarts on the same address: the page notices, says so,
+    // and reconnects on its own.
+    let addr = served.addr.clone();
+    drop(served);
+    let link =
+        |b: &mut Browser| probe(b).and_then(|p| p["values"]["link"].as_str().map(str::to_owned));
+    wait_for(
+        "the page to report the lost server",
+        Duration::from_secs(15),
+        || {
+            link(&mut browser)
+                .is_some_and(|l| l.starts_with("disconnected") || l.starts_with("reconnecting"))
+        },
+    );
+    let _again = Served::start_on(&addr);
+    wait_for(
+        "the page to reconnect on its own",
+        Duration::from_secs(30),
+        || link(&mut browser).is_some_and(|l| l == "connected"),
     );
 }

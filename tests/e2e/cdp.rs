@@ -104,12 +104,15 @@ impl Browser {
     }
 
     /// A left click at CSS pixel (x, y).
+    /// Like a person: move, press, release, with a pause between so the
+    /// app sees each in its own frame even when the machine is busy.
     pub fn click(&mut self, x: f64, y: f64) {
         self.call(
             "Input.dispatchMouseEvent",
             json!({"type": "mouseMoved", "x": x, "y": y}),
         );
         for kind in ["mousePressed", "mouseReleased"] {
+            std::thread::sleep(Duration::from_millis(100));
             self.call(
                 "Input.dispatchMouseEvent",
                 json!({"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1}),

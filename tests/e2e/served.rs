@@ -21,10 +21,15 @@ pub struct Served {
 }
 
 impl Served {
-    /// Starts the server and waits for its URL line.
+    /// Starts the server on a free port and waits for its URL line.
     pub fn start() -> Self {
+        Self::start_on("127.0.0.1:0")
+    }
+
+    /// Starts the server on `listen` and waits for its URL line.
+    pub fn start_on(listen: &str) -> Self {
         let mut child = tandem()
-            .args(["serve", "--listen", "127.0.0.1:0", "--token", TOKEN])
+            .args(["serve", "--listen", listen, "--token", TOKEN])
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()

@@ -75,7 +75,7 @@ impl TelemetryFeed for WebFeed {
                 ewebsock::WsEvent::Message(_) => {}
                 ewebsock::WsEvent::Error(e) => self.closed(format!("connection lost: {e}"), out),
                 ewebsock::WsEvent::Closed => {
-                    self.closed("server closed the connection".into(), out)
+                    self.closed("server closed the connection".into(), out);
                 }
             }
         }

@@ -34,6 +34,8 @@ pub fn top_bar_ui(ui: &mut Ui, s: &mut Dashboard) {
     if let Some(e) = &s.last_error {
         ui.colored_label(Color32::from_rgb(230, 80, 60), e);
     }
+    s.probe
+        .value("error", s.last_error.clone().unwrap_or_default());
 }
 
 /// The E-STOP button: large, red, first in the bar.

@@ -131,3 +131,45 @@ fn estop_stays_visible_in_a_small_window() {
         "{r:?}"
     );
 }
+
+#[test]
+fn dragging_the_objects_end_pulls_through_the_sim_hand_api() {
+    let mut rig = rig();
+    let view = rig
+        .harness
+        .state()
+        .state
+        .probe
+        .get("topdown")
+        .expect("top-down view");
+    // No telemetry yet: the robot is at the origin, the view centred on it,
+    // 4 m across; the object's end is 0.33 + 0.6 m ahead along x.
+    let px_per_m = view.width() / 4.0;
+    let end = view.center() + egui::vec2(0.93 * px_per_m, 0.0);
+    rig.server.clear_sent();
+    rig.harness.drag_at(end);
+    rig.harness.run();
+    rig.harness.hover_at(end + egui::vec2(0.25 * px_per_m, 0.0));
+    rig.harness.run();
+    rig.harness.drop_at(end + egui::vec2(0.25 * px_per_m, 0.0));
+    rig.harness.run();
+    let hands: Vec<_> = rig
+        .server
+        .commands()
+        .into_iter()
+        .filter_map(|r| match r {
+            Request::SimHand(h) => Some(h),
+            _ => None,
+        })
+        .collect();
+    assert!(hands.len() >= 2, "{hands:?}");
+    let pull = hands[hands.len() - 2];
+    assert!(
+        pull.fx > 20.0 && pull.fy.abs() < 1.0,
+        "pulls forward: {pull:?}"
+    );
+    assert_eq!(
+        *hands.last().expect("release"),
+        tandem_ui::api::HandForce::default()
+    );
+}
