@@ -9,6 +9,11 @@ step() { printf '\n==> %s\n' "$*"; }
 step "prerequisites"
 scripts/prerequisites.sh
 
+step "cargo fetch (every target's crates, the wasm bundle's included)"
+# The web bundle's nested wasm build (web/build.rs) then finds its crates in
+# the cache instead of downloading them while the outer build runs.
+cargo fetch --locked
+
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
