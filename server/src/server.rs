@@ -14,11 +14,14 @@ use rtrb::RingBuffer;
 use tokio::sync::broadcast;
 
 use crate::api::{AppState, Shared, router};
-use crate::backend::sim::{SimBackend, SimHandle};
-use crate::backend::{Backend, BackendKind};
+use crate::backend::go1::Go1Backend;
+use crate::backend::sim::SimBackend;
+use crate::backend::{Backend, BackendHandles, BackendKind};
 use crate::config::ServerConfig;
 use crate::control::{self, ControlInbox, ControlLinks, ControlThreadConfig, LoopReport};
 use crate::error::ServerError;
+use crate::experiments::ExperimentStore;
+use crate::recorder::Recorder;
 use crate::safety;
 use crate::telemetry::{PumpConfig, StatusBoard, spawn_pump};
 
@@ -36,6 +39,7 @@ pub struct Server {
     pump: JoinHandle<()>,
     shutdown: Arc<AtomicBool>,
     epoch_ns: u64,
+    recorder: Option<Recorder>,
 }
 
 impl Server {
@@ -52,12 +56,21 @@ impl Server {
                         backend: "sim",
                         reason: e.rule,
                     })?;
-                Self::start_with(backend, Some(handle), config, token)
+                let handles = BackendHandles {
+                    sim: Some(handle),
+                    hardware: None,
+                };
+                Self::start_with(backend, handles, config, token)
             }
-            BackendKind::Go1 => Err(ServerError::BackendUnavailable {
-                backend: "go1",
-                reason: "the Go1 UDP + MIGHTY serial links come with the hardware-link issue; use --backend sim",
-            }),
+            BackendKind::Go1 => {
+                let (backend, handle) =
+                    Go1Backend::open(&config.go1).map_err(ServerError::Hardware)?;
+                let handles = BackendHandles {
+                    sim: None,
+                    hardware: Some(handle),
+                };
+                Self::start_with(backend, handles, config, token)
+            }
         }
     }
 
@@ -67,7 +80,7 @@ impl Server {
     /// A thread could not be started.
     pub fn start_with<B: Backend>(
         backend: B,
-        sim: Option<SimHandle>,
+        handles: BackendHandles,
         config: &ServerConfig,
         token: String,
     ) -> Result<Self, ServerError> {
@@ -102,6 +115,17 @@ impl Server {
         if let Some(w) = &thread.realtime.warning {
             tracing::warn!("{w}");
         }
+        let recorder = match &config.recordings_dir {
+            Some(dir) => Some(
+                Recorder::spawn(dir, kind.as_str(), config.params)
+                    .map_err(ServerError::io("starting the recorder"))?,
+            ),
+            None => None,
+        };
+        let experiments = Arc::new(
+            ExperimentStore::new(config.experiment_workers)
+                .map_err(ServerError::io("starting the experiment workers"))?,
+        );
         let board = Arc::new(StatusBoard::default());
         let (tx, _) = broadcast::channel(config.telemetry.client_backlog_messages);
         let weak = tx.downgrade();
@@ -110,6 +134,7 @@ impl Server {
             stats_rx,
             board.clone(),
             tx,
+            recorder.as_ref().map(Recorder::handle),
             PumpConfig {
                 flush_ns: config.telemetry.flush_ns,
                 offset_ns: PUMP_OFFSET_NS,
@@ -124,7 +149,8 @@ impl Server {
             params: Mutex::new(config.params),
             inbox,
             estop,
-            sim,
+            sim: handles.sim,
+            hardware: handles.hardware,
             sim_world: config.sim_world,
             board,
             telemetry: weak,
@@ -133,6 +159,9 @@ impl Server {
             lost_messages: AtomicU64::new(0),
             period_s: c.period_ns as f64 * 1e-9,
             realtime: thread.realtime.clone(),
+            experiments,
+            recorder: recorder.as_ref().map(Recorder::handle),
+            recordings_dir: recorder.as_ref().map(|r| r.dir().to_path_buf()),
         });
         Ok(Self {
             state,
@@ -140,6 +169,7 @@ impl Server {
             pump,
             shutdown,
             epoch_ns: thread.epoch_ns,
+            recorder,
         })
     }
 
@@ -204,6 +234,10 @@ impl Server {
             .unwrap_or_default();
         let pump = self.pump;
         let _ = tokio::task::spawn_blocking(move || pump.join()).await;
+        // Every record is with the recorder now: close the open trial.
+        if let Some(recorder) = self.recorder {
+            let _ = tokio::task::spawn_blocking(move || recorder.close()).await;
+        }
         let wait_clients = async {
             while self.state.clients.load(Ordering::Relaxed) > 0 {
                 tokio::time::sleep(Duration::from_millis(5)).await;

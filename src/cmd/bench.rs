@@ -17,6 +17,8 @@ pub struct BenchArgs {
 enum BenchCommand {
     /// The control loop with WebSocket clients.
     Loop(LoopArgs),
+    /// Go1 link: UDP round trip and HighCmd send-time jitter.
+    Udp(super::bench_udp::UdpArgs),
 }
 
 #[derive(Debug, Args)]
@@ -46,7 +48,10 @@ struct LoopArgs {
 /// # Errors
 /// Invalid arguments or configuration, or a server that cannot start.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    let BenchCommand::Loop(a) = &args.what;
+    let a = match &args.what {
+        BenchCommand::Loop(a) => a,
+        BenchCommand::Udp(u) => return super::bench_udp::run(u),
+    };
     if !(a.seconds.is_finite() && a.seconds > 0.0) {
         anyhow::bail!("--seconds must be finite and > 0");
     }

@@ -1,7 +1,11 @@
 //! One module per subcommand, plus the flags they share.
 
 pub mod bench;
+pub mod bench_udp;
+pub mod calibrate;
 pub mod controller_args;
+pub mod fake_go1;
+pub mod fake_mighty;
 pub mod replay;
 pub mod serve;
 pub mod sim;

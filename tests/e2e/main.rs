@@ -2,7 +2,9 @@
 //! (one link step), each running the real executable.
 
 mod browser;
+mod calibrate;
 mod cdp;
+mod hardware;
 mod native_ui;
 mod replay;
 mod served;
