@@ -52,6 +52,14 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
             RichText::new(text)
         });
         if let Some(r) = &s.latest {
+            if let Some(fault) = r.fault {
+                // The wire name (snake_case), e.g. `sensor_stale`.
+                let name = serde_json::to_value(fault)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_owned))
+                    .unwrap_or_default();
+                ui.label(RichText::new(format!("fault: {name}")).color(BAD).strong());
+            }
             if r.detached {
                 ui.label(RichText::new("OBJECT DETACHED").color(BAD).strong());
             } else if r.barrier_violated {
