@@ -9,6 +9,11 @@ step() { printf '\n==> %s\n' "$*"; }
 step "prerequisites"
 scripts/prerequisites.sh
 
+step "cargo fetch (every target's crates, the wasm bundle's included)"
+# The web bundle's nested wasm build (web/build.rs) then finds its crates in
+# the cache instead of downloading them while the outer build runs.
+cargo fetch --locked
+
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
@@ -24,6 +29,9 @@ fi
 
 step "tandem-core builds for wasm32 (the dashboard reuses its types)"
 cargo check -p tandem-core --target wasm32-unknown-unknown --locked
+
+step "the dashboard's wasm code is clippy-clean (web.rs, web_* only build there)"
+cargo clippy -p tandem-ui --lib --target wasm32-unknown-unknown --locked -- -D warnings
 
 step "cargo test --workspace"
 cargo test --workspace --locked

@@ -32,6 +32,9 @@ enum Command {
     /// Run one of the paper's experiments in the simulator (DESIGN §7):
     /// log CSV to --output, metrics as JSON on stdout.
     Sim(cmd::sim::SimArgs),
+    /// Open the dashboard as a native window on a running server.
+    #[cfg(feature = "ui")]
+    Ui(tandem_ui::native::UiArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -45,5 +48,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::FakeGo1(args)) => cmd::fake_go1::run(&args),
         Some(Command::FakeMighty(args)) => cmd::fake_mighty::run(&args),
         Some(Command::Sim(args)) => cmd::sim::run(&args),
+        #[cfg(feature = "ui")]
+        Some(Command::Ui(args)) => cmd::ui::run(&args),
     }
 }

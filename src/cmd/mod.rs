@@ -9,3 +9,5 @@ pub mod fake_mighty;
 pub mod replay;
 pub mod serve;
 pub mod sim;
+#[cfg(feature = "ui")]
+pub mod ui;

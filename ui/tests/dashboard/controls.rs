@@ -1,0 +1,175 @@
+//! BAP toggle, damping selector, E-STOP (click and Space), start/stop.
+
+use egui_kittest::kittest::Queryable;
+use tandem_core::params::{DampingMode, ParamsPatch};
+use tandem_ui::api::{ControlAction, Request};
+
+use crate::support::rig;
+
+#[test]
+fn bap_toggle_sends_one_patch_and_follows_the_server() {
+    let mut rig = rig();
+    assert!(rig.server.params().bap, "the paper's default is on");
+    rig.server.clear_sent();
+    rig.harness.get_by_label("BAP").click();
+    rig.harness.run();
+    assert_eq!(
+        rig.server.commands(),
+        vec![Request::PatchParams(ParamsPatch {
+            bap: Some(false),
+            ..ParamsPatch::default()
+        })]
+    );
+    assert!(!rig.server.params().bap);
+    assert!(
+        !rig.harness.state().state.params.bap,
+        "the app shows the server's value"
+    );
+    rig.harness.get_by_label("BAP").click();
+    rig.harness.run();
+    assert!(rig.server.params().bap);
+}
+
+#[test]
+fn damping_selector_sends_the_mode_by_name() {
+    let mut rig = rig();
+    rig.server.clear_sent();
+    for (label, mode) in [
+        ("low", DampingMode::Low),
+        ("high", DampingMode::High),
+        ("variable", DampingMode::Variable),
+    ] {
+        rig.harness.get_by_label(label).click();
+        rig.harness.run();
+        assert_eq!(rig.server.params().damping_mode, mode);
+    }
+    let modes: Vec<_> = rig
+        .server
+        .commands()
+        .into_iter()
+        .map(|r| match r {
+            Request::PatchParams(p) => (p.damping_mode, p.bap, p.k1),
+            other => panic!("unexpected {other:?}"),
+        })
+        .collect();
+    assert_eq!(
+        modes,
+        [
+            (Some(DampingMode::Low), None, None),
+            (Some(DampingMode::High), None, None),
+            (Some(DampingMode::Variable), None, None),
+        ]
+    );
+    // Clicking the mode already in force sends nothing.
+    rig.server.clear_sent();
+    rig.harness.get_by_label("variable").click();
+    rig.harness.run();
+    assert!(rig.server.commands().is_empty());
+}
+
+#[test]
+fn estop_is_one_click_and_the_space_key() {
+    let mut rig = rig();
+    rig.server.clear_sent();
+    rig.harness.get_by_label("E-STOP").click();
+    rig.harness.run();
+    assert_eq!(
+        rig.server.commands(),
+        vec![Request::Control(ControlAction::Estop)]
+    );
+    rig.server.clear_sent();
+    rig.harness.key_press(egui::Key::Space);
+    rig.harness.run();
+    assert_eq!(
+        rig.server.commands(),
+        vec![Request::Control(ControlAction::Estop)]
+    );
+}
+
+#[test]
+fn space_stops_even_while_typing_a_gain() {
+    let mut rig = rig();
+    rig.harness.get_by_label("k1").focus();
+    rig.harness.run();
+    rig.server.clear_sent();
+    rig.harness.key_press(egui::Key::Space);
+    rig.harness.run();
+    assert_eq!(
+        rig.server.commands(),
+        vec![Request::Control(ControlAction::Estop)]
+    );
+}
+
+#[test]
+fn start_stop_reset_post_their_routes() {
+    let mut rig = rig();
+    rig.server.clear_sent();
+    for label in ["Start", "Stop", "Reset"] {
+        rig.harness.get_by_label(label).click();
+        rig.harness.run();
+    }
+    assert_eq!(
+        rig.server.commands(),
+        [
+            ControlAction::Start,
+            ControlAction::Stop,
+            ControlAction::Reset
+        ]
+        .map(Request::Control)
+    );
+    assert_eq!(rig.server.control(), "reset");
+}
+
+#[test]
+fn estop_stays_visible_in_a_small_window() {
+    let mut rig = rig();
+    rig.harness.set_size(egui::vec2(820.0, 500.0));
+    rig.harness.run();
+    let r = rig.harness.get_by_label("E-STOP").rect();
+    assert!(
+        r.min.x >= 0.0 && r.max.x <= 820.0 && r.max.y <= 500.0,
+        "{r:?}"
+    );
+}
+
+#[test]
+fn dragging_the_objects_end_pulls_through_the_sim_hand_api() {
+    let mut rig = rig();
+    let view = rig
+        .harness
+        .state()
+        .state
+        .probe
+        .get("topdown")
+        .expect("top-down view");
+    // No telemetry yet: the robot is at the origin, the view centred on it,
+    // 4 m across; the object's end is 0.33 + 0.6 m ahead along x.
+    let px_per_m = view.width() / 4.0;
+    let end = view.center() + egui::vec2(0.93 * px_per_m, 0.0);
+    rig.server.clear_sent();
+    rig.harness.drag_at(end);
+    rig.harness.run();
+    rig.harness.hover_at(end + egui::vec2(0.25 * px_per_m, 0.0));
+    rig.harness.run();
+    rig.harness.drop_at(end + egui::vec2(0.25 * px_per_m, 0.0));
+    rig.harness.run();
+    let hands: Vec<_> = rig
+        .server
+        .commands()
+        .into_iter()
+        .filter_map(|r| match r {
+            Request::SimHand(h) => Some(h),
+            _ => None,
+        })
+        .collect();
+    assert!(hands.len() >= 2, "{hands:?}");
+    let pull = hands[hands.len() - 2];
+    assert!(
+        pull.fx > 20.0 && pull.fy.abs() < 1.0,
+        "pulls forward: {pull:?}"
+    );
+    assert_eq!(
+        *hands.last().expect("release"),
+        tandem_ui::api::HandForce::default()
+    );
+}
