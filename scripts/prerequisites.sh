@@ -26,3 +26,7 @@ fi
 
 # The toolchain (and its components) named in rust-toolchain.toml.
 rustup show active-toolchain >/dev/null 2>&1 || rustup toolchain install
+# rustup adds the toml's targets only when it installs the toolchain itself;
+# where 1.95.0 was already there the wasm target may be missing. A no-op
+# when it is installed.
+rustup target add wasm32-unknown-unknown

@@ -77,7 +77,33 @@ fn nested_target_dir(out: &Path) -> PathBuf {
         .map_or_else(|| out.join("web-target"), |t| t.join("web-bundle"))
 }
 
+/// rustup fetches the targets rust-toolchain.toml names only when it
+/// installs the toolchain itself; on a machine that already had 1.95.0 the
+/// wasm target is missing. Add it here (one small download, once) so the
+/// README's run command needs no manual step on any machine.
+fn ensure_wasm_target() -> Result<()> {
+    let rustc = env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let sysroot = Command::new(rustc)
+        .args(["--print", "sysroot"])
+        .output()
+        .map_err(|e| format!("cannot ask rustc for its sysroot: {e}"))?;
+    let sysroot = PathBuf::from(String::from_utf8(sysroot.stdout)?.trim());
+    if sysroot.join("lib/rustlib").join(WASM_TARGET).exists() {
+        return Ok(());
+    }
+    println!("cargo:warning=adding the {WASM_TARGET} target (rustup target add)");
+    let status = Command::new("rustup")
+        .args(["target", "add", WASM_TARGET])
+        .status()
+        .map_err(|e| format!("the {WASM_TARGET} target is missing and rustup cannot run: {e}"))?;
+    if !status.success() {
+        return Err(format!("`rustup target add {WASM_TARGET}` failed ({status})").into());
+    }
+    Ok(())
+}
+
 fn build_wasm(root: &Path, out: &Path) -> Result<PathBuf> {
+    ensure_wasm_target()?;
     let cargo = env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let target_dir = nested_target_dir(out);
     let mut cmd = Command::new(cargo);
