@@ -15,8 +15,10 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 use crate::cdp::{Browser, changed_fraction, decode_png, distinct_colours, find_chromium};
-use crate::served::{Served, request, required, screenshot_dir};
 use crate::support::Scratch;
+use crate::support::external::{required, screenshot_dir};
+use crate::support::http::request;
+use crate::support::served::Served;
 
 const W: u32 = 1280;
 const H: u32 = 800;
@@ -38,11 +40,16 @@ fn wait_for(what: &str, within: Duration, mut ok: impl FnMut() -> bool) {
 #[test]
 fn the_page_is_served_with_its_bundle() {
     let served = Served::start();
-    let (status, headers, body) = request(&served.addr, "GET", "/", None, None, &[]);
-    assert_eq!(status, 200, "the page needs no token");
-    let html = String::from_utf8_lossy(&body);
+    let page = request(&served.addr, "GET", "/", None, None, &[]);
+    assert_eq!(page.status, 200, "the page needs no token");
+    let html = page.text();
     assert!(html.contains("tandem_canvas"), "{html}");
-    let (status, headers_wasm, body) = request(
+    assert!(
+        page.header("content-type")
+            .unwrap_or("")
+            .starts_with("text/html")
+    );
+    let wasm = request(
         &served.addr,
         "GET",
         "/tandem_ui_bg.wasm",
@@ -50,19 +57,12 @@ fn the_page_is_served_with_its_bundle() {
         None,
         &[("Accept-Encoding", "gzip, deflate")],
     );
-    assert_eq!(status, 200);
-    let header = |hs: &[(String, String)], k: &str| {
-        hs.iter()
-            .find(|(n, _)| n == k)
-            .map(|(_, v)| v.clone())
-            .unwrap_or_default()
-    };
-    assert_eq!(header(&headers_wasm, "content-type"), "application/wasm");
-    assert_eq!(header(&headers_wasm, "content-encoding"), "gzip");
-    assert_eq!(&body[..2], [0x1f, 0x8b], "gzip magic");
-    assert!(header(&headers, "content-type").starts_with("text/html"));
-    let (status, _, _) = request(&served.addr, "GET", "/api/state", None, None, &[]);
-    assert_eq!(status, 401, "the API still needs the token");
+    assert_eq!(wasm.status, 200);
+    assert_eq!(wasm.header("content-type"), Some("application/wasm"));
+    assert_eq!(wasm.header("content-encoding"), Some("gzip"));
+    assert_eq!(&wasm.body[..2], [0x1f, 0x8b], "gzip magic");
+    let api = request(&served.addr, "GET", "/api/state", None, None, &[]);
+    assert_eq!(api.status, 401, "the API still needs the token");
 }
 
 #[test]
@@ -74,8 +74,8 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
     let exe = exe.expect("checked");
     let served = Served::start();
     // Something to watch: the scripted person walks the object.
-    served.api("POST", "/api/control/start", Some("{}"));
-    served.api(
+    served.api_blocking("POST", "/api/control/start", Some("{}"));
+    served.api_blocking(
         "POST",
         "/api/sim/scenario",
         Some(r#"{"scenario":"arc","move_time_s":20.0}"#),
@@ -117,7 +117,7 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
         changed * 100.0
     );
 
-    let bap_before = served.api("GET", "/api/state", None).1["bap"].clone();
+    let bap_before = served.api_blocking("GET", "/api/state", None).1["bap"].clone();
     assert!(bap_before.is_boolean(), "{bap_before}");
     let p = probe(&mut browser).expect("probe");
     let r: Vec<f64> = p["rects"]["bap"]
@@ -128,7 +128,7 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
         .collect();
     browser.click(r[0] + r[2] / 2.0, r[1] + r[3] / 2.0);
     let start = Instant::now();
-    while served.api("GET", "/api/state", None).1["bap"] == bap_before {
+    while served.api_blocking("GET", "/api/state", None).1["bap"] == bap_before {
         assert!(
             start.elapsed() < Duration::from_secs(20),
             "GET /api/state still shows bap = {bap_before} 20 s after the click at {r:?}; the page: {:?}",

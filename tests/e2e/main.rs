@@ -7,7 +7,6 @@ mod cdp;
 mod hardware;
 mod native_ui;
 mod replay;
-mod served;
 mod server;
 mod sim;
 mod support;

@@ -10,7 +10,8 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::cdp::{decode_png, distinct_colours};
-use crate::served::{Served, TOKEN, required, screenshot_dir};
+use crate::support::external::{required, screenshot_dir};
+use crate::support::served::{Served, TOKEN};
 use crate::support::tandem;
 
 fn on_path(name: &str) -> bool {
@@ -79,8 +80,8 @@ fn the_native_console_renders_under_xvfb() {
         return;
     }
     let served = Served::start();
-    served.api("POST", "/api/control/start", Some("{}"));
-    served.api(
+    served.api_blocking("POST", "/api/control/start", Some("{}"));
+    served.api_blocking(
         "POST",
         "/api/sim/scenario",
         Some(r#"{"scenario":"translate","move_time_s":20.0}"#),

@@ -6,9 +6,10 @@ use std::io::{BufRead, BufReader, Write};
 use std::process::{Child, Stdio};
 use std::time::Duration;
 
+use crate::support::served::Served;
 use crate::support::{Csv, Scratch, tandem};
 
-use super::rig::{f, http, serve_go1, start_running_at, url_addr};
+use super::rig::{f, serve_go1, start_running};
 
 struct Killed(Child);
 
@@ -65,35 +66,27 @@ async fn fake_go1_fake_mighty_and_serve_run_the_whole_path() {
     );
     let pty = first_line(&mut cup.0);
     assert!(pty.starts_with("/dev/pts/"), "{pty}");
-    let mut serve = Killed(
-        serve_go1(
-            &robot_addr,
-            std::path::Path::new(&pty),
-            &["--stand", "zero-walk"],
-        )
-        .spawn()
-        .expect("serve"),
-    );
-    let addr = url_addr(&mut serve.0);
-    start_running_at(&addr).await;
+    let mut served = Served::spawn(&mut serve_go1(
+        &robot_addr,
+        std::path::Path::new(&pty),
+        &["--stand", "zero-walk"],
+    ));
+    start_running(&served).await;
     tokio::time::sleep(Duration::from_millis(1000)).await;
     // Commands on stdin reach the cup: a lost vacuum latches detached.
     let stdin = cup.0.stdin.as_mut().expect("stdin");
     writeln!(stdin, "vacuum lost").expect("write");
     tokio::time::sleep(Duration::from_millis(400)).await;
-    let (_, state) = http(&addr, "GET", "/api/state", None).await;
-    let state: serde_json::Value = serde_json::from_str(&state).expect("json");
+    let (_, state) = served.api("GET", "/api/state", None).await;
     assert_eq!(state["control"], "detached", "{state}");
     assert!(
         f(&state["hardware"]["robot"]["crc_errors"]) > 0.0,
         "{state}"
     );
-    let status = std::process::Command::new("kill")
-        .args(["-TERM", &serve.0.id().to_string()])
-        .status()
-        .expect("kill");
-    assert!(status.success());
-    let exited = serve.0.wait().expect("wait");
+    served.sigterm();
+    let exited = served
+        .wait_exit(Duration::from_secs(10))
+        .expect("exits after SIGTERM");
     assert!(exited.success(), "{exited:?}");
     // The stand-in may lag behind on a busy machine: wait until it has
     // written everything the server sent.

@@ -41,7 +41,7 @@ async fn high_cmd_velocities_equal_the_controller_output_for_the_lines_sent() {
         .await;
     assert_eq!(status, 200);
     let mut ws = rig.telemetry().await;
-    start_running(&rig).await;
+    start_running(&rig.served).await;
     let records = records_for(&mut ws, Duration::from_millis(1500)).await;
     let running: Vec<_> = records
         .iter()
@@ -115,7 +115,7 @@ async fn corrupted_high_states_are_counted_and_ignored() {
         },
     );
     let mut ws = rig.telemetry().await;
-    start_running(&rig).await;
+    start_running(&rig.served).await;
     let records = records_for(&mut ws, Duration::from_millis(800)).await;
     let records: Vec<_> = records
         .into_iter()

@@ -51,7 +51,7 @@ fn skipped_between(records: &[Value], from_seq: f64, to_seq: f64) -> f64 {
 async fn a_stalled_sensor_zeroes_the_command_within_3_ticks_of_300_ms() {
     let rig = pulling_rig();
     let mut ws = rig.telemetry().await;
-    start_running(&rig).await;
+    start_running(&rig.served).await;
     let mut records = records_until(&mut ws, Duration::from_secs(5), walking).await;
     rig.cup.apply(&CupCommand::Stall(true));
     records.extend(
@@ -86,7 +86,7 @@ async fn a_stalled_sensor_zeroes_the_command_within_3_ticks_of_300_ms() {
     assert!(tail.iter().all(|c| !moving(c)), "robot still told to move");
     // Not latched: samples come back, start works again.
     rig.cup.apply(&CupCommand::Stall(false));
-    start_running(&rig).await;
+    start_running(&rig.served).await;
     let _ = records_until(&mut ws, Duration::from_secs(5), walking).await;
 }
 
@@ -94,7 +94,7 @@ async fn a_stalled_sensor_zeroes_the_command_within_3_ticks_of_300_ms() {
 async fn a_silent_robot_stops_with_an_alarm() {
     let rig = pulling_rig();
     let mut ws = rig.telemetry().await;
-    start_running(&rig).await;
+    start_running(&rig.served).await;
     let _ = records_until(&mut ws, Duration::from_secs(5), walking).await;
     rig.robot.set_muted(true);
     let records = records_until(&mut ws, Duration::from_secs(3), |r| {
@@ -118,7 +118,7 @@ async fn a_silent_robot_stops_with_an_alarm() {
 async fn vacuum_loss_latches_detached_until_reset() {
     let rig = pulling_rig();
     let mut ws = rig.telemetry().await;
-    start_running(&rig).await;
+    start_running(&rig.served).await;
     let _ = records_until(&mut ws, Duration::from_secs(5), walking).await;
     rig.cup.apply(&CupCommand::VacuumLost(true));
     let records = records_until(&mut ws, Duration::from_secs(3), |r| r["detached"] == true).await;
@@ -139,7 +139,7 @@ async fn vacuum_loss_latches_detached_until_reset() {
     // Reset clears it; start works again.
     let (status, body) = rig.api("POST", "/api/control/reset", None).await;
     assert_eq!(status, 200, "{body}");
-    start_running(&rig).await;
+    start_running(&rig.served).await;
     let _ = records_until(&mut ws, Duration::from_secs(5), walking).await;
 }
 
@@ -147,10 +147,10 @@ async fn vacuum_loss_latches_detached_until_reset() {
 async fn sigterm_leaves_zero_velocity_high_cmds_as_the_last_packets() {
     let mut rig = pulling_rig();
     let mut ws = rig.telemetry().await;
-    start_running(&rig).await;
+    start_running(&rig.served).await;
     let _ = records_until(&mut ws, Duration::from_secs(5), walking).await;
-    rig.sigterm();
-    let status = rig.wait_exit(Duration::from_secs(5)).expect("exits");
+    rig.served.sigterm();
+    let status = rig.served.wait_exit(Duration::from_secs(5)).expect("exits");
     assert!(status.success(), "{status:?}");
     std::thread::sleep(Duration::from_millis(50));
     let cmds = rig.robot.commands();
@@ -168,7 +168,7 @@ async fn sigterm_leaves_zero_velocity_high_cmds_as_the_last_packets() {
 async fn estop_leaves_zero_velocity_high_cmds_as_the_last_packets() {
     let rig = pulling_rig();
     let mut ws = rig.telemetry().await;
-    start_running(&rig).await;
+    start_running(&rig.served).await;
     let _ = records_until(&mut ws, Duration::from_secs(5), walking).await;
     let before = rig.robot.commands().len();
     let (status, body) = rig.api("POST", "/api/control/estop", None).await;

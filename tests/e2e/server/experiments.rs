@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
-use super::{Served, TOKEN};
+use super::Served;
 use crate::support::{Scratch, run, tandem};
 
 /// Run k of the study: every switch and override varied.
@@ -47,29 +47,6 @@ async fn wait_done(served: &Served, id: &str) -> Value {
         );
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
-}
-
-/// Raw GET: (status, body bytes).
-pub(super) async fn get_bytes(served: &Served, path: &str) -> (u16, Vec<u8>) {
-    use tokio::io::{AsyncReadExt, AsyncWriteExt};
-    let mut stream = tokio::net::TcpStream::connect(&served.addr)
-        .await
-        .expect("connect");
-    let req = format!(
-        "GET {path} HTTP/1.0\r\nHost: {}\r\nAuthorization: Bearer {TOKEN}\r\n\r\n",
-        served.addr
-    );
-    stream.write_all(req.as_bytes()).await.expect("write");
-    let mut raw = Vec::new();
-    stream.read_to_end(&mut raw).await.expect("read");
-    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("head") + 4;
-    let head = String::from_utf8_lossy(&raw[..split]).into_owned();
-    let status = head
-        .split(' ')
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .expect("status");
-    (status, raw[split..].to_vec())
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -123,7 +100,9 @@ async fn a_batch_of_200_runs_equals_tandem_sim_bit_for_bit() {
         let cli: Value = serde_json::from_slice(&out.stdout).expect("metrics JSON");
         assert_eq!(result["metrics"], cli, "run {k}: batch vs tandem sim");
         if k % 50 == 7 {
-            let (s, csv) = get_bytes(&served, &format!("/api/experiments/{id}/runs/{k}.csv")).await;
+            let (s, csv) = served
+                .get_bytes(&format!("/api/experiments/{id}/runs/{k}.csv"))
+                .await;
             assert_eq!(s, 200);
             assert_eq!(
                 csv,
@@ -132,7 +111,9 @@ async fn a_batch_of_200_runs_equals_tandem_sim_bit_for_bit() {
             );
         }
     }
-    let (s, _) = get_bytes(&served, &format!("/api/experiments/{id}/runs/200.csv")).await;
+    let (s, _) = served
+        .get_bytes(&format!("/api/experiments/{id}/runs/200.csv"))
+        .await;
     assert_eq!(s, 404, "no run 200");
 }
 

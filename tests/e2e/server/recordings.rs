@@ -5,8 +5,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::json;
 
-use super::experiments::get_bytes as get_raw;
-use super::{Served, records_until, telemetry};
+use super::{Served, records_until};
 use crate::support::{Csv, Scratch};
 
 async fn start_translate(served: &Served) {
@@ -27,7 +26,7 @@ async fn a_trial_is_listed_with_csv_mcap_and_its_events() {
     let scratch = Scratch::new("recordings-list");
     let dir = scratch.path("rec");
     let served = Served::start_args(&["--recordings", dir.to_str().expect("utf8")]);
-    let (mut ws, _) = telemetry(&served, "").await;
+    let (mut ws, _) = served.telemetry("").await;
     start_translate(&served).await;
     tokio::time::sleep(Duration::from_millis(500)).await;
     let (s, _) = served
@@ -62,7 +61,9 @@ async fn a_trial_is_listed_with_csv_mcap_and_its_events() {
         );
         tokio::time::sleep(Duration::from_millis(50)).await;
     };
-    let (s, csv) = get_raw(&served, &format!("/api/recordings/{name}.csv")).await;
+    let (s, csv) = served
+        .get_bytes(&format!("/api/recordings/{name}.csv"))
+        .await;
     assert_eq!(s, 200);
     let path = scratch.path("trial.csv");
     std::fs::write(&path, &csv).expect("write");
@@ -73,7 +74,9 @@ async fn a_trial_is_listed_with_csv_mcap_and_its_events() {
         csv.rows.len()
     );
     assert_eq!(&csv.header[..3], &["time(sec)", "v_x(m/s)", "v_y(m/s)"]);
-    let (s, mcap_bytes) = get_raw(&served, &format!("/api/recordings/{name}.mcap")).await;
+    let (s, mcap_bytes) = served
+        .get_bytes(&format!("/api/recordings/{name}.mcap"))
+        .await;
     assert_eq!(s, 200);
     let summary = mcap::Summary::read(&mcap_bytes)
         .expect("mcap")
@@ -101,7 +104,7 @@ async fn a_trial_is_listed_with_csv_mcap_and_its_events() {
         .collect();
     let fields: Vec<&str> = events.iter().filter_map(|e| e["field"].as_str()).collect();
     assert_eq!(fields, vec!["k2", "bap"], "{events:?}");
-    let (s, _) = get_raw(&served, "/api/recordings/..%2Fsecret.csv").await;
+    let (s, _) = served.get_bytes("/api/recordings/..%2Fsecret.csv").await;
     assert_eq!(s, 404);
 }
 

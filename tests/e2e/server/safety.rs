@@ -5,7 +5,7 @@ use super::*;
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn estop_gives_zero_velocity_in_the_very_next_record() {
     let served = Served::start();
-    let (mut ws, _) = telemetry(&served, "").await;
+    let (mut ws, _) = served.telemetry("").await;
     let (status, body) = served.api("POST", "/api/control/start", None).await;
     assert_eq!((status, body["control"].clone()), (200, json!("running")));
     let pull = keep_pulling(&served, 30.0);
@@ -50,7 +50,7 @@ async fn estop_gives_zero_velocity_in_the_very_next_record() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn sigterm_commands_zero_for_10_ticks_then_exits_0() {
     let mut served = Served::start();
-    let (mut ws, _) = telemetry(&served, "").await;
+    let (mut ws, _) = served.telemetry("").await;
     served.api("POST", "/api/control/start", None).await;
     let pull = keep_pulling(&served, 30.0);
     records_until(&mut ws, Duration::from_secs(5), |r| {
@@ -80,8 +80,9 @@ async fn sigterm_commands_zero_for_10_ticks_then_exits_0() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_panic_commands_zero_before_the_process_dies() {
-    let mut served = Served::start_with(tandem().env("TANDEM_TEST_PANIC_AFTER_MS", "1500"));
-    let (mut ws, _) = telemetry(&served, "").await;
+    let mut served =
+        Served::spawn(serve_command("127.0.0.1:0").env("TANDEM_TEST_PANIC_AFTER_MS", "1500"));
+    let (mut ws, _) = served.telemetry("").await;
     served.api("POST", "/api/control/start", None).await;
     let pull = keep_pulling(&served, 30.0);
     records_until(&mut ws, Duration::from_secs(5), |r| {

@@ -1,5 +1,10 @@
 //! The WebSocket stream: rate, grid, patch latency, a scripted person.
 
+use std::time::Instant;
+
+use futures_util::StreamExt;
+use tokio_tungstenite::tungstenite::Message;
+
 use super::*;
 
 /// Sends the PATCH when the client has just seen grid time T and returns
@@ -34,7 +39,7 @@ async fn patch_delay(
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn telemetry_delivers_every_tick_on_the_2ms_grid() {
     let served = Served::start();
-    let (mut ws, hello) = telemetry(&served, "").await;
+    let (mut ws, hello) = served.telemetry("").await;
     assert_eq!(hello["schema_version"], 1);
     assert_eq!(hello["backend"], "sim");
     assert_eq!(hello["params"]["f_min"], -48.0);
@@ -91,7 +96,7 @@ async fn telemetry_delivers_every_tick_on_the_2ms_grid() {
     }
     assert!(exact as f64 >= 0.98 * (ts.len() - 1) as f64, "spaced 2 ms");
     // Decimation.
-    let (mut slow, hello) = telemetry(&served, "&rate=50").await;
+    let (mut slow, hello) = served.telemetry("&rate=50").await;
     assert_eq!(hello["decimate_every"], 10);
     let msg = next_json(&mut slow).await.expect("message");
     for r in msg["records"].as_array().expect("records") {
@@ -102,7 +107,7 @@ async fn telemetry_delivers_every_tick_on_the_2ms_grid() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn patch_of_bap_or_damping_mode_is_in_telemetry_within_20ms() {
     let served = Served::start();
-    let (mut ws, _) = telemetry(&served, "").await;
+    let (mut ws, _) = served.telemetry("").await;
     let d_bap = patch_delay(&served, &mut ws, json!({"bap": false}), |r| {
         r["bap"] == false
     })
@@ -128,7 +133,7 @@ async fn patch_of_bap_or_damping_mode_is_in_telemetry_within_20ms() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_scripted_scenario_leads_the_robot() {
     let served = Served::start();
-    let (mut ws, _) = telemetry(&served, "&rate=50").await;
+    let (mut ws, _) = served.telemetry("&rate=50").await;
     let (status, body) = served
         .api(
             "POST",

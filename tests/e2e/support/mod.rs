@@ -1,5 +1,11 @@
 //! Helpers shared by the end-to-end tests: a scratch directory, running the
-//! binary, and reading log CSVs by column name.
+//! binary, and reading log CSVs by column name; a running server, HTTP and
+//! telemetry in the submodules.
+
+pub mod external;
+pub mod http;
+pub mod served;
+pub mod ws;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

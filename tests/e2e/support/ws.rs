@@ -1,0 +1,75 @@
+//! The telemetry WebSocket for the end-to-end tests (tokio-tungstenite).
+
+use std::time::{Duration, Instant};
+
+use futures_util::StreamExt;
+use serde_json::Value;
+use tokio_tungstenite::tungstenite::Message;
+
+/// A client socket.
+pub type Ws =
+    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
+
+/// Connects to `url` and returns the socket after checking the hello.
+pub async fn connect(url: &str) -> (Ws, Value) {
+    let (mut ws, _) = tokio_tungstenite::connect_async(url)
+        .await
+        .expect("ws connect");
+    let hello = next_json(&mut ws).await.expect("hello");
+    assert_eq!(hello["type"], "hello", "{hello}");
+    (ws, hello)
+}
+
+/// The next text message as JSON; `None` after 5 s of silence, a close or
+/// an error.
+pub async fn next_json(ws: &mut Ws) -> Option<Value> {
+    loop {
+        match tokio::time::timeout(Duration::from_secs(5), ws.next())
+            .await
+            .ok()??
+        {
+            Ok(Message::Text(t)) => return serde_json::from_str(t.as_str()).ok(),
+            Ok(Message::Close(_)) | Err(_) => return None,
+            Ok(_) => {}
+        }
+    }
+}
+
+/// Reads records until `pred` holds for one (panics after `within`);
+/// returns every record read.
+pub async fn records_until(
+    ws: &mut Ws,
+    within: Duration,
+    mut pred: impl FnMut(&Value) -> bool,
+) -> Vec<Value> {
+    let start = Instant::now();
+    let mut seen = Vec::new();
+    while start.elapsed() < within {
+        let Some(msg) = next_json(ws).await else {
+            break;
+        };
+        for r in msg["records"].as_array().into_iter().flatten() {
+            seen.push(r.clone());
+            if pred(r) {
+                return seen;
+            }
+        }
+    }
+    panic!(
+        "condition not met within {within:?}; last record {:?}",
+        seen.last()
+    );
+}
+
+/// Reads records for `duration`.
+pub async fn records_for(ws: &mut Ws, duration: Duration) -> Vec<Value> {
+    let end = Instant::now() + duration;
+    let mut seen = Vec::new();
+    while Instant::now() < end {
+        let Some(msg) = next_json(ws).await else {
+            break;
+        };
+        seen.extend(msg["records"].as_array().into_iter().flatten().cloned());
+    }
+    seen
+}
