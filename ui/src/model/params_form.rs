@@ -3,70 +3,11 @@
 //! tandem-core's own `Params::patched` + `validate` (the rules the server
 //! applies), and the server's refusal kept next to the field it names.
 
-use tandem_core::params::{Params, ParamsPatch};
+use tandem_core::params::{NUMERIC_PARAMS, NumericParam, Params, ParamsPatch};
 
-/// One numeric parameter: its wire name, how it reads, and its unit.
-#[derive(Debug, Clone, Copy)]
-pub struct NumericField {
-    /// DESIGN §6 name.
-    pub name: &'static str,
-    /// Label in the editor.
-    pub label: &'static str,
-    /// Unit shown after the value.
-    pub unit: &'static str,
-    get: fn(&Params) -> f64,
-    set: fn(&mut ParamsPatch, f64),
-}
-
-impl NumericField {
-    /// The field's value in `p`.
-    #[must_use]
-    pub fn get(&self, p: &Params) -> f64 {
-        (self.get)(p)
-    }
-
-    /// A patch that sets only this field.
-    #[must_use]
-    pub fn patch(&self, value: f64) -> ParamsPatch {
-        let mut patch = ParamsPatch::default();
-        (self.set)(&mut patch, value);
-        patch
-    }
-}
-
-macro_rules! fields {
-    ($( $name:ident : $label:literal, $unit:literal; )*) => {
-        /// Every numeric parameter of DESIGN §6, in the editor's order.
-        pub const FIELDS: &[NumericField] = &[$(
-            NumericField {
-                name: stringify!($name),
-                label: $label,
-                unit: $unit,
-                get: |p| p.$name,
-                set: |patch, v| patch.$name = Some(v),
-            },
-        )*];
-    };
-}
-
-fields! {
-    mass_xy: "M_d", "kg";
-    inertia_theta: "m_θ", "kg·m²";
-    damping_xy: "D_1", "N·s/m";
-    damping_theta: "d_θ", "N·m·s/rad";
-    zeta_low: "ζ_low", "";
-    zeta_high: "ζ_high", "";
-    lambda: "λ", "1/W";
-    k1: "k1", "";
-    k2: "k2", "";
-    f0: "f0", "N";
-    beta: "β", "m";
-    kappa: "κ", "N/m";
-    f_min: "f_min", "N";
-    tau_v_max: "τ_v,max", "N·m";
-    v_max_xy: "v_max", "m/s";
-    omega_max: "ω_max", "rad/s";
-}
+/// Every numeric parameter of DESIGN §6, in the editor's order:
+/// tandem-core's table (name, symbol, unit, rule, accessors).
+pub const FIELDS: &[NumericParam] = NUMERIC_PARAMS;
 
 /// The editor state of one field.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -186,7 +127,7 @@ pub fn index_of(name: &str) -> Option<usize> {
 ///
 /// # Errors
 /// The message to show: not a number, or tandem-core's rule.
-pub fn check(field: NumericField, text: &str, server: &Params) -> Result<f64, String> {
+pub fn check(field: NumericParam, text: &str, server: &Params) -> Result<f64, String> {
     let v: f64 = text
         .trim()
         .parse()

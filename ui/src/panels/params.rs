@@ -19,7 +19,7 @@ pub fn params_ui(ui: &mut Ui, s: &mut Dashboard) {
     for (i, field) in FIELDS.iter().enumerate() {
         ui.horizontal(|ui| {
             let label = ui
-                .add_sized([64.0, 18.0], egui::Label::new(field.label))
+                .add_sized([64.0, 18.0], egui::Label::new(field.symbol))
                 .on_hover_text(field.name);
             let state = s.form.field(i);
             let invalid = state.local_error.is_some() || state.server_error.is_some();

@@ -2,8 +2,12 @@
 //! (DESIGN §3), validation that names the field and the rule, and partial
 //! updates ("patches") that either apply whole or not at all.
 
+mod numeric;
+
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
+
+pub use numeric::{NUMERIC_PARAMS, NumericParam, Sign};
 
 /// How the damping factor ζ is chosen each tick (DESIGN §3 step 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -147,38 +151,19 @@ pub const PARAM_NAMES: [&str; 18] = [
     "damping_mode",
 ];
 
-const POSITIVE: &str = "must be finite and > 0";
-
 impl Params {
-    /// Checks every rule of the issue/DESIGN: masses, dampings, f0, k1, k2,
-    /// λ, β, κ and the limits finite and > 0; 0 < zeta_low ≤ zeta_high;
-    /// f_min finite and < 0. Returns the first violation.
+    /// Checks every rule of DESIGN §6: each numeric parameter's sign rule
+    /// ([`NUMERIC_PARAMS`]: all finite and > 0 but `f_min`, finite and < 0),
+    /// then 0 < zeta_low ≤ zeta_high. Returns the first violation.
     ///
     /// # Errors
     /// The first field that breaks its rule.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let positive = [
-            ("mass_xy", self.mass_xy),
-            ("inertia_theta", self.inertia_theta),
-            ("damping_xy", self.damping_xy),
-            ("damping_theta", self.damping_theta),
-            ("zeta_low", self.zeta_low),
-            ("zeta_high", self.zeta_high),
-            ("lambda", self.lambda),
-            ("k1", self.k1),
-            ("k2", self.k2),
-            ("f0", self.f0),
-            ("beta", self.beta),
-            ("kappa", self.kappa),
-            ("tau_v_max", self.tau_v_max),
-            ("v_max_xy", self.v_max_xy),
-            ("omega_max", self.omega_max),
-        ];
-        for (field, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
+        for f in NUMERIC_PARAMS {
+            if !f.sign.holds(f.get(self)) {
                 return Err(ParamError {
-                    field,
-                    rule: POSITIVE,
+                    field: f.name,
+                    rule: f.sign.rule(),
                 });
             }
         }
@@ -186,12 +171,6 @@ impl Params {
             return Err(ParamError {
                 field: "zeta_low",
                 rule: "must be ≤ zeta_high",
-            });
-        }
-        if !(self.f_min.is_finite() && self.f_min < 0.0) {
-            return Err(ParamError {
-                field: "f_min",
-                rule: "must be finite and < 0",
             });
         }
         Ok(())
@@ -231,29 +210,17 @@ impl Params {
     #[must_use]
     pub fn patched(&self, patch: &ParamsPatch) -> Self {
         let mut p = *self;
-        macro_rules! lay {
-            ($($f:ident),*) => { $( if let Some(v) = patch.$f { p.$f = v; } )* };
+        for f in NUMERIC_PARAMS {
+            if let Some(v) = f.in_patch(patch) {
+                f.set(&mut p, v);
+            }
         }
-        lay!(
-            mass_xy,
-            inertia_theta,
-            damping_xy,
-            damping_theta,
-            zeta_low,
-            zeta_high,
-            lambda,
-            k1,
-            k2,
-            f0,
-            beta,
-            kappa,
-            f_min,
-            tau_v_max,
-            v_max_xy,
-            omega_max,
-            bap,
-            damping_mode
-        );
+        if let Some(bap) = patch.bap {
+            p.bap = bap;
+        }
+        if let Some(mode) = patch.damping_mode {
+            p.damping_mode = mode;
+        }
         p
     }
 
@@ -340,65 +307,30 @@ mod tests {
     }
 
     #[test]
-    fn each_positive_field_rejects_zero_negative_and_nan() {
-        let names = [
-            "mass_xy",
-            "inertia_theta",
-            "damping_xy",
-            "damping_theta",
-            "zeta_low",
-            "zeta_high",
-            "lambda",
-            "k1",
-            "k2",
-            "f0",
-            "beta",
-            "kappa",
-            "tau_v_max",
-            "v_max_xy",
-            "omega_max",
-        ];
-        for name in names {
-            for bad in ["0", "-1", "1e400"] {
-                let json = format!("{{\"{name}\": {bad}}}");
-                let err = Params::default().patched_from_json(&json);
-                match err {
-                    Err(ParamsParseError::Invalid(e)) => assert_eq!(e.field, name, "{json}"),
+    fn each_numeric_field_rejects_a_wrong_sign_and_nan() {
+        for f in NUMERIC_PARAMS {
+            let bads: &[&str] = match f.sign {
+                Sign::Positive => &["0", "-1", "1e400"],
+                Sign::Negative => &["0", "5", "1e400"],
+            };
+            for bad in bads {
+                let json = format!("{{\"{}\": {bad}}}", f.name);
+                match Params::default().patched_from_json(&json) {
+                    Err(ParamsParseError::Invalid(e)) => {
+                        assert_eq!((e.field, e.rule), (f.name, f.sign.rule()), "{json}");
+                    }
                     // 1e400 is not representable: serde refuses it as JSON.
-                    Err(ParamsParseError::Json(_)) if bad == "1e400" => {}
+                    Err(ParamsParseError::Json(_)) if *bad == "1e400" => {}
                     other => panic!("{json}: expected a rule violation, got {other:?}"),
                 }
             }
             let mut p = Params::default();
-            let mut patch = ParamsPatch::default();
-            set_by_name(&mut patch, name, f64::NAN);
-            assert_eq!(p.apply(&patch).map_err(|e| e.field), Err(name));
+            assert_eq!(
+                p.apply(&f.patch(f64::NAN)).map_err(|e| e.field),
+                Err(f.name)
+            );
             assert_eq!(p, Params::default(), "a refused patch changes nothing");
         }
-    }
-
-    fn set_by_name(patch: &mut ParamsPatch, name: &str, v: f64) {
-        macro_rules! put {
-            ($($f:ident),*) => { $( if stringify!($f) == name { patch.$f = Some(v); } )* };
-        }
-        put!(
-            mass_xy,
-            inertia_theta,
-            damping_xy,
-            damping_theta,
-            zeta_low,
-            zeta_high,
-            lambda,
-            k1,
-            k2,
-            f0,
-            beta,
-            kappa,
-            f_min,
-            tau_v_max,
-            v_max_xy,
-            omega_max
-        );
     }
 
     #[test]
