@@ -1,10 +1,5 @@
-//! The server's control thread runs `Supervisor::tick`, builds a
-//! `TelemetryRecord` and counts `LoopStats` every 2 ms, and must not
-//! allocate: counted here with a global allocator that tallies this
-//! thread's allocations (like `sim_no_alloc.rs`).
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+//! `Supervisor::tick`, a `TelemetryRecord` and `LoopStats` every 2 ms: what
+//! the server's control thread does each tick.
 
 use tandem_core::control::{
     ControlRequest, Supervisor, SupervisorConfig, SupervisorInput, TickSchedule,
@@ -13,40 +8,10 @@ use tandem_core::loop_stats::LoopStats;
 use tandem_core::params::Params;
 use tandem_core::telemetry::{RecordContext, TelemetryRecord};
 
-thread_local! {
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-struct Counting;
-
-// SAFETY: every call is forwarded unchanged to the system allocator; the
-// only addition is a thread-local counter, which does not allocate.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        // SAFETY: the caller upholds `GlobalAlloc::alloc`'s contract.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr` came from `System.alloc` with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> u64 {
-    ALLOCATIONS.with(Cell::get)
-}
+use crate::allocations;
 
 #[test]
 fn supervisor_record_and_statistics_do_not_allocate() {
-    let probe = allocations();
-    drop(std::hint::black_box(Vec::<u8>::with_capacity(8)));
-    assert!(allocations() > probe, "the counter counts");
     let mut sup = Supervisor::new(Params::default(), SupervisorConfig::default()).expect("valid");
     let mut stats = Box::new(LoopStats::new(2_000_000));
     let mut schedule = TickSchedule::new(0, 2_000_000, 50_000_000);
