@@ -42,26 +42,9 @@ pub struct HandForce {
     pub tau: f64,
 }
 
-/// The scripted person moves of DESIGN §7.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ScenarioKind {
-    /// Straight move to a target, then hold.
-    Translate,
-    /// 90° (by default) arc around the robot.
-    Arc,
-}
-
-impl ScenarioKind {
-    /// The wire name.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Translate => "translate",
-            Self::Arc => "arc",
-        }
-    }
-}
+/// The scripted person moves of DESIGN §7: tandem-core's own type, so the
+/// wire names are the ones the server parses.
+pub use tandem_core::sim::ScenarioKind;
 
 /// `POST /api/sim/scenario`: the scenario and the keys of DESIGN §7 that
 /// the launcher sets (the others keep the server's defaults).
