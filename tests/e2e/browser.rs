@@ -74,12 +74,7 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
     let exe = exe.expect("checked");
     let served = Served::start();
     // Something to watch: the scripted person walks the object.
-    served.api_blocking("POST", "/api/control/start", Some("{}"));
-    served.api_blocking(
-        "POST",
-        "/api/sim/scenario",
-        Some(r#"{"scenario":"arc","move_time_s":20.0}"#),
-    );
+    served.start_scenario(r#"{"scenario":"arc","move_time_s":20.0}"#);
     let profile = Scratch::new("chromium-profile");
     let mut browser = Browser::launch(&exe, &served.page_url(), &profile.path(""), W, H);
 

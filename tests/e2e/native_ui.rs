@@ -80,12 +80,7 @@ fn the_native_console_renders_under_xvfb() {
         return;
     }
     let served = Served::start();
-    served.api_blocking("POST", "/api/control/start", Some("{}"));
-    served.api_blocking(
-        "POST",
-        "/api/sim/scenario",
-        Some(r#"{"scenario":"translate","move_time_s":20.0}"#),
-    );
+    served.start_scenario(r#"{"scenario":"translate","move_time_s":20.0}"#);
     let x = Xvfb::start();
     let mut ui = Killed(
         tandem()

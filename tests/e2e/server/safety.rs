@@ -1,6 +1,7 @@
 //! E-stop, SIGTERM and the panic fail-safe.
 
 use super::*;
+use crate::support::ws::{records_to_close, trailing_zero_velocity};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn estop_gives_zero_velocity_in_the_very_next_record() {
@@ -59,19 +60,12 @@ async fn sigterm_commands_zero_for_10_ticks_then_exits_0() {
     .await;
     pull.abort();
     served.sigterm();
-    let mut tail = Vec::new();
-    while let Some(msg) = next_json(&mut ws).await {
-        tail.extend(msg["records"].as_array().into_iter().flatten().cloned());
-    }
+    let tail = records_to_close(&mut ws).await;
     let status = served
         .wait_exit(Duration::from_secs(5))
         .expect("exits within 5 s");
     assert!(status.success(), "exit status {status:?}");
-    let zeros = tail
-        .iter()
-        .rev()
-        .take_while(|r| r["v"] == json!([0.0, 0.0, 0.0]))
-        .count();
+    let zeros = trailing_zero_velocity(&tail);
     assert!(
         zeros >= 10,
         "at least 10 zero-velocity ticks at the end, got {zeros}"
@@ -89,10 +83,7 @@ async fn a_panic_commands_zero_before_the_process_dies() {
         r["v"][0].as_f64().is_some_and(|v| v > 0.05)
     })
     .await;
-    let mut tail = Vec::new();
-    while let Some(msg) = next_json(&mut ws).await {
-        tail.extend(msg["records"].as_array().into_iter().flatten().cloned());
-    }
+    let tail = records_to_close(&mut ws).await;
     pull.abort();
     let status = served
         .wait_exit(Duration::from_secs(5))
@@ -103,11 +94,7 @@ async fn a_panic_commands_zero_before_the_process_dies() {
             .any(|r| r["v"][0].as_f64().is_some_and(|v| v > 0.05)),
         "it was moving"
     );
-    let zeros = tail
-        .iter()
-        .rev()
-        .take_while(|r| r["v"] == json!([0.0, 0.0, 0.0]))
-        .count();
+    let zeros = trailing_zero_velocity(&tail);
     assert!(
         zeros >= 10,
         "zero velocity before death, got {zeros} zero ticks at the end"

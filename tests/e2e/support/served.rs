@@ -133,6 +133,18 @@ impl Served {
         (r.status, r.json())
     }
 
+    /// Starts the controller and a scripted person move (`scenario` is the
+    /// body of `POST /api/sim/scenario`), so there is something to watch.
+    pub fn start_scenario(&self, scenario: &str) {
+        for (path, body) in [
+            ("/api/control/start", "{}"),
+            ("/api/sim/scenario", scenario),
+        ] {
+            let (status, reply) = self.api_blocking("POST", path, Some(body));
+            assert_eq!(status, 200, "POST {path}: {reply}");
+        }
+    }
+
     /// Sends SIGTERM.
     pub fn sigterm(&self) {
         let status = Command::new("kill")

@@ -73,3 +73,23 @@ pub async fn records_for(ws: &mut Ws, duration: Duration) -> Vec<Value> {
     }
     seen
 }
+
+/// Reads records until the server closes the socket (or 5 s of silence):
+/// what it sent before it went away.
+pub async fn records_to_close(ws: &mut Ws) -> Vec<Value> {
+    let mut seen = Vec::new();
+    while let Some(msg) = next_json(ws).await {
+        seen.extend(msg["records"].as_array().into_iter().flatten().cloned());
+    }
+    seen
+}
+
+/// How many of the last records command exactly zero velocity.
+#[must_use]
+pub fn trailing_zero_velocity(records: &[Value]) -> usize {
+    records
+        .iter()
+        .rev()
+        .take_while(|r| r["v"] == serde_json::json!([0.0, 0.0, 0.0]))
+        .count()
+}

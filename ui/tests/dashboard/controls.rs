@@ -4,7 +4,7 @@ use egui_kittest::kittest::Queryable;
 use tandem_core::params::{DampingMode, ParamsPatch};
 use tandem_ui::api::{ControlAction, Request};
 
-use crate::support::rig;
+use crate::support::{Rig, rig};
 
 #[test]
 fn bap_toggle_sends_one_patch_and_follows_the_server() {
@@ -73,13 +73,15 @@ fn estop_is_one_click_and_the_space_key() {
     rig.server.clear_sent();
     rig.harness.get_by_label("E-STOP").click();
     rig.harness.run();
-    assert_eq!(
-        rig.server.commands(),
-        vec![Request::Control(ControlAction::Estop)]
-    );
+    assert_only_estop_sent(&rig);
     rig.server.clear_sent();
     rig.harness.key_press(egui::Key::Space);
     rig.harness.run();
+    assert_only_estop_sent(&rig);
+}
+
+/// The one request since the last `clear_sent` was `POST /api/control/estop`.
+fn assert_only_estop_sent(rig: &Rig) {
     assert_eq!(
         rig.server.commands(),
         vec![Request::Control(ControlAction::Estop)]
@@ -94,10 +96,7 @@ fn space_stops_even_while_typing_a_gain() {
     rig.server.clear_sent();
     rig.harness.key_press(egui::Key::Space);
     rig.harness.run();
-    assert_eq!(
-        rig.server.commands(),
-        vec![Request::Control(ControlAction::Estop)]
-    );
+    assert_only_estop_sent(&rig);
 }
 
 #[test]
