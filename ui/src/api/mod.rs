@@ -27,7 +27,9 @@ pub use failure::ApiFailure;
 pub use native_http::NativeApi;
 #[cfg(not(target_arch = "wasm32"))]
 pub use native_ws::NativeFeed;
-pub use request::{ControlAction, HandForce, Request, ScenarioKind, ScenarioRequest};
+pub use request::{
+    ControlAction, HandForce, Request, ScenarioKind, ScenarioPatch, ScenarioRequest,
+};
 pub use retry::Backoff;
 #[cfg(target_arch = "wasm32")]
 pub use web_http::WebApi;

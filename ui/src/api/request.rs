@@ -42,25 +42,20 @@ pub struct HandForce {
     pub tau: f64,
 }
 
-/// The scripted person moves of DESIGN §7: tandem-core's own type, so the
-/// wire names are the ones the server parses.
-pub use tandem_core::sim::ScenarioKind;
+/// The scripted person moves and scenario-file keys of DESIGN §7:
+/// tandem-core's own types, so the wire names are the ones the server parses.
+pub use tandem_core::sim::{ScenarioKind, ScenarioPatch};
 
-/// `POST /api/sim/scenario`: the scenario and the keys of DESIGN §7 that
-/// the launcher sets (the others keep the server's defaults).
+/// `POST /api/sim/scenario`: the scenario and any keys of DESIGN §7's
+/// scenario file (tandem-core's `ScenarioPatch`, flattened, as the server
+/// parses it); the keys left out keep the server's defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ScenarioRequest {
     /// Which move.
     pub scenario: ScenarioKind,
-    /// Translate: distance to the target (m).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub distance_m: Option<f64>,
-    /// Arc: angle (deg).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub angle_deg: Option<f64>,
-    /// Duration of the hand's minimum-jerk move (s).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub move_time_s: Option<f64>,
+    /// The scenario-file keys the launcher sets.
+    #[serde(flatten)]
+    pub keys: ScenarioPatch,
 }
 
 /// One REST call.
@@ -149,9 +144,10 @@ mod tests {
         assert!(e.is_urgent());
         let s = Request::Scenario(ScenarioRequest {
             scenario: ScenarioKind::Arc,
-            distance_m: None,
-            angle_deg: Some(90.0),
-            move_time_s: None,
+            keys: ScenarioPatch {
+                angle_deg: Some(90.0),
+                ..ScenarioPatch::default()
+            },
         });
         assert_eq!(
             s.body().as_deref(),

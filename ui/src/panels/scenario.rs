@@ -3,7 +3,7 @@
 
 use egui::Ui;
 
-use crate::api::{Request, ScenarioKind, ScenarioRequest};
+use crate::api::{Request, ScenarioKind, ScenarioPatch, ScenarioRequest};
 use crate::state::Dashboard;
 
 /// Draws the launcher.
@@ -46,9 +46,12 @@ pub fn scenario_ui(ui: &mut Ui, s: &mut Dashboard) {
     let translate = f.kind == ScenarioKind::Translate;
     let request = ScenarioRequest {
         scenario: f.kind,
-        distance_m: translate.then_some(f.distance_m),
-        angle_deg: (!translate).then_some(f.angle_deg),
-        move_time_s: Some(f.move_time_s),
+        keys: ScenarioPatch {
+            distance_m: translate.then_some(f.distance_m),
+            angle_deg: (!translate).then_some(f.angle_deg),
+            move_time_s: Some(f.move_time_s),
+            ..ScenarioPatch::default()
+        },
     };
     let sim = s.is_sim();
     let r = ui
