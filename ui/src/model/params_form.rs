@@ -5,10 +5,6 @@
 
 use tandem_core::params::{NUMERIC_PARAMS, NumericParam, Params, ParamsPatch};
 
-/// Every numeric parameter of DESIGN §6, in the editor's order:
-/// tandem-core's table (name, symbol, unit, rule, accessors).
-pub const FIELDS: &[NumericParam] = NUMERIC_PARAMS;
-
 /// The editor state of one field.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FieldState {
@@ -33,7 +29,7 @@ pub struct ParamsForm {
 impl Default for ParamsForm {
     fn default() -> Self {
         let mut form = Self {
-            fields: vec![FieldState::default(); FIELDS.len()],
+            fields: vec![FieldState::default(); NUMERIC_PARAMS.len()],
         };
         form.sync(&Params::default());
         form
@@ -41,7 +37,7 @@ impl Default for ParamsForm {
 }
 
 impl ParamsForm {
-    /// The state of field `i` of [`FIELDS`].
+    /// The state of field `i` of [`NUMERIC_PARAMS`].
     #[must_use]
     pub fn field(&self, i: usize) -> &FieldState {
         &self.fields[i]
@@ -54,7 +50,7 @@ impl ParamsForm {
 
     /// Shows the server's values in every field the user is not editing.
     pub fn sync(&mut self, server: &Params) {
-        for (f, state) in FIELDS.iter().zip(&mut self.fields) {
+        for (f, state) in NUMERIC_PARAMS.iter().zip(&mut self.fields) {
             if !state.dirty && !state.pending {
                 state.text = format!("{}", f.get(server));
                 state.local_error = None;
@@ -67,13 +63,13 @@ impl ParamsForm {
         let state = &mut self.fields[i];
         state.dirty = true;
         state.server_error = None;
-        state.local_error = check(FIELDS[i], &state.text, server).err();
+        state.local_error = check(NUMERIC_PARAMS[i], &state.text, server).err();
     }
 
     /// The user committed field `i` (Enter or leaving the box): the patch to
     /// send, if the text is valid and differs from the server's value.
     pub fn commit(&mut self, i: usize, server: &Params) -> Option<ParamsPatch> {
-        let field = FIELDS[i];
+        let field = NUMERIC_PARAMS[i];
         let state = &mut self.fields[i];
         // Nothing typed, or the server already refused this very text: a
         // refusal is answered by editing, not by sending it again.
@@ -101,7 +97,7 @@ impl ParamsForm {
         if let Some(i) = index_of(name) {
             let state = &mut self.fields[i];
             *state = FieldState::default();
-            state.text = format!("{}", FIELDS[i].get(server));
+            state.text = format!("{}", NUMERIC_PARAMS[i].get(server));
         }
     }
 
@@ -117,10 +113,10 @@ impl ParamsForm {
     }
 }
 
-/// Index in [`FIELDS`] of the parameter `name`.
+/// Index in [`NUMERIC_PARAMS`] of the parameter `name`.
 #[must_use]
 pub fn index_of(name: &str) -> Option<usize> {
-    FIELDS.iter().position(|f| f.name == name)
+    NUMERIC_PARAMS.iter().position(|f| f.name == name)
 }
 
 /// Parses `text` and validates the parameters with it laid over `server`.
@@ -148,7 +144,7 @@ pub fn patched_field(patch: &ParamsPatch) -> Option<&'static str> {
     let (Some(key), None) = (keys.next(), keys.next()) else {
         return None;
     };
-    index_of(key).map(|i| FIELDS[i].name)
+    index_of(key).map(|i| NUMERIC_PARAMS[i].name)
 }
 
 #[cfg(test)]
@@ -208,6 +204,6 @@ mod tests {
             form.field(hi).local_error.as_deref(),
             Some("`zeta_high`: not a number")
         );
-        assert_eq!(FIELDS.len(), 16);
+        assert_eq!(NUMERIC_PARAMS.len(), 16);
     }
 }

@@ -5,8 +5,8 @@
 use egui::{Color32, RichText, Ui};
 
 use crate::api::Request;
-use crate::model::params_form::FIELDS;
 use crate::state::Dashboard;
+use tandem_core::params::NUMERIC_PARAMS;
 
 const ERROR: Color32 = Color32::from_rgb(230, 80, 60);
 
@@ -16,7 +16,7 @@ pub fn params_ui(ui: &mut Ui, s: &mut Dashboard) {
     if !s.params_known {
         ui.weak("(server values not read yet: showing defaults)");
     }
-    for (i, field) in FIELDS.iter().enumerate() {
+    for (i, field) in NUMERIC_PARAMS.iter().enumerate() {
         ui.horizontal(|ui| {
             let label = ui
                 .add_sized([64.0, 18.0], egui::Label::new(field.symbol))
