@@ -33,7 +33,8 @@ async fn high_cmd_velocities_equal_the_controller_output_for_the_lines_sent() {
     );
     // ζ = ζ_high keeps v below v_max, so every tick's command differs.
     let (status, _) = rig
-        .api(
+        .served
+        .api_text(
             "PATCH",
             "/api/params",
             Some(json!({"damping_mode": "high"})),
@@ -128,7 +129,7 @@ async fn corrupted_high_states_are_counted_and_ignored() {
         "link alarm"
     );
     assert!(records.iter().any(|r| f(&r["v"][0]) > 0.1));
-    let (_, state) = rig.api_json("GET", "/api/state", None).await;
+    let (_, state) = rig.served.api("GET", "/api/state", None).await;
     let robot = &state["hardware"]["robot"];
     let (crc, good) = (f(&robot["crc_errors"]), f(&robot["good"]));
     assert!(crc > 50.0, "{robot}");
@@ -153,7 +154,8 @@ async fn raw_pressures_are_recorded_for_calibration() {
         },
     );
     let (status, csv) = rig
-        .api(
+        .served
+        .api_text(
             "POST",
             "/api/calibration/record",
             Some(json!({"duration_s": 0.5})),
@@ -169,7 +171,8 @@ async fn raw_pressures_are_recorded_for_calibration() {
     let cal = Calibration::default();
     assert!(samples.iter().all(|p| cal.chamber_forces(p) == [0.0; 4]));
     let (status, body) = rig
-        .api(
+        .served
+        .api_text(
             "POST",
             "/api/calibration/record",
             Some(json!({"duration_s": 0})),

@@ -62,16 +62,6 @@ impl Rig {
         }
     }
 
-    /// An authorised request: (status, body text).
-    pub async fn api(&self, method: &str, path: &str, body: Option<Value>) -> (u16, String) {
-        self.served.api_text(method, path, body).await
-    }
-
-    /// An authorised request: (status, JSON body or `Null`).
-    pub async fn api_json(&self, method: &str, path: &str, body: Option<Value>) -> (u16, Value) {
-        self.served.api(method, path, body).await
-    }
-
     /// Telemetry, checked to come from the go1 backend.
     pub async fn telemetry(&self) -> Ws {
         let (ws, hello) = self.served.telemetry("").await;

@@ -105,7 +105,7 @@ async fn a_silent_robot_stops_with_an_alarm() {
     assert!(zero(stop), "{stop}");
     assert_eq!(stop["fault"], "robot_link_down");
     assert_eq!(stop["control"], "idle");
-    let (_, state) = rig.api_json("GET", "/api/state", None).await;
+    let (_, state) = rig.served.api("GET", "/api/state", None).await;
     assert_eq!(state["links"]["robot"], "stale");
     assert!(f(&state["hardware"]["robot"]["last_good_age_s"]) > 0.1);
     // The link comes back by itself; the controller waits for a start.
@@ -129,15 +129,21 @@ async fn vacuum_loss_latches_detached_until_reset() {
     // The vacuum comes back: still detached (latched), still zero.
     rig.cup.apply(&CupCommand::VacuumLost(false));
     std::thread::sleep(Duration::from_millis(400));
-    let (_, state) = rig.api_json("GET", "/api/state", None).await;
+    let (_, state) = rig.served.api("GET", "/api/state", None).await;
     assert_eq!(state["control"], "detached", "{state}");
     assert_eq!(state["hardware"]["sensor"]["vacuum_lost"], false);
-    let (status, _) = rig.api("POST", "/api/control/start", None).await;
+    let (status, _) = rig
+        .served
+        .api_text("POST", "/api/control/start", None)
+        .await;
     assert_eq!(status, 409, "start refused while detached");
     let cmds = rig.robot.commands();
     assert!(cmds[cmds.len() - 100..].iter().all(|c| !moving(c)));
     // Reset clears it; start works again.
-    let (status, body) = rig.api("POST", "/api/control/reset", None).await;
+    let (status, body) = rig
+        .served
+        .api_text("POST", "/api/control/reset", None)
+        .await;
     assert_eq!(status, 200, "{body}");
     start_running(&rig.served).await;
     let _ = records_until(&mut ws, Duration::from_secs(5), walking).await;
@@ -171,7 +177,10 @@ async fn estop_leaves_zero_velocity_high_cmds_as_the_last_packets() {
     start_running(&rig.served).await;
     let _ = records_until(&mut ws, Duration::from_secs(5), walking).await;
     let before = rig.robot.commands().len();
-    let (status, body) = rig.api("POST", "/api/control/estop", None).await;
+    let (status, body) = rig
+        .served
+        .api_text("POST", "/api/control/estop", None)
+        .await;
     assert_eq!(status, 200, "{body}");
     std::thread::sleep(Duration::from_millis(200));
     let cmds = rig.robot.commands();
@@ -181,6 +190,6 @@ async fn estop_leaves_zero_velocity_high_cmds_as_the_last_packets() {
         "moving commands after the e-stop reply"
     );
     assert!(cmds.len() - last_moving > 50, "zero commands keep coming");
-    let (_, state) = rig.api_json("GET", "/api/state", None).await;
+    let (_, state) = rig.served.api("GET", "/api/state", None).await;
     assert_eq!(state["control"], "estopped");
 }
