@@ -100,6 +100,14 @@ pub fn spawn_pump(
                 while let Ok(s) = stats.pop() {
                     snapshot = Some(s);
                 }
+                // Recorder, then board, then clients: an API ack that follows
+                // the board sees its records already handed to the recorder,
+                // and a client that has seen a record finds `GET /api/state`
+                // already at least as new.
+                if let Some(r) = &recorder {
+                    r.records(&buf);
+                }
+                board.publish(buf.last().copied(), snapshot);
                 for chunk in batches(&buf) {
                     let batch = TelemetryBatch {
                         records: chunk.into(),
@@ -108,12 +116,6 @@ pub fn spawn_pump(
                     // No receiver is fine: nobody is watching.
                     let _ = tx.send(Arc::new(batch));
                 }
-                // Before publishing: an API ack that follows the board sees
-                // its records already handed to the recorder.
-                if let Some(r) = &recorder {
-                    r.records(&buf);
-                }
-                board.publish(buf.last().copied(), snapshot);
                 buf.clear();
                 if ended {
                     board.mark_loop_ended();
