@@ -126,13 +126,18 @@ async fn a_recording_survives_sigkill() {
         .map(|e| e.path())
         .find(|p| p.extension().is_some_and(|e| e == "csv"))
         .expect("a csv");
-    // The last line may be cut mid-way: keep the whole lines.
+    // The last line may be cut anywhere, even just after a comma or inside
+    // a number, so a field count says nothing: a line is whole when its
+    // newline made it to disk.
     let text = std::fs::read_to_string(&csv_path).expect("csv");
     let whole: String = text
-        .lines()
-        .filter(|l| l.split(',').count() == 24)
-        .collect::<Vec<_>>()
-        .join("\n");
+        .split_inclusive('\n')
+        .filter(|l| l.ends_with('\n'))
+        .collect();
+    assert!(
+        whole.lines().skip(1).all(|l| l.split(',').count() == 24),
+        "every whole line has 24 fields"
+    );
     let path = scratch.path("whole.csv");
     std::fs::write(&path, whole).expect("write");
     let csv = Csv::read(&path);
