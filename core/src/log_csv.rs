@@ -89,9 +89,17 @@ impl LogRow {
 }
 
 /// Writes the header, then rows. Floats use Rust's shortest round-trip form.
+///
+/// Each row is formatted into a reused line buffer and handed to `out` in
+/// one `write_all`. A `BufWriter` never splits a write that fits its buffer,
+/// so a recording over one ends on a whole line whenever the process is
+/// killed between writes: a reader after a crash finds at most the lines
+/// still in memory missing, never half a number.
 #[derive(Debug)]
 pub struct LogWriter<W: Write> {
     out: W,
+    /// One row's text; cleared, not freed, between rows.
+    line: String,
 }
 
 impl<W: Write> LogWriter<W> {
@@ -106,21 +114,28 @@ impl<W: Write> LogWriter<W> {
             .copied()
             .collect();
         writeln!(out, "{}", header.join(","))?;
-        Ok(Self { out })
+        Ok(Self {
+            out,
+            line: String::with_capacity(64 * (AUTHORS_COLUMNS.len() + TANDEM_COLUMNS.len())),
+        })
     }
 
-    /// Appends one row.
+    /// Appends one row, in one write to the underlying writer.
     ///
     /// # Errors
     /// Any I/O error of the underlying writer.
     pub fn write_row(&mut self, row: &LogRow) -> io::Result<()> {
+        use std::fmt::Write as _;
+        self.line.clear();
         for (i, v) in row.values().iter().enumerate() {
             if i > 0 {
-                self.out.write_all(b",")?;
+                self.line.push(',');
             }
-            write!(self.out, "{v}")?;
+            // Writing to a String cannot fail.
+            let _ = write!(self.line, "{v}");
         }
-        self.out.write_all(b"\n")
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes())
     }
 
     /// Flushes and returns the inner writer.

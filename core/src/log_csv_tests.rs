@@ -81,3 +81,47 @@ fn reader_names_missing_column_and_bad_cell() {
     let e = read_columns("a,b\n1,2,3\n".as_bytes(), &["a"]).unwrap_err();
     assert!(matches!(e, LogReadError::Csv(_)), "{e}");
 }
+
+/// A sink that keeps what each single `write` call was handed, as a file
+/// keeps what each `write(2)` put on disk before a SIGKILL.
+#[derive(Debug, Default)]
+struct Writes(Vec<Vec<u8>>);
+
+impl Write for Writes {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.0.push(buf.to_vec());
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn through_a_bufwriter_every_write_to_the_file_ends_on_a_whole_line() {
+    // A small buffer so that many rows overflow it.
+    let sink = io::BufWriter::with_capacity(1500, Writes::default());
+    let mut w = LogWriter::new(sink).expect("header");
+    for k in 0..200 {
+        w.write_row(&row(f64::from(k) * 0.002)).expect("row");
+    }
+    let writes = w
+        .into_inner()
+        .expect("flush")
+        .into_inner()
+        .expect("inner")
+        .0;
+    assert!(
+        writes.len() > 10,
+        "the buffer overflowed {} times",
+        writes.len()
+    );
+    let mut on_disk = Vec::new();
+    for chunk in &writes {
+        on_disk.extend_from_slice(chunk);
+        // Killed right after this write: the file holds whole lines only.
+        assert_eq!(on_disk.last(), Some(&b'\n'), "a write ended mid-line");
+    }
+    let text = String::from_utf8(on_disk).expect("utf8");
+    assert_eq!(text.lines().count(), 201);
+}
