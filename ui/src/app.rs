@@ -13,6 +13,12 @@ use crate::state::Dashboard;
 /// script's changes show up here too.
 const STATE_POLL_S: f64 = 1.0;
 
+/// State polls in a row that get no answer at all before the app stops
+/// trusting an open telemetry socket and reconnects it (at one poll a
+/// second, the server's death shows within about this many seconds even
+/// when the socket never says so).
+const UNANSWERED_POLLS: u32 = 2;
+
 /// The dashboard app, generic over its connections through two traits.
 pub struct App {
     api: Box<dyn Api>,
@@ -22,6 +28,8 @@ pub struct App {
     events: Vec<FeedEvent>,
     replies: Vec<Reply>,
     next_poll_s: f64,
+    /// `GET /api/state` calls in a row that got no answer.
+    unanswered_polls: u32,
 }
 
 impl std::fmt::Debug for App {
@@ -43,6 +51,7 @@ impl App {
             events: Vec::new(),
             replies: Vec::new(),
             next_poll_s: 0.0,
+            unanswered_polls: 0,
         }
     }
 
@@ -80,6 +89,10 @@ impl App {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         crate::panels::dashboard_ui(ui, &mut self.state);
         self.flush();
+        // Lets a browser test see that frames are drawn, and how often.
+        self.state
+            .probe
+            .value("frame", ui.ctx().cumulative_frame_nr().to_string());
         #[cfg(target_arch = "wasm32")]
         crate::web::publish_probe(&self.state.probe);
     }
@@ -134,6 +147,7 @@ impl App {
             let s = &mut self.state;
             match (request, outcome) {
                 (Request::GetState, Ok(body)) => {
+                    self.unanswered_polls = 0;
                     if let Some(state) = ServerState::from_json(&body) {
                         if let Some(p) = state.params {
                             set_params(s, p);
@@ -174,6 +188,15 @@ impl App {
                 }
                 (Request::SimHand(_) | Request::Scenario(_), Err(e)) => {
                     s.last_error = Some(format!("sim: {e}"));
+                }
+                (Request::GetState, Err(e)) if e.status.is_none() => {
+                    self.unanswered_polls += 1;
+                    if self.unanswered_polls >= UNANSWERED_POLLS && s.link.is_connected() {
+                        self.unanswered_polls = 0;
+                        self.feed
+                            .reconnect(&format!("the server stopped answering ({})", e.message));
+                    }
+                    s.server.control = Some(format!("unknown (state: {})", e.message));
                 }
                 (Request::GetState | Request::GetParams, Err(e)) => {
                     let why = e.status.map_or(e.message, |c| format!("HTTP {c}"));

@@ -18,6 +18,8 @@ struct ServerInner {
     sent: Vec<Request>,
     /// Scripted answers for the next PATCH: (status, body).
     next_patch: VecDeque<(u16, String)>,
+    /// Gone: every request fails as if nothing listened.
+    unreachable: bool,
 }
 
 /// A fake server shared between the test and the [`FakeApi`] it hands out.
@@ -83,6 +85,12 @@ impl FakeServer {
         self.lock().next_patch.push_back((status, body.to_owned()));
     }
 
+    /// Makes every later request fail without an answer (`false`), as when
+    /// the server process is gone, or answer again (`true`).
+    pub fn set_reachable(&self, reachable: bool) {
+        self.lock().unreachable = !reachable;
+    }
+
     fn lock(&self) -> MutexGuard<'_, ServerInner> {
         self.inner.lock().unwrap_or_else(PoisonError::into_inner)
     }
@@ -90,6 +98,9 @@ impl FakeServer {
     fn answer(&self, request: &Request) -> Result<String, ApiFailure> {
         let mut s = self.lock();
         s.sent.push(request.clone());
+        if s.unreachable {
+            return Err(ApiFailure::transport("connection refused"));
+        }
         let params_json = |p: &Params| serde_json::to_string(p).unwrap_or_default();
         match request {
             Request::GetParams => Ok(params_json(&s.params)),
@@ -150,6 +161,7 @@ impl Api for FakeApi {
 #[derive(Debug, Clone, Default)]
 pub struct FakeFeed {
     queue: Arc<Mutex<VecDeque<FeedEvent>>>,
+    reconnects: Arc<Mutex<Vec<String>>>,
 }
 
 impl FakeFeed {
@@ -165,6 +177,15 @@ impl FakeFeed {
             params: None,
         })));
         feed
+    }
+
+    /// The reasons the app gave each time it asked for a reconnect.
+    #[must_use]
+    pub fn reconnects(&self) -> Vec<String> {
+        self.reconnects
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
     }
 
     /// Queues an event.
@@ -197,6 +218,21 @@ impl TelemetryFeed for FakeFeed {
                 .unwrap_or_else(PoisonError::into_inner)
                 .drain(..),
         );
+    }
+
+    /// Drops what was queued (the old socket's data) and reports the close,
+    /// as the real feeds do.
+    fn reconnect(&mut self, reason: &str) {
+        self.reconnects
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .push(reason.to_owned());
+        let mut queue = self.queue.lock().unwrap_or_else(PoisonError::into_inner);
+        queue.clear();
+        queue.push_back(FeedEvent::Closed {
+            reason: reason.to_owned(),
+            retry_in_s: 0.25,
+        });
     }
 }
 

@@ -84,4 +84,14 @@ pub enum FeedEvent {
 pub trait TelemetryFeed {
     /// Moves the events that have arrived since the last call into `out`.
     fn poll(&mut self, out: &mut Vec<FeedEvent>);
+
+    /// Drops the open connection, if any, and reconnects with back-off; a
+    /// later [`poll`](Self::poll) reports it [`FeedEvent::Closed`] with
+    /// `reason`.
+    ///
+    /// For a server that is gone while its socket still looks open: a
+    /// half-open TCP connection never closes, and a browser whose main
+    /// thread is starved (software WebGL) delivers the close only after
+    /// seconds of queued telemetry.
+    fn reconnect(&mut self, reason: &str);
 }

@@ -4,9 +4,9 @@
 //! the UI falls behind, messages are dropped and counted, never waited for.
 
 use std::net::{TcpStream, ToSocketAddrs};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
 use tungstenite::Message;
@@ -23,7 +23,11 @@ pub struct NativeFeed {
     events: Receiver<FeedEvent>,
     dropped: Arc<AtomicU64>,
     stop: Arc<AtomicBool>,
+    restart: Restart,
 }
+
+/// Why the app wants the open connection dropped, for the worker to take.
+type Restart = Arc<Mutex<Option<String>>>;
 
 impl NativeFeed {
     /// Starts the connection thread; `wake` is called after each event.
@@ -34,7 +38,9 @@ impl NativeFeed {
         let (tx, events) = sync_channel(QUEUE);
         let dropped = Arc::new(AtomicU64::new(0));
         let stop = Arc::new(AtomicBool::new(false));
+        let restart = Restart::default();
         let worker = Worker {
+            restart: Arc::clone(&restart),
             url: endpoint.telemetry_url(),
             tx,
             dropped: Arc::clone(&dropped),
@@ -48,6 +54,7 @@ impl NativeFeed {
             events,
             dropped,
             stop,
+            restart,
         })
     }
 }
@@ -66,10 +73,15 @@ impl TelemetryFeed for NativeFeed {
             out.push(FeedEvent::LocalDrop(dropped));
         }
     }
+
+    fn reconnect(&mut self, reason: &str) {
+        *self.restart.lock().unwrap_or_else(PoisonError::into_inner) = Some(reason.to_owned());
+    }
 }
 
 struct Worker {
     url: String,
+    restart: Restart,
     tx: SyncSender<FeedEvent>,
     dropped: Arc<AtomicU64>,
     stop: Arc<AtomicBool>,
@@ -84,6 +96,8 @@ impl Worker {
             self.emit(FeedEvent::Connecting { attempt });
             let reason = match self.connect() {
                 Ok(socket) => {
+                    // A request made before this connection is not about it.
+                    self.take_restart();
                     backoff.succeeded();
                     self.emit(FeedEvent::Opened);
                     self.read_until_closed(socket)
@@ -123,6 +137,10 @@ impl Worker {
                 let _ = socket.close(None);
                 return "dashboard closed".into();
             }
+            if let Some(reason) = self.take_restart() {
+                let _ = socket.close(None);
+                return reason;
+            }
             match socket.read() {
                 Ok(Message::Text(text)) => {
                     if let Some(msg) = telemetry::parse(text.as_str()) {
@@ -154,6 +172,13 @@ impl Worker {
             }
             Err(TrySendError::Disconnected(_)) => self.stop.store(true, Ordering::Relaxed),
         }
+    }
+
+    fn take_restart(&self) -> Option<String> {
+        self.restart
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .take()
     }
 
     fn stopped(&self) -> bool {

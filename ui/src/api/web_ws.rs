@@ -14,6 +14,8 @@ pub struct WebFeed {
     socket: Option<(ewebsock::WsSender, ewebsock::WsReceiver)>,
     backoff: Backoff,
     retry_at: Option<Instant>,
+    /// Set by [`TelemetryFeed::reconnect`]; reported on the next poll.
+    dropped_because: Option<String>,
 }
 
 impl std::fmt::Debug for WebFeed {
@@ -34,6 +36,7 @@ impl WebFeed {
             socket: None,
             backoff: Backoff::default(),
             retry_at: Some(Instant::now()),
+            dropped_because: None,
         }
     }
 
@@ -47,6 +50,9 @@ impl WebFeed {
 
 impl TelemetryFeed for WebFeed {
     fn poll(&mut self, out: &mut Vec<FeedEvent>) {
+        if let Some(reason) = self.dropped_because.take() {
+            self.closed(reason, out);
+        }
         if self.socket.is_none() && self.retry_at.is_some_and(|t| Instant::now() >= t) {
             self.retry_at = None;
             let attempt = self.backoff.attempting();
@@ -78,6 +84,14 @@ impl TelemetryFeed for WebFeed {
                     self.closed("server closed the connection".into(), out);
                 }
             }
+        }
+    }
+
+    fn reconnect(&mut self, reason: &str) {
+        // Dropping ewebsock's sender closes the socket; what it had queued
+        // goes with the receiver.
+        if self.socket.take().is_some() {
+            self.dropped_because = Some(reason.to_owned());
         }
     }
 }

@@ -74,3 +74,41 @@ fn drops_and_reconnects_are_counted_and_told() {
     rig.harness.get_by_label("telemetry connected");
     rig.harness.get_by_label("reconnected to the server");
 }
+
+/// The server dies but the telemetry socket never says so (half-open TCP,
+/// or a browser still delivering queued data): two unanswered state polls
+/// make the app drop the socket and reconnect, and it says why.
+#[test]
+fn a_server_that_stops_answering_is_reconnected_though_the_socket_looks_open() {
+    let mut rig = rig();
+    rig.harness.run_steps(8);
+    rig.harness.get_by_label("telemetry connected");
+    assert!(rig.feed.reconnects().is_empty(), "a live server is trusted");
+
+    rig.server.set_reachable(false);
+    // One unanswered poll is not enough (a poll a second, 0.25 s a step).
+    rig.harness.run_steps(5);
+    assert!(
+        rig.feed.reconnects().is_empty(),
+        "{:?}",
+        rig.feed.reconnects()
+    );
+    rig.harness.run_steps(4);
+    let reasons = rig.feed.reconnects();
+    assert_eq!(reasons.len(), 1, "{reasons:?}");
+    assert!(reasons[0].contains("stopped answering"), "{reasons:?}");
+    rig.harness
+        .get_by_label_contains("telemetry disconnected (the server stopped answering");
+
+    // It is back: the feed reconnects on its own and polls are answered.
+    rig.server.set_reachable(true);
+    rig.feed.push(FeedEvent::Connecting { attempt: 1 });
+    rig.feed.push(FeedEvent::Opened);
+    rig.harness.run_steps(12);
+    rig.harness.get_by_label("telemetry connected");
+    assert_eq!(
+        rig.feed.reconnects().len(),
+        1,
+        "no reconnect while answered"
+    );
+}
