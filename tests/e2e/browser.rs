@@ -37,6 +37,84 @@ fn wait_for(what: &str, within: Duration, mut ok: impl FnMut() -> bool) {
     }
 }
 
+/// Waits until the page's link status satisfies `ok`; the failure names
+/// every status the page showed meanwhile.
+fn wait_for_link(browser: &mut Browser, what: &str, within: Duration, ok: impl Fn(&str) -> bool) {
+    let start = Instant::now();
+    let mut seen: Vec<String> = Vec::new();
+    loop {
+        let link = probe(browser).and_then(|p| p["values"]["link"].as_str().map(str::to_owned));
+        if let Some(l) = link {
+            if ok(&l) {
+                return;
+            }
+            if seen.last() != Some(&l) {
+                seen.push(l);
+            }
+        }
+        assert!(
+            start.elapsed() < within,
+            "{what}: not within {within:?}; the page showed {seen:?}; now {:?}",
+            probe(browser).map(|p| p["values"].clone())
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+}
+
+fn frame(browser: &mut Browser) -> Option<u64> {
+    probe(browser)?["values"]["frame"].as_str()?.parse().ok()
+}
+
+/// Frames the page draws per second, over one second.
+fn frame_rate(browser: &mut Browser) -> f64 {
+    let (f0, t0) = (frame(browser).unwrap_or(0), Instant::now());
+    std::thread::sleep(Duration::from_secs(1));
+    let f1 = frame(browser).unwrap_or(0);
+    f1.saturating_sub(f0) as f64 / t0.elapsed().as_secs_f64()
+}
+
+/// Clicks at `at` until `GET /api/state` shows `bap` other than `before`;
+/// returns the page's frame rate and the clicks it took.
+fn click_until_server_changes(
+    browser: &mut Browser,
+    served: &Served,
+    at: (f64, f64),
+    before: &Value,
+) -> (f64, u32) {
+    const CLICKS: u32 = 3;
+    let fps = frame_rate(browser);
+    for clicks in 1..=CLICKS {
+        browser.click(at.0, at.1);
+        let start = Instant::now();
+        loop {
+            if served.api_blocking("GET", "/api/state", None).1["bap"] != *before {
+                return (fps, clicks);
+            }
+            let p = probe(browser);
+            let pending = p
+                .as_ref()
+                .and_then(|p| p["values"]["bap_pending"].as_str())
+                .is_some_and(|s| !s.is_empty());
+            let shown = p.as_ref().map(|p| p["values"]["bap"].clone());
+            let lost = !pending && shown == Some(Value::from(before.to_string()));
+            if lost && start.elapsed() > Duration::from_secs(5) {
+                break;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(20),
+                "GET /api/state still shows bap = {before} 20 s after click {clicks} at {at:?} \
+                 ({fps:.1} frames/s); the page: {p:?}"
+            );
+            std::thread::sleep(Duration::from_millis(200));
+        }
+    }
+    panic!(
+        "{CLICKS} clicks at {at:?} never reached the server ({fps:.1} frames/s): bap = {before}; \
+         the page: {:?}",
+        probe(browser)
+    );
+}
+
 #[test]
 fn the_page_is_served_with_its_bundle() {
     let served = Served::start();
@@ -121,16 +199,12 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
         .iter()
         .filter_map(Value::as_f64)
         .collect();
-    browser.click(r[0] + r[2] / 2.0, r[1] + r[3] / 2.0);
-    let start = Instant::now();
-    while served.api_blocking("GET", "/api/state", None).1["bap"] == bap_before {
-        assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "GET /api/state still shows bap = {bap_before} 20 s after the click at {r:?}; the page: {:?}",
-            probe(&mut browser)
-        );
-        std::thread::sleep(Duration::from_millis(200));
-    }
+    let (x, y) = (r[0] + r[2] / 2.0, r[1] + r[3] / 2.0);
+    // A click the page never saw (frames starved by a busy machine) is
+    // tried again, but only when the page shows the old value and has no
+    // request in flight, so a slow answer is never toggled back.
+    let (fps, clicks) = click_until_server_changes(&mut browser, &served, (x, y), &bap_before);
+    eprintln!("the BAP box toggled after {clicks} click(s); the page drew {fps:.1} frames/s");
     let expected = (!bap_before.as_bool().expect("bool")).to_string();
     wait_for(
         "the page to show the new value",
@@ -142,20 +216,17 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
     // and reconnects on its own.
     let addr = served.addr.clone();
     drop(served);
-    let link =
-        |b: &mut Browser| probe(b).and_then(|p| p["values"]["link"].as_str().map(str::to_owned));
-    wait_for(
+    wait_for_link(
+        &mut browser,
         "the page to report the lost server",
         Duration::from_secs(15),
-        || {
-            link(&mut browser)
-                .is_some_and(|l| l.starts_with("disconnected") || l.starts_with("reconnecting"))
-        },
+        |l| l.starts_with("disconnected") || l.starts_with("reconnecting"),
     );
     let _again = Served::start_on(&addr);
-    wait_for(
+    wait_for_link(
+        &mut browser,
         "the page to reconnect on its own",
         Duration::from_secs(30),
-        || link(&mut browser).is_some_and(|l| l == "connected"),
+        |l| l == "connected",
     );
 }

@@ -103,16 +103,21 @@ impl Browser {
         r["result"]["value"].clone()
     }
 
-    /// A left click at CSS pixel (x, y).
-    /// Like a person: move, press, release, with a pause between so the
-    /// app sees each in its own frame even when the machine is busy.
+    /// A left click at CSS pixel (x, y): the pointer moves there, rests a
+    /// moment, then presses and releases at once.
+    ///
+    /// egui times a click by its frames: a release more than 0.8 s of frame
+    /// time after its press is a drag, not a click. On a busy CI machine
+    /// SwiftShader frames can come that far apart, so a pause between press
+    /// and release (as a person makes) could straddle two slow frames and
+    /// lose the click. Back to back, both land in one frame, or two adjacent.
     pub fn click(&mut self, x: f64, y: f64) {
         self.call(
             "Input.dispatchMouseEvent",
             json!({"type": "mouseMoved", "x": x, "y": y}),
         );
+        std::thread::sleep(Duration::from_millis(100));
         for kind in ["mousePressed", "mouseReleased"] {
-            std::thread::sleep(Duration::from_millis(100));
             self.call(
                 "Input.dispatchMouseEvent",
                 json!({"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1}),

@@ -63,6 +63,11 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
         .on_hover_text("Barrier artificial potential: turn the robot before the object tears off");
     s.probe.rect("bap", r.rect);
     s.probe.value("bap", s.params.bap.to_string());
+    // Sent and not yet answered: a test must not click again while it is.
+    s.probe.value(
+        "bap_pending",
+        s.pending_bap.map(|b| b.to_string()).unwrap_or_default(),
+    );
     if r.changed() {
         s.pending_bap = Some(on);
         s.outbox.push(Request::PatchParams(ParamsPatch {
