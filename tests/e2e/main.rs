@@ -1,12 +1,12 @@
 //! End-to-end tests of the `tandem` binary: one test binary made of modules
-//! (one link step), each running the real executable.
+//! (one link step), each running the real executable. The dashboard's
+//! tests that drive Chromium and Xvfb are a binary of their own, `e2e_ui`.
 
-mod browser;
 mod calibrate;
-mod cdp;
 mod hardware;
-mod native_ui;
 mod replay;
 mod server;
 mod sim;
+// Shared with `e2e_ui`, which uses parts this binary does not.
+#[allow(dead_code)]
 mod support;

@@ -2,7 +2,6 @@
 //! binary, and reading log CSVs by column name; a running server, HTTP and
 //! telemetry in the submodules.
 
-pub mod external;
 pub mod http;
 pub mod served;
 pub mod ws;

@@ -10,7 +10,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::cdp::{decode_png, distinct_colours};
-use crate::support::external::{required, screenshot_dir};
+use crate::external::{required, screenshot_dir};
 use crate::support::served::{Served, TOKEN};
 use crate::support::tandem;
 

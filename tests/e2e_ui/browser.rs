@@ -15,8 +15,8 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 use crate::cdp::{Browser, changed_fraction, decode_png, distinct_colours, find_chromium};
+use crate::external::{required, screenshot_dir};
 use crate::support::Scratch;
-use crate::support::external::{required, screenshot_dir};
 use crate::support::http::request;
 use crate::support::served::Served;
 
