@@ -176,18 +176,25 @@ async fn estop_leaves_zero_velocity_high_cmds_as_the_last_packets() {
     let mut ws = rig.telemetry().await;
     start_running(&rig.served).await;
     let _ = records_until(&mut ws, Duration::from_secs(5), walking).await;
-    let before = rig.robot.commands().len();
     let (status, body) = rig
         .served
         .api_text("POST", "/api/control/estop", None)
         .await;
     assert_eq!(status, 200, "{body}");
+    // What the server had sent by the reply, by its own count: the robot
+    // peer's count would lag on a busy machine, and packets still in its
+    // socket would look as if they came after the reply.
+    let (_, state) = rig.served.api("GET", "/api/state", None).await;
+    let sent = state["hardware"]["robot"]["sent"].as_u64().expect("sent");
+    let sent = usize::try_from(sent).expect("fits");
     std::thread::sleep(Duration::from_millis(200));
     let cmds = rig.robot.commands();
     let last_moving = cmds.iter().rposition(moving).expect("it walked");
+    // Packets arrive in order (loopback); a lost one only moves later ones
+    // to lower indices, so this holds whatever the peer missed.
     assert!(
-        last_moving <= before + 3,
-        "moving commands after the e-stop reply"
+        last_moving < sent,
+        "a moving command (packet {last_moving}) after the e-stop reply ({sent} sent by then)"
     );
     assert!(cmds.len() - last_moving > 50, "zero commands keep coming");
     let (_, state) = rig.served.api("GET", "/api/state", None).await;

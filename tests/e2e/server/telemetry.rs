@@ -43,6 +43,9 @@ async fn telemetry_delivers_every_tick_on_the_2ms_grid() {
     assert_eq!(hello["schema_version"], 1);
     assert_eq!(hello["backend"], "sim");
     assert_eq!(hello["params"]["f_min"], -48.0);
+    let overruns =
+        || async { served.api("GET", "/api/state", None).await.1["loop"]["overruns"].as_u64() };
+    let overruns_before = overruns().await.expect("loop.overruns");
     let start = Instant::now();
     let mut ts = Vec::new();
     while start.elapsed() < Duration::from_secs(3) {
@@ -79,9 +82,16 @@ async fn telemetry_delivers_every_tick_on_the_2ms_grid() {
     }
     let span = ts.last().expect("records") - ts[0];
     assert!(span > 2.8, "records cover the 3 s: {span}");
-    let expected = (span / DT).round() + 1.0;
+    // Every tick the loop ran is delivered. A period the loop skipped (a
+    // stalled VM) is no tick: the server counts it, and it is not a loss.
+    let skipped = overruns().await.expect("loop.overruns") - overruns_before;
+    let expected = (span / DT).round() + 1.0 - skipped as f64;
     let ratio = ts.len() as f64 / expected;
-    assert!(ratio >= 0.98, "delivered {} of {expected} ticks", ts.len());
+    assert!(
+        ratio >= 0.98,
+        "delivered {} of {expected} ticks ({skipped} periods skipped)",
+        ts.len()
+    );
     let mut exact = 0;
     for w in ts.windows(2) {
         let gap = (w[1] - w[0]) / DT;
