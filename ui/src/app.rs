@@ -89,12 +89,14 @@ impl App {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         crate::panels::dashboard_ui(ui, &mut self.state);
         self.flush();
-        // Lets a browser test see that frames are drawn, and how often.
-        self.state
-            .probe
-            .value("frame", ui.ctx().cumulative_frame_nr().to_string());
         #[cfg(target_arch = "wasm32")]
-        crate::web::publish_probe(&self.state.probe);
+        {
+            // Lets a browser test see that frames are drawn, and how often.
+            self.state
+                .probe
+                .value("frame", ui.ctx().cumulative_frame_nr().to_string());
+            crate::web::publish_probe(&self.state.probe);
+        }
     }
 
     fn flush(&mut self) {
@@ -189,16 +191,17 @@ impl App {
                 (Request::SimHand(_) | Request::Scenario(_), Err(e)) => {
                     s.last_error = Some(format!("sim: {e}"));
                 }
-                (Request::GetState, Err(e)) if e.status.is_none() => {
-                    self.unanswered_polls += 1;
-                    if self.unanswered_polls >= UNANSWERED_POLLS && s.link.is_connected() {
-                        self.unanswered_polls = 0;
-                        self.feed
-                            .reconnect(&format!("the server stopped answering ({})", e.message));
+                (request @ (Request::GetState | Request::GetParams), Err(e)) => {
+                    if matches!(request, Request::GetState) && e.status.is_none() {
+                        self.unanswered_polls += 1;
+                        if self.unanswered_polls >= UNANSWERED_POLLS && s.link.is_connected() {
+                            self.unanswered_polls = 0;
+                            self.feed.reconnect(&format!(
+                                "the server stopped answering ({})",
+                                e.message
+                            ));
+                        }
                     }
-                    s.server.control = Some(format!("unknown (state: {})", e.message));
-                }
-                (Request::GetState | Request::GetParams, Err(e)) => {
                     let why = e.status.map_or(e.message, |c| format!("HTTP {c}"));
                     s.server.control = Some(format!("unknown (state: {why})"));
                 }
