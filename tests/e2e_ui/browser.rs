@@ -29,36 +29,35 @@ fn probe(browser: &mut Browser) -> Option<Value> {
     serde_json::from_str(text.as_str()?).ok()
 }
 
-fn wait_for(what: &str, within: Duration, mut ok: impl FnMut() -> bool) {
+/// Polls the page's probe until `ok` holds for it. The failure names every
+/// link status the page showed meanwhile, and its last values.
+fn wait_for(browser: &mut Browser, what: &str, within: Duration, ok: impl Fn(&Value) -> bool) {
     let start = Instant::now();
-    while !ok() {
-        assert!(start.elapsed() < within, "{what}: not within {within:?}");
-        std::thread::sleep(Duration::from_millis(200));
-    }
-}
-
-/// Waits until the page's link status satisfies `ok`; the failure names
-/// every status the page showed meanwhile.
-fn wait_for_link(browser: &mut Browser, what: &str, within: Duration, ok: impl Fn(&str) -> bool) {
-    let start = Instant::now();
-    let mut seen: Vec<String> = Vec::new();
+    let mut links: Vec<String> = Vec::new();
     loop {
-        let link = probe(browser).and_then(|p| p["values"]["link"].as_str().map(str::to_owned));
-        if let Some(l) = link {
-            if ok(&l) {
+        let p = probe(browser);
+        if let Some(p) = &p {
+            if ok(p) {
                 return;
             }
-            if seen.last() != Some(&l) {
-                seen.push(l);
+            if let Some(l) = p["values"]["link"].as_str()
+                && links.last().map(String::as_str) != Some(l)
+            {
+                links.push(l.to_owned());
             }
         }
         assert!(
             start.elapsed() < within,
-            "{what}: not within {within:?}; the page showed {seen:?}; now {:?}",
-            probe(browser).map(|p| p["values"].clone())
+            "{what}: not within {within:?}; the page showed links {links:?}; now {:?}",
+            p.map(|p| p["values"].clone())
         );
         std::thread::sleep(Duration::from_millis(200));
     }
+}
+
+/// The page's link status, if it published one.
+fn link(p: &Value) -> &str {
+    p["values"]["link"].as_str().unwrap_or_default()
 }
 
 fn frame(browser: &mut Browser) -> Option<u64> {
@@ -159,16 +158,15 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
     // The app is up when it has published where the BAP box is and
     // telemetry has arrived.
     wait_for(
+        &mut browser,
         "the dashboard to start and receive telemetry",
         Duration::from_secs(90),
-        || {
-            probe(&mut browser).is_some_and(|p| {
-                p["rects"]["bap"].is_array()
-                    && p["values"]["ticks"]
-                        .as_str()
-                        .and_then(|t| t.parse::<u64>().ok())
-                        .is_some_and(|t| t > 100)
-            })
+        |p| {
+            p["rects"]["bap"].is_array()
+                && p["values"]["ticks"]
+                    .as_str()
+                    .and_then(|t| t.parse::<u64>().ok())
+                    .is_some_and(|t| t > 100)
         },
     );
     let shots = screenshot_dir();
@@ -207,26 +205,27 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
     eprintln!("the BAP box toggled after {clicks} click(s); the page drew {fps:.1} frames/s");
     let expected = (!bap_before.as_bool().expect("bool")).to_string();
     wait_for(
+        &mut browser,
         "the page to show the new value",
         Duration::from_secs(10),
-        || probe(&mut browser).is_some_and(|p| p["values"]["bap"] == expected.as_str()),
+        |p| p["values"]["bap"] == expected.as_str(),
     );
 
     // The server restarts on the same address: the page notices, says so,
     // and reconnects on its own.
     let addr = served.addr.clone();
     drop(served);
-    wait_for_link(
+    wait_for(
         &mut browser,
         "the page to report the lost server",
         Duration::from_secs(15),
-        |l| l.starts_with("disconnected") || l.starts_with("reconnecting"),
+        |p| link(p).starts_with("disconnected") || link(p).starts_with("reconnecting"),
     );
     let _again = Served::start_on(&addr);
-    wait_for_link(
+    wait_for(
         &mut browser,
         "the page to reconnect on its own",
         Duration::from_secs(30),
-        |l| l == "connected",
+        |p| link(p) == "connected",
     );
 }
