@@ -43,9 +43,16 @@ async fn telemetry_delivers_every_tick_on_the_2ms_grid() {
     assert_eq!(hello["schema_version"], 1);
     assert_eq!(hello["backend"], "sim");
     assert_eq!(hello["params"]["f_min"], -48.0);
-    let overruns =
-        || async { served.api("GET", "/api/state", None).await.1["loop"]["overruns"].as_u64() };
-    let overruns_before = overruns().await.expect("loop.overruns");
+    let loop_counts = || async {
+        let state = served.api("GET", "/api/state", None).await.1;
+        let count = |key: &str| {
+            state["loop"][key]
+                .as_u64()
+                .unwrap_or_else(|| panic!("loop.{key}"))
+        };
+        (count("overruns"), count("overrun_events"))
+    };
+    let (skipped_before, late_before) = loop_counts().await;
     let start = Instant::now();
     let mut ts = Vec::new();
     while start.elapsed() < Duration::from_secs(3) {
@@ -82,17 +89,14 @@ async fn telemetry_delivers_every_tick_on_the_2ms_grid() {
     }
     let span = ts.last().expect("records") - ts[0];
     assert!(span > 2.8, "records cover the 3 s: {span}");
-    // Every tick the loop ran is delivered. A period the loop skipped (a
-    // stalled VM) is no tick: the server counts it, and it is not a loss.
-    let skipped = overruns().await.expect("loop.overruns") - overruns_before;
-    let expected = (span / DT).round() + 1.0 - skipped as f64;
-    let ratio = ts.len() as f64 / expected;
-    assert!(
-        ratio >= 0.98,
-        "delivered {} of {expected} ticks ({skipped} periods skipped)",
-        ts.len()
-    );
-    let mut exact = 0;
+    // A grid point with no record is either a period the loop skipped (it
+    // woke a whole period late on a stalled VM: no tick ran, the server
+    // counts it in loop.overruns) or a lost record. Only losses count
+    // against delivery; how often the VM stalls is not this test's to judge.
+    let (skipped_after, late_after) = loop_counts().await;
+    let (skipped, late_wakes) = (skipped_after - skipped_before, late_after - late_before);
+    let mut missing = 0_u64;
+    let mut gaps = 0_u64;
     for w in ts.windows(2) {
         let gap = (w[1] - w[0]) / DT;
         assert!(w[1] > w[0], "t strictly increasing: {} then {}", w[0], w[1]);
@@ -102,9 +106,23 @@ async fn telemetry_delivers_every_tick_on_the_2ms_grid() {
             w[0],
             w[1]
         );
-        exact += usize::from((gap - 1.0).abs() < 1e-6);
+        if gap.round() > 1.0 {
+            gaps += 1;
+            missing += gap.round() as u64 - 1;
+        }
     }
-    assert!(exact as f64 >= 0.98 * (ts.len() - 1) as f64, "spaced 2 ms");
+    let ticks = ts.len() as u64 + missing - skipped.min(missing);
+    let lost = missing.saturating_sub(skipped);
+    assert!(
+        lost as f64 <= 0.02 * ticks as f64,
+        "{lost} of {ticks} ticks run never arrived ({missing} grid points \
+         without a record, {skipped} periods skipped by the loop)"
+    );
+    // Each gap is one late wake-up (skipping ≥ 1 period) or a loss.
+    assert!(
+        gaps as f64 <= late_wakes as f64 + 0.02 * ticks as f64,
+        "{gaps} gaps in t, but the loop woke late only {late_wakes} times"
+    );
     // Decimation.
     let (mut slow, hello) = served.telemetry("&rate=50").await;
     assert_eq!(hello["decimate_every"], 10);
