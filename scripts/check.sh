@@ -4,7 +4,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-step() { printf '\n==> %s\n' "$*"; }
+# Each step prints the minutes since the start, so CI's log shows where a
+# slow run spent its time.
+started=$SECONDS
+step() { printf '\n==> [%dm%02ds] %s\n' $(((SECONDS - started) / 60)) $(((SECONDS - started) % 60)) "$*"; }
 
 step "prerequisites"
 scripts/prerequisites.sh
@@ -35,3 +38,5 @@ cargo clippy -p tandem-ui --lib --target wasm32-unknown-unknown --locked -- -D w
 
 step "cargo test --workspace"
 cargo test --workspace --locked
+
+step "done"
