@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Everything CI runs, in order: prerequisites (idempotent), formatting, lints,
-# the purity of tandem-core, and the whole test suite. README's test command.
+# Everything CI runs, in order: prerequisites (idempotent), formatting, the
+# purity of tandem-core, lints, and the whole test suite. README's test command.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,8 +20,16 @@ cargo fetch --locked
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
-step "cargo clippy --workspace --all-targets -D warnings"
-cargo clippy --workspace --all-targets --locked -- -D warnings
+# Clippy as the compiler of the workspace's crates (scripts/clippy-rustc):
+# the one build of every target lints it with -D warnings, as `cargo clippy
+# --workspace --all-targets -- -D warnings` would, and leaves the test
+# binaries built. web/build.rs's nested wasm32 build of tandem-ui (and so of
+# tandem-core, which it links) runs under the same wrapper
+# (TANDEM_WEB_CLIPPY), so the wasm-only code (ui/src/api/web*.rs) is linted
+# and tandem-core is proven to build for wasm32.
+RUSTC_WORKSPACE_WRAPPER="$PWD/scripts/clippy-rustc"
+TANDEM_WEB_CLIPPY="$RUSTC_WORKSPACE_WRAPPER"
+export RUSTC_WORKSPACE_WRAPPER TANDEM_WEB_CLIPPY
 
 step "tandem-core stays pure (no tokio, axum, egui or serial crates)"
 if cargo tree -p tandem-core --edges normal --prefix none --locked \
@@ -30,11 +38,8 @@ if cargo tree -p tandem-core --edges normal --prefix none --locked \
   exit 1
 fi
 
-step "tandem-core builds for wasm32 (the dashboard reuses its types)"
-cargo check -p tandem-core --target wasm32-unknown-unknown --locked
-
-step "the dashboard's wasm code is clippy-clean (web.rs, web_* only build there)"
-cargo clippy -p tandem-ui --lib --target wasm32-unknown-unknown --locked -- -D warnings
+step "build every target, native and wasm32, linted by clippy -D warnings"
+cargo test --workspace --all-targets --locked --no-run
 
 step "cargo test --workspace"
 cargo test --workspace --locked

@@ -12,6 +12,9 @@
 //!
 //! `TANDEM_WEB_BUNDLE=skip` builds a placeholder page instead (for quick
 //! native-only checks); anything else builds the real bundle.
+//! `TANDEM_WEB_CLIPPY=<wrapper>` builds the workspace's crates of the nested
+//! build with that compiler wrapper (scripts/check.sh: clippy-driver with
+//! warnings denied), which lints the code that only exists on wasm32.
 
 use std::env;
 use std::fs;
@@ -47,6 +50,7 @@ fn run() -> Result<()> {
         println!("cargo:rerun-if-changed={}", root.join(watched).display());
     }
     println!("cargo:rerun-if-env-changed=TANDEM_WEB_BUNDLE");
+    println!("cargo:rerun-if-env-changed=TANDEM_WEB_CLIPPY");
 
     let bundle = out.join("bundle");
     if bundle.exists() {
@@ -135,13 +139,23 @@ fn build_wasm(root: &Path, out: &Path) -> Result<PathBuf> {
     ] {
         cmd.env_remove(var);
     }
+    // scripts/check.sh lints the wasm-only code here: its compiler wrapper
+    // (clippy-driver, warnings denied) builds the workspace's crates.
+    if let Some(wrapper) = env::var_os("TANDEM_WEB_CLIPPY") {
+        cmd.env("RUSTC_WORKSPACE_WRAPPER", wrapper);
+    }
     cmd.env("CARGO_TERM_PROGRESS_WHEN", "never");
     let status = cmd
         .status()
         .map_err(|e| format!("cannot run cargo for the wasm build: {e}"))?;
     if !status.success() {
+        let lint = if env::var_os("TANDEM_WEB_CLIPPY").is_some() {
+            " or clippy refused it (TANDEM_WEB_CLIPPY: its messages are above)"
+        } else {
+            ""
+        };
         return Err(format!(
-            "the wasm build of tandem-ui failed ({status}); is the target installed? \
+            "the wasm build of tandem-ui failed ({status}){lint}; is the target installed? \
              `rustup target add {WASM_TARGET}` (rust-toolchain.toml names it)"
         )
         .into());
