@@ -47,6 +47,18 @@ fn skipped_between(records: &[Value], from_seq: f64, to_seq: f64) -> f64 {
     (to_seq - from_seq + 1.0 - present).max(0.0)
 }
 
+/// HighCmds the server has sent, by its own count (`hardware.robot.sent`).
+/// A stop is judged against this, not against the robot peer's count: on a
+/// busy machine the peer lags, and packets still in its socket would look as
+/// if they came after the stop. Packets arrive in order (loopback), and a
+/// lost one only moves later ones to lower indices, so "no moving command at
+/// or after index `sent`" holds whatever the peer missed.
+async fn robot_sent(rig: &Rig) -> usize {
+    let (_, state) = rig.served.api("GET", "/api/state", None).await;
+    let sent = state["hardware"]["robot"]["sent"].as_u64().expect("sent");
+    usize::try_from(sent).expect("fits")
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_stalled_sensor_zeroes_the_command_within_3_ticks_of_300_ms() {
     let rig = pulling_rig();
@@ -80,10 +92,15 @@ async fn a_stalled_sensor_zeroes_the_command_within_3_ticks_of_300_ms() {
     );
     assert!(late > -DT, "stopped before the limit: {late}");
     // On the wire: nothing but zero from then on.
-    std::thread::sleep(Duration::from_millis(100));
+    let sent = robot_sent(&rig).await;
+    std::thread::sleep(Duration::from_millis(200));
     let cmds = rig.robot.commands();
-    let tail = &cmds[cmds.len() - 40..];
-    assert!(tail.iter().all(|c| !moving(c)), "robot still told to move");
+    let last_moving = cmds.iter().rposition(moving).expect("it walked");
+    assert!(
+        last_moving < sent,
+        "a moving command (packet {last_moving}) after the stop ({sent} sent by then)"
+    );
+    assert!(cmds.len() - last_moving > 20, "zero commands keep coming");
     // Not latched: samples come back, start works again.
     rig.cup.apply(&CupCommand::Stall(false));
     start_running(&rig.served).await;
@@ -181,17 +198,10 @@ async fn estop_leaves_zero_velocity_high_cmds_as_the_last_packets() {
         .api_text("POST", "/api/control/estop", None)
         .await;
     assert_eq!(status, 200, "{body}");
-    // What the server had sent by the reply, by its own count: the robot
-    // peer's count would lag on a busy machine, and packets still in its
-    // socket would look as if they came after the reply.
-    let (_, state) = rig.served.api("GET", "/api/state", None).await;
-    let sent = state["hardware"]["robot"]["sent"].as_u64().expect("sent");
-    let sent = usize::try_from(sent).expect("fits");
+    let sent = robot_sent(&rig).await;
     std::thread::sleep(Duration::from_millis(200));
     let cmds = rig.robot.commands();
     let last_moving = cmds.iter().rposition(moving).expect("it walked");
-    // Packets arrive in order (loopback); a lost one only moves later ones
-    // to lower indices, so this holds whatever the peer missed.
     assert!(
         last_moving < sent,
         "a moving command (packet {last_moving}) after the e-stop reply ({sent} sent by then)"
