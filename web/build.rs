@@ -141,7 +141,8 @@ fn build_wasm(root: &Path, out: &Path) -> Result<PathBuf> {
     }
     // scripts/check.sh lints the wasm-only code here: its compiler wrapper
     // (clippy-driver, warnings denied) builds the workspace's crates.
-    if let Some(wrapper) = env::var_os("TANDEM_WEB_CLIPPY") {
+    let lint = env::var_os("TANDEM_WEB_CLIPPY");
+    if let Some(wrapper) = &lint {
         cmd.env("RUSTC_WORKSPACE_WRAPPER", wrapper);
     }
     cmd.env("CARGO_TERM_PROGRESS_WHEN", "never");
@@ -149,13 +150,13 @@ fn build_wasm(root: &Path, out: &Path) -> Result<PathBuf> {
         .status()
         .map_err(|e| format!("cannot run cargo for the wasm build: {e}"))?;
     if !status.success() {
-        let lint = if env::var_os("TANDEM_WEB_CLIPPY").is_some() {
+        let refused = if lint.is_some() {
             " or clippy refused it (TANDEM_WEB_CLIPPY: its messages are above)"
         } else {
             ""
         };
         return Err(format!(
-            "the wasm build of tandem-ui failed ({status}){lint}; is the target installed? \
+            "the wasm build of tandem-ui failed ({status}){refused}; is the target installed? \
              `rustup target add {WASM_TARGET}` (rust-toolchain.toml names it)"
         )
         .into());

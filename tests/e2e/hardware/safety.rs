@@ -59,6 +59,22 @@ async fn robot_sent(rig: &Rig) -> usize {
     usize::try_from(sent).expect("fits")
 }
 
+/// No packet the robot peer got at or after index `sent` (see
+/// [`robot_sent`]) moves it, and more than `zeros` zero packets followed
+/// the last moving one.
+fn assert_only_zero_from(rig: &Rig, sent: usize, what: &str, zeros: usize) {
+    let cmds = rig.robot.commands();
+    let last_moving = cmds.iter().rposition(moving).expect("it walked");
+    assert!(
+        last_moving < sent,
+        "a moving command (packet {last_moving}) after {what} ({sent} sent by then)"
+    );
+    assert!(
+        cmds.len() - last_moving > zeros,
+        "zero commands keep coming"
+    );
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_stalled_sensor_zeroes_the_command_within_3_ticks_of_300_ms() {
     let rig = pulling_rig();
@@ -94,13 +110,7 @@ async fn a_stalled_sensor_zeroes_the_command_within_3_ticks_of_300_ms() {
     // On the wire: nothing but zero from then on.
     let sent = robot_sent(&rig).await;
     std::thread::sleep(Duration::from_millis(200));
-    let cmds = rig.robot.commands();
-    let last_moving = cmds.iter().rposition(moving).expect("it walked");
-    assert!(
-        last_moving < sent,
-        "a moving command (packet {last_moving}) after the stop ({sent} sent by then)"
-    );
-    assert!(cmds.len() - last_moving > 20, "zero commands keep coming");
+    assert_only_zero_from(&rig, sent, "the stop", 20);
     // Not latched: samples come back, start works again.
     rig.cup.apply(&CupCommand::Stall(false));
     start_running(&rig.served).await;
@@ -200,13 +210,7 @@ async fn estop_leaves_zero_velocity_high_cmds_as_the_last_packets() {
     assert_eq!(status, 200, "{body}");
     let sent = robot_sent(&rig).await;
     std::thread::sleep(Duration::from_millis(200));
-    let cmds = rig.robot.commands();
-    let last_moving = cmds.iter().rposition(moving).expect("it walked");
-    assert!(
-        last_moving < sent,
-        "a moving command (packet {last_moving}) after the e-stop reply ({sent} sent by then)"
-    );
-    assert!(cmds.len() - last_moving > 50, "zero commands keep coming");
+    assert_only_zero_from(&rig, sent, "the e-stop reply", 50);
     let (_, state) = rig.served.api("GET", "/api/state", None).await;
     assert_eq!(state["control"], "estopped");
 }

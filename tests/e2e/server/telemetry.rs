@@ -18,6 +18,12 @@ struct PatchTiming {
     answered_in: Duration,
 }
 
+impl PatchTiming {
+    fn within_bound(&self) -> bool {
+        self.delay_s <= PATCH_VISIBLE_S + 1e-9
+    }
+}
+
 /// Sends the PATCH when the client has just seen grid time T and times it.
 async fn patch_delay(
     served: &Served,
@@ -67,11 +73,7 @@ async fn best_patch_delay(
     (undo, undone): (Value, impl Fn(&Value) -> bool),
 ) -> Vec<PatchTiming> {
     let mut tries = vec![patch_delay(served, ws, &patch, &shows).await];
-    while tries.len() < 3
-        && tries
-            .last()
-            .is_some_and(|t| t.delay_s > PATCH_VISIBLE_S + 1e-9)
-    {
+    while tries.len() < 3 && tries.last().is_some_and(|t| !t.within_bound()) {
         let _ = patch_delay(served, ws, &undo, &undone).await;
         tries.push(patch_delay(served, ws, &patch, &shows).await);
     }
@@ -153,8 +155,8 @@ async fn telemetry_delivers_every_tick_on_the_2ms_grid() {
             missing += gap.round() as u64 - 1;
         }
     }
-    let ticks = ts.len() as u64 + missing - skipped.min(missing);
     let lost = missing.saturating_sub(skipped);
+    let ticks = ts.len() as u64 + lost;
     assert!(
         lost as f64 <= 0.02 * ticks as f64,
         "{lost} of {ticks} ticks run never arrived ({missing} grid points \
@@ -203,7 +205,7 @@ async fn patch_of_bap_or_damping_mode_is_in_telemetry_within_20ms() {
             })
             .collect();
         assert!(
-            tries.iter().any(|t| t.delay_s <= PATCH_VISIBLE_S + 1e-9),
+            tries.iter().any(PatchTiming::within_bound),
             "{what}: never visible within 20 ms of the tick seen before the PATCH: {}",
             seen.join(", ")
         );
