@@ -5,6 +5,7 @@
 mod calibrate;
 mod hardware;
 mod replay;
+mod safety;
 mod server;
 mod sim;
 // Shared with `e2e_ui`, which uses parts this binary does not.

@@ -1,0 +1,4 @@
+//! Regression tests (issue 11): params.
+
+#[allow(unused_imports)]
+use crate::support;
