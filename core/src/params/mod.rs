@@ -7,7 +7,15 @@ mod numeric;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-pub use numeric::{NUMERIC_PARAMS, NumericParam, Sign};
+pub use numeric::{FINITE_RULE, NUMERIC_PARAMS, NumericParam, Sign};
+
+/// The longest coast time M/(ζ_low·D) (s) allowed on any axis: with the
+/// paper's values it is 6.5 s (x, y) and 3 s (yaw); beyond a minute the
+/// robot walks on by itself long after the person let go.
+pub const MAX_COAST_TIME_S: f64 = 60.0;
+
+const COAST_RULE_XY: &str = "with zeta_low and damping_xy, the coast time mass_xy/(zeta_low·damping_xy) must be at most 60 s (how long the robot keeps walking once the person lets go)";
+const COAST_RULE_THETA: &str = "with zeta_low and damping_theta, the coast time inertia_theta/(zeta_low·damping_theta) must be at most 60 s (how long the robot keeps turning once the person lets go)";
 
 /// How the damping factor ζ is chosen each tick (DESIGN §3 step 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -152,25 +160,40 @@ pub const PARAM_NAMES: [&str; 18] = [
 ];
 
 impl Params {
-    /// Checks every rule of DESIGN §6: each numeric parameter's sign rule
-    /// ([`NUMERIC_PARAMS`]: all finite and > 0 but `f_min`, finite and < 0),
-    /// then 0 < zeta_low ≤ zeta_high. Returns the first violation.
+    /// Checks every rule of DESIGN §6 and §8: each numeric parameter's own
+    /// rules in table order ([`NUMERIC_PARAMS`]: finite, its sign, then its
+    /// envelope), then the combined rules: zeta_low ≤ zeta_high, and on each
+    /// axis a coast time M/(ζ_low·D) of at most [`MAX_COAST_TIME_S`].
+    /// Returns the first violation.
     ///
     /// # Errors
     /// The first field that breaks its rule.
     pub fn validate(&self) -> Result<(), ParamError> {
         for f in NUMERIC_PARAMS {
-            if !f.sign.holds(f.get(self)) {
-                return Err(ParamError {
-                    field: f.name,
-                    rule: f.sign.rule(),
-                });
-            }
+            f.check(f.get(self)).map_err(|rule| ParamError {
+                field: f.name,
+                rule,
+            })?;
         }
         if self.zeta_low > self.zeta_high {
             return Err(ParamError {
                 field: "zeta_low",
                 rule: "must be ≤ zeta_high",
+            });
+        }
+        // How long the admittance takes to lose 63 % of its speed once the
+        // person lets go, at the lowest damping: the low mode holds ζ_low
+        // for ever (the variable mode returns to ζ_high at zero power).
+        if self.mass_xy / (self.zeta_low * self.damping_xy) > MAX_COAST_TIME_S {
+            return Err(ParamError {
+                field: "mass_xy",
+                rule: COAST_RULE_XY,
+            });
+        }
+        if self.inertia_theta / (self.zeta_low * self.damping_theta) > MAX_COAST_TIME_S {
+            return Err(ParamError {
+                field: "inertia_theta",
+                rule: COAST_RULE_THETA,
             });
         }
         Ok(())
@@ -250,168 +273,159 @@ pub enum ParamsParseError {
 }
 
 /// A partial update: every field optional, unknown fields refused. Used by
-/// parameter files, `PATCH /api/params` and experiment runs.
+/// parameter files, `PATCH /api/params`, `tandem.toml`'s `[params]` and
+/// experiment runs.
+///
+/// A numeric field given as `null` is not "absent": it reads as NaN, so
+/// validation refuses it naming the field ([`FINITE_RULE`], a 422 from the
+/// server). A browser's `JSON.stringify(NaN)` is `null`, and serde_json
+/// writes a NaN as `null` too, so both directions agree. Only a key left
+/// out is `None`.
 #[allow(missing_docs)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParamsPatch {
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub mass_xy: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub inertia_theta: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub damping_xy: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub damping_theta: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub zeta_low: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub zeta_high: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub lambda: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub k1: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub k2: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub f0: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub beta: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub kappa: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub f_min: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub tau_v_max: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub v_max_xy: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub omega_max: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "bap_not_null",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub bap: Option<bool>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "damping_mode_not_null",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub damping_mode: Option<DampingMode>,
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn defaults_are_the_papers_and_valid() {
-        let p = Params::default();
-        assert_eq!(p.validate(), Ok(()));
-        assert_eq!(p.inertia(), [13.0, 13.0, 1.5]);
-        assert_eq!(p.damping(), [20.0, 20.0, 5.0]);
-        assert_eq!(p.velocity_limits(), [1.0, 1.0, 3.52]);
-    }
-
-    #[test]
-    fn each_numeric_field_rejects_a_wrong_sign_and_nan() {
-        for f in NUMERIC_PARAMS {
-            let bads: &[&str] = match f.sign {
-                Sign::Positive => &["0", "-1", "1e400"],
-                Sign::Negative => &["0", "5", "1e400"],
-            };
-            for bad in bads {
-                let json = format!("{{\"{}\": {bad}}}", f.name);
-                match Params::default().patched_from_json(&json) {
-                    Err(ParamsParseError::Invalid(e)) => {
-                        assert_eq!((e.field, e.rule), (f.name, f.sign.rule()), "{json}");
-                    }
-                    // 1e400 is not representable: serde refuses it as JSON.
-                    Err(ParamsParseError::Json(_)) if *bad == "1e400" => {}
-                    other => panic!("{json}: expected a rule violation, got {other:?}"),
-                }
-            }
-            let mut p = Params::default();
-            assert_eq!(
-                p.apply(&f.patch(f64::NAN)).map_err(|e| e.field),
-                Err(f.name)
-            );
-            assert_eq!(p, Params::default(), "a refused patch changes nothing");
-        }
-    }
-
-    #[test]
-    fn zeta_order_and_f_min_sign() {
-        let p = Params::default();
-        let e = p.patched_from_json(r#"{"zeta_low": 2.0}"#).unwrap_err();
-        assert!(matches!(
-            e,
-            ParamsParseError::Invalid(ParamError {
-                field: "zeta_low",
-                ..
-            })
-        ));
-        assert!(
-            p.patched_from_json(r#"{"zeta_low": 1.0}"#).is_ok(),
-            "equal is allowed"
-        );
-        for bad in ["0", "5"] {
-            let e = p
-                .patched_from_json(&format!("{{\"f_min\": {bad}}}"))
-                .unwrap_err();
-            assert!(matches!(
-                e,
-                ParamsParseError::Invalid(ParamError { field: "f_min", .. })
-            ));
-        }
-    }
-
-    #[test]
-    fn unknown_field_and_wrong_type_are_json_errors_naming_the_field() {
-        let p = Params::default();
-        let e = p.patched_from_json(r#"{"mass": 3}"#).unwrap_err();
-        assert!(matches!(e, ParamsParseError::Json(_)));
-        assert!(e.to_string().contains("mass"), "{e}");
-        let e = p.patched_from_json(r#"{"bap": "yes"}"#).unwrap_err();
-        assert!(matches!(e, ParamsParseError::Json(_)), "{e}");
-        let e = p
-            .patched_from_json(r#"{"damping_mode": "medium"}"#)
-            .unwrap_err();
-        assert!(e.to_string().contains("medium"), "{e}");
-        assert!(p.patched_from_json("not json").is_err());
-    }
-
-    #[test]
-    fn patch_lays_only_given_fields() {
-        let p = Params::default()
-            .patched_from_json(r#"{"k2": 3.5, "bap": false, "damping_mode": "high"}"#)
-            .expect("valid");
-        assert!((p.k2 - 3.5).abs() < f64::EPSILON);
-        assert!(!p.bap);
-        assert_eq!(p.damping_mode, DampingMode::High);
-        assert!((p.k1 - 10.0).abs() < f64::EPSILON);
-    }
-
-    #[test]
-    fn param_names_are_the_json_keys() {
-        let v = serde_json::to_value(Params::default()).expect("ser");
-        let mut keys: Vec<&str> = v
-            .as_object()
-            .expect("object")
-            .keys()
-            .map(String::as_str)
-            .collect();
-        let mut names = PARAM_NAMES.to_vec();
-        keys.sort_unstable();
-        names.sort_unstable();
-        assert_eq!(keys, names);
-    }
-
-    #[test]
-    fn damping_mode_names_roundtrip() {
-        for m in [DampingMode::Variable, DampingMode::Low, DampingMode::High] {
-            assert_eq!(m.as_str().parse::<DampingMode>(), Ok(m));
-            assert_eq!(
-                serde_json::to_string(&m).expect("ser"),
-                format!("\"{}\"", m.as_str())
-            );
-        }
-        assert_eq!(
-            "Variable".parse::<DampingMode>().map_err(|e| e.field),
-            Err("damping_mode")
-        );
-    }
+/// `deserialize_with` for the numeric fields of [`ParamsPatch`]: a number
+/// is `Some(number)` and `null` is `Some(NaN)` (refused by validation,
+/// naming the field); a missing key never gets here (`default`: `None`).
+fn null_is_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    Ok(Some(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN)))
 }
+
+/// `deserialize_with` for [`ParamsPatch::bap`]: `null` is an error naming
+/// the field (there is no invalid boolean for validation to refuse).
+fn bap_not_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<bool>, D::Error> {
+    Option::<bool>::deserialize(d)?.map(Some).ok_or_else(|| {
+        serde::de::Error::custom(
+            "`bap`: null is not a boolean (send true or false, or leave the key out)",
+        )
+    })
+}
+
+/// `deserialize_with` for [`ParamsPatch::damping_mode`]: `null` is an error
+/// naming the field.
+fn damping_mode_not_null<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<DampingMode>, D::Error> {
+    Option::<DampingMode>::deserialize(d)?.map(Some).ok_or_else(|| {
+        serde::de::Error::custom(
+            "`damping_mode`: null is not one of \"variable\", \"low\", \"high\" (leave the key out to keep it)",
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests;
+
+#[cfg(test)]
+mod envelope_tests;
