@@ -36,6 +36,7 @@ pub mod log_csv;
 pub mod loop_stats;
 pub mod mighty;
 pub mod params;
+pub mod plausibility;
 pub mod pressure_csv;
 pub mod recording;
 pub mod replay;

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::admittance::TickOutput;
+
 /// An abnormal condition seen in a tick.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -11,10 +13,18 @@ pub enum Fault {
     Overrun,
     /// f_m ≤ 0: the holding margin is gone but the object is still held.
     BarrierViolated,
-    /// The sensor sample held a non-finite value (the controller refused it).
+    /// The sensor sample was refused: the plausibility gate rejected it
+    /// (`tandem_core::plausibility`, DESIGN §8) or it held a non-finite
+    /// value (the controller refused it). The loop holds zero meanwhile.
     InputRejected,
     /// No new sensor sample for longer than the stale limit.
     SensorStale,
+    /// The plausibility gate rejected several samples in a row: as good as
+    /// no sensor at all.
+    SensorImplausible,
+    /// The controller produced a non-finite number (v, power, energy, pose
+    /// …): it is never sent or recorded; zero is.
+    NonFiniteOutput,
     /// The sensor link is down.
     SensorDown,
     /// The robot link is down (no state from the robot).
@@ -48,17 +58,60 @@ pub const fn fault_policy(fault: Fault) -> FaultAction {
         // Late ticks integrate the real dt (exact ZOH); the margin is the
         // barrier's own job.
         Fault::Overrun | Fault::BarrierViolated => FaultAction::Continue,
-        // One bad sample: the controller already zeroed its state.
+        // One bad sample: zero while it is the latest (the admittance state
+        // is zeroed); the next good sample goes on.
         Fault::InputRejected => FaultAction::Hold,
         // Without fresh forces the admittance law follows a force nobody
         // applies any more, and without the robot's state nobody knows
         // what it does: zero at once (issue 6: zero-velocity HighCmds
         // within 3 ticks of the 300 ms sensor limit; the robot's own
         // velocity loop, ~0.1 s, smooths the step).
-        Fault::SensorStale | Fault::SensorDown | Fault::RobotLinkDown => FaultAction::Halt,
+        // The same for a sensor whose samples keep failing the gate, and for
+        // a controller whose output is no number (DESIGN §8).
+        Fault::SensorStale
+        | Fault::SensorImplausible
+        | Fault::SensorDown
+        | Fault::RobotLinkDown
+        | Fault::NonFiniteOutput => FaultAction::Halt,
         // The person no longer leads anything.
         Fault::Detached => FaultAction::Latch,
     }
+}
+
+/// Replaces every non-finite number of a tick's output by zero, the
+/// command included, and says whether there was one (a
+/// [`Fault::NonFiniteOutput`]): no NaN is sent or recorded.
+pub(super) fn scrub_non_finite(tick: &mut TickOutput) -> bool {
+    let mut found = false;
+    let mut clean = |x: &mut f64| {
+        if !x.is_finite() {
+            *x = 0.0;
+            found = true;
+        }
+    };
+    let t = tick;
+    for x in t.v.iter_mut().chain(&mut t.u_h).chain(&mut t.u) {
+        clean(x);
+    }
+    for x in t.f.iter_mut().chain(&mut t.pose) {
+        clean(x);
+    }
+    for x in [
+        &mut t.power_w,
+        &mut t.zeta,
+        &mut t.f_m,
+        &mut t.w,
+        &mut t.dw_dfm,
+        &mut t.f_v,
+        &mut t.energy_j,
+        &mut t.dt_s,
+    ] {
+        clean(x);
+    }
+    if found {
+        t.v = [0.0; 3];
+    }
+    found
 }
 
 #[cfg(test)]
@@ -70,10 +123,55 @@ mod tests {
         assert_eq!(fault_policy(Fault::Overrun), FaultAction::Continue);
         assert_eq!(fault_policy(Fault::InputRejected), FaultAction::Hold);
         assert_eq!(fault_policy(Fault::SensorStale), FaultAction::Halt);
+        assert_eq!(fault_policy(Fault::SensorImplausible), FaultAction::Halt);
+        assert_eq!(fault_policy(Fault::NonFiniteOutput), FaultAction::Halt);
         assert_eq!(fault_policy(Fault::SensorDown), FaultAction::Halt);
         assert_eq!(fault_policy(Fault::RobotLinkDown), FaultAction::Halt);
         assert_eq!(fault_policy(Fault::Detached), FaultAction::Latch);
         assert!(FaultAction::Latch > FaultAction::Halt && FaultAction::Halt > FaultAction::Stop);
         assert!(FaultAction::Stop > FaultAction::Hold);
+    }
+
+    #[test]
+    fn scrubbing_zeroes_every_non_finite_number_and_the_command() {
+        let mut tick = TickOutput {
+            v: [0.3, 0.0, 0.1],
+            ..TickOutput::default()
+        };
+        assert!(!scrub_non_finite(&mut tick), "finite: untouched");
+        assert_eq!(tick.v, [0.3, 0.0, 0.1]);
+        let poisons: [fn(&mut TickOutput); 20] = [
+            |t| t.v[0] = f64::NAN,
+            |t| t.v[1] = f64::INFINITY,
+            |t| t.v[2] = f64::NAN,
+            |t| t.u_h[0] = f64::NAN,
+            |t| t.u_h[1] = f64::NEG_INFINITY,
+            |t| t.u_h[2] = f64::NAN,
+            |t| t.u[1] = f64::NAN,
+            |t| t.f[0] = f64::NAN,
+            |t| t.f[3] = f64::INFINITY,
+            |t| t.pose[0] = f64::NAN,
+            |t| t.pose[2] = f64::INFINITY,
+            |t| t.power_w = f64::INFINITY,
+            |t| t.zeta = f64::NAN,
+            |t| t.f_m = f64::NAN,
+            |t| t.w = f64::INFINITY,
+            |t| t.dw_dfm = f64::NAN,
+            |t| t.f_v = f64::NAN,
+            |t| t.energy_j = f64::INFINITY,
+            |t| t.dt_s = f64::NAN,
+            |t| t.pose[1] = f64::NAN,
+        ];
+        for (poison, set) in poisons.iter().enumerate() {
+            let mut tick = TickOutput {
+                v: [0.3, 0.0, 0.1],
+                ..TickOutput::default()
+            };
+            set(&mut tick);
+            assert!(scrub_non_finite(&mut tick), "slot {poison}");
+            assert_eq!(tick.v, [0.0; 3], "slot {poison}: the command is zero");
+            let json = serde_json::to_string(&tick).expect("ser");
+            assert!(!json.contains("null"), "slot {poison}: {json}");
+        }
     }
 }

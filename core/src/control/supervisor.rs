@@ -3,11 +3,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::fault::{Fault, FaultAction, fault_policy};
+use super::fault::{Fault, FaultAction, fault_policy, scrub_non_finite};
 use super::mode::{ControlMode, ControlRequest, TransitionRefused, transition};
 use super::stop_ramp::StopRamp;
 use crate::admittance::{Controller, ControllerInput, ControllerState, TickOutput};
 use crate::params::{ParamError, Params};
+use crate::plausibility::Verdict;
 use crate::{barrier, damping};
 
 /// Health of one link as the loop sees it.
@@ -91,6 +92,9 @@ pub struct SupervisorInput {
     pub sensor_link: LinkStatus,
     /// The robot link.
     pub robot_link: LinkStatus,
+    /// The plausibility gate's verdict on the held sample (DESIGN §8):
+    /// rejected holds zero, implausible halts.
+    pub sensor_verdict: Verdict,
 }
 
 /// Settings of the supervisor that are not controller parameters.
@@ -189,10 +193,20 @@ impl Supervisor {
     /// One tick. Running: the admittance law (DESIGN §3). Idle: the command
     /// ramps to zero. E-stopped or detached: zero. In every state the
     /// barrier and ζ are evaluated for telemetry, and E and the pose
-    /// integrate the command actually sent.
+    /// integrate the command actually sent. A rejected sample holds zero (the admittance state is zeroed, the
+    /// mode stays); a non-finite output is never sent: zero is, and the
+    /// loop halts ([`Fault::NonFiniteOutput`]).
     pub fn tick(&mut self, input: &SupervisorInput) -> SupervisorOutput {
-        let mut fault = self.react_to_faults(input);
+        let worst = self.react_to_faults(input);
+        let mut fault = worst.map(|(_, f)| f);
+        let hold = worst.is_some_and(|(a, _)| a == FaultAction::Hold);
         let mut tick = match self.mode {
+            ControlMode::Running if hold => {
+                self.controller.halt();
+                let mut held = self.coast(input, [0.0; 3]);
+                held.input_rejected = true;
+                held
+            }
             ControlMode::Running => self.controller.step(&ControllerInput {
                 u_h: input.u_h,
                 f: input.f,
@@ -213,6 +227,12 @@ impl Supervisor {
         }
         if fault.is_none() && tick.barrier_violated {
             fault = Some(Fault::BarrierViolated);
+        }
+        if scrub_non_finite(&mut tick) {
+            self.halt_non_finite();
+            if worst.is_none_or(|(a, _)| a < fault_policy(Fault::NonFiniteOutput)) {
+                fault = Some(Fault::NonFiniteOutput);
+            }
         }
         let drive = if self.mode == ControlMode::Running
             || (self.mode == ControlMode::Idle && !StopRamp::at_rest(&tick.v))
@@ -236,9 +256,26 @@ impl Supervisor {
         }
     }
 
+    /// [`Fault::NonFiniteOutput`]'s halt: out of running, v = 0, and the
+    /// state's non-finite parts (E, pose) zeroed so the next tick starts
+    /// from numbers again.
+    fn halt_non_finite(&mut self) {
+        if self.mode == ControlMode::Running {
+            self.mode = ControlMode::Idle;
+        }
+        let mut s = *self.controller.state();
+        s.v = [0.0; 3];
+        for x in s.pose.iter_mut().chain(std::iter::once(&mut s.energy_j)) {
+            if !x.is_finite() {
+                *x = 0.0;
+            }
+        }
+        self.controller.set_state(s);
+    }
+
     /// The fault policy applied before the tick's control step: acts on
-    /// the most severe fault of the inputs and returns it.
-    fn react_to_faults(&mut self, input: &SupervisorInput) -> Option<Fault> {
+    /// the most severe fault of the inputs and returns it with its action.
+    fn react_to_faults(&mut self, input: &SupervisorInput) -> Option<(FaultAction, Fault)> {
         let mut worst: Option<(FaultAction, Fault)> = None;
         let mut consider = |fault: Fault| {
             let action = fault_policy(fault);
@@ -256,6 +293,11 @@ impl Supervisor {
         }
         if input.robot_link != LinkStatus::Ok {
             consider(Fault::RobotLinkDown);
+        }
+        match input.sensor_verdict {
+            Verdict::Accepted => {}
+            Verdict::Rejected(_) => consider(Fault::InputRejected),
+            Verdict::Implausible(_) => consider(Fault::SensorImplausible),
         }
         let (action, fault) = worst?;
         match action {
@@ -279,7 +321,7 @@ impl Supervisor {
                 }
             }
         }
-        Some(fault)
+        Some((action, fault))
     }
 
     /// A tick outside the admittance law: the command is `v`; ζ, the

@@ -206,3 +206,93 @@ fn link_classification() {
         LinkStatus::Stale
     );
 }
+
+fn with_verdict(mut input: SupervisorInput, verdict: crate::plausibility::Verdict) -> SupervisorInput {
+    input.sensor_verdict = verdict;
+    input
+}
+
+const JUMP: crate::plausibility::Rejection = crate::plausibility::Rejection {
+    reason: crate::plausibility::RejectReason::Jump,
+    field: crate::plausibility::SampleField::FX,
+};
+
+#[test]
+fn a_rejected_sample_holds_zero_while_it_is_held_and_keeps_running() {
+    use crate::plausibility::Verdict;
+    let mut s = running();
+    let moving = run_ticks(&mut s, &pull(20.0), 200);
+    assert!(moving.command.velocity_body[0] > 0.05);
+    // The gate rejected the latest sample: 417 N would otherwise apply.
+    let bad = with_verdict(pull(417.0), Verdict::Rejected(JUMP));
+    for _ in 0..50 {
+        let out = s.tick(&bad);
+        assert_eq!(out.command.velocity_body, [0.0; 3]);
+        assert_eq!(out.command.drive, DriveMode::Walk);
+        assert_eq!(out.fault, Some(Fault::InputRejected));
+        assert_eq!(out.mode, ControlMode::Running);
+        assert!(out.tick.input_rejected);
+        assert_eq!(s.controller_state().v, [0.0; 3]);
+    }
+    // The next good sample goes on from rest, not from the old speed.
+    let out = s.tick(&pull(20.0));
+    assert_eq!(out.fault, None);
+    assert!(out.command.velocity_body[0] > 0.0 && out.command.velocity_body[0] < 0.01);
+    // While idle (ramping down) a rejection changes nothing of the ramp.
+    let mut s = running();
+    let v0 = run_ticks(&mut s, &pull(20.0), 300).command.velocity_body[0];
+    s.request(ControlRequest::Stop).expect("stop");
+    let out = s.tick(&bad);
+    assert_eq!(out.mode, ControlMode::Idle);
+    assert!((out.command.velocity_body[0] - (v0 - 2.0 * DT)).abs() < 1e-12);
+}
+
+#[test]
+fn an_implausible_sensor_halts_like_a_stale_one() {
+    use crate::plausibility::Verdict;
+    let mut s = running();
+    assert!(run_ticks(&mut s, &pull(20.0), 300).command.velocity_body[0] > 0.05);
+    let out = s.tick(&with_verdict(pull(20.0), Verdict::Implausible(JUMP)));
+    assert_eq!(out.mode, ControlMode::Idle);
+    assert_eq!(out.command, RobotCommand::STOP);
+    assert_eq!(out.fault, Some(Fault::SensorImplausible));
+    // Not latched: plausible samples again, and start works.
+    assert_eq!(s.tick(&pull(20.0)).command, RobotCommand::STOP);
+    s.request(ControlRequest::Start).expect("start again");
+    assert!(s.tick(&pull(20.0)).command.velocity_body[0] > 0.0);
+    // The worse fault wins: rejected and detached latch detached.
+    let mut input = with_verdict(pull(20.0), Verdict::Rejected(JUMP));
+    input.detached = true;
+    assert_eq!(s.tick(&input).fault, Some(Fault::Detached));
+}
+
+#[test]
+fn a_non_finite_output_is_a_fault_that_commands_zero_and_halts() {
+    let mut s = running();
+    let turning = SupervisorInput {
+        u_h: [40.0, 0.0, 10.0],
+        f: [-10.0; 4],
+        dt_s: DT,
+        ..SupervisorInput::default()
+    };
+    let moving = run_ticks(&mut s, &turning, 1000);
+    assert!(moving.command.velocity_body[0] > 0.5 && moving.command.velocity_body[2] > 0.5);
+    // Finite inputs whose power v·u_h overflows: P and E are infinite.
+    let huge = SupervisorInput {
+        u_h: [1.5e308, 0.0, 1.5e308],
+        ..turning
+    };
+    let out = s.tick(&huge);
+    assert_eq!(out.fault, Some(Fault::NonFiniteOutput));
+    assert_eq!(out.command, RobotCommand::STOP);
+    assert_eq!(out.mode, ControlMode::Idle);
+    let json = serde_json::to_string(&out.tick).expect("ser");
+    assert!(!json.contains("null"), "no NaN or ∞ recorded: {json}");
+    let state = *s.controller_state();
+    assert_eq!(state.v, [0.0; 3]);
+    assert!(state.energy_j.is_finite() && state.pose.iter().all(|x| x.is_finite()));
+    // The next ticks are numbers again, and the robot stands.
+    let out = s.tick(&turning);
+    assert_eq!(out.fault, None);
+    assert_eq!(out.command, RobotCommand::STOP);
+}

@@ -211,6 +211,7 @@ impl Backend for Go1Backend {
             robot_pose,
             sensor_link,
             robot_link,
+            sensor_verdict: tandem_core::plausibility::Verdict::Accepted,
         }
     }
 

@@ -19,6 +19,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 use tandem_core::control::{LinkStatus, RobotCommand};
+use tandem_core::plausibility::Verdict;
 
 /// Which backend the server runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -70,6 +71,8 @@ pub struct SensorReading {
     pub sensor_link: LinkStatus,
     /// The robot link's health.
     pub robot_link: LinkStatus,
+    /// The plausibility gate's verdict on the held sample (DESIGN §8).
+    pub sensor_verdict: Verdict,
 }
 
 /// What the API keeps of the backend it drives (each only for its kind).

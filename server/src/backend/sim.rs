@@ -13,6 +13,7 @@ use std::sync::{Arc, Mutex};
 
 use rtrb::{Consumer, Producer, RingBuffer};
 use tandem_core::control::{LinkStatus, RobotCommand};
+use tandem_core::plausibility::Verdict;
 use tandem_core::sim::{HandInput, PersonMode, Scenario, SimWorld};
 
 use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
@@ -151,6 +152,7 @@ impl Backend for SimBackend {
             robot_pose: sample.robot_pose,
             sensor_link: LinkStatus::Ok,
             robot_link: LinkStatus::Ok,
+            sensor_verdict: Verdict::Accepted,
         }
     }
 

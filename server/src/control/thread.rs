@@ -184,6 +184,7 @@ fn run_loop<B: Backend>(
             detached: reading.detached,
             sensor_link: reading.sensor_link,
             robot_link: reading.robot_link,
+            sensor_verdict: reading.sensor_verdict,
         });
         let command = if stopping {
             RobotCommand::STOP

@@ -1,0 +1,521 @@
+//! The plausibility gate (DESIGN §8 "Plausibility before control"): every
+//! sensor sample is checked before anything of it reaches the controller —
+//! non-finite values, raw pressures outside the MIGHTY's range, chamber
+//! forces outside physical bounds, and jumps between consecutive samples.
+//! A rejected sample makes the loop hold zero; a run of rejections halts
+//! it like a stale sensor. Pure and allocation-free: the MIGHTY reader
+//! thread runs it once per line, the control thread only reads its verdict.
+//!
+//! Why a jump limit, and why this one: a digit dropped, doubled or changed
+//! in one field of a line yields a *parseable* line whose values may all be
+//! in range (issue 11: `116.31` for `1116.31` gave 417 N and then 1 m/s).
+//! With the paper's M_d = 13 kg a force error ΔF held for one 0.1 s sample
+//! (10 Hz) moves the admittance state by Δv ≈ ΔF · 0.1 / 13 whatever ζ is
+//! (the time constant M/(ζD) is ≥ 0.65 s); Δv ≤ 0.05 m/s needs ΔF ≤ 6.5 N,
+//! so |Δf_x|, |Δf_y| (= |ΔΣf| for the MIGHTY) ≤ 5 N by default. In yaw
+//! (m_θ = 1.5 kg·m²) Δω ≈ Δτ · 0.1 / 1.5, so |Δτ_z| ≤ 0.5 N·m. The barrier
+//! acts only once f_m = h(f) − f_min < f0, i.e. a chamber near −27 N for
+//! the paper's f_min = −48 N, f0 = 20 N; the per-chamber limit (10 N) keeps
+//! a single line from moving h(f), hence f_m, by more than that.
+//!
+//! The trade-off: a real force ramp faster than the limit per sample is
+//! rejected too. So a sample is also accepted when it agrees (within the
+//! limits) with the immediately preceding sample, even one rejected for
+//! its jump — two agreeing samples are a real step — or when it continues
+//! the straight line through the two preceding samples — a real ramp. A
+//! step or a steady ramp thus costs one rejected sample (100 ms of zero);
+//! an isolated corrupted line never agrees with its neighbours, so it is
+//! always rejected.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::mighty::Pressures;
+
+/// Limits of the gate: the `[go1.plausibility]` table of `tandem.toml`.
+/// The pressures are in the sensor's own units (DESIGN §4): at rest the
+/// chambers read ≈ 1110–1170 and p_v ≈ 300 with the vacuum on, p_v ≥ 500
+/// (the stand-in cup: 800) once it is lost.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlausibilityConfig {
+    /// Lowest chamber pressure p_1..p_4 the sensor reads.
+    pub chamber_pressure_min: f64,
+    /// Highest chamber pressure.
+    pub chamber_pressure_max: f64,
+    /// Lowest vacuum pressure p_v.
+    pub vacuum_pressure_min: f64,
+    /// Highest vacuum pressure (above ambient is no vacuum at all).
+    pub vacuum_pressure_max: f64,
+    /// |f_i| ≤ this (N): beyond what the cup can hold or bear.
+    pub chamber_force_max_n: f64,
+    /// |Δf_i| between consecutive samples (N).
+    pub chamber_force_jump_n: f64,
+    /// |Δf_x|, |Δf_y| of u_h between consecutive samples (N).
+    pub force_jump_n: f64,
+    /// |Δτ_z| of u_h between consecutive samples (N·m).
+    pub torque_jump_nm: f64,
+    /// |Δp_v| between consecutive samples (pressure units).
+    pub vacuum_jump: f64,
+    /// This many rejected samples in a row halt the loop (3 = 300 ms at
+    /// 10 Hz, the sensor's stale limit).
+    pub halt_after_rejections: u32,
+}
+
+impl Default for PlausibilityConfig {
+    fn default() -> Self {
+        Self {
+            chamber_pressure_min: 700.0,
+            chamber_pressure_max: 1600.0,
+            vacuum_pressure_min: 0.0,
+            vacuum_pressure_max: 1200.0,
+            chamber_force_max_n: 150.0,
+            chamber_force_jump_n: 10.0,
+            force_jump_n: 5.0,
+            torque_jump_nm: 0.5,
+            vacuum_jump: 50.0,
+            halt_after_rejections: 3,
+        }
+    }
+}
+
+/// A gate setting that breaks its rule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[error("{field}: {rule}")]
+pub struct PlausibilityConfigError {
+    /// The setting's name.
+    pub field: &'static str,
+    /// The rule, in words.
+    pub rule: &'static str,
+}
+
+impl PlausibilityConfig {
+    /// Checks every rule.
+    ///
+    /// # Errors
+    /// The first setting that breaks its rule.
+    pub fn validate(&self) -> Result<(), PlausibilityConfigError> {
+        let err = |field, rule| Err(PlausibilityConfigError { field, rule });
+        let ranges = [
+            (
+                "chamber_pressure_min",
+                self.chamber_pressure_min,
+                self.chamber_pressure_max,
+            ),
+            (
+                "vacuum_pressure_min",
+                self.vacuum_pressure_min,
+                self.vacuum_pressure_max,
+            ),
+        ];
+        for (field, lo, hi) in ranges {
+            if !(lo.is_finite() && hi.is_finite()) {
+                return err(field, "the range must be finite");
+            }
+            if lo >= hi {
+                return err(field, "must be below its _max");
+            }
+        }
+        let positive = [
+            ("chamber_force_max_n", self.chamber_force_max_n),
+            ("chamber_force_jump_n", self.chamber_force_jump_n),
+            ("force_jump_n", self.force_jump_n),
+            ("torque_jump_nm", self.torque_jump_nm),
+            ("vacuum_jump", self.vacuum_jump),
+        ];
+        for (field, x) in positive {
+            if !(x.is_finite() && x > 0.0) {
+                return err(field, "must be finite and > 0");
+            }
+        }
+        if !(1..=100).contains(&self.halt_after_rejections) {
+            return err("halt_after_rejections", "must be within 1..=100");
+        }
+        Ok(())
+    }
+}
+
+/// The value a rule was broken on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SampleField {
+    /// Chamber pressure p_1.
+    P1,
+    /// p_2.
+    P2,
+    /// p_3.
+    P3,
+    /// p_4.
+    P4,
+    /// Vacuum pressure p_v (p5 on the wire).
+    PV,
+    /// Chamber force f_1.
+    F1,
+    /// f_2.
+    F2,
+    /// f_3.
+    F3,
+    /// f_4.
+    F4,
+    /// u_h's f_x.
+    FX,
+    /// u_h's f_y.
+    FY,
+    /// u_h's τ_z.
+    TauZ,
+}
+
+impl SampleField {
+    /// Every field, in index order.
+    pub const ALL: [Self; 12] = [
+        Self::P1,
+        Self::P2,
+        Self::P3,
+        Self::P4,
+        Self::PV,
+        Self::F1,
+        Self::F2,
+        Self::F3,
+        Self::F4,
+        Self::FX,
+        Self::FY,
+        Self::TauZ,
+    ];
+    const PRESSURES: [Self; 4] = [Self::P1, Self::P2, Self::P3, Self::P4];
+    const FORCES: [Self; 4] = [Self::F1, Self::F2, Self::F3, Self::F4];
+    const WRENCH: [Self; 3] = [Self::FX, Self::FY, Self::TauZ];
+
+    /// The wire name (`p1`…`p4`, `p_v`, `f1`…`f4`, `f_x`, `f_y`, `tau_z`).
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::P1 => "p1",
+            Self::P2 => "p2",
+            Self::P3 => "p3",
+            Self::P4 => "p4",
+            Self::PV => "p_v",
+            Self::F1 => "f1",
+            Self::F2 => "f2",
+            Self::F3 => "f3",
+            Self::F4 => "f4",
+            Self::FX => "f_x",
+            Self::FY => "f_y",
+            Self::TauZ => "tau_z",
+        }
+    }
+
+    /// Position in [`Self::ALL`].
+    #[must_use]
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// Which rule a sample broke.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RejectReason {
+    /// NaN or infinite.
+    NonFinite,
+    /// A raw pressure outside the sensor's range.
+    Range,
+    /// A chamber force outside its physical bound.
+    ForceBound,
+    /// Too far from the previous sample (and not confirmed).
+    Jump,
+}
+
+impl RejectReason {
+    /// Every reason, in index order.
+    pub const ALL: [Self; 4] = [Self::NonFinite, Self::Range, Self::ForceBound, Self::Jump];
+
+    /// The wire name.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::NonFinite => "non_finite",
+            Self::Range => "range",
+            Self::ForceBound => "force_bound",
+            Self::Jump => "jump",
+        }
+    }
+
+    /// Position in [`Self::ALL`].
+    #[must_use]
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// One rejection: the rule and the value it was broken on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Rejection {
+    /// The rule.
+    pub reason: RejectReason,
+    /// The value.
+    pub field: SampleField,
+}
+
+/// The gate's verdict on one sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Fit for the controller.
+    #[default]
+    Accepted,
+    /// Not used: the loop holds zero while this sample is the latest.
+    Rejected(Rejection),
+    /// Rejected, and the last [`PlausibilityConfig::halt_after_rejections`]
+    /// samples all were: the loop halts, as for a stale sensor.
+    Implausible(Rejection),
+}
+
+impl Verdict {
+    /// The sample may be used.
+    #[must_use]
+    pub fn is_accepted(self) -> bool {
+        self == Self::Accepted
+    }
+
+    /// Why it was rejected, if it was.
+    #[must_use]
+    pub fn rejection(self) -> Option<Rejection> {
+        match self {
+            Self::Accepted => None,
+            Self::Rejected(r) | Self::Implausible(r) => Some(r),
+        }
+    }
+}
+
+/// Everything the gate has counted since it started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct GateCounts {
+    /// Samples accepted.
+    pub accepted: u64,
+    /// Of those, accepted only because they confirmed a rejected step or
+    /// continued a ramp.
+    pub confirmed: u64,
+    /// Samples rejected, per [`RejectReason::ALL`].
+    pub by_reason: [u64; 4],
+    /// Samples rejected, per [`SampleField::ALL`].
+    pub by_field: [u64; 12],
+    /// Times a run of rejections reached the halt bound.
+    pub halts: u64,
+    /// Rejected samples in a row now.
+    pub consecutive: u32,
+    /// The latest rejection.
+    pub last: Option<Rejection>,
+}
+
+impl GateCounts {
+    /// Samples rejected, all reasons.
+    #[must_use]
+    pub fn rejected(&self) -> u64 {
+        self.by_reason.iter().sum()
+    }
+}
+
+/// The values the jump limits compare.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Snapshot {
+    vacuum: f64,
+    f: [f64; 4],
+    u_h: [f64; 3],
+}
+
+impl Snapshot {
+    /// `2 self − older`: where a straight line through both goes next.
+    fn extrapolate(&self, older: &Self) -> Self {
+        let line = |a: f64, b: f64| 2.0 * a - b;
+        Self {
+            vacuum: line(self.vacuum, older.vacuum),
+            f: std::array::from_fn(|i| line(self.f[i], older.f[i])),
+            u_h: std::array::from_fn(|j| line(self.u_h[j], older.u_h[j])),
+        }
+    }
+}
+
+/// The gate: the limits and the samples the jump rules compare with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlausibilityGate {
+    config: PlausibilityConfig,
+    last_accepted: Option<Snapshot>,
+    /// The immediately preceding sample, if it passed the range and bound
+    /// rules (accepted or rejected for its jump).
+    previous: Option<Snapshot>,
+    /// The one before it, under the same rule.
+    before_previous: Option<Snapshot>,
+    counts: GateCounts,
+}
+
+impl PlausibilityGate {
+    /// A gate with validated limits that has seen nothing yet.
+    ///
+    /// # Errors
+    /// The first setting that breaks its rule.
+    pub fn new(config: PlausibilityConfig) -> Result<Self, PlausibilityConfigError> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            last_accepted: None,
+            previous: None,
+            before_previous: None,
+            counts: GateCounts::default(),
+        })
+    }
+
+    /// The limits in force.
+    #[must_use]
+    pub fn config(&self) -> &PlausibilityConfig {
+        &self.config
+    }
+
+    /// The counters.
+    #[must_use]
+    pub fn counts(&self) -> &GateCounts {
+        &self.counts
+    }
+
+    /// Forgets the samples seen (not the counters): after a reconnect the
+    /// next sample is judged on range and bounds alone.
+    pub fn forget(&mut self) {
+        self.last_accepted = None;
+        self.previous = None;
+        self.before_previous = None;
+    }
+
+    /// Judges one sample: its raw pressures, and the chamber forces and
+    /// human wrench computed from them. Counts the verdict.
+    pub fn check(&mut self, pressures: &Pressures, f: &[f64; 4], u_h: &[f64; 3]) -> Verdict {
+        let snapshot = Snapshot {
+            vacuum: pressures.vacuum,
+            f: *f,
+            u_h: *u_h,
+        };
+        let judged = match self.static_rules(pressures, &snapshot) {
+            None => self.jump_rules(&snapshot),
+            Some(rejection) => {
+                // Out of range: no reference for the next sample either.
+                self.previous = None;
+                self.before_previous = None;
+                Err(rejection)
+            }
+        };
+        let c = &mut self.counts;
+        match judged {
+            Ok(confirmed) => {
+                c.accepted += 1;
+                c.confirmed += u64::from(confirmed);
+                c.consecutive = 0;
+                self.last_accepted = Some(snapshot);
+                Verdict::Accepted
+            }
+            Err(rejection) => {
+                c.by_reason[rejection.reason.index()] += 1;
+                c.by_field[rejection.field.index()] += 1;
+                c.consecutive = c.consecutive.saturating_add(1);
+                c.last = Some(rejection);
+                if c.consecutive >= self.config.halt_after_rejections {
+                    if c.consecutive == self.config.halt_after_rejections {
+                        c.halts += 1;
+                    }
+                    Verdict::Implausible(rejection)
+                } else {
+                    Verdict::Rejected(rejection)
+                }
+            }
+        }
+    }
+
+    /// Non-finite values, the pressure ranges and the force bound.
+    fn static_rules(&self, p: &Pressures, s: &Snapshot) -> Option<Rejection> {
+        let reject = |reason, field| Some(Rejection { reason, field });
+        let cfg = &self.config;
+        let values = p
+            .chambers
+            .iter()
+            .zip(SampleField::PRESSURES)
+            .chain(std::iter::once((&p.vacuum, SampleField::PV)))
+            .chain(s.f.iter().zip(SampleField::FORCES))
+            .chain(s.u_h.iter().zip(SampleField::WRENCH));
+        for (x, field) in values {
+            if !x.is_finite() {
+                return reject(RejectReason::NonFinite, field);
+            }
+        }
+        let chamber_range = cfg.chamber_pressure_min..=cfg.chamber_pressure_max;
+        for (x, field) in p.chambers.iter().zip(SampleField::PRESSURES) {
+            if !chamber_range.contains(x) {
+                return reject(RejectReason::Range, field);
+            }
+        }
+        if !(cfg.vacuum_pressure_min..=cfg.vacuum_pressure_max).contains(&p.vacuum) {
+            return reject(RejectReason::Range, SampleField::PV);
+        }
+        for (x, field) in s.f.iter().zip(SampleField::FORCES) {
+            if x.abs() > cfg.chamber_force_max_n {
+                return reject(RejectReason::ForceBound, field);
+            }
+        }
+        None
+    }
+
+    /// Ok(false): within the limits of the last accepted sample (or the
+    /// first); Ok(true): confirmed by the preceding sample(s); Err: a jump.
+    fn jump_rules(&mut self, s: &Snapshot) -> Result<bool, Rejection> {
+        let previous = self.previous.replace(*s);
+        let before_previous = std::mem::replace(&mut self.before_previous, previous);
+        let Some(reference) = self.last_accepted else {
+            return Ok(false);
+        };
+        let Some(field) = self.first_jump(s, &reference) else {
+            return Ok(false);
+        };
+        let step = previous.is_some_and(|p| self.first_jump(s, &p).is_none());
+        let ramp = match (previous, before_previous) {
+            (Some(p), Some(b)) => self.first_jump(s, &p.extrapolate(&b)).is_none(),
+            _ => false,
+        };
+        if step || ramp {
+            Ok(true)
+        } else {
+            Err(Rejection {
+                reason: RejectReason::Jump,
+                field,
+            })
+        }
+    }
+
+    /// The first value of `s` beyond its jump limit from `reference`.
+    fn first_jump(&self, s: &Snapshot, reference: &Snapshot) -> Option<SampleField> {
+        let cfg = &self.config;
+        let limits = [cfg.force_jump_n, cfg.force_jump_n, cfg.torque_jump_nm];
+        let forces =
+            s.f.iter()
+                .zip(reference.f)
+                .zip(SampleField::FORCES)
+                .map(|((x, r), field)| (x - r, cfg.chamber_force_jump_n, field));
+        let wrench = (0..3).map(|j| {
+            (
+                s.u_h[j] - reference.u_h[j],
+                limits[j],
+                SampleField::WRENCH[j],
+            )
+        });
+        let vacuum = std::iter::once((
+            s.vacuum - reference.vacuum,
+            cfg.vacuum_jump,
+            SampleField::PV,
+        ));
+        // p_v first: a p_v error moves all four forces, name its cause.
+        vacuum
+            .chain(forces)
+            .chain(wrench)
+            .find(|(delta, limit, _)| delta.abs() > *limit)
+            .map(|(_, _, field)| field)
+    }
+}
+
+#[cfg(test)]
+#[path = "plausibility_tests.rs"]
+mod tests;
