@@ -78,6 +78,9 @@ pub struct ServerSection {
     pub backend: Option<BackendKind>,
     /// API token (default random; `TANDEM_TOKEN` and `--token` win).
     pub token: Option<String>,
+    /// Origins (`http://host:port`) whose pages may open the telemetry
+    /// WebSocket, besides this server's own (default none).
+    pub allowed_origins: Vec<String>,
 }
 
 /// `[control]`.
@@ -127,6 +130,8 @@ pub struct TelemetrySection {
     pub client_backlog_messages: usize,
     /// Most WebSocket clients at once.
     pub max_clients: usize,
+    /// A client one send to which waits this long (ms) is evicted.
+    pub evict_after_ms: u64,
     /// SCHED_FIFO priority of the pump and the async workers (0: normal).
     pub fanout_priority: u8,
 }
@@ -139,6 +144,7 @@ impl Default for TelemetrySection {
             ring_ticks: 16_384,
             client_backlog_messages: 1024,
             max_clients: 256,
+            evict_after_ms: 2000,
         }
     }
 }
@@ -191,6 +197,8 @@ pub struct TelemetryConfig {
     pub client_backlog_messages: usize,
     /// Client limit.
     pub max_clients: usize,
+    /// A client one send to which waits this long (ms) is evicted.
+    pub evict_after_ms: u64,
     /// SCHED_FIFO priority of the pump and async workers (0: normal).
     pub fanout_priority: u8,
 }
@@ -204,6 +212,8 @@ pub struct ServerConfig {
     pub backend: BackendKind,
     /// The token from the file, if any (flags and env decide the rest).
     pub token: Option<String>,
+    /// Origins allowed to open the telemetry WebSocket, normalised.
+    pub allowed_origins: Vec<String>,
     /// Control loop.
     pub control: ControlConfig,
     /// Telemetry.
@@ -333,6 +343,24 @@ impl ConfigFile {
         if !(1..=10_000).contains(&t.max_clients) {
             return Err(invalid("telemetry.max_clients", "must be within 1..=10000"));
         }
+        if !(100..=60_000).contains(&t.evict_after_ms) {
+            return Err(invalid(
+                "telemetry.evict_after_ms",
+                "must be within 100..=60000",
+            ));
+        }
+        let allowed_origins = self
+            .server
+            .allowed_origins
+            .iter()
+            .map(|o| crate::api::normalize_origin(o))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| {
+                invalid(
+                    "server.allowed_origins",
+                    "every entry must be an origin: http(s)://host[:port], no path",
+                )
+            })?;
         if !(1..=60_000).contains(&self.sim.hand_timeout_ms) {
             return Err(invalid("sim.hand_timeout_ms", "must be within 1..=60000"));
         }
@@ -351,6 +379,7 @@ impl ConfigFile {
             listen,
             backend: self.server.backend.unwrap_or_default(),
             token: self.server.token.clone(),
+            allowed_origins,
             control: ControlConfig {
                 period_ns: c.period_us * 1000,
                 spin_ns: c.spin_us * 1000,
@@ -369,6 +398,7 @@ impl ConfigFile {
                 ring_ticks: t.ring_ticks,
                 client_backlog_messages: t.client_backlog_messages,
                 max_clients: t.max_clients,
+                evict_after_ms: t.evict_after_ms,
                 fanout_priority: t.fanout_priority,
             },
             sim: SimConfig {
@@ -452,6 +482,14 @@ mod tests {
             ),
             ("[server]\nlisten = \"nowhere\"", "server.listen"),
             ("[server]\ntoken = \"a b\"", "server.token"),
+            (
+                "[server]\nallowed_origins = [\"http://lab/x\"]",
+                "server.allowed_origins",
+            ),
+            (
+                "[telemetry]\nevict_after_ms = 10",
+                "telemetry.evict_after_ms",
+            ),
             ("[params]\nmass_xy = -1.0", "params.mass_xy"),
             ("[sim.world]\nsensor_hz = 0.0", "sim.world.sensor_hz"),
             ("[params]\nzeta_low = 5.0", "params.zeta_low"),

@@ -1,5 +1,17 @@
 //! Real-time set-up of the control thread: SCHED_FIFO and memory locking
 //! where the OS allows them, with one warning where it does not.
+//!
+//! Memory: `mlockall(MCL_CURRENT)` only, called on the control thread once
+//! everything it touches exists — the backend, supervisor, statistics and
+//! rings are built before the thread starts and moved into it, and its
+//! stack is pre-faulted here first — so every page the loop needs is
+//! resident and stays so. No `MCL_FUTURE` (issue 11): that would lock every
+//! later allocation of the whole process, so a request handler's heap
+//! growth (a large download, a burst of WebSocket clients) would be pinned
+//! in RAM for good, and an allocation beyond `RLIMIT_MEMLOCK` would fail
+//! outright. The loop itself allocates nothing in steady state (DESIGN §4,
+//! `core/tests/no_alloc`), so it has no later pages to lose; what request
+//! handlers allocate afterwards may be paged like any process memory.
 
 use serde::Serialize;
 use thread_priority::{
@@ -12,8 +24,12 @@ use thread_priority::{
 pub struct RealtimeReport {
     /// SCHED_FIFO priority granted (None: normal scheduling).
     pub fifo_priority: Option<u8>,
-    /// mlockall(MCL_CURRENT | MCL_FUTURE) succeeded.
+    /// `mlockall(MCL_CURRENT)` succeeded: every page mapped when the
+    /// control thread started is locked; later allocations are not.
     pub memory_locked: bool,
+    /// What was locked: the process's `VmLck` (KiB) right after the lock
+    /// (None when nothing was locked or /proc could not tell).
+    pub locked_kib: Option<u64>,
     /// Why something was not granted (logged once as a warning).
     pub warning: Option<String>,
 }
@@ -23,8 +39,9 @@ pub struct RealtimeReport {
 const STACK_PREFAULT_BYTES: usize = 256 * 1024;
 
 /// Makes the calling thread real-time: SCHED_FIFO at `priority` (1–99; 0
-/// skips it) and, if `lock_memory`, locks the process's memory. Call it on
-/// the control thread before its first tick.
+/// skips it) and, if `lock_memory`, locks the pages mapped now (see the
+/// module doc). Call it on the control thread before its first tick, after
+/// everything the loop touches has been built.
 pub fn make_current_thread_realtime(priority: u8, lock_memory: bool) -> RealtimeReport {
     let mut report = RealtimeReport::default();
     let mut problems = Vec::new();
@@ -34,14 +51,18 @@ pub fn make_current_thread_realtime(priority: u8, lock_memory: bool) -> Realtime
             Err(e) => problems.push(e),
         }
     }
+    // Touched first, so the lock below covers it.
+    prefault_stack();
     if lock_memory {
         use nix::sys::mman::{MlockAllFlags, mlockall};
-        match mlockall(MlockAllFlags::MCL_CURRENT | MlockAllFlags::MCL_FUTURE) {
-            Ok(()) => report.memory_locked = true,
+        match mlockall(MlockAllFlags::MCL_CURRENT) {
+            Ok(()) => {
+                report.memory_locked = true;
+                report.locked_kib = locked_kib();
+            }
             Err(e) => problems.push(format!("mlockall refused: {e}")),
         }
     }
-    prefault_stack();
     if !problems.is_empty() {
         report.warning = Some(format!(
             "control thread runs without full real-time support ({}); expect more lateness",
@@ -69,4 +90,39 @@ pub fn set_current_thread_fifo(priority: u8) -> Result<(), String> {
 fn prefault_stack() {
     let buf = [0u8; STACK_PREFAULT_BYTES];
     std::hint::black_box(&buf);
+}
+
+/// `VmLck` of this process (KiB), from /proc/self/status.
+fn locked_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    parse_vm_lck(&status)
+}
+
+/// The `VmLck:` line of a /proc status text, in KiB.
+fn parse_vm_lck(status: &str) -> Option<u64> {
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmLck:"))
+        .and_then(|v| v.trim().strip_suffix("kB"))
+        .and_then(|v| v.trim().parse().ok())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vm_lck_is_read_from_proc_status_text() {
+        let text = "Name:\ttandem\nVmPeak:\t  123 kB\nVmLck:\t   40960 kB\nVmRSS:\t 1 kB\n";
+        assert_eq!(parse_vm_lck(text), Some(40_960));
+        assert_eq!(parse_vm_lck("VmRSS:\t1 kB\n"), None);
+    }
+
+    #[test]
+    fn without_locking_nothing_is_claimed_locked() {
+        let r = make_current_thread_realtime(0, false);
+        assert!(!r.memory_locked);
+        assert_eq!(r.locked_kib, None);
+        assert_eq!(r.warning, None);
+    }
 }

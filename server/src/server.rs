@@ -4,7 +4,7 @@
 
 use std::future::Future;
 use std::net::SocketAddr;
-use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
@@ -23,7 +23,7 @@ use crate::error::ServerError;
 use crate::experiments::ExperimentStore;
 use crate::recorder::Recorder;
 use crate::safety;
-use crate::telemetry::{PumpConfig, StatusBoard, spawn_pump};
+use crate::telemetry::{ClientRegistry, PumpConfig, StatusBoard, spawn_pump};
 
 /// The pump wakes this long after each control deadline.
 const PUMP_OFFSET_NS: u64 = 300_000;
@@ -154,14 +154,18 @@ impl Server {
             sim_world: config.sim_world,
             board,
             telemetry: weak,
-            clients: AtomicUsize::new(0),
-            max_clients: config.telemetry.max_clients,
+            clients: Arc::new(ClientRegistry::new(
+                config.telemetry.max_clients,
+                Duration::from_millis(config.telemetry.evict_after_ms),
+            )),
+            allowed_origins: config.allowed_origins.clone(),
             lost_messages: AtomicU64::new(0),
             period_s: c.period_ns as f64 * 1e-9,
             realtime: thread.realtime.clone(),
             experiments,
             recorder: recorder.as_ref().map(Recorder::handle),
             recordings_dir: recorder.as_ref().map(|r| r.dir().to_path_buf()),
+            downloads: Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_DOWNLOADS)),
         });
         Ok(Self {
             state,
@@ -239,7 +243,7 @@ impl Server {
             let _ = tokio::task::spawn_blocking(move || recorder.close()).await;
         }
         let wait_clients = async {
-            while self.state.clients.load(Ordering::Relaxed) > 0 {
+            while self.state.clients.count() > 0 {
                 tokio::time::sleep(Duration::from_millis(5)).await;
             }
         };

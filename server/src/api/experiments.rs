@@ -11,8 +11,9 @@ use serde::Deserialize;
 use tandem_core::sim::RunSpec;
 
 use super::AppState;
+use super::download;
 use super::error::ApiError;
-use crate::experiments::{BatchError, BatchReport, run_log_csv};
+use crate::experiments::{BatchError, BatchReport, RunLogError, write_run_log};
 
 /// The body of `POST /api/experiments`.
 #[derive(Debug, Deserialize)]
@@ -112,8 +113,11 @@ pub async fn cancel(
         .ok_or(ApiError::NotFound)
 }
 
-/// `GET /api/experiments/{id}/runs/{k}.csv`: the run's log CSV, regenerated
-/// (bit for bit: runs are deterministic) on a blocking thread.
+/// `GET /api/experiments/{id}/runs/{k}.csv`: the run's log CSV,
+/// regenerated (bit for bit: runs are deterministic) on a blocking thread
+/// and streamed as it is made (chunked; see `super::download`), so the
+/// request holds a few hundred KiB however long the run. 503 when
+/// [`download::MAX_DOWNLOADS`] downloads are already running.
 pub async fn run_csv(
     State(state): State<AppState>,
     Path((id, file)): Path<(String, String)>,
@@ -126,15 +130,15 @@ pub async fn run_csv(
         .experiments
         .run_inputs(&id, k)
         .ok_or(ApiError::NotFound)?;
-    let csv = tokio::task::spawn_blocking(move || run_log_csv(&scenario, params))
-        .await
-        .map_err(|_| ApiError::Unavailable {
-            message: "the log could not be made",
-        })?
-        .map_err(|_| ApiError::Unavailable {
-            message: "the log could not be made",
-        })?;
-    Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], csv).into_response())
+    let permit = download::permit(&state.downloads)?;
+    let body = download::blocking_body(permit, move |out| {
+        match write_run_log(&scenario, params, out) {
+            Ok(_) => Ok(()),
+            Err(RunLogError::Io(e)) => Err(e),
+            Err(e @ RunLogError::Sim(_)) => Err(std::io::Error::other(e)),
+        }
+    });
+    Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], body).into_response())
 }
 
 #[cfg(test)]

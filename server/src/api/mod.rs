@@ -7,9 +7,11 @@
 mod auth;
 mod calibration;
 mod control;
+mod download;
 mod error;
 mod experiments;
 mod openapi;
+mod origin;
 mod params;
 mod recordings;
 mod sim;
@@ -17,7 +19,7 @@ mod state;
 mod web;
 mod ws;
 
-use std::sync::atomic::{AtomicU64, AtomicUsize};
+use std::sync::atomic::AtomicU64;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -30,8 +32,10 @@ use tandem_core::params::Params;
 use tokio::sync::broadcast;
 
 pub use auth::authorized;
+pub use download::MAX_DOWNLOADS;
 pub use error::ApiError;
 pub use openapi::OPENAPI_JSON;
+pub use origin::normalize_origin;
 
 use crate::backend::BackendKind;
 use crate::backend::go1::HardwareHandle;
@@ -66,10 +70,11 @@ pub struct Shared {
     pub board: Arc<StatusBoard>,
     /// Subscribe here for telemetry (weak: the pump's drop ends the stream).
     pub telemetry: broadcast::WeakSender<Arc<TelemetryBatch>>,
-    /// WebSocket clients now.
-    pub clients: AtomicUsize,
-    /// Most clients at once.
-    pub max_clients: usize,
+    /// WebSocket clients' slots: bounded, stalled clients evicted.
+    pub clients: Arc<crate::telemetry::ClientRegistry>,
+    /// `[server] allowed_origins`, normalised: WebSocket upgrades from
+    /// these origins are accepted besides the same origin.
+    pub allowed_origins: Vec<String>,
     /// Messages lost by lagging clients, all together.
     pub lost_messages: AtomicU64,
     /// The loop period (s).
@@ -82,6 +87,9 @@ pub struct Shared {
     pub recorder: Option<crate::recorder::RecorderHandle>,
     /// Where recordings are written (absent when recording is off).
     pub recordings_dir: Option<std::path::PathBuf>,
+    /// Downloads (recordings, run logs) streaming now: at most
+    /// `MAX_DOWNLOADS` permits.
+    pub downloads: Arc<tokio::sync::Semaphore>,
 }
 
 /// Handler state: cheap to clone.

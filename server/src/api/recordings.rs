@@ -1,4 +1,8 @@
-//! `/api/recordings`: the trials the recorder wrote, and their files.
+//! `/api/recordings`: the trials the recorder wrote, and their files,
+//! streamed from disk (issue 11: never read whole into memory; an hour's
+//! MCAP is hundreds of MB).
+
+use std::io::Read;
 
 use axum::Json;
 use axum::extract::{Path, State};
@@ -6,6 +10,7 @@ use axum::http::header;
 use axum::response::{IntoResponse, Response};
 
 use super::AppState;
+use super::download;
 use super::error::ApiError;
 use crate::recorder::{is_recording_file, list_recordings};
 
@@ -35,7 +40,10 @@ pub async fn list(State(state): State<AppState>) -> Result<Json<serde_json::Valu
     })))
 }
 
-/// `GET /api/recordings/{name}.csv|.mcap|.events.jsonl`.
+/// `GET /api/recordings/{name}.csv|.mcap|.events.jsonl`: the file as long
+/// as it was when opened (`Content-Length`; a trial still being written
+/// grows past it), in 64 KiB chunks. 503 when
+/// [`download::MAX_DOWNLOADS`] downloads are already running.
 pub async fn file(
     State(state): State<AppState>,
     Path(file): Path<String>,
@@ -52,10 +60,29 @@ pub async fn file(
         "application/x-ndjson"
     };
     let path = dir.join(&file);
-    let bytes = tokio::task::spawn_blocking(move || std::fs::read(path))
-        .await
-        .ok()
-        .and_then(Result::ok)
-        .ok_or(ApiError::NotFound)?;
-    Ok(([(header::CONTENT_TYPE, kind)], bytes).into_response())
+    let permit = download::permit(&state.downloads)?;
+    let (opened, len) = tokio::task::spawn_blocking(move || {
+        let f = std::fs::File::open(path)?;
+        let len = f.metadata()?.len();
+        Ok::<_, std::io::Error>((f, len))
+    })
+    .await
+    .ok()
+    .and_then(Result::ok)
+    .ok_or(ApiError::NotFound)?;
+    let body = download::blocking_body(permit, move |out| {
+        let copied = std::io::copy(&mut opened.take(len), out)?;
+        if copied < len {
+            return Err(std::io::Error::other("the file shrank while being sent"));
+        }
+        Ok(())
+    });
+    Ok((
+        [
+            (header::CONTENT_TYPE, kind.to_owned()),
+            (header::CONTENT_LENGTH, len.to_string()),
+        ],
+        body,
+    )
+        .into_response())
 }

@@ -73,6 +73,8 @@ pub struct TelemetryReply {
     pub clients: usize,
     /// Messages lagging clients lost, all together.
     pub lost_messages: u64,
+    /// Clients evicted for not reading (issue 11), since start.
+    pub evicted: u64,
 }
 
 /// The server's state now.
@@ -101,8 +103,9 @@ pub async fn get_state(State(state): State<AppState>) -> Result<Json<StateReply>
             realtime: state.realtime.clone(),
         },
         telemetry: TelemetryReply {
-            clients: state.clients.load(Ordering::Relaxed),
+            clients: state.clients.count(),
             lost_messages: state.lost_messages.load(Ordering::Relaxed),
+            evicted: state.clients.evicted(),
         },
     }))
 }

@@ -1,14 +1,23 @@
 //! `GET /ws/telemetry[?rate=N]`: a `hello`, then one message per batch of
 //! consecutive ticks (≤ 20 ms each). Every client reads the shared bounded
 //! broadcast at its own pace: one that falls behind loses the oldest
-//! messages, is told how many (`lagged`), and slows nobody else.
+//! messages, is told how many (`lagged`), and slows nobody else. One that
+//! stops reading altogether — a send to it waits longer than
+//! `telemetry.evict_after_ms` — is evicted and counted, and when every slot
+//! is taken the client stalled longest makes room for a new one (see
+//! [`crate::telemetry::ClientRegistry`]), so a dead or hostile client
+//! cannot lock the operator's dashboard out. Upgrades from a foreign
+//! `Origin` are refused with 403 (see `super::origin`).
 
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
+use std::time::Duration;
 
 use axum::extract::ws::{CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
 use axum::extract::{Query, State};
+use axum::http::HeaderMap;
 use axum::response::Response;
+use futures_util::stream::SplitSink;
 use futures_util::{SinkExt, StreamExt};
 use serde::{Deserialize, Serialize};
 use tandem_core::params::Params;
@@ -17,8 +26,13 @@ use tokio::sync::broadcast::{self, error::RecvError};
 
 use super::AppState;
 use super::error::ApiError;
+use super::origin;
 use crate::backend::BackendKind;
-use crate::telemetry::TelemetryBatch;
+use crate::telemetry::{ClientSlot, Eviction, TelemetryBatch};
+
+/// How long an evicted client's close frame may take: the client is not
+/// reading, so it usually cannot be sent, and the socket is dropped anyway.
+const CLOSE_GRACE: Duration = Duration::from_millis(100);
 
 /// Query of the upgrade request.
 #[derive(Debug, Deserialize)]
@@ -50,34 +64,23 @@ struct Lagged {
     lost_messages_total: u64,
 }
 
-/// Frees the client's slot when its task ends.
-struct Slot(AppState);
-
-impl Drop for Slot {
-    fn drop(&mut self) {
-        self.0.clients.fetch_sub(1, Ordering::Relaxed);
-    }
-}
-
-/// The upgrade.
+/// The upgrade: 403 for a foreign `Origin`, 422 for a bad `rate`, 503 when
+/// every slot is held by a client that still drains.
 pub async fn telemetry(
     State(state): State<AppState>,
     Query(query): Query<WsQuery>,
+    headers: HeaderMap,
     upgrade: WebSocketUpgrade,
 ) -> Result<Response, ApiError> {
+    if !origin::origin_allowed(&headers, &state.allowed_origins) {
+        return Ok(origin::refused());
+    }
     let decimator = match query.rate {
         None => Decimator::FULL,
         Some(rate) => Decimator::for_rate(rate, state.period_s).ok_or_else(|| {
             ApiError::invalid("rate", "must be finite and > 0 (records per second)")
         })?,
     };
-    if state.clients.fetch_add(1, Ordering::Relaxed) >= state.max_clients {
-        state.clients.fetch_sub(1, Ordering::Relaxed);
-        return Err(ApiError::Unavailable {
-            message: "too many telemetry clients",
-        });
-    }
-    let slot = Slot(state.clone());
     let rx = state
         .telemetry
         .upgrade()
@@ -96,7 +99,14 @@ pub async fn telemetry(
         params,
     };
     let hello = serde_json::to_string(&hello).unwrap_or_default();
-    Ok(upgrade.on_upgrade(move |socket| client(socket, rx, decimator, hello.into(), slot)))
+    // Last: a refused upgrade never costs another client its slot.
+    let slot = state
+        .clients
+        .admit(crate::clock::now_ns())
+        .map_err(|_| ApiError::Unavailable {
+            message: "too many telemetry clients, all of them reading",
+        })?;
+    Ok(upgrade.on_upgrade(move |socket| client(socket, rx, decimator, hello.into(), slot, state)))
 }
 
 fn encode_kept(records: &[TelemetryRecord], decimator: Decimator) -> Option<Utf8Bytes> {
@@ -108,16 +118,39 @@ fn encode_kept(records: &[TelemetryRecord], decimator: Decimator) -> Option<Utf8
     (!kept.is_empty()).then(|| TelemetryBatch::encode(&kept))
 }
 
+type Sink = SplitSink<WebSocket, Message>;
+
+/// Sends `msg` under the slot's stall bound; false once the client is gone
+/// or evicted (an evicted client gets a close frame if it still takes one).
+async fn send(tx: &mut Sink, slot: &ClientSlot, msg: Message) -> bool {
+    match slot.send(tx.send(msg)).await {
+        Ok(sent) => sent.is_ok(),
+        Err(why) => {
+            let reason = match why {
+                Eviction::Stalled => "evicted: not reading",
+                Eviction::MadeRoom => "evicted: not reading, slot given to a new client",
+            };
+            let bye = CloseFrame {
+                code: 1008,
+                reason: reason.into(),
+            };
+            let close = tx.send(Message::Close(Some(bye)));
+            let _ = tokio::time::timeout(CLOSE_GRACE, close).await;
+            false
+        }
+    }
+}
+
 async fn client(
     socket: WebSocket,
     mut rx: broadcast::Receiver<Arc<TelemetryBatch>>,
     decimator: Decimator,
     hello: Utf8Bytes,
-    slot: Slot,
+    slot: ClientSlot,
+    state: AppState,
 ) {
-    let state = &slot.0;
     let (mut tx, mut incoming) = socket.split();
-    if tx.send(Message::Text(hello)).await.is_err() {
+    if !send(&mut tx, &slot, Message::Text(hello)).await {
         return;
     }
     let mut lost_total = 0;
@@ -138,11 +171,11 @@ async fn client(
                     }
                     Err(RecvError::Closed) => {
                         let bye = CloseFrame { code: 1001, reason: "server shutting down".into() };
-                        let _ = tx.send(Message::Close(Some(bye))).await;
+                        let _ = send(&mut tx, &slot, Message::Close(Some(bye))).await;
                         break;
                     }
                 };
-                if tx.send(Message::Text(text)).await.is_err() {
+                if !send(&mut tx, &slot, Message::Text(text)).await {
                     break;
                 }
             }
@@ -150,6 +183,7 @@ async fn client(
                 None | Some(Err(_) | Ok(Message::Close(_))) => break,
                 Some(Ok(_)) => {}
             },
+            () = slot.made_room() => break,
         }
     }
 }

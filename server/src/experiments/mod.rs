@@ -4,7 +4,7 @@
 mod log;
 mod store;
 
-pub use log::run_log_csv;
+pub use log::{RunLogError, write_run_log};
 pub use store::{
     BatchError, BatchReport, BatchStatus, ExperimentStore, MAX_RUNS_PER_BATCH, RETAINED_BATCHES,
     RunFailure, RunResult,

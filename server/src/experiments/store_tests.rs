@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use super::*;
-use crate::experiments::run_log_csv;
+use crate::experiments::write_run_log;
 use tandem_core::sim::ScenarioKind;
 
 fn short(kind: ScenarioKind, duration_s: f64) -> RunSpec {
@@ -59,7 +59,7 @@ fn results_equal_direct_runs_bit_for_bit() {
         assert_eq!(r.metrics, direct, "run {}", r.run);
     }
     let (scenario, params) = store.run_inputs(&id, 3).expect("run 3");
-    let csv = run_log_csv(&scenario, params).expect("csv");
+    let csv = write_run_log(&scenario, params, Vec::new()).expect("csv");
     let lines = String::from_utf8(csv).expect("utf8");
     assert!(lines.starts_with("time(sec),v_x(m/s)"));
     assert_eq!(
