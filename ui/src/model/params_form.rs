@@ -135,6 +135,24 @@ pub fn check(field: NumericParam, text: &str, server: &Params) -> Result<f64, St
         .map_err(|e| e.to_string())
 }
 
+/// The field's envelope as the editor shows it: "1 … 200 kg", both bounds
+/// inclusive (tandem-core's table, DESIGN §8).
+#[must_use]
+pub fn envelope_text(field: &NumericParam) -> String {
+    let range = format!("{} … {}", field.min, field.max);
+    if field.unit.is_empty() {
+        range
+    } else {
+        format!("{range} {}", field.unit)
+    }
+}
+
+/// The hover text of a field: its DESIGN §6 name and its envelope.
+#[must_use]
+pub fn hover_text(field: &NumericParam) -> String {
+    format!("{}: {}", field.name, envelope_text(field))
+}
+
 /// The one numeric field a patch sets, if it sets exactly one.
 #[must_use]
 pub fn patched_field(patch: &ParamsPatch) -> Option<&'static str> {
@@ -205,5 +223,35 @@ mod tests {
             Some("`zeta_high`: not a number")
         );
         assert_eq!(NUMERIC_PARAMS.len(), 16);
+    }
+
+    #[test]
+    fn out_of_envelope_text_shows_cores_bound_and_sends_nothing() {
+        let server = Params::default();
+        let mut form = ParamsForm::default();
+        let v = index_of("v_max_xy").expect("v_max_xy");
+        *form.text_mut(v) = "2".into();
+        form.edited(v, &server);
+        assert_eq!(
+            form.field(v).local_error.as_deref(),
+            Some(
+                "invalid parameter `v_max_xy`: must be at most 1.0 m/s (the Go1's lateral trot limit, DESIGN §5)"
+            )
+        );
+        assert_eq!(form.commit(v, &server), None);
+        *form.text_mut(v) = "1".into();
+        form.edited(v, &server);
+        assert_eq!(form.commit(v, &server), None, "1 m/s is the default");
+        *form.text_mut(v) = "0.8".into();
+        form.edited(v, &server);
+        assert_eq!(form.commit(v, &server).and_then(|p| p.v_max_xy), Some(0.8));
+    }
+
+    #[test]
+    fn hover_text_gives_the_envelope_with_its_unit() {
+        let at = |name| NUMERIC_PARAMS[index_of(name).expect("in the table")];
+        assert_eq!(hover_text(&at("v_max_xy")), "v_max_xy: 0.01 … 1 m/s");
+        assert_eq!(hover_text(&at("f_min")), "f_min: -450 … -5 N");
+        assert_eq!(envelope_text(&at("zeta_low")), "0.01 … 10");
     }
 }

@@ -1,10 +1,12 @@
 //! The parameter editor: every numeric parameter of DESIGN §6, validated as
 //! it is typed (tandem-core's rules) and applied live on Enter or when the
-//! box loses focus. The server's refusal is shown under the field.
+//! box loses focus. The server's refusal is shown under the field; each
+//! field's envelope (tandem-core's bounds) is its hover text.
 
 use egui::{Color32, RichText, Ui};
 
 use crate::api::Request;
+use crate::model::params_form::hover_text;
 use crate::state::Dashboard;
 use tandem_core::params::NUMERIC_PARAMS;
 
@@ -17,10 +19,12 @@ pub fn params_ui(ui: &mut Ui, s: &mut Dashboard) {
         ui.weak("(server values not read yet: showing defaults)");
     }
     for (i, field) in NUMERIC_PARAMS.iter().enumerate() {
+        // The name and the envelope ("v_max_xy: 0.01 … 1 m/s", DESIGN §8).
+        let hover = hover_text(field);
         ui.horizontal(|ui| {
             let label = ui
                 .add_sized([64.0, 18.0], egui::Label::new(field.symbol))
-                .on_hover_text(field.name);
+                .on_hover_text(&hover);
             let state = s.form.field(i);
             let invalid = state.local_error.is_some() || state.server_error.is_some();
             let mut edit = egui::TextEdit::singleline(s.form.text_mut(i))
@@ -29,7 +33,7 @@ pub fn params_ui(ui: &mut Ui, s: &mut Dashboard) {
             if invalid {
                 edit = edit.text_color(ERROR);
             }
-            let r = ui.add(edit).labelled_by(label.id).on_hover_text(field.name);
+            let r = ui.add(edit).labelled_by(label.id).on_hover_text(&hover);
             s.probe.rect(field.name, r.rect);
             if r.changed() {
                 s.form.edited(i, &s.params);

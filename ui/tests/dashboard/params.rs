@@ -80,3 +80,20 @@ fn the_servers_422_is_shown_next_to_the_field_and_nothing_else_is_sent() {
     let k2 = rig.harness.get_by_label("k2");
     assert_eq!(k2.value().as_deref(), Some("9"), "the refused text stays");
 }
+
+#[test]
+fn a_speed_limit_above_the_robots_shows_cores_bound_and_sends_nothing() {
+    let mut rig = rig();
+    rig.server.clear_sent();
+    type_into(&mut rig, "v_max", "2");
+    rig.harness.get_by_label(
+        "invalid parameter `v_max_xy`: must be at most 1.0 m/s (the Go1's lateral trot limit, DESIGN §5)",
+    );
+    commit(&mut rig);
+    assert!(
+        rig.server.commands().is_empty(),
+        "{:?}",
+        rig.server.commands()
+    );
+    assert!((rig.server.params().v_max_xy - 1.0).abs() < 1e-12);
+}
