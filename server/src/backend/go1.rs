@@ -7,7 +7,10 @@
 //! HighState, 300 ms of no sample); `command` encodes one HighCmd on the
 //! stack and sends it (non-blocking). The safety rules live in the one
 //! fault policy (`tandem_core::control::fault_policy`): a stale or dead
-//! link halts at once, a lost vacuum latches `detached`. This backend adds
+//! link halts at once, a lost vacuum latches `detached`. Every sample
+//! carries the plausibility gate's verdict from the reader thread (DESIGN
+//! §8): the supervisor holds zero on a rejected one and halts on a run of
+//! them (`SensorImplausible`). This backend adds
 //! one belt-and-braces rule of its own: it never sends a walking command
 //! while a link it reported is not ok, or while the vacuum is lost.
 
@@ -17,6 +20,7 @@ use std::time::{Duration, Instant};
 
 use tandem_core::control::{DriveMode, LinkStatus, RobotCommand};
 use tandem_core::go1::HighCmd;
+use tandem_core::plausibility::Verdict;
 
 use super::go1_config::Go1Settings;
 use super::go1_status::HardwareStatus;
@@ -108,6 +112,7 @@ impl Go1Backend {
         let sensor = MightyLink::open(&SerialConfig {
             port: settings.sensor.clone(),
             calibration,
+            plausibility: settings.plausibility,
             ..SerialConfig::default()
         })?;
         let stop = Arc::new(Go1Stop {
@@ -119,6 +124,7 @@ impl Go1Backend {
             link.local_addr().ok(),
             sensor.path().to_owned(),
             sensor.health_reader(),
+            sensor.gate_board(),
         ));
         let handle = HardwareHandle {
             status: Arc::clone(&status),
@@ -184,6 +190,7 @@ impl Backend for Go1Backend {
             chamber_forces_n: [0.0; 4],
             u_h: [0.0; 3],
             vacuum_lost: false,
+            verdict: Verdict::Accepted,
         });
         self.links_ok = robot_link == LinkStatus::Ok && sensor_link == LinkStatus::Ok;
         self.vacuum_lost = held.vacuum_lost;
@@ -207,11 +214,14 @@ impl Backend for Go1Backend {
             u_h: held.u_h,
             f: held.chamber_forces_n,
             fresh,
-            detached: held.vacuum_lost,
+            // A lost vacuum latches only once the gate accepted the sample
+            // that says so (one corrupted p_v must not latch); meanwhile a
+            // rejected sample holds zero, and `high_cmd` stands.
+            detached: held.vacuum_lost && held.verdict.is_accepted(),
             robot_pose,
             sensor_link,
             robot_link,
-            sensor_verdict: tandem_core::plausibility::Verdict::Accepted,
+            sensor_verdict: held.verdict,
         }
     }
 

@@ -6,6 +6,7 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use serde::Deserialize;
+use tandem_core::plausibility::PlausibilityConfig;
 
 use crate::config::ConfigError;
 use crate::links::go1_udp::{DEFAULT_LOCAL_PORT, DEFAULT_ROBOT_ADDR, StandCommand};
@@ -30,6 +31,9 @@ pub struct Go1Section {
     pub robot_timeout_ms: Option<u64>,
     /// No sensor sample for this long while running → stop (ms).
     pub sensor_timeout_ms: Option<u64>,
+    /// `[go1.plausibility]`: the sensor's plausibility gate (DESIGN §8,
+    /// docs/hardware.md); every key optional.
+    pub plausibility: PlausibilityConfig,
 }
 
 /// The validated settings.
@@ -51,6 +55,8 @@ pub struct Go1Settings {
     pub robot_timeout_s: f64,
     /// Sensor timeout (s).
     pub sensor_timeout_s: f64,
+    /// The sensor's plausibility gate.
+    pub plausibility: PlausibilityConfig,
 }
 
 /// DESIGN §5 / issue 6: no HighState for 100 ms → stop.
@@ -69,6 +75,7 @@ impl Default for Go1Settings {
             calibration: None,
             robot_timeout_s: ms_to_s(DEFAULT_ROBOT_TIMEOUT_MS),
             sensor_timeout_s: ms_to_s(DEFAULT_SENSOR_TIMEOUT_MS),
+            plausibility: PlausibilityConfig::default(),
         }
     }
 }
@@ -106,6 +113,12 @@ impl Go1Section {
         if !(10..=5_000).contains(&sensor_timeout_ms) {
             return Err(invalid("go1.sensor_timeout_ms", "must be within 10..=5000"));
         }
+        self.plausibility
+            .validate()
+            .map_err(|e| ConfigError::Invalid {
+                field: format!("go1.plausibility.{}", e.field),
+                rule: e.rule,
+            })?;
         Ok(Go1Settings {
             robot_addr,
             local_port: self.local_port.unwrap_or(d.local_port),
@@ -115,6 +128,7 @@ impl Go1Section {
             calibration: self.calibration.clone(),
             robot_timeout_s: ms_to_s(robot_timeout_ms),
             sensor_timeout_s: ms_to_s(sensor_timeout_ms),
+            plausibility: self.plausibility,
         })
     }
 }
@@ -171,6 +185,24 @@ mod tests {
         let e = s.validate().expect_err("bad").to_string();
         assert!(e.contains("go1.robot_timeout_ms"), "{e}");
         assert!(toml::from_str::<Go1Section>("speed = 1").is_err());
+    }
+
+    #[test]
+    fn plausibility_limits_from_the_table() {
+        let s: Go1Section =
+            toml::from_str("[plausibility]\nforce_jump_n = 4.0\nhalt_after_rejections = 5")
+                .expect("toml");
+        let v = s.validate().expect("valid");
+        assert!((v.plausibility.force_jump_n - 4.0).abs() < 1e-12);
+        assert_eq!(v.plausibility.halt_after_rejections, 5);
+        assert_eq!(
+            v.plausibility.vacuum_jump,
+            PlausibilityConfig::default().vacuum_jump
+        );
+        let s: Go1Section = toml::from_str("[plausibility]\ntorque_jump_nm = -1.0").expect("toml");
+        let e = s.validate().expect_err("bad").to_string();
+        assert!(e.contains("go1.plausibility.torque_jump_nm"), "{e}");
+        assert!(toml::from_str::<Go1Section>("[plausibility]\njump = 1.0").is_err());
     }
 
     #[test]

@@ -5,12 +5,14 @@
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
 use std::time::Duration;
 
 use serde::Serialize;
 
 use crate::links::go1_udp::{Go1Health, RobotState};
+use crate::links::sensor_gate::{GateBoard, PlausibilityReport};
 use crate::links::serial_health::{SerialHealth, SerialHealthReader};
 
 const NONE: u64 = u64::MAX;
@@ -22,6 +24,7 @@ pub struct HardwareStatus {
     local_addr: Option<SocketAddr>,
     sensor_path: PathBuf,
     serial: SerialHealthReader,
+    gate: Arc<GateBoard>,
     go1: [AtomicU64; 9],
     last_good_age_ns: AtomicU64,
     robot_mode: AtomicU8,
@@ -61,6 +64,8 @@ pub struct SensorLinkReport {
     pub sample_seq: u64,
     /// It says the vacuum is lost.
     pub vacuum_lost: bool,
+    /// The plausibility gate's counters (DESIGN §8).
+    pub plausibility: PlausibilityReport,
 }
 
 /// `GET /api/state` → `hardware`.
@@ -89,12 +94,14 @@ impl HardwareStatus {
         local_addr: Option<SocketAddr>,
         sensor_path: PathBuf,
         serial: SerialHealthReader,
+        gate: Arc<GateBoard>,
     ) -> Self {
         Self {
             robot_addr,
             local_addr,
             sensor_path,
             serial,
+            gate,
             go1: std::array::from_fn(|_| AtomicU64::new(0)),
             last_good_age_ns: AtomicU64::new(NONE),
             robot_mode: AtomicU8::new(0),
@@ -181,6 +188,7 @@ impl HardwareStatus {
                 sample_age_s: secs(self.sample_age_ns.load(Ordering::Relaxed)),
                 sample_seq: self.sample_seq.load(Ordering::Relaxed),
                 vacuum_lost: self.vacuum_lost.load(Ordering::Relaxed),
+                plausibility: self.gate.report(),
             },
         }
     }

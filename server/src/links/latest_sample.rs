@@ -14,6 +14,9 @@ use std::sync::atomic::{AtomicU64, Ordering, fence};
 use std::time::{Duration, Instant};
 
 use tandem_core::mighty::Pressures;
+use tandem_core::plausibility::Verdict;
+
+use super::sensor_gate::{pack_verdict, unpack_verdict};
 
 /// One calibrated MIGHTY sample, as the control thread sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,6 +34,9 @@ pub struct SensorSample {
     pub u_h: [f64; 3],
     /// p_v ≥ the calibration's threshold: the object is off the cup.
     pub vacuum_lost: bool,
+    /// The plausibility gate's verdict (DESIGN §8): only an accepted
+    /// sample reaches the controller.
+    pub verdict: Verdict,
 }
 
 impl SensorSample {
@@ -41,10 +47,11 @@ impl SensorSample {
     }
 }
 
-/// seq, time, 5 pressures, 4 forces, 3 wrench components, vacuum flag.
-const WORDS: usize = 1 + 1 + 5 + 4 + 3 + 1;
+/// seq, time, 5 pressures, 4 forces, 3 wrench components, vacuum flag,
+/// verdict.
+const WORDS: usize = 1 + 1 + 5 + 4 + 3 + 1 + 1;
 /// How often a reader retries a read the writer raced with before giving up
-/// for this tick (the writer's critical section is 15 stores).
+/// for this tick (the writer's critical section is 16 stores).
 const MAX_READ_TRIES: usize = 64;
 
 #[derive(Debug)]
@@ -152,6 +159,7 @@ fn encode(s: &SensorSample, epoch: Instant) -> [u64; WORDS] {
         *dst = x.to_bits();
     }
     w[14] = u64::from(s.vacuum_lost);
+    w[15] = pack_verdict(s.verdict);
     w
 }
 
@@ -166,6 +174,7 @@ fn decode(w: &[u64; WORDS], epoch: Instant) -> SensorSample {
         chamber_forces_n: std::array::from_fn(|i| f64::from_bits(w[7 + i])),
         u_h: std::array::from_fn(|i| f64::from_bits(w[11 + i])),
         vacuum_lost: w[14] != 0,
+        verdict: unpack_verdict(w[15]),
     }
 }
 
@@ -186,6 +195,14 @@ mod tests {
             chamber_forces_n: [x; 4],
             u_h: [x, -x, 2.0 * x],
             vacuum_lost: k.is_multiple_of(2),
+            verdict: if k.is_multiple_of(3) {
+                Verdict::Accepted
+            } else {
+                Verdict::Rejected(tandem_core::plausibility::Rejection {
+                    reason: tandem_core::plausibility::RejectReason::Jump,
+                    field: tandem_core::plausibility::SampleField::FX,
+                })
+            },
         }
     }
 
@@ -201,6 +218,7 @@ mod tests {
         assert_eq!(got.chamber_forces_n, s.chamber_forces_n);
         assert_eq!(got.u_h, s.u_h);
         assert!(!got.vacuum_lost);
+        assert_eq!(got.verdict, s.verdict);
         let skew = got
             .received_at
             .max(s.received_at)
@@ -227,6 +245,7 @@ mod tests {
                 assert_eq!(s.pressures, expected.pressures, "torn at {}", s.seq);
                 assert_eq!(s.u_h, expected.u_h);
                 assert_eq!(s.vacuum_lost, expected.vacuum_lost);
+                assert_eq!(s.verdict, expected.verdict);
                 assert!(s.seq >= last, "went backwards");
                 last = s.seq;
                 seen += 1;

@@ -16,11 +16,13 @@ use std::time::{Duration, Instant};
 
 use serialport::{ClearBuffer, DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort};
 use tandem_core::mighty::{Calibration, Pressures, WrenchMap, parse_line};
+use tandem_core::plausibility::{PlausibilityConfig, PlausibilityConfigError, PlausibilityGate};
 use thiserror::Error;
 
 use super::latest_sample::{SamplePublisher, SampleReader, SensorSample, latest_sample};
 use super::line_framer::{FrameEvent, LineFramer};
 use super::pressure_recorder::PressureRecorder;
+use super::sensor_gate::GateBoard;
 use super::serial_health::{Counters, SerialHealth, SerialHealthReader};
 
 /// The Teensy's baud rate (DESIGN §4).
@@ -41,6 +43,8 @@ pub struct SerialConfig {
     pub baud: u32,
     /// The pressure-to-force map.
     pub calibration: Calibration,
+    /// The plausibility gate's limits (DESIGN §8).
+    pub plausibility: PlausibilityConfig,
     /// Longest line accepted, bytes.
     pub max_line_bytes: usize,
     /// How long a read waits before checking for shutdown.
@@ -55,6 +59,7 @@ impl Default for SerialConfig {
             port: None,
             baud: MIGHTY_BAUD,
             calibration: Calibration::default(),
+            plausibility: PlausibilityConfig::default(),
             max_line_bytes: MAX_LINE_BYTES,
             read_timeout: Duration::from_millis(50),
             reopen_interval: Duration::from_millis(250),
@@ -81,6 +86,9 @@ pub enum SerialError {
     /// The reader thread could not be started.
     #[error("starting the MIGHTY reader thread: {0}")]
     Thread(std::io::Error),
+    /// A plausibility limit breaks its rule.
+    #[error("MIGHTY plausibility limits: {0}")]
+    Plausibility(#[from] PlausibilityConfigError),
 }
 
 /// The first `/dev/ttyACM*` in name order.
@@ -144,17 +152,26 @@ impl SampleConverter {
         }
     }
 
-    /// The calibrated sample of `pressures`, read at `received_at`.
+    /// The calibrated sample of `pressures`, read at `received_at`, with
+    /// the verdict of `gate` on it: no sample leaves here unjudged.
     #[must_use]
-    pub fn convert(&self, pressures: Pressures, seq: u64, received_at: Instant) -> SensorSample {
+    pub fn convert(
+        &self,
+        pressures: Pressures,
+        seq: u64,
+        received_at: Instant,
+        gate: &mut PlausibilityGate,
+    ) -> SensorSample {
         let chamber_forces_n = self.calibration.chamber_forces(&pressures);
+        let u_h = self.wrench.apply(&chamber_forces_n);
         SensorSample {
             seq,
             received_at,
             pressures,
             chamber_forces_n,
-            u_h: self.wrench.apply(&chamber_forces_n),
+            u_h,
             vacuum_lost: self.calibration.vacuum_lost(&pressures),
+            verdict: gate.check(&pressures, &chamber_forces_n, &u_h),
         }
     }
 }
@@ -167,6 +184,7 @@ pub struct MightyLink {
     samples: SampleReader,
     health: SerialHealthReader,
     recorder: Arc<PressureRecorder>,
+    gate_board: Arc<GateBoard>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
@@ -176,8 +194,10 @@ impl MightyLink {
     /// thread `mighty-reader`.
     ///
     /// # Errors
-    /// No port found, the port cannot be opened, or no thread.
+    /// Invalid plausibility limits, no port found, the port cannot be
+    /// opened, or no thread.
     pub fn open(config: &SerialConfig) -> Result<Self, SerialError> {
+        let gate = PlausibilityGate::new(config.plausibility)?;
         let path = match &config.port {
             Some(p) => p.clone(),
             None => detect_port()?,
@@ -188,7 +208,10 @@ impl MightyLink {
         counters.connected.store(true, Ordering::Relaxed);
         let stop = Arc::new(AtomicBool::new(false));
         let recorder = Arc::new(PressureRecorder::default());
+        let gate_board = GateBoard::new(config.plausibility);
         let reader = Reader {
+            gate,
+            gate_board: Arc::clone(&gate_board),
             recorder: Arc::clone(&recorder),
             path: path.clone(),
             config: config.clone(),
@@ -206,6 +229,7 @@ impl MightyLink {
             samples,
             health: SerialHealthReader::new(counters),
             recorder,
+            gate_board,
             stop,
             thread: Some(thread),
         })
@@ -235,6 +259,12 @@ impl MightyLink {
         self.health.health()
     }
 
+    /// The plausibility gate's counters (for `GET /api/state`).
+    #[must_use]
+    pub fn gate_board(&self) -> Arc<GateBoard> {
+        Arc::clone(&self.gate_board)
+    }
+
     /// The raw-pressure recorder fed by the reader thread (calibration).
     #[must_use]
     pub fn recorder(&self) -> Arc<PressureRecorder> {
@@ -257,6 +287,8 @@ struct Reader {
     path: PathBuf,
     config: SerialConfig,
     converter: SampleConverter,
+    gate: PlausibilityGate,
+    gate_board: Arc<GateBoard>,
     publisher: SamplePublisher,
     recorder: Arc<PressureRecorder>,
     counters: Arc<Counters>,
@@ -264,7 +296,7 @@ struct Reader {
 }
 
 impl Reader {
-    fn run(self, first: TTYPort) {
+    fn run(mut self, first: TTYPort) {
         let mut framer = LineFramer::new(self.config.max_line_bytes);
         let mut port = Some(first);
         let mut buf = [0u8; 256];
@@ -273,6 +305,8 @@ impl Reader {
                 std::thread::sleep(self.config.reopen_interval);
                 port = self.reopen();
                 framer.resync();
+                // Samples before the gap are no reference for those after.
+                self.gate.forget();
                 continue;
             };
             match std::io::Read::read(open, &mut buf) {
@@ -299,7 +333,7 @@ impl Reader {
         Some(port)
     }
 
-    fn on_event(&self, event: FrameEvent<'_>) {
+    fn on_event(&mut self, event: FrameEvent<'_>) {
         let c = &*self.counters;
         match event {
             FrameEvent::Line(bytes) => {
@@ -307,8 +341,9 @@ impl Reader {
                 if let Some(Ok(pressures)) = parsed {
                     let seq = c.lines_ok.fetch_add(1, Ordering::Relaxed) + 1;
                     let now = Instant::now();
-                    let sample = self.converter.convert(pressures, seq, now);
+                    let sample = self.converter.convert(pressures, seq, now, &mut self.gate);
                     self.publisher.publish(&sample);
+                    self.gate_board.store(self.gate.counts());
                     self.recorder.push(now, &pressures);
                 } else {
                     c.malformed.fetch_add(1, Ordering::Relaxed);
@@ -344,34 +379,34 @@ mod tests {
     }
 
     #[test]
-    fn conversion_applies_calibration_and_wrench_map() {
+    fn conversion_applies_calibration_and_wrench_map_and_judges() {
         let cal = Calibration::default();
         let converter = SampleConverter::new(cal);
+        let mut gate = PlausibilityGate::new(PlausibilityConfig::default()).expect("valid");
         // 10 N of pull shared by the four chambers: r_i = −2.5 / c each.
         let pv = 300.0;
         let chambers = std::array::from_fn(|i| cal.a[i] * pv + cal.b[i] - 2.5 / cal.c);
-        let s = converter.convert(
-            Pressures {
-                chambers,
-                vacuum: pv,
-            },
-            1,
-            Instant::now(),
-        );
+        let pulled = Pressures {
+            chambers,
+            vacuum: pv,
+        };
+        let s = converter.convert(pulled, 1, Instant::now(), &mut gate);
         for f in s.chamber_forces_n {
             assert!((f + 2.5).abs() < 1e-9, "{f}");
         }
         assert!((s.u_h[0] - 10.0).abs() < 1e-9, "{:?}", s.u_h);
         assert!(s.u_h[1].abs() < 1e-9 && s.u_h[2].abs() < 1e-9);
         assert!(!s.vacuum_lost);
-        let lost = converter.convert(
-            Pressures {
-                chambers,
-                vacuum: 600.0,
-            },
-            2,
-            Instant::now(),
-        );
+        assert!(s.verdict.is_accepted());
+        // The vacuum goes: p_v jumps by 300, rejected once, then confirmed.
+        let gone = Pressures {
+            chambers,
+            vacuum: 600.0,
+        };
+        let lost = converter.convert(gone, 2, Instant::now(), &mut gate);
         assert!(lost.vacuum_lost);
+        assert!(!lost.verdict.is_accepted(), "{:?}", lost.verdict);
+        let again = converter.convert(gone, 3, Instant::now(), &mut gate);
+        assert!(again.vacuum_lost && again.verdict.is_accepted());
     }
 }

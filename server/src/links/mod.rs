@@ -41,6 +41,7 @@ pub mod line_framer;
 pub mod mighty_serial;
 pub mod pressure_recorder;
 pub mod pty;
+pub mod sensor_gate;
 pub mod serial_health;
 pub mod simulated_cup;
 pub mod udp_bench;
