@@ -133,3 +133,45 @@ fn a_flushed_unfinished_trial_is_readable() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn two_recorders_on_one_directory_in_one_second_keep_both_trials() {
+    // Two servers on one recordings directory (or a crash and restart within
+    // a second) both name their first trial `trial-<second>-001`: the
+    // second must take the next number, never truncate the first.
+    let dir = scratch("two");
+    let recorders = [
+        Recorder::spawn(&dir, "sim", Params::default()).expect("spawn a"),
+        Recorder::spawn(&dir, "sim", Params::default()).expect("spawn b"),
+    ];
+    let running: Vec<_> = (0..300)
+        .map(|k| rec(k, ControlMode::Running, 0.1))
+        .collect();
+    let stop: Vec<_> = (300..303).map(|k| rec(k, ControlMode::Idle, 0.0)).collect();
+    // Both trials open before either writes much, as two live servers do.
+    for r in &recorders {
+        r.handle().records(&running[..10]);
+    }
+    std::thread::sleep(Duration::from_millis(50));
+    for r in &recorders {
+        r.handle().records(&running[10..]);
+        r.handle().records(&stop);
+    }
+    for r in recorders {
+        r.close();
+    }
+    let list = list_recordings(&dir).expect("list");
+    assert_eq!(list.len(), 2, "{list:?}");
+    for info in &list {
+        let csv = std::fs::read(dir.join(format!("{}.csv", info.name))).expect("csv");
+        let table = read_columns(csv.as_slice(), &["time(sec)"]).expect("readable");
+        assert_eq!(table.rows.len(), 301, "{}: every row, once", info.name);
+        let mcap = std::fs::read(dir.join(format!("{}.mcap", info.name))).expect("mcap");
+        assert!(
+            mcap::Summary::read(&mcap).expect("mcap").is_some(),
+            "{}: a finished MCAP",
+            info.name
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

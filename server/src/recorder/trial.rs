@@ -18,6 +18,7 @@ use tandem_core::recording::{TrialEvent, log_row};
 use tandem_core::telemetry::TelemetryRecord;
 
 use super::channels::{CHANNELS, EVENTS, encode_event, encode_record};
+use super::files::create_trial_files;
 
 /// How often the files are flushed at least.
 pub const FLUSH_EVERY: Duration = Duration::from_secs(1);
@@ -48,7 +49,8 @@ pub enum TrialError {
 /// What a trial is started with.
 #[derive(Debug, Clone)]
 pub struct TrialMeta {
-    /// File stem.
+    /// File stem asked for; [`Trial::create`] takes the next free number
+    /// if it is taken ([`super::files::create_trial_files`]).
     pub name: String,
     /// The backend (`sim` or `go1`).
     pub backend: &'static str,
@@ -83,12 +85,19 @@ impl std::fmt::Debug for Trial {
 
 impl Trial {
     /// Creates `<dir>/<name>.csv`, `.mcap` and `.events.jsonl`, starting at
-    /// the record time `t0_s`.
+    /// the record time `t0_s`. Each file is created new, never truncated: a
+    /// stem already taken (another server on the directory, or this one
+    /// before a restart in the same second) moves the trial to the next
+    /// free number, all three files together; [`Trial::name`] says which.
     ///
     /// # Errors
     /// A file could not be created or written.
     pub fn create(dir: &Path, meta: &TrialMeta, t0_s: f64) -> Result<Self, TrialError> {
-        let name = meta.name.clone();
+        let files = create_trial_files(dir, &meta.name).map_err(|source| TrialError::Io {
+            name: meta.name.clone(),
+            source,
+        })?;
+        let name = files.name;
         let io = |source| TrialError::Io {
             name: name.clone(),
             source,
@@ -97,13 +106,12 @@ impl Trial {
             name: name.clone(),
             source,
         };
-        let file = |ext: &str| File::create(dir.join(format!("{name}.{ext}"))).map_err(io);
-        let csv = LogWriter::new(BufWriter::new(file("csv")?)).map_err(io)?;
-        let events = BufWriter::new(file("events.jsonl")?);
+        let csv = LogWriter::new(BufWriter::new(files.csv)).map_err(io)?;
+        let events = BufWriter::new(files.events);
         let mut mcap = mcap::WriteOptions::new()
             .profile("")
             .library(concat!("tandem ", env!("CARGO_PKG_VERSION")))
-            .create(BufWriter::new(file("mcap")?))
+            .create(BufWriter::new(files.mcap))
             .map_err(mc)?;
         let mut channel_ids = [0u16; 6];
         for (id, c) in channel_ids.iter_mut().zip(CHANNELS) {
