@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{ControlMode, Fault, LinkStatus, SupervisorOutput};
+use crate::control::{ControlMode, EstopPress, Fault, LinkStatus, SupervisorOutput};
 use crate::params::{DampingMode, Params};
 
 /// Version of the WebSocket message schema (`hello.schema_version`).
@@ -71,8 +71,14 @@ pub struct TelemetryRecord {
     /// `robot_link_down`, `detached`, …), `null` when none.
     pub fault: Option<Fault>,
     /// Sequence number of the last operator command (start, stop, params…)
-    /// the loop had applied by this tick.
+    /// the loop had processed (applied, refused or skipped as withdrawn)
+    /// by this tick.
     pub cmd_seq: u64,
+    /// The latest e-stop press the loop has applied (number and source),
+    /// latched or already reset; `null` before the first. A reset of an
+    /// e-stop names this `seq` (DESIGN §8).
+    #[serde(default)]
+    pub estop: Option<EstopPress>,
 }
 
 /// What a backend reports beside the sensor sample, for the record.
@@ -90,8 +96,10 @@ pub struct RecordContext {
     pub sensor_link: LinkStatus,
     /// New sample this tick.
     pub sample_fresh: bool,
-    /// Last applied command.
+    /// Last processed command.
     pub cmd_seq: u64,
+    /// The latest e-stop press applied.
+    pub estop: Option<EstopPress>,
 }
 
 impl TelemetryRecord {
@@ -125,6 +133,7 @@ impl TelemetryRecord {
             sample_fresh: ctx.sample_fresh,
             fault: out.fault,
             cmd_seq: ctx.cmd_seq,
+            estop: ctx.estop,
         }
     }
 }

@@ -5,7 +5,7 @@
 //! [`Supervisor::tick`].
 //!
 //! ```
-//! use tandem_core::control::{ControlMode, ControlRequest, Supervisor, SupervisorInput, SupervisorConfig};
+//! use tandem_core::control::{ControlMode, ControlRequest, EstopPress, EstopSource, Supervisor, SupervisorInput, SupervisorConfig};
 //! use tandem_core::params::Params;
 //!
 //! let mut sup = Supervisor::new(Params::default(), SupervisorConfig::default()).expect("valid");
@@ -14,18 +14,25 @@
 //! let out = sup.tick(&pull);
 //! assert_eq!(out.mode, ControlMode::Running);
 //! assert!(out.command.velocity_body[0] > 0.0);
-//! sup.request(ControlRequest::Estop).expect("always allowed");
+//! let press = EstopPress { seq: 1, source: EstopSource::Rest };
+//! sup.request(ControlRequest::Estop(press)).expect("always allowed");
 //! assert_eq!(sup.tick(&pull).command.velocity_body, [0.0; 3]);
+//! // A reset must name the press it clears; it does not restart.
+//! assert!(sup.request(ControlRequest::Reset { estop: None }).is_err());
+//! sup.request(ControlRequest::Reset { estop: Some(1) }).expect("names it");
+//! assert_eq!(sup.mode(), ControlMode::Idle);
 //! ```
 
+mod estop;
 mod fault;
 mod mode;
 mod schedule;
 mod stop_ramp;
 mod supervisor;
 
+pub use estop::{EstopPress, EstopSource, reset_admissible};
 pub use fault::{Fault, FaultAction, fault_policy};
-pub use mode::{ControlMode, ControlRequest, TransitionRefused, transition};
+pub use mode::{ControlMode, ControlRequest, Refusal, TransitionRefused, transition};
 pub use schedule::{TickPlan, TickSchedule};
 pub use stop_ramp::StopRamp;
 pub use supervisor::{

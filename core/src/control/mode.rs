@@ -1,7 +1,13 @@
-//! The control state machine: four states, four requests, one table.
+//! The control state machine: four states, four requests, one table
+//! (DESIGN §8). An e-stop wins from every state; a latch is left only by a
+//! reset, and an e-stop latch only by a reset that names the latest press
+//! ([`super::estop`]); a reset never restarts: running again is a separate
+//! start (ISO 13850).
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
+
+use super::estop::EstopPress;
 
 /// The controller's state as the API and telemetry report it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -12,13 +18,16 @@ pub enum ControlMode {
     Idle,
     /// The admittance law drives the robot.
     Running,
-    /// Zero velocity, latched until a reset.
+    /// Zero velocity, latched until a reset that names the e-stop.
     Estopped,
     /// The object left the cup: zero velocity, latched until a reset.
     Detached,
 }
 
 impl ControlMode {
+    /// Every state.
+    pub const ALL: [Self; 4] = [Self::Idle, Self::Running, Self::Estopped, Self::Detached];
+
     /// The wire name.
     #[must_use]
     pub fn as_str(self) -> &'static str {
@@ -45,98 +54,145 @@ pub enum ControlRequest {
     Start,
     /// Ramp the command to zero and go idle.
     Stop,
-    /// Zero velocity at the next tick, latched.
-    Estop,
+    /// Zero velocity at the next tick, latched; the press's number and
+    /// source are kept for the reset that may clear it.
+    Estop(EstopPress),
     /// Clear a latch and the controller state (v, E, pose); from idle,
-    /// e-stopped or detached.
-    Reset,
+    /// e-stopped or detached. From e-stopped it must name the latest
+    /// press (`Some(seq)`); elsewhere the number is not needed.
+    Reset {
+        /// The e-stop this reset clears, as the client last saw it.
+        estop: Option<u64>,
+    },
+}
+
+impl ControlRequest {
+    /// The request's name on the wire (`start`, `stop`, `estop`, `reset`).
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Start => "start",
+            Self::Stop => "stop",
+            Self::Estop(_) => "estop",
+            Self::Reset { .. } => "reset",
+        }
+    }
+}
+
+/// The rule a refused request broke.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Refusal {
+    /// Reset while running.
+    ResetWhileRunning,
+    /// Start while e-stopped.
+    EstopLatched,
+    /// Start while detached.
+    DetachedLatched,
+    /// Reset of an e-stop latch that named no e-stop.
+    ResetNamesNoEstop,
+    /// Reset of an e-stop latch that named an older (or unknown) press.
+    ResetNamesAnotherEstop,
+}
+
+impl Refusal {
+    /// Every rule, in code order.
+    pub const ALL: [Self; 5] = [
+        Self::ResetWhileRunning,
+        Self::EstopLatched,
+        Self::DetachedLatched,
+        Self::ResetNamesNoEstop,
+        Self::ResetNamesAnotherEstop,
+    ];
+
+    /// The rule, in words.
+    #[must_use]
+    pub fn rule(self) -> &'static str {
+        match self {
+            Self::ResetWhileRunning => "stop first: a reset is not allowed while running",
+            Self::EstopLatched => "the e-stop is latched: reset it (naming its number) first",
+            Self::DetachedLatched => "the object is detached: reset first",
+            Self::ResetNamesNoEstop => {
+                "a reset of an e-stop must name it: {\"estop\": N} with N the latest e-stop's seq (GET /api/state)"
+            }
+            Self::ResetNamesAnotherEstop => {
+                "the reset names an e-stop that is not the latest: a newer e-stop must be seen before it is cleared"
+            }
+        }
+    }
+
+    /// A small code (for lock-free outcome slots), stable within a build.
+    #[must_use]
+    pub fn code(self) -> u8 {
+        Self::ALL.iter().position(|r| *r == self).unwrap_or(0) as u8
+    }
+
+    /// The rule of a code; `None` for an unknown code.
+    #[must_use]
+    pub fn from_code(code: u8) -> Option<Self> {
+        Self::ALL.get(usize::from(code)).copied()
+    }
 }
 
 /// A request the current state does not allow, and why.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
-#[error("cannot {request:?} while {from:?}: {rule}")]
+#[error("cannot {} while {}: {}", request.name(), from.as_str(), refusal.rule())]
 pub struct TransitionRefused {
     /// The state it was asked in.
     pub from: ControlMode,
     /// The request.
     pub request: ControlRequest,
-    /// The rule, in words.
-    pub rule: &'static str,
+    /// The rule it broke.
+    pub refusal: Refusal,
 }
 
-/// The whole state machine: the state after `request` in state `from`.
-/// E-stop is allowed from everywhere; a latch is left only by a reset;
-/// a reset is refused while running (stop first, so the robot is never
-/// brought to zero by surprise or its odometry cleared in motion).
+impl TransitionRefused {
+    /// The rule, in words.
+    #[must_use]
+    pub fn rule(&self) -> &'static str {
+        self.refusal.rule()
+    }
+}
+
+/// The whole state machine: the state after `request` in state `from`,
+/// where `latest_estop` is the number of the latest e-stop press (`None`
+/// if there has been none). E-stop is allowed from everywhere; a latch is
+/// left only by a reset, an e-stop latch only by one that names
+/// `latest_estop`; a reset is refused while running (stop first, so the
+/// robot is never brought to zero by surprise or its odometry cleared in
+/// motion); no request but start leads to running.
 ///
 /// # Errors
 /// [`TransitionRefused`] naming the rule.
 pub fn transition(
     from: ControlMode,
     request: ControlRequest,
+    latest_estop: Option<u64>,
 ) -> Result<ControlMode, TransitionRefused> {
     use ControlMode::{Detached, Estopped, Idle, Running};
     use ControlRequest::{Estop, Reset, Start, Stop};
-    let refuse = |rule| {
+    let refuse = |refusal| {
         Err(TransitionRefused {
             from,
             request,
-            rule,
+            refusal,
         })
     };
     match (from, request) {
-        (_, Estop) => Ok(Estopped),
+        (_, Estop(_)) => Ok(Estopped),
         (Idle | Running, Start) => Ok(Running),
         (Idle | Running, Stop) => Ok(Idle),
         (Estopped, Stop) => Ok(Estopped),
         (Detached, Stop) => Ok(Detached),
-        (Idle | Estopped | Detached, Reset) => Ok(Idle),
-        (Running, Reset) => refuse("stop first: a reset is not allowed while running"),
-        (Estopped, Start) => refuse("the e-stop is latched: reset first"),
-        (Detached, Start) => refuse("the object is detached: reset first"),
+        (Idle | Detached, Reset { .. }) => Ok(Idle),
+        (Estopped, Reset { estop: None }) => refuse(Refusal::ResetNamesNoEstop),
+        (Estopped, Reset { estop: Some(n) }) if Some(n) == latest_estop => Ok(Idle),
+        (Estopped, Reset { estop: Some(_) }) => refuse(Refusal::ResetNamesAnotherEstop),
+        (Running, Reset { .. }) => refuse(Refusal::ResetWhileRunning),
+        (Estopped, Start) => refuse(Refusal::EstopLatched),
+        (Detached, Start) => refuse(Refusal::DetachedLatched),
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use ControlMode::*;
-    use ControlRequest::*;
-
-    #[test]
-    fn the_table() {
-        let ok = |from, req, to| assert_eq!(transition(from, req), Ok(to), "{from:?} {req:?}");
-        let no = |from, req| assert!(transition(from, req).is_err(), "{from:?} {req:?}");
-        for from in [Idle, Running, Estopped, Detached] {
-            ok(from, Estop, Estopped);
-        }
-        ok(Idle, Start, Running);
-        ok(Running, Start, Running);
-        ok(Running, Stop, Idle);
-        ok(Idle, Stop, Idle);
-        ok(Estopped, Stop, Estopped);
-        ok(Detached, Stop, Detached);
-        ok(Idle, Reset, Idle);
-        ok(Estopped, Reset, Idle);
-        ok(Detached, Reset, Idle);
-        no(Running, Reset);
-        no(Estopped, Start);
-        no(Detached, Start);
-    }
-
-    #[test]
-    fn names() {
-        assert_eq!(
-            serde_json::to_string(&Estopped).expect("ser"),
-            "\"estopped\""
-        );
-        for m in [Idle, Running, Estopped, Detached] {
-            assert_eq!(
-                serde_json::to_string(&m).expect("ser"),
-                format!("\"{}\"", m.as_str())
-            );
-        }
-        assert!(Estopped.is_latched() && Detached.is_latched());
-        assert!(!Idle.is_latched() && !Running.is_latched());
-    }
-}
+#[path = "mode_tests.rs"]
+mod tests;

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::fault::{Fault, FaultAction, fault_policy, scrub_non_finite};
+use super::estop::EstopPress;
 use super::mode::{ControlMode, ControlRequest, TransitionRefused, transition};
 use super::stop_ramp::StopRamp;
 use crate::admittance::{Controller, ControllerInput, ControllerState, TickOutput};
@@ -127,6 +128,9 @@ pub struct Supervisor {
     mode: ControlMode,
     config: SupervisorConfig,
     detached: bool,
+    /// The latest e-stop press applied (DESIGN §8): a latch is cleared
+    /// only by a reset that names it.
+    latest_estop: Option<EstopPress>,
 }
 
 impl Supervisor {
@@ -140,6 +144,7 @@ impl Supervisor {
             mode: ControlMode::Idle,
             config,
             detached: false,
+            latest_estop: None,
         })
     }
 
@@ -170,24 +175,52 @@ impl Supervisor {
         self.controller.set_params(params)
     }
 
+    /// The latest e-stop press applied, latched or already reset.
+    #[must_use]
+    pub fn latest_estop(&self) -> Option<EstopPress> {
+        self.latest_estop
+    }
+
     /// Applies an operator request (effective from the next tick). Reset
     /// also clears the controller state and the detachment latch; e-stop
-    /// zeroes the admittance state at once.
+    /// zeroes the admittance state at once and becomes the latest press
+    /// (an older press than the latest, seen late, changes nothing but the
+    /// state). The rules are [`transition`]'s.
     ///
     /// # Errors
     /// [`TransitionRefused`]; nothing changes then.
     pub fn request(&mut self, request: ControlRequest) -> Result<ControlMode, TransitionRefused> {
-        let next = transition(self.mode, request)?;
+        let next = transition(self.mode, request, self.latest_estop.map(|p| p.seq))?;
         match request {
-            ControlRequest::Reset => {
+            ControlRequest::Reset { .. } => {
                 self.controller.reset();
                 self.detached = false;
             }
-            ControlRequest::Estop => self.controller.halt(),
+            ControlRequest::Estop(press) => {
+                self.controller.halt();
+                if self.latest_estop.is_none_or(|p| press.seq > p.seq) {
+                    self.latest_estop = Some(press);
+                }
+            }
             ControlRequest::Start | ControlRequest::Stop => {}
         }
         self.mode = next;
         Ok(next)
+    }
+
+    /// Applies the e-stop word the server's e-stop signal holds (packed
+    /// [`EstopPress`]) when it names a press newer than the latest one.
+    /// The control thread calls it after the tick's queued requests, so an
+    /// e-stop pressed before any of them was sent wins over all of them.
+    /// Returns the press when one was applied.
+    pub fn observe_estop(&mut self, word: u64) -> Option<EstopPress> {
+        let press = EstopPress::unpack(word)?;
+        if self.latest_estop.is_some_and(|p| p.seq >= press.seq) {
+            return None;
+        }
+        // E-stop is allowed from every state.
+        self.request(ControlRequest::Estop(press)).ok()?;
+        Some(press)
     }
 
     /// One tick. Running: the admittance law (DESIGN §3). Idle: the command

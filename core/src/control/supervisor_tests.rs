@@ -2,6 +2,11 @@ use super::*;
 
 const DT: f64 = 0.002;
 
+const PRESS: EstopPress = EstopPress {
+    seq: 1,
+    source: crate::control::EstopSource::Rest,
+};
+
 fn pull(fx: f64) -> SupervisorInput {
     SupervisorInput {
         u_h: [fx, 0.0, 0.0],
@@ -57,7 +62,7 @@ fn estop_zeroes_the_very_next_tick_and_latches() {
     let mut s = running();
     let moving = run_ticks(&mut s, &pull(20.0), 200);
     assert!(moving.command.velocity_body[0] > 0.05);
-    s.request(ControlRequest::Estop).expect("estop");
+    s.request(ControlRequest::Estop(PRESS)).expect("estop");
     let out = s.tick(&pull(20.0));
     assert_eq!(out.command, RobotCommand::STOP);
     assert_eq!(out.tick.v, [0.0; 3]);
@@ -67,7 +72,7 @@ fn estop_zeroes_the_very_next_tick_and_latches() {
         run_ticks(&mut s, &pull(20.0), 10).command,
         RobotCommand::STOP
     );
-    s.request(ControlRequest::Reset).expect("reset");
+    s.request(ControlRequest::Reset { estop: Some(PRESS.seq) }).expect("reset");
     assert_eq!(s.mode(), ControlMode::Idle);
     assert_eq!(*s.controller_state(), ControllerState::default());
     s.request(ControlRequest::Start).expect("start after reset");
@@ -145,7 +150,7 @@ fn detachment_latches_zero_until_reset() {
     // Still latched after the cause goes away.
     let out = s.tick(&pull(20.0));
     assert_eq!((out.mode, out.detached), (ControlMode::Detached, true));
-    s.request(ControlRequest::Reset).expect("reset");
+    s.request(ControlRequest::Reset { estop: None }).expect("reset");
     let out = s.tick(&pull(20.0));
     assert_eq!((out.mode, out.detached), (ControlMode::Idle, false));
 }

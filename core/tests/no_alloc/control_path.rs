@@ -2,7 +2,7 @@
 //! the server's control thread does each tick.
 
 use tandem_core::control::{
-    ControlRequest, Supervisor, SupervisorConfig, SupervisorInput, TickSchedule,
+    ControlRequest, EstopPress, EstopSource, Supervisor, SupervisorConfig, SupervisorInput, TickSchedule,
 };
 use tandem_core::loop_stats::LoopStats;
 use tandem_core::params::Params;
@@ -21,8 +21,8 @@ fn supervisor_record_and_statistics_do_not_allocate() {
         match k {
             100 => drop(sup.request(ControlRequest::Start)),
             2000 => drop(sup.request(ControlRequest::Stop)),
-            3000 => drop(sup.request(ControlRequest::Estop)),
-            4000 => drop(sup.request(ControlRequest::Reset)),
+            3000 => drop(sup.observe_estop(EstopPress::next_word(0, EstopSource::Rest))),
+            4000 => drop(sup.request(ControlRequest::Reset { estop: Some(1) })),
             _ => {}
         }
         now += 2_000_000 + (k % 7) * 1000;
