@@ -9,7 +9,6 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use axum::serve::ListenerExt;
 use rtrb::RingBuffer;
 use tokio::sync::broadcast;
 
@@ -21,6 +20,7 @@ use crate::config::ServerConfig;
 use crate::control::{self, ControlInbox, ControlLinks, ControlThreadConfig, LoopReport};
 use crate::error::ServerError;
 use crate::experiments::ExperimentStore;
+use crate::http::{self, Connections, HttpConfig};
 use crate::recorder::Recorder;
 use crate::safety;
 use crate::telemetry::{ClientRegistry, PumpConfig, StatusBoard, spawn_pump};
@@ -40,6 +40,8 @@ pub struct Server {
     shutdown: Arc<AtomicBool>,
     epoch_ns: u64,
     recorder: Option<Recorder>,
+    http: HttpConfig,
+    connections: Arc<Connections>,
 }
 
 impl Server {
@@ -85,6 +87,11 @@ impl Server {
         token: String,
     ) -> Result<Self, ServerError> {
         safety::register(backend.emergency_stop());
+        // First, before links and files take descriptors.
+        let connections = Arc::new(http::connections_at_start(
+            &config.http,
+            config.telemetry.max_clients,
+        ));
         let kind = backend.kind();
         let (inbox, commands) = ControlInbox::new();
         let (records_tx, records_rx) = RingBuffer::new(config.telemetry.ring_ticks);
@@ -147,6 +154,7 @@ impl Server {
             token,
             backend: kind,
             params: Mutex::new(config.params),
+            patch_lock: tokio::sync::Mutex::new(()),
             inbox,
             estop,
             sim: handles.sim,
@@ -162,6 +170,7 @@ impl Server {
             lost_messages: AtomicU64::new(0),
             period_s: c.period_ns as f64 * 1e-9,
             realtime: thread.realtime.clone(),
+            connections: connections.clone(),
             experiments,
             recorder: recorder.as_ref().map(Recorder::handle),
             recordings_dir: recorder.as_ref().map(|r| r.dir().to_path_buf()),
@@ -174,6 +183,8 @@ impl Server {
             shutdown,
             epoch_ns: thread.epoch_ns,
             recorder,
+            http: config.http,
+            connections,
         })
     }
 
@@ -190,38 +201,29 @@ impl Server {
     }
 
     /// Serves HTTP on `listener` until `shutdown` resolves, then stops.
+    /// HTTP goes on serving while the loop stops (an e-stop still gets
+    /// in), with the connection cap and timeouts of [`crate::http`].
     ///
     /// # Errors
-    /// Never at present (HTTP errors end the serve task and are logged).
+    /// Never at present (connection errors end that connection).
     pub async fn serve(
         self,
         listener: tokio::net::TcpListener,
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> Result<LoopReport, ServerError> {
         let app = router(self.state.clone());
-        // Telemetry is many small frames: without TCP_NODELAY, Nagle's
-        // algorithm and the peer's delayed ACK hold some for ~40 ms.
-        let listener = listener.tap_io(|tcp| {
-            if let Err(e) = tcp.set_nodelay(true) {
-                tracing::debug!("TCP_NODELAY refused: {e}");
-            }
-        });
-        let (stop_http, http_stopped) = tokio::sync::oneshot::channel::<()>();
-        let http = tokio::spawn(async move {
-            let graceful = async {
-                let _ = http_stopped.await;
-            };
-            if let Err(e) = axum::serve(listener, app)
-                .with_graceful_shutdown(graceful)
-                .await
-            {
-                tracing::error!("HTTP server: {e}");
-            }
-        });
+        let (stop_http, http_stopped) = tokio::sync::watch::channel(false);
+        let http = tokio::spawn(http::serve(
+            listener,
+            app,
+            self.http,
+            self.connections.clone(),
+            http_stopped,
+        ));
         shutdown.await;
         tracing::info!("shutting down: commanding zero velocity");
         let report = self.stop().await;
-        let _ = stop_http.send(());
+        let _ = stop_http.send(true);
         let _ = tokio::time::timeout(Duration::from_secs(2), http).await;
         Ok(report)
     }

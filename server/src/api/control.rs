@@ -1,15 +1,34 @@
-//! `POST /api/control/start|stop|estop|reset`.
+//! `POST /api/control/start|stop|estop|reset` (DESIGN §8).
+//!
+//! E-stop bypasses the inbox and is never refused: it takes the next press
+//! number and answers once a record shows the loop e-stopped by it. A reset
+//! of an e-stop names the press it clears (`{"estop": N}`, N from
+//! `GET /api/state`'s `estop.seq`), so no request sent before an e-stop
+//! was seen can clear it; a reset never restarts. Every other request is
+//! applied by the loop and confirmed, or refused (409 with the rule), or
+//! withdrawn unapplied (503).
 
-use std::sync::atomic::Ordering;
+use std::time::Duration;
 
 use axum::Json;
+use axum::body::Bytes;
 use axum::extract::State;
-use serde::Serialize;
-use tandem_core::control::{ControlMode, ControlRequest, transition};
+use axum::http::HeaderMap;
+use axum::http::header::CONTENT_TYPE;
+use serde::{Deserialize, Serialize};
+use tandem_core::control::{
+    ControlMode, ControlRequest, EstopPress, EstopSource, Refusal, reset_admissible, transition,
+};
+use tandem_core::telemetry::TelemetryRecord;
 
 use super::error::ApiError;
+use super::guard::is_json;
 use super::{ACK_TIMEOUT, AppState};
-use crate::control::ControlCommand;
+use crate::control::{ControlCommand, Outcome, QueuedCommand, estop_signal};
+
+/// How long a handler whose withdrawal lost the race waits for the
+/// loop to finish the tick that took its command.
+const TAKEN_GRACE: Duration = Duration::from_millis(100);
 
 /// The answer: the state once the loop has applied the request.
 #[derive(Debug, Serialize)]
@@ -18,69 +37,184 @@ pub struct ControlReply {
     pub control: ControlMode,
     /// Grid time (s) of the tick that showed it.
     pub t: f64,
+    /// The latest e-stop press (what a reset must name), if any.
+    pub estop: Option<EstopPress>,
 }
 
-async fn request(
+impl From<&TelemetryRecord> for ControlReply {
+    fn from(r: &TelemetryRecord) -> Self {
+        Self {
+            control: r.control,
+            t: r.t,
+            estop: r.estop,
+        }
+    }
+}
+
+/// The body of `POST /api/control/reset` (optional unless e-stopped).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResetBody {
+    /// The e-stop press this reset clears.
+    pub estop: Option<u64>,
+}
+
+/// The body of `POST /api/control/estop` (optional, never refused).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EstopBody {
+    /// Who pressed: `rest` (default), `dashboard` or `foxglove`.
+    pub source: Option<EstopSource>,
+}
+
+/// The body of start and stop: none, or `{}`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmptyBody {}
+
+/// An optional JSON body: empty means the default.
+fn optional_body<T: Default + for<'de> Deserialize<'de>>(body: &Bytes) -> Result<T, ApiError> {
+    if body.iter().all(u8::is_ascii_whitespace) {
+        return Ok(T::default());
+    }
+    serde_json::from_slice(body).map_err(|e| ApiError::bad_json(&e))
+}
+
+fn conflict(request: &ControlRequest, from: ControlMode, refusal: Refusal) -> ApiError {
+    ApiError::Conflict {
+        message: format!("cannot {} while {}", request.name(), from.as_str()),
+        rule: refusal.rule().to_owned(),
+    }
+}
+
+/// Waits for the loop's verdict on `cmd`; withdraws it on timeout.
+pub(super) async fn confirm(
     state: &AppState,
-    request: ControlRequest,
-) -> Result<Json<ControlReply>, ApiError> {
-    let from = state.board.latest().map(|r| r.control).unwrap_or_default();
-    transition(from, request).map_err(|e| ApiError::Conflict {
-        message: format!(
-            "cannot {} while {}",
-            format!("{request:?}").to_lowercase(),
-            from.as_str()
-        ),
-        rule: e.rule.to_owned(),
-    })?;
-    let seq = state
+    cmd: &mut QueuedCommand<'_>,
+) -> Result<TelemetryRecord, Outcome> {
+    let record = state.board.wait_for_ack(cmd.seq, ACK_TIMEOUT).await;
+    let mut outcome = cmd.outcome();
+    if record.is_none() || matches!(outcome, Outcome::Pending | Outcome::Taken) {
+        outcome = cmd.withdraw();
+        if outcome == Outcome::Taken {
+            // The loop is inside the tick that applies it: its record is
+            // at most a pump flush away.
+            let record = state.board.wait_for_ack(cmd.seq, TAKEN_GRACE).await;
+            outcome = cmd.outcome();
+            cmd.settle();
+            return match (outcome, record) {
+                (Outcome::Applied, Some(r)) => Ok(r),
+                (Outcome::Applied, None) => state.board.latest().ok_or(Outcome::Applied),
+                (o, _) => Err(o),
+            };
+        }
+    }
+    cmd.settle();
+    match (outcome, record) {
+        (Outcome::Applied, Some(r)) => Ok(r),
+        (Outcome::Applied, None) => state.board.latest().ok_or(Outcome::Applied),
+        (o, _) => Err(o),
+    }
+}
+
+async fn request(state: &AppState, request: ControlRequest) -> Result<Json<ControlReply>, ApiError> {
+    let latest = state.board.latest();
+    let from = latest.map(|r| r.control).unwrap_or_default();
+    // A reset may not name a press that has not happened.
+    if let ControlRequest::Reset { estop } = request {
+        let word = state.estop.load(std::sync::atomic::Ordering::SeqCst);
+        reset_admissible(estop, word).map_err(|r| conflict(&request, from, r))?;
+    }
+    transition(from, request, latest.and_then(|r| r.estop).map(|p| p.seq))
+        .map_err(|e| conflict(&request, from, e.refusal))?;
+    let mut cmd = state
         .inbox
         .send(|seq| ControlCommand::Request { seq, request })?;
-    let record = state
-        .board
-        .wait_for_ack(seq, ACK_TIMEOUT)
-        .await
-        .ok_or(ApiError::Unavailable {
+    match confirm(state, &mut cmd).await {
+        // An e-stop pressed in the same tick overrode the start: the start
+        // did not take, so it is not answered as if it had.
+        Ok(record)
+            if request == ControlRequest::Start && record.control == ControlMode::Estopped =>
+        {
+            Err(conflict(&request, ControlMode::Estopped, Refusal::EstopLatched))
+        }
+        Ok(record) => Ok(Json(ControlReply::from(&record))),
+        Err(Outcome::Refused(refusal)) => {
+            let now = state.board.latest().map(|r| r.control).unwrap_or(from);
+            Err(conflict(&request, now, refusal))
+        }
+        Err(Outcome::Withdrawn) => Err(ApiError::Unavailable {
+            message: "the control loop did not take the request in time; it was withdrawn and changed nothing",
+        }),
+        Err(_) => Err(ApiError::Unavailable {
             message: "the control loop did not confirm the request in time",
-        })?;
-    Ok(Json(ControlReply {
-        control: record.control,
-        t: record.t,
-    }))
+        }),
+    }
 }
 
 /// Idle → running.
-pub async fn start(State(state): State<AppState>) -> Result<Json<ControlReply>, ApiError> {
+pub async fn start(
+    State(state): State<AppState>,
+    body: Bytes,
+) -> Result<Json<ControlReply>, ApiError> {
+    optional_body::<EmptyBody>(&body)?;
     request(&state, ControlRequest::Start).await
 }
 
 /// Ramp to zero, idle.
-pub async fn stop(State(state): State<AppState>) -> Result<Json<ControlReply>, ApiError> {
+pub async fn stop(
+    State(state): State<AppState>,
+    body: Bytes,
+) -> Result<Json<ControlReply>, ApiError> {
+    optional_body::<EmptyBody>(&body)?;
     request(&state, ControlRequest::Stop).await
 }
 
-/// Clear a latch and the controller state.
-pub async fn reset(State(state): State<AppState>) -> Result<Json<ControlReply>, ApiError> {
-    request(&state, ControlRequest::Reset).await
+/// Clear a latch and the controller state; `{"estop": N}` names the
+/// e-stop press it clears (required while e-stopped).
+pub async fn reset(
+    State(state): State<AppState>,
+    body: Bytes,
+) -> Result<Json<ControlReply>, ApiError> {
+    let body: ResetBody = optional_body(&body)?;
+    if body.estop == Some(0) {
+        return Err(ApiError::invalid(
+            "estop",
+            "an e-stop number is 1 or more (GET /api/state's estop.seq)",
+        ));
+    }
+    request(&state, ControlRequest::Reset { estop: body.estop }).await
 }
 
-/// Zero velocity at the next tick, latched. It bypasses the inbox (a
-/// counter the loop reads every tick), so a full inbox cannot delay it.
-pub async fn estop(State(state): State<AppState>) -> Result<Json<ControlReply>, ApiError> {
-    state.estop.fetch_add(1, Ordering::SeqCst);
+/// Zero velocity at the next tick, latched. It bypasses the inbox (a word
+/// the loop reads every tick), so a full inbox cannot delay it, and it is
+/// never refused: a body it cannot read still e-stops (source `rest`).
+pub async fn estop(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Bytes,
+) -> Result<Json<ControlReply>, ApiError> {
+    let source = if is_json(headers.get(CONTENT_TYPE)) {
+        optional_body::<EstopBody>(&body)
+            .ok()
+            .and_then(|b| b.source)
+            .filter(|s| *s != EstopSource::Signal)
+            .unwrap_or_default()
+    } else {
+        EstopSource::Rest
+    };
+    let press = estop_signal::press(&state.estop, source);
     let wait = async {
         loop {
-            if let Some(r) = state
-                .board
-                .latest()
-                .filter(|r| r.control == ControlMode::Estopped)
-            {
+            if let Some(r) = state.board.latest().filter(|r| {
+                r.control == ControlMode::Estopped && r.estop.is_some_and(|p| p.seq >= press.seq)
+            }) {
                 return Some(r);
             }
             if state.board.loop_ended() {
                 return None;
             }
-            tokio::time::sleep(std::time::Duration::from_millis(1)).await;
+            tokio::time::sleep(Duration::from_millis(1)).await;
         }
     };
     let record = tokio::time::timeout(ACK_TIMEOUT, wait)
@@ -88,10 +222,11 @@ pub async fn estop(State(state): State<AppState>) -> Result<Json<ControlReply>, 
         .ok()
         .flatten()
         .ok_or(ApiError::Unavailable {
-            message: "the control loop did not confirm the e-stop in time",
+            message: "the control loop did not confirm the e-stop in time (it stays pressed)",
         })?;
     Ok(Json(ControlReply {
         control: record.control,
         t: record.t,
+        estop: Some(press),
     }))
 }

@@ -36,10 +36,20 @@ pub enum ApiError {
         /// The rule.
         rule: String,
     },
-    /// 503: the control loop cannot take it now.
+    /// 503: the control loop cannot take it now. Nothing was changed.
     Unavailable {
         /// Why.
         message: &'static str,
+    },
+    /// 403: refused for where it came from (a foreign `Origin`).
+    Forbidden {
+        /// Why.
+        message: String,
+    },
+    /// 415: a body that is not `application/json`.
+    UnsupportedMediaType {
+        /// The content type sent (or "none").
+        sent: String,
     },
 }
 
@@ -83,6 +93,8 @@ impl ApiError {
             Self::Invalid { .. } => StatusCode::UNPROCESSABLE_ENTITY,
             Self::Conflict { .. } => StatusCode::CONFLICT,
             Self::Unavailable { .. } => StatusCode::SERVICE_UNAVAILABLE,
+            Self::Forbidden { .. } => StatusCode::FORBIDDEN,
+            Self::UnsupportedMediaType { .. } => StatusCode::UNSUPPORTED_MEDIA_TYPE,
         }
     }
 }
@@ -136,6 +148,21 @@ impl IntoResponse for ApiError {
                 field: None,
                 rule: None,
             },
+            Self::Forbidden { message } => Body {
+                error: message,
+                field: None,
+                rule: None,
+            },
+            Self::UnsupportedMediaType { sent } => {
+                invalid_msg = format!(
+                    "a request body must be JSON: send `Content-Type: application/json` (got {sent})"
+                );
+                Body {
+                    error: &invalid_msg,
+                    field: Some("Content-Type"),
+                    rule: Some("application/json"),
+                }
+            }
         };
         (status, Json(body)).into_response()
     }

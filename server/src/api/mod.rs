@@ -10,6 +10,7 @@ mod control;
 mod download;
 mod error;
 mod experiments;
+mod guard;
 mod openapi;
 mod origin;
 mod params;
@@ -54,8 +55,12 @@ pub struct Shared {
     pub token: String,
     /// Which backend runs.
     pub backend: BackendKind,
-    /// The parameters sent last (what the loop has, or gets next tick).
+    /// The parameter set the loop has applied (confirmed by its record).
     pub params: Mutex<Params>,
+    /// Held by a PATCH from reading the applied set until the loop's
+    /// verdict: PATCHes apply one after another, each on top of the last,
+    /// and reach the recorder in the order the loop applied them.
+    pub patch_lock: tokio::sync::Mutex<()>,
     /// The control loop's inbox.
     pub inbox: ControlInbox,
     /// E-stop requests bypass the inbox: the loop reads this counter every tick.
@@ -81,6 +86,8 @@ pub struct Shared {
     pub period_s: f64,
     /// What real-time support the loop got.
     pub realtime: RealtimeReport,
+    /// Open connections, their cap and counters (`crate::http`).
+    pub connections: Arc<crate::http::Connections>,
     /// Experiment batches and their workers.
     pub experiments: Arc<crate::experiments::ExperimentStore>,
     /// The recorder (absent when recording is off).
@@ -154,6 +161,11 @@ pub fn router(state: AppState) -> Router {
         .route("/api/health", get(health))
         .merge(protected)
         .fallback(web::static_file)
+        .layer(middleware::from_fn_with_state(
+            state.clone(),
+            guard::browser_rules,
+        ))
+        .layer(middleware::from_fn(guard::json_errors))
         .with_state(state)
 }
 

@@ -5,50 +5,59 @@ use axum::body::Bytes;
 use axum::extract::State;
 use tandem_core::params::{Params, ParamsPatch};
 
+use super::AppState;
+use super::control::confirm;
 use super::error::ApiError;
-use super::{ACK_TIMEOUT, AppState};
-use crate::control::ControlCommand;
+use crate::control::{ControlCommand, Outcome};
 
-/// The parameters in force (or at the next tick).
+const UNAVAILABLE: ApiError = ApiError::Unavailable {
+    message: "parameters unavailable",
+};
+
+/// The parameters the loop has applied.
 pub async fn get_params(State(state): State<AppState>) -> Result<Json<Params>, ApiError> {
-    state
-        .params
-        .lock()
-        .map(|p| Json(*p))
-        .map_err(|_| ApiError::Unavailable {
-            message: "parameters unavailable",
-        })
+    state.params.lock().map(|p| Json(*p)).map_err(|_| UNAVAILABLE)
 }
 
 /// A partial update: all of it or none. 400 for malformed JSON or an
 /// unknown field, 422 for a broken rule (field and rule named). A valid
 /// change reaches the loop at its next tick, the admittance state kept;
-/// the answer comes once a record shows it applied.
+/// the answer comes once a record shows it applied, with the applied set.
+/// If the loop does not take it in time it is withdrawn (503) and never
+/// applied later. PATCHes are serialised, so each builds on the last.
 pub async fn patch_params(
     State(state): State<AppState>,
     body: Bytes,
 ) -> Result<Json<Params>, ApiError> {
     let patch: ParamsPatch = serde_json::from_slice(&body).map_err(|e| ApiError::bad_json(&e))?;
-    let (seq, next) = {
-        let mut params = state.params.lock().map_err(|_| ApiError::Unavailable {
-            message: "parameters unavailable",
-        })?;
-        let next = params.patched(&patch);
-        next.validate()
-            .map_err(|e| ApiError::invalid(e.field, e.rule))?;
-        let seq = state
-            .inbox
-            .send(|seq| ControlCommand::Params { seq, params: next })?;
-        *params = next;
-        (seq, next)
-    };
-    state
-        .board
-        .wait_for_ack(seq, ACK_TIMEOUT)
-        .await
-        .ok_or(ApiError::Unavailable {
-            message: "the control loop did not confirm the change in time",
-        })?;
+    let _one_at_a_time = state.patch_lock.lock().await;
+    let applied = *state.params.lock().map_err(|_| UNAVAILABLE)?;
+    let next = applied.patched(&patch);
+    next.validate()
+        .map_err(|e| ApiError::invalid(e.field, e.rule))?;
+    let mut cmd = state
+        .inbox
+        .send(|seq| ControlCommand::Params { seq, params: next })?;
+    match confirm(&state, &mut cmd).await {
+        Ok(_) => {}
+        Err(Outcome::Withdrawn) => {
+            return Err(ApiError::Unavailable {
+                message: "the control loop did not take the change in time; it was withdrawn and nothing changed",
+            });
+        }
+        Err(Outcome::ParamsRefused) => {
+            return Err(ApiError::Conflict {
+                message: "the control loop refused the parameter set".to_owned(),
+                rule: "a parameter set must validate as a whole".to_owned(),
+            });
+        }
+        Err(_) => {
+            return Err(ApiError::Unavailable {
+                message: "the control loop did not confirm the change in time",
+            });
+        }
+    }
+    *state.params.lock().map_err(|_| UNAVAILABLE)? = next;
     if let Some(recorder) = &state.recorder {
         recorder.params_changed(next);
     }

@@ -6,7 +6,7 @@ use std::sync::atomic::Ordering;
 use axum::Json;
 use axum::extract::State;
 use serde::Serialize;
-use tandem_core::control::{ControlMode, LinkStatus};
+use tandem_core::control::{ControlMode, EstopSource, LinkStatus};
 use tandem_core::loop_stats::LoopStatsSnapshot;
 use tandem_core::params::{DampingMode, Params};
 
@@ -31,6 +31,9 @@ pub struct StateReply {
     pub params: Params,
     /// The object is off.
     pub detached: bool,
+    /// The latest e-stop press (`seq`, `source`) and whether it is still
+    /// latched; `null` before the first. A reset names `seq`.
+    pub estop: Option<EstopReply>,
     /// Grid time (s) of the newest tick.
     pub t: f64,
     /// Link health.
@@ -43,6 +46,19 @@ pub struct StateReply {
     pub loop_stats: LoopReply,
     /// Fan-out.
     pub telemetry: TelemetryReply,
+    /// Open connections, their cap and why the server closed some.
+    pub connections: crate::http::ConnectionReport,
+}
+
+/// The latest e-stop.
+#[derive(Debug, Serialize)]
+pub struct EstopReply {
+    /// Its number (what `POST /api/control/reset {"estop": N}` names).
+    pub seq: u64,
+    /// Who pressed it.
+    pub source: EstopSource,
+    /// The control state is still `estopped` by it.
+    pub latched: bool,
 }
 
 /// Both links.
@@ -91,6 +107,11 @@ pub async fn get_state(State(state): State<AppState>) -> Result<Json<StateReply>
         damping_mode: latest.map_or(params.damping_mode, |r| r.damping_mode),
         params,
         detached: record.detached,
+        estop: record.estop.map(|p| EstopReply {
+            seq: p.seq,
+            source: p.source,
+            latched: record.control == ControlMode::Estopped,
+        }),
         t: record.t,
         links: Links {
             robot: record.robot_link,
@@ -102,6 +123,7 @@ pub async fn get_state(State(state): State<AppState>) -> Result<Json<StateReply>
             stats: state.board.stats(),
             realtime: state.realtime.clone(),
         },
+        connections: state.connections.report(),
         telemetry: TelemetryReply {
             clients: state.clients.count(),
             lost_messages: state.lost_messages.load(Ordering::Relaxed),

@@ -39,6 +39,9 @@ async fn call(
     if let Some(t) = token {
         req = req.header("authorization", format!("Bearer {t}"));
     }
+    if body.is_some() {
+        req = req.header("content-type", "application/json");
+    }
     let body = body.map_or_else(Body::empty, |b| Body::from(b.to_string()));
     let resp = app
         .clone()
@@ -167,10 +170,38 @@ async fn control_state_machine_over_http() {
         (s, b["control"].clone()),
         (StatusCode::OK, json!("estopped"))
     );
-    let (s, _) = post("/api/control/start").await;
-    assert_eq!(s, StatusCode::CONFLICT, "latched");
+    let press = b["estop"]["seq"].as_u64().expect("the press's number");
+    assert_eq!(b["estop"]["source"], "rest", "{b}");
+    let (s, b) = post("/api/control/start").await;
+    assert_eq!(s, StatusCode::CONFLICT, "latched: {b}");
+    // A reset must name the latest e-stop (DESIGN §8) ...
     let (s, b) = post("/api/control/reset").await;
+    assert_eq!(s, StatusCode::CONFLICT, "{b}");
+    assert!(b["rule"].as_str().is_some_and(|r| r.contains("must name")), "{b}");
+    let reset = |estop: u64| {
+        let app = app.clone();
+        async move {
+            call(
+                &app,
+                "POST",
+                "/api/control/reset",
+                Some(TOKEN),
+                Some(json!({ "estop": estop })),
+            )
+            .await
+        }
+    };
+    let (s, b) = reset(press + 1).await;
+    assert_eq!(s, StatusCode::CONFLICT, "a press that never happened: {b}");
+    let (_, state) = call(&app, "GET", "/api/state", Some(TOKEN), None).await;
+    assert_eq!(state["control"], "estopped", "{state}");
+    assert_eq!(state["estop"]["latched"], true, "{state}");
+    let (s, b) = reset(press).await;
     assert_eq!((s, b["control"].clone()), (StatusCode::OK, json!("idle")));
+    // ... and it does not restart.
+    let (_, state) = call(&app, "GET", "/api/state", Some(TOKEN), None).await;
+    assert_eq!(state["control"], "idle", "{state}");
+    assert_eq!(state["estop"]["latched"], false, "{state}");
     let (s, b) = post("/api/control/stop").await;
     assert_eq!((s, b["control"].clone()), (StatusCode::OK, json!("idle")));
     let (_, state) = call(&app, "GET", "/api/state", Some(TOKEN), None).await;

@@ -1,9 +1,13 @@
-//! The 2 ms control thread and its inbox.
+//! The 2 ms control thread, its inbox, the outcome of each command and
+//! the e-stop signal.
 
+pub mod estop_signal;
 mod inbox;
+pub mod outcome;
 mod thread;
 
-pub use inbox::{ControlCommand, ControlInbox, InboxError};
+pub use inbox::{ControlCommand, ControlInbox, InboxError, InboxReceiver, QueuedCommand};
+pub use outcome::Outcome;
 pub use thread::{
     ControlLinks, ControlThread, ControlThreadConfig, LoopReport, SHUTDOWN_ZERO_TICKS, spawn,
 };

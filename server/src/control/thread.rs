@@ -9,15 +9,17 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread::JoinHandle;
 
-use rtrb::{Consumer, Producer};
+use rtrb::Producer;
 use tandem_core::control::{
-    ControlRequest, RobotCommand, Supervisor, SupervisorConfig, SupervisorInput, TickSchedule,
+    ControlRequest, EstopSource, RobotCommand, Supervisor, SupervisorConfig, SupervisorInput,
+    TickSchedule,
 };
 use tandem_core::loop_stats::{LoopStats, LoopStatsSnapshot};
 use tandem_core::params::Params;
 use tandem_core::telemetry::{RecordContext, TelemetryRecord};
 
-use super::inbox::ControlCommand;
+use super::estop_signal;
+use super::inbox::{ControlCommand, InboxReceiver};
 use crate::backend::{Backend, TickTime};
 use crate::clock;
 use crate::realtime::{RealtimeReport, make_current_thread_realtime};
@@ -56,15 +58,16 @@ pub struct ControlThreadConfig {
 #[derive(Debug)]
 pub struct ControlLinks {
     /// Operator commands in.
-    pub commands: Consumer<ControlCommand>,
+    pub commands: InboxReceiver,
     /// One record per tick out.
     pub records: Producer<TelemetryRecord>,
     /// Statistics snapshots out.
     pub stats: Producer<LoopStatsSnapshot>,
     /// Set to end the loop (after [`SHUTDOWN_ZERO_TICKS`] zero ticks).
     pub shutdown: Arc<AtomicBool>,
-    /// E-stop requests: the loop e-stops whenever this counter moves. It
-    /// bypasses the command ring, so a full ring cannot delay an e-stop.
+    /// The e-stop word ([`estop_signal`]): the loop e-stops whenever it
+    /// names a newer press. It bypasses the command ring, so a full ring
+    /// cannot delay an e-stop.
     pub estop: Arc<AtomicU64>,
 }
 
@@ -140,36 +143,47 @@ fn run_loop<B: Backend>(
     let mut cmd_seq = 0;
     let mut zero_ticks = 0;
     let mut since_stats = 0;
-    let mut estops_seen = links.estop.load(Ordering::Relaxed);
+    let mut signal_pressed = false;
     loop {
         clock::wait_until(schedule.next_deadline_ns(), config.spin_ns);
         let wake_ns = clock::now_ns();
         let plan = schedule.on_wake(wake_ns);
-        let estops = links.estop.load(Ordering::Relaxed);
-        if estops != estops_seen {
-            estops_seen = estops;
-            let _ = supervisor.request(ControlRequest::Estop);
-        }
         for _ in 0..COMMANDS_PER_TICK {
-            let Ok(cmd) = links.commands.pop() else { break };
+            let Some(popped) = links.commands.pop() else {
+                break;
+            };
+            let cmd = match popped {
+                Ok(cmd) => cmd,
+                Err(withdrawn) => {
+                    cmd_seq = withdrawn;
+                    continue;
+                }
+            };
             cmd_seq = cmd.seq();
-            match cmd {
+            let outcome = match cmd {
                 ControlCommand::Request { request, .. } => {
-                    if supervisor.request(request).is_ok() && request == ControlRequest::Reset {
+                    let result = supervisor.request(request);
+                    if result.is_ok() && matches!(request, ControlRequest::Reset { .. }) {
                         backend.reset();
                     }
+                    result.map(drop).map_err(|e| Some(e.refusal))
                 }
+                // Validated by the API; an invalid set is refused whole.
                 ControlCommand::Params { params, .. } => {
-                    // Validated by the API; an invalid set is refused whole.
-                    let _ = supervisor.set_params(params);
+                    supervisor.set_params(params).map_err(|_| None)
                 }
-            }
+            };
+            links.commands.resolve(cmd_seq, outcome);
         }
         let panicked = safety::panicked();
         let stopping = panicked || links.shutdown.load(Ordering::Relaxed);
-        if stopping {
-            let _ = supervisor.request(ControlRequest::Estop);
+        if stopping && !signal_pressed {
+            signal_pressed = true;
+            estop_signal::press(&links.estop, EstopSource::Signal);
         }
+        // After the queued commands: an e-stop pressed before any of them
+        // was sent wins over all of them (DESIGN §8).
+        let _ = supervisor.observe_estop(links.estop.load(Ordering::SeqCst));
         let dt_s = plan.dt_ns as f64 * 1e-9;
         let time = TickTime {
             t_s: plan.index as f64 * period_s,
@@ -203,6 +217,7 @@ fn run_loop<B: Backend>(
                 sensor_link: reading.sensor_link,
                 sample_fresh: reading.fresh,
                 cmd_seq,
+                estop: supervisor.latest_estop(),
             },
         );
         if links.records.push(record).is_err() {

@@ -36,7 +36,7 @@ impl Response {
 }
 
 /// One blocking request to `addr`, with a Bearer `token` when given and a
-/// JSON `body` when given.
+/// `body` when given (typed JSON unless `headers` name a Content-Type).
 pub fn request(
     addr: &str,
     method: &str,
@@ -56,7 +56,10 @@ pub fn request(
         head.push_str(&format!("{k}: {v}\r\n"));
     }
     let body = body.unwrap_or("");
-    if !body.is_empty() {
+    let typed = headers
+        .iter()
+        .any(|(k, _)| k.eq_ignore_ascii_case("content-type"));
+    if !body.is_empty() && !typed {
         head.push_str("Content-Type: application/json\r\n");
     }
     head.push_str(&format!("Content-Length: {}\r\n\r\n{body}", body.len()));
