@@ -15,6 +15,7 @@ use thiserror::Error;
 use crate::backend::BackendKind;
 use crate::backend::go1_config::{Go1Section, Go1Settings};
 use crate::backend::sim::SimConfig;
+use crate::http::HttpConfig;
 
 /// Why a configuration was refused.
 #[derive(Debug, Error)]
@@ -81,6 +82,15 @@ pub struct ServerSection {
     /// Origins (`http://host:port`) whose pages may open the telemetry
     /// WebSocket, besides this server's own (default none).
     pub allowed_origins: Vec<String>,
+    /// Most connections at once, HTTP and WebSocket (default 1024; never
+    /// above the descriptor limit − 64).
+    pub max_connections: Option<usize>,
+    /// A request head must be complete this long after its first byte (ms).
+    pub header_timeout_ms: Option<u64>,
+    /// A connection without a request is closed after this long (ms).
+    pub idle_timeout_ms: Option<u64>,
+    /// TCP keepalive: first probe after this long without traffic (s).
+    pub tcp_keepalive_s: Option<u64>,
 }
 
 /// `[control]`.
@@ -208,6 +218,8 @@ pub struct TelemetryConfig {
 pub struct ServerConfig {
     /// Where to listen.
     pub listen: SocketAddr,
+    /// Connection cap and timeouts.
+    pub http: HttpConfig,
     /// Which backend.
     pub backend: BackendKind,
     /// The token from the file, if any (flags and env decide the rest).
@@ -287,6 +299,7 @@ impl ConfigFile {
         if let Some(t) = &self.server.token {
             check_token(t).map_err(|rule| invalid("server.token", rule))?;
         }
+        let http = http_config(&self.server)?;
         let c = &self.control;
         if !(500..=100_000).contains(&c.period_us) {
             return Err(invalid("control.period_us", "must be within 500..=100000"));
@@ -377,6 +390,7 @@ impl ConfigFile {
             .map_err(|ParamError { field, rule }| invalid(&format!("params.{field}"), rule))?;
         Ok(ServerConfig {
             listen,
+            http,
             backend: self.server.backend.unwrap_or_default(),
             token: self.server.token.clone(),
             allowed_origins,
@@ -416,6 +430,47 @@ impl ConfigFile {
             params,
         })
     }
+}
+
+/// The `[server]` connection limits over their defaults.
+fn http_config(s: &ServerSection) -> Result<HttpConfig, ConfigError> {
+    let d = HttpConfig::default();
+    let max_connections = s.max_connections.unwrap_or(d.max_connections);
+    if !(16..=1_000_000).contains(&max_connections) {
+        return Err(invalid(
+            "server.max_connections",
+            "must be within 16..=1000000",
+        ));
+    }
+    let ms = |v: Option<u64>, default: std::time::Duration| {
+        v.map_or(default, std::time::Duration::from_millis)
+    };
+    let header_timeout = ms(s.header_timeout_ms, d.header_timeout);
+    if !(100..=60_000).contains(&header_timeout.as_millis()) {
+        return Err(invalid(
+            "server.header_timeout_ms",
+            "must be within 100..=60000",
+        ));
+    }
+    let idle_timeout = ms(s.idle_timeout_ms, d.idle_timeout);
+    if !(100..=600_000).contains(&idle_timeout.as_millis()) {
+        return Err(invalid(
+            "server.idle_timeout_ms",
+            "must be within 100..=600000",
+        ));
+    }
+    let tcp_keepalive = s
+        .tcp_keepalive_s
+        .map_or(d.tcp_keepalive, std::time::Duration::from_secs);
+    if !(1..=3600).contains(&tcp_keepalive.as_secs()) {
+        return Err(invalid("server.tcp_keepalive_s", "must be within 1..=3600"));
+    }
+    Ok(HttpConfig {
+        max_connections,
+        header_timeout,
+        idle_timeout,
+        tcp_keepalive,
+    })
 }
 
 /// A token must be 8–256 visible ASCII characters (it travels in a URL).
@@ -482,6 +537,16 @@ mod tests {
             ),
             ("[server]\nlisten = \"nowhere\"", "server.listen"),
             ("[server]\ntoken = \"a b\"", "server.token"),
+            ("[server]\nmax_connections = 2", "server.max_connections"),
+            (
+                "[server]\nheader_timeout_ms = 0",
+                "server.header_timeout_ms",
+            ),
+            (
+                "[server]\nidle_timeout_ms = 9000000",
+                "server.idle_timeout_ms",
+            ),
+            ("[server]\ntcp_keepalive_s = 0", "server.tcp_keepalive_s"),
             (
                 "[server]\nallowed_origins = [\"http://lab/x\"]",
                 "server.allowed_origins",

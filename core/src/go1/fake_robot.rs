@@ -2,7 +2,9 @@
 //!
 //! It tracks the commanded body velocity with a first-order lag, integrates
 //! its pose in the world frame, and, like the real robot (DESIGN.md §5),
-//! keeps the last command for a while and stands once commands stop.
+//! keeps the last command for a while and stands once commands stop. Its
+//! accelerometer is noisy like a real IMU, so no two states it sends are
+//! byte-identical (the link's freshness rule, [`super::Freshness`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -21,6 +23,9 @@ const MAX_SUBSTEP_S: f64 = 0.001;
 const MAX_SUBSTEPS: u32 = 10_000;
 /// Standing body height the fake reports, m.
 const STANDING_BODY_HEIGHT_M: f32 = 0.28;
+/// Amplitude of the accelerometer's noise, m/s² (a Go1's IMU shows a few
+/// hundredths at rest).
+const ACCEL_NOISE_M_PER_S2: f64 = 0.02;
 
 /// A simulated Go1 answering high-level commands. Time is passed in.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,6 +49,9 @@ pub struct FakeGo1 {
     last_cmd_s: Option<f64>,
     /// Time of the last `step`, s.
     last_step_s: Option<f64>,
+    /// IMU readings taken (one per `step`): seeds the sensor noise.
+    #[serde(default)]
+    readings: u64,
 }
 
 impl Default for FakeGo1 {
@@ -66,6 +74,7 @@ impl FakeGo1 {
             level_flag: HIGH_LEVEL_FLAG,
             last_cmd_s: None,
             last_step_s: None,
+            readings: 0,
         }
     }
 
@@ -105,6 +114,7 @@ impl FakeGo1 {
             }
         }
         self.check_silence(now_s);
+        self.readings = self.readings.wrapping_add(1);
         self.state()
     }
 
@@ -194,10 +204,27 @@ impl FakeGo1 {
         // The IMU reports yaw wrapped to (−π, π]; the model's stays continuous.
         state.imu.rpy_rad = [0.0, 0.0, yaw.sin().atan2(yaw.cos()) as f32];
         state.imu.gyroscope_rad_per_s = [0.0, 0.0, wz as f32];
-        state.imu.accelerometer_m_per_s2 = [0.0, 0.0, 9.81];
+        let noise = accel_noise(self.readings);
+        state.imu.accelerometer_m_per_s2 = [noise[0], noise[1], 9.81 + noise[2]].map(|a| a as f32);
         state.bms.soc_percent = 100;
         state
     }
+}
+
+/// Uniform noise in ±[`ACCEL_NOISE_M_PER_S2`] per axis for reading `n`
+/// (splitmix64: deterministic, so runs repeat bit for bit).
+fn accel_noise(n: u64) -> [f64; 3] {
+    let mut x = n;
+    std::array::from_fn(|_| {
+        x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = x;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        #[allow(clippy::cast_precision_loss)] // 53 bits of a uniform u64
+        let unit = (z >> 11) as f64 / (1u64 << 53) as f64;
+        (2.0 * unit - 1.0) * ACCEL_NOISE_M_PER_S2
+    })
 }
 
 #[cfg(test)]

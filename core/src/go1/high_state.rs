@@ -2,10 +2,11 @@
 
 use super::crc::CrcForm;
 use super::error::Go1Error;
+use super::freshness::StateFingerprint;
 use super::mode::{Gait, Mode};
 use super::state_parts::{BMS_STATE_LEN, BmsState, IMU_LEN, Imu, MOTOR_STATE_LEN, MotorState};
 use super::wire::{Reader, Writer};
-use super::{HEAD, check_packet, seal_packet};
+use super::{HEAD, check_packet_crc, seal_packet};
 
 /// Length of an encoded `HighState`, in bytes.
 pub const HIGH_STATE_LEN: usize = 1087;
@@ -177,7 +178,20 @@ impl HighState {
     /// # Errors
     /// As [`HighState::decode`].
     pub fn decode_with_crc_form(bytes: &[u8]) -> Result<(Self, CrcForm), Go1Error> {
-        let crc_form = check_packet(bytes, HIGH_STATE_LEN)?;
+        Self::decode_with_fingerprint(bytes).map(|(state, form, _)| (state, form))
+    }
+
+    /// Like [`HighState::decode_with_crc_form`], and also the packet's
+    /// [`StateFingerprint`], for telling a fresh state from a repeat
+    /// ([`super::Freshness`]) at no extra CRC pass.
+    ///
+    /// # Errors
+    /// As [`HighState::decode`].
+    pub fn decode_with_fingerprint(
+        bytes: &[u8],
+    ) -> Result<(Self, CrcForm, StateFingerprint), Go1Error> {
+        let (crc_form, plain_crc) = check_packet_crc(bytes, HIGH_STATE_LEN)?;
+        let fingerprint = StateFingerprint::of(bytes, plain_crc);
         let mut r = Reader::new(bytes);
         let _head: [u8; 2] = r.bytes();
         let state = Self {
@@ -206,7 +220,7 @@ impl HighState {
             reserve: r.u32(),
         };
         debug_assert_eq!(r.offset(), offset::CRC);
-        Ok((state, crc_form))
+        Ok((state, crc_form, fingerprint))
     }
 }
 

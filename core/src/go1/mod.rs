@@ -15,6 +15,7 @@
 mod crc;
 mod error;
 mod fake_robot;
+mod freshness;
 mod high_cmd;
 mod high_state;
 mod mode;
@@ -27,6 +28,7 @@ mod proptests;
 pub use crc::{CrcForm, crc32_words, decrypt_crc, encrypt_crc, packet_crc};
 pub use error::Go1Error;
 pub use fake_robot::FakeGo1;
+pub use freshness::{Freshness, RECENT_STATES, StateFingerprint};
 pub use high_cmd::{
     HIGH_CMD_LEN, HighCmd, VX_MAX_M_PER_S, VX_MIN_M_PER_S, VY_MAX_M_PER_S, YAW_SPEED_MAX_RAD_PER_S,
 };
@@ -44,6 +46,11 @@ pub const HIGH_LEVEL_FLAG: u8 = 0xEE;
 /// Checks a packet's length, head and CRC (plain or encrypted), and says
 /// which CRC form it carried.
 fn check_packet(bytes: &[u8], expected_len: usize) -> Result<CrcForm, Go1Error> {
+    check_packet_crc(bytes, expected_len).map(|(form, _)| form)
+}
+
+/// [`check_packet`], also returning the plain CRC it computed.
+fn check_packet_crc(bytes: &[u8], expected_len: usize) -> Result<(CrcForm, u32), Go1Error> {
     if bytes.len() != expected_len {
         return Err(Go1Error::WrongLength {
             expected: expected_len,
@@ -63,9 +70,9 @@ fn check_packet(bytes: &[u8], expected_len: usize) -> Result<CrcForm, Go1Error> 
     ]);
     let plain = packet_crc(bytes);
     if got == plain {
-        Ok(CrcForm::Plain)
+        Ok((CrcForm::Plain, plain))
     } else if got == encrypt_crc(plain) {
-        Ok(CrcForm::Encrypted)
+        Ok((CrcForm::Encrypted, plain))
     } else {
         Err(Go1Error::BadCrc {
             expected: plain,

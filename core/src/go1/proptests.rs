@@ -1,11 +1,16 @@
-//! Property tests of the Go1 codecs: no input panics, and valid packets
-//! roundtrip bit for bit.
+//! Property tests of the Go1 codecs: no input panics (arbitrary bytes of
+//! any length, and valid packets cut, extended or with bytes changed), valid
+//! packets roundtrip bit for bit, and the freshness window behaves like its
+//! model.
+
+use std::collections::VecDeque;
 
 use proptest::prelude::*;
 
 use super::high_cmd::BMS_OFFSET;
 use super::{
-    CrcForm, Gait, HEAD, HIGH_CMD_LEN, HIGH_STATE_LEN, HighCmd, HighState, Mode, packet_crc,
+    CrcForm, Freshness, Gait, HEAD, HIGH_CMD_LEN, HIGH_STATE_LEN, HighCmd, HighState, Mode,
+    RECENT_STATES, StateFingerprint, packet_crc,
 };
 
 /// A well-formed packet: random body, right head, CRC in `form`.
@@ -66,6 +71,64 @@ proptest! {
     fn decoders_never_panic_on_arbitrary_bytes(bytes in prop::collection::vec(any::<u8>(), 0..2000)) {
         let _ = HighCmd::decode(&bytes);
         let _ = HighState::decode(&bytes);
+        let _ = HighState::decode_with_fingerprint(&bytes);
+    }
+
+    #[test]
+    fn decoders_never_panic_on_damaged_valid_packets(
+        walk in (finite_f32(), finite_f32(), finite_f32()),
+        form in crc_form(),
+        cut in 0usize..HIGH_STATE_LEN + 64,
+        extra in prop::collection::vec(any::<u8>(), 0..64),
+        changes in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 0..4),
+    ) {
+        let cmd = HighCmd::walk(walk.0, walk.1, walk.2, 0xEE).encode().to_vec();
+        let state = HighState {
+            velocity_m_per_s: [walk.0, walk.1, 0.0],
+            ..HighState::default()
+        }
+        .encode(form)
+        .to_vec();
+        for packet in [cmd, state] {
+            // Cut short, or extended with junk, then a few bytes changed.
+            let mut bytes = packet.clone();
+            bytes.truncate(cut);
+            bytes.extend_from_slice(&extra);
+            for (at, value) in &changes {
+                if !bytes.is_empty() {
+                    let i = at.index(bytes.len());
+                    bytes[i] = *value;
+                }
+            }
+            let cmd = HighCmd::decode(&bytes);
+            let state = HighState::decode_with_fingerprint(&bytes);
+            // Only a packet of exactly the right length can ever decode.
+            if bytes.len() != HIGH_CMD_LEN {
+                prop_assert!(cmd.is_err());
+            }
+            if bytes.len() != HIGH_STATE_LEN {
+                prop_assert!(state.is_err());
+            }
+        }
+    }
+
+    #[test]
+    fn freshness_admits_exactly_what_the_window_has_not_seen(
+        fingerprints in prop::collection::vec(0u64..1500, 0..3000),
+    ) {
+        // The model: a queue of the last RECENT_STATES admitted fingerprints.
+        let mut model: VecDeque<u64> = VecDeque::new();
+        let mut fresh = Freshness::default();
+        for fp in fingerprints {
+            let expected = !model.contains(&fp);
+            prop_assert_eq!(fresh.admit(StateFingerprint(fp)), expected, "{}", fp);
+            if expected {
+                if model.len() == RECENT_STATES {
+                    model.pop_front();
+                }
+                model.push_back(fp);
+            }
+        }
     }
 
     #[test]

@@ -25,7 +25,7 @@ pub struct HardwareStatus {
     sensor_path: PathBuf,
     serial: SerialHealthReader,
     gate: Arc<GateBoard>,
-    go1: [AtomicU64; 9],
+    go1: [AtomicU64; 10],
     last_good_age_ns: AtomicU64,
     robot_mode: AtomicU8,
     robot_velocity_bits: [AtomicU64; 3],
@@ -133,6 +133,7 @@ impl HardwareStatus {
             h.bad_head,
             h.foreign,
             h.recv_errors,
+            h.repeated,
         ];
         for (slot, v) in self.go1.iter().zip(counters) {
             slot.store(v, Ordering::Relaxed);
@@ -159,7 +160,7 @@ impl HardwareStatus {
     /// API: a snapshot.
     #[must_use]
     pub fn report(&self) -> HardwareReport {
-        let g: [u64; 9] = std::array::from_fn(|i| self.go1[i].load(Ordering::Relaxed));
+        let g: [u64; 10] = std::array::from_fn(|i| self.go1[i].load(Ordering::Relaxed));
         let velocity_bits: [u64; 3] =
             std::array::from_fn(|i| self.robot_velocity_bits[i].load(Ordering::Relaxed));
         let have_state = velocity_bits[0] != NONE;
@@ -177,6 +178,7 @@ impl HardwareStatus {
                     bad_head: g[6],
                     foreign: g[7],
                     recv_errors: g[8],
+                    repeated: g[9],
                     last_good_age_s: secs(self.last_good_age_ns.load(Ordering::Relaxed)),
                 },
                 mode: have_state.then(|| self.robot_mode.load(Ordering::Relaxed)),

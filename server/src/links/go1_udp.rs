@@ -5,13 +5,20 @@
 //! [`Go1Link::drain`] reads every datagram that has arrived into a fixed
 //! buffer, keeps the newest good `HighState` and counts the rest. Nothing
 //! here blocks or allocates after [`Go1Link::bind`].
+//!
+//! A state counts as the live robot only if it comes from the configured
+//! robot address *and* port, and is fresh: not byte-identical to one of the
+//! recent accepted states ([`Freshness`]; the HighState has no tick of its
+//! own). Anything else is counted (`foreign`, `repeated`) and ignored, so a
+//! dead robot cannot be impersonated by a replay from another socket, nor
+//! kept "alive" by stale bytes (issue 11, failure 9; docs/hardware.md).
 
 use std::io::ErrorKind;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
-use tandem_core::go1::{CrcForm, Go1Error, HIGH_LEVEL_FLAG, HighCmd, HighState, Mode};
+use tandem_core::go1::{CrcForm, Freshness, Go1Error, HIGH_LEVEL_FLAG, HighCmd, HighState, Mode};
 use thiserror::Error;
 
 /// The robot's address on its wired network (DESIGN §5).
@@ -152,9 +159,9 @@ pub struct Go1Health {
     pub sent: u64,
     /// Sends the kernel refused (would block, unreachable network, …).
     pub send_errors: u64,
-    /// Datagrams received from the robot's address.
+    /// Datagrams received from the robot's address and port.
     pub received: u64,
-    /// Of those, good HighStates.
+    /// Of those, good and fresh HighStates: the live robot.
     pub good: u64,
     /// Of those, a bad CRC (both forms checked): counted and ignored.
     pub crc_errors: u64,
@@ -162,8 +169,11 @@ pub struct Go1Health {
     pub bad_length: u64,
     /// Of those, not starting `FE EF`.
     pub bad_head: u64,
-    /// Datagrams from any other address: ignored.
+    /// Datagrams from any other address or port: ignored.
     pub foreign: u64,
+    /// Good HighStates byte-identical to one of the recent accepted ones (a
+    /// replay, a duplicate, a frozen robot): ignored, not counted as live.
+    pub repeated: u64,
     /// Receive errors other than "nothing more to read".
     pub recv_errors: u64,
     /// Seconds since the last good HighState; `None` before the first.
@@ -190,6 +200,7 @@ pub struct Go1Link {
     latest: Option<RobotState>,
     last_sent: Option<HighCmd>,
     health: Go1Health,
+    fresh: Box<Freshness>,
 }
 
 impl Go1Link {
@@ -212,6 +223,7 @@ impl Go1Link {
             latest: None,
             last_sent: None,
             health: Go1Health::default(),
+            fresh: Box::default(),
         })
     }
 
@@ -272,7 +284,8 @@ impl Go1Link {
 
     /// Reads every datagram that has arrived (up to
     /// [`MAX_DATAGRAMS_PER_DRAIN`]), keeping the newest good HighState.
-    /// Bad packets are counted and ignored; `now` stamps the good ones.
+    /// Only the robot's address and port are heard, and only fresh states
+    /// count; bad packets are counted and ignored; `now` stamps the good ones.
     pub fn drain(&mut self, now: Instant) -> DrainReport {
         let mut report = DrainReport::default();
         while report.datagrams < MAX_DATAGRAMS_PER_DRAIN {
@@ -287,13 +300,16 @@ impl Go1Link {
                 }
             };
             report.datagrams += 1;
-            if from.ip() != self.robot_addr.ip() {
+            if from != self.robot_addr {
                 self.health.foreign += 1;
                 continue;
             }
             self.health.received += 1;
-            match HighState::decode_with_crc_form(&self.rx[..len]) {
-                Ok((state, form)) => {
+            match HighState::decode_with_fingerprint(&self.rx[..len]) {
+                Ok((_, _, fingerprint)) if !self.fresh.admit(fingerprint) => {
+                    self.health.repeated += 1;
+                }
+                Ok((state, form, _)) => {
                     self.health.good += 1;
                     report.good += 1;
                     self.latest = Some(RobotState::from_high_state(&state, form, now));

@@ -150,6 +150,61 @@ fn packets_from_another_address_are_ignored() {
 }
 
 #[test]
+fn packets_from_the_robots_address_but_another_port_are_ignored() {
+    let robot = peer(CrcForm::Plain);
+    let mut link = link_to(robot.local_addr());
+    // Same IP as the robot (127.0.0.1), another port: not the robot.
+    let impostor = UdpSocket::bind("127.0.0.1:0").expect("bind");
+    let packet = HighState::default().encode(CrcForm::Plain);
+    impostor
+        .send_to(&packet, link.local_addr().expect("addr"))
+        .expect("send");
+    wait_until(Duration::from_secs(1), || {
+        link.drain(Instant::now());
+        link.health(Instant::now()).foreign == 1
+    });
+    assert_eq!(link.latest(), None);
+    let health = link.health(Instant::now());
+    assert_eq!((health.received, health.good), (0, 0));
+}
+
+#[test]
+fn a_repeated_state_from_the_robot_does_not_count_as_live() {
+    // A socket standing in for the robot's address and port, sending what
+    // a replay (or a frozen robot) sends: the same bytes again.
+    let robot = UdpSocket::bind("127.0.0.1:0").expect("bind");
+    let mut link = link_to(robot.local_addr().expect("addr"));
+    let to = link.local_addr().expect("addr");
+    let first = HighState::default().encode(CrcForm::Plain);
+    let second = HighState {
+        mode: Mode::WALK,
+        ..HighState::default()
+    }
+    .encode(CrcForm::Plain);
+    let resealed = HighState::default().encode(CrcForm::Encrypted);
+    for packet in [&first, &first, &second, &resealed, &first] {
+        robot.send_to(packet, to).expect("send");
+    }
+    wait_until(Duration::from_secs(1), || {
+        link.drain(Instant::now());
+        link.health(Instant::now()).received == 5
+    });
+    let health = link.health(Instant::now());
+    assert_eq!((health.good, health.repeated), (2, 3), "{health:?}");
+    assert_eq!(link.latest().expect("state").mode, Mode::WALK);
+    // Repeats keep coming; the last good state still ages.
+    let since = Instant::now();
+    while since.elapsed() < Duration::from_millis(120) {
+        robot.send_to(&second, to).expect("send");
+        std::thread::sleep(Duration::from_millis(2));
+        link.drain(Instant::now());
+    }
+    let age = link.last_good_age(Instant::now()).expect("had a state");
+    assert!(age >= Duration::from_millis(100), "{age:?}");
+    assert_eq!(link.health(Instant::now()).good, 2);
+}
+
+#[test]
 fn a_mute_robot_shows_as_a_growing_state_age() {
     let robot = peer(CrcForm::Plain);
     let mut link = link_to(robot.local_addr());
