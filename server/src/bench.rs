@@ -3,6 +3,11 @@
 //! full-rate telemetry, and reports the loop's lateness and overruns and
 //! the tick-to-client latency (receive time minus the tick's scheduled
 //! time on the grid, for every record and for the newest of each message).
+//! `tandem bench flood` (the e-stop under a flood of connections) is in
+//! [`flood`].
+
+pub mod flood;
+mod flood_clients;
 
 use std::time::Duration;
 

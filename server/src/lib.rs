@@ -23,6 +23,7 @@ pub mod config;
 pub mod control;
 mod error;
 pub mod experiments;
+pub mod http;
 pub mod links;
 pub mod realtime;
 pub mod recorder;

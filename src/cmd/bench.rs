@@ -1,5 +1,6 @@
 //! `tandem bench loop --seconds S --clients N[,M…]`: the control loop's
-//! lateness and overruns and the tick-to-client latency, per client count.
+//! lateness and overruns and the tick-to-client latency, per client count;
+//! `tandem bench udp` and `tandem bench flood` in their own files.
 
 use clap::{Args, Subcommand};
 use tandem_server::bench::{BenchConfig, bench_loop, format_table};
@@ -19,6 +20,8 @@ enum BenchCommand {
     Loop(LoopArgs),
     /// Go1 link: UDP round trip and HighCmd send-time jitter.
     Udp(super::bench_udp::UdpArgs),
+    /// The REST e-stop's answer time under a flood of connections.
+    Flood(super::bench_flood::FloodArgs),
 }
 
 #[derive(Debug, Args)]
@@ -51,6 +54,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let a = match &args.what {
         BenchCommand::Loop(a) => a,
         BenchCommand::Udp(u) => return super::bench_udp::run(u),
+        BenchCommand::Flood(f) => return super::bench_flood::run(f),
     };
     if !(a.seconds.is_finite() && a.seconds > 0.0) {
         anyhow::bail!("--seconds must be finite and > 0");
