@@ -27,11 +27,11 @@ pub struct FakeGo1Args {
     /// Address to listen on (port 0 picks one; the address is printed).
     #[arg(long, default_value = "127.0.0.1:8082")]
     pub listen: SocketAddr,
-    /// Velocity-tracking lag, s.
-    #[arg(long, default_value_t = 0.1)]
+    /// Velocity-tracking lag, s (0 … 10).
+    #[arg(long, default_value_t = 0.1, value_parser = parse_time_constant_s)]
     pub time_constant_s: f64,
-    /// Silence after which the robot stands, s.
-    #[arg(long, default_value_t = 1.0)]
+    /// Silence after which the robot stands, s (0.01 … 60).
+    #[arg(long, default_value_t = 1.0, value_parser = parse_silence_timeout_s)]
     pub silence_timeout_s: f64,
     /// CRC form of the HighStates sent.
     #[arg(long, value_enum, default_value_t = CrcArg::Plain)]
@@ -42,6 +42,30 @@ pub struct FakeGo1Args {
     /// Write every command received as a CSV row (t_s, mode, gait, vx, vy, yaw rate).
     #[arg(long, value_name = "cmds.csv")]
     pub record: Option<PathBuf>,
+}
+
+/// A number within `range`, or the rule as a clap error.
+fn parse_within(text: &str, range: std::ops::RangeInclusive<f64>) -> Result<f64, String> {
+    let x: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    if x.is_finite() && range.contains(&x) {
+        Ok(x)
+    } else {
+        Err(format!(
+            "must be finite and within {} … {} s",
+            range.start(),
+            range.end()
+        ))
+    }
+}
+
+/// `--time-constant-s`: 0 (tracks at once) to 10 s.
+fn parse_time_constant_s(text: &str) -> Result<f64, String> {
+    parse_within(text, 0.0..=10.0)
+}
+
+/// `--silence-timeout-s`: 10 ms to a minute.
+fn parse_silence_timeout_s(text: &str) -> Result<f64, String> {
+    parse_within(text, 0.01..=60.0)
 }
 
 fn recorder(path: &PathBuf) -> anyhow::Result<CommandSink> {
@@ -70,12 +94,6 @@ fn recorder(path: &PathBuf) -> anyhow::Result<CommandSink> {
 /// # Errors
 /// The port cannot be bound or the record file cannot be created.
 pub fn run(args: &FakeGo1Args) -> anyhow::Result<()> {
-    if !(args.time_constant_s.is_finite() && args.time_constant_s >= 0.0) {
-        anyhow::bail!("--time-constant-s must be finite and >= 0");
-    }
-    if !(args.silence_timeout_s.is_finite() && args.silence_timeout_s > 0.0) {
-        anyhow::bail!("--silence-timeout-s must be finite and > 0");
-    }
     let sink = args.record.as_ref().map(recorder).transpose()?;
     let config = FakeGo1Config {
         listen: args.listen,

@@ -12,7 +12,9 @@ use anyhow::Context;
 use clap::Args;
 use tandem_server::links::calibration_file;
 use tandem_server::links::cup_commands::{CupCommand, CupScript, parse_command};
-use tandem_server::links::fake_mighty::{DEFAULT_RATE_HZ, FakeMighty, FakeMightyConfig};
+use tandem_server::links::fake_mighty::{
+    DEFAULT_RATE_HZ, FakeMighty, FakeMightyConfig, MAX_RATE_HZ, MIN_RATE_HZ, check_rate_hz,
+};
 use tandem_server::links::keyboard::{KEY_HELP, KeyDecoder, RawTerminal};
 use tandem_server::links::simulated_cup::CupInput;
 
@@ -25,30 +27,56 @@ pub struct FakeMightyArgs {
     /// Also make a symlink to the pty here (e.g. /tmp/mighty), replacing an old link.
     #[arg(long, value_name = "PATH")]
     pub link: Option<PathBuf>,
-    /// Lines per second.
-    #[arg(long, default_value_t = DEFAULT_RATE_HZ)]
+    /// Lines per second, 0.1 … 1000.
+    #[arg(long, default_value_t = DEFAULT_RATE_HZ, value_parser = parse_rate_hz)]
     pub rate_hz: f64,
     /// Calibration whose inverse makes the pressures (use the server's).
     #[arg(long, value_name = "FILE")]
     pub calibration: Option<PathBuf>,
     /// Constant pull away from the robot at the start, N.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_finite)]
     pub pull_n: f64,
     /// Constant yaw moment at the start, N·m.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_finite)]
     pub turn_nm: f64,
     /// JSON script of timed events: {"events": [{"at_s": 1, "pull_n": 10}, …]}.
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
     /// Uniform noise amplitude on each pressure (pressure units).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = parse_non_negative)]
     pub noise: f64,
     /// Noise seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Stop after this long, s (default: run until `quit`, q or a signal).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_non_negative)]
     pub duration_s: Option<f64>,
+}
+
+/// `--rate-hz`: a number within the stand-in's range (a clap error
+/// otherwise; `1e-300` used to panic making the period).
+fn parse_rate_hz(text: &str) -> Result<f64, String> {
+    let rate: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    check_rate_hz(rate)
+        .map_err(|_| format!("must be finite and within {MIN_RATE_HZ} … {MAX_RATE_HZ} Hz"))
+}
+
+/// A finite number.
+fn parse_finite(text: &str) -> Result<f64, String> {
+    let x: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err("must be finite".to_owned())
+    }
+}
+
+/// A finite number ≥ 0.
+fn parse_non_negative(text: &str) -> Result<f64, String> {
+    match parse_finite(text)? {
+        x if x >= 0.0 => Ok(x),
+        _ => Err("must be finite and >= 0".to_owned()),
+    }
 }
 
 /// Runs the stand-in cup.
@@ -56,9 +84,6 @@ pub struct FakeMightyArgs {
 /// # Errors
 /// Bad arguments, files, or no pty.
 pub fn run(args: &FakeMightyArgs) -> anyhow::Result<()> {
-    if !(args.noise.is_finite() && args.noise >= 0.0) {
-        anyhow::bail!("--noise must be finite and >= 0");
-    }
     let script = match &args.script {
         Some(path) => CupScript::load(path)?,
         None => CupScript::default(),
@@ -106,9 +131,11 @@ pub fn run(args: &FakeMightyArgs) -> anyhow::Result<()> {
         })
         .context("starting the input thread")?;
 
+    // A duration too long for the clock (1e300 s) is as good as none.
     let end = args
         .duration_s
-        .map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0)));
+        .and_then(|s| Duration::try_from_secs_f64(s).ok())
+        .and_then(|d| Instant::now().checked_add(d));
     while !cup.is_finished() && end.is_none_or(|e| Instant::now() < e) {
         std::thread::sleep(Duration::from_millis(20));
     }

@@ -20,6 +20,28 @@ use super::simulated_cup::{CupInput, SimulatedCup};
 
 /// The paper's sensor rate, Hz.
 pub const DEFAULT_RATE_HZ: f64 = 10.0;
+/// Slowest stream the stand-in makes, Hz (a line every 10 s).
+pub const MIN_RATE_HZ: f64 = 0.1;
+/// Fastest stream, Hz: 115200 baud carries about 300 lines of ~35 bytes a
+/// second; 1 kHz is already beyond any real cup.
+pub const MAX_RATE_HZ: f64 = 1000.0;
+/// Longest single sleep of the streaming thread, so a stop is seen soon
+/// even at the slowest rate.
+const STOP_POLL: Duration = Duration::from_millis(20);
+
+/// Checks a line rate: finite and within [`MIN_RATE_HZ`] … [`MAX_RATE_HZ`]
+/// (outside it the period is absurd, and 1/rate may not even be a
+/// `Duration`: `--rate-hz 1e-300` used to panic).
+///
+/// # Errors
+/// [`FakeMightyError::BadRate`] naming the rule.
+pub fn check_rate_hz(rate_hz: f64) -> Result<f64, FakeMightyError> {
+    if rate_hz.is_finite() && (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&rate_hz) {
+        Ok(rate_hz)
+    } else {
+        Err(FakeMightyError::BadRate(rate_hz))
+    }
+}
 
 /// How the stand-in streams.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,8 +80,8 @@ pub enum FakeMightyError {
     /// The pty could not be made.
     #[error(transparent)]
     Pty(#[from] PtyError),
-    /// The rate is not finite and > 0.
-    #[error("rate_hz must be finite and > 0, got {0}")]
+    /// The rate is not finite or outside its range.
+    #[error("rate_hz must be finite and within {MIN_RATE_HZ} … {MAX_RATE_HZ} Hz, got {0}")]
     BadRate(f64),
     /// No thread.
     #[error("starting the fake-mighty thread: {0}")]
@@ -103,9 +125,7 @@ impl FakeMighty {
     /// # Errors
     /// [`FakeMightyError`].
     pub fn start(config: FakeMightyConfig) -> Result<Self, FakeMightyError> {
-        if !(config.rate_hz.is_finite() && config.rate_hz > 0.0) {
-            return Err(FakeMightyError::BadRate(config.rate_hz));
-        }
+        let rate_hz = check_rate_hz(config.rate_hz)?;
         let pty = Pty::open_raw()?;
         let slave_path = pty.slave_path().to_owned();
         let control = Arc::new(Control {
@@ -121,7 +141,7 @@ impl FakeMighty {
         let streamer = Streamer {
             control: Arc::clone(&control),
             cup: SimulatedCup::new(config.calibration, config.noise_pressure, config.seed),
-            period: Duration::from_secs_f64(1.0 / config.rate_hz),
+            period: Duration::from_secs_f64(1.0 / rate_hz),
             script: config.script,
         };
         let thread = std::thread::Builder::new()
@@ -259,11 +279,44 @@ impl Streamer {
             }
             // Fixed-rate grid; after a long stall of this thread, skip ahead.
             next += self.period;
-            let now = Instant::now();
+            let mut now = Instant::now();
             if next < now {
                 next = now;
             }
-            std::thread::sleep(next - now);
+            while now < next && !self.control.stop.load(Ordering::Relaxed) {
+                std::thread::sleep((next - now).min(STOP_POLL));
+                now = Instant::now();
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rates_outside_the_range_are_refused_without_a_panic() {
+        for bad in [
+            1e-300,
+            0.0,
+            -1.0,
+            0.05,
+            1000.5,
+            1e300,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
+            let e = FakeMighty::start(FakeMightyConfig {
+                rate_hz: bad,
+                ..FakeMightyConfig::default()
+            })
+            .expect_err("refused");
+            assert!(matches!(e, FakeMightyError::BadRate(_)), "{bad}: {e}");
+            assert!(e.to_string().contains("rate_hz must be finite and within"));
+        }
+        for good in [MIN_RATE_HZ, DEFAULT_RATE_HZ, MAX_RATE_HZ] {
+            assert_eq!(check_rate_hz(good).ok(), Some(good));
         }
     }
 }
