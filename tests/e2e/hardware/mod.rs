@@ -9,5 +9,5 @@
 
 mod cli;
 mod control_path;
-mod rig;
+pub(crate) mod rig;
 mod safety;

@@ -1,4 +1,296 @@
-//! Regression tests (issue 11): recordings.
+//! Regression tests (issue 11): no data lost, nothing unbounded written.
+//!
+//! Failure 7: two servers on one recordings directory (or a crash and a
+//! restart within a second) named their trials alike and `File::create`
+//! truncated the earlier one. Failure 8: `tandem replay` over a log spanning
+//! 0 … 1e300 s, or with `--dt 1e-12`, never ended (a u32 tick counter
+//! wrapped) and filled the disk.
 
-#[allow(unused_imports)]
-use crate::support;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Output, Stdio};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use serde_json::Value;
+
+use crate::support::served::Served;
+use crate::support::{Csv, Scratch, tandem};
+
+/// Sleeps until just after the next whole UTC second, so trials started
+/// now begin within the same second (their names carry it).
+async fn align_to_a_second() {
+    let now = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .expect("after 1970");
+    let to_next = Duration::from_secs(1) - Duration::from_nanos(u64::from(now.subsec_nanos()));
+    tokio::time::sleep(to_next + Duration::from_millis(20)).await;
+}
+
+/// The `YYYYMMDD-HHMMSS` part of `trial-YYYYMMDD-HHMMSS-NNN`.
+fn stamp(name: &str) -> &str {
+    name.get(6..21).unwrap_or(name)
+}
+
+/// The finished trials in `dir` (every file there, the MCAP with its
+/// summary), once there are `n` of them, by name.
+async fn finished_trials(served: &Served, dir: &Path, n: usize) -> Vec<String> {
+    let start = Instant::now();
+    loop {
+        let (_, list) = served.api("GET", "/api/recordings", None).await;
+        let names: Vec<String> = list["recordings"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default()
+            .iter()
+            .filter(|r| r["files"].as_array().is_some_and(|f| f.len() == 3))
+            .filter_map(|r| r["name"].as_str().map(str::to_owned))
+            .filter(|name| {
+                std::fs::read(dir.join(format!("{name}.mcap")))
+                    .is_ok_and(|b| mcap::Summary::read(&b).ok().flatten().is_some())
+            })
+            .collect();
+        if names.len() >= n {
+            return names;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "{n} finished trials expected, the directory has: {list}"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
+/// A trial's files are whole: every CSV line has the 24 columns, time runs
+/// from 0 and strictly increases (two writers in one file would break it),
+/// and the MCAP's messages all read.
+fn assert_whole(dir: &Path, name: &str, min_rows: usize) {
+    let csv = Csv::read(&dir.join(format!("{name}.csv")));
+    assert_eq!(csv.header.len(), 24, "{name}");
+    assert!(
+        csv.rows.iter().all(|r| r.len() == 24),
+        "{name}: ragged rows"
+    );
+    assert!(
+        csv.rows.len() >= min_rows,
+        "{name}: {} rows, at least {min_rows} expected",
+        csv.rows.len()
+    );
+    let t = csv.column("time(sec)");
+    assert!(t[0].abs() < 1e-9, "{name} starts at {}", t[0]);
+    assert!(
+        t.windows(2).all(|w| w[1] > w[0]),
+        "{name}: time does not increase"
+    );
+    let mcap = std::fs::read(dir.join(format!("{name}.mcap"))).expect("mcap");
+    let messages = mcap::MessageStream::new(&mcap)
+        .expect("mcap header")
+        .collect::<Result<Vec<_>, _>>()
+        .unwrap_or_else(|e| panic!("{name}.mcap: {e}"));
+    let commands = messages
+        .iter()
+        .filter(|m| m.channel.topic == "/control/command")
+        .count();
+    assert_eq!(commands, csv.rows.len(), "{name}: one command per CSV row");
+}
+
+async fn start_and_stop(served: &Served, running_for: Duration) -> Value {
+    let (s, b) = served.api("POST", "/api/control/start", None).await;
+    assert_eq!(s, 200, "{b}");
+    tokio::time::sleep(running_for).await;
+    let (s, b) = served.api("POST", "/api/control/stop", None).await;
+    assert_eq!(s, 200, "{b}");
+    b
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn two_servers_on_one_directory_in_one_second_keep_both_trials() {
+    let scratch = Scratch::new("safety-two-recorders");
+    let dir = scratch.path("rec");
+    let flag = dir.to_str().expect("utf8");
+    let a = Served::start_args(&["--recordings", flag]);
+    let b = Served::start_args(&["--recordings", flag]);
+    align_to_a_second().await;
+    let running_for = Duration::from_millis(400);
+    tokio::join!(
+        start_and_stop(&a, running_for),
+        start_and_stop(&b, running_for)
+    );
+    let names = finished_trials(&a, &dir, 2).await;
+    assert_eq!(names.len(), 2, "{names:?}");
+    assert_eq!(
+        stamp(&names[0]),
+        stamp(&names[1]),
+        "both trials began in one second (the case that collided): {names:?}"
+    );
+    for name in &names {
+        // 400 ms at 500 Hz is 200 ticks; leave room for a busy machine.
+        assert_whole(&dir, name, 100);
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_restart_within_a_second_of_a_kill_keeps_the_first_trial() {
+    let scratch = Scratch::new("safety-restart-recorder");
+    let dir = scratch.path("rec");
+    let flag = dir.to_str().expect("utf8");
+    let mut first = Served::start_args(&["--recordings", flag]);
+    // The second server is up before the first trial, so the restart is
+    // quick: its trial begins within the second of the first's.
+    let second = Served::start_args(&["--recordings", flag]);
+    align_to_a_second().await;
+    let (s, b) = first.api("POST", "/api/control/start", None).await;
+    assert_eq!(s, 200, "{b}");
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    first.child.kill().expect("SIGKILL");
+    let _ = first.child.wait();
+    let killed: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .collect();
+    let csv = killed
+        .iter()
+        .find(|p| p.extension().is_some_and(|e| e == "csv"))
+        .expect("the killed trial's csv")
+        .clone();
+    let before = std::fs::read(&csv).expect("csv");
+    start_and_stop(&second, Duration::from_millis(200)).await;
+    let start = Instant::now();
+    loop {
+        let (_, list) = second.api("GET", "/api/recordings", None).await;
+        let n = list["recordings"].as_array().map_or(0, Vec::len);
+        if n >= 2 {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "two trials expected: {list}"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let after = std::fs::read(&csv).expect("the killed trial's csv is still there");
+    assert_eq!(
+        after.len(),
+        before.len(),
+        "the killed trial's csv was not truncated or written into"
+    );
+    assert_eq!(after, before);
+    let names = finished_trials(&second, &dir, 1).await;
+    let killed_name = csv
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .expect("stem")
+        .to_owned();
+    assert!(
+        !names.contains(&killed_name),
+        "the restarted server wrote its own trial: {names:?}"
+    );
+    assert_eq!(
+        stamp(&names[0]),
+        stamp(&killed_name),
+        "both trials began in one second"
+    );
+    assert_whole(&dir, &names[0], 50);
+}
+
+/// Runs `tandem replay` with `args`; it must end within 10 s (the old code
+/// never ended: killed and failed here).
+fn replay_quickly(args: &[&std::ffi::OsStr]) -> Output {
+    let mut child: Child = tandem()
+        .arg("replay")
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("tandem replay");
+    let start = Instant::now();
+    while child.try_wait().expect("try_wait").is_none() {
+        if start.elapsed() > Duration::from_secs(10) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("tandem replay {args:?} still running after 10 s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("output")
+}
+
+fn write_input(path: &Path, times: &[&str]) {
+    let mut text = String::from("time(sec),f_x(N),f_y(N),tau_z(Nm),f_1(N),f_2(N),f_3(N),f_4(N)\n");
+    for t in times {
+        text.push_str(&format!("{t},5,0,0,-5,-5,-5,-5\n"));
+    }
+    std::fs::write(path, text).expect("write input");
+}
+
+fn assert_refused_with_nothing_written(out: &Output, output: &Path, words: &[&str]) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "refused: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for w in words {
+        assert!(stderr.contains(w), "the error names {w:?}: {stderr}");
+    }
+    assert!(
+        !output.exists(),
+        "nothing written, not even an empty {}",
+        output.display()
+    );
+}
+
+#[test]
+fn replay_of_a_log_spanning_1e300_s_is_refused_quickly_and_writes_nothing() {
+    let scratch = Scratch::new("safety-replay-span");
+    let (input, output) = (scratch.path("in.csv"), scratch.path("out.csv"));
+    write_input(&input, &["0", "1e300"]);
+    let start = Instant::now();
+    let out = replay_quickly(&[
+        "--input".as_ref(),
+        input.as_os_str(),
+        "--output".as_ref(),
+        output.as_os_str(),
+    ]);
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "{:?}",
+        start.elapsed()
+    );
+    assert_refused_with_nothing_written(&out, &output, &["max_ticks", "--max-ticks", "43200000"]);
+}
+
+#[test]
+fn replay_with_dt_1e_12_is_refused_quickly_and_writes_nothing() {
+    let scratch = Scratch::new("safety-replay-dt");
+    let (input, output) = (scratch.path("in.csv"), scratch.path("out.csv"));
+    write_input(&input, &["0", "0.01"]);
+    for dt in ["1e-12", "0", "NaN", "-0.002", "10"] {
+        let out = replay_quickly(&[
+            "--input".as_ref(),
+            input.as_os_str(),
+            "--output".as_ref(),
+            output.as_os_str(),
+            format!("--dt={dt}").as_ref(),
+        ]);
+        assert_refused_with_nothing_written(&out, &output, &["`dt`", "--dt"]);
+    }
+    // A tick limit of the caller's own: 6 ticks needed (0 … 10 ms), 5 allowed.
+    let out = replay_quickly(&[
+        "--input".as_ref(),
+        input.as_os_str(),
+        "--output".as_ref(),
+        output.as_os_str(),
+        "--max-ticks=5".as_ref(),
+    ]);
+    assert_refused_with_nothing_written(&out, &output, &["`max_ticks` = 5"]);
+    let out = replay_quickly(&[
+        "--input".as_ref(),
+        input.as_os_str(),
+        "--output".as_ref(),
+        output.as_os_str(),
+        "--max-ticks=6".as_ref(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(Csv::read(&output).rows.len(), 6);
+}
