@@ -2,6 +2,7 @@
 //! panels draw from it and put the requests they want sent into
 //! [`Dashboard::outbox`]; the app sends them after the frame.
 
+use tandem_core::control::{ControlMode, EstopPress};
 use tandem_core::params::{DampingMode, Params};
 
 use crate::api::{ControlAction, HandForce, Request, ScenarioKind};
@@ -108,6 +109,9 @@ pub struct Dashboard {
     pub scenario: ScenarioForm,
     /// Hand drag.
     pub drag: HandDrag,
+    /// The e-stop the operator is asked to confirm clearing (Reset while
+    /// e-stopped opens the question; only "Clear" sends the reset).
+    pub confirm_reset: Option<EstopPress>,
     /// Requests the panels want sent.
     pub outbox: Vec<Request>,
     /// App time now (s), set at the start of each frame.
@@ -137,15 +141,39 @@ impl Dashboard {
             window: PlotWindow::default(),
             scenario: ScenarioForm::default(),
             drag: HandDrag::default(),
+            confirm_reset: None,
             outbox: Vec::new(),
             now_s: 0.0,
             probe: Probe::default(),
         }
     }
 
-    /// Queues a control action.
+    /// Queues a control action. An e-stop also drops an open question
+    /// about clearing an older one.
     pub fn control(&mut self, action: ControlAction) {
+        if action == ControlAction::Estop {
+            self.confirm_reset = None;
+        }
         self.outbox.push(Request::Control(action));
+    }
+
+    /// The Reset button: while e-stopped it asks the operator to confirm
+    /// clearing the latest e-stop (by number); otherwise it resets at once.
+    pub fn reset_pressed(&mut self) {
+        match self.latest {
+            Some(r) if r.control == ControlMode::Estopped && r.estop.is_some() => {
+                self.confirm_reset = r.estop;
+            }
+            _ => self.control(ControlAction::Reset { estop: None }),
+        }
+    }
+
+    /// The operator confirmed clearing `press`.
+    pub fn reset_confirmed(&mut self, press: EstopPress) {
+        self.confirm_reset = None;
+        self.control(ControlAction::Reset {
+            estop: Some(press.seq),
+        });
     }
 
     /// The backend is the simulator (the hand drag and scenarios work).

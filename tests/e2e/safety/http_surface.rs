@@ -96,12 +96,17 @@ fn every_error_is_the_json_error_body() {
     let cases: [(&str, &str, Option<&str>, u16); 4] = [
         ("PATCH", "/api/params", Some(huge.as_str()), 413),
         ("DELETE", "/api/params", None, 405),
-        ("GET", "/api/experiments/not-a-number", None, 400),
+        // The WebSocket extractor's own rejection (no upgrade headers).
+        ("GET", "/ws/telemetry", None, 0),
         ("GET", "/api/nothing-here", None, 404),
     ];
     for (method, path, body, want) in cases {
         let r = request(&served.addr, method, path, Some(TOKEN), body, &[]);
-        assert_eq!(r.status, want, "{method} {path}: {}", r.text());
+        if want == 0 {
+            assert!((400..500).contains(&r.status), "{method} {path}: {}", r.text());
+        } else {
+            assert_eq!(r.status, want, "{method} {path}: {}", r.text());
+        }
         assert!(
             r.header("content-type")
                 .is_some_and(|c| c.starts_with("application/json")),

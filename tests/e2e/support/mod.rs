@@ -9,9 +9,14 @@ pub mod ws;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// The binary under test.
+/// The binary under test: this build's, or the one `TANDEM_E2E_BIN` names
+/// (to run the suite against another build, e.g. to show that a
+/// regression test fails on the commit before its fix).
 pub fn tandem() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_tandem"))
+    Command::new(
+        std::env::var_os("TANDEM_E2E_BIN")
+            .unwrap_or_else(|| env!("CARGO_BIN_EXE_tandem").into()),
+    )
 }
 
 /// A fresh scratch directory under the target dir, removed on drop.

@@ -11,10 +11,15 @@ pub enum ControlAction {
     Start,
     /// Stop: zero velocity, then idle.
     Stop,
-    /// Emergency stop: latches until reset.
+    /// Emergency stop: latches until a reset that names it.
     Estop,
-    /// Clear a stop or e-stop and the run's state.
-    Reset,
+    /// Clear a stop, a detachment or an e-stop, and the run's state. An
+    /// e-stop is cleared only by naming its number (DESIGN §8); the
+    /// dashboard names it after the operator confirmed.
+    Reset {
+        /// The e-stop press being cleared.
+        estop: Option<u64>,
+    },
 }
 
 impl ControlAction {
@@ -25,7 +30,7 @@ impl ControlAction {
             Self::Start => "start",
             Self::Stop => "stop",
             Self::Estop => "estop",
-            Self::Reset => "reset",
+            Self::Reset { .. } => "reset",
         }
     }
 }
@@ -106,6 +111,11 @@ impl Request {
     pub fn body(&self) -> Option<String> {
         let json = match self {
             Self::GetState | Self::GetParams => return None,
+            // The e-stop says who pressed it; a reset names the e-stop.
+            Self::Control(ControlAction::Estop) => return Some(r#"{"source":"dashboard"}"#.into()),
+            Self::Control(ControlAction::Reset { estop: Some(n) }) => {
+                return Some(format!(r#"{{"estop":{n}}}"#));
+            }
             Self::Control(_) => return Some("{}".into()),
             Self::PatchParams(p) => serde_json::to_string(p),
             Self::SimHand(h) => serde_json::to_string(h),
@@ -141,7 +151,13 @@ mod tests {
         assert_eq!(r.body().as_deref(), Some(r#"{"damping_mode":"low"}"#));
         let e = Request::Control(ControlAction::Estop);
         assert_eq!(e.path(), "/api/control/estop");
+        assert_eq!(e.body().as_deref(), Some(r#"{"source":"dashboard"}"#));
         assert!(e.is_urgent());
+        let r = Request::Control(ControlAction::Reset { estop: Some(4) });
+        assert_eq!(r.path(), "/api/control/reset");
+        assert_eq!(r.body().as_deref(), Some(r#"{"estop":4}"#));
+        let r = Request::Control(ControlAction::Reset { estop: None });
+        assert_eq!(r.body().as_deref(), Some("{}"));
         let s = Request::Scenario(ScenarioRequest {
             scenario: ScenarioKind::Arc,
             keys: ScenarioPatch {

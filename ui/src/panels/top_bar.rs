@@ -16,13 +16,19 @@ pub fn top_bar_ui(ui: &mut Ui, s: &mut Dashboard) {
         for (label, action) in [
             ("Start", ControlAction::Start),
             ("Stop", ControlAction::Stop),
-            ("Reset", ControlAction::Reset),
         ] {
             let r = ui.button(label);
             s.probe.rect(action.as_str(), r.rect);
             if r.clicked() {
                 s.control(action);
             }
+        }
+        let r = ui
+            .button("Reset")
+            .on_hover_text("Clear a stop, a detachment or an e-stop (asks first); never restarts");
+        s.probe.rect("reset", r.rect);
+        if r.clicked() {
+            s.reset_pressed();
         }
         ui.separator();
         bap_ui(ui, s);
@@ -31,11 +37,47 @@ pub fn top_bar_ui(ui: &mut Ui, s: &mut Dashboard) {
         ui.separator();
         window_ui(ui, s);
     });
+    confirm_reset_ui(ui.ctx(), s);
     if let Some(e) = &s.last_error {
         ui.colored_label(Color32::from_rgb(230, 80, 60), e);
     }
     s.probe
         .value("error", s.last_error.clone().unwrap_or_default());
+}
+
+/// The question before an e-stop is cleared: its number and source, and
+/// that the robot stays idle until Start (ISO 13850: a reset does not
+/// restart).
+fn confirm_reset_ui(ctx: &egui::Context, s: &mut Dashboard) {
+    let Some(press) = s.confirm_reset else {
+        return;
+    };
+    let mut answer = None;
+    egui::Window::new("Clear the e-stop?")
+        .collapsible(false)
+        .resizable(false)
+        .anchor(egui::Align2::CENTER_CENTER, egui::vec2(0.0, 0.0))
+        .show(ctx, |ui| {
+            ui.label(format!(
+                "E-stop #{} (pressed by {}) is latched. Clearing it leaves the robot idle; \
+                 press Start to run again.",
+                press.seq,
+                press.source.as_str()
+            ));
+            ui.horizontal(|ui| {
+                if ui.button(format!("Clear e-stop #{}", press.seq)).clicked() {
+                    answer = Some(true);
+                }
+                if ui.button("Cancel").clicked() {
+                    answer = Some(false);
+                }
+            });
+        });
+    match answer {
+        Some(true) => s.reset_confirmed(press),
+        Some(false) => s.confirm_reset = None,
+        None => {}
+    }
 }
 
 /// The E-STOP button: large, red, first in the bar.
@@ -49,7 +91,7 @@ pub fn estop_ui(ui: &mut Ui, s: &mut Dashboard) {
         .min_size(egui::vec2(110.0, 34.0));
     let r = ui
         .add(button)
-        .on_hover_text("Emergency stop (Space): zero velocity, latched until Reset");
+        .on_hover_text("Emergency stop (Space): zero velocity, latched until a confirmed Reset");
     s.probe.rect("estop", r.rect);
     if r.clicked() {
         s.control(ControlAction::Estop);

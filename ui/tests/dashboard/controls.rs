@@ -1,7 +1,9 @@
 //! BAP toggle, damping selector, E-STOP (click and Space), start/stop.
 
 use egui_kittest::kittest::Queryable;
+use tandem_core::control::{ControlMode, EstopPress, EstopSource};
 use tandem_core::params::{DampingMode, ParamsPatch};
+use tandem_ui::api::fake::synthetic_ticks;
 use tandem_ui::api::{ControlAction, Request};
 
 use crate::support::{Rig, rig};
@@ -112,7 +114,7 @@ fn start_stop_reset_post_their_routes() {
         [
             ControlAction::Start,
             ControlAction::Stop,
-            ControlAction::Reset
+            ControlAction::Reset { estop: None }
         ]
         .map(Request::Control)
     );
@@ -170,5 +172,42 @@ fn dragging_the_objects_end_pulls_through_the_sim_hand_api() {
     assert_eq!(
         *hands.last().expect("release"),
         tandem_ui::api::HandForce::default()
+    );
+}
+
+#[test]
+fn reset_of_an_estop_asks_first_and_names_its_number() {
+    let mut rig = rig();
+    let press = EstopPress {
+        seq: 3,
+        source: EstopSource::Rest,
+    };
+    let mut ticks = synthetic_ticks(0.0, 5);
+    for r in &mut ticks {
+        r.control = ControlMode::Estopped;
+        r.estop = Some(press);
+        r.v = [0.0; 3];
+    }
+    rig.feed.push_ticks(ticks, 0);
+    rig.harness.run();
+    rig.server.clear_sent();
+    rig.harness.get_by_label("Reset").click();
+    rig.harness.run();
+    assert!(
+        rig.server.commands().is_empty(),
+        "nothing is sent before the operator confirms"
+    );
+    // Cancel sends nothing and closes the question.
+    rig.harness.get_by_label("Cancel").click();
+    rig.harness.run();
+    assert!(rig.server.commands().is_empty());
+    assert!(rig.harness.query_by_label("Clear e-stop #3").is_none());
+    rig.harness.get_by_label("Reset").click();
+    rig.harness.run();
+    rig.harness.get_by_label("Clear e-stop #3").click();
+    rig.harness.run();
+    assert_eq!(
+        rig.server.commands(),
+        vec![Request::Control(ControlAction::Reset { estop: Some(3) })]
     );
 }
