@@ -213,7 +213,7 @@ mod tests {
         let samples = read_samples(INPUT.as_bytes()).expect("read");
         let mut rows = Vec::new();
         let n = replay(&samples, Params::default(), 0.002, MAX_REPLAY_TICKS, |r| {
-            rows.push(*r)
+            rows.push(*r);
         })
         .expect("run");
         // t = 0, 0.002, …, 0.010: six ticks.
@@ -236,7 +236,7 @@ mod tests {
         let samples = read_samples(text.as_bytes()).expect("read");
         let mut rows = Vec::new();
         replay(&samples, Params::default(), 0.002, MAX_REPLAY_TICKS, |r| {
-            rows.push(*r)
+            rows.push(*r);
         })
         .expect("run");
         assert_eq!(rows.len(), 3);
