@@ -7,8 +7,9 @@
 //! accept loop instead:
 //! - raises the descriptor limit at start and caps open connections below
 //!   it ([`limits`]);
-//! - never waits on a connection: at the cap the oldest quiet connection
-//!   is closed for the newcomer ([`registry`]);
+//! - never waits on a request: at the cap the oldest quiet connection is
+//!   closed for the newcomer ([`registry`]); only while many of those are
+//!   still closing does it wait, at most 20 ms, for them to let go;
 //! - closes idle connections and slow heads on their own clocks, and sets
 //!   TCP keepalive for half-open peers ([`conn`]);
 //! - backs off 5 ms after a failed accept (EMFILE and the like), counts
@@ -29,7 +30,9 @@ pub use conn::Timeouts;
 pub use limits::{
     DESCRIPTOR_RESERVE, DescriptorLimit, HttpConfig, connection_cap, raise_descriptor_limit,
 };
-pub use registry::{Admission, ConnectionReport, Connections, EVICTION_SLACK, Phase};
+pub use registry::{
+    Admission, ConnectionReport, Connections, EVICTION_SLACK, EVICTION_WAIT, Phase,
+};
 
 /// Pause after a failed accept: short enough that an e-stop waiting in
 /// the backlog is taken within a few ms once a descriptor is free, long
@@ -111,6 +114,7 @@ pub async fn serve(
                 continue;
             }
         };
+        connections.wait_for_evictions(EVICTION_WAIT).await;
         let guard = match connections.admit() {
             Admission::Admitted(guard) => guard,
             // Closed at once: dropping the socket.

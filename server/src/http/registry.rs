@@ -20,10 +20,14 @@ use tokio::sync::Notify;
 use tokio::time::Instant;
 
 /// Connections being closed for the cap that may still hold their
-/// descriptor; past this many the newcomer is refused (accepted and
-/// closed) instead, so descriptors stay bounded even when the closing
-/// tasks are slow to run.
+/// descriptor; past this many the accept loop waits (at most
+/// `EVICTION_WAIT`) for them to close, then refuses the newcomer
+/// (accepts and closes it), so descriptors stay bounded even when the
+/// closing tasks are slow to run.
 pub const EVICTION_SLACK: usize = 32;
+
+/// The longest the accept loop waits for evicted connections to close.
+pub const EVICTION_WAIT: Duration = Duration::from_millis(20);
 
 /// Where a connection is in its life.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -203,6 +207,8 @@ pub struct Connections {
     epoch: Instant,
     table: Mutex<Table>,
     evicting: AtomicUsize,
+    /// Signalled when an evicted connection has closed.
+    freed: Notify,
     counters: Counters,
 }
 
@@ -229,6 +235,7 @@ impl Drop for SlotGuard {
         if let Ok(mut t) = self.owner.table.lock() {
             if self.slot.phase() == Phase::Evicting {
                 self.owner.evicting.fetch_sub(1, Ordering::AcqRel);
+                self.owner.freed.notify_waiters();
             }
             t.slots.remove(&self.id);
         }
@@ -254,6 +261,7 @@ impl Connections {
             epoch: Instant::now(),
             table: Mutex::new(Table::default()),
             evicting: AtomicUsize::new(0),
+            freed: Notify::new(),
             counters: Counters::default(),
         }
     }
@@ -286,6 +294,23 @@ impl Connections {
             slot,
             owner: self.clone(),
         })
+    }
+
+    /// With [`EVICTION_SLACK`] evicted connections still closing, waits
+    /// until one has closed, at most `within` (their tasks may not have
+    /// run yet during a burst of connects).
+    pub async fn wait_for_evictions(&self, within: Duration) {
+        let deadline = Instant::now() + within;
+        while self.evicting.load(Ordering::Acquire) >= EVICTION_SLACK {
+            let freed = self.freed.notified();
+            let mut freed = std::pin::pin!(freed);
+            freed.as_mut().enable();
+            if self.evicting.load(Ordering::Acquire) < EVICTION_SLACK
+                || tokio::time::timeout_at(deadline, freed).await.is_err()
+            {
+                return;
+            }
+        }
     }
 
     /// Accept failed with the descriptors used up: close the connection
@@ -450,6 +475,31 @@ mod tests {
         // Nobody closed anything: at most the cap plus the slack are held.
         assert_eq!(held.len(), 4 + EVICTION_SLACK);
         assert_eq!(refused, 200 - held.len());
+    }
+
+    #[tokio::test]
+    async fn the_accept_loop_waits_for_a_closing_connection_not_for_ever() {
+        let reg = Arc::new(Connections::new(1, 1024));
+        let mut held: Vec<_> = (0..=EVICTION_SLACK)
+            .filter_map(|_| match reg.admit() {
+                Admission::Admitted(g) => Some(g),
+                Admission::Refused => None,
+            })
+            .collect();
+        assert_eq!(held.len(), 1 + EVICTION_SLACK);
+        let t0 = Instant::now();
+        reg.wait_for_evictions(Duration::from_millis(30)).await;
+        assert!(t0.elapsed() >= Duration::from_millis(30), "nobody closed");
+        let evicted = held.remove(0);
+        let closing = tokio::spawn(async move {
+            tokio::time::sleep(Duration::from_millis(5)).await;
+            drop(evicted);
+        });
+        let t0 = Instant::now();
+        reg.wait_for_evictions(Duration::from_secs(5)).await;
+        assert!(t0.elapsed() < Duration::from_secs(2), "woken by the close");
+        closing.await.expect("closing task");
+        assert!(matches!(reg.admit(), Admission::Admitted(_)));
     }
 
     #[test]
