@@ -114,16 +114,18 @@ fn closed_after(addr: &str, trickle: bool, within: Duration) -> Option<Duration>
 }
 
 /// A head trickled a byte at a time (slowloris) is closed after the header
-/// timeout (1 s here), a silent connection after the idle timeout (2 s
-/// here), and both are counted. Before the fix neither was ever closed.
+/// timeout (1 s here, well before the idle timeout would close it), a
+/// silent connection after the idle timeout (3 s here), and both are
+/// counted. Before the fix neither was ever closed. The windows leave
+/// 1.5 s for a loaded CI machine.
 #[test]
 fn a_slow_head_is_closed_after_the_header_timeout_and_a_silent_one_after_the_idle_timeout() {
     let scratch = Scratch::new("resources-timeouts");
     let served = serve_with_1024_descriptors(
         &scratch,
-        "[server]\nheader_timeout_ms = 1000\nidle_timeout_ms = 2000\n",
+        "[server]\nheader_timeout_ms = 1000\nidle_timeout_ms = 3000\n",
     );
-    let within = Duration::from_secs(5);
+    let within = Duration::from_secs(6);
     let slow = {
         let addr = served.addr.clone();
         std::thread::spawn(move || closed_after(&addr, true, within))
@@ -132,13 +134,13 @@ fn a_slow_head_is_closed_after_the_header_timeout_and_a_silent_one_after_the_idl
     let slow = slow.join().expect("slow client");
     let slow = slow.expect("the slow head was closed");
     assert!(
-        (Duration::from_millis(900)..Duration::from_millis(1800)).contains(&slow),
+        (Duration::from_millis(900)..Duration::from_millis(2500)).contains(&slow),
         "slow head closed after {slow:?}, header timeout 1 s"
     );
     let silent = silent.expect("the silent connection was closed");
     assert!(
-        (Duration::from_millis(1900)..Duration::from_millis(3000)).contains(&silent),
-        "silent connection closed after {silent:?}, idle timeout 2 s"
+        (Duration::from_millis(2900)..Duration::from_millis(4500)).contains(&silent),
+        "silent connection closed after {silent:?}, idle timeout 3 s"
     );
     let (status, state) = served.api_blocking("GET", "/api/state", None);
     assert_eq!(status, 200, "{state}");
