@@ -348,6 +348,19 @@ pub struct PlausibilityGate {
     counts: GateCounts,
 }
 
+impl Default for PlausibilityGate {
+    /// The default limits (they validate: a test says so).
+    fn default() -> Self {
+        Self {
+            config: PlausibilityConfig::default(),
+            last_accepted: None,
+            previous: None,
+            before_previous: None,
+            counts: GateCounts::default(),
+        }
+    }
+}
+
 impl PlausibilityGate {
     /// A gate with validated limits that has seen nothing yet.
     ///
@@ -392,7 +405,7 @@ impl PlausibilityGate {
             f: *f,
             u_h: *u_h,
         };
-        let judged = match self.static_rules(pressures, &snapshot) {
+        let judged = match self.static_rules(Some(pressures), &snapshot) {
             None => self.jump_rules(&snapshot),
             Some(rejection) => {
                 // Out of range: no reference for the next sample either.
@@ -401,6 +414,25 @@ impl PlausibilityGate {
                 Err(rejection)
             }
         };
+        self.count(judged, snapshot)
+    }
+
+    /// Judges a sample that has no pressures and no line to corrupt — the
+    /// simulator's: only the non-finite and force-bound rules apply. (Its
+    /// scenarios move like a person, and the arc's yaw ramps would trip
+    /// the jump limits now and then.) Counts the verdict.
+    pub fn check_forces(&mut self, f: &[f64; 4], u_h: &[f64; 3]) -> Verdict {
+        let snapshot = Snapshot {
+            vacuum: 0.0,
+            f: *f,
+            u_h: *u_h,
+        };
+        let judged = self.static_rules(None, &snapshot).map_or(Ok(false), Err);
+        self.count(judged, snapshot)
+    }
+
+    /// Books a verdict.
+    fn count(&mut self, judged: Result<bool, Rejection>, snapshot: Snapshot) -> Verdict {
         let c = &mut self.counts;
         match judged {
             Ok(confirmed) => {
@@ -427,15 +459,17 @@ impl PlausibilityGate {
         }
     }
 
-    /// Non-finite values, the pressure ranges and the force bound.
-    fn static_rules(&self, p: &Pressures, s: &Snapshot) -> Option<Rejection> {
+    /// Non-finite values, the pressure ranges (when there are pressures)
+    /// and the force bound.
+    fn static_rules(&self, p: Option<&Pressures>, s: &Snapshot) -> Option<Rejection> {
         let reject = |reason, field| Some(Rejection { reason, field });
         let cfg = &self.config;
-        let values = p
-            .chambers
+        let pressures = p.map_or(&[][..], |p| &p.chambers[..]);
+        let vacuum = p.map(|p| p.vacuum);
+        let values = pressures
             .iter()
             .zip(SampleField::PRESSURES)
-            .chain(std::iter::once((&p.vacuum, SampleField::PV)))
+            .chain(vacuum.iter().map(|v| (v, SampleField::PV)))
             .chain(s.f.iter().zip(SampleField::FORCES))
             .chain(s.u_h.iter().zip(SampleField::WRENCH));
         for (x, field) in values {
@@ -444,12 +478,13 @@ impl PlausibilityGate {
             }
         }
         let chamber_range = cfg.chamber_pressure_min..=cfg.chamber_pressure_max;
-        for (x, field) in p.chambers.iter().zip(SampleField::PRESSURES) {
+        for (x, field) in pressures.iter().zip(SampleField::PRESSURES) {
             if !chamber_range.contains(x) {
                 return reject(RejectReason::Range, field);
             }
         }
-        if !(cfg.vacuum_pressure_min..=cfg.vacuum_pressure_max).contains(&p.vacuum) {
+        if vacuum.is_some_and(|v| !(cfg.vacuum_pressure_min..=cfg.vacuum_pressure_max).contains(&v))
+        {
             return reject(RejectReason::Range, SampleField::PV);
         }
         for (x, field) in s.f.iter().zip(SampleField::FORCES) {

@@ -37,6 +37,7 @@ fn pull(total_n: f64) -> (Pressures, [f64; 4], [f64; 3]) {
 #[test]
 fn defaults_validate_and_every_rule_names_its_field() {
     assert_eq!(PlausibilityConfig::default().validate(), Ok(()));
+    assert_eq!(PlausibilityGate::default(), gate());
     let bad = [
         (
             PlausibilityConfig {
@@ -354,4 +355,36 @@ proptest! {
         // The good line after it always passes.
         prop_assert!(g.check(&good, &f0, &map.apply(&f0)).is_accepted());
     }
+}
+
+#[test]
+fn the_simulators_scenarios_pass_the_force_rules() {
+    use crate::params::Params;
+    use crate::sim::{Scenario, ScenarioKind, run_scenario};
+    for kind in [ScenarioKind::Translate, ScenarioKind::Arc] {
+        let mut g = gate();
+        run_scenario(&Scenario::new(kind), Params::default(), |_, s| {
+            if s.new_sample {
+                let v = g.check_forces(&s.f_n, &s.u_h);
+                assert!(v.is_accepted(), "{kind:?}: {v:?} for {s:?}");
+            }
+        })
+        .expect("runs");
+        assert!(g.counts().accepted > 100, "{kind:?}");
+    }
+    // Only those: a non-finite or out-of-bound force is still refused.
+    let mut g = gate();
+    assert_eq!(
+        g.check_forces(&[0.0, f64::NAN, 0.0, 0.0], &[0.0; 3]),
+        rejected(RejectReason::NonFinite, SampleField::F2)
+    );
+    assert_eq!(
+        g.check_forces(&[0.0, 0.0, -151.0, 0.0], &[151.0, 0.0, 0.0]),
+        rejected(RejectReason::ForceBound, SampleField::F3)
+    );
+    // No jump rule: 0 → 40 N per chamber at once is accepted.
+    assert_eq!(
+        g.check_forces(&[40.0; 4], &[-160.0, 0.0, 0.0]),
+        Verdict::Accepted
+    );
 }

@@ -126,7 +126,10 @@ fn assert_bounded(corrupted: &str) -> [f64; 3] {
 fn the_issues_line_holds_zero() {
     assert_eq!(resting_line(), "1116.31,1120.29,300.00,1111.81,1115.44");
     let (peak, verdicts) = run(&around("116.31,1120.29,300.00,1111.81,1115.44"));
-    assert_eq!(peak, [0.0; 3], "rejected: nothing moves at all");
+    assert!(
+        peak.iter().all(|p| *p == 0.0),
+        "rejected: nothing moves: {peak:?}"
+    );
     assert!(!verdicts[5].is_accepted());
 }
 

@@ -150,7 +150,10 @@ impl Go1Backend {
     fn high_cmd(&self, command: &RobotCommand) -> HighCmd {
         let forced = self.stop.forced.load(Ordering::Relaxed);
         let walking = command.drive == DriveMode::Walk;
-        if forced || !walking || !self.links_ok || self.vacuum_lost {
+        // The supervisor never outputs a non-finite velocity (DESIGN §8);
+        // should one get here anyway, the robot stands.
+        let finite = command.velocity_body.iter().all(|x| x.is_finite());
+        if forced || !walking || !finite || !self.links_ok || self.vacuum_lost {
             return self.link.stand_cmd();
         }
         #[allow(clippy::cast_possible_truncation)] // f32 is the wire's type
@@ -195,12 +198,10 @@ impl Backend for Go1Backend {
         self.links_ok = robot_link == LinkStatus::Ok && sensor_link == LinkStatus::Ok;
         self.vacuum_lost = held.vacuum_lost;
         let robot = self.link.latest();
+        // Telemetry carries no NaN: a HighState's non-finite pose reads 0.
         let robot_pose = robot.map_or([0.0; 3], |r| {
-            [
-                f64::from(r.position_m[0]),
-                f64::from(r.position_m[1]),
-                f64::from(r.imu_rpy_rad[2]),
-            ]
+            [r.position_m[0], r.position_m[1], r.imu_rpy_rad[2]]
+                .map(|x| if x.is_finite() { f64::from(x) } else { 0.0 })
         });
         self.status.store(
             &self.link.health(now),

@@ -195,9 +195,8 @@ mod tests {
         let v = s.validate().expect("valid");
         assert!((v.plausibility.force_jump_n - 4.0).abs() < 1e-12);
         assert_eq!(v.plausibility.halt_after_rejections, 5);
-        assert_eq!(
-            v.plausibility.vacuum_jump,
-            PlausibilityConfig::default().vacuum_jump
+        assert!(
+            (v.plausibility.vacuum_jump - PlausibilityConfig::default().vacuum_jump).abs() < 1e-12
         );
         let s: Go1Section = toml::from_str("[plausibility]\ntorque_jump_nm = -1.0").expect("toml");
         let e = s.validate().expect_err("bad").to_string();

@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 
 use rtrb::{Consumer, Producer, RingBuffer};
 use tandem_core::control::{LinkStatus, RobotCommand};
-use tandem_core::plausibility::Verdict;
+use tandem_core::plausibility::{PlausibilityGate, Verdict};
 use tandem_core::sim::{HandInput, PersonMode, Scenario, SimWorld};
 
 use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
@@ -81,6 +81,12 @@ pub struct SimBackend {
     hand_since_s: Option<f64>,
     command: RobotCommand,
     zero: Arc<ZeroFlag>,
+    /// The plausibility gate, forces only (DESIGN §8): the simulated cup
+    /// has no pressures and no serial line to corrupt, and the arc
+    /// scenario's yaw ramps would trip the jump limits (docs/hardware.md).
+    gate: PlausibilityGate,
+    /// Its verdict on the held sample.
+    verdict: Verdict,
 }
 
 /// Room for this many sim commands between two ticks.
@@ -101,6 +107,8 @@ impl SimBackend {
             hand_since_s: None,
             command: RobotCommand::STOP,
             zero: Arc::default(),
+            gate: PlausibilityGate::default(),
+            verdict: Verdict::Accepted,
         };
         Ok((backend, SimHandle { tx: Mutex::new(tx) }))
     }
@@ -144,6 +152,9 @@ impl Backend for SimBackend {
             self.command = RobotCommand::STOP;
         }
         let sample = self.world.step(self.command.velocity_body, time.dt_s);
+        if sample.new_sample {
+            self.verdict = self.gate.check_forces(&sample.f_n, &sample.u_h);
+        }
         SensorReading {
             u_h: sample.u_h,
             f: sample.f_n,
@@ -152,7 +163,7 @@ impl Backend for SimBackend {
             robot_pose: sample.robot_pose,
             sensor_link: LinkStatus::Ok,
             robot_link: LinkStatus::Ok,
-            sensor_verdict: Verdict::Accepted,
+            sensor_verdict: self.verdict,
         }
     }
 

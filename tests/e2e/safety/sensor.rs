@@ -100,7 +100,7 @@ async fn a_run_of_corrupted_lines_halts_like_a_stale_sensor() {
         .find(|r| r["fault"] == "sensor_implausible")
         .expect("three rejections in a row halt the loop");
     assert_eq!(halt["control"], "idle", "{halt}");
-    assert_eq!(v_of(halt), [0.0; 3]);
+    assert!(v_of(halt).iter().all(|x| *x == 0.0), "{halt}");
     let (_, state) = rig.served.api("GET", "/api/state", None).await;
     let gate = &state["hardware"]["sensor"]["plausibility"];
     assert!(f(&gate["halts"]) >= 1.0, "{gate}");
