@@ -1,7 +1,7 @@
 //! Streamed downloads (issue 11): a recording file or a regenerated run log
 //! is produced on a blocking thread into 64 KiB chunks that travel through
 //! a channel of four to the response body, so a download holds at most
-//! ~320 KiB however large the file — a 3600 s run's CSV (~0.5 GB) used to
+//! ~320 KiB however large the file — a 3600 s run's CSV (~0.7 GB) used to
 //! be built whole in memory, 1 GB RSS per request. The channel is the
 //! backpressure: the producer waits while the client reads slowly, and
 //! stops (`BrokenPipe`) once the client has gone and the body is dropped.
@@ -150,7 +150,7 @@ mod tests {
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
     async fn a_dropped_body_stops_the_producer_and_an_error_aborts_the_body() {
         let downloads = Arc::new(Semaphore::new(1));
-        let (seen_tx, seen_rx) = std::sync::mpsc::channel();
+        let (seen_tx, seen_rx) = std::sync::mpsc::sync_channel(1);
         let body = blocking_body(permit(&downloads).expect("free"), move |out| {
             let r = (0..).try_for_each(|_| out.write_all(&[b'x'; 1000]));
             let _ = seen_tx.send(r.map_err(|e| e.kind()));

@@ -55,7 +55,7 @@ pub fn origin_allowed(headers: &HeaderMap, allowed: &[String]) -> bool {
     let Some(origin) = origin.to_str().ok().and_then(normalize_origin) else {
         return false;
     };
-    if allowed.iter().any(|a| *a == origin) {
+    if allowed.contains(&origin) {
         return true;
     }
     let host = headers.get(HOST).and_then(|h| h.to_str().ok());

@@ -2,7 +2,7 @@
 //! Runs are deterministic, so rerunning the resolved inputs gives the very
 //! rows the worker computed; nothing per run is kept but its inputs. The
 //! rows go straight to the writer — a download's chunked body (issue 11:
-//! a 3600 s run is ~0.5 GB of CSV, once built whole in memory per request).
+//! a 3600 s run is ~0.7 GB of CSV, once built whole in memory per request).
 
 use std::io::Write;
 

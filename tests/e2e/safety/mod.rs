@@ -9,3 +9,4 @@ mod recordings;
 mod resources;
 mod robot_link;
 mod sensor;
+mod telemetry_memory;
