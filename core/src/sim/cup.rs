@@ -112,11 +112,11 @@ impl Sensor {
         let passed = ((t_s + SAMPLE_SLACK_S) * self.rate_hz).floor();
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let next = if passed.is_finite() && passed >= 0.0 {
-            passed as u64 + 1
+            (passed as u64).saturating_add(1)
         } else {
-            self.next_index + 1
+            self.next_index.saturating_add(1)
         };
-        self.next_index = next.max(self.next_index + 1);
+        self.next_index = next.max(self.next_index.saturating_add(1));
         true
     }
 }

@@ -236,6 +236,12 @@ impl Scenario {
                 rule: "must be ≤ 3600 s",
             });
         }
+        if self.sensor_hz > MAX_SENSOR_HZ {
+            return Err(ScenarioError {
+                field: "sensor_hz",
+                rule: "must be ≤ 10000 Hz",
+            });
+        }
         Ok(())
     }
 
@@ -293,6 +299,11 @@ impl Default for Scenario {
 
 /// Longest run (s) a scenario may ask for: bounds memory of a recorded run.
 pub const MAX_DURATION_S: f64 = 3600.0;
+
+/// Fastest simulated sensor (Hz): anything above the loop's 500 Hz already
+/// samples every tick; the bound keeps the sample index (n = t · rate) far
+/// from overflow (`--sensor-hz 1e300` panicked in the sensor's schedule).
+pub const MAX_SENSOR_HZ: f64 = 10_000.0;
 
 /// A scenario file: every key optional, unknown keys refused (DESIGN §7).
 #[allow(missing_docs)]
@@ -414,6 +425,7 @@ mod tests {
             (r#"{"duration_s": -1}"#, "duration_s"),
             (r#"{"duration_s": 4000}"#, "duration_s"),
             (r#"{"sensor_hz": 0}"#, "sensor_hz"),
+            (r#"{"sensor_hz": 1e300}"#, "sensor_hz"),
             (
                 r#"{"person_stiffness_n_per_m": 0}"#,
                 "person_stiffness_n_per_m",

@@ -294,3 +294,31 @@ fn replay_with_dt_1e_12_is_refused_quickly_and_writes_nothing() {
     );
     assert_eq!(Csv::read(&output).rows.len(), 6);
 }
+
+#[test]
+fn sim_with_an_absurd_sensor_rate_is_refused_and_writes_nothing() {
+    // The same class of input for `tandem sim`: its length is bounded
+    // (`duration_s` ≤ 3600 s), but `--sensor-hz 1e300` overflowed the
+    // sensor's sample index mid-run (a panic, a half-written log).
+    let scratch = Scratch::new("safety-sim-rate");
+    let output = scratch.path("run.csv");
+    let start = Instant::now();
+    let out = crate::support::run(
+        tandem()
+            .args([
+                "sim",
+                "--scenario",
+                "translate",
+                "--sensor-hz",
+                "1e300",
+                "--output",
+            ])
+            .arg(&output),
+    );
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "{:?}",
+        start.elapsed()
+    );
+    assert_refused_with_nothing_written(&out, &output, &["sensor_hz", "--sensor-hz", "10000"]);
+}
