@@ -1,17 +1,15 @@
-//! The `Origin` check of WebSocket upgrades (issue 11). Browsers send no
+//! The `Origin` check (issue 11) of WebSocket upgrades (`super::ws`) and
+//! of requests that change something (`super::guard`). Browsers send no
 //! CORS preflight for a WebSocket, so without this check any page the
 //! operator has open could open the telemetry stream with a token it got
 //! hold of (a `?token=` URL in history, a shared link). Allowed: no
 //! `Origin` at all (the native console, scripts: not a browser), the same
 //! origin (the dashboard this server serves: `Origin`'s host and port are
 //! the request's `Host`), or an origin listed in `[server]
-//! allowed_origins`. Everything else is refused with 403 before the
-//! upgrade.
+//! allowed_origins`. Everything else is refused with 403.
 
-use axum::Json;
+use axum::http::HeaderMap;
 use axum::http::header::{HOST, ORIGIN};
-use axum::http::{HeaderMap, StatusCode};
-use axum::response::{IntoResponse, Response};
 
 /// `scheme://host[:port]` in lower case, without the scheme's default port
 /// (what a browser sends, and what `allowed_origins` entries become); None
@@ -64,16 +62,6 @@ pub fn origin_allowed(headers: &HeaderMap, allowed: &[String]) -> bool {
         normalize_origin(&format!("{scheme}://{host}"))
     });
     same.is_some_and(|same| same == origin)
-}
-
-/// 403 with the JSON error body of every refusal (`error`, `rule`).
-#[must_use]
-pub fn refused() -> Response {
-    let body = serde_json::json!({
-        "error": "WebSocket upgrade refused: foreign Origin",
-        "rule": "Origin must be absent, this server's own origin, or listed in [server] allowed_origins",
-    });
-    (StatusCode::FORBIDDEN, Json(body)).into_response()
 }
 
 #[cfg(test)]

@@ -73,7 +73,11 @@ pub async fn telemetry(
     upgrade: WebSocketUpgrade,
 ) -> Result<Response, ApiError> {
     if !origin::origin_allowed(&headers, &state.allowed_origins) {
-        return Ok(origin::refused());
+        return Err(ApiError::Forbidden {
+            message: "WebSocket upgrade refused: foreign Origin (allowed: none, this \
+                      server's own, or [server] allowed_origins)"
+                .to_owned(),
+        });
     }
     let decimator = match query.rate {
         None => Decimator::FULL,
