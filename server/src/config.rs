@@ -585,6 +585,21 @@ mod tests {
     }
 
     #[test]
+    fn allowed_origins_are_normalised_and_the_eviction_bound_read() {
+        let c = ConfigFile::parse(
+            "[server]\nallowed_origins = [\"HTTP://Dash.Lab:80/\", \"https://x:8443\"]\n\
+             [telemetry]\nevict_after_ms = 500",
+            "t",
+        )
+        .expect("parses")
+        .validate()
+        .expect("valid");
+        assert_eq!(c.allowed_origins, ["http://dash.lab", "https://x:8443"]);
+        assert_eq!(c.telemetry.evict_after_ms, 500);
+        assert_eq!(ServerConfig::default().telemetry.evict_after_ms, 2000);
+    }
+
+    #[test]
     fn tokens() {
         assert!(check_token("abcdefgh").is_ok());
         assert!(check_token("short").is_err());
