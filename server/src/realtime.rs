@@ -11,7 +11,11 @@
 //! in RAM for good, and an allocation beyond `RLIMIT_MEMLOCK` would fail
 //! outright. The loop itself allocates nothing in steady state (DESIGN §4,
 //! `core/tests/no_alloc`), so it has no later pages to lose; what request
-//! handlers allocate afterwards may be paged like any process memory.
+//! handlers allocate afterwards may be paged like any process memory. One
+//! bound remains, not a leak: address space malloc had already reserved
+//! for a thread arena when the lock was taken (≤ 64 MiB per arena) stays
+//! locked, so heap growth into it is locked too; `locked_kib` (`VmLck`)
+//! counts those reservations, which is why it exceeds the resident size.
 
 use serde::Serialize;
 use thread_priority::{
