@@ -6,7 +6,7 @@
 //! 0 … 1e300 s, or with `--dt 1e-12`, never ended (a u32 tick counter
 //! wrapped) and filled the disk.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Output, Stdio};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
@@ -101,9 +101,27 @@ async fn start_and_stop(served: &Served, running_for: Duration) -> Value {
     b
 }
 
+/// Tries `scenario` (which returns whether its two trials began in one
+/// second, the case that collided) up to three times: a busy machine may
+/// push the second trial into the next second, which proves nothing either
+/// way. Each try asserts that both trials survive whole.
+async fn in_one_second<F: std::future::Future<Output = bool>>(scenario: impl Fn(u32) -> F) {
+    for attempt in 0..3 {
+        if scenario(attempt).await {
+            return;
+        }
+        eprintln!("try {attempt}: the trials began in different seconds; again");
+    }
+    panic!("no two trials began within one second in three tries");
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn two_servers_on_one_directory_in_one_second_keep_both_trials() {
-    let scratch = Scratch::new("safety-two-recorders");
+    in_one_second(two_servers_once).await;
+}
+
+async fn two_servers_once(attempt: u32) -> bool {
+    let scratch = Scratch::new(&format!("safety-two-recorders-{attempt}"));
     let dir = scratch.path("rec");
     let flag = dir.to_str().expect("utf8");
     let a = Served::start_args(&["--recordings", flag]);
@@ -116,20 +134,20 @@ async fn two_servers_on_one_directory_in_one_second_keep_both_trials() {
     );
     let names = finished_trials(&a, &dir, 2).await;
     assert_eq!(names.len(), 2, "{names:?}");
-    assert_eq!(
-        stamp(&names[0]),
-        stamp(&names[1]),
-        "both trials began in one second (the case that collided): {names:?}"
-    );
     for name in &names {
         // 400 ms at 500 Hz is 200 ticks; leave room for a busy machine.
         assert_whole(&dir, name, 100);
     }
+    stamp(&names[0]) == stamp(&names[1])
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_restart_within_a_second_of_a_kill_keeps_the_first_trial() {
-    let scratch = Scratch::new("safety-restart-recorder");
+    in_one_second(restart_once).await;
+}
+
+async fn restart_once(attempt: u32) -> bool {
+    let scratch = Scratch::new(&format!("safety-restart-recorder-{attempt}"));
     let dir = scratch.path("rec");
     let flag = dir.to_str().expect("utf8");
     let mut first = Served::start_args(&["--recordings", flag]);
@@ -142,16 +160,12 @@ async fn a_restart_within_a_second_of_a_kill_keeps_the_first_trial() {
     tokio::time::sleep(Duration::from_millis(200)).await;
     first.child.kill().expect("SIGKILL");
     let _ = first.child.wait();
-    let killed: Vec<PathBuf> = std::fs::read_dir(&dir)
+    let csv = std::fs::read_dir(&dir)
         .expect("dir")
         .filter_map(Result::ok)
         .map(|e| e.path())
-        .collect();
-    let csv = killed
-        .iter()
         .find(|p| p.extension().is_some_and(|e| e == "csv"))
-        .expect("the killed trial's csv")
-        .clone();
+        .expect("the killed trial's csv");
     let before = std::fs::read(&csv).expect("csv");
     start_and_stop(&second, Duration::from_millis(200)).await;
     let start = Instant::now();
@@ -168,12 +182,12 @@ async fn a_restart_within_a_second_of_a_kill_keeps_the_first_trial() {
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
     let after = std::fs::read(&csv).expect("the killed trial's csv is still there");
-    assert_eq!(
-        after.len(),
+    assert!(
+        after == before,
+        "the killed trial's csv was truncated or written into ({} bytes, then {})",
         before.len(),
-        "the killed trial's csv was not truncated or written into"
+        after.len()
     );
-    assert_eq!(after, before);
     let names = finished_trials(&second, &dir, 1).await;
     let killed_name = csv
         .file_stem()
@@ -184,12 +198,8 @@ async fn a_restart_within_a_second_of_a_kill_keeps_the_first_trial() {
         !names.contains(&killed_name),
         "the restarted server wrote its own trial: {names:?}"
     );
-    assert_eq!(
-        stamp(&names[0]),
-        stamp(&killed_name),
-        "both trials began in one second"
-    );
     assert_whole(&dir, &names[0], 50);
+    stamp(&names[0]) == stamp(&killed_name)
 }
 
 /// Runs `tandem replay` with `args`; it must end within 10 s (the old code
