@@ -1,5 +1,5 @@
 //! The plausibility gate as the MIGHTY reader thread runs it (DESIGN §8):
-//! the pure [`PlausibilityGate`] judges every parsed line, the verdict
+//! the pure `PlausibilityGate` judges every parsed line, the verdict
 //! travels with the sample to the control thread (in the seqlock), and the
 //! gate's counters are copied into relaxed atomics here for
 //! `GET /api/state` (`hardware.sensor.plausibility`). No lock and no
