@@ -15,6 +15,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
+use futures_util::FutureExt;
 use tokio::sync::Notify;
 
 /// A client in one send this long is stalled enough to be evicted to make
@@ -163,6 +164,15 @@ impl ClientSlot {
     /// Why the client lost its slot.
     pub async fn send<F: Future>(&self, send: F) -> Result<F::Output, Eviction> {
         let entry = &self.entry;
+        if entry.made_room.load(Ordering::Acquire) {
+            return Err(Eviction::MadeRoom);
+        }
+        tokio::pin!(send);
+        // A client that drains takes the frame at once: no timer, no
+        // waiter (this runs for every message to every client).
+        if let Some(out) = send.as_mut().now_or_never() {
+            return Ok(out);
+        }
         let wake = entry.wake.notified();
         tokio::pin!(wake);
         wake.as_mut().enable();
