@@ -34,8 +34,11 @@ pub struct UdpArgs {
 /// # Errors
 /// Bad arguments or a socket error.
 pub fn run(args: &UdpArgs) -> anyhow::Result<()> {
-    if !(args.seconds.is_finite() && args.seconds > 0.0) {
-        anyhow::bail!("--seconds must be finite and > 0");
+    if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= 3600.0) {
+        anyhow::bail!("--seconds must be finite, > 0 and ≤ 3600");
+    }
+    if !(args.rate_hz.is_finite() && (1.0..=10_000.0).contains(&args.rate_hz)) {
+        anyhow::bail!("--rate-hz must be finite and within 1 … 10000 Hz");
     }
     let report = run_udp(&UdpBenchConfig {
         duration: Duration::from_secs_f64(args.seconds),

@@ -133,10 +133,12 @@ pub fn run(config: &UdpBenchConfig) -> std::io::Result<UdpBenchReport> {
 }
 
 fn run_here(config: &UdpBenchConfig) -> std::io::Result<UdpBenchReport> {
-    if !(config.rate_hz.is_finite() && config.rate_hz > 0.0) {
+    // 1/rate must be a Duration and the sample buffers sized for the run
+    // must fit (`--rate-hz 1e-300` panicked, a huge rate would abort).
+    if !(config.rate_hz.is_finite() && (1.0..=10_000.0).contains(&config.rate_hz)) {
         return Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
-            "rate_hz must be finite and > 0",
+            "rate_hz must be finite and within 1 … 10000 Hz",
         ));
     }
     let local_fake = match config.robot_addr {

@@ -356,6 +356,24 @@ fn stand_in_flags_out_of_range_are_clap_errors_not_panics() {
 }
 
 #[test]
+fn bench_udp_refuses_an_absurd_rate_or_length_without_a_panic() {
+    // The same class as fake-mighty's: 1/rate was made a Duration unchecked.
+    for (args, flag) in [
+        (["--rate-hz=1e-300", "--seconds=1"], "--rate-hz"),
+        (["--rate-hz=1e300", "--seconds=1"], "--rate-hz"),
+        (["--rate-hz=500", "--seconds=1e300"], "--seconds"),
+    ] {
+        let start = Instant::now();
+        let out = run(tandem().args(["bench", "udp"]).args(args));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(start.elapsed() < Duration::from_secs(5), "{args:?}");
+        assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+        assert!(!out.status.success(), "{args:?}: {stderr}");
+        assert!(stderr.contains(flag), "{args:?} names {flag}: {stderr}");
+    }
+}
+
+#[test]
 fn fake_mighty_with_a_duration_beyond_the_clock_runs_instead_of_panicking() {
     use std::io::{BufRead, BufReader};
     use std::process::Stdio;
