@@ -84,5 +84,9 @@ fn names() {
     assert!(Estopped.is_latched() && Detached.is_latched());
     assert!(!Idle.is_latched() && !Running.is_latched());
     let refused = transition(Estopped, reset(None), Some(1)).expect_err("refused");
-    assert!(refused.to_string().starts_with("cannot reset while estopped: "));
+    assert!(
+        refused
+            .to_string()
+            .starts_with("cannot reset while estopped: ")
+    );
 }

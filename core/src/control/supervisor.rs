@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::fault::{Fault, FaultAction, fault_policy, scrub_non_finite};
 use super::estop::EstopPress;
+use super::fault::{Fault, FaultAction, fault_policy, scrub_non_finite};
 use super::mode::{ControlMode, ControlRequest, TransitionRefused, transition};
 use super::stop_ramp::StopRamp;
 use crate::admittance::{Controller, ControllerInput, ControllerState, TickOutput};

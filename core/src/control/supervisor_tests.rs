@@ -72,7 +72,10 @@ fn estop_zeroes_the_very_next_tick_and_latches() {
         run_ticks(&mut s, &pull(20.0), 10).command,
         RobotCommand::STOP
     );
-    s.request(ControlRequest::Reset { estop: Some(PRESS.seq) }).expect("reset");
+    s.request(ControlRequest::Reset {
+        estop: Some(PRESS.seq),
+    })
+    .expect("reset");
     assert_eq!(s.mode(), ControlMode::Idle);
     assert_eq!(*s.controller_state(), ControllerState::default());
     s.request(ControlRequest::Start).expect("start after reset");
@@ -150,7 +153,8 @@ fn detachment_latches_zero_until_reset() {
     // Still latched after the cause goes away.
     let out = s.tick(&pull(20.0));
     assert_eq!((out.mode, out.detached), (ControlMode::Detached, true));
-    s.request(ControlRequest::Reset { estop: None }).expect("reset");
+    s.request(ControlRequest::Reset { estop: None })
+        .expect("reset");
     let out = s.tick(&pull(20.0));
     assert_eq!((out.mode, out.detached), (ControlMode::Idle, false));
 }
@@ -212,7 +216,10 @@ fn link_classification() {
     );
 }
 
-fn with_verdict(mut input: SupervisorInput, verdict: crate::plausibility::Verdict) -> SupervisorInput {
+fn with_verdict(
+    mut input: SupervisorInput,
+    verdict: crate::plausibility::Verdict,
+) -> SupervisorInput {
     input.sensor_verdict = verdict;
     input
 }

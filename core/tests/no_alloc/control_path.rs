@@ -2,7 +2,8 @@
 //! the server's control thread does each tick.
 
 use tandem_core::control::{
-    ControlRequest, EstopPress, EstopSource, Supervisor, SupervisorConfig, SupervisorInput, TickSchedule,
+    ControlRequest, EstopPress, EstopSource, Supervisor, SupervisorConfig, SupervisorInput,
+    TickSchedule,
 };
 use tandem_core::loop_stats::LoopStats;
 use tandem_core::params::Params;

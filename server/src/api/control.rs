@@ -117,7 +117,10 @@ pub(super) async fn confirm(
     }
 }
 
-async fn request(state: &AppState, request: ControlRequest) -> Result<Json<ControlReply>, ApiError> {
+async fn request(
+    state: &AppState,
+    request: ControlRequest,
+) -> Result<Json<ControlReply>, ApiError> {
     let latest = state.board.latest();
     let from = latest.map(|r| r.control).unwrap_or_default();
     // A reset may not name a press that has not happened.
@@ -136,7 +139,11 @@ async fn request(state: &AppState, request: ControlRequest) -> Result<Json<Contr
         Ok(record)
             if request == ControlRequest::Start && record.control == ControlMode::Estopped =>
         {
-            Err(conflict(&request, ControlMode::Estopped, Refusal::EstopLatched))
+            Err(conflict(
+                &request,
+                ControlMode::Estopped,
+                Refusal::EstopLatched,
+            ))
         }
         Ok(record) => Ok(Json(ControlReply::from(&record))),
         Err(Outcome::Refused(refusal)) => {

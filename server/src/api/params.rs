@@ -16,7 +16,11 @@ const UNAVAILABLE: ApiError = ApiError::Unavailable {
 
 /// The parameters the loop has applied.
 pub async fn get_params(State(state): State<AppState>) -> Result<Json<Params>, ApiError> {
-    state.params.lock().map(|p| Json(*p)).map_err(|_| UNAVAILABLE)
+    state
+        .params
+        .lock()
+        .map(|p| Json(*p))
+        .map_err(|_| UNAVAILABLE)
 }
 
 /// A partial update: all of it or none. 400 for malformed JSON or an

@@ -177,7 +177,10 @@ async fn control_state_machine_over_http() {
     // A reset must name the latest e-stop (DESIGN §8) ...
     let (s, b) = post("/api/control/reset").await;
     assert_eq!(s, StatusCode::CONFLICT, "{b}");
-    assert!(b["rule"].as_str().is_some_and(|r| r.contains("must name")), "{b}");
+    assert!(
+        b["rule"].as_str().is_some_and(|r| r.contains("must name")),
+        "{b}"
+    );
     let reset = |estop: u64| {
         let app = app.clone();
         async move {

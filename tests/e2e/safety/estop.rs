@@ -35,7 +35,11 @@ async fn a_reset_and_start_racing_an_estop_never_leave_the_robot_running() {
     for k in 0..tries {
         to_idle(&served).await;
         let (status, reply) = served.api("POST", "/api/control/start", None).await;
-        assert_eq!((status, &reply["control"]), (200, &json!("running")), "{reply}");
+        assert_eq!(
+            (status, &reply["control"]),
+            (200, &json!("running")),
+            "{reply}"
+        );
         let estop = served.api("POST", "/api/control/estop", None);
         let restart = async {
             // Sent without having seen the e-stop: it names no press.
@@ -79,10 +83,7 @@ async fn every_press_has_a_number_and_a_source_and_only_naming_it_clears_it() {
         json!({"seq": 2, "source": "rest", "latched": true}),
         "{s}"
     );
-    let records = records_until(&mut ws, Duration::from_secs(5), |r| {
-        r["estop"]["seq"] == 2
-    })
-    .await;
+    let records = records_until(&mut ws, Duration::from_secs(5), |r| r["estop"]["seq"] == 2).await;
     let last = records.last().expect("a record");
     assert_eq!(last["estop"], json!({"seq": 2, "source": "rest"}));
     assert_eq!(last["control"], "estopped");
@@ -102,13 +103,21 @@ async fn every_press_has_a_number_and_a_source_and_only_naming_it_clears_it() {
     let (status, reply) = served
         .api("POST", "/api/control/reset", Some(json!({"estop": 2})))
         .await;
-    assert_eq!((status, &reply["control"]), (200, &json!("idle")), "{reply}");
+    assert_eq!(
+        (status, &reply["control"]),
+        (200, &json!("idle")),
+        "{reply}"
+    );
     tokio::time::sleep(Duration::from_millis(50)).await;
     let s = state(&served).await;
     assert_eq!(s["control"], "idle", "a reset does not restart: {s}");
     assert_eq!(s["estop"]["latched"], false, "{s}");
     let (status, reply) = served.api("POST", "/api/control/start", None).await;
-    assert_eq!((status, &reply["control"]), (200, &json!("running")), "{reply}");
+    assert_eq!(
+        (status, &reply["control"]),
+        (200, &json!("running")),
+        "{reply}"
+    );
 }
 
 /// A start racing an e-stop is either answered 200 `running` (it ran

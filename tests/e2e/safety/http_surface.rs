@@ -83,7 +83,10 @@ fn a_request_from_a_foreign_origin_changes_nothing() {
         "/api/control/estop",
         Some(TOKEN),
         Some("not json"),
-        &[("Origin", "http://evil.example"), ("Content-Type", "text/plain")],
+        &[
+            ("Origin", "http://evil.example"),
+            ("Content-Type", "text/plain"),
+        ],
     );
     assert_eq!(r.status, 200, "{}", r.text());
     assert_eq!(state(&served)["control"], "estopped");
@@ -103,7 +106,11 @@ fn every_error_is_the_json_error_body() {
     for (method, path, body, want) in cases {
         let r = request(&served.addr, method, path, Some(TOKEN), body, &[]);
         if want == 0 {
-            assert!((400..500).contains(&r.status), "{method} {path}: {}", r.text());
+            assert!(
+                (400..500).contains(&r.status),
+                "{method} {path}: {}",
+                r.text()
+            );
         } else {
             assert_eq!(r.status, want, "{method} {path}: {}", r.text());
         }
@@ -140,13 +147,27 @@ impl Rng {
 /// Bodies of every kind a careless or hostile client sends.
 fn garbage(rng: &mut Rng, keys: &[&str]) -> String {
     let values = [
-        "null", "NaN", "1e999", "-1e999", "1e-320", "\"1\"", "true", "[]", "{}", "-0", "0",
-        "123456789012345678901234567890", "\"\u{202e}\"", "[[[[[[[[[[1]]]]]]]]]]",
+        "null",
+        "NaN",
+        "1e999",
+        "-1e999",
+        "1e-320",
+        "\"1\"",
+        "true",
+        "[]",
+        "{}",
+        "-0",
+        "0",
+        "123456789012345678901234567890",
+        "\"\u{202e}\"",
+        "[[[[[[[[[[1]]]]]]]]]]",
     ];
     match rng.next() % 6 {
         0 => {
             let n = (rng.next() % 64) as usize;
-            (0..n).map(|_| (rng.next() % 94 + 32) as u8 as char).collect()
+            (0..n)
+                .map(|_| (rng.next() % 94 + 32) as u8 as char)
+                .collect()
         }
         1 => format!("{{\"{}\": {}", rng.pick(keys), rng.pick(&values)),
         2 => format!("{{\"{}\": {}}}", rng.pick(keys), rng.pick(&values)),
@@ -166,12 +187,20 @@ fn garbage(rng: &mut Rng, keys: &[&str]) -> String {
 fn no_rest_body_crashes_the_server_or_moves_the_robot() {
     let served = Served::start();
     let routes: [(&str, &str, &[&str]); 8] = [
-        ("PATCH", "/api/params", &["v_max_xy", "f0", "bap", "damping_mode", "zeta_low"]),
+        (
+            "PATCH",
+            "/api/params",
+            &["v_max_xy", "f0", "bap", "damping_mode", "zeta_low"],
+        ),
         ("POST", "/api/control/start", &["x"]),
         ("POST", "/api/control/stop", &["x"]),
         ("POST", "/api/control/reset", &["estop"]),
         ("POST", "/api/sim/hand", &["fx", "fy", "tau"]),
-        ("POST", "/api/sim/scenario", &["scenario", "distance_m", "sensor_hz"]),
+        (
+            "POST",
+            "/api/sim/scenario",
+            &["scenario", "distance_m", "sensor_hz"],
+        ),
         ("POST", "/api/calibration/record", &["seconds", "path"]),
         ("POST", "/api/experiments", &["runs", "duration_s"]),
     ];

@@ -14,8 +14,7 @@ use std::process::{Command, Output};
 /// regression test fails on the commit before its fix).
 pub fn tandem() -> Command {
     Command::new(
-        std::env::var_os("TANDEM_E2E_BIN")
-            .unwrap_or_else(|| env!("CARGO_BIN_EXE_tandem").into()),
+        std::env::var_os("TANDEM_E2E_BIN").unwrap_or_else(|| env!("CARGO_BIN_EXE_tandem").into()),
     )
 }
 
