@@ -128,7 +128,10 @@ fn a_slow_head_is_closed_after_the_header_timeout_and_a_silent_one_after_the_idl
     let within = Duration::from_secs(6);
     let slow = {
         let addr = served.addr.clone();
-        std::thread::spawn(move || closed_after(&addr, true, within))
+        std::thread::Builder::new()
+            .name("e2e-slowloris".into())
+            .spawn(move || closed_after(&addr, true, within))
+            .expect("slow client thread")
     };
     let silent = closed_after(&served.addr, false, within);
     let slow = slow.join().expect("slow client");
