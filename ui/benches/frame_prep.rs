@@ -12,7 +12,7 @@
 //! `cargo bench -p tandem-ui --bench frame_prep`
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use tandem_ui::model::{Decimator, History, View};
+use tandem_ui::model::{ColumnReducer, History, View};
 
 const SIGNALS: usize = 12;
 const COLUMNS: usize = 600;
@@ -36,7 +36,7 @@ fn decimation(c: &mut Criterion) {
     for points in [10_000usize, 100_000, 1_000_000] {
         let history = filled(points);
         let (first, last) = history.time_range().unwrap_or((0.0, 1.0));
-        let mut d = Decimator::default();
+        let mut d = ColumnReducer::default();
         group.bench_with_input(BenchmarkId::new("live_10s", points), &points, |b, _| {
             let view = View {
                 start_s: last - 10.0,

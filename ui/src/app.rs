@@ -77,7 +77,7 @@ impl App {
         self.flush();
         // Live plots move at 30 fps; otherwise wake a few times a second so
         // reconnect timers and state polls keep running.
-        let live = self.state.window.live && self.state.link.is_connected();
+        let live = self.state.window.live && self.state.feed.is_connected();
         ctx.request_repaint_after(std::time::Duration::from_millis(if live {
             33
         } else {
@@ -110,7 +110,7 @@ impl App {
         self.feed.poll(&mut self.events);
         for event in self.events.drain(..) {
             let s = &mut self.state;
-            s.link.apply(&event, now);
+            s.feed.apply(&event, now);
             match event {
                 FeedEvent::Opened => {
                     // Re-read everything after a (re)connect.
@@ -118,7 +118,7 @@ impl App {
                     s.outbox.push(Request::GetState);
                 }
                 FeedEvent::Message(ServerMessage::Lagged(lagged)) => {
-                    s.link.count_server_drops(lagged.lost_messages);
+                    s.feed.count_server_drops(lagged.lost_messages);
                 }
                 FeedEvent::Message(ServerMessage::Telemetry(batch)) => {
                     for r in &batch.records {
@@ -127,7 +127,7 @@ impl App {
                             // Time went back: the server restarted (or a new
                             // run began); the history restarts with it.
                             s.path.clear();
-                            s.link.notice = Some("the server restarted: new run".into());
+                            s.feed.notice = Some("the server restarted: new run".into());
                         }
                         s.history.push_record(r);
                         s.path.offer([r.robot_pose[0], r.robot_pose[1]]);
@@ -194,7 +194,7 @@ impl App {
                 (request @ (Request::GetState | Request::GetParams), Err(e)) => {
                     if matches!(request, Request::GetState) && e.status.is_none() {
                         self.unanswered_polls += 1;
-                        if self.unanswered_polls >= UNANSWERED_POLLS && s.link.is_connected() {
+                        if self.unanswered_polls >= UNANSWERED_POLLS && s.feed.is_connected() {
                             self.unanswered_polls = 0;
                             self.feed.reconnect(&format!(
                                 "the server stopped answering ({})",

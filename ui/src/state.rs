@@ -6,12 +6,12 @@ use tandem_core::control::{ControlMode, EstopPress};
 use tandem_core::params::{DampingMode, Params};
 
 use crate::api::{ControlAction, HandForce, Request, ScenarioKind};
-use crate::model::link::LinkStatus;
+use crate::model::feed::FeedStatus;
 use crate::model::params_form::ParamsForm;
 use crate::model::path::Path;
 use crate::model::server_state::ServerState;
 use crate::model::telemetry::TickRecord;
-use crate::model::{Decimator, History};
+use crate::model::{ColumnReducer, History};
 use crate::probe::Probe;
 
 /// Control period of the server (DESIGN §2), used until `hello` says.
@@ -80,7 +80,7 @@ pub struct Dashboard {
     /// Plotted history at the full rate.
     pub history: History,
     /// Decimated series of the last frame.
-    pub decimator: Decimator,
+    pub reducer: ColumnReducer,
     /// The robot's path.
     pub path: Path,
     /// The newest tick record.
@@ -88,7 +88,7 @@ pub struct Dashboard {
     /// Tick records received in all.
     pub ticks_received: u64,
     /// Telemetry connection.
-    pub link: LinkStatus,
+    pub feed: FeedStatus,
     /// The last `GET /api/state`.
     pub server: ServerState,
     /// The server's parameters as last heard.
@@ -126,11 +126,11 @@ impl Dashboard {
     pub fn new(history_secs: f64) -> Self {
         Self {
             history: History::for_telemetry(history_secs, DEFAULT_DT_S),
-            decimator: Decimator::default(),
+            reducer: ColumnReducer::default(),
             path: Path::default(),
             latest: None,
             ticks_received: 0,
-            link: LinkStatus::default(),
+            feed: FeedStatus::default(),
             server: ServerState::default(),
             params: Params::default(),
             params_known: false,
@@ -183,7 +183,7 @@ impl Dashboard {
             .server
             .backend
             .as_deref()
-            .or_else(|| self.link.hello.as_ref().map(|h| h.backend.as_str()));
+            .or_else(|| self.feed.hello.as_ref().map(|h| h.backend.as_str()));
         backend.is_some_and(|b| b == "sim")
     }
 

@@ -20,16 +20,18 @@ pub struct View {
     pub columns: usize,
 }
 
-/// Decimated points of every signal of a [`History`] for one [`View`].
+/// Each signal of a [`History`] reduced to its per-pixel-column min/max
+/// points for one [`View`] (what the plots draw; not the server's
+/// telemetry decimation, `tandem_core::telemetry::Decimator`).
 #[derive(Debug, Default, Clone)]
-pub struct Decimator {
+pub struct ColumnReducer {
     edges: Vec<u64>,
     points: Vec<Vec<PlotPoint>>,
     view: Option<View>,
     raw: bool,
 }
 
-impl Decimator {
+impl ColumnReducer {
     /// Recomputes every series for `view`.
     ///
     /// When the window holds no more than two samples per column the
@@ -174,7 +176,7 @@ mod tests {
     #[test]
     fn few_samples_are_kept_as_they_are() {
         let h = ramp(50);
-        let mut d = Decimator::default();
+        let mut d = ColumnReducer::default();
         d.prepare(
             &h,
             View {
@@ -195,7 +197,7 @@ mod tests {
     #[test]
     fn many_samples_reduce_to_two_per_column_and_keep_the_spike() {
         let h = ramp(100_000);
-        let mut d = Decimator::default();
+        let mut d = ColumnReducer::default();
         let view = View {
             start_s: 0.0,
             end_s: 200.0,
@@ -220,7 +222,7 @@ mod tests {
             h.push_row(f64::from(i) * 0.002, [v]);
             all.push(v);
         }
-        let mut d = Decimator::default();
+        let mut d = ColumnReducer::default();
         // From mid-window to the end: ragged first block, wrapped ring.
         let start_s = 7000.0 * 0.002 + 0.0007;
         d.prepare(
@@ -245,7 +247,7 @@ mod tests {
     #[test]
     fn a_window_outside_the_data_is_empty() {
         let h = ramp(1000);
-        let mut d = Decimator::default();
+        let mut d = ColumnReducer::default();
         d.prepare(
             &h,
             View {

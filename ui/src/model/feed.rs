@@ -8,7 +8,7 @@ use crate::model::telemetry::Hello;
 
 /// Where the telemetry connection stands.
 #[derive(Debug, Clone, PartialEq)]
-pub enum LinkState {
+pub enum FeedState {
     /// Trying to connect (attempt counts from 1).
     Connecting {
         /// Attempts since the last open connection.
@@ -27,9 +27,9 @@ pub enum LinkState {
 
 /// Connection state plus counters, fed by [`FeedEvent`]s.
 #[derive(Debug, Clone, PartialEq)]
-pub struct LinkStatus {
+pub struct FeedStatus {
     /// Current state.
-    pub state: LinkState,
+    pub state: FeedState,
     /// The last server hello.
     pub hello: Option<Hello>,
     /// Records the server dropped for this client.
@@ -43,10 +43,10 @@ pub struct LinkStatus {
     was_connected: bool,
 }
 
-impl Default for LinkStatus {
+impl Default for FeedStatus {
     fn default() -> Self {
         Self {
-            state: LinkState::Connecting { attempt: 1 },
+            state: FeedState::Connecting { attempt: 1 },
             hello: None,
             server_dropped: 0,
             local_dropped: 0,
@@ -57,13 +57,13 @@ impl Default for LinkStatus {
     }
 }
 
-impl LinkStatus {
+impl FeedStatus {
     /// Applies a connection event (messages other than `hello` are the
     /// app's business and change nothing here).
     pub fn apply(&mut self, event: &FeedEvent, now_s: f64) {
         match event {
             FeedEvent::Connecting { attempt } => {
-                self.state = LinkState::Connecting { attempt: *attempt };
+                self.state = FeedState::Connecting { attempt: *attempt };
             }
             FeedEvent::Opened => {
                 if self.was_connected {
@@ -71,11 +71,11 @@ impl LinkStatus {
                     self.notice = Some("reconnected to the server".into());
                 }
                 self.was_connected = true;
-                self.state = LinkState::Connected;
+                self.state = FeedState::Connected;
             }
             FeedEvent::Closed { reason, retry_in_s } => {
                 self.notice = Some(format!("telemetry lost: {reason}"));
-                self.state = LinkState::Disconnected {
+                self.state = FeedState::Disconnected {
                     reason: reason.clone(),
                     retry_at_s: now_s + retry_in_s,
                 };
@@ -96,17 +96,17 @@ impl LinkStatus {
     /// Whether telemetry is flowing.
     #[must_use]
     pub fn is_connected(&self) -> bool {
-        self.state == LinkState::Connected
+        self.state == FeedState::Connected
     }
 
     /// One line for the status bar.
     #[must_use]
     pub fn summary(&self, now_s: f64) -> String {
         match &self.state {
-            LinkState::Connected => "connected".into(),
-            LinkState::Connecting { attempt: 1 } => "connecting…".into(),
-            LinkState::Connecting { attempt } => format!("reconnecting (attempt {attempt})…"),
-            LinkState::Disconnected { reason, retry_at_s } => {
+            FeedState::Connected => "connected".into(),
+            FeedState::Connecting { attempt: 1 } => "connecting…".into(),
+            FeedState::Connecting { attempt } => format!("reconnecting (attempt {attempt})…"),
+            FeedState::Disconnected { reason, retry_at_s } => {
                 format!(
                     "disconnected ({reason}); retrying in {:.1} s",
                     (retry_at_s - now_s).max(0.0)
@@ -136,7 +136,7 @@ mod tests {
 
     #[test]
     fn tells_a_restart_and_counts_drops() {
-        let mut l = LinkStatus::default();
+        let mut l = FeedStatus::default();
         assert_eq!(l.summary(0.0), "connecting…");
         l.apply(&FeedEvent::Opened, 0.0);
         l.apply(&hello("a"), 0.0);

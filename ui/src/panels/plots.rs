@@ -2,7 +2,7 @@
 //! f0 and 0, the BAP torque with −∂W/∂f_m, ζ, P⁺, energy and velocities.
 //!
 //! All plots share one time axis. Each frame the history is decimated once
-//! for that axis ([`crate::model::Decimator`]) and the plots borrow the
+//! for that axis ([`crate::model::ColumnReducer`]) and the plots borrow the
 //! result, so the cost of a frame follows the plot width, not the history.
 //! Live, the axis follows the newest tick; dragging or scrolling a plot (or
 //! Pause) freezes it for pan and zoom (Ctrl + scroll); double-click or Live
@@ -78,7 +78,7 @@ pub fn plots_ui(ui: &mut Ui, s: &mut Dashboard) {
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let columns = (column_w * ui.ctx().pixels_per_point()).round() as usize;
     s.window.columns = columns.max(1);
-    s.decimator.prepare(
+    s.reducer.prepare(
         &s.history,
         View {
             start_s,
@@ -119,7 +119,7 @@ fn plot_ui(ui: &mut Ui, s: &mut Dashboard, spec: &Spec, height: f32, range: (f64
     let live = s.window.live;
     let f_min = s.params.f_min;
     let f0 = s.params.f0;
-    let decimator = &s.decimator;
+    let reducer = &s.reducer;
     let plot = Plot::new(spec.id)
         .height(height)
         .link_axis(egui::Id::unique("tandem_time"), [true, false])
@@ -137,7 +137,7 @@ fn plot_ui(ui: &mut Ui, s: &mut Dashboard, spec: &Spec, height: f32, range: (f64
         }
         plot_ui.set_auto_bounds([false, true]);
         for &signal in spec.signals {
-            let points = PlotPoints::Borrowed(decimator.points(signal.index()));
+            let points = PlotPoints::Borrowed(reducer.points(signal.index()));
             plot_ui.line(
                 Line::new(signal.label(), points)
                     .color(colour(signal))

@@ -3,7 +3,7 @@
 
 use egui::{Color32, RichText, Ui};
 
-use crate::model::link::LinkState;
+use crate::model::feed::FeedState;
 use crate::state::Dashboard;
 
 const WARN: Color32 = Color32::from_rgb(230, 160, 40);
@@ -13,12 +13,12 @@ const GOOD: Color32 = Color32::from_rgb(80, 190, 90);
 /// One line for the bottom bar.
 pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
     ui.horizontal_wrapped(|ui| {
-        let colour = match s.link.state {
-            LinkState::Connected => GOOD,
-            LinkState::Connecting { .. } => WARN,
-            LinkState::Disconnected { .. } => BAD,
+        let colour = match s.feed.state {
+            FeedState::Connected => GOOD,
+            FeedState::Connecting { .. } => WARN,
+            FeedState::Disconnected { .. } => BAD,
         };
-        let link = s.link.summary(s.now_s);
+        let link = s.feed.summary(s.now_s);
         ui.label(RichText::new(format!("telemetry {link}")).color(colour));
         s.probe.value("link", link);
         ui.separator();
@@ -26,7 +26,7 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
             .server
             .backend
             .clone()
-            .or_else(|| s.link.hello.as_ref().map(|h| h.backend.clone()))
+            .or_else(|| s.feed.hello.as_ref().map(|h| h.backend.clone()))
             .unwrap_or_else(|| "?".into());
         ui.label(format!("backend {backend}"));
         ui.separator();
@@ -41,10 +41,10 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
         ui.label(format!("ticks {}", s.ticks_received));
         s.probe.value("ticks", s.ticks_received.to_string());
         ui.separator();
-        let dropped = s.link.dropped();
+        let dropped = s.feed.dropped();
         let text = format!(
             "dropped {dropped} (server {}, here {})",
-            s.link.server_dropped, s.link.local_dropped
+            s.feed.server_dropped, s.feed.local_dropped
         );
         ui.label(if dropped > 0 {
             RichText::new(text).color(WARN)
@@ -68,7 +68,7 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
         }
         // A notice about a loss repeats the link state; show notices once
         // the link is back (e.g. "reconnected").
-        if let Some(n) = s.link.notice.as_ref().filter(|_| s.link.is_connected()) {
+        if let Some(n) = s.feed.notice.as_ref().filter(|_| s.feed.is_connected()) {
             ui.separator();
             ui.label(RichText::new(n).italics());
         }

@@ -20,14 +20,14 @@ fn plots_contain_the_fed_data() {
     let s = &rig.harness.state().state;
     assert_eq!(s.ticks_received, 2500);
     assert_eq!(s.history.span().len(), 2500);
-    let f3 = s.decimator.points(Signal::F3.index());
+    let f3 = s.reducer.points(Signal::F3.index());
     assert!(!f3.is_empty());
     let lowest = f3.iter().map(|p| p.y).fold(f64::MAX, f64::min);
     assert!((lowest + 44.0).abs() < 1e-3, "the spike is drawn: {lowest}");
     let (start, end) = s.plot_range();
     assert!((end - 4.998).abs() < 1e-9 && (end - start - 10.0).abs() < 1e-9);
     for p in [Signal::F1, Signal::FM, Signal::Energy, Signal::Omega] {
-        let pts = s.decimator.points(p.index());
+        let pts = s.reducer.points(p.index());
         assert!(pts.iter().all(|q| q.x >= start - 0.01 && q.x <= end + 0.01));
     }
     // The headers show the newest values (t = 4.998 s).
