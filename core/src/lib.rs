@@ -38,6 +38,7 @@ pub mod mighty;
 pub mod params;
 pub mod plausibility;
 pub mod pressure_csv;
+pub mod protocol;
 pub mod recording;
 pub mod replay;
 pub mod sim;

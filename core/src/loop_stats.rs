@@ -131,7 +131,7 @@ impl DurationHistogram {
 }
 
 /// Quantiles of one histogram, in microseconds.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct DurationSummary {
     /// Median (µs).
     pub p50_us: f64,
@@ -166,6 +166,8 @@ pub struct LoopStats {
     pub overrun_events: u64,
     /// Telemetry records dropped because the ring was full.
     pub telemetry_dropped: u64,
+    /// Applied parameter sets the pump could not be told of (full ring).
+    pub applied_params_dropped: u64,
     /// Ticks whose dt was capped at the configured maximum.
     pub dt_capped: u64,
 }
@@ -217,6 +219,7 @@ impl LoopStats {
             overruns: self.overruns,
             overrun_events: self.overrun_events,
             telemetry_dropped: self.telemetry_dropped,
+            applied_params_dropped: self.applied_params_dropped,
             dt_capped: self.dt_capped,
             lateness: self.lateness.summary(),
             period_jitter: self.period_jitter.summary(),
@@ -228,7 +231,7 @@ impl LoopStats {
 }
 
 /// A copy of the loop's figures (part of `GET /api/state`).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct LoopStatsSnapshot {
     /// Ticks run.
     pub ticks: u64,
@@ -238,6 +241,10 @@ pub struct LoopStatsSnapshot {
     pub overrun_events: u64,
     /// Telemetry records dropped on a full ring.
     pub telemetry_dropped: u64,
+    /// Applied parameter sets not published (full ring; 0 unless the pump
+    /// stalls while PATCHes keep coming).
+    #[serde(default)]
+    pub applied_params_dropped: u64,
     /// Ticks whose integration dt was capped.
     pub dt_capped: u64,
     /// Wake-up lateness against the absolute deadline.

@@ -16,7 +16,7 @@ pub const MAX_TICKS_PER_MESSAGE: usize = 10;
 
 /// One tick, as streamed. `Copy` and fixed-size: the control thread fills
 /// one per tick into a lock-free ring without allocating.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct TelemetryRecord {
     /// Grid index k of the tick (t = k · period).
     pub seq: u64,
@@ -79,6 +79,11 @@ pub struct TelemetryRecord {
     /// e-stop names this `seq` (DESIGN §8).
     #[serde(default)]
     pub estop: Option<EstopPress>,
+    /// Which parameter set was in force: the sequence number of the
+    /// command that carried it (0: the set the server started with).
+    /// `GET /api/params` returns that set.
+    #[serde(default)]
+    pub params_seq: u64,
 }
 
 /// What a backend reports beside the sensor sample, for the record.
@@ -100,6 +105,8 @@ pub struct RecordContext {
     pub cmd_seq: u64,
     /// The latest e-stop press applied.
     pub estop: Option<EstopPress>,
+    /// The applied parameter set's sequence number.
+    pub params_seq: u64,
 }
 
 impl TelemetryRecord {
@@ -134,6 +141,7 @@ impl TelemetryRecord {
             fault: out.fault,
             cmd_seq: ctx.cmd_seq,
             estop: ctx.estop,
+            params_seq: ctx.params_seq,
         }
     }
 }

@@ -11,7 +11,9 @@
 use serde::{Deserialize, Serialize};
 
 /// Who pressed the e-stop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum EstopSource {
     /// A REST client (`POST /api/control/estop` without a source).
@@ -61,7 +63,7 @@ impl EstopSource {
 
 /// One e-stop press: its number (1, 2, … since the server started) and
 /// its source.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct EstopPress {
     /// Sequence number, from 1; a later press has a larger number.
     pub seq: u64,

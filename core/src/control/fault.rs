@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::admittance::TickOutput;
 
 /// An abnormal condition seen in a tick.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Fault {
     /// The tick woke a whole period or more late (periods were skipped).

@@ -10,7 +10,9 @@ use thiserror::Error;
 use super::estop::EstopPress;
 
 /// The controller's state as the API and telemetry report it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum ControlMode {
     /// Not following the person; the command ramps to (or is) zero.

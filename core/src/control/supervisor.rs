@@ -13,7 +13,9 @@ use crate::plausibility::Verdict;
 use crate::{barrier, damping};
 
 /// Health of one link as the loop sees it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum LinkStatus {
     /// Samples (or acknowledgements) arrive as expected.

@@ -18,7 +18,9 @@ const COAST_RULE_XY: &str = "with zeta_low and damping_xy, the coast time mass_x
 const COAST_RULE_THETA: &str = "with zeta_low and damping_theta, the coast time inertia_theta/(zeta_low·damping_theta) must be at most 60 s (how long the robot keeps turning once the person lets go)";
 
 /// How the damping factor ζ is chosen each tick (DESIGN §3 step 2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum DampingMode {
     /// The paper's power-based law, eq. (damping_factor).
@@ -69,7 +71,7 @@ pub struct ParamError {
 }
 
 /// Every controller parameter, in SI units (DESIGN §3, §6).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Params {
     /// Target translational inertia M_d (kg), the same on x and y.
@@ -282,7 +284,7 @@ pub enum ParamsParseError {
 /// writes a NaN as `null` too, so both directions agree. Only a key left
 /// out is `None`.
 #[allow(missing_docs)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ParamsPatch {
     #[serde(

@@ -14,7 +14,7 @@ pub const SETTLE_BAND_DEG: f64 = 2.0;
 
 /// One run's outcome. Pose and speed are the robot's actual (simulated)
 /// motion; energy and f_m are the controller's, as logged.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Metrics {
     /// E at the end of the run (J): ∫ v · u_h dt, the energy the person
     /// transferred to the admittance (paper §V).

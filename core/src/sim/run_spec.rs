@@ -10,7 +10,7 @@ use super::scenario::{Scenario, ScenarioKind, ScenarioPatch};
 use crate::params::{DampingMode, Params, ParamsPatch};
 
 /// A run as a script writes it; every field but `scenario` optional.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
     /// Which experiment.

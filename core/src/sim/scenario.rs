@@ -9,7 +9,9 @@ use thiserror::Error;
 use crate::go1::{VX_MAX_M_PER_S, VX_MIN_M_PER_S, VY_MAX_M_PER_S, YAW_SPEED_MAX_RAD_PER_S};
 
 /// Which scripted experiment the person performs (paper §V).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum ScenarioKind {
     /// Move the object `distance_m` along the robot's initial x axis, then hold.
@@ -307,7 +309,7 @@ pub const MAX_SENSOR_HZ: f64 = 10_000.0;
 
 /// A scenario file: every key optional, unknown keys refused (DESIGN §7).
 #[allow(missing_docs)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioPatch {
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -1,0 +1,160 @@
+//! `GET /api/state` (and `GET /api/health`): backend, control state, BAP
+//! and damping mode, the parameters, link health, the loop's statistics
+//! and the connection and telemetry fan-out counters.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+pub use crate::control::{ControlMode, EstopSource, LinkStatus};
+pub use crate::loop_stats::{DurationSummary, LoopStatsSnapshot};
+pub use crate::params::{DampingMode, Params};
+
+/// Which backend the server runs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// The embedded simulator (DESIGN §7).
+    #[default]
+    Sim,
+    /// The Unitree Go1 over UDP and the MIGHTY cup over serial (DESIGN §4–5).
+    Go1,
+}
+
+impl Backend {
+    /// The wire name.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Sim => "sim",
+            Self::Go1 => "go1",
+        }
+    }
+}
+
+/// The body of `GET /api/state`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StateReply {
+    /// `sim` | `go1`.
+    pub backend: Backend,
+    /// idle | running | estopped | detached.
+    pub control: ControlMode,
+    /// BAP on (as the loop's latest tick has it).
+    pub bap: bool,
+    /// variable | low | high (as the loop's latest tick has it).
+    pub damping_mode: DampingMode,
+    /// All parameters.
+    pub params: Params,
+    /// The object is off.
+    pub detached: bool,
+    /// The latest e-stop press and whether it still latches; `null`
+    /// before the first. A reset names `seq`.
+    pub estop: Option<EstopState>,
+    /// Grid time (s) of the newest tick.
+    pub t: f64,
+    /// Link health.
+    pub links: Links,
+    /// The go1 backend's link counters (docs/hardware.md); absent on sim.
+    /// Their types live with the links in the server, so the contract
+    /// holds this part as an object only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hardware: Option<serde_json::Map<String, serde_json::Value>>,
+    /// Loop statistics.
+    #[serde(rename = "loop")]
+    pub loop_stats: LoopReply,
+    /// Telemetry fan-out.
+    pub telemetry: TelemetryReply,
+    /// Open connections, their cap and why the server closed some.
+    pub connections: ConnectionReport,
+}
+
+/// The latest e-stop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct EstopState {
+    /// Its number (what `POST /api/control/reset {"estop": N}` names).
+    pub seq: u64,
+    /// Who pressed it.
+    pub source: EstopSource,
+    /// The control state is still `estopped` by it.
+    pub latched: bool,
+}
+
+/// Both links.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct Links {
+    /// The robot link.
+    pub robot: LinkStatus,
+    /// The sensor link.
+    pub sensor: LinkStatus,
+}
+
+/// The loop's statistics and real-time set-up.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct LoopReply {
+    /// Period (µs).
+    pub period_us: f64,
+    /// Figures since start.
+    #[serde(flatten)]
+    pub stats: LoopStatsSnapshot,
+    /// SCHED_FIFO and memory locking.
+    pub realtime: RealtimeReport,
+}
+
+/// What real-time support the control thread got.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct RealtimeReport {
+    /// SCHED_FIFO priority granted (`null`: normal scheduling).
+    pub fifo_priority: Option<u8>,
+    /// `mlockall(MCL_CURRENT)` succeeded: every page mapped when the
+    /// control thread started is locked; later allocations are not.
+    pub memory_locked: bool,
+    /// What was locked: the process's `VmLck` (KiB) right after the lock
+    /// (`null` when nothing was locked or /proc could not tell).
+    pub locked_kib: Option<u64>,
+    /// Why something was not granted (logged once as a warning).
+    pub warning: Option<String>,
+}
+
+/// Telemetry fan-out figures.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct TelemetryReply {
+    /// WebSocket clients now.
+    pub clients: usize,
+    /// Messages lagging clients lost, all together.
+    pub lost_messages: u64,
+    /// Clients evicted for not reading (issue 11), since start.
+    pub evicted: u64,
+}
+
+/// The counters of `connections`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct ConnectionReport {
+    /// HTTP and WebSocket connections open now.
+    pub open: usize,
+    /// The cap on open connections.
+    pub max: usize,
+    /// The process's descriptor limit (soft, after raising it).
+    pub descriptor_limit: u64,
+    /// Connections accepted since start.
+    pub accepted: u64,
+    /// Idle or mid-head connections closed to make room at the cap.
+    pub evicted_idle: u64,
+    /// Connections with a request in progress closed to make room.
+    pub evicted_busy: u64,
+    /// Newcomers closed at once because nothing could give way.
+    pub refused: u64,
+    /// Connections closed for not completing a request head in time.
+    pub header_timeouts: u64,
+    /// Keep-alive connections closed after the idle timeout.
+    pub idle_timeouts: u64,
+    /// Failed accepts (e.g. EMFILE), each followed by a short back-off.
+    pub accept_errors: u64,
+}
+
+/// The body of `GET /api/health` (no token needed).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct HealthReply {
+    /// Always `ok`.
+    pub status: String,
+    /// The server's version.
+    pub version: String,
+}
