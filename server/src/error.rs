@@ -2,14 +2,11 @@
 
 use thiserror::Error;
 
-use crate::config::ConfigError;
-
-/// A server failure (start-up or I/O); handled once, by the binary.
+/// A server failure (start-up or I/O); handled once, by the binary. A
+/// refused configuration is no server failure: [`crate::ConfigError`]
+/// comes from `ConfigFile::validate`, before a server exists.
 #[derive(Debug, Error)]
 pub enum ServerError {
-    /// A refused configuration.
-    #[error(transparent)]
-    Config(#[from] ConfigError),
     /// The backend cannot run in this build.
     #[error("backend `{backend}` is not available: {reason}")]
     BackendUnavailable {

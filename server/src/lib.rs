@@ -16,7 +16,6 @@
 
 pub mod api;
 pub mod backend;
-mod batch_config;
 pub mod bench;
 pub mod clock;
 pub mod config;
@@ -25,9 +24,9 @@ mod error;
 pub mod experiments;
 pub mod http;
 pub mod links;
+pub mod panic_hook;
 pub mod realtime;
 pub mod recorder;
-pub mod safety;
 mod server;
 pub mod telemetry;
 
@@ -60,7 +59,7 @@ pub async fn run(
     config: ServerConfig,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> Result<(), ServerError> {
-    safety::install_panic_hook();
+    panic_hook::install();
     let token = match &config.token {
         Some(t) => t.clone(),
         None => random_token()?,

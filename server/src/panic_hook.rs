@@ -1,5 +1,6 @@
-//! Fail-safe on panic: a panic anywhere in the server commands zero
-//! velocity before the process dies. The hook raises a flag the control
+//! The panic hook, a fail-safe: a panic anywhere in the server commands
+//! zero velocity before the process dies. (The fault policy, what the loop
+//! does about each abnormal condition, is `tandem_core::control::fault`.) The hook raises a flag the control
 //! thread reads every tick (it then commands zero), calls every backend's
 //! [`EmergencyStop`] directly (in case the control thread is the one that
 //! panicked), waits briefly for the loop to confirm its zero ticks, prints
@@ -54,7 +55,7 @@ pub fn loop_running(running: bool) {
 }
 
 /// Installs the hook (once per process; later calls do nothing).
-pub fn install_panic_hook() {
+pub fn install() {
     INSTALL.call_once(|| {
         let previous = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {

@@ -21,8 +21,8 @@ use crate::control::{self, ControlInbox, ControlLinks, ControlThreadConfig, Loop
 use crate::error::ServerError;
 use crate::experiments::ExperimentStore;
 use crate::http::{self, Connections, HttpConfig};
+use crate::panic_hook;
 use crate::recorder::Recorder;
-use crate::safety;
 use crate::telemetry::{ClientRegistry, PumpConfig, StatusBoard, spawn_pump};
 
 /// The pump wakes this long after each control deadline.
@@ -86,7 +86,7 @@ impl Server {
         config: &ServerConfig,
         token: String,
     ) -> Result<Self, ServerError> {
-        safety::register(backend.emergency_stop());
+        panic_hook::register(backend.emergency_stop());
         // First, before links and files take descriptors.
         let connections = Arc::new(http::connections_at_start(
             &config.http,
@@ -98,17 +98,11 @@ impl Server {
         let (stats_tx, stats_rx) = RingBuffer::new(STATS_RING);
         let shutdown = Arc::new(AtomicBool::new(false));
         let estop = Arc::new(AtomicU64::new(0));
-        let c = &config.control;
         let thread = control::spawn(
             backend,
             ControlThreadConfig {
-                period_ns: c.period_ns,
-                spin_ns: c.spin_ns,
-                max_dt_ns: c.max_dt_ns,
-                realtime_priority: c.realtime_priority,
-                lock_memory: c.lock_memory,
+                control: config.control,
                 params: config.params,
-                supervisor: c.supervisor,
             },
             ControlLinks {
                 commands,
@@ -168,7 +162,7 @@ impl Server {
             )),
             allowed_origins: config.allowed_origins.clone(),
             lost_messages: AtomicU64::new(0),
-            period_s: c.period_ns as f64 * 1e-9,
+            period_s: config.control.period_ns as f64 * 1e-9,
             realtime: thread.realtime.clone(),
             connections: connections.clone(),
             experiments,

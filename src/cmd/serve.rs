@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use tandem_server::backend::BackendKind;
-use tandem_server::backend::go1_config::{Go1Settings, parse_level_flag};
+use tandem_server::config::go1::{Go1Settings, parse_level_flag};
 use tandem_server::config::check_token;
 use tandem_server::links::go1_udp::StandCommand;
 use tandem_server::{ConfigFile, Listeners, ServerConfig};

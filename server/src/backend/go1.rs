@@ -22,9 +22,9 @@ use tandem_core::control::{DriveMode, LinkStatus, RobotCommand};
 use tandem_core::go1::HighCmd;
 use tandem_core::plausibility::Verdict;
 
-use super::go1_config::Go1Settings;
 use super::go1_status::HardwareStatus;
 use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
+use crate::config::Go1Settings;
 use crate::links::calibration_file::{self, CalibrationFileError};
 use crate::links::go1_udp::{Go1Link, Go1LinkConfig, Go1LinkError, Go1ZeroSender};
 use crate::links::latest_sample::{SampleReader, SensorSample};

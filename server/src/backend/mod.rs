@@ -9,39 +9,20 @@
 //! latest-value cell a link thread fills). Work that can block (serial
 //! reads, UDP receive) lives on the backend's own named threads and hands
 //! over through lock-free cells or rings.
+//!
+//! Their settings come validated from [`crate::config`] (`[sim]`, `[go1]`);
+//! the configuration depends on no backend.
 
 pub mod go1;
-pub mod go1_config;
 pub mod go1_status;
 pub mod sim;
 
 use std::sync::Arc;
 
-use serde::{Deserialize, Serialize};
 use tandem_core::control::{LinkStatus, RobotCommand};
 use tandem_core::plausibility::Verdict;
 
-/// Which backend the server runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum BackendKind {
-    /// The embedded simulator (DESIGN §7).
-    #[default]
-    Sim,
-    /// The Unitree Go1 over UDP and the MIGHTY cup over serial (DESIGN §4–5).
-    Go1,
-}
-
-impl BackendKind {
-    /// The wire name.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Sim => "sim",
-            Self::Go1 => "go1",
-        }
-    }
-}
+pub use crate::config::BackendKind;
 
 /// The time of the tick a backend is asked to serve.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -17,6 +17,7 @@ use tandem_core::plausibility::{PlausibilityGate, Verdict};
 use tandem_core::sim::{HandInput, PersonMode, Scenario, SimWorld};
 
 use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
+use crate::config::SimConfig;
 
 /// What the API sends the sim (through a lock-free ring).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,24 +41,6 @@ impl SimHandle {
         match self.tx.lock() {
             Ok(mut tx) => tx.push(command).is_ok(),
             Err(_) => false,
-        }
-    }
-}
-
-/// Sim settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SimConfig {
-    /// The hand falls back to zero when not refreshed for this long (s).
-    pub hand_timeout_s: f64,
-    /// The world the server starts with (the operator holds the object).
-    pub scenario: Scenario,
-}
-
-impl Default for SimConfig {
-    fn default() -> Self {
-        Self {
-            hand_timeout_s: 0.2,
-            scenario: Scenario::default(),
         }
     }
 }

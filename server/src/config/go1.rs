@@ -1,6 +1,7 @@
-//! Settings of the Go1 + MIGHTY backend: the `[go1]` table of
-//! `tandem.toml` (every key optional, unknown keys refused) and the
-//! validated [`Go1Settings`]; `tandem serve` flags override them.
+//! `[go1]`: settings of the Go1 + MIGHTY backend (every key optional,
+//! unknown keys refused), with `[go1.plausibility]`, the sensor's
+//! plausibility gate (DESIGN §8), validated into [`Go1Settings`];
+//! `tandem serve` flags override them.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -8,7 +9,7 @@ use std::path::PathBuf;
 use serde::Deserialize;
 use tandem_core::plausibility::PlausibilityConfig;
 
-use crate::config::ConfigError;
+use super::{ConfigError, invalid};
 use crate::links::go1_udp::{DEFAULT_LOCAL_PORT, DEFAULT_ROBOT_ADDR, StandCommand};
 
 /// `[go1]` as written.
@@ -85,13 +86,6 @@ fn ms_to_s(ms: u64) -> f64 {
     ms as f64 / 1000.0
 }
 
-fn invalid(field: &str, rule: &'static str) -> ConfigError {
-    ConfigError::Invalid {
-        field: field.to_owned(),
-        rule,
-    }
-}
-
 impl Go1Section {
     /// Checks every rule and builds the settings.
     ///
@@ -115,10 +109,7 @@ impl Go1Section {
         }
         self.plausibility
             .validate()
-            .map_err(|e| ConfigError::Invalid {
-                field: format!("go1.plausibility.{}", e.field),
-                rule: e.rule,
-            })?;
+            .map_err(|e| invalid(format!("go1.plausibility.{}", e.field), e.rule))?;
         Ok(Go1Settings {
             robot_addr,
             local_port: self.local_port.unwrap_or(d.local_port),

@@ -3,6 +3,8 @@
 
 use serde::Deserialize;
 
+use super::{ConfigError, invalid};
+
 /// `[recordings]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -29,4 +31,26 @@ pub struct ExperimentsSection {
     /// Worker threads for batch runs; 0 means one per CPU (the control
     /// thread, real-time, preempts them).
     pub workers: usize,
+}
+
+impl RecordingsSection {
+    /// Where trials are recorded; `None` when recording is off.
+    #[must_use]
+    pub fn dir(&self) -> Option<std::path::PathBuf> {
+        self.enabled.then(|| self.dir.clone())
+    }
+}
+
+impl ExperimentsSection {
+    /// The worker threads: 0 becomes one per CPU.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] for more than 64.
+    pub fn validate(&self) -> Result<usize, ConfigError> {
+        match self.workers {
+            0 => Ok(std::thread::available_parallelism().map_or(1, std::num::NonZero::get)),
+            n if n <= 64 => Ok(n),
+            _ => Err(invalid("experiments.workers", "must be within 0..=64")),
+        }
+    }
 }

@@ -11,8 +11,7 @@ use std::thread::JoinHandle;
 
 use rtrb::Producer;
 use tandem_core::control::{
-    ControlRequest, EstopSource, RobotCommand, Supervisor, SupervisorConfig, SupervisorInput,
-    TickSchedule,
+    ControlRequest, EstopSource, RobotCommand, Supervisor, SupervisorInput, TickSchedule,
 };
 use tandem_core::loop_stats::{LoopStats, LoopStatsSnapshot};
 use tandem_core::params::Params;
@@ -22,8 +21,9 @@ use super::estop_signal;
 use super::inbox::{ControlCommand, InboxReceiver};
 use crate::backend::{Backend, TickTime};
 use crate::clock;
+use crate::config::ControlConfig;
+use crate::panic_hook::{self, CONTROL_THREAD_NAME};
 use crate::realtime::{RealtimeReport, make_current_thread_realtime};
-use crate::safety::{self, CONTROL_THREAD_NAME};
 
 /// Zero-velocity ticks sent on shutdown (SIGINT/SIGTERM) before the loop
 /// ends, and after a panic before the hook lets the process die.
@@ -35,23 +35,14 @@ const STATS_EVERY_TICKS: u64 = 125;
 /// Commands applied per tick at most (the rest wait for the next one).
 const COMMANDS_PER_TICK: usize = 16;
 
-/// Timing and set-up of the loop.
+/// Timing and set-up of the loop: `[control]` as validated, whole, and
+/// the parameters at start.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControlThreadConfig {
-    /// The grid period (ns): 2 ms.
-    pub period_ns: u64,
-    /// Spin this long before each deadline (ns).
-    pub spin_ns: u64,
-    /// Cap on a late tick's dt (ns).
-    pub max_dt_ns: u64,
-    /// SCHED_FIFO priority (0: none).
-    pub realtime_priority: u8,
-    /// mlockall.
-    pub lock_memory: bool,
+    /// Period, spin, dt cap, real-time set-up and the supervisor's settings.
+    pub control: ControlConfig,
     /// Parameters at start.
     pub params: Params,
-    /// Stop ramp etc.
-    pub supervisor: SupervisorConfig,
 }
 
 /// The rings and flags the loop talks through.
@@ -101,22 +92,24 @@ pub fn spawn<B: Backend>(
     config: ControlThreadConfig,
     links: ControlLinks,
 ) -> std::io::Result<ControlThread> {
-    let supervisor = Supervisor::new(config.params, config.supervisor)
+    let supervisor = Supervisor::new(config.params, config.control.supervisor)
         .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e))?;
-    let stats = Box::new(LoopStats::new(config.period_ns));
+    let stats = Box::new(LoopStats::new(config.control.period_ns));
     let (ready_tx, ready_rx) = std::sync::mpsc::sync_channel(1);
     let join = std::thread::Builder::new()
         .name(CONTROL_THREAD_NAME.to_owned())
         .stack_size(2 * 1024 * 1024)
         .spawn(move || {
-            let realtime =
-                make_current_thread_realtime(config.realtime_priority, config.lock_memory);
+            let realtime = make_current_thread_realtime(
+                config.control.realtime_priority,
+                config.control.lock_memory,
+            );
             // Start on a whole period from now so set-up costs no overrun.
-            let epoch_ns = clock::now_ns() + config.period_ns;
+            let epoch_ns = clock::now_ns() + config.control.period_ns;
             let _ = ready_tx.send((epoch_ns, realtime));
-            safety::loop_running(true);
+            panic_hook::loop_running(true);
             let report = run_loop(backend, supervisor, stats, config, links, epoch_ns);
-            safety::loop_running(false);
+            panic_hook::loop_running(false);
             report
         })?;
     let (epoch_ns, realtime) = ready_rx
@@ -138,14 +131,15 @@ fn run_loop<B: Backend>(
     mut links: ControlLinks,
     epoch_ns: u64,
 ) -> LoopReport {
-    let mut schedule = TickSchedule::new(epoch_ns, config.period_ns, config.max_dt_ns);
-    let period_s = config.period_ns as f64 * 1e-9;
+    let mut schedule =
+        TickSchedule::new(epoch_ns, config.control.period_ns, config.control.max_dt_ns);
+    let period_s = config.control.period_ns as f64 * 1e-9;
     let mut cmd_seq = 0;
     let mut zero_ticks = 0;
     let mut since_stats = 0;
     let mut signal_pressed = false;
     loop {
-        clock::wait_until(schedule.next_deadline_ns(), config.spin_ns);
+        clock::wait_until(schedule.next_deadline_ns(), config.control.spin_ns);
         let wake_ns = clock::now_ns();
         let plan = schedule.on_wake(wake_ns);
         for _ in 0..COMMANDS_PER_TICK {
@@ -175,7 +169,7 @@ fn run_loop<B: Backend>(
             };
             links.commands.resolve(cmd_seq, outcome);
         }
-        let panicked = safety::panicked();
+        let panicked = panic_hook::panicked();
         let stopping = panicked || links.shutdown.load(Ordering::Relaxed);
         if stopping && !signal_pressed {
             signal_pressed = true;
@@ -237,7 +231,7 @@ fn run_loop<B: Backend>(
             zero_ticks += 1;
             if panicked {
                 // Keep commanding zero until the panic hook ends the process.
-                safety::count_zero_tick_after_panic();
+                panic_hook::count_zero_tick_after_panic();
             } else if zero_ticks >= SHUTDOWN_ZERO_TICKS {
                 break;
             }

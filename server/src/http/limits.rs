@@ -1,4 +1,5 @@
-//! The HTTP side's resource limits: the validated `[server]` settings, the
+//! The HTTP side's resource limits: the validated `[server]` settings
+//! ([`HttpConfig`], from `crate::config`), the
 //! descriptor limit (raised to the hard limit at start) and the cap on
 //! connections derived from it, and the TCP options set on every accepted
 //! socket (issue 11, failure 4).
@@ -8,38 +9,14 @@ use std::time::Duration;
 use nix::sys::resource::{Resource, getrlimit, setrlimit};
 use socket2::{SockRef, TcpKeepalive};
 
+pub use crate::config::HttpConfig;
+
 /// Descriptors kept out of the connection cap for everything else the
 /// process opens: the robot and sensor links, the recorder's trial files,
 /// experiment outputs, the runtime's own (epoll, eventfd), and the
 /// connections still closing past the cap
 /// ([`super::registry::EVICTION_SLACK`]).
 pub const DESCRIPTOR_RESERVE: u64 = 64;
-
-/// Validated HTTP limits (`[server]` of `tandem.toml`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct HttpConfig {
-    /// Most connections at once (HTTP and WebSocket), before the
-    /// descriptor limit lowers it.
-    pub max_connections: usize,
-    /// A request head must be complete this long after its first byte.
-    pub header_timeout: Duration,
-    /// A connection without a request (fresh or keep-alive) is closed
-    /// after this long.
-    pub idle_timeout: Duration,
-    /// TCP keepalive: first probe after this long without traffic.
-    pub tcp_keepalive: Duration,
-}
-
-impl Default for HttpConfig {
-    fn default() -> Self {
-        Self {
-            max_connections: 1024,
-            header_timeout: Duration::from_secs(5),
-            idle_timeout: Duration::from_secs(30),
-            tcp_keepalive: Duration::from_secs(30),
-        }
-    }
-}
 
 /// The descriptor limit before and after raising it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
