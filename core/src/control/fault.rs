@@ -9,7 +9,9 @@ use crate::admittance::TickOutput;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Fault {
-    /// The tick woke a whole period or more late (periods were skipped).
+    /// The tick woke a whole period or more late (periods were skipped):
+    /// the alarm of a tick with no worse fault
+    /// ([`super::SupervisorInput::skipped_periods`]).
     Overrun,
     /// f_m ≤ 0: the holding margin is gone but the object is still held.
     BarrierViolated,
@@ -33,16 +35,17 @@ pub enum Fault {
     Detached,
 }
 
-/// What the loop does about a fault.
+/// What the loop does about a fault, carried out by the supervisor's fault
+/// reaction, before the tick's control step, in one place.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FaultAction {
     /// Keep going (the condition is counted and visible in telemetry).
     Continue,
-    /// Command zero for this tick, stay in the state.
+    /// Command zero for this tick and zero the admittance state, stay in
+    /// the state (while running; the idle ramp does not use the sample,
+    /// e-stopped and detached command zero anyway).
     Hold,
-    /// Ramp the command to zero and go idle.
-    Stop,
     /// Zero velocity now (the admittance state is zeroed) and go idle; not
     /// latched: start again once the link is back.
     Halt,
@@ -128,8 +131,8 @@ mod tests {
         assert_eq!(fault_policy(Fault::SensorDown), FaultAction::Halt);
         assert_eq!(fault_policy(Fault::RobotLinkDown), FaultAction::Halt);
         assert_eq!(fault_policy(Fault::Detached), FaultAction::Latch);
-        assert!(FaultAction::Latch > FaultAction::Halt && FaultAction::Halt > FaultAction::Stop);
-        assert!(FaultAction::Stop > FaultAction::Hold);
+        assert!(FaultAction::Latch > FaultAction::Halt && FaultAction::Halt > FaultAction::Hold);
+        assert!(FaultAction::Hold > FaultAction::Continue);
     }
 
     #[test]

@@ -98,6 +98,10 @@ pub struct SupervisorInput {
     /// The plausibility gate's verdict on the held sample (DESIGN §8):
     /// rejected holds zero, implausible halts.
     pub sensor_verdict: Verdict,
+    /// Grid periods skipped before this tick (it woke that many whole
+    /// periods late; `TickPlan::skipped`): more than 0 raises
+    /// [`Fault::Overrun`] when the tick has no worse fault.
+    pub skipped_periods: u64,
 }
 
 /// Settings of the supervisor that are not controller parameters.
@@ -228,16 +232,21 @@ impl Supervisor {
     /// One tick. Running: the admittance law (DESIGN §3). Idle: the command
     /// ramps to zero. E-stopped or detached: zero. In every state the
     /// barrier and ζ are evaluated for telemetry, and E and the pose
-    /// integrate the command actually sent. A rejected sample holds zero (the admittance state is zeroed, the
-    /// mode stays); a non-finite output is never sent: zero is, and the
-    /// loop halts ([`Fault::NonFiniteOutput`]).
+    /// integrate the command actually sent. The fault policy
+    /// ([`fault_policy`]) is carried out first ([`Self::react_to_faults`]):
+    /// a rejected or non-finite sample holds zero (the admittance state is
+    /// zeroed, the mode stays), a stale or down link halts, a detachment
+    /// latches. A non-finite output is never sent: zero is, and the loop
+    /// halts ([`Fault::NonFiniteOutput`]). The tick reports its most severe
+    /// fault; a barrier violation, then an overrun, only when there is no
+    /// worse one.
     pub fn tick(&mut self, input: &SupervisorInput) -> SupervisorOutput {
         let worst = self.react_to_faults(input);
         let mut fault = worst.map(|(_, f)| f);
         let hold = worst.is_some_and(|(a, _)| a == FaultAction::Hold);
         let mut tick = match self.mode {
             ControlMode::Running if hold => {
-                self.controller.halt();
+                // The reaction zeroed the admittance state: command zero.
                 let mut held = self.coast(input, [0.0; 3]);
                 held.input_rejected = true;
                 held
@@ -256,12 +265,11 @@ impl Supervisor {
             }
             ControlMode::Estopped | ControlMode::Detached => self.coast(input, [0.0; 3]),
         };
-        if fault.is_none() && tick.input_rejected {
-            // Hold: the controller has already zeroed its state.
-            fault = Some(Fault::InputRejected);
-        }
         if fault.is_none() && tick.barrier_violated {
             fault = Some(Fault::BarrierViolated);
+        }
+        if fault.is_none() && input.skipped_periods > 0 {
+            fault = Some(Fault::Overrun);
         }
         if scrub_non_finite(&mut tick) {
             self.halt_non_finite();
@@ -308,8 +316,11 @@ impl Supervisor {
         self.controller.set_state(s);
     }
 
-    /// The fault policy applied before the tick's control step: acts on
-    /// the most severe fault of the inputs and returns it with its action.
+    /// The fault policy carried out before the tick's control step: acts
+    /// on the most severe fault of the inputs (the first seen of equal
+    /// severity) and returns it with its action. A sample the controller
+    /// would refuse (non-finite, or dt ≤ 0) is [`Fault::InputRejected`]
+    /// here, so the policy's hold is the one that holds it.
     fn react_to_faults(&mut self, input: &SupervisorInput) -> Option<(FaultAction, Fault)> {
         let mut worst: Option<(FaultAction, Fault)> = None;
         let mut consider = |fault: Fault| {
@@ -334,12 +345,20 @@ impl Supervisor {
             Verdict::Rejected(_) => consider(Fault::InputRejected),
             Verdict::Implausible(_) => consider(Fault::SensorImplausible),
         }
+        let finite = input.u_h.iter().chain(&input.f).all(|x| x.is_finite());
+        if !(finite && input.dt_s.is_finite() && input.dt_s > 0.0) {
+            consider(Fault::InputRejected);
+        }
         let (action, fault) = worst?;
         match action {
-            FaultAction::Continue | FaultAction::Hold => {}
-            FaultAction::Stop => {
+            FaultAction::Continue => {}
+            FaultAction::Hold => {
+                // Zero this tick's command ([`Self::tick`] coasts at zero)
+                // and the admittance state, so the next good sample starts
+                // from rest. Idle keeps ramping down (it does not use the
+                // sample); e-stopped and detached command zero already.
                 if self.mode == ControlMode::Running {
-                    self.mode = ControlMode::Idle;
+                    self.controller.halt();
                 }
             }
             FaultAction::Halt => {

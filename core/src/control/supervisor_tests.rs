@@ -308,3 +308,65 @@ fn a_non_finite_output_is_a_fault_that_commands_zero_and_halts() {
     assert_eq!(out.fault, None);
     assert_eq!(out.command, RobotCommand::STOP);
 }
+
+#[test]
+fn a_tick_that_skipped_periods_raises_overrun_unless_a_worse_fault_is_there() {
+    let mut s = running();
+    let on_time = run_ticks(&mut s, &pull(20.0), 100);
+    assert_eq!(on_time.fault, None);
+    let late = SupervisorInput {
+        skipped_periods: 3,
+        dt_s: 4.0 * DT,
+        ..pull(20.0)
+    };
+    let out = s.tick(&late);
+    assert_eq!(out.fault, Some(Fault::Overrun));
+    // Continue: the late tick integrates its real dt and keeps running.
+    assert_eq!(out.mode, ControlMode::Running);
+    assert!(out.command.velocity_body[0] > on_time.command.velocity_body[0]);
+    assert_eq!(s.tick(&pull(20.0)).fault, None, "the next tick on time");
+    // A worse fault of the same tick is the one reported.
+    let rejected = SupervisorInput {
+        sensor_verdict: crate::plausibility::Verdict::Rejected(JUMP),
+        ..late
+    };
+    assert_eq!(s.tick(&rejected).fault, Some(Fault::InputRejected));
+    let stale = SupervisorInput {
+        sensor_link: LinkStatus::Stale,
+        ..late
+    };
+    assert_eq!(s.tick(&stale).fault, Some(Fault::SensorStale));
+    // The barrier's alarm outranks the timing one.
+    let mut s = running();
+    let unsafe_grip = SupervisorInput {
+        f: [-60.0; 4],
+        ..late
+    };
+    assert_eq!(s.tick(&unsafe_grip).fault, Some(Fault::BarrierViolated));
+}
+
+#[test]
+fn the_policys_hold_is_carried_out_by_the_fault_reaction() {
+    // A non-finite sample with an accepted verdict: the reaction holds it
+    // (zero command, admittance state zeroed), the controller never sees it.
+    let mut s = running();
+    assert!(run_ticks(&mut s, &pull(20.0), 200).command.velocity_body[0] > 0.05);
+    let energy = s.controller_state().energy_j;
+    let mut input = pull(20.0);
+    input.u_h[1] = f64::INFINITY;
+    let out = s.tick(&input);
+    assert_eq!(fault_policy(Fault::InputRejected), FaultAction::Hold);
+    assert_eq!(out.fault, Some(Fault::InputRejected));
+    assert_eq!(out.command.velocity_body, [0.0; 3]);
+    assert_eq!(out.mode, ControlMode::Running);
+    assert!(out.tick.input_rejected);
+    assert_eq!(s.controller_state().v, [0.0; 3]);
+    assert!((s.controller_state().energy_j - energy).abs() < 1e-9);
+    // A zero dt is refused the same way.
+    let out = s.tick(&SupervisorInput {
+        dt_s: 0.0,
+        ..pull(20.0)
+    });
+    assert_eq!(out.fault, Some(Fault::InputRejected));
+    assert_eq!(out.command.velocity_body, [0.0; 3]);
+}

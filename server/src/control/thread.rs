@@ -193,6 +193,7 @@ fn run_loop<B: Backend>(
             sensor_link: reading.sensor_link,
             robot_link: reading.robot_link,
             sensor_verdict: reading.sensor_verdict,
+            skipped_periods: plan.skipped,
         });
         let command = if stopping {
             RobotCommand::STOP
