@@ -233,7 +233,7 @@ impl Supervisor {
     /// ramps to zero. E-stopped or detached: zero. In every state the
     /// barrier and ζ are evaluated for telemetry, and E and the pose
     /// integrate the command actually sent. The fault policy
-    /// ([`fault_policy`]) is carried out first ([`Self::react_to_faults`]):
+    /// ([`fault_policy`]) is carried out first (`react_to_faults`):
     /// a rejected or non-finite sample holds zero (the admittance state is
     /// zeroed, the mode stays), a stale or down link halts, a detachment
     /// latches. A non-finite output is never sent: zero is, and the loop
@@ -353,7 +353,7 @@ impl Supervisor {
         match action {
             FaultAction::Continue => {}
             FaultAction::Hold => {
-                // Zero this tick's command ([`Self::tick`] coasts at zero)
+                // Zero this tick's command (the tick coasts at zero)
                 // and the admittance state, so the next good sample starts
                 // from rest. Idle keeps ramping down (it does not use the
                 // sample); e-stopped and detached command zero already.
