@@ -1,6 +1,6 @@
 //! Why a request failed, with the server's own words when it gave some.
 
-use serde_json::Value;
+use tandem_core::protocol::error::ErrorBody;
 
 /// A failed request: no answer, or a non-2xx answer.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -24,38 +24,29 @@ impl ApiFailure {
         }
     }
 
-    /// A non-2xx answer. A JSON body's `message` (or `error`, the server's
-    /// shape `{"error", "field", "rule"}`, or else `field` + `rule`) becomes
-    /// the message, also when nested under `error`; any other body is shown
-    /// as it is, cut to a line.
+    /// A non-2xx answer. The server's error body
+    /// (`tandem_core::protocol::error::ErrorBody`: `error`, and `field`
+    /// where one is to blame) gives the message and the field; any other
+    /// body (a proxy's page) is shown as it is, cut to a line.
     #[must_use]
     pub fn from_response(status: u16, body: &str) -> Self {
-        let json: Option<Value> = serde_json::from_str(body).ok();
-        let inner = json.as_ref().map(|v| match v.get("error") {
-            Some(e @ Value::Object(_)) => e,
-            _ => v,
-        });
-        let text = |key: &str| inner.and_then(|v| v.get(key)).and_then(Value::as_str);
-        let field = text("field").map(str::to_owned);
-        let message = match (text("message"), text("error"), text("rule")) {
-            (Some(m), _, _) | (None, Some(m), _) => m.to_owned(),
-            (None, None, Some(rule)) => match &field {
-                Some(f) => format!("invalid parameter `{f}`: {rule}"),
-                None => rule.to_owned(),
-            },
-            (None, None, None) => {
-                let line = body.lines().next().unwrap_or_default().trim();
-                if line.is_empty() {
-                    format!("HTTP {status}")
-                } else {
-                    line.chars().take(200).collect()
-                }
-            }
+        if let Ok(e) = serde_json::from_str::<ErrorBody>(body) {
+            return Self {
+                status: Some(status),
+                message: e.error,
+                field: e.field,
+            };
+        }
+        let line = body.lines().next().unwrap_or_default().trim();
+        let message = if line.is_empty() {
+            format!("HTTP {status}")
+        } else {
+            line.chars().take(200).collect()
         };
         Self {
             status: Some(status),
             message,
-            field,
+            field: None,
         }
     }
 }
@@ -74,15 +65,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn server_messages_are_found_in_the_usual_shapes() {
+    fn the_servers_error_body_is_read_as_typed() {
         let a = ApiFailure::from_response(
             422,
             r#"{"error":"invalid parameter `k1`: must be finite and > 0","field":"k1","rule":"must be finite and > 0"}"#,
         );
         assert_eq!(a.field.as_deref(), Some("k1"));
         assert_eq!(a.message, "invalid parameter `k1`: must be finite and > 0");
-        let b = ApiFailure::from_response(422, r#"{"error":{"field":"f0","rule":"must be > 1"}}"#);
-        assert_eq!(b.message, "invalid parameter `f0`: must be > 1");
+        // No other shape is guessed: shown as it came.
+        let b = ApiFailure::from_response(422, r#"{"message":"nope"}"#);
+        assert_eq!(
+            (b.message.as_str(), b.field),
+            (r#"{"message":"nope"}"#, None)
+        );
         let c = ApiFailure::from_response(500, "boom\nstack");
         assert_eq!(c.message, "boom");
         assert_eq!(c.to_string(), "HTTP 500: boom");

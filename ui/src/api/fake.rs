@@ -1,20 +1,39 @@
 //! In-memory stand-ins for the server, for tests and benches: a
 //! [`FakeServer`] that answers REST calls at once (validating parameter
 //! patches with tandem-core, as the real server does) and records them, and
-//! a [`FakeFeed`] the test pushes telemetry into.
+//! a [`FakeFeed`] the test pushes telemetry into. Every reply and message
+//! is built from the `tandem_core::protocol` types the real server writes
+//! (issue 12), so the fake can only send what the server sends; a test
+//! holds each reply to the type's schema.
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
+use serde::Serialize;
+use tandem_core::control::{ControlMode, EstopPress, EstopSource};
 use tandem_core::params::Params;
+use tandem_core::protocol::control::ControlReply;
+use tandem_core::protocol::error::ErrorBody;
+use tandem_core::protocol::sim::{Person, SimReply};
+use tandem_core::protocol::state::{
+    Backend, ConnectionReport, EstopState, Links, LoopReply, RealtimeReport, StateReply,
+    TelemetryReply,
+};
+use tandem_core::telemetry::MAX_TICKS_PER_MESSAGE;
 
+use super::request::ControlAction;
 use super::{Api, ApiFailure, FeedEvent, Reply, Request, TelemetryFeed};
 use crate::model::telemetry::{Batch, Hello, Lagged, ServerMessage, TickRecord};
 
 #[derive(Debug, Default)]
 struct ServerInner {
     params: Params,
+    /// The last control action received (`start`, `stop`, `estop`, `reset`).
     control: String,
+    /// The control state it led to.
+    mode: ControlMode,
+    /// The latest e-stop press.
+    estop: Option<EstopPress>,
     sent: Vec<Request>,
     /// Scripted answers for the next PATCH: (status, body).
     next_patch: VecDeque<(u16, String)>,
@@ -73,7 +92,7 @@ impl FakeServer {
         self.lock().params
     }
 
-    /// The last control action applied ("idle" at first).
+    /// The last control action received ("idle" at first).
     #[must_use]
     pub fn control(&self) -> String {
         self.lock().control.clone()
@@ -101,17 +120,9 @@ impl FakeServer {
         if s.unreachable {
             return Err(ApiFailure::transport("connection refused"));
         }
-        let params_json = |p: &Params| serde_json::to_string(p).unwrap_or_default();
         match request {
-            Request::GetParams => Ok(params_json(&s.params)),
-            Request::GetState => Ok(serde_json::json!({
-                "backend": "sim",
-                "control": s.control,
-                "params": s.params,
-                "links": {"robot": "ok", "sensor": "ok"},
-                "loop": {"ticks": 1000, "missed": 0, "late_p99_us": 4.0},
-            })
-            .to_string()),
+            Request::GetParams => Ok(json(&s.params)),
+            Request::GetState => Ok(json(&s.state_reply())),
             Request::PatchParams(patch) => {
                 if let Some((status, body)) = s.next_patch.pop_front() {
                     return Err(ApiFailure::from_response(status, &body));
@@ -120,21 +131,88 @@ impl FakeServer {
                 match params.apply(patch) {
                     Ok(()) => {
                         s.params = params;
-                        Ok(params_json(&params))
+                        Ok(json(&params))
                     }
-                    Err(e) => {
-                        let body = serde_json::json!({
-                            "error": e.to_string(), "field": e.field, "rule": e.rule,
-                        });
-                        Err(ApiFailure::from_response(422, &body.to_string()))
-                    }
+                    Err(e) => Err(ApiFailure::from_response(
+                        422,
+                        &invalid_body(e.field, e.rule),
+                    )),
                 }
             }
             Request::Control(action) => {
                 s.control = action.as_str().to_owned();
-                Ok("{}".into())
+                s.mode = match action {
+                    ControlAction::Start => ControlMode::Running,
+                    ControlAction::Stop | ControlAction::Reset { .. } => ControlMode::Idle,
+                    ControlAction::Estop => {
+                        let seq = s.estop.map_or(1, |p| p.seq + 1);
+                        s.estop = Some(EstopPress {
+                            seq,
+                            source: EstopSource::Dashboard,
+                        });
+                        ControlMode::Estopped
+                    }
+                };
+                Ok(json(&ControlReply {
+                    control: s.mode,
+                    t: 0.0,
+                    estop: s.estop,
+                }))
             }
-            Request::SimHand(_) | Request::Scenario(_) => Ok("{}".into()),
+            Request::SimHand(_) => Ok(json(&SimReply {
+                accepted: true,
+                person: Person::Operator,
+            })),
+            Request::Scenario(r) => Ok(json(&SimReply {
+                accepted: true,
+                person: r.scenario.into(),
+            })),
+        }
+    }
+}
+
+/// The server's 422 body (`ApiError::Invalid`): its words, field and rule.
+fn invalid_body(field: &str, rule: &str) -> String {
+    json(&ErrorBody {
+        error: format!("invalid `{field}`: {rule}"),
+        field: Some(field.to_owned()),
+        rule: Some(rule.to_owned()),
+    })
+}
+
+/// A protocol value as the server writes it.
+fn json<T: Serialize>(value: &T) -> String {
+    serde_json::to_string(value).unwrap_or_default()
+}
+
+impl ServerInner {
+    /// `GET /api/state` of an idle sim server with this fake's state.
+    fn state_reply(&self) -> StateReply {
+        StateReply {
+            backend: Backend::Sim,
+            control: self.mode,
+            bap: self.params.bap,
+            damping_mode: self.params.damping_mode,
+            params: self.params,
+            detached: false,
+            estop: self.estop.map(|p| EstopState {
+                seq: p.seq,
+                source: p.source,
+                latched: self.mode == ControlMode::Estopped,
+            }),
+            t: 0.0,
+            links: Links::default(),
+            hardware: None,
+            loop_stats: LoopReply {
+                period_us: 2000.0,
+                stats: tandem_core::loop_stats::LoopStatsSnapshot {
+                    ticks: 1000,
+                    ..Default::default()
+                },
+                realtime: RealtimeReport::default(),
+            },
+            telemetry: TelemetryReply::default(),
+            connections: ConnectionReport::default(),
         }
     }
 }
@@ -171,10 +249,12 @@ impl FakeFeed {
         let feed = Self::default();
         feed.push(FeedEvent::Opened);
         feed.push(FeedEvent::Message(ServerMessage::Hello(Hello {
-            schema_version: 1,
-            backend: "sim".into(),
+            schema_version: tandem_core::telemetry::SCHEMA_VERSION,
+            backend: Backend::Sim,
             period_s: 0.002,
-            params: None,
+            max_ticks_per_message: MAX_TICKS_PER_MESSAGE,
+            decimate_every: 1,
+            params: Params::default(),
         })));
         feed
     }
@@ -270,4 +350,83 @@ pub fn synthetic_ticks(t0_s: f64, n: usize) -> Vec<TickRecord> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::api::{ScenarioKind, ScenarioPatch, ScenarioRequest};
+    use serde_json::Value;
+    use tandem_core::params::ParamsPatch;
+    use tandem_core::protocol::conformance::check;
+    use tandem_core::protocol::reply_schema_for;
+
+    /// The contract test of issue 12 on the dashboard's side: every reply
+    /// the fake gives holds strictly to the schema of the type the real
+    /// server writes, so a field only the fake sends (the old `loop.missed`
+    /// and `late_p99_us`) fails here.
+    #[test]
+    fn every_reply_holds_to_the_servers_schema() {
+        let server = FakeServer::new();
+        let mut api = server.api();
+        let requests = [
+            (Request::GetState, reply_schema_for::<StateReply>()),
+            (Request::GetParams, reply_schema_for::<Params>()),
+            (
+                Request::PatchParams(ParamsPatch {
+                    k1: Some(11.0),
+                    ..ParamsPatch::default()
+                }),
+                reply_schema_for::<Params>(),
+            ),
+            (
+                Request::Control(ControlAction::Estop),
+                reply_schema_for::<ControlReply>(),
+            ),
+            (Request::GetState, reply_schema_for::<StateReply>()),
+            (
+                Request::Control(ControlAction::Reset { estop: Some(1) }),
+                reply_schema_for::<ControlReply>(),
+            ),
+            (
+                Request::SimHand(crate::api::HandForce::default()),
+                reply_schema_for::<SimReply>(),
+            ),
+            (
+                Request::Scenario(ScenarioRequest {
+                    scenario: ScenarioKind::Arc,
+                    keys: ScenarioPatch::default(),
+                }),
+                reply_schema_for::<SimReply>(),
+            ),
+        ];
+        for (request, schema) in requests {
+            api.send(request.clone());
+            let mut out = Vec::new();
+            api.poll(&mut out);
+            let body = match out.pop().map(|r| r.outcome) {
+                Some(Ok(body)) => body,
+                other => panic!("{request:?}: {other:?}"),
+            };
+            let value: Value = serde_json::from_str(&body).expect("json");
+            check(&schema, &value).unwrap_or_else(|e| panic!("{request:?}: {e}\n{value}"));
+        }
+        // A refusal carries the server's error body.
+        let refused = invalid_body("k1", "must be finite and > 0");
+        let value: Value = serde_json::from_str(&refused).expect("json");
+        check(&reply_schema_for::<ErrorBody>(), &value).expect("the error body");
+        // The feed's hello is the server's hello.
+        let mut feed = FakeFeed::connected();
+        let mut events = Vec::new();
+        feed.poll(&mut events);
+        let hello = events
+            .iter()
+            .find_map(|e| match e {
+                FeedEvent::Message(m @ ServerMessage::Hello(_)) => Some(m.clone()),
+                _ => None,
+            })
+            .expect("a hello");
+        let value = serde_json::to_value(&hello).expect("json");
+        check(&reply_schema_for::<ServerMessage>(), &value).expect("the hello");
+    }
 }

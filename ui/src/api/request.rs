@@ -1,8 +1,10 @@
 //! The REST requests the dashboard makes, each mapped to its method, path
-//! and JSON body (the server issue's routes under `/api`).
+//! and JSON body (the server issue's routes under `/api`). Every body is a
+//! `tandem_core::protocol` request type, the one the server parses.
 
-use serde::Serialize;
+use tandem_core::control::EstopSource;
 use tandem_core::params::ParamsPatch;
+use tandem_core::protocol::control::{EmptyBody, EstopBody, ResetBody};
 
 /// `POST /api/control/{action}`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -36,32 +38,14 @@ impl ControlAction {
 }
 
 /// `POST /api/sim/hand`: the person's wrench on the object's end, body
-/// frame like u_h (N, N, N·m).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
-pub struct HandForce {
-    /// Force along the robot's x axis (N).
-    pub fx: f64,
-    /// Force along the robot's y axis (N).
-    pub fy: f64,
-    /// Yaw moment about the cup (N·m).
-    pub tau: f64,
-}
-
-/// The scripted person moves and scenario-file keys of DESIGN §7:
-/// tandem-core's own types, so the wire names are the ones the server parses.
-pub use tandem_core::sim::{ScenarioKind, ScenarioPatch};
+/// frame like u_h (N, N, N·m) — the protocol's `HandRequest`, the type the
+/// server parses.
+pub use tandem_core::protocol::sim::HandRequest as HandForce;
 
 /// `POST /api/sim/scenario`: the scenario and any keys of DESIGN §7's
-/// scenario file (tandem-core's `ScenarioPatch`, flattened, as the server
-/// parses it); the keys left out keep the server's defaults.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ScenarioRequest {
-    /// Which move.
-    pub scenario: ScenarioKind,
-    /// The scenario-file keys the launcher sets.
-    #[serde(flatten)]
-    pub keys: ScenarioPatch,
-}
+/// scenario file (the protocol's own request type); the keys left out
+/// keep the server's defaults.
+pub use tandem_core::protocol::sim::{ScenarioKind, ScenarioPatch, ScenarioRequest};
 
 /// One REST call.
 // A patch is the big variant (256 bytes); requests are a few per second,
@@ -112,11 +96,15 @@ impl Request {
         let json = match self {
             Self::GetState | Self::GetParams => return None,
             // The e-stop says who pressed it; a reset names the e-stop.
-            Self::Control(ControlAction::Estop) => return Some(r#"{"source":"dashboard"}"#.into()),
-            Self::Control(ControlAction::Reset { estop: Some(n) }) => {
-                return Some(format!(r#"{{"estop":{n}}}"#));
+            Self::Control(ControlAction::Estop) => serde_json::to_string(&EstopBody {
+                source: Some(EstopSource::Dashboard),
+            }),
+            Self::Control(ControlAction::Reset { estop }) => {
+                serde_json::to_string(&ResetBody { estop: *estop })
             }
-            Self::Control(_) => return Some("{}".into()),
+            Self::Control(ControlAction::Start | ControlAction::Stop) => {
+                serde_json::to_string(&EmptyBody {})
+            }
             Self::PatchParams(p) => serde_json::to_string(p),
             Self::SimHand(h) => serde_json::to_string(h),
             Self::Scenario(s) => serde_json::to_string(s),
@@ -170,5 +158,60 @@ mod tests {
             Some(r#"{"scenario":"arc","angle_deg":90.0}"#)
         );
         assert_eq!(Request::GetState.body(), None);
+    }
+
+    /// Every body the dashboard sends holds to the schema of the type the
+    /// server parses (issue 12), strictly.
+    #[test]
+    fn every_body_holds_to_the_servers_request_schema() {
+        use tandem_core::protocol::conformance::check;
+        use tandem_core::protocol::schema_for;
+        let patch = ParamsPatch {
+            k1: Some(12.0),
+            bap: Some(false),
+            ..ParamsPatch::default()
+        };
+        let cases = [
+            (Request::PatchParams(patch), schema_for::<ParamsPatch>()),
+            (
+                Request::Control(ControlAction::Start),
+                schema_for::<EmptyBody>(),
+            ),
+            (
+                Request::Control(ControlAction::Stop),
+                schema_for::<EmptyBody>(),
+            ),
+            (
+                Request::Control(ControlAction::Estop),
+                schema_for::<EstopBody>(),
+            ),
+            (
+                Request::Control(ControlAction::Reset { estop: Some(3) }),
+                schema_for::<ResetBody>(),
+            ),
+            (
+                Request::SimHand(HandForce {
+                    fx: 1.0,
+                    fy: 2.0,
+                    tau: 0.5,
+                }),
+                schema_for::<HandForce>(),
+            ),
+            (
+                Request::Scenario(ScenarioRequest {
+                    scenario: ScenarioKind::Translate,
+                    keys: ScenarioPatch {
+                        distance_m: Some(1.0),
+                        ..ScenarioPatch::default()
+                    },
+                }),
+                schema_for::<ScenarioRequest>(),
+            ),
+        ];
+        for (request, schema) in cases {
+            let body = request.body().expect("a body");
+            let value: serde_json::Value = serde_json::from_str(&body).expect("json");
+            check(&schema, &value).unwrap_or_else(|e| panic!("{request:?}: {e}"));
+        }
     }
 }

@@ -126,10 +126,11 @@ impl FeedStatus {
 mod tests {
     use super::*;
     use crate::model::telemetry::ServerMessage;
+    use tandem_core::protocol::state::Backend;
 
-    fn hello(backend: &str) -> FeedEvent {
+    fn hello(backend: Backend) -> FeedEvent {
         FeedEvent::Message(ServerMessage::Hello(Hello {
-            backend: backend.into(),
+            backend,
             ..Hello::default()
         }))
     }
@@ -139,7 +140,7 @@ mod tests {
         let mut l = FeedStatus::default();
         assert_eq!(l.summary(0.0), "connecting…");
         l.apply(&FeedEvent::Opened, 0.0);
-        l.apply(&hello("a"), 0.0);
+        l.apply(&hello(Backend::Sim), 0.0);
         assert!(l.is_connected() && l.notice.is_none());
         l.apply(
             &FeedEvent::Closed {
@@ -155,10 +156,10 @@ mod tests {
         l.apply(&FeedEvent::Connecting { attempt: 2 }, 10.5);
         assert_eq!(l.summary(10.5), "reconnecting (attempt 2)…");
         l.apply(&FeedEvent::Opened, 11.0);
-        l.apply(&hello("b"), 11.0);
+        l.apply(&hello(Backend::Go1), 11.0);
         assert_eq!(l.reconnects, 1);
         assert_eq!(l.notice.as_deref(), Some("reconnected to the server"));
-        assert_eq!(l.hello.as_ref().map(|h| h.backend.as_str()), Some("b"));
+        assert_eq!(l.hello.as_ref().map(|h| h.backend.as_str()), Some("go1"));
         l.apply(&FeedEvent::LocalDrop(2), 11.0);
         l.count_server_drops(3);
         assert_eq!(l.dropped(), 5);

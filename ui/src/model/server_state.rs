@@ -1,117 +1,126 @@
-//! What `GET /api/state` says, read leniently: the status panel shows the
-//! backend, the control state, link health and loop statistics as the
-//! server names them, so a field the server adds shows up without a
-//! dashboard change.
+//! What `GET /api/state` says: the protocol's typed reply
+//! ([`StateReply`], the type the server writes — issue 12: no key is
+//! guessed), and the lines the status panel shows from it. Fields a later
+//! server adds are ignored until the contract names them.
 
-use serde_json::Value;
 use tandem_core::params::Params;
+use tandem_core::protocol::state::StateReply;
 
 /// The parts of the server's state the dashboard shows.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ServerState {
-    /// Backend name ("sim", "robot", …).
+    /// Backend name (`sim`, `go1`).
     pub backend: Option<String>,
-    /// Control state ("idle", "running", "estopped", …).
+    /// Control state (`idle`, `running`, `estopped`, `detached`), or why
+    /// it is unknown.
     pub control: Option<String>,
-    /// The parameters in force, if the state carries them.
+    /// The parameters in force.
     pub params: Option<Params>,
     /// Link health, one `(name, status)` per line.
     pub links: Vec<(String, String)>,
-    /// Loop statistics, one `(name, value)` per line.
+    /// Loop statistics, one `(name, value)` per line: the figures an
+    /// operator watches, read from the typed reply.
     pub loop_stats: Vec<(String, String)>,
+    /// The whole reply.
+    pub reply: Option<StateReply>,
 }
 
 impl ServerState {
-    /// Reads a state document; fields it cannot find stay empty.
+    /// Reads a state reply; `None` for what is not one.
     #[must_use]
     pub fn from_json(text: &str) -> Option<Self> {
-        let v: Value = serde_json::from_str(text).ok()?;
-        let name_of = |v: &Value| -> Option<String> {
-            match v {
-                Value::String(s) => Some(s.clone()),
-                Value::Object(o) => ["state", "name", "kind", "mode"]
-                    .iter()
-                    .find_map(|k| o.get(*k).and_then(Value::as_str))
-                    .map(str::to_owned),
-                _ => None,
-            }
+        serde_json::from_str::<StateReply>(text)
+            .ok()
+            .map(Self::from_reply)
+    }
+
+    /// The lines of a typed reply.
+    #[must_use]
+    pub fn from_reply(reply: StateReply) -> Self {
+        let l = &reply.loop_stats;
+        let us = |x: f64| format!("{x:.1} µs");
+        let realtime = match (l.realtime.fifo_priority, l.realtime.memory_locked) {
+            (Some(p), true) => format!("FIFO {p}, memory locked"),
+            (Some(p), false) => format!("FIFO {p}"),
+            (None, true) => "memory locked".to_owned(),
+            (None, false) => "none".to_owned(),
         };
-        let first = |keys: &[&str]| keys.iter().find_map(|k| v.get(*k));
-        Some(Self {
-            backend: first(&["backend"]).and_then(name_of),
-            control: first(&["control", "control_state", "state"]).and_then(name_of),
-            params: v
-                .get("params")
-                .and_then(|p| serde_json::from_value(p.clone()).ok()),
-            links: first(&["links", "link"]).map(flatten).unwrap_or_default(),
-            loop_stats: first(&["loop", "loop_stats", "stats"])
-                .map(flatten)
-                .unwrap_or_default(),
-        })
-    }
-}
-
-/// Turns a JSON value into `(dotted.key, short text)` lines.
-#[must_use]
-pub fn flatten(v: &Value) -> Vec<(String, String)> {
-    let mut out = Vec::new();
-    walk("", v, &mut out);
-    out
-}
-
-fn walk(prefix: &str, v: &Value, out: &mut Vec<(String, String)>) {
-    match v {
-        Value::Object(o) => {
-            for (k, child) in o {
-                let key = if prefix.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{prefix}.{k}")
-                };
-                walk(&key, child, out);
-            }
+        let loop_stats = vec![
+            ("period".to_owned(), us(l.period_us)),
+            ("ticks".to_owned(), l.stats.ticks.to_string()),
+            ("overruns".to_owned(), l.stats.overruns.to_string()),
+            ("lateness p99".to_owned(), us(l.stats.lateness.p99_us)),
+            ("lateness max".to_owned(), us(l.stats.lateness.max_us)),
+            ("work p99".to_owned(), us(l.stats.work.p99_us)),
+            (
+                "telemetry dropped".to_owned(),
+                l.stats.telemetry_dropped.to_string(),
+            ),
+            ("realtime".to_owned(), realtime),
+        ];
+        Self {
+            backend: Some(reply.backend.as_str().to_owned()),
+            control: Some(reply.control.as_str().to_owned()),
+            params: Some(reply.params),
+            links: vec![
+                ("robot".into(), reply.links.robot.as_str().to_owned()),
+                ("sensor".into(), reply.links.sensor.as_str().to_owned()),
+            ],
+            loop_stats,
+            reply: Some(reply),
         }
-        Value::String(s) => out.push((prefix.to_owned(), s.clone())),
-        Value::Number(n) => out.push((prefix.to_owned(), short_number(n))),
-        Value::Bool(b) => out.push((prefix.to_owned(), b.to_string())),
-        Value::Null => out.push((prefix.to_owned(), "—".into())),
-        Value::Array(a) => out.push((prefix.to_owned(), format!("[{} items]", a.len()))),
-    }
-}
-
-fn short_number(n: &serde_json::Number) -> String {
-    match (n.as_i64(), n.as_f64()) {
-        (Some(i), _) => i.to_string(),
-        (None, Some(f)) if f.abs() >= 1e4 || (f != 0.0 && f.abs() < 1e-3) => format!("{f:.3e}"),
-        (None, Some(f)) => format!("{f:.3}"),
-        _ => n.to_string(),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::api::fake::FakeServer;
+    use crate::api::{Api, ControlAction, Reply, Request};
+    use serde_json::Value;
+
+    fn state_of(server: &FakeServer) -> String {
+        let mut api = server.api();
+        api.send(Request::GetState);
+        let mut out = Vec::new();
+        api.poll(&mut out);
+        let Some(Reply {
+            outcome: Ok(body), ..
+        }) = out.pop()
+        else {
+            panic!("no state")
+        };
+        body
+    }
 
     #[test]
-    fn reads_the_usual_fields_in_either_shape() {
-        let s = ServerState::from_json(
-            r#"{"backend":{"kind":"sim"},"control":"running",
-                "params":{"k1":12.0,"bap":false},
-                "links":{"robot":{"status":"ok","rx":10},"sensor":"stale"},
-                "loop":{"missed":2,"late_p99_us":3.25}}"#,
-        )
-        .expect("state");
+    fn reads_the_typed_reply() {
+        let server = FakeServer::new();
+        server.api().send(Request::Control(ControlAction::Start));
+        let s = ServerState::from_json(&state_of(&server)).expect("state");
         assert_eq!(s.backend.as_deref(), Some("sim"));
         assert_eq!(s.control.as_deref(), Some("running"));
-        let p = s.params.expect("params");
-        assert!(!p.bap && (p.k1 - 12.0).abs() < 1e-12);
-        assert!(s.links.contains(&("robot.status".into(), "ok".into())));
-        assert!(s.links.contains(&("sensor".into(), "stale".into())));
+        assert!(s.params.expect("params").bap);
+        assert!(s.links.contains(&("robot".into(), "ok".into())));
         assert!(
+            s.loop_stats.contains(&("ticks".into(), "1000".into())),
+            "{:?}",
             s.loop_stats
-                .contains(&("late_p99_us".into(), "3.250".into()))
         );
-        assert_eq!(ServerState::from_json("[]").map(|s| s.backend), Some(None));
+        assert!(s.loop_stats.contains(&("period".into(), "2000.0 µs".into())));
+    }
+
+    #[test]
+    fn no_key_is_guessed() {
+        // The old parser's alternatives are not the contract's names.
+        let guessed = r#"{"backend":{"kind":"sim"},"control_state":"running",
+            "link":{"robot":"ok"},"stats":{"missed":2}}"#;
+        assert_eq!(ServerState::from_json(guessed), None);
+        assert_eq!(ServerState::from_json("[]"), None);
         assert_eq!(ServerState::from_json("nope"), None);
+        // A field a later server adds is ignored.
+        let mut v: Value = serde_json::from_str(&state_of(&FakeServer::new())).expect("json");
+        v["added_later"] = Value::Bool(true);
+        assert!(ServerState::from_json(&v.to_string()).is_some());
     }
 }

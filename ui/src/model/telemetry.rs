@@ -1,77 +1,34 @@
-//! The messages of `/ws/telemetry` as the dashboard reads them. The tick
-//! record is tandem-core's own [`TelemetryRecord`] (the server writes it
-//! with the same type); the envelopes are the server's: a `hello` first,
-//! then `telemetry` batches of consecutive records, and `lagged` when this
-//! client fell behind and lost messages. Unknown message types are skipped.
+//! The messages of `/ws/telemetry` as the dashboard reads them: the
+//! protocol's own types (`tandem_core::protocol::ws`, issue 12), the very
+//! ones the server writes — a `hello` first, then `telemetry` batches of
+//! consecutive tick records, and `lagged` when this client fell behind and
+//! lost messages. A frame that is none of them is skipped.
 
-use serde::Deserialize;
-use tandem_core::params::Params;
+pub use tandem_core::protocol::ws::{Hello, Lagged, ServerMessage, TelemetryBatch as Batch};
 pub use tandem_core::telemetry::TelemetryRecord as TickRecord;
 
-/// One message of the telemetry WebSocket.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case")]
-pub enum ServerMessage {
-    /// Sent once after the socket opens.
-    Hello(Hello),
-    /// Consecutive tick records.
-    Telemetry(Batch),
-    /// This client lost messages (the server never waits for it).
-    Lagged(Lagged),
-    /// Anything else: ignored.
-    #[serde(other)]
-    Other,
-}
-
-/// The first message: what the server runs.
-#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
-#[serde(default)]
-pub struct Hello {
-    /// Message schema version.
-    pub schema_version: u32,
-    /// Backend name ("sim", "go1").
-    pub backend: String,
-    /// Control period (s).
-    pub period_s: f64,
-    /// The parameters in force.
-    pub params: Option<Params>,
-}
-
-/// Consecutive tick records.
-#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
-#[serde(default)]
-pub struct Batch {
-    /// The records, oldest first.
-    pub records: Vec<TickRecord>,
-}
-
-/// Messages this client lost.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
-#[serde(default)]
-pub struct Lagged {
-    /// Lost just now.
-    pub lost_messages: u64,
-    /// Lost since the socket opened.
-    pub lost_messages_total: u64,
-}
-
-/// Parses one text frame; `None` for what is not JSON of a known shape.
+/// Parses one text frame; `None` for what is not one of the server's
+/// messages (skipped: a later server may send more kinds).
 #[must_use]
 pub fn parse(text: &str) -> Option<ServerMessage> {
-    serde_json::from_str(text).ok()
+    ServerMessage::parse(text)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use tandem_core::params::Params;
+    use tandem_core::protocol::state::Backend;
 
     #[test]
     fn the_servers_messages_parse() {
-        let hello = parse(
-            r#"{"type":"hello","schema_version":1,"backend":"sim","period_s":0.002,
-               "max_ticks_per_message":10,"decimate_every":1}"#,
+        let hello = serde_json::json!({"type": "hello", "schema_version": 1, "backend": "sim",
+            "period_s": 0.002, "max_ticks_per_message": 10, "decimate_every": 1,
+            "params": Params::default()})
+        .to_string();
+        assert!(
+            matches!(parse(&hello), Some(ServerMessage::Hello(h)) if h.backend == Backend::Sim)
         );
-        assert!(matches!(hello, Some(ServerMessage::Hello(h)) if h.backend == "sim"));
         let record = TickRecord {
             t: 0.5,
             f: [1.0, 2.0, 3.0, 4.0],
@@ -90,7 +47,11 @@ mod tests {
                 lost_messages_total: 5
             }))
         );
-        assert_eq!(parse(r#"{"type":"status"}"#), Some(ServerMessage::Other));
+        assert_eq!(
+            parse(r#"{"type":"status"}"#),
+            None,
+            "an unknown kind is skipped"
+        );
         assert_eq!(parse("not json"), None);
     }
 }

@@ -26,7 +26,7 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
             .server
             .backend
             .clone()
-            .or_else(|| s.feed.hello.as_ref().map(|h| h.backend.clone()))
+            .or_else(|| s.feed.hello.as_ref().map(|h| h.backend.as_str().to_owned()))
             .unwrap_or_else(|| "?".into());
         ui.label(format!("backend {backend}"));
         ui.separator();
