@@ -59,15 +59,6 @@ pub struct ControlConfig {
     pub supervisor: SupervisorConfig,
 }
 
-impl Default for ControlConfig {
-    fn default() -> Self {
-        #[allow(clippy::expect_used)]
-        ControlSection::default()
-            .validate()
-            .expect("the defaults are valid")
-    }
-}
-
 impl ControlSection {
     /// Checks every rule of `[control]`.
     ///
