@@ -96,7 +96,7 @@ pub fn log_row(r: &TelemetryRecord, t0_s: f64) -> LogRow {
 }
 
 /// One event of a trial.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct TrialEvent {
     /// Trial time (s) of the record at or after which it took effect.
     pub t: f64,

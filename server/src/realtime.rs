@@ -17,26 +17,14 @@
 //! locked, so heap growth into it is locked too; `locked_kib` (`VmLck`)
 //! counts those reservations, which is why it exceeds the resident size.
 
-use serde::Serialize;
 use thread_priority::{
     RealtimeThreadSchedulePolicy, ThreadPriority, ThreadPriorityValue, ThreadSchedulePolicy,
     set_thread_priority_and_policy, thread_native_id,
 };
 
-/// What the control thread got.
-#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize)]
-pub struct RealtimeReport {
-    /// SCHED_FIFO priority granted (None: normal scheduling).
-    pub fifo_priority: Option<u8>,
-    /// `mlockall(MCL_CURRENT)` succeeded: every page mapped when the
-    /// control thread started is locked; later allocations are not.
-    pub memory_locked: bool,
-    /// What was locked: the process's `VmLck` (KiB) right after the lock
-    /// (None when nothing was locked or /proc could not tell).
-    pub locked_kib: Option<u64>,
-    /// Why something was not granted (logged once as a warning).
-    pub warning: Option<String>,
-}
+/// What the control thread got: a wire type (`GET /api/state`'s
+/// `loop.realtime`), so it lives in the one contract (issue 12).
+pub use tandem_core::protocol::state::RealtimeReport;
 
 /// Bytes of stack the thread touches up front so its first ticks take no
 /// page faults (with the memory locked they stay resident).

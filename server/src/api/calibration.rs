@@ -8,8 +8,8 @@ use axum::body::Bytes;
 use axum::extract::State;
 use axum::http::header::CONTENT_TYPE;
 use axum::response::{IntoResponse, Response};
-use serde::Deserialize;
 use tandem_core::pressure_csv::PressureCsvWriter;
+use tandem_core::protocol::recordings::RecordRequest;
 
 use super::AppState;
 use super::error::ApiError;
@@ -17,14 +17,6 @@ use crate::links::pressure_recorder::{PressureRecorder, Recording};
 
 /// Longest recording one request may ask for (s).
 pub const MAX_RECORD_S: f64 = 600.0;
-
-/// The request body.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RecordRequest {
-    /// How long to record (s), 0 < duration_s ≤ 600.
-    pub duration_s: f64,
-}
 
 /// Ends the recording however the handler ends (a client that hangs up
 /// drops the future, and the next request must not find it busy).

@@ -15,10 +15,11 @@ use axum::body::Bytes;
 use axum::extract::State;
 use axum::http::HeaderMap;
 use axum::http::header::CONTENT_TYPE;
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use tandem_core::control::{
-    ControlMode, ControlRequest, EstopPress, EstopSource, Refusal, reset_admissible, transition,
+    ControlMode, ControlRequest, EstopSource, Refusal, reset_admissible, transition,
 };
+use tandem_core::protocol::control::{ControlReply, EmptyBody, EstopBody, ResetBody};
 use tandem_core::telemetry::TelemetryRecord;
 
 use super::error::ApiError;
@@ -29,48 +30,6 @@ use crate::control::{ControlCommand, Outcome, QueuedCommand, estop_signal};
 /// How long a handler whose withdrawal lost the race waits for the
 /// loop to finish the tick that took its command.
 const TAKEN_GRACE: Duration = Duration::from_millis(100);
-
-/// The answer: the state once the loop has applied the request.
-#[derive(Debug, Serialize)]
-pub struct ControlReply {
-    /// The control state after the request.
-    pub control: ControlMode,
-    /// Grid time (s) of the tick that showed it.
-    pub t: f64,
-    /// The latest e-stop press (what a reset must name), if any.
-    pub estop: Option<EstopPress>,
-}
-
-impl From<&TelemetryRecord> for ControlReply {
-    fn from(r: &TelemetryRecord) -> Self {
-        Self {
-            control: r.control,
-            t: r.t,
-            estop: r.estop,
-        }
-    }
-}
-
-/// The body of `POST /api/control/reset` (optional unless e-stopped).
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ResetBody {
-    /// The e-stop press this reset clears.
-    pub estop: Option<u64>,
-}
-
-/// The body of `POST /api/control/estop` (optional, never refused).
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EstopBody {
-    /// Who pressed: `rest` (default), `dashboard` or `foxglove`.
-    pub source: Option<EstopSource>,
-}
-
-/// The body of start and stop: none, or `{}`.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EmptyBody {}
 
 /// An optional JSON body: empty means the default.
 fn optional_body<T: Default + for<'de> Deserialize<'de>>(body: &Bytes) -> Result<T, ApiError> {

@@ -4,7 +4,7 @@
 use axum::Json;
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
-use serde::Serialize;
+use tandem_core::protocol::error::ErrorBody;
 
 use crate::control::InboxError;
 
@@ -51,15 +51,6 @@ pub enum ApiError {
         /// The content type sent (or "none").
         sent: String,
     },
-}
-
-#[derive(Serialize)]
-struct Body<'a> {
-    error: &'a str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    field: Option<&'a str>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rule: Option<&'a str>,
 }
 
 impl ApiError {
@@ -110,60 +101,45 @@ impl From<InboxError> for ApiError {
     }
 }
 
+impl ApiError {
+    /// The body (`tandem_core::protocol::error::ErrorBody`): the words,
+    /// and the field and the rule where there is one.
+    #[must_use]
+    pub fn body(&self) -> ErrorBody {
+        let body = |error: &str, field: Option<&str>, rule: Option<&str>| ErrorBody {
+            error: error.to_owned(),
+            field: field.map(str::to_owned),
+            rule: rule.map(str::to_owned),
+        };
+        match self {
+            Self::Unauthorized => body(
+                "missing or invalid token: send `Authorization: Bearer <token>` or `?token=`",
+                None,
+                None,
+            ),
+            Self::NotFound => body("no such route (see GET /api/openapi.json)", None, None),
+            Self::BadRequest { message, field } => body(message, field.as_deref(), None),
+            Self::Invalid { field, rule } => body(
+                &format!("invalid `{field}`: {rule}"),
+                Some(field),
+                Some(rule),
+            ),
+            Self::Conflict { message, rule } => body(message, None, Some(rule)),
+            Self::Unavailable { message } => body(message, None, None),
+            Self::Forbidden { message } => body(message, None, None),
+            Self::UnsupportedMediaType { sent } => body(
+                &format!(
+                    "a request body must be JSON: send `Content-Type: application/json` (got {sent})"
+                ),
+                Some("Content-Type"),
+                Some("application/json"),
+            ),
+        }
+    }
+}
+
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        let status = self.status();
-        let invalid_msg;
-        let body = match &self {
-            Self::Unauthorized => Body {
-                error: "missing or invalid token: send `Authorization: Bearer <token>` or `?token=`",
-                field: None,
-                rule: None,
-            },
-            Self::NotFound => Body {
-                error: "no such route (see GET /api/openapi.json)",
-                field: None,
-                rule: None,
-            },
-            Self::BadRequest { message, field } => Body {
-                error: message,
-                field: field.as_deref(),
-                rule: None,
-            },
-            Self::Invalid { field, rule } => {
-                invalid_msg = format!("invalid `{field}`: {rule}");
-                Body {
-                    error: &invalid_msg,
-                    field: Some(field),
-                    rule: Some(rule),
-                }
-            }
-            Self::Conflict { message, rule } => Body {
-                error: message,
-                field: None,
-                rule: Some(rule),
-            },
-            Self::Unavailable { message } => Body {
-                error: message,
-                field: None,
-                rule: None,
-            },
-            Self::Forbidden { message } => Body {
-                error: message,
-                field: None,
-                rule: None,
-            },
-            Self::UnsupportedMediaType { sent } => {
-                invalid_msg = format!(
-                    "a request body must be JSON: send `Content-Type: application/json` (got {sent})"
-                );
-                Body {
-                    error: &invalid_msg,
-                    field: Some("Content-Type"),
-                    rule: Some("application/json"),
-                }
-            }
-        };
-        (status, Json(body)).into_response()
+        (self.status(), Json(self.body())).into_response()
     }
 }

@@ -7,21 +7,12 @@ use axum::body::Bytes;
 use axum::extract::{Path, State};
 use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use serde::Deserialize;
-use tandem_core::sim::RunSpec;
+use tandem_core::protocol::experiments::{BatchAccepted, BatchRequest, RunErrorBody};
 
 use super::AppState;
 use super::download;
 use super::error::ApiError;
 use crate::experiments::{BatchError, BatchReport, RunLogError, write_run_log};
-
-/// The body of `POST /api/experiments`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BatchRequest {
-    /// The runs, in order; results are reported by index.
-    pub runs: Vec<RunSpec>,
-}
 
 /// 422 naming the run and the field.
 fn invalid_run(run: Option<usize>, field: &str, rule: &str) -> Response {
@@ -29,7 +20,12 @@ fn invalid_run(run: Option<usize>, field: &str, rule: &str) -> Response {
         Some(k) => format!("run {k}: invalid `{field}`: {rule}"),
         None => format!("invalid `{field}`: {rule}"),
     };
-    let body = serde_json::json!({ "error": error, "run": run, "field": field, "rule": rule });
+    let body = RunErrorBody {
+        error,
+        run,
+        field: field.to_owned(),
+        rule: rule.to_owned(),
+    };
     (StatusCode::UNPROCESSABLE_ENTITY, Json(body)).into_response()
 }
 
@@ -80,7 +76,7 @@ pub async fn submit(State(state): State<AppState>, body: Bytes) -> Response {
         }
     };
     match state.experiments.submit(&request.runs) {
-        Ok(id) => (StatusCode::ACCEPTED, Json(serde_json::json!({ "id": id }))).into_response(),
+        Ok(id) => (StatusCode::ACCEPTED, Json(BatchAccepted { id })).into_response(),
         Err(BatchError::Run { run, field, rule }) => invalid_run(Some(run), &field, rule),
         Err(BatchError::Batch { rule }) => invalid_run(None, "runs", rule),
     }

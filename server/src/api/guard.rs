@@ -102,7 +102,12 @@ pub async fn json_errors(req: Request, next: Next) -> Response {
     } else {
         text
     };
-    let json = serde_json::json!({ "error": error }).to_string();
+    let body = tandem_core::protocol::error::ErrorBody {
+        error,
+        field: None,
+        rule: None,
+    };
+    let json = serde_json::to_string(&body).unwrap_or_default();
     parts.headers.remove(CONTENT_LENGTH);
     parts
         .headers

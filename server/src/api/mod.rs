@@ -16,7 +16,7 @@ mod origin;
 mod params;
 mod recordings;
 mod sim;
-mod state;
+mod state_handler;
 mod web;
 mod ws;
 
@@ -35,7 +35,7 @@ use tokio::sync::broadcast;
 pub use auth::authorized;
 pub use download::MAX_DOWNLOADS;
 pub use error::ApiError;
-pub use openapi::OPENAPI_JSON;
+pub use openapi::openapi_json;
 pub use origin::normalize_origin;
 
 use crate::backend::BackendKind;
@@ -128,7 +128,7 @@ pub const ROUTES: &[(Method, &str)] = &[
 /// The whole HTTP surface.
 pub fn router(state: AppState) -> Router {
     let protected = Router::new()
-        .route("/api/state", get(state::get_state))
+        .route("/api/state", get(state_handler::get_state))
         .route(
             "/api/params",
             get(params::get_params).patch(params::patch_params),
@@ -170,10 +170,10 @@ pub fn router(state: AppState) -> Router {
 }
 
 async fn health() -> impl IntoResponse {
-    axum::Json(serde_json::json!({
-        "status": "ok",
-        "version": env!("CARGO_PKG_VERSION"),
-    }))
+    axum::Json(tandem_core::protocol::state::HealthReply {
+        status: "ok".to_owned(),
+        version: env!("CARGO_PKG_VERSION").to_owned(),
+    })
 }
 
 #[cfg(test)]

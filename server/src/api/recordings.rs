@@ -8,19 +8,18 @@ use axum::Json;
 use axum::extract::{Path, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
+use tandem_core::protocol::recordings::RecordingList;
 
 use super::AppState;
 use super::download;
 use super::error::ApiError;
 use crate::recorder::{is_recording_file, list_recordings};
 
-/// `GET /api/recordings`: `{"dir", "recordings": [{name, csv_bytes,
-/// mcap_bytes, files}], "dropped"}`.
-pub async fn list(State(state): State<AppState>) -> Result<Json<serde_json::Value>, ApiError> {
+/// `GET /api/recordings`: [`RecordingList`], `{"dir", "recordings":
+/// [{name, csv_bytes, mcap_bytes, files}], "dropped"}`.
+pub async fn list(State(state): State<AppState>) -> Result<Json<RecordingList>, ApiError> {
     let Some(dir) = state.recordings_dir.clone() else {
-        return Ok(Json(
-            serde_json::json!({ "dir": null, "recordings": [], "dropped": 0 }),
-        ));
+        return Ok(Json(RecordingList::default()));
     };
     let listing = tokio::task::spawn_blocking(move || list_recordings(&dir).map(|l| (dir, l)))
         .await
@@ -33,11 +32,11 @@ pub async fn list(State(state): State<AppState>) -> Result<Json<serde_json::Valu
         .recorder
         .as_ref()
         .map_or(0, crate::recorder::RecorderHandle::dropped);
-    Ok(Json(serde_json::json!({
-        "dir": listing.0.display().to_string(),
-        "recordings": listing.1,
-        "dropped": dropped,
-    })))
+    Ok(Json(RecordingList {
+        dir: Some(listing.0.display().to_string()),
+        recordings: listing.1,
+        dropped,
+    }))
 }
 
 /// `GET /api/recordings/{name}.csv|.mcap|.events.jsonl`: the file as long

@@ -3,8 +3,8 @@
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::State;
-use serde::{Deserialize, Serialize};
 use serde_json::Value;
+use tandem_core::protocol::sim::{HandRequest, Person, SimReply};
 use tandem_core::sim::{HandInput, Scenario, ScenarioKind, ScenarioPatch};
 
 use super::AppState;
@@ -15,31 +15,6 @@ use crate::backend::sim::{SimCommand, SimHandle};
 pub const HAND_FORCE_MAX_N: f64 = 500.0;
 /// Largest hand moment (N·m).
 pub const HAND_TORQUE_MAX_NM: f64 = 100.0;
-
-/// The request body: the person's force and moment on the object's end,
-/// in {B}. Missing keys are 0.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HandRequest {
-    /// N.
-    #[serde(default)]
-    pub fx: f64,
-    /// N.
-    #[serde(default)]
-    pub fy: f64,
-    /// N·m.
-    #[serde(default)]
-    pub tau: f64,
-}
-
-/// Accepted.
-#[derive(Debug, Serialize)]
-pub struct SimReply {
-    /// Always true.
-    pub accepted: bool,
-    /// The person now: `operator`, `translate` or `arc`.
-    pub person: &'static str,
-}
 
 fn sim(state: &AppState) -> Result<&SimHandle, ApiError> {
     state.sim.as_ref().ok_or_else(|| ApiError::Conflict {
@@ -100,7 +75,7 @@ pub async fn hand(State(state): State<AppState>, body: Bytes) -> Result<Json<Sim
     )?;
     Ok(Json(SimReply {
         accepted: true,
-        person: "operator",
+        person: Person::Operator,
     }))
 }
 
@@ -142,6 +117,6 @@ pub async fn scenario(
     send(handle, SimCommand::Scenario(scenario))?;
     Ok(Json(SimReply {
         accepted: true,
-        person: scenario.kind.as_str(),
+        person: scenario.kind.into(),
     }))
 }

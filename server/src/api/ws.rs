@@ -19,15 +19,15 @@ use axum::http::HeaderMap;
 use axum::response::Response;
 use futures_util::stream::SplitSink;
 use futures_util::{SinkExt, StreamExt};
-use serde::{Deserialize, Serialize};
-use tandem_core::params::Params;
+use serde::Deserialize;
+use tandem_core::protocol::ws::{Hello, Lagged, ServerMessage};
 use tandem_core::telemetry::{Decimator, MAX_TICKS_PER_MESSAGE, SCHEMA_VERSION, TelemetryRecord};
 use tokio::sync::broadcast::{self, error::RecvError};
 
 use super::AppState;
 use super::error::ApiError;
 use super::origin;
-use crate::backend::BackendKind;
+use super::state_handler::wire_backend;
 use crate::telemetry::{ClientSlot, Eviction, TelemetryBatch};
 
 /// How long an evicted client's close frame may take: the client is not
@@ -42,26 +42,6 @@ pub struct WsQuery {
     /// The token (checked by the auth layer).
     #[allow(dead_code)]
     pub token: Option<String>,
-}
-
-#[derive(Serialize)]
-struct Hello {
-    #[serde(rename = "type")]
-    kind: &'static str,
-    schema_version: u32,
-    backend: BackendKind,
-    period_s: f64,
-    max_ticks_per_message: usize,
-    decimate_every: u64,
-    params: Params,
-}
-
-#[derive(Serialize)]
-struct Lagged {
-    #[serde(rename = "type")]
-    kind: &'static str,
-    lost_messages: u64,
-    lost_messages_total: u64,
 }
 
 /// The upgrade: 403 for a foreign `Origin`, 422 for a bad `rate`, 503 when
@@ -92,16 +72,15 @@ pub async fn telemetry(
         .ok_or(ApiError::Unavailable {
             message: "the control loop has stopped",
         })?;
-    let params = state.params.lock().map(|p| *p).unwrap_or_default();
-    let hello = Hello {
-        kind: "hello",
+    let params = state.board.applied_params().params;
+    let hello = ServerMessage::Hello(Hello {
         schema_version: SCHEMA_VERSION,
-        backend: state.backend,
+        backend: wire_backend(state.backend),
         period_s: state.period_s,
         max_ticks_per_message: MAX_TICKS_PER_MESSAGE,
         decimate_every: decimator.every(),
         params,
-    };
+    });
     let hello = serde_json::to_string(&hello).unwrap_or_default();
     // Last: a refused upgrade never costs another client its slot.
     let slot = state
@@ -170,7 +149,7 @@ async fn client(
                     Err(RecvError::Lagged(n)) => {
                         lost_total += n;
                         state.lost_messages.fetch_add(n, Ordering::Relaxed);
-                        let note = Lagged { kind: "lagged", lost_messages: n, lost_messages_total: lost_total };
+                        let note = ServerMessage::Lagged(Lagged { lost_messages: n, lost_messages_total: lost_total });
                         serde_json::to_string(&note).unwrap_or_default().into()
                     }
                     Err(RecvError::Closed) => {

@@ -8,7 +8,6 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 
-use serde::Serialize;
 use tandem_core::params::Params;
 use tandem_core::sim::{Metrics, RunSpec, Scenario, run_scenario};
 use thiserror::Error;
@@ -39,55 +38,9 @@ pub enum BatchError {
     },
 }
 
-/// Where a batch stands (the `status` of `GET /api/experiments/{id}`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum BatchStatus {
-    /// Runs are queued or executing.
-    Running,
-    /// Every run finished.
-    Done,
-    /// A run could not execute (see its error).
-    Failed,
-    /// Cancelled by `DELETE`; finished runs keep their results.
-    Cancelled,
-}
-
-/// One finished run in a status report.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RunResult {
-    /// Index of the run in the batch.
-    pub run: usize,
-    /// Its metrics (DESIGN §7 keys).
-    pub metrics: Metrics,
-}
-
-/// The body of `GET /api/experiments/{id}`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BatchReport {
-    /// The batch id.
-    pub id: String,
-    /// Where it stands.
-    pub status: BatchStatus,
-    /// Runs finished.
-    pub done: usize,
-    /// Runs in the batch.
-    pub total: usize,
-    /// Finished runs in index order.
-    pub results: Vec<RunResult>,
-    /// Runs that failed, with the reason.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub errors: Vec<RunFailure>,
-}
-
-/// A run that could not execute.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct RunFailure {
-    /// Index of the run.
-    pub run: usize,
-    /// Why.
-    pub error: String,
-}
+/// The wire types of a batch report (`GET /api/experiments/{id}`) live in
+/// the one contract (issue 12).
+pub use tandem_core::protocol::experiments::{BatchReport, BatchStatus, RunFailure, RunResult};
 
 /// One batch: its resolved runs, what is claimed, what is done.
 #[derive(Debug)]

@@ -15,7 +15,6 @@ use std::sync::atomic::{AtomicU8, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use serde::Serialize;
 use tokio::sync::Notify;
 use tokio::time::Instant;
 
@@ -157,30 +156,9 @@ pub fn choose_victim(slots: impl IntoIterator<Item = (u64, Phase, Instant)>) -> 
     quiet.or(busy).map(|(_, id)| id)
 }
 
-/// The counters of `GET /api/state`'s `connections`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
-pub struct ConnectionReport {
-    /// HTTP and WebSocket connections open now.
-    pub open: usize,
-    /// The cap on open connections.
-    pub max: usize,
-    /// The process's descriptor limit (soft, after raising it).
-    pub descriptor_limit: u64,
-    /// Connections accepted since start.
-    pub accepted: u64,
-    /// Idle or mid-head connections closed to make room at the cap.
-    pub evicted_idle: u64,
-    /// Connections with a request in progress closed to make room.
-    pub evicted_busy: u64,
-    /// Newcomers closed at once because nothing could give way.
-    pub refused: u64,
-    /// Connections closed for not completing a request head in time.
-    pub header_timeouts: u64,
-    /// Keep-alive connections closed after the idle timeout.
-    pub idle_timeouts: u64,
-    /// Failed accepts (e.g. EMFILE), each followed by a short back-off.
-    pub accept_errors: u64,
-}
+/// The counters of `GET /api/state`'s `connections`: a wire type, so it
+/// lives in the one contract (issue 12).
+pub use tandem_core::protocol::state::ConnectionReport;
 
 #[derive(Debug, Default)]
 struct Counters {

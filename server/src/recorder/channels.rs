@@ -2,8 +2,12 @@
 //! described by JSON Schemas, so Foxglove, Lichtblick and PlotJuggler plot
 //! them without a plugin.
 
+use std::sync::OnceLock;
+
 use serde::Serialize;
 use tandem_core::control::{ControlMode, LinkStatus};
+use tandem_core::protocol::reply_schema_for;
+use tandem_core::protocol::schemars::{self, JsonSchema};
 use tandem_core::recording::TrialEvent;
 use tandem_core::telemetry::TelemetryRecord;
 
@@ -14,128 +18,125 @@ pub struct ChannelDef {
     pub topic: &'static str,
     /// Schema name.
     pub schema_name: &'static str,
-    /// JSON Schema text.
+    /// JSON Schema text, generated from the message type (issue 12).
     pub schema: &'static str,
 }
 
-macro_rules! schema {
-    ($($field:literal : $ty:expr),* $(,)?) => {
-        concat!(
-            r#"{"type":"object","properties":{"#,
-            $( "\"", $field, "\":", $ty, "," ,)*
-            r#""t":{"type":"number","description":"trial time (s)"}}}"#
-        )
-    };
+/// The JSON Schema text of a channel's message type.
+fn schema_text<T: JsonSchema>() -> String {
+    reply_schema_for::<T>().to_string()
 }
 
-/// Every channel, in the order the writer registers them.
-pub const CHANNELS: [ChannelDef; 6] = [
-    ChannelDef {
-        topic: "/control/command",
-        schema_name: "tandem.Command",
-        schema: schema!(
-            "v": r#"{"type":"array","items":{"type":"number"},"description":"v_x, v_y (m/s), omega (rad/s)"}"#,
-            "zeta": r#"{"type":"number"}"#,
-            "power": r#"{"type":"number","description":"P = v.u_h (W)"}"#,
-            "energy": r#"{"type":"number","description":"E (J)"}"#,
-            "control": r#"{"type":"string","enum":["idle","running","estopped","detached"]}"#,
-            "dt": r#"{"type":"number"}"#,
-        ),
-    },
-    ChannelDef {
-        topic: "/sensor/chambers",
-        schema_name: "tandem.Chambers",
-        schema: schema!(
-            "f": r#"{"type":"array","items":{"type":"number"},"description":"f_1..f_4 (N)"}"#,
-            "u_h": r#"{"type":"array","items":{"type":"number"},"description":"f_x, f_y (N), tau_z (N m)"}"#,
-            "fresh": r#"{"type":"boolean"}"#,
-        ),
-    },
-    ChannelDef {
-        topic: "/barrier",
-        schema_name: "tandem.Barrier",
-        schema: schema!(
-            "f_m": r#"{"type":"number"}"#,
-            "W": r#"{"type":"number"}"#,
-            "dW_dfm": r#"{"type":"number"}"#,
-            "F_v": r#"{"type":"number"}"#,
-            "barrier_violated": r#"{"type":"boolean"}"#,
-            "detached": r#"{"type":"boolean"}"#,
-        ),
-    },
-    ChannelDef {
-        topic: "/pose",
-        schema_name: "tandem.Pose",
-        schema: schema!(
-            "pose": r#"{"type":"array","items":{"type":"number"},"description":"controller pose x, y (m), theta (rad)"}"#,
-            "robot_pose": r#"{"type":"array","items":{"type":"number"},"description":"robot pose x, y (m), theta (rad)"}"#,
-        ),
-    },
-    ChannelDef {
-        topic: "/links",
-        schema_name: "tandem.Links",
-        schema: schema!(
-            "robot_link": r#"{"type":"string","enum":["ok","stale","down"]}"#,
-            "sensor_link": r#"{"type":"string","enum":["ok","stale","down"]}"#,
-        ),
-    },
-    ChannelDef {
-        topic: "/events",
-        schema_name: "tandem.Event",
-        schema: schema!(
-            "kind": r#"{"type":"string"}"#,
-            "field": r#"{"type":"string"}"#,
-            "from": "{}",
-            "to": "{}",
-        ),
-    },
-];
+/// Every channel, in the order the writer registers them. The schemas are
+/// generated from the message types below (built once), whose fields are
+/// the record's own typed fields, so a schema cannot drift from what
+/// [`encode_record`] writes.
+pub fn channels() -> [ChannelDef; 6] {
+    static SCHEMAS: OnceLock<[String; 6]> = OnceLock::new();
+    let s = SCHEMAS.get_or_init(|| {
+        [
+            schema_text::<Command<'static>>(),
+            schema_text::<Chambers<'static>>(),
+            schema_text::<Barrier>(),
+            schema_text::<Pose<'static>>(),
+            schema_text::<Links>(),
+            schema_text::<TrialEvent>(),
+        ]
+    });
+    let def = |topic, schema_name, k: usize| ChannelDef {
+        topic,
+        schema_name,
+        schema: &s[k],
+    };
+    [
+        def("/control/command", "tandem.Command", 0),
+        def("/sensor/chambers", "tandem.Chambers", 1),
+        def("/barrier", "tandem.Barrier", 2),
+        def("/pose", "tandem.Pose", 3),
+        def("/links", "tandem.Links", 4),
+        def("/events", "tandem.Event", EVENTS),
+    ]
+}
 
-/// Index of the events channel in [`CHANNELS`].
+/// Index of the events channel in [`channels`].
 pub const EVENTS: usize = 5;
 
-#[derive(Serialize)]
+/// `/control/command`.
+#[derive(Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 struct Command<'a> {
+    /// Trial time (s).
     t: f64,
+    /// v_x, v_y (m/s), omega (rad/s) in {B}.
     v: &'a [f64; 3],
+    /// Damping factor zeta.
     zeta: f64,
+    /// P = v . u_h (W).
     power: f64,
+    /// E (J).
     energy: f64,
+    /// The control state after the tick.
     control: ControlMode,
+    /// The dt (s) the tick integrated over.
     dt: f64,
 }
 
-#[derive(Serialize)]
+/// `/sensor/chambers`.
+#[derive(Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 struct Chambers<'a> {
+    /// Trial time (s).
     t: f64,
+    /// f_1..f_4 (N).
     f: &'a [f64; 4],
+    /// f_x, f_y (N), tau_z (N m).
     u_h: &'a [f64; 3],
+    /// A new sensor sample arrived for this tick (else it was held).
     fresh: bool,
 }
 
-#[derive(Serialize)]
+/// `/barrier`.
+#[derive(Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 #[allow(non_snake_case)]
 struct Barrier {
+    /// Trial time (s).
     t: f64,
+    /// Margin f_m (N).
     f_m: f64,
+    /// Barrier potential W (J).
     W: f64,
+    /// dW/df_m.
     dW_dfm: f64,
+    /// BAP torque F_v,z (N m).
     F_v: f64,
+    /// f_m <= 0.
     barrier_violated: bool,
+    /// The object has left the cup.
     detached: bool,
 }
 
-#[derive(Serialize)]
+/// `/pose`.
+#[derive(Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 struct Pose<'a> {
+    /// Trial time (s).
     t: f64,
+    /// Controller pose x, y (m), theta (rad).
     pose: &'a [f64; 3],
+    /// Robot pose x, y (m), theta (rad).
     robot_pose: &'a [f64; 3],
 }
 
-#[derive(Serialize)]
+/// `/links`.
+#[derive(Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 struct Links {
+    /// Trial time (s).
     t: f64,
+    /// The robot link.
     robot_link: LinkStatus,
+    /// The sensor link.
     sensor_link: LinkStatus,
 }
 
@@ -205,12 +206,34 @@ mod tests {
     use super::*;
 
     #[test]
-    fn schemas_are_json_objects_naming_t() {
-        for c in CHANNELS {
-            let v: serde_json::Value = serde_json::from_str(c.schema).expect(c.topic);
-            assert_eq!(v["type"], "object", "{}", c.topic);
-            assert!(v["properties"]["t"].is_object(), "{}", c.topic);
+    fn every_message_conforms_to_its_generated_schema() {
+        let r = TelemetryRecord {
+            f: [1.0, 2.0, 3.0, 4.0],
+            v: [0.1, 0.2, 0.3],
+            control: ControlMode::Running,
+            ..TelemetryRecord::default()
+        };
+        let mut out: [Vec<u8>; 5] = Default::default();
+        encode_record(&r, 1.5, &mut out);
+        let event = TrialEvent {
+            t: 2.0,
+            kind: "param",
+            field: "k1",
+            from: serde_json::json!(10.0),
+            to: serde_json::json!(12.0),
+        };
+        let messages = out.iter().cloned().chain([encode_event(&event)]);
+        for (c, bytes) in channels().iter().zip(messages) {
+            let schema: serde_json::Value = serde_json::from_str(c.schema).expect(c.topic);
+            assert_eq!(schema["type"], "object", "{}", c.topic);
+            assert!(schema["properties"]["t"].is_object(), "{}", c.topic);
+            let message: serde_json::Value = serde_json::from_slice(&bytes).expect("json");
+            tandem_core::protocol::conformance::check(&schema, &message)
+                .unwrap_or_else(|e| panic!("{}: {e}", c.topic));
         }
+        // The record's enums are named by their own types.
+        let command: serde_json::Value = serde_json::from_str(channels()[0].schema).expect("json");
+        assert!(command.to_string().contains("\"estopped\""), "{command}");
     }
 
     #[test]

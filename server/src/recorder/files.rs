@@ -13,20 +13,9 @@ use std::fs::{File, OpenOptions};
 use std::io::ErrorKind;
 use std::path::Path;
 
-use serde::Serialize;
-
-/// One trial in the listing.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct RecordingInfo {
-    /// File stem (`trial-YYYYMMDD-HHMMSS-NNN`).
-    pub name: String,
-    /// Size (bytes) of the log CSV.
-    pub csv_bytes: u64,
-    /// Size (bytes) of the MCAP file.
-    pub mcap_bytes: u64,
-    /// Download paths under `/api/recordings/`.
-    pub files: Vec<String>,
-}
+/// One trial in the listing: a wire type (`GET /api/recordings`), so it
+/// lives in the one contract (issue 12).
+pub use tandem_core::protocol::recordings::RecordingInfo;
 
 /// A trial's files; the CSV first, as [`create_trial_files`] claims a stem
 /// by creating its CSV.

@@ -17,7 +17,7 @@ use tandem_core::params::Params;
 use tandem_core::recording::{TrialEvent, log_row};
 use tandem_core::telemetry::TelemetryRecord;
 
-use super::channels::{CHANNELS, EVENTS, encode_event, encode_record};
+use super::channels::{EVENTS, channels, encode_event, encode_record};
 use super::files::create_trial_files;
 
 /// How often the files are flushed at least.
@@ -114,7 +114,7 @@ impl Trial {
             .create(BufWriter::new(files.mcap))
             .map_err(mc)?;
         let mut channel_ids = [0u16; 6];
-        for (id, c) in channel_ids.iter_mut().zip(CHANNELS) {
+        for (id, c) in channel_ids.iter_mut().zip(channels()) {
             let schema = mcap
                 .add_schema(c.schema_name, "jsonschema", c.schema.as_bytes())
                 .map_err(mc)?;
