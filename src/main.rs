@@ -1,9 +1,13 @@
 //! `tandem`: the one binary. It parses the command line and hands each
-//! command to its module under `cmd/`; all logic lives in the libraries.
+//! command to its module under `cmd/`; all logic lives in the libraries,
+//! but for the benches (`bench/`, which measure the server from outside)
+//! and the wiring: `serve` hands the server the dashboard's embedded page
+//! (tandem-web), so the server library builds without the wasm step.
 //! A bare `tandem` (hence `cargo run --release`) serves.
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod cmd;
 
 /// Human–quadruped collaborative object transport (ICRA 2025 controller).

@@ -4,19 +4,23 @@
 //! telemetry pump and WebSocket fan-out, and the REST API — see
 //! `docs/server.md`.
 //!
+//! The dashboard's page is not part of this crate: the binary hands it over
+//! ([`api::PageFiles`], tandem-web's embedded bundle), so building and
+//! testing the server never compiles the UI to wasm.
+//!
 //! ```no_run
 //! # async fn demo() -> Result<(), tandem_server::ServerError> {
 //! use tandem_server::{Listeners, ServerConfig, run};
 //!
 //! let http = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
 //! let shutdown = async { let _ = tokio::signal::ctrl_c().await; };
-//! run(Listeners { http }, ServerConfig::default(), shutdown).await
+//! // No page: `/` answers 404 (`tandem serve` passes tandem-web's files).
+//! run(Listeners { http }, ServerConfig::default(), None, shutdown).await
 //! # }
 //! ```
 
 pub mod api;
 pub mod backend;
-pub mod bench;
 pub mod clock;
 pub mod config;
 pub mod control;
@@ -47,16 +51,17 @@ pub struct Listeners {
 
 /// Runs the server until `shutdown` resolves: installs the panic fail-safe,
 /// starts the control thread and the pump, prints the dashboard URL line
-/// (with the token) on stdout, serves, and on shutdown commands zero
-/// velocity for at least 10 ticks before returning. `config.token` must be
-/// resolved (flags, `TANDEM_TOKEN`, file); without one a random token is
-/// made.
+/// (with the token) on stdout, serves (`page` at `/`, if given), and on
+/// shutdown commands zero velocity for at least 10 ticks before returning.
+/// `config.token` must be resolved (flags, `TANDEM_TOKEN`, file); without
+/// one a random token is made.
 ///
 /// # Errors
 /// Start-up failures (backend, threads, sockets).
 pub async fn run(
     listeners: Listeners,
     config: ServerConfig,
+    page: Option<api::PageFiles>,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> Result<(), ServerError> {
     panic_hook::install();
@@ -78,7 +83,10 @@ pub async fn run(
             "listening on non-loopback address {addr}: anyone who can reach it and holds the token can move the robot"
         );
     }
-    let server = Server::start(&config, token.clone())?;
+    let mut server = Server::start(&config, token.clone())?;
+    if let Some(files) = page {
+        server = server.with_page(files);
+    }
     let mut out = std::io::stdout().lock();
     let _ = writeln!(out, "Tandem dashboard: {}", dashboard_url(addr, &token));
     let _ = out.flush();

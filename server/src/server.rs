@@ -12,7 +12,7 @@ use std::time::Duration;
 use rtrb::RingBuffer;
 use tokio::sync::broadcast;
 
-use crate::api::{AppState, Shared, router};
+use crate::api::{AppState, PageFiles, Shared, router};
 use crate::backend::go1::Go1Backend;
 use crate::backend::sim::SimBackend;
 use crate::backend::{Backend, BackendHandles, BackendKind};
@@ -42,6 +42,7 @@ pub struct Server {
     recorder: Option<Recorder>,
     http: HttpConfig,
     connections: Arc<Connections>,
+    page: Option<PageFiles>,
 }
 
 impl Server {
@@ -179,7 +180,16 @@ impl Server {
             recorder,
             http: config.http,
             connections,
+            page: None,
         })
+    }
+
+    /// Serves `files` at `/` (the dashboard: `tandem serve` hands over
+    /// tandem-web's bundle); without, `/` is the API's 404.
+    #[must_use]
+    pub fn with_page(mut self, files: PageFiles) -> Self {
+        self.page = Some(files);
+        self
     }
 
     /// The handlers' state (for [`router`] and tests).
@@ -205,7 +215,10 @@ impl Server {
         listener: tokio::net::TcpListener,
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> Result<LoopReport, ServerError> {
-        let app = router(self.state.clone());
+        let mut app = router(self.state.clone());
+        if let Some(files) = self.page {
+            app = app.layer(axum::Extension(files));
+        }
         let (stop_http, http_stopped) = tokio::sync::watch::channel(false);
         let http = tokio::spawn(http::serve(
             listener,

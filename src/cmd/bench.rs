@@ -2,8 +2,8 @@
 //! lateness and overruns and the tick-to-client latency, per client count;
 //! `tandem bench udp` and `tandem bench flood` in their own files.
 
+use crate::bench::control_loop::{BenchConfig, bench_loop, format_table};
 use clap::{Args, Subcommand};
-use tandem_server::bench::{BenchConfig, bench_loop, format_table};
 
 use super::serve::{ServeArgs, init_logging, resolve, runtime};
 

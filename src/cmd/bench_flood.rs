@@ -7,11 +7,11 @@
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use anyhow::Context;
-use clap::Args;
-use tandem_server::bench::flood::{
+use crate::bench::flood::{
     FloodConfig, FloodTarget, MAX_CLIENTS, MAX_TRIES, bench_flood, format_report,
 };
+use anyhow::Context;
+use clap::Args;
 
 use super::serve::{ServeArgs, init_logging, resolve, runtime};
 

@@ -4,9 +4,9 @@
 use std::net::SocketAddr;
 use std::time::Duration;
 
+use crate::bench::udp::{Quantiles, UdpBenchConfig, run as run_udp};
 use anyhow::Context;
 use clap::Args;
-use tandem_server::links::udp_bench::{Quantiles, UdpBenchConfig, run as run_udp};
 
 /// `tandem bench udp`.
 #[derive(Debug, Args)]

@@ -10,7 +10,7 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use tandem_core::go1::CrcForm;
-use tandem_server::links::fake_go1::{CommandSink, FakeGo1Config, FakeGo1Peer, ReceivedCmd};
+use tandem_standins::fake_go1::{CommandSink, FakeGo1Config, FakeGo1Peer, ReceivedCmd};
 
 /// `--crc plain|encrypted`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -11,12 +11,12 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use clap::Args;
 use tandem_server::links::calibration_file;
-use tandem_server::links::cup_commands::{CupCommand, CupScript, parse_command};
-use tandem_server::links::fake_mighty::{
+use tandem_standins::cup_commands::{CupCommand, CupScript, parse_command};
+use tandem_standins::fake_mighty::{
     DEFAULT_RATE_HZ, FakeMighty, FakeMightyConfig, MAX_RATE_HZ, MIN_RATE_HZ, check_rate_hz,
 };
-use tandem_server::links::keyboard::{KEY_HELP, KeyDecoder, RawTerminal};
-use tandem_server::links::simulated_cup::CupInput;
+use tandem_standins::keyboard::{KEY_HELP, KeyDecoder, RawTerminal};
+use tandem_standins::simulated_cup::CupInput;
 
 /// Arguments of `tandem fake-mighty`.
 #[derive(Debug, Args)]

@@ -9,9 +9,10 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
+use tandem_server::api::PageFile;
 use tandem_server::backend::BackendKind;
-use tandem_server::config::go1::{Go1Settings, parse_level_flag};
 use tandem_server::config::check_token;
+use tandem_server::config::go1::{Go1Settings, parse_level_flag};
 use tandem_server::links::go1_udp::StandCommand;
 use tandem_server::{ConfigFile, Listeners, ServerConfig};
 
@@ -194,6 +195,18 @@ async fn shutdown_signal() {
     }
 }
 
+/// The dashboard the server serves at `/`: tandem-web's bundle, embedded
+/// in this binary (the server library itself carries no page, so it builds
+/// and tests without the wasm step).
+fn dashboard_page(path: &str) -> Option<PageFile> {
+    tandem_web::asset(path).map(|a| PageFile {
+        mime: a.mime,
+        etag: a.etag,
+        size: a.size,
+        gzip: a.gzip,
+    })
+}
+
 /// Fault injection for the end-to-end test of the panic fail-safe: when
 /// set, a task panics this many milliseconds after start.
 pub const PANIC_AFTER_ENV: &str = "TANDEM_TEST_PANIC_AFTER_MS";
@@ -222,6 +235,7 @@ pub fn run(args: &ServeArgs) -> anyhow::Result<()> {
     rt.block_on(tandem_server::run(
         Listeners { http },
         config,
+        Some(dashboard_page),
         shutdown_signal(),
     ))
     .context("server")

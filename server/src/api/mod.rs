@@ -37,6 +37,7 @@ pub use download::MAX_DOWNLOADS;
 pub use error::ApiError;
 pub use openapi::openapi_json;
 pub use origin::normalize_origin;
+pub use web::{PageFile, PageFiles};
 
 use crate::backend::BackendKind;
 use crate::backend::go1::HardwareHandle;

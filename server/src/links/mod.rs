@@ -1,4 +1,6 @@
-//! The hardware links (DESIGN §4, §5) and their local stand-ins.
+//! The hardware links (DESIGN §4, §5). Their local stand-ins (a fake Go1
+//! and a fake MIGHTY cup) are the tandem-standins crate, which the link
+//! tests below run against; `tandem bench udp` is in the binary.
 //!
 //! - [`go1_udp`]: the Unitree Go1 high-level UDP link, driven from the
 //!   control thread: one non-blocking socket, fixed buffers, health counters.
@@ -6,10 +8,6 @@
 //!   that frames and parses `p3,p4,p5,p1,p2` lines, converts them through the
 //!   calibration and publishes the latest sample lock-free
 //!   ([`latest_sample`]).
-//! - [`fake_go1`] and [`fake_mighty`]: a stand-in robot over loopback UDP and
-//!   a stand-in cup on a pseudo-terminal, so the whole hardware path runs on
-//!   one machine.
-//! - [`udp_bench`]: round-trip time and send-time jitter of the Go1 link.
 //!
 //! ```no_run
 //! use tandem_server::links::go1_udp::{Go1Link, Go1LinkConfig};
@@ -31,20 +29,13 @@
 #![cfg_attr(test, allow(clippy::float_cmp))]
 
 pub mod calibration_file;
-pub mod cup_commands;
-pub mod fake_go1;
-pub mod fake_mighty;
 pub mod go1_udp;
-pub mod keyboard;
 pub mod latest_sample;
 pub mod line_framer;
 pub mod mighty_serial;
 pub mod pressure_recorder;
-pub mod pty;
 pub mod sensor_gate;
 pub mod serial_health;
-pub mod simulated_cup;
-pub mod udp_bench;
 
 #[cfg(test)]
 mod tests;

@@ -9,9 +9,9 @@ use tandem_core::admittance::{Controller, ControllerInput};
 use tandem_core::go1::CrcForm;
 use tandem_core::mighty::{Calibration, WrenchMap, format_line, parse_line};
 use tandem_core::params::{DampingMode, Params};
-use tandem_server::links::fake_go1::FakeGo1Config;
-use tandem_server::links::fake_mighty::FakeMightyConfig;
-use tandem_server::links::simulated_cup::{CupInput, SimulatedCup};
+use tandem_standins::fake_go1::FakeGo1Config;
+use tandem_standins::fake_mighty::FakeMightyConfig;
+use tandem_standins::simulated_cup::{CupInput, SimulatedCup};
 
 use super::rig::{Rig, f, records_for, records_until, start_running, v_of, walk_velocity};
 

@@ -7,8 +7,8 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 use tandem_core::go1::Mode;
-use tandem_server::links::fake_go1::{FakeGo1Config, FakeGo1Peer, ReceivedCmd};
-use tandem_server::links::fake_mighty::{FakeMighty, FakeMightyConfig};
+use tandem_standins::fake_go1::{FakeGo1Config, FakeGo1Peer, ReceivedCmd};
+use tandem_standins::fake_mighty::{FakeMighty, FakeMightyConfig};
 
 use crate::support::served::{Served, serve_command};
 pub use crate::support::ws::{Ws, records_for, records_until};

@@ -7,10 +7,10 @@
 use std::time::Duration;
 
 use serde_json::Value;
-use tandem_server::links::cup_commands::CupCommand;
-use tandem_server::links::fake_go1::FakeGo1Config;
-use tandem_server::links::fake_mighty::FakeMightyConfig;
-use tandem_server::links::simulated_cup::CupInput;
+use tandem_standins::cup_commands::CupCommand;
+use tandem_standins::fake_go1::FakeGo1Config;
+use tandem_standins::fake_mighty::FakeMightyConfig;
+use tandem_standins::simulated_cup::CupInput;
 
 use super::rig::{DT, Rig, f, moving, records_until, start_running, v_of};
 

@@ -22,9 +22,9 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 use tandem_core::go1::{HIGH_STATE_LEN, HighCmd, Mode};
-use tandem_server::links::fake_go1::{FakeGo1Config, FakeGo1Peer};
-use tandem_server::links::fake_mighty::{FakeMighty, FakeMightyConfig};
-use tandem_server::links::simulated_cup::CupInput;
+use tandem_standins::fake_go1::{FakeGo1Config, FakeGo1Peer};
+use tandem_standins::fake_mighty::{FakeMighty, FakeMightyConfig};
+use tandem_standins::simulated_cup::CupInput;
 
 use crate::hardware::rig::{exclusive, f, records_until, serve_go1, start_running, v_of};
 use crate::support::served::Served;

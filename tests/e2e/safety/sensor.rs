@@ -12,8 +12,8 @@
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
-use tandem_server::links::fake_go1::FakeGo1Config;
-use tandem_server::links::fake_mighty::FakeMightyConfig;
+use tandem_standins::fake_go1::FakeGo1Config;
+use tandem_standins::fake_mighty::FakeMightyConfig;
 
 use crate::hardware::rig::{Rig, f, records_for, start_running, v_of, walk_velocity};
 

@@ -5,7 +5,8 @@ use std::time::{Duration, Instant};
 
 use tandem_core::go1::{CrcForm, HIGH_LEVEL_FLAG, HighCmd, HighState, Mode};
 
-use super::super::fake_go1::{Corruption, FakeGo1Config, FakeGo1Peer};
+use tandem_standins::fake_go1::{Corruption, FakeGo1Config, FakeGo1Peer};
+
 use super::super::go1_udp::{Go1Link, Go1LinkConfig};
 use super::wait_until;
 

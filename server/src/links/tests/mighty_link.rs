@@ -4,12 +4,12 @@
 use std::time::{Duration, Instant};
 
 use tandem_core::mighty::{Calibration, Pressures, format_line};
+use tandem_standins::cup_commands::CupCommand;
+use tandem_standins::fake_mighty::{FakeMighty, FakeMightyConfig};
+use tandem_standins::pty::Pty;
+use tandem_standins::simulated_cup::CupInput;
 
-use super::super::cup_commands::CupCommand;
-use super::super::fake_mighty::{FakeMighty, FakeMightyConfig};
 use super::super::mighty_serial::{MightyLink, SerialConfig};
-use super::super::pty::Pty;
-use super::super::simulated_cup::CupInput;
 use super::wait_until;
 
 fn open(path: &std::path::Path) -> MightyLink {

@@ -4,10 +4,7 @@
 //! the tick-to-client latency (receive time minus the tick's scheduled
 //! time on the grid, for every record and for the newest of each message).
 //! `tandem bench flood` (the e-stop under a flood of connections) is in
-//! [`flood`].
-
-pub mod flood;
-mod flood_clients;
+//! [`super::flood`].
 
 use std::time::Duration;
 
@@ -17,10 +14,8 @@ use tandem_core::loop_stats::{DurationHistogram, DurationSummary, LoopStatsSnaps
 use tokio::sync::watch;
 use tokio_tungstenite::tungstenite::Message;
 
-use crate::config::ServerConfig;
-use crate::error::ServerError;
-use crate::realtime::RealtimeReport;
-use crate::{Server, clock, random_token};
+use tandem_server::realtime::RealtimeReport;
+use tandem_server::{Server, ServerConfig, ServerError, clock, random_token};
 
 /// What to run.
 #[derive(Debug, Clone)]
@@ -264,7 +259,7 @@ mod tests {
                 ..Default::default()
             })
             .collect();
-        let text = crate::telemetry::TelemetryBatch::encode(&recs);
+        let text = tandem_server::telemetry::TelemetryBatch::encode(&recs);
         assert!(text.as_str().starts_with("{\"type\":\"telemetry\""));
         assert_eq!(seqs(text.as_str()).collect::<Vec<_>>(), vec![7, 8, 9]);
     }

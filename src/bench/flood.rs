@@ -15,9 +15,7 @@ use serde::Serialize;
 use tokio::sync::watch;
 
 use super::flood_clients::{exchange, open_idle, open_websockets, run_slow, timed_estop};
-use crate::config::ServerConfig;
-use crate::error::ServerError;
-use crate::{Server, http, random_token};
+use tandem_server::{Server, ServerConfig, ServerError, http, random_token};
 
 /// Where the flood goes.
 #[derive(Debug, Clone)]

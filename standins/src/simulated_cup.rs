@@ -1,10 +1,13 @@
-//! The stand-in cup's physics, such as it is: the person's pull and yaw
-//! moment become chamber forces (DESIGN §7 (i), (ii)), and the forces become
-//! the pressures the Teensy would print, through the inverse of the
-//! calibration (DESIGN §4).
+//! The stand-in cup: the person's pull and yaw moment become chamber forces
+//! through the simulator's own cup model ([`tandem_core::sim::cup`],
+//! DESIGN §7 (i), (ii)) — one model of the cup, not a second copy — and
+//! the forces become the pressures the Teensy would print, through the
+//! inverse of the calibration (DESIGN §4). Only that last step, the
+//! sensor's side, is the stand-in's own.
 
 use serde::{Deserialize, Serialize};
-use tandem_core::mighty::{Calibration, CupGeometry, Pressures};
+use tandem_core::mighty::{Calibration, Pressures};
+use tandem_core::sim::cup;
 
 /// p_v while the object is held (below the 500 threshold, in the range the
 /// authors' bias fits cover).
@@ -30,7 +33,6 @@ pub struct CupInput {
 #[derive(Debug, Clone)]
 pub struct SimulatedCup {
     calibration: Calibration,
-    b_m: f64,
     noise_pressure: f64,
     rng_state: u64,
 }
@@ -42,16 +44,17 @@ impl SimulatedCup {
     pub fn new(calibration: Calibration, noise_pressure: f64, seed: u64) -> Self {
         Self {
             calibration,
-            b_m: CupGeometry::default().b_m,
             noise_pressure,
             rng_state: seed.max(1),
         }
     }
 
-    /// Chamber forces (N, compression positive): a pull puts all four in
-    /// equal tension, f_i = −pull/4; a yaw moment τ adds +τ/(2b) to the left
-    /// chambers P1, P4 and −τ/(2b) to P2, P3 (DESIGN §7). Through the
-    /// default wrench map this gives u_h = [pull, 0, τ].
+    /// Chamber forces (N, compression positive): the simulator's
+    /// [`cup::chamber_forces`] of the pull along body x and the yaw moment
+    /// (no pitch couple): every chamber −pull/4, ±τ/(2b) on the left/right
+    /// chambers (DESIGN §7). Through the default wrench map this gives
+    /// u_h = [pull, 0, τ]. Explicit forces replace both; a lost vacuum
+    /// carries none.
     #[must_use]
     pub fn chamber_forces(&self, input: &CupInput) -> [f64; 4] {
         if input.vacuum_lost {
@@ -60,9 +63,7 @@ impl SimulatedCup {
         if let Some(f) = input.chamber_forces_n {
             return f;
         }
-        let base = -input.pull_n / 4.0;
-        let turn = input.turn_nm / (2.0 * self.b_m);
-        [base + turn, base - turn, base - turn, base + turn]
+        cup::chamber_forces(input.pull_n, input.turn_nm, 0.0)
     }
 
     /// The pressures the sensor would read: p_v from the vacuum state and
@@ -121,6 +122,31 @@ mod tests {
         assert!(u_h[1].abs() < 1e-9);
         assert!((u_h[2] - 0.1).abs() < 1e-9, "{u_h:?}");
         assert!(!cal.vacuum_lost(&cup.pressures(&input)));
+    }
+
+    #[test]
+    fn the_stand_in_feels_the_simulators_cup() {
+        // One cup model: the forces the stand-in prints are the ones the
+        // simulator's cup gives the same load, bit for bit.
+        let cup = SimulatedCup::new(Calibration::default(), 0.0, 1);
+        for (pull, turn) in [(20.0, 0.1), (-7.5, -0.3), (0.0, 0.0), (55.0, 1.2)] {
+            let input = CupInput {
+                pull_n: pull,
+                turn_nm: turn,
+                ..CupInput::default()
+            };
+            assert_eq!(
+                cup.chamber_forces(&input),
+                cup::chamber_forces(pull, turn, 0.0),
+                "pull {pull}, turn {turn}"
+            );
+        }
+        let explicit = CupInput {
+            chamber_forces_n: Some([1.0, 2.0, 3.0, 4.0]),
+            pull_n: 9.0,
+            ..CupInput::default()
+        };
+        assert_eq!(cup.chamber_forces(&explicit), [1.0, 2.0, 3.0, 4.0]);
     }
 
     #[test]

@@ -29,9 +29,6 @@ pub struct FakeGo1Config {
     pub corrupt_every: u64,
     /// How many received commands to keep for [`FakeGo1Peer::commands`].
     pub history_len: usize,
-    /// SCHED_FIFO priority of the peer's thread (0: normal scheduling), so a
-    /// benchmark's stand-in answers like a robot with its own CPU would.
-    pub realtime_priority: u8,
 }
 
 impl Default for FakeGo1Config {
@@ -43,7 +40,6 @@ impl Default for FakeGo1Config {
             crc_form: CrcForm::Plain,
             corrupt_every: 0,
             history_len: 4096,
-            realtime_priority: 0,
         }
     }
 }
@@ -122,6 +118,21 @@ impl FakeGo1Peer {
     /// # Errors
     /// The bind, socket option or thread error.
     pub fn spawn(config: FakeGo1Config, sink: Option<CommandSink>) -> std::io::Result<Self> {
+        Self::spawn_with_setup(config, sink, || {})
+    }
+
+    /// [`Self::spawn`], running `setup` first on the peer's thread: the UDP
+    /// bench puts it under SCHED_FIFO there (tandem-server's `realtime`),
+    /// so its stand-in answers like a robot with its own CPU would. The
+    /// stand-ins do no real-time calls of their own.
+    ///
+    /// # Errors
+    /// The bind, socket option or thread error.
+    pub fn spawn_with_setup(
+        config: FakeGo1Config,
+        sink: Option<CommandSink>,
+        setup: impl FnOnce() + Send + 'static,
+    ) -> std::io::Result<Self> {
         let socket = UdpSocket::bind(config.listen)?;
         socket.set_read_timeout(Some(Duration::from_millis(5)))?;
         let local_addr = socket.local_addr()?;
@@ -140,13 +151,7 @@ impl FakeGo1Peer {
         let thread = std::thread::Builder::new()
             .name("fake-go1".into())
             .spawn(move || {
-                if server.config.realtime_priority > 0 {
-                    // A refusal only makes the stand-in slower; the bench says so.
-                    let _ = crate::realtime::make_current_thread_realtime(
-                        server.config.realtime_priority,
-                        false,
-                    );
-                }
+                setup();
                 server.run();
             })?;
         Ok(Self {

@@ -17,7 +17,7 @@ use std::os::fd::AsFd;
 
 use nix::sys::termios::{SetArg, Termios, cfmakeraw, tcgetattr, tcsetattr};
 
-use super::cup_commands::CupCommand;
+use crate::cup_commands::CupCommand;
 
 /// Pull change per key press, N.
 pub const PULL_STEP_N: f64 = 1.0;

@@ -14,9 +14,9 @@ use std::time::{Duration, Instant};
 use tandem_core::mighty::{Calibration, format_line};
 use thiserror::Error;
 
-use super::cup_commands::{CupCommand, CupScript};
-use super::pty::{Pty, PtyError};
-use super::simulated_cup::{CupInput, SimulatedCup};
+use crate::cup_commands::{CupCommand, CupScript};
+use crate::pty::{Pty, PtyError};
+use crate::simulated_cup::{CupInput, SimulatedCup};
 
 /// The paper's sensor rate, Hz.
 pub const DEFAULT_RATE_HZ: f64 = 10.0;

@@ -14,9 +14,9 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 use tandem_core::go1::{HIGH_LEVEL_FLAG, HighCmd};
 
-use super::fake_go1::{FakeGo1Config, FakeGo1Peer};
-use super::go1_udp::{Go1Health, Go1Link, Go1LinkConfig};
-use crate::realtime::{RealtimeReport, make_current_thread_realtime};
+use tandem_server::links::go1_udp::{Go1Health, Go1Link, Go1LinkConfig};
+use tandem_server::realtime::{RealtimeReport, make_current_thread_realtime};
+use tandem_standins::fake_go1::{FakeGo1Config, FakeGo1Peer};
 
 /// Sleep to this long before a deadline, then spin.
 const SPIN_MARGIN: Duration = Duration::from_micros(200);
@@ -143,13 +143,20 @@ fn run_here(config: &UdpBenchConfig) -> std::io::Result<UdpBenchReport> {
     }
     let local_fake = match config.robot_addr {
         Some(_) => None,
-        None => Some(FakeGo1Peer::spawn(
-            FakeGo1Config {
-                realtime_priority: config.realtime_priority.saturating_sub(1),
-                ..FakeGo1Config::default()
-            },
-            None,
-        )?),
+        None => {
+            // One below the sender, as a robot with its own CPU would answer;
+            // a refusal only makes the stand-in slower (the report says so).
+            let priority = config.realtime_priority.saturating_sub(1);
+            Some(FakeGo1Peer::spawn_with_setup(
+                FakeGo1Config::default(),
+                None,
+                move || {
+                    if priority > 0 {
+                        let _ = make_current_thread_realtime(priority, false);
+                    }
+                },
+            )?)
+        }
     };
     let robot_addr = config
         .robot_addr

@@ -1,0 +1,19 @@
+//! The benches of `tandem bench …`, beside the commands that run them
+//! (`cmd/bench*.rs`). They measure the server and its Go1 link from the
+//! outside, through tandem-server's public API, so the server library
+//! carries none of them:
+//!
+//! - [`control_loop`]: `tandem bench loop`, the control loop's lateness and
+//!   overruns and the tick-to-client latency with N WebSocket clients.
+//! - [`flood`] (with its clients): `tandem bench flood`, the REST e-stop's
+//!   answer time under a flood of connections.
+//! - [`udp`]: `tandem bench udp`, UDP round trip and HighCmd send-time
+//!   jitter of the server's Go1 link against a robot or the stand-in
+//!   (tandem-standins). It needs both crates, and only this binary depends
+//!   on both (the stand-ins must not depend on the server whose link
+//!   tests use them).
+
+pub mod control_loop;
+pub mod flood;
+mod flood_clients;
+pub mod udp;
