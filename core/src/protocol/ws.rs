@@ -31,7 +31,7 @@ impl ServerMessage {
 }
 
 /// The first message: what the server runs.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Hello {
     /// Message schema version ([`SCHEMA_VERSION`]).
     pub schema_version: u32,

@@ -82,7 +82,7 @@ impl FeedStatus {
             }
             FeedEvent::LocalDrop(n) => self.local_dropped += n,
             FeedEvent::Message(crate::model::telemetry::ServerMessage::Hello(h)) => {
-                self.hello = Some(h.clone());
+                self.hello = Some(*h);
             }
             FeedEvent::Message(_) => {}
         }
