@@ -24,7 +24,7 @@ fn serve_with_1024_descriptors(scratch: &Scratch, toml: &str) -> Served {
     std::fs::write(&config, toml).expect("write config");
     let mut cmd = Command::new("sh");
     cmd.args(["-c", "ulimit -n 1024 && exec \"$@\"", "sh"])
-        .arg(env!("CARGO_BIN_EXE_tandem"))
+        .arg(tandem().get_program())
         .args(serve_command("127.0.0.1:0").get_args())
         .arg("--config")
         .arg(&config);
@@ -38,8 +38,10 @@ fn serve_with_1024_descriptors(scratch: &Scratch, toml: &str) -> Served {
 #[test]
 fn an_estop_answers_in_100_ms_past_1100_idle_and_32_slow_connections_at_1024_descriptors() {
     let scratch = Scratch::new("resources-flood");
-    let served = serve_with_1024_descriptors(&scratch, "[server]\nheader_timeout_ms = 1000\n");
-    let out = run(tandem().args([
+    // Default settings: the old server accepts the file too.
+    let served = serve_with_1024_descriptors(&scratch, "");
+    // The flood is this build's bench, whichever server is under test.
+    let out = run(Command::new(env!("CARGO_BIN_EXE_tandem")).args([
         "bench",
         "flood",
         "--target",
