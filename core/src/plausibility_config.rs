@@ -8,7 +8,7 @@ use thiserror::Error;
 /// The pressures are in the sensor's own units (DESIGN §4): at rest the
 /// chambers read ≈ 1110–1170 and p_v ≈ 300 with the vacuum on, p_v ≥ 500
 /// (the stand-in cup: 800) once it is lost.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlausibilityConfig {
     /// Lowest chamber pressure p_1..p_4 the sensor reads.

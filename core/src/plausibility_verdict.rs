@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// The value a rule was broken on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum SampleField {
     /// Chamber pressure p_1.
@@ -80,7 +80,7 @@ impl SampleField {
 }
 
 /// Which rule a sample broke.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum RejectReason {
     /// NaN or infinite.
@@ -116,7 +116,7 @@ impl RejectReason {
 }
 
 /// One rejection: the rule and the value it was broken on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Rejection {
     /// The rule.
     pub reason: RejectReason,

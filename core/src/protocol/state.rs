@@ -31,9 +31,18 @@ impl Backend {
     }
 }
 
-/// The body of `GET /api/state`.
+/// The `hardware` part as a reader that does not use it holds it: any
+/// object (the dashboard ignores it).
+pub type HardwareObject = serde_json::Map<String, serde_json::Value>;
+
+/// The body of `GET /api/state`. `H` is the go1 backend's `hardware`
+/// report: the server writes (and documents) its own typed report, the
+/// links' counters (`tandem_server::backend::go1_status::HardwareReport`,
+/// docs/hardware.md), which live with the links; a reader that does not
+/// show them reads [`HardwareObject`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-pub struct StateReply {
+#[schemars(rename = "StateReply")]
+pub struct StateReply<H = HardwareObject> {
     /// `sim` | `go1`.
     pub backend: Backend,
     /// idle | running | estopped | detached.
@@ -54,10 +63,10 @@ pub struct StateReply {
     /// Link health.
     pub links: Links,
     /// The go1 backend's link counters (docs/hardware.md); absent on sim.
-    /// Their types live with the links in the server, so the contract
-    /// holds this part as an object only.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub hardware: Option<serde_json::Map<String, serde_json::Value>>,
+    // No `default`: serde reads a missing `Option` as `None` already,
+    // without asking `H: Default`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hardware: Option<H>,
     /// Loop statistics.
     #[serde(rename = "loop")]
     pub loop_stats: LoopReply,

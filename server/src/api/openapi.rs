@@ -8,6 +8,7 @@
 
 use std::sync::OnceLock;
 
+use crate::backend::go1_status::HardwareReport;
 use axum::http::header::CONTENT_TYPE;
 use axum::response::IntoResponse;
 use serde_json::{Map, Value, json};
@@ -97,7 +98,11 @@ const OPS: &[Op] = &[
         secured: true,
         parameters: &[],
         body: None,
-        ok: Success::Json(200, "The state", schema::<state::StateReply>),
+        ok: Success::Json(
+            200,
+            "The state",
+            schema::<state::StateReply<HardwareReport>>,
+        ),
         errors: &[(401, None), (503, None)],
     },
     Op {

@@ -14,6 +14,7 @@ use tandem_core::protocol::state::{
 use super::AppState;
 use super::error::ApiError;
 use crate::backend::BackendKind;
+use crate::backend::go1_status::HardwareReport;
 
 /// The wire name of the backend the server runs.
 pub(super) fn wire_backend(kind: BackendKind) -> Backend {
@@ -24,21 +25,14 @@ pub(super) fn wire_backend(kind: BackendKind) -> Backend {
 }
 
 /// The server's state now.
-pub async fn get_state(State(state): State<AppState>) -> Result<Json<StateReply>, ApiError> {
+pub async fn get_state(
+    State(state): State<AppState>,
+) -> Result<Json<StateReply<HardwareReport>>, ApiError> {
     // The set the loop published as applied (it owns the parameters).
     let params = state.board.applied_params().params;
     let latest = state.board.latest();
     let record = latest.unwrap_or_default();
-    // The links' counters are the links' own types; the contract holds
-    // them as an object (see `StateReply::hardware`).
-    let hardware =
-        state
-            .hardware
-            .as_ref()
-            .and_then(|h| match serde_json::to_value(h.status.report()) {
-                Ok(serde_json::Value::Object(o)) => Some(o),
-                _ => None,
-            });
+    let hardware = state.hardware.as_ref().map(|h| h.status.report());
     Ok(Json(StateReply {
         backend: wire_backend(state.backend),
         control: record.control,

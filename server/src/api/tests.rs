@@ -529,3 +529,36 @@ fn the_generated_document_is_self_contained() {
         assert!(doc["components"]["schemas"][name].is_object(), "{name}");
     }
 }
+
+/// The go1 backend's `hardware` part of `GET /api/state` holds to the
+/// document's schema too (the router tests run the sim backend, which has
+/// none): the links' report as the state handler writes it.
+#[test]
+fn the_hardware_report_holds_to_the_document() {
+    use std::sync::Arc;
+
+    use tandem_core::plausibility::PlausibilityConfig;
+
+    use crate::backend::go1_status::HardwareStatus;
+    use crate::links::sensor_gate::GateBoard;
+    use crate::links::serial_health::{Counters, SerialHealthReader};
+
+    let status = HardwareStatus::new(
+        "192.168.123.161:8082".parse().expect("addr"),
+        Some("0.0.0.0:8090".parse().expect("addr")),
+        "/dev/ttyACM0".into(),
+        SerialHealthReader::new(Arc::new(Counters::default())),
+        GateBoard::new(PlausibilityConfig::default()),
+    );
+    let report = serde_json::to_value(status.report()).expect("json");
+    let doc: Value = serde_json::from_str(openapi::openapi_json()).expect("json");
+    let hardware = &doc["components"]["schemas"]["StateReply"]["properties"]["hardware"];
+    assert!(hardware.is_object(), "documented: {hardware}");
+    tandem_core::protocol::conformance::check_in(&doc, hardware, &report)
+        .unwrap_or_else(|e| panic!("{e}\n{report}"));
+    // Strictly: a counter the type does not declare fails.
+    let mut extra = report.clone();
+    extra["robot"]["invented"] = json!(1);
+    tandem_core::protocol::conformance::check_in(&doc, hardware, &extra)
+        .expect_err("an undeclared counter");
+}

@@ -10,6 +10,7 @@ use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
 use std::time::Duration;
 
 use serde::Serialize;
+use tandem_core::protocol::schemars::{self, JsonSchema};
 
 use crate::links::go1_udp::{Go1Health, RobotState};
 use crate::links::sensor_gate::{GateBoard, PlausibilityReport};
@@ -35,7 +36,8 @@ pub struct HardwareStatus {
 }
 
 /// The robot side of the snapshot.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 pub struct RobotLinkReport {
     /// The robot's address.
     pub addr: SocketAddr,
@@ -51,7 +53,8 @@ pub struct RobotLinkReport {
 }
 
 /// The sensor side of the snapshot.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 pub struct SensorLinkReport {
     /// The serial port.
     pub path: PathBuf,
@@ -69,7 +72,8 @@ pub struct SensorLinkReport {
 }
 
 /// `GET /api/state` → `hardware`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 pub struct HardwareReport {
     /// The Go1 link.
     pub robot: RobotLinkReport,

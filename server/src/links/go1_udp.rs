@@ -19,6 +19,7 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 use tandem_core::go1::{CrcForm, Freshness, Go1Error, HIGH_LEVEL_FLAG, HighCmd, HighState, Mode};
+use tandem_core::protocol::schemars::{self, JsonSchema};
 use thiserror::Error;
 
 /// The robot's address on its wired network (DESIGN §5).
@@ -153,7 +154,8 @@ impl RobotState {
 }
 
 /// Link health: counters since bind and the age of the last good state.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 pub struct Go1Health {
     /// HighCmd datagrams handed to the kernel.
     pub sent: u64,

@@ -13,6 +13,7 @@ use serde::Serialize;
 use tandem_core::plausibility::{
     GateCounts, PlausibilityConfig, RejectReason, Rejection, SampleField, Verdict,
 };
+use tandem_core::protocol::schemars::{self, JsonSchema};
 
 const REASONS: usize = RejectReason::ALL.len();
 const FIELDS: usize = SampleField::ALL.len();
@@ -33,7 +34,8 @@ pub struct GateBoard {
 }
 
 /// `hardware.sensor.plausibility` in `GET /api/state`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 pub struct PlausibilityReport {
     /// Samples the controller could use.
     pub accepted: u64,

@@ -5,9 +5,11 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use serde::Serialize;
+use tandem_core::protocol::schemars::{self, JsonSchema};
 
 /// Serial link health (a snapshot of the reader thread's counters).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
 pub struct SerialHealth {
     /// Lines parsed and published.
     pub lines_ok: u64,
