@@ -4,8 +4,8 @@
 
 use std::future::Future;
 use std::net::SocketAddr;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -97,6 +97,7 @@ impl Server {
         let (inbox, commands) = ControlInbox::new();
         let (records_tx, records_rx) = RingBuffer::new(config.telemetry.ring_ticks);
         let (stats_tx, stats_rx) = RingBuffer::new(STATS_RING);
+        let (applied_tx, applied_rx) = RingBuffer::new(control::APPLIED_RING);
         let shutdown = Arc::new(AtomicBool::new(false));
         let estop = Arc::new(AtomicU64::new(0));
         let thread = control::spawn(
@@ -109,6 +110,7 @@ impl Server {
                 commands,
                 records: records_tx,
                 stats: stats_tx,
+                applied: applied_tx,
                 shutdown: shutdown.clone(),
                 estop: estop.clone(),
             },
@@ -128,12 +130,13 @@ impl Server {
             ExperimentStore::new(config.experiment_workers)
                 .map_err(ServerError::io("starting the experiment workers"))?,
         );
-        let board = Arc::new(StatusBoard::default());
+        let board = Arc::new(StatusBoard::new(config.params));
         let (tx, _) = broadcast::channel(config.telemetry.client_backlog_messages);
         let weak = tx.downgrade();
         let pump = spawn_pump(
             records_rx,
             stats_rx,
+            applied_rx,
             board.clone(),
             tx,
             recorder.as_ref().map(Recorder::handle),
@@ -148,7 +151,6 @@ impl Server {
         let state = Arc::new(Shared {
             token,
             backend: kind,
-            params: Mutex::new(config.params),
             patch_lock: tokio::sync::Mutex::new(()),
             inbox,
             estop,

@@ -20,8 +20,8 @@ mod state_handler;
 mod web;
 mod ws;
 
+use std::sync::Arc;
 use std::sync::atomic::AtomicU64;
-use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use axum::Router;
@@ -29,7 +29,6 @@ use axum::http::Method;
 use axum::middleware;
 use axum::response::IntoResponse;
 use axum::routing::{get, post};
-use tandem_core::params::Params;
 use tokio::sync::broadcast;
 
 pub use auth::authorized;
@@ -56,8 +55,6 @@ pub struct Shared {
     pub token: String,
     /// Which backend runs.
     pub backend: BackendKind,
-    /// The parameter set the loop has applied (confirmed by its record).
-    pub params: Mutex<Params>,
     /// Held by a PATCH from reading the applied set until the loop's
     /// verdict: PATCHes apply one after another, each on top of the last,
     /// and reach the recorder in the order the loop applied them.

@@ -1,4 +1,6 @@
-//! `GET|PATCH /api/params`.
+//! `GET|PATCH /api/params`: the set the control loop applied, as it
+//! published it (DESIGN §8 "one owner per state": the loop owns the
+//! parameters in force; `crate::control::AppliedParams`).
 
 use axum::Json;
 use axum::body::Bytes;
@@ -10,33 +12,26 @@ use super::control::confirm;
 use super::error::ApiError;
 use crate::control::{ControlCommand, Outcome};
 
-const UNAVAILABLE: ApiError = ApiError::Unavailable {
-    message: "parameters unavailable",
-};
-
-/// The parameters the loop has applied.
-pub async fn get_params(State(state): State<AppState>) -> Result<Json<Params>, ApiError> {
-    state
-        .params
-        .lock()
-        .map(|p| Json(*p))
-        .map_err(|_| UNAVAILABLE)
+/// The parameters the loop has applied, as it published them.
+pub async fn get_params(State(state): State<AppState>) -> Json<Params> {
+    Json(state.board.applied_params().params)
 }
 
 /// A partial update: all of it or none. 400 for malformed JSON or an
 /// unknown field, 422 for a broken rule (field and rule named). A valid
 /// change reaches the loop at its next tick, the admittance state kept;
-/// the answer comes once a record shows it applied, with the applied set.
-/// If the loop does not take it in time it is withdrawn (503) and never
-/// applied later. PATCHes are serialised, so each builds on the last.
+/// the answer comes once a record shows it applied, with the set the loop
+/// published as applied. If the loop does not take it in time it is
+/// withdrawn (503) and never applied later. PATCHes are serialised, so
+/// each builds on the set the loop applied last. The recorder hears of
+/// the change from the telemetry pump, in the loop's order.
 pub async fn patch_params(
     State(state): State<AppState>,
     body: Bytes,
 ) -> Result<Json<Params>, ApiError> {
     let patch: ParamsPatch = serde_json::from_slice(&body).map_err(|e| ApiError::bad_json(&e))?;
     let _one_at_a_time = state.patch_lock.lock().await;
-    let applied = *state.params.lock().map_err(|_| UNAVAILABLE)?;
-    let next = applied.patched(&patch);
+    let next = state.board.applied_params().params.patched(&patch);
     next.validate()
         .map_err(|e| ApiError::invalid(e.field, e.rule))?;
     let mut cmd = state
@@ -61,9 +56,13 @@ pub async fn patch_params(
             });
         }
     }
-    *state.params.lock().map_err(|_| UNAVAILABLE)? = next;
-    if let Some(recorder) = &state.recorder {
-        recorder.params_changed(next);
+    // The pump publishes a set before the records that carry its number,
+    // so the acknowledging record's set is on the board already.
+    let published = state.board.applied_params();
+    if published.seq < cmd.seq {
+        return Err(ApiError::Unavailable {
+            message: "the control loop applied the change, but its published set lags; GET /api/params shortly",
+        });
     }
-    Ok(Json(next))
+    Ok(Json(published.params))
 }

@@ -1,12 +1,14 @@
 //! The 2 ms control thread, its inbox, the outcome of each command and
 //! the e-stop signal.
 
+mod applied;
 pub mod estop_signal;
 mod inbox;
 pub mod outcome;
 mod thread;
 
 pub use inbox::{ControlCommand, ControlInbox, InboxError, InboxReceiver, QueuedCommand};
+pub use applied::{APPLIED_RING, AppliedParams};
 pub use outcome::Outcome;
 pub use thread::{
     ControlLinks, ControlThread, ControlThreadConfig, LoopReport, SHUTDOWN_ZERO_TICKS, spawn,

@@ -17,6 +17,7 @@ use tandem_core::loop_stats::{LoopStats, LoopStatsSnapshot};
 use tandem_core::params::Params;
 use tandem_core::telemetry::{RecordContext, TelemetryRecord};
 
+use super::applied::AppliedParams;
 use super::estop_signal;
 use super::inbox::{ControlCommand, InboxReceiver};
 use crate::backend::{Backend, TickTime};
@@ -54,6 +55,8 @@ pub struct ControlLinks {
     pub records: Producer<TelemetryRecord>,
     /// Statistics snapshots out.
     pub stats: Producer<LoopStatsSnapshot>,
+    /// Each parameter set the loop swaps in, out (the loop owns them).
+    pub applied: Producer<AppliedParams>,
     /// Set to end the loop (after [`SHUTDOWN_ZERO_TICKS`] zero ticks).
     pub shutdown: Arc<AtomicBool>,
     /// The e-stop word ([`estop_signal`]): the loop e-stops whenever it
@@ -138,6 +141,7 @@ fn run_loop<B: Backend>(
     let mut zero_ticks = 0;
     let mut since_stats = 0;
     let mut signal_pressed = false;
+    let mut params_seq = 0;
     loop {
         clock::wait_until(schedule.next_deadline_ns(), config.control.spin_ns);
         let wake_ns = clock::now_ns();
@@ -163,8 +167,15 @@ fn run_loop<B: Backend>(
                     result.map(drop).map_err(|e| Some(e.refusal))
                 }
                 // Validated by the API; an invalid set is refused whole.
-                ControlCommand::Params { params, .. } => {
-                    supervisor.set_params(params).map_err(|_| None)
+                ControlCommand::Params { params, seq } => {
+                    let applied = supervisor.set_params(params).map_err(|_| None);
+                    if applied.is_ok() {
+                        params_seq = seq;
+                        if links.applied.push(AppliedParams { seq, params }).is_err() {
+                            stats.applied_params_dropped += 1;
+                        }
+                    }
+                    applied
                 }
             };
             links.commands.resolve(cmd_seq, outcome);
@@ -213,6 +224,7 @@ fn run_loop<B: Backend>(
                 sample_fresh: reading.fresh,
                 cmd_seq,
                 estop: supervisor.latest_estop(),
+                params_seq,
             },
         );
         if links.records.push(record).is_err() {

@@ -16,6 +16,7 @@ use tokio::sync::broadcast;
 
 use super::status::StatusBoard;
 use crate::clock;
+use crate::control::AppliedParams;
 use crate::recorder::RecorderHandle;
 
 /// One message: consecutive records, and their JSON, serialised once for
@@ -68,6 +69,7 @@ pub struct PumpConfig {
 pub fn spawn_pump(
     mut records: Consumer<TelemetryRecord>,
     mut stats: Consumer<LoopStatsSnapshot>,
+    mut applied: Consumer<AppliedParams>,
     board: Arc<StatusBoard>,
     tx: broadcast::Sender<Arc<TelemetryBatch>>,
     recorder: Option<RecorderHandle>,
@@ -101,11 +103,19 @@ pub fn spawn_pump(
                     snapshot = Some(s);
                 }
                 // Recorder, then board, then clients: an API ack that follows
-                // the board sees its records already handed to the recorder,
-                // and a client that has seen a record finds `GET /api/state`
-                // already at least as new.
+                // the board sees its records (and the parameter set they
+                // carry) already handed to the recorder, and a client that
+                // has seen a record finds `GET /api/state` already at least
+                // as new.
+                let mut changes = Vec::new();
+                while let Ok(a) = applied.pop() {
+                    changes.push(a);
+                }
                 if let Some(r) = &recorder {
-                    r.records(&buf);
+                    record_in_loop_order(r, &buf, &changes);
+                }
+                for a in changes {
+                    board.publish_params(a);
                 }
                 board.publish(buf.last().copied(), snapshot);
                 for chunk in batches(&buf) {
@@ -123,4 +133,29 @@ pub fn spawn_pump(
                 }
             }
         })
+}
+
+/// Hands `records` and the parameter sets applied among them to the
+/// recorder in the loop's order: each set goes in just before the first
+/// record that carries its `params_seq`, so a trial's parameter-change
+/// event has the time of the tick the change took effect.
+fn record_in_loop_order(
+    recorder: &RecorderHandle,
+    records: &[TelemetryRecord],
+    changes: &[AppliedParams],
+) {
+    let mut rest = records;
+    for change in changes {
+        let split = rest
+            .iter()
+            .position(|r| r.params_seq >= change.seq)
+            .unwrap_or(rest.len());
+        let (before, after) = rest.split_at(split);
+        if !before.is_empty() {
+            recorder.records(before);
+        }
+        recorder.params_changed(change.params);
+        rest = after;
+    }
+    recorder.records(rest);
 }

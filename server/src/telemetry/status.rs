@@ -7,13 +7,17 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use tandem_core::loop_stats::LoopStatsSnapshot;
+use tandem_core::params::Params;
 use tandem_core::telemetry::TelemetryRecord;
 use tokio::sync::Notify;
+
+use crate::control::AppliedParams;
 
 #[derive(Debug, Default, Clone, Copy)]
 struct Board {
     latest: Option<TelemetryRecord>,
     stats: LoopStatsSnapshot,
+    applied: AppliedParams,
     loop_ended: bool,
 }
 
@@ -25,6 +29,35 @@ pub struct StatusBoard {
 }
 
 impl StatusBoard {
+    /// A board whose applied parameters are the loop's starting set.
+    #[must_use]
+    pub fn new(params: Params) -> Self {
+        let board = Board {
+            applied: AppliedParams { seq: 0, params },
+            ..Board::default()
+        };
+        Self {
+            board: Mutex::new(board),
+            changed: Notify::new(),
+        }
+    }
+
+    /// The parameter set the loop applied last, as it published it.
+    #[must_use]
+    pub fn applied_params(&self) -> AppliedParams {
+        self.board.lock().map(|b| b.applied).unwrap_or_default()
+    }
+
+    /// Pump: the loop applied `applied` (called before the records that
+    /// carry its `params_seq` are published).
+    pub fn publish_params(&self, applied: AppliedParams) {
+        if let Ok(mut b) = self.board.lock()
+            && applied.seq >= b.applied.seq
+        {
+            b.applied = applied;
+        }
+    }
+
     /// The newest record, if the loop has ticked.
     #[must_use]
     pub fn latest(&self) -> Option<TelemetryRecord> {

@@ -122,3 +122,39 @@ fn the_go1_backend_refuses_to_start_without_its_serial_port() {
         "no URL line for a server that did not start"
     );
 }
+
+/// The loop owns the parameters in force (issue 12): every record names
+/// the set it ran with (`params_seq`), a PATCH's reply and `GET
+/// /api/params` are that set, and records switch to it at one tick.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_applied_parameter_set_is_the_loops_and_records_name_it() {
+    let served = Served::start();
+    let (mut ws, _) = served.telemetry("").await;
+    let first = records_until(&mut ws, Duration::from_secs(5), |_| true).await;
+    assert_eq!(first.last().expect("a record")["params_seq"], 0);
+    let (status, reply) = served
+        .api(
+            "PATCH",
+            "/api/params",
+            Some(json!({"bap": false, "k1": 12.5})),
+        )
+        .await;
+    assert_eq!(status, 200, "{reply}");
+    assert_eq!(
+        (reply["bap"].clone(), reply["k1"].clone()),
+        (json!(false), json!(12.5))
+    );
+    let (_, params) = served.api("GET", "/api/params", None).await;
+    assert_eq!(params, reply, "GET /api/params is the applied set");
+    let records = records_until(&mut ws, Duration::from_secs(5), |r| {
+        r["params_seq"].as_u64().is_some_and(|s| s > 0)
+    })
+    .await;
+    // Before the switch every record ran the old set, from it the new one.
+    for r in &records {
+        let new = r["params_seq"].as_u64().expect("params_seq") > 0;
+        assert_eq!(r["bap"], json!(!new), "{r}");
+    }
+    let (_, state) = served.api("GET", "/api/state", None).await;
+    assert_eq!(state["params"], reply, "{state}");
+}
