@@ -107,7 +107,10 @@ mod tests {
             "{:?}",
             s.loop_stats
         );
-        assert!(s.loop_stats.contains(&("period".into(), "2000.0 µs".into())));
+        assert!(
+            s.loop_stats
+                .contains(&("period".into(), "2000.0 µs".into()))
+        );
     }
 
     #[test]
