@@ -75,7 +75,6 @@ fn check(samples: &[Pressures], need: usize) -> Result<(), CalibrationError> {
 /// Fewer than 3 samples, a non-finite value, or a constant p_v.
 pub fn fit_bias(samples: &[Pressures]) -> Result<BiasFit, CalibrationError> {
     check(samples, 3)?;
-    #[allow(clippy::cast_precision_loss)]
     let n = samples.len() as f64;
     let mean_v = samples.iter().map(|s| s.vacuum).sum::<f64>() / n;
     let sxx: f64 = samples.iter().map(|s| (s.vacuum - mean_v).powi(2)).sum();
@@ -159,7 +158,6 @@ mod tests {
             self.0 ^= self.0 << 13;
             self.0 ^= self.0 >> 7;
             self.0 ^= self.0 << 17;
-            #[allow(clippy::cast_precision_loss)]
             let u = (self.0 >> 11) as f64 / (1u64 << 53) as f64;
             u - 0.5
         }
@@ -169,7 +167,6 @@ mod tests {
         let mut rng = Noise(0x9E37_79B9_7F4A_7C15);
         (0..n)
             .map(|k| {
-                #[allow(clippy::cast_precision_loss)]
                 let pv = 300.0 + 200.0 * (k as f64 / n as f64);
                 let chambers = std::array::from_fn(|i| {
                     cal.a[i] * pv + cal.b[i] + load_residual + noise * rng.next()

@@ -89,7 +89,7 @@ pub fn plan(samples: &[SensorSample], dt_s: f64, max_ticks: u64) -> Result<u64, 
     };
     // Times are finite (read_samples), but their difference may not be.
     let ticks = ((last.time_s - first.time_s + TIME_SLACK_S) / dt_s).floor() + 1.0;
-    #[allow(clippy::cast_precision_loss)] // a limit near 2^53 is as good as exact
+    // a limit near 2^53 is as good as exact
     let limit = max_ticks as f64;
     if !(ticks.is_finite() && ticks <= limit) {
         return Err(ReplayError::TooManyTicks {
@@ -100,7 +100,7 @@ pub fn plan(samples: &[SensorSample], dt_s: f64, max_ticks: u64) -> Result<u64, 
             max_ticks,
         });
     }
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // 1 ≤ ticks ≤ limit
+    // 1 ≤ ticks ≤ limit
     Ok(ticks.max(0.0) as u64)
 }
 
@@ -174,7 +174,7 @@ pub fn replay(
     // `plan` bounds the count; the loop's own bound keeps it so whatever
     // the rounding of t_k.
     while k < max_ticks {
-        #[allow(clippy::cast_precision_loss)] // k ≤ max_ticks, far below 2^53 by default
+        // k ≤ max_ticks, far below 2^53 by default
         let t = t0 + k as f64 * dt_s;
         if t > t_end + TIME_SLACK_S {
             break;

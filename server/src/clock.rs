@@ -14,7 +14,6 @@ const NANOS_PER_SEC: u64 = 1_000_000_000;
 /// telemetry epoch and of the bench's latency figures).
 #[must_use]
 pub fn now_ns() -> u64 {
-    #[allow(clippy::expect_used)]
     let ts = clock_gettime(ClockId::CLOCK_MONOTONIC)
         .expect("CLOCK_MONOTONIC is always available on Linux");
     let secs = u64::try_from(ts.tv_sec()).unwrap_or(0);

@@ -178,7 +178,6 @@ fn run_here(config: &UdpBenchConfig) -> std::io::Result<UdpBenchReport> {
 
     let period = Duration::from_secs_f64(1.0 / config.rate_hz);
     let expected = (config.duration.as_secs_f64() * config.rate_hz).ceil();
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let capacity = expected as usize + 1;
     let (mut lateness, mut intervals, mut rtts) = (
         Vec::with_capacity(capacity),

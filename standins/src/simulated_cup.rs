@@ -95,7 +95,6 @@ impl SimulatedCup {
         x ^= x >> 7;
         x ^= x << 17;
         self.rng_state = x;
-        #[allow(clippy::cast_precision_loss)]
         let unit = (x >> 11) as f64 / (1u64 << 53) as f64;
         self.noise_pressure * (unit - 0.5)
     }

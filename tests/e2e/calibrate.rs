@@ -18,7 +18,6 @@ impl Noise {
         self.0 ^= self.0 << 13;
         self.0 ^= self.0 >> 7;
         self.0 ^= self.0 << 17;
-        #[allow(clippy::cast_precision_loss)]
         let unit = (self.0 >> 11) as f64 / (1u64 << 53) as f64;
         unit - 0.5
     }
@@ -29,7 +28,6 @@ fn samples(n: usize, residual: f64, seed: u64) -> Vec<([f64; 4], f64)> {
     let mut noise = Noise(seed);
     (0..n)
         .map(|k| {
-            #[allow(clippy::cast_precision_loss)]
             let pv = 250.0 + 230.0 * (k as f64 / n as f64) + 0.5 * noise.next();
             let p =
                 std::array::from_fn(|i| TRUE_A[i] * pv + TRUE_B[i] + residual + 4.0 * noise.next());
@@ -55,7 +53,6 @@ fn bias_then_scale_recover_the_true_calibration() {
     // No load, in the authors' recorder's wire order, with a time column.
     let mut noload = String::from("time(sec),p3,p4,p5,p1,p2\n");
     for (k, (p, pv)) in samples(3000, 0.0, 0x1234_5678).iter().enumerate() {
-        #[allow(clippy::cast_precision_loss)]
         let t = k as f64 * 0.1;
         writeln!(
             noload,

@@ -21,11 +21,8 @@ const DT_S: f64 = 0.002;
 fn filled(points: usize) -> History {
     let mut h = History::new(SIGNALS, points);
     for k in 0..points {
-        #[allow(clippy::cast_precision_loss)]
         let t = k as f64 * DT_S;
-        #[allow(clippy::cast_possible_truncation)]
         let base = (t * 3.0).sin() as f32;
-        #[allow(clippy::cast_precision_loss)]
         h.push_row(t, (0..SIGNALS).map(|s| base * (s as f32 + 1.0)));
     }
     h
@@ -76,11 +73,9 @@ fn full_frame(c: &mut Criterion) {
     for points in [10_000usize, 100_000, 1_000_000] {
         let server = FakeServer::new();
         let feed = FakeFeed::connected();
-        #[allow(clippy::cast_precision_loss)]
         let secs = points as f64 * DT_S;
         let mut app = App::new(Box::new(server.api()), Box::new(feed.clone()), secs);
         for chunk in 0..points / 10_000 {
-            #[allow(clippy::cast_precision_loss)]
             feed.push_ticks(synthetic_ticks(chunk as f64 * 20.0, 10_000), 0);
         }
         let ctx = egui::Context::default();

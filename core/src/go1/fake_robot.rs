@@ -221,7 +221,7 @@ fn accel_noise(n: u64) -> [f64; 3] {
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         z ^= z >> 31;
-        #[allow(clippy::cast_precision_loss)] // 53 bits of a uniform u64
+        // 53 bits of a uniform u64
         let unit = (z >> 11) as f64 / (1u64 << 53) as f64;
         (2.0 * unit - 1.0) * ACCEL_NOISE_M_PER_S2
     })

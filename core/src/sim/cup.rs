@@ -102,7 +102,7 @@ impl Sensor {
     /// whether it did. Samples missed by a long step are skipped, not
     /// replayed: the next one is the first grid point after `t_s`.
     pub fn update(&mut self, t_s: f64, f_n: &[f64; 4]) -> bool {
-        #[allow(clippy::cast_precision_loss)] // sample indices stay far below 2⁵³
+        // sample indices stay far below 2⁵³
         let due_s = self.next_index as f64 / self.rate_hz;
         if t_s + SAMPLE_SLACK_S < due_s {
             return false;
@@ -110,7 +110,6 @@ impl Sensor {
         self.force_sample(f_n);
         // Index of the first grid point strictly after t_s.
         let passed = ((t_s + SAMPLE_SLACK_S) * self.rate_hz).floor();
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let next = if passed.is_finite() && passed >= 0.0 {
             (passed as u64).saturating_add(1)
         } else {

@@ -30,7 +30,6 @@ pub enum SimError {
 #[must_use]
 pub fn tick_count(scenario: &Scenario) -> u64 {
     let n = (scenario.duration_s / CONTROL_PERIOD_S).round();
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     // validate() bounds duration to [0, 3600] s: n ≤ 1.8e6.
     let n = n.max(0.0) as u64;
     n
@@ -59,7 +58,7 @@ pub fn run_scenario(
             f: sample.f_n,
             dt_s,
         });
-        #[allow(clippy::cast_precision_loss)] // k ≤ 1.8e6
+        // k ≤ 1.8e6
         let row = LogRow {
             time_s: k as f64 * dt_s,
             tick,

@@ -156,7 +156,7 @@ impl Go1Backend {
         if forced || !walking || !finite || !self.links_ok || self.vacuum_lost {
             return self.link.stand_cmd();
         }
-        #[allow(clippy::cast_possible_truncation)] // f32 is the wire's type
+        // f32 is the wire's type
         let [vx, vy, wz] = command.velocity_body.map(|x| x as f32);
         HighCmd::walk(vx, vy, wz, self.link.level_flag())
     }

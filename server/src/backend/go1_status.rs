@@ -85,7 +85,7 @@ fn nanos(d: Option<Duration>) -> u64 {
     d.map_or(NONE, |d| u64::try_from(d.as_nanos()).unwrap_or(NONE - 1))
 }
 
-#[allow(clippy::cast_precision_loss)] // ages far below 2^52 ns
+// ages far below 2^52 ns
 fn secs(ns: u64) -> Option<f64> {
     (ns != NONE).then_some(ns as f64 * 1e-9)
 }

@@ -81,7 +81,7 @@ impl Default for Go1Settings {
     }
 }
 
-#[allow(clippy::cast_precision_loss)] // ms counts far below 2^52
+// ms counts far below 2^52
 fn ms_to_s(ms: u64) -> f64 {
     ms as f64 / 1000.0
 }

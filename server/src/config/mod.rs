@@ -126,7 +126,6 @@ pub struct ServerConfig {
 
 impl Default for ServerConfig {
     fn default() -> Self {
-        #[allow(clippy::expect_used)]
         ConfigFile::default()
             .validate()
             .expect("the defaults are valid")

@@ -7,8 +7,8 @@ mod inbox;
 pub mod outcome;
 mod thread;
 
-pub use inbox::{ControlCommand, ControlInbox, InboxError, InboxReceiver, QueuedCommand};
 pub use applied::{APPLIED_RING, AppliedParams};
+pub use inbox::{ControlCommand, ControlInbox, InboxError, InboxReceiver, QueuedCommand};
 pub use outcome::Outcome;
 pub use thread::{
     ControlLinks, ControlThread, ControlThreadConfig, LoopReport, SHUTDOWN_ZERO_TICKS, spawn,

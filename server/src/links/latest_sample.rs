@@ -183,7 +183,6 @@ mod tests {
     use super::*;
 
     fn sample(k: u64) -> SensorSample {
-        #[allow(clippy::cast_precision_loss)]
         let x = k as f64;
         SensorSample {
             seq: k,

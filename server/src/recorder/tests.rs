@@ -8,7 +8,6 @@ use tandem_core::log_csv::read_columns;
 use super::*;
 
 fn rec(k: u64, control: ControlMode, vx: f64) -> TelemetryRecord {
-    #[allow(clippy::cast_precision_loss)]
     let t = k as f64 * 0.002;
     TelemetryRecord {
         seq: k,

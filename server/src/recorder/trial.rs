@@ -175,7 +175,6 @@ impl Trial {
     }
 
     fn log_time(&self, t_s: f64) -> u64 {
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let offset = (t_s.max(0.0) * 1e9) as u64;
         self.start_unix_ns.saturating_add(offset)
     }

@@ -87,7 +87,6 @@ async fn high_cmd_velocities_equal_the_controller_output_for_the_lines_sent() {
     let mut at = 0;
     let mut matched = 0;
     for r in &running {
-        #[allow(clippy::cast_possible_truncation)]
         let v = v_of(r).map(|x| x as f32);
         if let Some(k) = sent[at..].iter().take(8).position(|c| *c == v) {
             at += k + 1;

@@ -42,7 +42,6 @@ fn skipped_between(records: &[Value], from_seq: f64, to_seq: f64) -> f64 {
         .map(|r| f(&r["seq"]))
         .filter(|s| *s >= from_seq && *s <= to_seq)
         .collect();
-    #[allow(clippy::cast_precision_loss)]
     let present = seqs.len() as f64;
     (to_seq - from_seq + 1.0 - present).max(0.0)
 }

@@ -267,7 +267,6 @@ async fn a_long_runs_csv_download_does_not_grow_the_servers_memory() {
         peak = peak.max(vm(pid, "VmHWM:"));
     }
     assert_eq!(status, 200);
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let rows = (LONG_RUN_S / 0.002).round() as usize;
     assert_eq!(lines, rows + 1, "every row and the header arrived");
     let grown = peak.saturating_sub(before);

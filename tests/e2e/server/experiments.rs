@@ -18,7 +18,6 @@ fn spec(k: usize) -> Value {
     };
     let damping = ["variable", "low", "high"][k % 3];
     let hz = [10.0, 50.0, 500.0][(k / 3) % 3];
-    #[allow(clippy::cast_precision_loss)]
     let lever = 0.5 + 0.01 * (k % 20) as f64;
     json!({
         "scenario": scenario,

@@ -322,7 +322,6 @@ impl TelemetryFeed for FakeFeed {
 pub fn synthetic_ticks(t0_s: f64, n: usize) -> Vec<TickRecord> {
     (0..n)
         .map(|k| {
-            #[allow(clippy::cast_precision_loss)]
             let t = t0_s + k as f64 * 0.002;
             let s = (t * 2.0).sin();
             let f = [

@@ -84,11 +84,9 @@ impl ColumnReducer {
         let block = 1u64 << level;
         self.edges.clear();
         self.edges.push(first);
-        #[allow(clippy::cast_precision_loss)]
         let width_s = (view.end_s - view.start_s) / columns as f64;
         let mut at = first;
         for c in 1..columns {
-            #[allow(clippy::cast_precision_loss)]
             let t = view.start_s + width_s * c as f64;
             at = times.lower_bound_from(at, t).min(end);
             let snapped = (at / block * block).clamp(first, end);

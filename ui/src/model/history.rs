@@ -82,7 +82,6 @@ impl Signal {
 
     /// The value of this signal in one record (f32 is plenty on screen).
     #[must_use]
-    #[allow(clippy::cast_possible_truncation)]
     pub fn of(self, r: &TickRecord) -> f32 {
         let v = match self {
             Self::F1 => r.f[0],
@@ -193,7 +192,6 @@ impl History {
 
     /// Seconds of history the rings can hold at the period `dt_s`.
     #[must_use]
-    #[allow(clippy::cast_precision_loss)]
     pub fn capacity_secs(&self, dt_s: f64) -> f64 {
         self.times.capacity() as f64 * dt_s
     }

@@ -75,7 +75,6 @@ pub fn plots_ui(ui: &mut Ui, s: &mut Dashboard) {
     let (start_s, end_s) = s.plot_range();
     let gap = ui.spacing().item_spacing;
     let column_w = ((ui.available_width() - gap.x) / 2.0).max(50.0);
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let columns = (column_w * ui.ctx().pixels_per_point()).round() as usize;
     s.window.columns = columns.max(1);
     s.reducer.prepare(
@@ -87,7 +86,6 @@ pub fn plots_ui(ui: &mut Ui, s: &mut Dashboard) {
         },
     );
     let rows = PLOTS.len().div_ceil(2);
-    #[allow(clippy::cast_precision_loss)]
     let plot_h = ((ui.available_height() - rows as f32 * (gap.y + 18.0)) / rows as f32).max(60.0);
     let mut interaction: Option<(f64, f64)> = None;
     let mut back_to_live = false;
@@ -212,10 +210,8 @@ fn time_marks(input: GridInput) -> Vec<GridMark> {
         .unwrap_or(10.0 * decade);
     let minor = major / 5.0;
     let mut marks = Vec::new();
-    #[allow(clippy::cast_possible_truncation)]
     let (first, last) = ((lo / minor).ceil() as i64, (hi / minor).floor() as i64);
     for k in first..=last.min(first + 1000) {
-        #[allow(clippy::cast_precision_loss)]
         let value = k as f64 * minor;
         let step_size = if k % 5 == 0 { major } else { minor };
         marks.push(GridMark { value, step_size });

@@ -34,7 +34,6 @@ struct Frame {
 }
 
 impl Frame {
-    #[allow(clippy::cast_possible_truncation)]
     fn to_screen(&self, p: [f64; 2]) -> Pos2 {
         let dx = (p[0] - self.origin[0]) as f32;
         let dy = (p[1] - self.origin[1]) as f32;
@@ -69,7 +68,6 @@ pub fn topdown_ui(ui: &mut Ui, s: &mut Dashboard) {
     painter.rect_filled(rect, 4.0, Color32::from_gray(24));
     // The robot's own pose (the backend's), not the controller's integral.
     let pose = s.latest.as_ref().map_or([0.0; 3], |r| r.robot_pose);
-    #[allow(clippy::cast_possible_truncation)]
     let frame = Frame {
         centre: rect.center(),
         origin: [pose[0], pose[1]],
