@@ -31,8 +31,7 @@ pub enum SimError {
 pub fn tick_count(scenario: &Scenario) -> u64 {
     let n = (scenario.duration_s / CONTROL_PERIOD_S).round();
     // validate() bounds duration to [0, 3600] s: n ≤ 1.8e6.
-    let n = n.max(0.0) as u64;
-    n
+    n.max(0.0) as u64
 }
 
 /// Runs `scenario` with the controller `params`: at each tick k the
