@@ -25,6 +25,7 @@ pub mod params;
 pub mod recordings;
 pub mod sim;
 pub mod state;
+pub mod trial;
 pub mod ws;
 
 pub use schemars;
