@@ -272,6 +272,9 @@ impl Supervisor {
             fault = Some(Fault::Overrun);
         }
         if scrub_non_finite(&mut tick) {
+            // Zero on every axis, not only the non-finite ones: a command
+            // with one axis lost is not the one the law asked for.
+            tick.v = [0.0; 3];
             self.halt_non_finite();
             if worst.is_none_or(|(a, _)| a < fault_policy(Fault::NonFiniteOutput)) {
                 fault = Some(Fault::NonFiniteOutput);

@@ -309,6 +309,31 @@ fn a_non_finite_output_is_a_fault_that_commands_zero_and_halts() {
     assert_eq!(out.command, RobotCommand::STOP);
 }
 
+/// Issue 13's review found it: an output non-finite on one axis only was
+/// scrubbed axis by axis, the mode went idle, and the finite axes were
+/// still sent for that tick (idle walks while its command is not at rest).
+#[test]
+fn an_output_non_finite_on_one_axis_sends_zero_on_every_axis() {
+    let mut s = running();
+    let turning = SupervisorInput {
+        u_h: [40.0, 0.0, 10.0],
+        f: [-10.0; 4],
+        dt_s: DT,
+        ..SupervisorInput::default()
+    };
+    let moving = run_ticks(&mut s, &turning, 1000);
+    assert!(moving.command.velocity_body[2] > 0.5, "turning");
+    // v_x overflows; ω stays a finite, non-zero number.
+    let out = s.tick(&SupervisorInput {
+        u_h: [f64::MAX, 0.0, 10.0],
+        ..turning
+    });
+    assert_eq!(out.fault, Some(Fault::NonFiniteOutput));
+    assert_eq!(out.command, RobotCommand::STOP, "{:?}", out.command);
+    assert_eq!(out.tick.v, [0.0; 3], "the record shows what was sent");
+    assert_eq!(s.controller_state().v, [0.0; 3]);
+}
+
 #[test]
 fn a_tick_that_skipped_periods_raises_overrun_unless_a_worse_fault_is_there() {
     let mut s = running();
