@@ -5,20 +5,24 @@
 //! loses at most the last second: the CSV line by line, the MCAP by ending
 //! its chunk (a reader recovers every finished chunk).
 
-use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use mcap::records::MessageHeader;
 use tandem_core::log_csv::LogWriter;
 use tandem_core::params::Params;
 use tandem_core::recording::{TrialEvent, log_row};
 use tandem_core::telemetry::TelemetryRecord;
 
-use super::channels::{EVENTS, channels, encode_event, encode_record};
+use super::channels::encode_event;
 use super::files::create_trial_files;
+
+// The MCAP part of a trial (declared here, not in `recorder/mod.rs`, so
+// the module's owner can move the line there).
+#[path = "mcap_out.rs"]
+mod mcap_out;
+use mcap_out::McapOut;
 
 /// How often the files are flushed at least.
 pub const FLUSH_EVERY: Duration = Duration::from_secs(1);
@@ -64,15 +68,11 @@ pub struct TrialMeta {
 pub struct Trial {
     name: String,
     csv: LogWriter<BufWriter<File>>,
-    mcap: mcap::Writer<BufWriter<File>>,
+    mcap: McapOut,
     events: BufWriter<File>,
-    channel_ids: [u16; 6],
-    sequence: u32,
     t0_s: f64,
     last_t_s: f64,
-    start_unix_ns: u64,
     last_flush: Instant,
-    scratch: [Vec<u8>; 5],
 }
 
 impl std::fmt::Debug for Trial {
@@ -108,57 +108,15 @@ impl Trial {
         };
         let csv = LogWriter::new(BufWriter::new(files.csv)).map_err(io)?;
         let events = BufWriter::new(files.events);
-        let mut mcap = mcap::WriteOptions::new()
-            .profile("")
-            .library(concat!("tandem ", env!("CARGO_PKG_VERSION")))
-            .create(BufWriter::new(files.mcap))
-            .map_err(mc)?;
-        let mut channel_ids = [0u16; 6];
-        for (id, c) in channel_ids.iter_mut().zip(channels()) {
-            let schema = mcap
-                .add_schema(c.schema_name, "jsonschema", c.schema.as_bytes())
-                .map_err(mc)?;
-            *id = mcap
-                .add_channel(schema, c.topic, "json", &BTreeMap::new())
-                .map_err(mc)?;
-        }
-        let params: BTreeMap<String, String> = match serde_json::to_value(meta.params) {
-            Ok(serde_json::Value::Object(m)) => {
-                m.into_iter().map(|(k, v)| (k, v.to_string())).collect()
-            }
-            _ => BTreeMap::new(),
-        };
-        mcap.write_metadata(&mcap::records::Metadata {
-            name: "params".into(),
-            metadata: params,
-        })
-        .map_err(mc)?;
-        let trial = BTreeMap::from([
-            ("name".to_owned(), name.clone()),
-            ("backend".to_owned(), meta.backend.to_owned()),
-            ("start_unix_ns".to_owned(), meta.start_unix_ns.to_string()),
-            (
-                "tandem_version".to_owned(),
-                env!("CARGO_PKG_VERSION").to_owned(),
-            ),
-        ]);
-        mcap.write_metadata(&mcap::records::Metadata {
-            name: "trial".into(),
-            metadata: trial,
-        })
-        .map_err(mc)?;
+        let mcap = McapOut::create(files.mcap, &name, meta).map_err(mc)?;
         Ok(Self {
             name,
             csv,
             mcap,
             events,
-            channel_ids,
-            sequence: 0,
             t0_s,
             last_t_s: 0.0,
-            start_unix_ns: meta.start_unix_ns,
             last_flush: Instant::now(),
-            scratch: Default::default(),
         })
     }
 
@@ -172,11 +130,6 @@ impl Trial {
     #[must_use]
     pub fn last_t_s(&self) -> f64 {
         self.last_t_s
-    }
-
-    fn log_time(&self, t_s: f64) -> u64 {
-        let offset = (t_s.max(0.0) * 1e9) as u64;
-        self.start_unix_ns.saturating_add(offset)
     }
 
     fn io(&self) -> impl Fn(std::io::Error) -> TrialError + '_ {
@@ -201,25 +154,7 @@ impl Trial {
         let row = log_row(r, self.t0_s);
         self.last_t_s = row.time_s;
         self.csv.write_row(&row).map_err(self.io())?;
-        for b in &mut self.scratch {
-            b.clear();
-        }
-        let mut scratch = std::mem::take(&mut self.scratch);
-        encode_record(r, row.time_s, &mut scratch);
-        let log_time = self.log_time(row.time_s);
-        for (data, id) in scratch.iter().zip(self.channel_ids) {
-            self.sequence = self.sequence.wrapping_add(1);
-            let header = MessageHeader {
-                channel_id: id,
-                sequence: self.sequence,
-                log_time,
-                publish_time: log_time,
-            };
-            self.mcap
-                .write_to_known_channel(&header, data)
-                .map_err(self.mc())?;
-        }
-        self.scratch = scratch;
+        self.mcap.write_record(r, row.time_s).map_err(self.mc())?;
         if self.last_flush.elapsed() >= FLUSH_EVERY {
             self.flush()?;
         }
@@ -232,17 +167,7 @@ impl Trial {
     /// A write failed.
     pub fn event(&mut self, e: &TrialEvent) -> Result<(), TrialError> {
         let data = encode_event(e);
-        let log_time = self.log_time(e.t);
-        self.sequence = self.sequence.wrapping_add(1);
-        let header = MessageHeader {
-            channel_id: self.channel_ids[EVENTS],
-            sequence: self.sequence,
-            log_time,
-            publish_time: log_time,
-        };
-        self.mcap
-            .write_to_known_channel(&header, &data)
-            .map_err(self.mc())?;
+        self.mcap.write_event(e.t, &data).map_err(self.mc())?;
         self.events.write_all(&data).map_err(self.io())?;
         self.events.write_all(b"\n").map_err(self.io())
     }
