@@ -309,11 +309,12 @@ fn a_non_finite_output_is_a_fault_that_commands_zero_and_halts() {
     assert_eq!(out.command, RobotCommand::STOP);
 }
 
-/// Issue 13's review found it: an output non-finite on one axis only was
-/// scrubbed axis by axis, the mode went idle, and the finite axes were
-/// still sent for that tick (idle walks while its command is not at rest).
+/// A tick whose output has a non-finite part (here E) sends zero on every
+/// axis, not a velocity scrubbed value by value (the tick zeroes the
+/// whole command explicitly since issue 13; before, only the clamping of
+/// v kept the finite axes from being sent while idle walks its ramp).
 #[test]
-fn an_output_non_finite_on_one_axis_sends_zero_on_every_axis() {
+fn an_output_non_finite_anywhere_sends_zero_on_every_axis() {
     let mut s = running();
     let turning = SupervisorInput {
         u_h: [40.0, 0.0, 10.0],
@@ -323,9 +324,13 @@ fn an_output_non_finite_on_one_axis_sends_zero_on_every_axis() {
     };
     let moving = run_ticks(&mut s, &turning, 1000);
     assert!(moving.command.velocity_body[2] > 0.5, "turning");
-    // v_x overflows; ω stays a finite, non-zero number.
+    // E at the edge of f64: this tick's finite P·dt overflows it, while
+    // v (clamped) stays a finite, non-zero command.
+    let mut state = *s.controller_state();
+    state.energy_j = f64::MAX;
+    s.controller.set_state(state);
     let out = s.tick(&SupervisorInput {
-        u_h: [f64::MAX, 0.0, 10.0],
+        u_h: [1e308, 0.0, 10.0],
         ..turning
     });
     assert_eq!(out.fault, Some(Fault::NonFiniteOutput));
