@@ -9,7 +9,7 @@ use crate::params::{ParamError, Params};
 
 /// The controller's whole state: it serialises, so a run can be resumed or
 /// replayed bit for bit.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ControllerState {
     /// Admittance state v = [v_x, v_y, ω] in {B} (m/s, m/s, rad/s); the command.
     pub v: [f64; 3],

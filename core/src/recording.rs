@@ -95,24 +95,58 @@ pub fn log_row(r: &TelemetryRecord, t0_s: f64) -> LogRow {
     }
 }
 
-/// One event of a trial.
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+/// One event of a trial: a parameter change or toggle, an operator
+/// request the loop applied (start, stop, reset, e-stop), a mode change, a
+/// fault raised, the detachment. Flat and typed throughout (every property
+/// one JSON type), so every MCAP tool can show `/events` (issue 13).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct TrialEvent {
-    /// Trial time (s) of the record at or after which it took effect.
+    /// Grid index of the tick it belongs to: a command or parameter set
+    /// the loop applied before that tick, or what that tick reported.
+    pub seq: u64,
+    /// Trial time (s) of that tick, an exact grid time.
     pub t: f64,
-    /// `"param"`: a parameter change.
-    pub kind: &'static str,
-    /// The parameter name (DESIGN §6).
-    pub field: &'static str,
-    /// Value before, as JSON.
-    pub from: serde_json::Value,
-    /// Value after, as JSON.
-    pub to: serde_json::Value,
+    /// `param`, `start`, `stop`, `reset`, `estop`, `mode`, `fault` or
+    /// `detached`.
+    pub kind: String,
+    /// The parameter's name (DESIGN §6) for `param`, the e-stop's source
+    /// for `estop`; empty otherwise.
+    pub field: String,
+    /// The value before, as text (`0.5`, `true`, `variable`, `idle`);
+    /// empty where there is none.
+    pub from: String,
+    /// The value after, as text; for `fault` the fault, for `estop` the
+    /// press's number.
+    pub to: String,
 }
 
-/// The parameters that differ between `old` and `new`, as events at `t`.
+impl TrialEvent {
+    /// An event of `kind` at tick `seq`, trial time `t`.
+    #[must_use]
+    pub fn new(seq: u64, t: f64, kind: &str) -> Self {
+        Self {
+            seq,
+            t,
+            kind: kind.to_owned(),
+            field: String::new(),
+            from: String::new(),
+            to: String::new(),
+        }
+    }
+}
+
+/// A JSON value as an event's text: strings bare, others as JSON.
+fn value_text(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// The parameters that differ between `old` and `new`, as events of the
+/// tick `seq` at trial time `t`.
 #[must_use]
-pub fn param_changes(old: &Params, new: &Params, t: f64) -> Vec<TrialEvent> {
+pub fn param_changes(old: &Params, new: &Params, seq: u64, t: f64) -> Vec<TrialEvent> {
     let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
         (serde_json::to_value(old), serde_json::to_value(new))
     else {
@@ -123,11 +157,10 @@ pub fn param_changes(old: &Params, new: &Params, t: f64) -> Vec<TrialEvent> {
         .filter_map(|name| {
             let (from, to) = (a.get(*name)?, b.get(*name)?);
             (from != to).then(|| TrialEvent {
-                t,
-                kind: "param",
-                field: name,
-                from: from.clone(),
-                to: to.clone(),
+                field: (*name).to_owned(),
+                from: value_text(from),
+                to: value_text(to),
+                ..TrialEvent::new(seq, t, "param")
             })
         })
         .collect()
@@ -208,11 +241,15 @@ mod tests {
             damping_mode: DampingMode::High,
             ..old
         };
-        let ev = param_changes(&old, &new, 1.25);
-        let fields: Vec<&str> = ev.iter().map(|e| e.field).collect();
+        let ev = param_changes(&old, &new, 7, 1.25);
+        let fields: Vec<&str> = ev.iter().map(|e| e.field.as_str()).collect();
         assert_eq!(fields, vec!["k2", "bap", "damping_mode"]);
-        assert_eq!(ev[2].to, serde_json::json!("high"));
-        assert!(ev.iter().all(|e| e.t == 1.25 && e.kind == "param"));
-        assert!(param_changes(&old, &old, 0.0).is_empty());
+        assert_eq!((ev[1].from.as_str(), ev[1].to.as_str()), ("true", "false"));
+        assert_eq!(ev[2].to, "high");
+        assert!(
+            ev.iter()
+                .all(|e| e.seq == 7 && e.t == 1.25 && e.kind == "param")
+        );
+        assert!(param_changes(&old, &old, 0, 0.0).is_empty());
     }
 }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::{ControlMode, EstopPress, Fault, LinkStatus, SupervisorOutput};
 use crate::params::{DampingMode, Params};
+use crate::plausibility::Verdict;
 
 /// Version of the WebSocket message schema (`hello.schema_version`).
 pub const SCHEMA_VERSION: u32 = 1;
@@ -84,6 +85,18 @@ pub struct TelemetryRecord {
     /// `GET /api/params` returns that set.
     #[serde(default)]
     pub params_seq: u64,
+    /// The verdict the tick acted on: the plausibility gate's on the held
+    /// sample, or a rejection of a sample or dt that is not a number
+    /// ([`crate::control::SupervisorInput::verdict_in_effect`]).
+    #[serde(default)]
+    pub verdict: Verdict,
+    /// Grid periods skipped before this tick (the loop woke that late).
+    #[serde(default)]
+    pub skipped: u64,
+    /// The backend's own detachment signal this tick (sim: the object
+    /// dropped; MIGHTY: vacuum lost), before the supervisor's latch.
+    #[serde(default)]
+    pub cup_detached: bool,
 }
 
 /// What a backend reports beside the sensor sample, for the record.
@@ -107,6 +120,12 @@ pub struct RecordContext {
     pub estop: Option<EstopPress>,
     /// The applied parameter set's sequence number.
     pub params_seq: u64,
+    /// The verdict the tick acted on.
+    pub verdict: Verdict,
+    /// Grid periods skipped before the tick.
+    pub skipped: u64,
+    /// The backend's detachment signal.
+    pub cup_detached: bool,
 }
 
 impl TelemetryRecord {
@@ -142,6 +161,9 @@ impl TelemetryRecord {
             cmd_seq: ctx.cmd_seq,
             estop: ctx.estop,
             params_seq: ctx.params_seq,
+            verdict: ctx.verdict,
+            skipped: ctx.skipped,
+            cup_detached: ctx.cup_detached,
         }
     }
 }

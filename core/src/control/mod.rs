@@ -37,5 +37,5 @@ pub use schedule::{TickPlan, TickSchedule};
 pub use stop_ramp::StopRamp;
 pub use supervisor::{
     DriveMode, LinkStatus, RobotCommand, Supervisor, SupervisorConfig, SupervisorInput,
-    SupervisorOutput,
+    SupervisorOutput, SupervisorSnapshot,
 };

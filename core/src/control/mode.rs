@@ -49,7 +49,7 @@ impl ControlMode {
 }
 
 /// What an operator (the API) can ask of the control loop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum ControlRequest {
     /// Follow the person (from idle).

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Deceleration limits of a commanded stop.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct StopRamp {
     /// |dv/dt| on x and y (m/s²).
     pub decel_xy_m_per_s2: f64,

@@ -104,8 +104,29 @@ pub struct SupervisorInput {
     pub skipped_periods: u64,
 }
 
+impl SupervisorInput {
+    /// The verdict the fault policy acts on: the gate's, or a rejection
+    /// when the sample or `dt` is not a number the controller takes (the
+    /// supervisor treats both alike, [`Fault::InputRejected`]). A record
+    /// carries this one, so a replay from the record's cleaned numbers
+    /// takes the same decisions (issue 13).
+    #[must_use]
+    pub fn verdict_in_effect(&self) -> Verdict {
+        let finite = self.u_h.iter().chain(&self.f).all(|x| x.is_finite());
+        if self.sensor_verdict == Verdict::Accepted
+            && !(finite && self.dt_s.is_finite() && self.dt_s > 0.0)
+        {
+            return Verdict::Rejected(crate::plausibility::Rejection {
+                reason: crate::plausibility::RejectReason::NonFinite,
+                field: crate::plausibility::SampleField::FX,
+            });
+        }
+        self.sensor_verdict
+    }
+}
+
 /// Settings of the supervisor that are not controller parameters.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SupervisorConfig {
     /// The stop ramp's deceleration limits.
     pub stop_ramp: StopRamp,
@@ -124,6 +145,22 @@ pub struct SupervisorOutput {
     pub detached: bool,
     /// The most severe fault of the tick, if any.
     pub fault: Option<Fault>,
+}
+
+/// The supervisor's whole state between ticks, without its parameters and
+/// settings: a trial's replay resumes from the one before its first tick
+/// (issue 13). With the parameters and the [`SupervisorConfig`] it is all
+/// a tick depends on besides its input.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct SupervisorSnapshot {
+    /// The state.
+    pub mode: ControlMode,
+    /// The detachment latch.
+    pub detached: bool,
+    /// The latest e-stop press applied.
+    pub latest_estop: Option<EstopPress>,
+    /// The controller's v, E and pose.
+    pub controller: ControllerState,
 }
 
 /// The controller inside the state machine. Its state serialises through
@@ -152,6 +189,45 @@ impl Supervisor {
             detached: false,
             latest_estop: None,
         })
+    }
+
+    /// A supervisor resumed from `snapshot` (taken with
+    /// [`Supervisor::snapshot`]): it ticks on exactly as the one it was
+    /// taken from.
+    ///
+    /// # Errors
+    /// The first parameter that breaks its rule.
+    pub fn resume(
+        params: Params,
+        config: SupervisorConfig,
+        snapshot: &SupervisorSnapshot,
+    ) -> Result<Self, ParamError> {
+        let mut controller = Controller::new(params)?;
+        controller.set_state(snapshot.controller);
+        Ok(Self {
+            controller,
+            mode: snapshot.mode,
+            config,
+            detached: snapshot.detached,
+            latest_estop: snapshot.latest_estop,
+        })
+    }
+
+    /// The whole state between ticks.
+    #[must_use]
+    pub fn snapshot(&self) -> SupervisorSnapshot {
+        SupervisorSnapshot {
+            mode: self.mode,
+            detached: self.detached,
+            latest_estop: self.latest_estop,
+            controller: *self.controller.state(),
+        }
+    }
+
+    /// The settings it was made with.
+    #[must_use]
+    pub fn config(&self) -> &SupervisorConfig {
+        &self.config
     }
 
     /// The state.

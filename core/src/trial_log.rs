@@ -1,0 +1,395 @@
+//! The log CSV of a live trial (issue 13): the columns of DESIGN §6 (the
+//! authors' 18, then Tandem's), then what the supervisor saw and decided
+//! at each tick — its grid index, mode, fault, the parameter set, the
+//! sample's freshness and verdict, the skipped periods, the links and the
+//! backend's detachment signal. With `NAME.trial.json` that is all a tick
+//! depends on, so [`crate::trial_replay`] reproduces every cell.
+//!
+//! `time(sec)` is the exact grid time (seq − first_seq) · period, computed
+//! from integer nanoseconds and divided once, so it prints as `4.116`,
+//! never `4.115999999999769`.
+
+use std::io::{self, Read, Write};
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::control::{ControlMode, Fault, LinkStatus};
+use crate::log_csv::{AUTHORS_COLUMNS, LogReadError, LogRow, TANDEM_COLUMNS};
+use crate::plausibility::{RejectReason, Rejection, SampleField, Verdict};
+use crate::recording::log_row;
+use crate::telemetry::TelemetryRecord;
+
+/// The columns after Tandem's (DESIGN §6 "then any others").
+pub const TRIAL_COLUMNS: [&str; 10] = [
+    "seq",
+    "mode",
+    "fault",
+    "params_seq",
+    "sample_fresh",
+    "verdict",
+    "skipped",
+    "sensor_link",
+    "robot_link",
+    "cup_detached",
+];
+
+/// Every column of a live trial's CSV, in order.
+#[must_use]
+pub fn trial_header() -> String {
+    AUTHORS_COLUMNS
+        .iter()
+        .chain(&TANDEM_COLUMNS)
+        .chain(&TRIAL_COLUMNS)
+        .copied()
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// The exact grid time (s) of tick `seq` in a trial that began at
+/// `first_seq`: integer nanoseconds divided once (correctly rounded).
+#[must_use]
+pub fn grid_time_s(seq: u64, first_seq: u64, period_ns: u64) -> f64 {
+    let ns = u128::from(seq.saturating_sub(first_seq)) * u128::from(period_ns);
+    // Below 2^53 ns (104 days) the integer is exact in f64.
+    ns as f64 / 1e9
+}
+
+/// A serde enum's wire name (`running`, `sensor_stale`, `ok`).
+fn enum_text<T: Serialize>(value: &T) -> String {
+    match serde_json::to_value(value) {
+        Ok(serde_json::Value::String(s)) => s,
+        _ => String::new(),
+    }
+}
+
+/// The verdict column: `accepted`, `rejected` or `implausible` (the
+/// reason is in the `fault` column and the MCAP; the supervisor acts on
+/// the kind alone).
+#[must_use]
+pub fn verdict_text(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Accepted => "accepted",
+        Verdict::Rejected(_) => "rejected",
+        Verdict::Implausible(_) => "implausible",
+    }
+}
+
+/// The row's log values (DESIGN §6) at its exact grid time.
+#[must_use]
+pub fn trial_log_row(r: &TelemetryRecord, first_seq: u64, period_ns: u64) -> LogRow {
+    LogRow {
+        time_s: grid_time_s(r.seq, first_seq, period_ns),
+        ..log_row(r, 0.0)
+    }
+}
+
+/// Writes a live trial's CSV: the header, then one line per record, each
+/// in one `write_all` (a crash leaves whole lines, as [`crate::log_csv`]).
+#[derive(Debug)]
+pub struct TrialLogWriter<W: Write> {
+    out: W,
+    first_seq: u64,
+    period_ns: u64,
+    line: String,
+}
+
+impl<W: Write> TrialLogWriter<W> {
+    /// Writes the header.
+    ///
+    /// # Errors
+    /// Any I/O error of `out`.
+    pub fn new(mut out: W, first_seq: u64, period_ns: u64) -> io::Result<Self> {
+        writeln!(out, "{}", trial_header())?;
+        Ok(Self {
+            out,
+            first_seq,
+            period_ns,
+            line: String::with_capacity(1024),
+        })
+    }
+
+    /// Appends the record's line.
+    ///
+    /// # Errors
+    /// Any I/O error of `out`.
+    pub fn write(&mut self, r: &TelemetryRecord) -> io::Result<()> {
+        format_line(&mut self.line, r, self.first_seq, self.period_ns);
+        self.out.write_all(self.line.as_bytes())
+    }
+
+    /// Flushes the inner writer.
+    ///
+    /// # Errors
+    /// Any I/O error on flush.
+    pub fn flush(&mut self) -> io::Result<()> {
+        self.out.flush()
+    }
+
+    /// Flushes and returns the inner writer.
+    ///
+    /// # Errors
+    /// Any I/O error on flush.
+    pub fn into_inner(mut self) -> io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+/// The record's CSV line (with its newline) into `line`.
+pub fn format_line(line: &mut String, r: &TelemetryRecord, first_seq: u64, period_ns: u64) {
+    use std::fmt::Write as _;
+    line.clear();
+    for (i, v) in trial_log_row(r, first_seq, period_ns)
+        .values()
+        .iter()
+        .enumerate()
+    {
+        if i > 0 {
+            line.push(',');
+        }
+        // Writing to a String cannot fail.
+        let _ = write!(line, "{v}");
+    }
+    let fault = r.fault.map(|f| enum_text(&f)).unwrap_or_default();
+    let _ = writeln!(
+        line,
+        ",{},{},{},{},{},{},{},{},{},{}",
+        r.seq,
+        r.control.as_str(),
+        fault,
+        r.params_seq,
+        u8::from(r.sample_fresh),
+        verdict_text(r.verdict),
+        r.skipped,
+        r.sensor_link.as_str(),
+        r.robot_link.as_str(),
+        u8::from(r.cup_detached),
+    );
+}
+
+/// What a tick saw, read back from a trial's CSV line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrialInputRow {
+    /// Grid index.
+    pub seq: u64,
+    /// The tick's dt (s).
+    pub dt_s: f64,
+    /// u_h as the tick used it.
+    pub u_h: [f64; 3],
+    /// Chamber forces as the tick used them.
+    pub f: [f64; 4],
+    /// A new sample arrived for the tick.
+    pub sample_fresh: bool,
+    /// The verdict the tick acted on (the reason is not kept).
+    pub verdict: Verdict,
+    /// Periods skipped before it.
+    pub skipped: u64,
+    /// Sensor link.
+    pub sensor_link: LinkStatus,
+    /// Robot link.
+    pub robot_link: LinkStatus,
+    /// The backend's detachment signal.
+    pub cup_detached: bool,
+    /// The mode after the tick, as recorded.
+    pub mode: ControlMode,
+    /// The tick's fault, as recorded.
+    pub fault: Option<Fault>,
+}
+
+/// A whole trial CSV: its header line, each data line as written, and
+/// what each tick saw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialLog {
+    /// The header line.
+    pub header: String,
+    /// Each data line as written (no newline).
+    pub lines: Vec<String>,
+    /// What each tick saw, one per line.
+    pub rows: Vec<TrialInputRow>,
+}
+
+fn parse_enum<T: DeserializeOwned>(text: &str) -> Option<T> {
+    serde_json::from_value(serde_json::Value::String(text.to_owned())).ok()
+}
+
+/// A verdict of that kind (the reason is a placeholder: the supervisor
+/// does not read it).
+fn verdict_of(text: &str) -> Option<Verdict> {
+    let placeholder = Rejection {
+        reason: RejectReason::NonFinite,
+        field: SampleField::FX,
+    };
+    match text {
+        "accepted" => Some(Verdict::Accepted),
+        "rejected" => Some(Verdict::Rejected(placeholder)),
+        "implausible" => Some(Verdict::Implausible(placeholder)),
+        _ => None,
+    }
+}
+
+/// Reads a live trial's CSV (the header must be [`trial_header`]'s).
+///
+/// # Errors
+/// A missing column, or a cell that does not parse (row and column named).
+pub fn read_trial_log<R: Read>(mut input: R) -> Result<TrialLog, LogReadError> {
+    let mut text = String::new();
+    input
+        .read_to_string(&mut text)
+        .map_err(|e| LogReadError::Csv(csv::Error::from(e)))?;
+    let mut lines = text.lines();
+    let header = lines.next().ok_or(LogReadError::Empty)?.to_owned();
+    let header_line = header.clone();
+    let names: Vec<&str> = header_line.split(',').map(str::trim).collect();
+    let col = |name: &str| {
+        names
+            .iter()
+            .position(|n| *n == name)
+            .ok_or_else(|| LogReadError::MissingColumn {
+                column: name.to_owned(),
+            })
+    };
+    let ix = |names: &[&str]| names.iter().map(|n| col(n)).collect::<Result<Vec<_>, _>>();
+    let num = ix(&[
+        "dt(sec)",
+        "f_x(N)",
+        "f_y(N)",
+        "tau_z(Nm)",
+        "f_1(N)",
+        "f_2(N)",
+        "f_3(N)",
+        "f_4(N)",
+    ])?;
+    let other = ix(&TRIAL_COLUMNS)?;
+    let mut out = TrialLog {
+        header,
+        lines: Vec::new(),
+        rows: Vec::new(),
+    };
+    for (k, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let bad = |column: &str, value: &str| LogReadError::NotANumber {
+            row: k + 1,
+            column: column.to_owned(),
+            value: value.to_owned(),
+        };
+        let cell = |i: usize| cells.get(i).copied().unwrap_or("");
+        let mut x = [0.0; 8];
+        for (j, &i) in num.iter().enumerate() {
+            x[j] = cell(i)
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(names[i], cell(i)))?;
+        }
+        let text = |j: usize| cell(other[j]);
+        let int = |j: usize| {
+            text(j)
+                .parse::<u64>()
+                .map_err(|_| bad(TRIAL_COLUMNS[j], text(j)))
+        };
+        let flag = |j: usize| match text(j) {
+            "0" => Ok(false),
+            "1" => Ok(true),
+            v => Err(bad(TRIAL_COLUMNS[j], v)),
+        };
+        let named = |j: usize| {
+            parse_enum::<LinkStatus>(text(j)).ok_or_else(|| bad(TRIAL_COLUMNS[j], text(j)))
+        };
+        let fault = match text(2) {
+            "" => None,
+            v => Some(parse_enum::<Fault>(v).ok_or_else(|| bad("fault", v))?),
+        };
+        out.rows.push(TrialInputRow {
+            seq: int(0)?,
+            mode: parse_enum::<ControlMode>(text(1)).ok_or_else(|| bad("mode", text(1)))?,
+            fault,
+            sample_fresh: flag(4)?,
+            verdict: verdict_of(text(5)).ok_or_else(|| bad("verdict", text(5)))?,
+            skipped: int(6)?,
+            sensor_link: named(7)?,
+            robot_link: named(8)?,
+            cup_detached: flag(9)?,
+            dt_s: x[0],
+            u_h: [x[1], x[2], x[3]],
+            f: [x[4], x[5], x[6], x[7]],
+        });
+        out.lines.push(line.to_owned());
+    }
+    if out.rows.is_empty() {
+        return Err(LogReadError::Empty);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::EstopPress;
+
+    #[test]
+    fn grid_times_print_exactly() {
+        assert_eq!(grid_time_s(2058 + 7, 7, 2_000_000).to_string(), "4.116");
+        // A time summed tick by tick is not the grid time.
+        let summed = (0..2058).fold(0.0, |t: f64, _| t + 0.002);
+        assert_ne!(summed.to_string(), "4.116", "{summed}");
+        for k in 0..100_000u64 {
+            let text = grid_time_s(k, 0, 2_000_000).to_string();
+            assert!(text.len() <= 8, "{k}: {text}");
+        }
+    }
+
+    #[test]
+    fn a_line_reads_back_as_what_the_tick_saw() {
+        let r = TelemetryRecord {
+            seq: 1007,
+            dt: 0.0023,
+            u_h: [1.5, -0.25, 0.125],
+            f: [-1.0, -2.0, -3.0, -4.5],
+            control: ControlMode::Running,
+            fault: Some(Fault::Overrun),
+            params_seq: 4,
+            sample_fresh: true,
+            verdict: Verdict::Rejected(Rejection {
+                reason: RejectReason::Jump,
+                field: SampleField::F2,
+            }),
+            skipped: 1,
+            sensor_link: LinkStatus::Stale,
+            robot_link: LinkStatus::Ok,
+            cup_detached: true,
+            estop: Some(EstopPress {
+                seq: 3,
+                source: crate::control::EstopSource::Rest,
+            }),
+            ..TelemetryRecord::default()
+        };
+        let mut bytes = Vec::new();
+        let mut w = TrialLogWriter::new(&mut bytes, 1000, 2_000_000).expect("header");
+        w.write(&r).expect("row");
+        drop(w);
+        let log = read_trial_log(bytes.as_slice()).expect("read");
+        assert_eq!(log.header, trial_header());
+        assert!(log.lines[0].starts_with("0.014,"), "{}", log.lines[0]);
+        let row = log.rows[0];
+        assert_eq!(row.seq, 1007);
+        assert_eq!(row.dt_s, 0.0023);
+        assert_eq!((row.u_h, row.f), (r.u_h, r.f));
+        assert_eq!(row.mode, ControlMode::Running);
+        assert_eq!(row.fault, Some(Fault::Overrun));
+        assert!(matches!(row.verdict, Verdict::Rejected(_)));
+        assert_eq!((row.skipped, row.sample_fresh, row.cup_detached), (1, true, true));
+        assert_eq!(row.sensor_link, LinkStatus::Stale);
+    }
+
+    #[test]
+    fn a_bad_cell_names_its_row_and_column() {
+        let mut bytes = Vec::new();
+        let mut w = TrialLogWriter::new(&mut bytes, 0, 2_000_000).expect("header");
+        w.write(&TelemetryRecord::default()).expect("row");
+        drop(w);
+        let text = String::from_utf8(bytes).expect("utf8").replace(",idle,", ",flying,");
+        let e = read_trial_log(text.as_bytes()).expect_err("bad mode");
+        assert!(e.to_string().contains("row 1, column `mode`"), "{e}");
+    }
+}

@@ -1,0 +1,156 @@
+//! What a live trial is, besides its rows: `NAME.trial.json` (issue 13).
+//! Its labels, where it ran, the parameters and the supervisor's whole
+//! state before its first tick, every command the loop applied during it
+//! with the tick that applied it, its events, the loop's statistics and
+//! the trial's metrics. With the trial's CSV it is everything
+//! [`crate::trial_replay`] needs to reproduce the trial cell for cell.
+
+use serde::{Deserialize, Serialize};
+
+use crate::control::{ControlRequest, SupervisorConfig, SupervisorSnapshot};
+use crate::effort::EffortMetrics;
+use crate::params::Params;
+use crate::protocol::trial::TrialLabels;
+use crate::recording::TrialEvent;
+
+/// `format` of every trial file.
+pub const TRIAL_FORMAT: &str = "tandem-trial";
+
+/// `version` of the trial file this build writes.
+pub const TRIAL_VERSION: u32 = 1;
+
+/// A command the loop applied at a tick boundary, before the tick ran.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum AppliedCommand {
+    /// A whole parameter set swapped in.
+    Params {
+        /// The set.
+        params: Params,
+    },
+    /// An operator request the supervisor accepted (refused ones change
+    /// nothing and are not listed). An e-stop seen through the e-stop word
+    /// is an `estop` request too.
+    Request {
+        /// The request.
+        request: ControlRequest,
+    },
+}
+
+/// One applied command and when.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct TimedCommand {
+    /// Grid index of the tick it was applied before.
+    pub seq: u64,
+    /// The operator command's sequence number (0 for an e-stop seen
+    /// through the e-stop word, or the loop's own).
+    pub cmd_seq: u64,
+    /// What.
+    #[serde(flatten)]
+    pub command: AppliedCommand,
+}
+
+/// The software that wrote the trial.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Software {
+    /// The package version.
+    pub version: String,
+    /// The git commit it was built from, when built from a checkout.
+    pub commit: Option<String>,
+}
+
+/// The loop over the trial, from its records.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct TrialLoopStats {
+    /// Records in the trial (its CSV rows).
+    pub ticks: u64,
+    /// Grid periods skipped by late wake-ups (no tick ran in them).
+    pub skipped_periods: u64,
+    /// Ticks that came after skipped periods.
+    pub late_ticks: u64,
+    /// Records missing from the stream that no skip explains (the record
+    /// ring or the recorder's channel overflowed): a trial with any is not
+    /// replayable.
+    pub records_lost: u64,
+    /// Longest tick dt (s).
+    pub max_dt_s: f64,
+    /// Ticks whose dt exceeded the nominal period (late ticks, capped or
+    /// not).
+    pub long_ticks: u64,
+}
+
+/// `NAME.trial.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct TrialRecord {
+    /// Always [`TRIAL_FORMAT`].
+    pub format: String,
+    /// [`TRIAL_VERSION`] when written.
+    pub version: u32,
+    /// The trial's file stem.
+    pub name: String,
+    /// Subject, condition and notes in force when it started.
+    pub labels: TrialLabels,
+    /// `sim` or `go1`.
+    pub backend: String,
+    /// What wrote it.
+    pub software: Software,
+    /// Wall-clock start, UTC, RFC 3339 (`2026-12-16T23:10:27Z`).
+    pub started_utc: String,
+    /// The loop's grid period (ns).
+    pub period_ns: u64,
+    /// Grid index of the trial's first tick: trial time is
+    /// (seq − first_seq) · period.
+    pub first_seq: u64,
+    /// The parameters in force before the first tick (before its commands).
+    pub params: Params,
+    /// The sequence number of the command that carried `params` (0: the
+    /// set the server started with); records carry it as `params_seq`.
+    pub params_seq: u64,
+    /// The supervisor's settings.
+    pub supervisor: SupervisorConfig,
+    /// The supervisor's state before the first tick's commands.
+    pub initial: SupervisorSnapshot,
+    /// Every command the loop applied during the trial, in order.
+    pub commands: Vec<TimedCommand>,
+    /// Every parameter change and toggle, request, mode change, fault and
+    /// the detachment, in order (the MCAP's `/events`).
+    pub events: Vec<TrialEvent>,
+    /// The simulated person's scenario, if one was set (sim).
+    pub scenario: Option<serde_json::Value>,
+    /// The calibration in force (go1).
+    pub calibration: Option<serde_json::Value>,
+    /// The loop over the trial.
+    #[serde(rename = "loop")]
+    pub loop_stats: TrialLoopStats,
+    /// Human-effort metrics over the trial.
+    pub metrics: Option<EffortMetrics>,
+    /// The trial has ended and this file is final; `false` while it runs
+    /// (the file is rewritten every few seconds) or after a crash.
+    pub complete: bool,
+}
+
+impl TrialRecord {
+    /// Whether [`crate::trial_replay`] can reproduce the trial: a known
+    /// format and version, and no record lost.
+    ///
+    /// # Errors
+    /// Why not, in words.
+    pub fn replayable(&self) -> Result<(), String> {
+        if self.format != TRIAL_FORMAT || self.version != TRIAL_VERSION {
+            return Err(format!(
+                "`format` {:?} version {}: this build replays {TRIAL_FORMAT:?} version {TRIAL_VERSION}",
+                self.format, self.version
+            ));
+        }
+        if self.loop_stats.records_lost > 0 {
+            return Err(format!(
+                "`loop.records_lost` = {}: records are missing from the log, so its ticks cannot be replayed",
+                self.loop_stats.records_lost
+            ));
+        }
+        if self.period_ns == 0 {
+            return Err("`period_ns` = 0: must be at least 1".to_owned());
+        }
+        Ok(())
+    }
+}
