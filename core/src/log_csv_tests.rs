@@ -125,3 +125,108 @@ fn through_a_bufwriter_every_write_to_the_file_ends_on_a_whole_line() {
     let text = String::from_utf8(on_disk).expect("utf8");
     assert_eq!(text.lines().count(), 201);
 }
+
+#[test]
+fn grid_times_are_integer_nanoseconds_divided_once() {
+    assert_eq!(grid_time_s(2058, 2_000_000).to_string(), "4.116");
+    assert_eq!(grid_time_s(9, 2_000_000).to_string(), "0.018");
+    assert_eq!(grid_time_s(0, 2_000_000).to_string(), "0");
+    assert_eq!(grid_time_s(5000, 2_000_000).to_string(), "10");
+    assert_eq!(whole_ns(0.002), Some(2_000_000));
+    assert_eq!(whole_ns(-0.079), Some(-79_000_000));
+    assert_eq!(whole_ns(1e-10), None);
+    assert_eq!(whole_ns(f64::NAN), None);
+    assert_eq!(whole_ns(1e300), None);
+    // A running sum on the ns grid stays exact; a plain one drifts.
+    let (mut exact, mut plain) = (0.0, 0.0);
+    for _ in 0..2058 {
+        exact = add_time_s(exact, 0.002);
+        plain += 0.002;
+    }
+    assert_eq!(exact.to_string(), "4.116");
+    assert_eq!(plain.to_string(), "4.115999999999769");
+    assert_eq!(add_time_s(0.5, 1e-10), 0.5 + 1e-10, "off the grid: the sum");
+}
+
+/// A live trial's header: the authors' 18, Tandem's 6, then text columns.
+fn live_csv() -> String {
+    let mut header: Vec<&str> = AUTHORS_COLUMNS.to_vec();
+    header.extend(TANDEM_COLUMNS);
+    header.extend(["seq", "mode", "fault"]);
+    let mut text = header.join(",");
+    text.push('\n');
+    for k in 0..3 {
+        let cells: Vec<String> = (0..24).map(|i| format!("{k}.{i}")).collect();
+        text.push_str(&cells.join(","));
+        text.push_str(&format!(",{k},running,\"stale, 120 ms\"\n"));
+    }
+    text
+}
+
+#[test]
+fn the_authors_projection_keeps_the_first_18_cells_as_text() {
+    let input = live_csv();
+    let mut out = Vec::new();
+    let rows = export_columns(input.as_bytes(), ColumnSet::Authors, &mut out).expect("export");
+    assert_eq!(rows, 3);
+    let text = String::from_utf8(out).expect("utf8");
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], AUTHORS_COLUMNS.join(","));
+    for (line, orig) in lines[1..].iter().zip(input.lines().skip(1)) {
+        let want: Vec<&str> = orig.split(',').take(18).collect();
+        assert_eq!(*line, want.join(","));
+    }
+    assert_eq!(lines.len(), 4);
+    // `all` is the file as it is, byte for byte.
+    let mut all = Vec::new();
+    export_columns(input.as_bytes(), ColumnSet::All, &mut all).expect("copy");
+    assert_eq!(all, input.as_bytes());
+    assert_eq!(ColumnSet::parse("authors"), Some(ColumnSet::Authors));
+    assert_eq!(ColumnSet::parse("all"), Some(ColumnSet::All));
+    assert_eq!(ColumnSet::parse("Authors"), None);
+}
+
+#[test]
+fn the_projection_finds_columns_by_name_and_keeps_cells_unchanged() {
+    // Another order, spaces after commas, CRLF, a quoted comma before.
+    let mut names: Vec<String> = AUTHORS_COLUMNS.iter().rev().map(|c| (*c).to_owned()).collect();
+    names.insert(3, "\"note, free\"".to_owned());
+    let header = names.join(", ");
+    let p = ColumnProjection::authors(&format!("{header}\r\n")).expect("all there");
+    let mut cells: Vec<String> = (0..18).rev().map(|i| format!(" {i}.50")).collect();
+    cells.insert(3, "\"a, \"\"b\"\"\"".to_owned());
+    let mut out = String::new();
+    p.project_line(&format!("{}\r\n", cells.join(",")), 1, &mut out)
+        .expect("row");
+    let want: Vec<String> = (0..18).map(|i| format!(" {i}.50")).collect();
+    assert_eq!(out, want.join(","));
+}
+
+#[test]
+fn a_projection_names_the_missing_column_and_the_bad_row() {
+    let e = ColumnProjection::authors("time(sec),v_x(m/s)\n").expect_err("short header");
+    assert_eq!(e.to_string(), "missing column `v_y(m/s)`");
+    let p = ColumnProjection::authors(&AUTHORS_COLUMNS.join(",")).expect("header");
+    let mut out = String::new();
+    let e = p.project_line("1,2,3", 7, &mut out).expect_err("short row");
+    assert_eq!(e.to_string(), "row 7: fewer cells than the header names");
+    let e = p
+        .project_line(&format!("{},\"open", "0,".repeat(17)), 2, &mut out)
+        .expect_err("quote");
+    assert_eq!(e.to_string(), "row 2: unclosed quote");
+    let input = format!("{}\n1,2\n", AUTHORS_COLUMNS.join(","));
+    let e = export_columns(input.as_bytes(), ColumnSet::Authors, Vec::new()).expect_err("row 1");
+    assert!(matches!(e, ProjectError::BadRow { row: 1, .. }), "{e}");
+    assert!(matches!(
+        export_columns(&b""[..], ColumnSet::Authors, Vec::new()),
+        Err(ProjectError::NoHeader)
+    ));
+    // A last line cut while it was written is dropped, not an error.
+    let cut = format!("{}{}\n{}", AUTHORS_COLUMNS.join(","), "\n0".repeat(1), "1,2");
+    let whole = format!("{}\n{}\n", AUTHORS_COLUMNS.join(","), vec!["5"; 18].join(","));
+    let mut out = Vec::new();
+    let rows = export_columns(format!("{whole}1,2").as_bytes(), ColumnSet::Authors, &mut out)
+        .expect("the cut line dropped");
+    assert_eq!((rows, out), (1, whole.into_bytes()));
+    assert!(export_columns(cut.as_bytes(), ColumnSet::Authors, Vec::new()).is_err());
+}

@@ -12,7 +12,7 @@ use std::io::Read;
 use thiserror::Error;
 
 use crate::admittance::{Controller, ControllerInput};
-use crate::log_csv::{LogReadError, LogRow, read_columns};
+use crate::log_csv::{LogReadError, LogRow, ns_to_s, read_columns, whole_ns};
 use crate::params::{ParamError, Params};
 
 /// The columns a replay input must have (any others are ignored).
@@ -32,6 +32,10 @@ pub const TIME_SLACK_S: f64 = 1e-9;
 
 /// The nominal control period (s).
 pub const CONTROL_PERIOD_S: f64 = 0.002;
+
+/// The nominal control period (ns): grid times are k · this, divided once
+/// ([`crate::log_csv::grid_time_s`]).
+pub const CONTROL_PERIOD_NS: u64 = 2_000_000;
 
 /// Default limit on a replay's ticks: 24 h of 2 ms ticks (43.2 M rows, about
 /// 10 GB of log CSV). `tandem replay --max-ticks` sets another.
@@ -147,8 +151,24 @@ pub fn read_samples<R: Read>(input: R) -> Result<Vec<SensorSample>, LogReadError
     Ok(out)
 }
 
-/// Runs the controller over `samples` at ticks t_k = t_0 + k·dt up to the
-/// last sample's time, each tick holding the last sample with time ≤
+/// The time of tick `k` of a replay from `t0_s` at `dt_s`: t_0 + k·dt, with
+/// k·dt an exact count of nanoseconds divided once when `dt_s` is a whole
+/// number of nanoseconds (and the whole sum so when `t0_s` is too), so the
+/// log's `time(sec)` prints as the grid time it is (`4.116`, not
+/// `4.115999999999769`). Other periods keep t_0 + k as f64 · dt.
+#[must_use]
+pub fn tick_time_s(t0_s: f64, dt_s: f64, k: u64) -> f64 {
+    match (whole_ns(dt_s), whole_ns(t0_s)) {
+        (Some(dt), Some(t0)) => ns_to_s(i128::from(t0) + i128::from(k) * i128::from(dt)),
+        (Some(dt), None) => t0_s + ns_to_s(i128::from(k) * i128::from(dt)),
+        // k ≤ max_ticks, far below 2^53 by default
+        _ => t0_s + k as f64 * dt_s,
+    }
+}
+
+/// Runs the controller over `samples` at ticks t_k = t_0 + k·dt
+/// ([`tick_time_s`]) up to the last sample's time, each tick holding the
+/// last sample with time ≤
 /// t_k + 1e‑9, and hands each log row to `sink`. `detached` is latched once
 /// a held sample has min f_i < f_min (the detachment criterion of DESIGN §7).
 /// At most `max_ticks` ticks run; an input that needs more is refused whole.
@@ -174,8 +194,7 @@ pub fn replay(
     // `plan` bounds the count; the loop's own bound keeps it so whatever
     // the rounding of t_k.
     while k < max_ticks {
-        // k ≤ max_ticks, far below 2^53 by default
-        let t = t0 + k as f64 * dt_s;
+        let t = tick_time_s(t0, dt_s, k);
         if t > t_end + TIME_SLACK_S {
             break;
         }
@@ -227,6 +246,38 @@ mod tests {
         assert_eq!(taus, vec![0.0, 0.0, 0.0, 1.0, 1.0, 0.0]);
         let det: Vec<bool> = rows.iter().map(|r| r.detached).collect();
         assert_eq!(det, vec![false, false, false, true, true, true], "latched");
+    }
+
+    #[test]
+    fn tick_times_are_exact_grid_times() {
+        // 2 ms from 0: k · 2 000 000 ns divided once prints shortest.
+        assert_eq!(tick_time_s(0.0, 0.002, 2058).to_string(), "4.116");
+        assert_eq!(tick_time_s(0.0, 0.002, 9).to_string(), "0.018");
+        assert_eq!((9.0 * 0.002f64).to_string(), "0.018000000000000002");
+        // From a whole-ns start, the sum too.
+        assert_eq!(tick_time_s(0.5, 0.002, 9).to_string(), "0.518");
+        assert_eq!(tick_time_s(-0.1, 0.003, 7).to_string(), "-0.079");
+        // A dt that is not whole nanoseconds keeps the old formula.
+        let dt = 1.0 / 3.0 * 1e-3;
+        assert_eq!(tick_time_s(0.0, dt, 5), 5.0 * dt);
+        // A replay's rows carry them.
+        let text = "time(sec),f_x(N),f_y(N),tau_z(Nm),f_1(N),f_2(N),f_3(N),f_4(N)\n\
+                    0,0,0,0,0,0,0,0\n4.2,1,0,0,0,0,0,0\n";
+        let samples = read_samples(text.as_bytes()).expect("read");
+        let mut times = Vec::new();
+        replay(&samples, Params::default(), 0.002, MAX_REPLAY_TICKS, |r| {
+            times.push(r.time_s.to_string());
+        })
+        .expect("run");
+        assert_eq!(times.len(), 2101);
+        for (k, t) in times.iter().enumerate() {
+            let ms = 2 * k;
+            let want = match (ms / 1000, ms % 1000) {
+                (s, 0) => s.to_string(),
+                (s, r) => format!("{s}.{r:03}").trim_end_matches('0').to_owned(),
+            };
+            assert_eq!(t, &want, "tick {k}");
+        }
     }
 
     #[test]

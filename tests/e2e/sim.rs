@@ -33,6 +33,8 @@ fn arc_without_bap_drops_the_object_and_logs_it() {
         "overshoot_m",
         "final_pose",
         "peak_speed",
+        // issue 13: the human-effort metrics, a new key beside DESIGN §7's
+        "effort",
     ];
     for key in keys {
         assert!(m.get(key).is_some(), "missing {key}: {m}");

@@ -1,11 +1,14 @@
 //! Per-run metrics (DESIGN §7), accumulated tick by tick without storing
-//! the run, and their JSON form (the keys of DESIGN §7).
+//! the run, and their JSON form (the keys of DESIGN §7, plus `effort`: the
+//! human-effort metrics of [`crate::effort`], issue 13).
 
 use serde::{Deserialize, Serialize};
 
 use super::scenario::{Scenario, ScenarioKind};
 use super::world::SimSample;
+use crate::effort::{EffortAccumulator, EffortMetrics};
 use crate::log_csv::LogRow;
+use crate::params::Params;
 
 /// Band (m) around the translation target that counts as settled.
 pub const SETTLE_BAND_M: f64 = 0.02;
@@ -38,6 +41,9 @@ pub struct Metrics {
     pub final_pose: [f64; 3],
     /// Largest |v_xy| (m/s) of the robot's actual velocity.
     pub peak_speed: f64,
+    /// The person's effort over the run, from the log rows
+    /// ([`crate::effort`], issue 13): the same function as a live trial's.
+    pub effort: EffortMetrics,
 }
 
 /// Accumulates [`Metrics`] along a run.
@@ -57,12 +63,15 @@ pub struct MetricsAccumulator {
     final_pose: [f64; 3],
     peak_speed: f64,
     ticks: u64,
+    /// The barrier threshold f0 (N) of the run's parameters.
+    f0_n: f64,
+    effort: EffortAccumulator,
 }
 
 impl MetricsAccumulator {
-    /// An empty accumulator for `scenario`.
+    /// An empty accumulator for `scenario` run with `params`.
     #[must_use]
-    pub fn new(scenario: &Scenario) -> Self {
+    pub fn new(scenario: &Scenario, params: &Params) -> Self {
         let (target, band) = match scenario.kind {
             ScenarioKind::Translate => (scenario.distance_m, SETTLE_BAND_M),
             ScenarioKind::Arc => (
@@ -83,12 +92,15 @@ impl MetricsAccumulator {
             final_pose: [0.0; 3],
             peak_speed: 0.0,
             ticks: 0,
+            f0_n: params.f0,
+            effort: EffortAccumulator::new(),
         }
     }
 
     /// Takes one tick: its log row and the world sample the controller used.
     pub fn push(&mut self, row: &LogRow, sample: &SimSample) {
         self.ticks += 1;
+        self.effort.push(row, self.f0_n);
         self.energy_j = row.tick.energy_j;
         self.min_f_m_n = self.min_f_m_n.min(row.tick.f_m);
         if self.detached_at_s.is_none() {
@@ -133,6 +145,7 @@ impl MetricsAccumulator {
             overshoot_m: self.overshoot_m,
             final_pose: self.final_pose,
             peak_speed: self.peak_speed,
+            effort: self.effort.finish(),
         }
     }
 }
@@ -165,7 +178,7 @@ mod tests {
     #[test]
     fn settle_and_overshoot_by_hand() {
         let s = Scenario::new(ScenarioKind::Translate); // target 1 m
-        let mut acc = MetricsAccumulator::new(&s);
+        let mut acc = MetricsAccumulator::new(&s, &Params::default());
         let xs = [0.0, 0.5, 0.99, 1.05, 1.01, 0.97, 1.0, 1.005];
         for (k, x) in xs.iter().enumerate() {
             tick(
@@ -191,7 +204,8 @@ mod tests {
 
     #[test]
     fn json_keys_are_design_7() {
-        let m = MetricsAccumulator::new(&Scenario::new(ScenarioKind::Arc)).finish();
+        let m = MetricsAccumulator::new(&Scenario::new(ScenarioKind::Arc), &Params::default())
+            .finish();
         let v = serde_json::to_value(m).expect("serialise");
         let mut keys: Vec<&str> = v
             .as_object()
@@ -205,6 +219,7 @@ mod tests {
             [
                 "detached",
                 "detached_at_s",
+                "effort",
                 "energy_j",
                 "final_pose",
                 "min_chamber_force_n",

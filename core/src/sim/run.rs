@@ -10,9 +10,9 @@ use super::person::PersonMode;
 use super::scenario::{Scenario, ScenarioError};
 use super::world::{SimSample, SimWorld};
 use crate::admittance::{Controller, ControllerInput};
-use crate::log_csv::LogRow;
+use crate::log_csv::{LogRow, grid_time_s};
 use crate::params::{ParamError, Params};
-use crate::replay::CONTROL_PERIOD_S;
+use crate::replay::{CONTROL_PERIOD_NS, CONTROL_PERIOD_S};
 
 /// Why a run could not start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
@@ -25,7 +25,8 @@ pub enum SimError {
     Scenario(#[from] ScenarioError),
 }
 
-/// Ticks of a run of `scenario`: t_k = k · 2 ms for k = 0 … n − 1, with
+/// Ticks of a run of `scenario`: t_k = k · 2 ms for k = 0 … n − 1 (exact
+/// grid times: k · 2 000 000 ns divided once, so `4.116` prints as such), with
 /// n = round(duration / 2 ms) (12 s: 6000 ticks).
 #[must_use]
 pub fn tick_count(scenario: &Scenario) -> u64 {
@@ -48,7 +49,7 @@ pub fn run_scenario(
 ) -> Result<Metrics, SimError> {
     let mut controller = Controller::new(params)?;
     let mut world = SimWorld::new(*scenario, PersonMode::Scripted)?;
-    let mut metrics = MetricsAccumulator::new(scenario);
+    let mut metrics = MetricsAccumulator::new(scenario, &params);
     let dt_s = CONTROL_PERIOD_S;
     let mut sample = world.observe();
     for k in 0..tick_count(scenario) {
@@ -57,9 +58,8 @@ pub fn run_scenario(
             f: sample.f_n,
             dt_s,
         });
-        // k ≤ 1.8e6
         let row = LogRow {
-            time_s: k as f64 * dt_s,
+            time_s: grid_time_s(k, CONTROL_PERIOD_NS),
             tick,
             detached: sample.detached,
         };

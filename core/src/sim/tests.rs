@@ -227,3 +227,61 @@ fn the_log_rows_carry_the_world() {
         Err(SimError::Scenario(_))
     ));
 }
+
+/// `k · 2 ms` as a decimal, shortest (0, 0.002, …, 4.116, 10).
+fn grid_text(k: usize) -> String {
+    let ms = 2 * k;
+    match (ms / 1000, ms % 1000) {
+        (s, 0) => s.to_string(),
+        (s, r) => format!("{s}.{r:03}").trim_end_matches('0').to_owned(),
+    }
+}
+
+#[test]
+fn a_10_s_runs_csv_times_are_exact_grid_times() {
+    let arc = Scenario {
+        duration_s: 10.0,
+        ..Scenario::new(ScenarioKind::Arc)
+    };
+    let mut writer = crate::log_csv::LogWriter::new(Vec::new()).expect("header");
+    let m = run_scenario(&arc, bap(false), |row, _| {
+        writer.write_row(row).expect("in memory");
+    })
+    .expect("valid");
+    let text = String::from_utf8(writer.into_inner().expect("flush")).expect("utf8");
+    let times: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().expect("a cell"))
+        .collect();
+    assert_eq!(times.len(), 5000);
+    assert_eq!(times[2058], "4.116");
+    for (k, t) in times.iter().enumerate() {
+        assert_eq!(*t, grid_text(k), "row {k}");
+    }
+    // The metrics' times are grid times too: the world drops the object at
+    // the end of a step, and the row of the next tick (at that very time)
+    // is the first to carry it.
+    let t = m.detached_at_s.expect("drops without the barrier");
+    let ms = (t * 1000.0).round();
+    assert_eq!(t.to_string(), grid_text((ms / 2.0) as usize), "{t}");
+    assert_eq!(m.effort.detached_at_s, Some(t));
+    assert!(m.effort.detached && m.effort.time_in_barrier_s > 0.0);
+    let barrier_ms = (m.effort.time_in_barrier_s * 1000.0).round();
+    assert_eq!(
+        m.effort.time_in_barrier_s.to_string(),
+        grid_text((barrier_ms / 2.0) as usize)
+    );
+}
+
+#[test]
+fn effort_rides_along_without_changing_the_design_7_metrics() {
+    let arc = quick_arc(10.0, 2.0);
+    let (rows, m) = run_scenario_rows(&arc, bap(true)).expect("valid");
+    let alone = crate::effort::effort_metrics(&rows, Params::default().f0);
+    assert_eq!(m.effort, alone, "the same function as a live trial's");
+    assert_eq!(m.effort.energy_j, m.energy_j);
+    assert_eq!(m.effort.min_f_m_n, m.min_f_m_n);
+    assert!(m.effort.peak_force_n > 0.0 && m.effort.power_sign_changes > 0);
+    assert!(m.effort.rms_jerk_xy.is_finite() && m.effort.rms_jerk_z > 0.0);
+}

@@ -9,6 +9,7 @@ use super::cup::{Sensor, chamber_forces, lets_go, load_at_cup};
 use super::person::{HandInput, PersonMode, arm_force, hand_reference};
 use super::robot::{RobotModel, RobotState};
 use super::scenario::{Scenario, ScenarioError};
+use crate::log_csv::add_time_s;
 use crate::mighty::WrenchMap;
 
 /// What the world shows after a step: what the controller may use (the
@@ -156,7 +157,9 @@ impl SimWorld {
             return self.last;
         }
         self.robot.step(&self.model, command_v, dt_s);
-        let t_s = self.last.time_s + dt_s;
+        // On the nanosecond grid when both are whole nanoseconds, so a
+        // long run's times (and `detached_at_s`) print exactly.
+        let t_s = add_time_s(self.last.time_s, dt_s);
         self.settle(t_s, true);
         self.last
     }
