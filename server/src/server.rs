@@ -22,8 +22,9 @@ use crate::error::ServerError;
 use crate::experiments::ExperimentStore;
 use crate::http::{self, Connections, HttpConfig};
 use crate::panic_hook;
-use crate::recorder::Recorder;
+use crate::recorder::{Recorder, RecorderSetup};
 use crate::telemetry::{ClientRegistry, PumpConfig, StatusBoard, spawn_pump};
+use crate::trial_labels::LabelStore;
 
 /// The pump wakes this long after each control deadline.
 const PUMP_OFFSET_NS: u64 = 300_000;
@@ -119,10 +120,21 @@ impl Server {
         if let Some(w) = &thread.realtime.warning {
             tracing::warn!("{w}");
         }
+        // The trial labels: the API sets them, the recorder reads them at
+        // each trial's start.
+        let labels = Arc::new(LabelStore::default());
         let recorder = match &config.recordings_dir {
             Some(dir) => Some(
-                Recorder::spawn(dir, kind.as_str(), config.params)
-                    .map_err(ServerError::io("starting the recorder"))?,
+                Recorder::spawn(RecorderSetup {
+                    dir: dir.clone(),
+                    backend: kind.as_str(),
+                    params: config.params,
+                    period_ns: config.control.period_ns,
+                    supervisor: config.control.supervisor,
+                    labels: labels.clone(),
+                    calibration: calibration_in_force(kind, &config.go1.calibration),
+                })
+                .map_err(ServerError::io("starting the recorder"))?,
             ),
             None => None,
         };
@@ -172,6 +184,7 @@ impl Server {
             recorder: recorder.as_ref().map(Recorder::handle),
             recordings_dir: recorder.as_ref().map(|r| r.dir().to_path_buf()),
             downloads: Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_DOWNLOADS)),
+            labels,
         });
         Ok(Self {
             state,
@@ -285,4 +298,22 @@ pub fn random_token() -> Result<String, ServerError> {
         source: std::io::Error::other(e.to_string()),
     })?;
     Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// The calibration a go1 trial records: the file in force and its
+/// content (JSON when it parses, else text), or the authors' constants.
+fn calibration_in_force(
+    kind: crate::config::BackendKind,
+    file: &Option<std::path::PathBuf>,
+) -> Option<serde_json::Value> {
+    if kind != crate::config::BackendKind::Go1 {
+        return None;
+    }
+    let Some(path) = file else {
+        return Some(serde_json::json!({"file": null, "constants": "the authors'"}));
+    };
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let content = serde_json::from_str::<serde_json::Value>(&text)
+        .unwrap_or(serde_json::Value::String(text));
+    Some(serde_json::json!({"file": path.display().to_string(), "content": content}))
 }

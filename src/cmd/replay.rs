@@ -1,5 +1,6 @@
 //! `tandem replay`: the controller alone over logged sensor samples
-//! (DESIGN §6), written as a log CSV.
+//! (DESIGN §6), written as a log CSV; or, with `--trial`, a live trial
+//! reproduced exactly (or a what-if of it, [`super::replay_trial`]).
 
 use std::fs::File;
 use std::io::{BufReader, BufWriter};
@@ -16,11 +17,19 @@ use super::controller_args::ControllerArgs;
 #[derive(Debug, Args)]
 pub struct ReplayArgs {
     /// Log CSV with time(sec), f_x(N), f_y(N), tau_z(Nm), f_1(N)…f_4(N).
-    #[arg(long, value_name = "IN.csv")]
-    pub input: PathBuf,
-    /// Where to write the replayed log CSV.
+    #[arg(long, value_name = "IN.csv", required_unless_present = "trial", conflicts_with = "trial")]
+    pub input: Option<PathBuf>,
+    /// A live trial, `DIR/NAME` (its NAME.csv and NAME.trial.json): every
+    /// tick replayed as the loop ran it. With --params, --bap or --damping
+    /// a what-if: one JSON object comparing recorded and replayed outcomes
+    /// on stdout (open loop: the recorded inputs, not what the person
+    /// would have done).
+    #[arg(long, value_name = "DIR/NAME")]
+    pub trial: Option<PathBuf>,
+    /// Where to write the replayed log CSV (required without --trial's
+    /// what-if).
     #[arg(long, value_name = "OUT.csv")]
-    pub output: PathBuf,
+    pub output: Option<PathBuf>,
     #[command(flatten)]
     pub controller: ControllerArgs,
     /// Control period (s), 1e-5 … 1.
@@ -41,20 +50,26 @@ pub struct ReplayArgs {
 /// Unreadable or invalid input, invalid parameters, a `--dt` or span out of
 /// bounds, or an unwritable output.
 pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
+    if let Some(trial) = &args.trial {
+        return super::replay_trial::run(trial, args.output.as_deref(), &args.controller);
+    }
+    let (Some(input), Some(output)) = (&args.input, &args.output) else {
+        anyhow::bail!("`--input` and `--output` are required without `--trial`");
+    };
     let params = args.controller.params()?;
     params.validate().context("parameters")?;
-    let file = File::open(&args.input)
-        .with_context(|| format!("opening input {}", args.input.display()))?;
+    let file = File::open(&input)
+        .with_context(|| format!("opening input {}", input.display()))?;
     let samples = read_samples(BufReader::new(file))
-        .with_context(|| format!("input {}", args.input.display()))?;
+        .with_context(|| format!("input {}", input.display()))?;
     plan(&samples, args.dt, args.max_ticks).with_context(|| {
         format!(
             "input {} (--dt sets `dt`, --max-ticks sets `max_ticks`)",
-            args.input.display()
+            input.display()
         )
     })?;
-    let out = File::create(&args.output)
-        .with_context(|| format!("creating output {}", args.output.display()))?;
+    let out = File::create(&output)
+        .with_context(|| format!("creating output {}", output.display()))?;
     let mut writer = LogWriter::new(BufWriter::new(out))?;
     let mut io_error = None;
     let ticks = replay(&samples, params, args.dt, args.max_ticks, |row| {
@@ -64,11 +79,11 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     })
     .context("replay")?;
     if let Some(e) = io_error {
-        return Err(e).with_context(|| format!("writing {}", args.output.display()));
+        return Err(e).with_context(|| format!("writing {}", output.display()));
     }
     writer
         .into_inner()
-        .with_context(|| format!("writing {}", args.output.display()))?;
-    eprintln!("replayed {ticks} ticks into {}", args.output.display());
+        .with_context(|| format!("writing {}", output.display()))?;
+    eprintln!("replayed {ticks} ticks into {}", output.display());
     Ok(())
 }

@@ -19,6 +19,9 @@ pub struct AppliedParams {
     pub params: Params,
 }
 
-/// Sets that fit between two pump flushes (PATCHes are serialised and
-/// each waits for its acknowledgement, so one is in flight at a time).
-pub const APPLIED_RING: usize = 16;
+/// Applied commands that fit between two pump flushes: every parameter set
+/// and every accepted request with the tick it preceded
+/// ([`tandem_core::trial_record::TimedCommand`]; the recorder's trial file
+/// lists them, issue 13). PATCHes are serialised and each waits for its
+/// acknowledgement; requests too, per client; 64 is far beyond a flush.
+pub const APPLIED_RING: usize = 64;

@@ -17,7 +17,8 @@ use tandem_core::loop_stats::{LoopStats, LoopStatsSnapshot};
 use tandem_core::params::Params;
 use tandem_core::telemetry::{RecordContext, TelemetryRecord};
 
-use super::applied::AppliedParams;
+use tandem_core::trial_record::{AppliedCommand, TimedCommand};
+
 use super::estop_signal;
 use super::inbox::{ControlCommand, InboxReceiver};
 use crate::backend::{Backend, TickTime};
@@ -55,8 +56,9 @@ pub struct ControlLinks {
     pub records: Producer<TelemetryRecord>,
     /// Statistics snapshots out.
     pub stats: Producer<LoopStatsSnapshot>,
-    /// Each parameter set the loop swaps in, out (the loop owns them).
-    pub applied: Producer<AppliedParams>,
+    /// Each parameter set the loop swaps in (the loop owns them) and each
+    /// request it accepts, with the tick it preceded, out.
+    pub applied: Producer<TimedCommand>,
     /// Set to end the loop (after [`SHUTDOWN_ZERO_TICKS`] zero ticks).
     pub shutdown: Arc<AtomicBool>,
     /// The e-stop word ([`estop_signal`]): the loop e-stops whenever it
@@ -161,8 +163,11 @@ fn run_loop<B: Backend>(
             let outcome = match cmd {
                 ControlCommand::Request { request, .. } => {
                     let result = supervisor.request(request);
-                    if result.is_ok() && matches!(request, ControlRequest::Reset { .. }) {
-                        backend.reset();
+                    if result.is_ok() {
+                        if matches!(request, ControlRequest::Reset { .. }) {
+                            backend.reset();
+                        }
+                        publish(&mut links, &mut stats, plan.index, cmd_seq, AppliedCommand::Request { request });
                     }
                     result.map(drop).map_err(|e| Some(e.refusal))
                 }
@@ -171,9 +176,7 @@ fn run_loop<B: Backend>(
                     let applied = supervisor.set_params(params).map_err(|_| None);
                     if applied.is_ok() {
                         params_seq = seq;
-                        if links.applied.push(AppliedParams { seq, params }).is_err() {
-                            stats.applied_params_dropped += 1;
-                        }
+                        publish(&mut links, &mut stats, plan.index, seq, AppliedCommand::Params { params });
                     }
                     applied
                 }
@@ -188,7 +191,10 @@ fn run_loop<B: Backend>(
         }
         // After the queued commands: an e-stop pressed before any of them
         // was sent wins over all of them (DESIGN §8).
-        let _ = supervisor.observe_estop(links.estop.load(Ordering::SeqCst));
+        if let Some(press) = supervisor.observe_estop(links.estop.load(Ordering::SeqCst)) {
+            let request = ControlRequest::Estop(press);
+            publish(&mut links, &mut stats, plan.index, 0, AppliedCommand::Request { request });
+        }
         let dt_s = plan.dt_ns as f64 * 1e-9;
         let time = TickTime {
             t_s: plan.index as f64 * period_s,
@@ -196,7 +202,7 @@ fn run_loop<B: Backend>(
             now_ns: wake_ns,
         };
         let reading = backend.read(&time);
-        let out = supervisor.tick(&SupervisorInput {
+        let input = SupervisorInput {
             u_h: reading.u_h,
             f: reading.f,
             dt_s,
@@ -205,7 +211,8 @@ fn run_loop<B: Backend>(
             robot_link: reading.robot_link,
             sensor_verdict: reading.sensor_verdict,
             skipped_periods: plan.skipped,
-        });
+        };
+        let out = supervisor.tick(&input);
         let command = if stopping {
             RobotCommand::STOP
         } else {
@@ -225,6 +232,9 @@ fn run_loop<B: Backend>(
                 cmd_seq,
                 estop: supervisor.latest_estop(),
                 params_seq,
+                verdict: input.verdict_in_effect(),
+                skipped: plan.skipped,
+                cup_detached: reading.detached,
             },
         );
         if links.records.push(record).is_err() {
@@ -255,5 +265,24 @@ fn run_loop<B: Backend>(
     LoopReport {
         stats: snapshot,
         zero_ticks,
+    }
+}
+
+/// Publishes a command the loop applied before tick `seq` (the applied
+/// ring: a full ring drops and counts, the loop never waits).
+fn publish(
+    links: &mut ControlLinks,
+    stats: &mut LoopStats,
+    seq: u64,
+    cmd_seq: u64,
+    command: AppliedCommand,
+) {
+    let c = TimedCommand {
+        seq,
+        cmd_seq,
+        command,
+    };
+    if links.applied.push(c).is_err() {
+        stats.applied_params_dropped += 1;
     }
 }

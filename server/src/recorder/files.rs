@@ -6,8 +6,8 @@
 //! directory, or a crash and restart within the same second, cannot
 //! truncate each other's trials (issue 11, failure 7). The stem is
 //! `trial-YYYYMMDD-HHMMSS-NNN` (UTC start second, then the trial's number
-//! in this process); a stem already taken by any of the three files moves
-//! on to the next free `NNN` for all three together.
+//! in this process); a stem already taken by any of the four files moves
+//! on to the next free `NNN` for all four together.
 
 use std::fs::{File, OpenOptions};
 use std::io::ErrorKind;
@@ -19,9 +19,9 @@ pub use tandem_core::protocol::recordings::RecordingInfo;
 
 /// A trial's files; the CSV first, as [`create_trial_files`] claims a stem
 /// by creating its CSV.
-const EXTENSIONS: [&str; 3] = ["csv", "mcap", "events.jsonl"];
+const EXTENSIONS: [&str; 4] = ["csv", "mcap", "events.jsonl", "trial.json"];
 
-/// True for `<stem>.csv|.mcap|.events.jsonl` with a stem of letters,
+/// True for `<stem>.csv|.mcap|.events.jsonl|.trial.json` with a stem of letters,
 /// digits, `-` and `_` only.
 #[must_use]
 pub fn is_recording_file(file: &str) -> bool {
@@ -79,7 +79,7 @@ pub fn list_recordings(dir: &Path) -> std::io::Result<Vec<RecordingInfo>> {
 /// Most stems [`create_trial_files`] tries before it gives up.
 pub const MAX_NAME_TRIES: u32 = 1000;
 
-/// The three files of one trial, each created new under one stem.
+/// The files of one trial, each created new under one stem.
 #[derive(Debug)]
 pub struct TrialFiles {
     /// The stem claimed (the one asked for, or a later number).
@@ -90,6 +90,9 @@ pub struct TrialFiles {
     pub mcap: File,
     /// `<name>.events.jsonl`.
     pub events: File,
+    /// `<name>.trial.json`, claimed empty: it is written whole by rename
+    /// ([`super::trial_json`]).
+    pub trial_json: std::path::PathBuf,
 }
 
 /// The next stem after `name`: its trailing number plus one, keeping the
@@ -111,8 +114,9 @@ fn create_new(path: &Path) -> std::io::Result<File> {
     OpenOptions::new().write(true).create_new(true).open(path)
 }
 
-/// Claims `<name>.csv`, `.mcap` and `.events.jsonl` in `dir`, each created
-/// exclusively (never truncating a file that exists). If any of the three
+/// Claims `<name>.csv`, `.mcap`, `.events.jsonl` and `.trial.json` in
+/// `dir`, each created exclusively (never truncating a file that exists).
+/// If any of them
 /// exists, the files this call made are removed again and the next stem
 /// ([`next_name`]) is tried, so a trial's files always share one stem. The
 /// CSV is claimed first: whoever created it owns the stem, which makes the
@@ -144,9 +148,12 @@ pub fn create_trial_files(dir: &Path, name: &str) -> std::io::Result<TrialFiles>
             }
         }
         let mut made = made.into_iter();
-        // Always three here: every extension was created above.
-        if let (Some(csv), Some(mcap), Some(events)) = (made.next(), made.next(), made.next()) {
+        // Always four here: every extension was created above.
+        if let (Some(csv), Some(mcap), Some(events), Some(_json)) =
+            (made.next(), made.next(), made.next(), made.next())
+        {
             return Ok(TrialFiles {
+                trial_json: path("trial.json"),
                 name: candidate,
                 csv,
                 mcap,
@@ -264,7 +271,7 @@ mod tests {
         let list = list_recordings(&dir).expect("list");
         let names: Vec<&str> = list.iter().map(|r| r.name.as_str()).collect();
         assert_eq!(names, ["trial-20261213-153045-002"]);
-        assert_eq!(list[0].files.len(), 3, "all three under one stem");
+        assert_eq!(list[0].files.len(), 4, "all four under one stem");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -1,25 +1,29 @@
 //! Recordings of the live loop: every start … stop is a trial, written by a
 //! named recorder thread (never the control thread) fed from the telemetry
 //! pump through a bounded channel (a full channel drops and counts), as a
-//! log CSV, an MCAP file and an events list in the recordings directory.
+//! log CSV, an MCAP file, an events list and `NAME.trial.json` in the
+//! recordings directory ([`session`] keeps the books).
 
 mod channels;
 mod files;
+mod session;
 mod trial;
+mod trial_json;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
-use std::time::{Duration, SystemTime, UNIX_EPOCH};
+use std::time::Duration;
 
-use tandem_core::params::Params;
-use tandem_core::recording::{TrialCutter, TrialStep, param_changes};
 use tandem_core::telemetry::TelemetryRecord;
+use tandem_core::trial_record::TimedCommand;
 
 pub use files::{RecordingInfo, is_recording_file, list_recordings, utc_stamp};
+pub use session::{RecorderSetup, Session};
 pub use trial::{FLUSH_EVERY, Trial, TrialError, TrialMeta};
+pub use trial_json::{read as read_trial_json, software};
 
 /// Batches the channel holds (a batch is one pump flush, ~2 ms): 8 s.
 pub const CHANNEL_BATCHES: usize = 4096;
@@ -29,14 +33,16 @@ pub const CHANNEL_BATCHES: usize = 4096;
 pub enum RecorderInput {
     /// Consecutive records from the pump.
     Records(Box<[TelemetryRecord]>),
-    /// The API changed the parameters (an event of the open trial).
-    Params(Params),
+    /// A command the loop applied (before the records of its tick).
+    Command(TimedCommand),
+    /// The simulated person's scenario was set (the API).
+    Scenario(serde_json::Value),
     /// Close the open trial and end.
     Close,
 }
 
-/// The sending side, cheap to clone: the pump sends records, the API
-/// parameter changes. Never blocks.
+/// The sending side, cheap to clone: the pump sends records and the
+/// loop's applied commands, the API the scenario. Never blocks.
 #[derive(Debug, Clone)]
 pub struct RecorderHandle {
     tx: SyncSender<RecorderInput>,
@@ -58,9 +64,14 @@ impl RecorderHandle {
         }
     }
 
-    /// Tells the recorder the parameters changed.
-    pub fn params_changed(&self, params: Params) {
-        self.send(RecorderInput::Params(params));
+    /// Tells the recorder the loop applied a command.
+    pub fn command(&self, command: TimedCommand) {
+        self.send(RecorderInput::Command(command));
+    }
+
+    /// Tells the recorder the simulated person's scenario.
+    pub fn scenario(&self, scenario: serde_json::Value) {
+        self.send(RecorderInput::Scenario(scenario));
     }
 
     /// Messages lost because the recorder fell behind.
@@ -79,26 +90,23 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// Creates `dir` if needed and starts the thread.
+    /// Creates the directory if needed and starts the thread.
     ///
     /// # Errors
     /// The directory or the thread could not be created.
-    pub fn spawn(dir: &Path, backend: &'static str, params: Params) -> std::io::Result<Self> {
-        std::fs::create_dir_all(dir)?;
+    pub fn spawn(setup: RecorderSetup) -> std::io::Result<Self> {
+        std::fs::create_dir_all(&setup.dir)?;
         let (tx, rx) = sync_channel(CHANNEL_BATCHES);
         let handle = RecorderHandle {
             tx,
             dropped: Arc::new(AtomicU64::new(0)),
         };
-        let worker_dir = dir.to_path_buf();
+        let dir = setup.dir.clone();
+        let session = Session::new(setup);
         let join = std::thread::Builder::new()
             .name("tandem-recorder".into())
-            .spawn(move || record(&rx, &worker_dir, backend, params))?;
-        Ok(Self {
-            handle,
-            join,
-            dir: dir.to_path_buf(),
-        })
+            .spawn(move || record(&rx, session))?;
+        Ok(Self { handle, join, dir })
     }
 
     /// A sender for the pump and the API.
@@ -121,85 +129,29 @@ impl Recorder {
     }
 }
 
-fn unix_ns() -> u64 {
-    let d = SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .unwrap_or_default();
-    u64::try_from(d.as_nanos()).unwrap_or(u64::MAX)
-}
-
 fn report(result: Result<(), TrialError>) {
     if let Err(e) = result {
         tracing::error!("{e}");
     }
 }
 
-/// The recorder's loop: cut the stream into trials and write them.
-fn record(rx: &Receiver<RecorderInput>, dir: &Path, backend: &'static str, mut params: Params) {
-    let mut cutter = TrialCutter::default();
-    let mut trial: Option<Trial> = None;
-    let mut count = 0u32;
+/// The recorder's loop: the session cuts the stream into trials and
+/// writes them.
+fn record(rx: &Receiver<RecorderInput>, mut session: Session) {
     loop {
         match rx.recv_timeout(Duration::from_millis(200)) {
             Ok(RecorderInput::Records(batch)) => {
                 for r in batch.iter() {
-                    match cutter.push(r) {
-                        TrialStep::Outside => {}
-                        TrialStep::Begin => {
-                            count += 1;
-                            let now = unix_ns();
-                            let meta = TrialMeta {
-                                name: format!(
-                                    "trial-{}-{count:03}",
-                                    utc_stamp(now / 1_000_000_000)
-                                ),
-                                backend,
-                                params,
-                                start_unix_ns: now,
-                            };
-                            match Trial::create(dir, &meta, r.t) {
-                                Ok(mut t) => {
-                                    tracing::info!(name = t.name(), "recording a trial");
-                                    report(t.write(r));
-                                    trial = Some(t);
-                                }
-                                Err(e) => tracing::error!("{e}"),
-                            }
-                        }
-                        TrialStep::Inside => {
-                            if let Some(t) = trial.as_mut() {
-                                report(t.write(r));
-                            }
-                        }
-                        TrialStep::End => {
-                            if let Some(mut t) = trial.take() {
-                                report(t.write(r));
-                                tracing::info!(name = t.name(), "trial recorded");
-                                report(t.finish());
-                            }
-                        }
-                    }
+                    report(session.record(r));
                 }
             }
-            Ok(RecorderInput::Params(next)) => {
-                if let Some(t) = trial.as_mut() {
-                    for e in param_changes(&params, &next, t.last_t_s()) {
-                        report(t.event(&e));
-                    }
-                }
-                params = next;
-            }
+            Ok(RecorderInput::Command(c)) => session.command(c),
+            Ok(RecorderInput::Scenario(s)) => session.scenario(s),
             Ok(RecorderInput::Close) | Err(RecvTimeoutError::Disconnected) => {
-                if let Some(t) = trial.take() {
-                    report(t.finish());
-                }
+                report(session.finish());
                 return;
             }
-            Err(RecvTimeoutError::Timeout) => {
-                if let Some(t) = trial.as_mut() {
-                    report(t.flush());
-                }
-            }
+            Err(RecvTimeoutError::Timeout) => report(session.flush()),
         }
     }
 }

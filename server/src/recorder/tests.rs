@@ -5,6 +5,8 @@ use std::time::Duration;
 use tandem_core::control::ControlMode;
 use tandem_core::log_csv::read_columns;
 
+use tandem_core::params::Params;
+
 use super::*;
 
 fn rec(k: u64, control: ControlMode, vx: f64) -> TelemetryRecord {
@@ -19,6 +21,18 @@ fn rec(k: u64, control: ControlMode, vx: f64) -> TelemetryRecord {
     }
 }
 
+fn setup(dir: &Path) -> RecorderSetup {
+    RecorderSetup {
+        dir: dir.to_path_buf(),
+        backend: "sim",
+        params: Params::default(),
+        period_ns: 2_000_000,
+        supervisor: tandem_core::control::SupervisorConfig::default(),
+        labels: Arc::default(),
+        calibration: None,
+    }
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("tandem-rec-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -28,7 +42,7 @@ fn scratch(name: &str) -> PathBuf {
 #[test]
 fn a_trial_is_written_as_csv_mcap_and_events() {
     let dir = scratch("trial");
-    let recorder = Recorder::spawn(&dir, "sim", Params::default()).expect("spawn");
+    let recorder = Recorder::spawn(setup(&dir)).expect("spawn");
     let h = recorder.handle();
     let idle: Vec<_> = (0..5).map(|k| rec(k, ControlMode::Idle, 0.0)).collect();
     h.records(&idle);
@@ -37,9 +51,16 @@ fn a_trial_is_written_as_csv_mcap_and_events() {
         .collect();
     h.records(&running[..250]);
     std::thread::sleep(Duration::from_millis(50));
-    h.params_changed(Params {
-        k2: 4.0,
-        ..Params::default()
+    // Applied before tick 255, the first of the next batch.
+    h.command(tandem_core::trial_record::TimedCommand {
+        seq: 255,
+        cmd_seq: 1,
+        command: tandem_core::trial_record::AppliedCommand::Params {
+            params: Params {
+                k2: 4.0,
+                ..Params::default()
+            },
+        },
     });
     std::thread::sleep(Duration::from_millis(50));
     h.records(&running[250..]);
@@ -57,7 +78,7 @@ fn a_trial_is_written_as_csv_mcap_and_events() {
         name.starts_with("trial-") && name.ends_with("-001"),
         "{name}"
     );
-    assert_eq!(list[0].files.len(), 3);
+    assert_eq!(list[0].files.len(), 4);
 
     let csv = std::fs::read(dir.join(format!("{name}.csv"))).expect("csv");
     let table = read_columns(csv.as_slice(), &["time(sec)", "v_x(m/s)"]).expect("readable");
@@ -67,6 +88,7 @@ fn a_trial_is_written_as_csv_mcap_and_events() {
         table.rows[0][0].abs() < f64::EPSILON,
         "time from the trial's start"
     );
+    assert_eq!(table.rows[250][0].to_string(), "0.5", "exact grid times");
 
     let mcap = std::fs::read(dir.join(format!("{name}.mcap"))).expect("mcap");
     let summary = mcap::Summary::read(&mcap)
@@ -79,21 +101,36 @@ fn a_trial_is_written_as_csv_mcap_and_events() {
         .expect("all");
     assert_eq!(
         messages.len(),
-        502 * 5 + 1,
-        "five channels per record plus one event"
+        502 * 5 + 3,
+        "five channels per record plus three events"
     );
     let event = messages
         .iter()
-        .find(|m| m.channel.topic == "/events")
+        .filter(|m| m.channel.topic == "/events")
+        .nth(1)
         .expect("event");
     let e: serde_json::Value = serde_json::from_slice(&event.data).expect("json");
     assert_eq!(
-        (e["field"].as_str(), e["to"].as_f64()),
+        (
+            e["field"].as_str(),
+            e["to"].as_str().and_then(|v| v.parse::<f64>().ok())
+        ),
         (Some("k2"), Some(4.0))
     );
 
     let events = std::fs::read_to_string(dir.join(format!("{name}.events.jsonl"))).expect("events");
-    assert_eq!(events.lines().count(), 1);
+    let kinds: Vec<String> = events
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).expect("json")["kind"].to_string())
+        .collect();
+    assert_eq!(kinds, [r#""mode""#, r#""param""#, r#""mode""#]);
+    let trial = read_trial_json(&dir.join(format!("{name}.trial.json"))).expect("trial.json");
+    assert!(trial.complete);
+    assert_eq!((trial.first_seq, trial.loop_stats.ticks), (5, 502));
+    assert_eq!(trial.commands.len(), 1);
+    assert_eq!(trial.commands[0].seq, 255);
+    assert_eq!(trial.events.len(), 3);
+    assert_eq!(trial.loop_stats.records_lost, 0);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -106,8 +143,10 @@ fn a_flushed_unfinished_trial_is_readable() {
         backend: "sim",
         params: Params::default(),
         start_unix_ns: 0,
+        first_seq: 0,
+        period_ns: 2_000_000,
     };
-    let mut trial = Trial::create(&dir, &meta, 0.0).expect("create");
+    let (mut trial, _) = Trial::create(&dir, &meta).expect("create");
     for k in 0..100 {
         trial
             .write(&rec(k, ControlMode::Running, 0.1))
@@ -140,8 +179,8 @@ fn two_recorders_on_one_directory_in_one_second_keep_both_trials() {
     // second must take the next number, never truncate the first.
     let dir = scratch("two");
     let recorders = [
-        Recorder::spawn(&dir, "sim", Params::default()).expect("spawn a"),
-        Recorder::spawn(&dir, "sim", Params::default()).expect("spawn b"),
+        Recorder::spawn(setup(&dir)).expect("spawn a"),
+        Recorder::spawn(setup(&dir)).expect("spawn b"),
     ];
     let running: Vec<_> = (0..300)
         .map(|k| rec(k, ControlMode::Running, 0.1))

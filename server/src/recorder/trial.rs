@@ -10,10 +10,10 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use tandem_core::log_csv::LogWriter;
 use tandem_core::params::Params;
-use tandem_core::recording::{TrialEvent, log_row};
+use tandem_core::recording::TrialEvent;
 use tandem_core::telemetry::TelemetryRecord;
+use tandem_core::trial_log::{TrialLogWriter, grid_time_s};
 
 use super::channels::encode_event;
 use super::files::create_trial_files;
@@ -62,15 +62,20 @@ pub struct TrialMeta {
     pub params: Params,
     /// Wall-clock start (ns since the Unix epoch): the MCAP log times.
     pub start_unix_ns: u64,
+    /// Grid index of the first tick.
+    pub first_seq: u64,
+    /// The grid period (ns).
+    pub period_ns: u64,
 }
 
 /// An open trial.
 pub struct Trial {
     name: String,
-    csv: LogWriter<BufWriter<File>>,
+    csv: TrialLogWriter<BufWriter<File>>,
     mcap: McapOut,
     events: BufWriter<File>,
-    t0_s: f64,
+    first_seq: u64,
+    period_ns: u64,
     last_t_s: f64,
     last_flush: Instant,
 }
@@ -84,15 +89,17 @@ impl std::fmt::Debug for Trial {
 }
 
 impl Trial {
-    /// Creates `<dir>/<name>.csv`, `.mcap` and `.events.jsonl`, starting at
-    /// the record time `t0_s`. Each file is created new, never truncated: a
-    /// stem already taken (another server on the directory, or this one
-    /// before a restart in the same second) moves the trial to the next
-    /// free number, all three files together; [`Trial::name`] says which.
+    /// Creates `<dir>/<name>.csv`, `.mcap`, `.events.jsonl` and claims
+    /// `.trial.json` (returned: the session writes it whole), the trial
+    /// starting at the tick `meta.first_seq`. Each file is created new,
+    /// never truncated: a stem already taken (another server on the
+    /// directory, or this one before a restart in the same second) moves
+    /// the trial to the next free number, all files together;
+    /// [`Trial::name`] says which.
     ///
     /// # Errors
     /// A file could not be created or written.
-    pub fn create(dir: &Path, meta: &TrialMeta, t0_s: f64) -> Result<Self, TrialError> {
+    pub fn create(dir: &Path, meta: &TrialMeta) -> Result<(Self, std::path::PathBuf), TrialError> {
         let files = create_trial_files(dir, &meta.name).map_err(|source| TrialError::Io {
             name: meta.name.clone(),
             source,
@@ -106,18 +113,23 @@ impl Trial {
             name: name.clone(),
             source,
         };
-        let csv = LogWriter::new(BufWriter::new(files.csv)).map_err(io)?;
+        let csv = TrialLogWriter::new(BufWriter::new(files.csv), meta.first_seq, meta.period_ns)
+            .map_err(io)?;
         let events = BufWriter::new(files.events);
         let mcap = McapOut::create(files.mcap, &name, meta).map_err(mc)?;
-        Ok(Self {
-            name,
-            csv,
-            mcap,
-            events,
-            t0_s,
-            last_t_s: 0.0,
-            last_flush: Instant::now(),
-        })
+        Ok((
+            Self {
+                name,
+                csv,
+                mcap,
+                events,
+                first_seq: meta.first_seq,
+                period_ns: meta.period_ns,
+                last_t_s: 0.0,
+                last_flush: Instant::now(),
+            },
+            files.trial_json,
+        ))
     }
 
     /// The trial's file stem.
@@ -151,10 +163,10 @@ impl Trial {
     /// # Errors
     /// A write failed.
     pub fn write(&mut self, r: &TelemetryRecord) -> Result<(), TrialError> {
-        let row = log_row(r, self.t0_s);
-        self.last_t_s = row.time_s;
-        self.csv.write_row(&row).map_err(self.io())?;
-        self.mcap.write_record(r, row.time_s).map_err(self.mc())?;
+        let t_s = grid_time_s(r.seq, self.first_seq, self.period_ns);
+        self.last_t_s = t_s;
+        self.csv.write(r).map_err(self.io())?;
+        self.mcap.write_record(r, t_s).map_err(self.mc())?;
         if self.last_flush.elapsed() >= FLUSH_EVERY {
             self.flush()?;
         }

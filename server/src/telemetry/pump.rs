@@ -16,6 +16,8 @@ use tokio::sync::broadcast;
 
 use super::status::StatusBoard;
 use crate::clock;
+use tandem_core::trial_record::{AppliedCommand, TimedCommand};
+
 use crate::control::AppliedParams;
 use crate::recorder::RecorderHandle;
 
@@ -69,7 +71,7 @@ pub struct PumpConfig {
 pub fn spawn_pump(
     mut records: Consumer<TelemetryRecord>,
     mut stats: Consumer<LoopStatsSnapshot>,
-    mut applied: Consumer<AppliedParams>,
+    mut applied: Consumer<TimedCommand>,
     board: Arc<StatusBoard>,
     tx: broadcast::Sender<Arc<TelemetryBatch>>,
     recorder: Option<RecorderHandle>,
@@ -114,8 +116,13 @@ pub fn spawn_pump(
                 if let Some(r) = &recorder {
                     record_in_loop_order(r, &buf, &changes);
                 }
-                for a in changes {
-                    board.publish_params(a);
+                for c in changes {
+                    if let AppliedCommand::Params { params } = c.command {
+                        board.publish_params(AppliedParams {
+                            seq: c.cmd_seq,
+                            params,
+                        });
+                    }
                 }
                 board.publish(buf.last().copied(), snapshot);
                 for chunk in batches(&buf) {
@@ -135,26 +142,25 @@ pub fn spawn_pump(
         })
 }
 
-/// Hands `records` and the parameter sets applied among them to the
-/// recorder in the loop's order: each set goes in just before the first
-/// record that carries its `params_seq`, so a trial's parameter-change
-/// event has the time of the tick the change took effect.
+/// Hands `records` and the commands applied among them to the recorder
+/// in the loop's order: each command goes in just before the record of
+/// the tick it preceded, so the recorder files it with that tick.
 fn record_in_loop_order(
     recorder: &RecorderHandle,
     records: &[TelemetryRecord],
-    changes: &[AppliedParams],
+    changes: &[TimedCommand],
 ) {
     let mut rest = records;
     for change in changes {
         let split = rest
             .iter()
-            .position(|r| r.params_seq >= change.seq)
+            .position(|r| r.seq >= change.seq)
             .unwrap_or(rest.len());
         let (before, after) = rest.split_at(split);
         if !before.is_empty() {
             recorder.records(before);
         }
-        recorder.params_changed(change.params);
+        recorder.command(*change);
         rest = after;
     }
     recorder.records(rest);

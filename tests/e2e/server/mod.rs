@@ -8,6 +8,8 @@ mod overrun;
 mod recordings;
 mod safety;
 mod telemetry;
+mod trial_labels;
+mod trial_replay;
 
 use std::time::Duration;
 

@@ -49,7 +49,7 @@ async fn a_trial_is_listed_with_csv_mcap_and_its_events() {
         let (_, list) = served.api("GET", "/api/recordings", None).await;
         let recs = list["recordings"].as_array().cloned().unwrap_or_default();
         if let Some(r) = recs.first()
-            && r["files"].as_array().is_some_and(|f| f.len() == 3)
+            && r["files"].as_array().is_some_and(|f| f.len() == 4)
             && std::fs::read(dir.join(format!("{}.mcap", r["name"].as_str().unwrap_or(""))))
                 .is_ok_and(|b| mcap::Summary::read(&b).ok().flatten().is_some())
         {
@@ -102,8 +102,15 @@ async fn a_trial_is_listed_with_csv_mcap_and_its_events() {
         .filter(|m| m.channel.topic == "/events")
         .map(|m| serde_json::from_slice(&m.data).expect("event json"))
         .collect();
-    let fields: Vec<&str> = events.iter().filter_map(|e| e["field"].as_str()).collect();
+    // Since issue 13 /events carries every request and mode change too.
+    let fields: Vec<&str> = events
+        .iter()
+        .filter(|e| e["kind"] == "param")
+        .filter_map(|e| e["field"].as_str())
+        .collect();
     assert_eq!(fields, vec!["k2", "bap"], "{events:?}");
+    let kinds: Vec<&str> = events.iter().filter_map(|e| e["kind"].as_str()).collect();
+    assert!(kinds.contains(&"start") && kinds.contains(&"stop"), "{kinds:?}");
     let (s, _) = served.get_bytes("/api/recordings/..%2Fsecret.csv").await;
     assert_eq!(s, 404);
 }
@@ -135,8 +142,8 @@ async fn a_recording_survives_sigkill() {
         .filter(|l| l.ends_with('\n'))
         .collect();
     assert!(
-        whole.lines().skip(1).all(|l| l.split(',').count() == 24),
-        "every whole line has 24 fields"
+        whole.lines().skip(1).all(|l| l.split(',').count() == 34),
+        "every whole line has 34 fields (24 of DESIGN §6, 10 of the trial's own)"
     );
     let path = scratch.path("whole.csv");
     std::fs::write(&path, whole).expect("write");

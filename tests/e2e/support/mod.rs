@@ -51,7 +51,11 @@ pub fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
 
-/// A CSV read as a header and rows of numbers.
+/// The live trial CSV's text columns (tandem_core::trial_log): read as NaN.
+const TEXT_COLUMNS: [&str; 5] = ["mode", "fault", "verdict", "sensor_link", "robot_link"];
+
+/// A CSV read as a header and rows of numbers (the text columns of a live
+/// trial as NaN; any other cell must be a number).
 pub struct Csv {
     pub header: Vec<String>,
     pub rows: Vec<Vec<f64>>,
@@ -61,17 +65,26 @@ impl Csv {
     pub fn read(path: &Path) -> Self {
         let text = std::fs::read_to_string(path).expect("read csv");
         let mut lines = text.lines();
-        let header = lines
+        let header: Vec<String> = lines
             .next()
             .expect("header")
             .split(',')
             .map(|h| h.trim().to_owned())
             .collect();
+        let text_column: Vec<bool> = header
+            .iter()
+            .map(|h| TEXT_COLUMNS.contains(&h.as_str()))
+            .collect();
         let rows = lines
             .filter(|l| !l.trim().is_empty())
             .map(|l| {
                 l.split(',')
-                    .map(|c| c.trim().parse().expect("number"))
+                    .enumerate()
+                    .map(|(i, c)| match c.trim().parse() {
+                        Ok(x) => x,
+                        Err(_) if text_column.get(i) == Some(&true) => f64::NAN,
+                        Err(_) => panic!("not a number: {c:?} in {l}"),
+                    })
                     .collect()
             })
             .collect();

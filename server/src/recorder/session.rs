@@ -1,0 +1,406 @@
+//! The recorder's bookkeeping between the stream and the files: cutting
+//! the records into trials, the commands the loop applied (each goes to
+//! the trial whose tick it preceded), the supervisor's state before each
+//! trial's first tick, the events, the loop statistics and the effort
+//! metrics of the trial, and `NAME.trial.json` (issue 13).
+//!
+//! The pump hands over commands and records in the loop's order: every
+//! command applied before tick k arrives before record k. So the commands
+//! pending when a record comes are exactly that tick's.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
+
+use tandem_core::admittance::ControllerState;
+use tandem_core::control::{ControlRequest, SupervisorConfig, SupervisorSnapshot};
+use tandem_core::effort::EffortAccumulator;
+use tandem_core::params::Params;
+use tandem_core::recording::{TrialCutter, TrialEvent, TrialStep, param_changes};
+use tandem_core::telemetry::TelemetryRecord;
+use tandem_core::trial_log::{grid_time_s, trial_log_row};
+use tandem_core::trial_record::{
+    AppliedCommand, TRIAL_FORMAT, TRIAL_VERSION, TimedCommand, TrialLoopStats, TrialRecord,
+};
+
+use super::files::utc_stamp;
+use super::trial::{Trial, TrialError, TrialMeta};
+use super::trial_json::{JSON_EVERY, software, write_atomically};
+use crate::trial_labels::LabelStore;
+
+/// What the recorder knows from the start.
+#[derive(Debug, Clone)]
+pub struct RecorderSetup {
+    /// The recordings directory.
+    pub dir: PathBuf,
+    /// `sim` or `go1`.
+    pub backend: &'static str,
+    /// The parameters the loop starts with.
+    pub params: Params,
+    /// The loop's grid period (ns).
+    pub period_ns: u64,
+    /// The supervisor's settings.
+    pub supervisor: SupervisorConfig,
+    /// The labels in force (the API sets them).
+    pub labels: Arc<LabelStore>,
+    /// The calibration in force (go1), as JSON.
+    pub calibration: Option<serde_json::Value>,
+}
+
+/// The state as of the last record seen: what a trial that begins with
+/// the next record starts from.
+#[derive(Debug, Clone, Copy)]
+struct Before {
+    params: Params,
+    params_seq: u64,
+    snapshot: SupervisorSnapshot,
+    seq: Option<u64>,
+}
+
+struct OpenTrial {
+    files: Trial,
+    json_path: PathBuf,
+    record: TrialRecord,
+    effort: EffortAccumulator,
+    prev: TelemetryRecord,
+    json_written: Instant,
+}
+
+/// The recorder thread's state.
+pub struct Session {
+    setup: RecorderSetup,
+    cutter: TrialCutter,
+    params: Params,
+    params_seq: u64,
+    before: Before,
+    pending: Vec<TimedCommand>,
+    scenario: Option<serde_json::Value>,
+    trial: Option<OpenTrial>,
+    count: u32,
+}
+
+impl std::fmt::Debug for Session {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Session")
+            .field("dir", &self.setup.dir)
+            .field("open", &self.trial.as_ref().map(|t| t.record.name.clone()))
+            .finish_non_exhaustive()
+    }
+}
+
+fn unix_ns() -> u64 {
+    let d = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap_or_default();
+    u64::try_from(d.as_nanos()).unwrap_or(u64::MAX)
+}
+
+/// RFC 3339 UTC of a Unix time in seconds.
+fn rfc3339(unix_s: u64) -> String {
+    let s = utc_stamp(unix_s); // YYYYMMDD-HHMMSS
+    let b = s.as_bytes();
+    if b.len() != 15 {
+        return s;
+    }
+    format!(
+        "{}-{}-{}T{}:{}:{}Z",
+        &s[0..4],
+        &s[4..6],
+        &s[6..8],
+        &s[9..11],
+        &s[11..13],
+        &s[13..15]
+    )
+}
+
+fn snapshot_of(r: &TelemetryRecord) -> SupervisorSnapshot {
+    // A record's v is the controller's state v: the tick zeroes a command
+    // only where the state is zero already (idle at rest, e-stopped,
+    // detached, a scrubbed output).
+    SupervisorSnapshot {
+        mode: r.control,
+        detached: r.detached,
+        latest_estop: r.estop,
+        controller: ControllerState {
+            v: r.v,
+            energy_j: r.energy,
+            pose: r.pose,
+        },
+    }
+}
+
+fn request_event(seq: u64, t: f64, request: ControlRequest) -> TrialEvent {
+    let mut e = TrialEvent::new(seq, t, request.name());
+    match request {
+        ControlRequest::Estop(press) => {
+            e.field = press.source.as_str().to_owned();
+            e.to = press.seq.to_string();
+        }
+        ControlRequest::Reset { estop: Some(n) } => e.to = n.to_string(),
+        _ => {}
+    }
+    e
+}
+
+fn fault_text(f: Option<tandem_core::control::Fault>) -> String {
+    f.and_then(|f| serde_json::to_value(f).ok())
+        .and_then(|v| v.as_str().map(str::to_owned))
+        .unwrap_or_default()
+}
+
+impl Session {
+    /// A session before the loop's first tick.
+    #[must_use]
+    pub fn new(setup: RecorderSetup) -> Self {
+        let params = setup.params;
+        Self {
+            cutter: TrialCutter::default(),
+            params,
+            params_seq: 0,
+            before: Before {
+                params,
+                params_seq: 0,
+                snapshot: SupervisorSnapshot::default(),
+                seq: None,
+            },
+            pending: Vec::new(),
+            scenario: None,
+            trial: None,
+            count: 0,
+            setup,
+        }
+    }
+
+    /// The directory.
+    #[must_use]
+    pub fn dir(&self) -> &Path {
+        &self.setup.dir
+    }
+
+    /// The loop applied `c` (before the tick `c.seq`).
+    pub fn command(&mut self, c: TimedCommand) {
+        if let AppliedCommand::Params { params } = c.command {
+            self.params = params;
+            self.params_seq = c.cmd_seq;
+        }
+        self.pending.push(c);
+    }
+
+    /// The simulated person's scenario changed (recorded with the next
+    /// trials).
+    pub fn scenario(&mut self, scenario: serde_json::Value) {
+        self.scenario = Some(scenario);
+    }
+
+    /// One record of the stream.
+    ///
+    /// # Errors
+    /// A trial's file could not be written (the trial is dropped).
+    pub fn record(&mut self, r: &TelemetryRecord) -> Result<(), TrialError> {
+        let step = self.cutter.push(r);
+        let result = match step {
+            TrialStep::Outside => Ok(()),
+            TrialStep::Begin => self.begin(r),
+            TrialStep::Inside | TrialStep::End => self.continue_trial(r),
+        };
+        self.pending.clear();
+        self.before = Before {
+            params: self.params,
+            params_seq: self.params_seq,
+            snapshot: snapshot_of(r),
+            seq: Some(r.seq),
+        };
+        if step == TrialStep::End {
+            self.finish()?;
+        }
+        if result.is_err() {
+            self.trial = None;
+        }
+        result
+    }
+
+    fn begin(&mut self, r: &TelemetryRecord) -> Result<(), TrialError> {
+        self.count += 1;
+        let now = unix_ns();
+        let unix_s = now / 1_000_000_000;
+        let meta = TrialMeta {
+            name: format!("trial-{}-{:03}", utc_stamp(unix_s), self.count),
+            backend: self.setup.backend,
+            params: self.before.params,
+            start_unix_ns: now,
+            first_seq: r.seq,
+            period_ns: self.setup.period_ns,
+        };
+        let (files, json_path) = Trial::create(&self.setup.dir, &meta)?;
+        tracing::info!(name = files.name(), "recording a trial");
+        let record = TrialRecord {
+            format: TRIAL_FORMAT.to_owned(),
+            version: TRIAL_VERSION,
+            name: files.name().to_owned(),
+            labels: self.setup.labels.get(),
+            backend: self.setup.backend.to_owned(),
+            software: software(),
+            started_utc: rfc3339(unix_s),
+            period_ns: self.setup.period_ns,
+            first_seq: r.seq,
+            params: self.before.params,
+            params_seq: self.before.params_seq,
+            supervisor: self.setup.supervisor,
+            initial: self.before.snapshot,
+            commands: Vec::new(),
+            events: Vec::new(),
+            scenario: self.scenario.clone(),
+            calibration: self.setup.calibration.clone(),
+            loop_stats: TrialLoopStats::default(),
+            metrics: None,
+            complete: false,
+        };
+        // A record lost just before the trial leaves its start unknown.
+        let lost_before = self
+            .before
+            .seq
+            .map_or(0, |s| r.seq.saturating_sub(s + 1 + r.skipped));
+        let mut prev = TelemetryRecord {
+            control: self.before.snapshot.mode,
+            detached: self.before.snapshot.detached,
+            ..*r
+        };
+        prev.fault = None;
+        let mut open = OpenTrial {
+            files,
+            json_path,
+            record,
+            effort: EffortAccumulator::new(),
+            prev,
+            json_written: Instant::now(),
+        };
+        open.record.loop_stats.records_lost = lost_before;
+        let params_before = self.before.params;
+        self.trial = Some(open);
+        self.write(r, params_before, true)?;
+        self.write_json(false)
+    }
+
+    fn continue_trial(&mut self, r: &TelemetryRecord) -> Result<(), TrialError> {
+        if self.trial.is_none() {
+            return Ok(());
+        }
+        self.write(r, self.before.params, false)?;
+        let due = self
+            .trial
+            .as_ref()
+            .is_some_and(|t| t.json_written.elapsed() >= JSON_EVERY);
+        if due {
+            self.write_json(false)?;
+        }
+        Ok(())
+    }
+
+    /// The tick's commands, events, row and statistics.
+    fn write(
+        &mut self,
+        r: &TelemetryRecord,
+        mut params: Params,
+        first: bool,
+    ) -> Result<(), TrialError> {
+        let Some(t) = self.trial.as_mut() else {
+            return Ok(());
+        };
+        let (first_seq, period_ns) = (t.record.first_seq, t.record.period_ns);
+        let time = grid_time_s(r.seq, first_seq, period_ns);
+        let mut events = Vec::new();
+        for c in &self.pending {
+            match c.command {
+                AppliedCommand::Params { params: next } => {
+                    events.extend(param_changes(&params, &next, r.seq, time));
+                    params = next;
+                }
+                AppliedCommand::Request { request } => {
+                    events.push(request_event(r.seq, time, request));
+                }
+            }
+            t.record.commands.push(*c);
+        }
+        if r.control != t.prev.control {
+            let mut e = TrialEvent::new(r.seq, time, "mode");
+            e.from = t.prev.control.as_str().to_owned();
+            e.to = r.control.as_str().to_owned();
+            events.push(e);
+        }
+        if r.fault.is_some() && r.fault != t.prev.fault {
+            let mut e = TrialEvent::new(r.seq, time, "fault");
+            e.from = fault_text(t.prev.fault);
+            e.to = fault_text(r.fault);
+            events.push(e);
+        }
+        if r.detached && !t.prev.detached {
+            events.push(TrialEvent::new(r.seq, time, "detached"));
+        }
+        for e in &events {
+            t.files.event(e)?;
+        }
+        t.record.events.extend(events);
+        let stats = &mut t.record.loop_stats;
+        stats.ticks += 1;
+        stats.skipped_periods += r.skipped;
+        stats.late_ticks += u64::from(r.skipped > 0);
+        if !first {
+            stats.records_lost += r.seq.saturating_sub(t.prev.seq + 1 + r.skipped);
+        }
+        stats.max_dt_s = stats.max_dt_s.max(r.dt);
+        // dt is measured; more than a whole ns over the period is late.
+        stats.long_ticks += u64::from(r.dt > (period_ns + 1) as f64 * 1e-9);
+        t.effort
+            .push(&trial_log_row(r, first_seq, period_ns), self.params.f0);
+        t.files.write(r)?;
+        t.prev = *r;
+        Ok(())
+    }
+
+    fn write_json(&mut self, complete: bool) -> Result<(), TrialError> {
+        let Some(t) = self.trial.as_mut() else {
+            return Ok(());
+        };
+        t.record.metrics = Some(t.effort.finish());
+        t.record.complete = complete;
+        t.json_written = Instant::now();
+        write_atomically(&t.json_path, &t.record).map_err(|source| TrialError::Io {
+            name: t.record.name.clone(),
+            source,
+        })
+    }
+
+    /// Flushes the open trial's files (the recorder's idle tick).
+    ///
+    /// # Errors
+    /// A write failed.
+    pub fn flush(&mut self) -> Result<(), TrialError> {
+        let due = match self.trial.as_mut() {
+            Some(t) => {
+                t.files.flush()?;
+                t.json_written.elapsed() >= JSON_EVERY
+            }
+            None => false,
+        };
+        if due {
+            self.write_json(false)?;
+        }
+        Ok(())
+    }
+
+    /// Closes the open trial, if any: its file `complete`, the MCAP footer.
+    ///
+    /// # Errors
+    /// A write failed.
+    pub fn finish(&mut self) -> Result<(), TrialError> {
+        if self.trial.is_none() {
+            return Ok(());
+        }
+        let json = self.write_json(true);
+        if let Some(t) = self.trial.take() {
+            tracing::info!(name = t.files.name(), "trial recorded");
+            t.files.finish()?;
+        }
+        json
+    }
+}

@@ -1,0 +1,162 @@
+//! `tandem replay --trial DIR/NAME`: a live trial replayed tick for tick
+//! ([`tandem_core::trial_replay`]). Without parameter flags it writes the
+//! trial's CSV again and says whether every cell equals the recording's;
+//! with `--params`, `--bap` or `--damping` it is a what-if and prints one
+//! JSON object comparing the recorded and replayed outcomes.
+
+use std::fs::File;
+use std::io::{BufReader, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use tandem_core::params::Params;
+use tandem_core::telemetry::TelemetryRecord;
+use tandem_core::trial_log::{TrialLog, TrialLogWriter, read_trial_log};
+use tandem_core::trial_record::TrialRecord;
+use tandem_core::trial_replay::{OutcomeAccumulator, WhatIf, replay_trial};
+
+use super::controller_args::{ControllerArgs, OnOff};
+
+/// `DIR/NAME` → `DIR/NAME.csv`, `DIR/NAME.trial.json` (a path given with
+/// either extension works too).
+fn trial_paths(trial: &Path) -> (PathBuf, PathBuf) {
+    let text = trial.to_string_lossy();
+    let stem = text
+        .strip_suffix(".trial.json")
+        .or_else(|| text.strip_suffix(".csv"))
+        .unwrap_or(&text)
+        .to_owned();
+    (
+        PathBuf::from(format!("{stem}.csv")),
+        PathBuf::from(format!("{stem}.trial.json")),
+    )
+}
+
+fn read_trial(trial: &Path) -> anyhow::Result<(TrialRecord, TrialLog, PathBuf)> {
+    let (csv, json) = trial_paths(trial);
+    let text =
+        std::fs::read_to_string(&json).with_context(|| format!("reading {}", json.display()))?;
+    let record: TrialRecord =
+        serde_json::from_str(&text).with_context(|| format!("trial file {}", json.display()))?;
+    let file = File::open(&csv).with_context(|| format!("opening {}", csv.display()))?;
+    let log = read_trial_log(BufReader::new(file)).with_context(|| format!("{}", csv.display()))?;
+    Ok((record, log, csv))
+}
+
+/// The what-if's change to every recorded parameter set, or `None` when
+/// no flag asks for one. A parameter file is a patch: only its keys
+/// change.
+fn what_if(args: &ControllerArgs) -> anyhow::Result<Option<impl Fn(Params) -> Params>> {
+    if args.params.is_none() && args.bap.is_none() && args.damping.is_none() {
+        return Ok(None);
+    }
+    let patch = match &args.params {
+        Some(path) => Some(
+            std::fs::read_to_string(path)
+                .with_context(|| format!("reading parameter file {}", path.display()))?,
+        ),
+        None => None,
+    };
+    if let Some(text) = &patch {
+        Params::default()
+            .patched_from_json(text)
+            .with_context(|| "parameter file".to_owned())?;
+    }
+    let (bap, damping) = (args.bap, args.damping);
+    Ok(Some(move |p: Params| {
+        let mut p = patch
+            .as_deref()
+            .and_then(|text| p.patched_from_json(text).ok())
+            .unwrap_or(p);
+        if let Some(b) = bap {
+            p.bap = b == OnOff::On;
+        }
+        if let Some(d) = damping {
+            p.damping_mode = d.into();
+        }
+        p
+    }))
+}
+
+/// Runs `tandem replay --trial`.
+///
+/// # Errors
+/// Unreadable or unreplayable trial files, invalid parameters, an
+/// unwritable output.
+pub fn run(trial: &Path, output: Option<&Path>, args: &ControllerArgs) -> anyhow::Result<()> {
+    let (record, log, csv) = read_trial(trial)?;
+    if let Some(change) = what_if(args)? {
+        return print_what_if(&record, &log, &change);
+    }
+    let output = output.context("`--output OUT.csv` is required (a what-if needs none)")?;
+    let mut rows: Vec<TelemetryRecord> = Vec::with_capacity(log.rows.len());
+    replay_trial(&record, &log, None, |r| rows.push(*r)).context("replay")?;
+    let out = File::create(output).with_context(|| format!("creating {}", output.display()))?;
+    let mut writer = TrialLogWriter::new(BufWriter::new(out), record.first_seq, record.period_ns)?;
+    for r in &rows {
+        writer.write(r)?;
+    }
+    writer
+        .into_inner()
+        .with_context(|| format!("writing {}", output.display()))?
+        .flush()?;
+    let replayed = std::fs::read_to_string(output)?;
+    let differing = replayed
+        .lines()
+        .skip(1)
+        .zip(&log.lines)
+        .enumerate()
+        .filter(|(_, (a, b))| a != b)
+        .map(|(k, _)| k + 1)
+        .collect::<Vec<_>>();
+    match differing.first() {
+        None => eprintln!(
+            "replayed {} ticks of {} into {}: every cell equals the recording's",
+            rows.len(),
+            csv.display(),
+            output.display()
+        ),
+        Some(first) => eprintln!(
+            "replayed {} ticks of {} into {}: {} rows differ from the recording, the first at data row {first}",
+            rows.len(),
+            csv.display(),
+            output.display(),
+            differing.len()
+        ),
+    }
+    Ok(())
+}
+
+fn print_what_if(
+    record: &TrialRecord,
+    log: &TrialLog,
+    change: &dyn Fn(Params) -> Params,
+) -> anyhow::Result<()> {
+    let mut recorded = OutcomeAccumulator::new(record.period_ns);
+    let mut exact: Vec<TelemetryRecord> = Vec::with_capacity(log.rows.len());
+    replay_trial(record, log, None, |r| {
+        recorded.push(r);
+        exact.push(*r);
+    })
+    .context("replaying the recording")?;
+    let mut replayed = OutcomeAccumulator::new(record.period_ns);
+    let (mut dv_xy, mut dw, mut k) = (0.0_f64, 0.0_f64, 0);
+    replay_trial(record, log, Some(change), |r| {
+        replayed.push(r);
+        if let Some(e) = exact.get(k) {
+            dv_xy = dv_xy.max((r.v[0] - e.v[0]).hypot(r.v[1] - e.v[1]));
+            dw = dw.max((r.v[2] - e.v[2]).abs());
+        }
+        k += 1;
+    })
+    .context("the what-if")?;
+    let report = WhatIf {
+        recorded: recorded.finish(),
+        replayed: replayed.finish(),
+        max_v_difference_xy: dv_xy,
+        max_omega_difference: dw,
+        open_loop: true,
+    };
+    println!("{}", serde_json::to_string(&report)?);
+    Ok(())
+}
