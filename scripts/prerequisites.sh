@@ -6,6 +6,8 @@ set -euo pipefail
 
 need_apt=()
 command -v python3 >/dev/null || need_apt+=(python3)
+# `python3 -m venv` needs ensurepip, which Debian ships apart.
+python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need_apt+=(python3-venv)
 command -v cc >/dev/null || need_apt+=(gcc)
 command -v pkg-config >/dev/null || need_apt+=(pkg-config)
 # The dashboard's tests: headless Chromium (browser test), Xvfb with
@@ -22,6 +24,23 @@ if [ ${#need_apt[@]} -gt 0 ]; then
   echo "installing: ${need_apt[*]}"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${need_apt[@]}"
+fi
+
+# The project's Python: a venv at target/pyenv with
+# scripts/python-requirements.txt (the official `mcap` reader, pandas) for
+# the e2e tests that read recordings and examples/trial_to_pandas.py.
+# Kept while it imports and was made from the current requirements (a copy
+# of them in the venv says which); made again otherwise.
+root="$(cd "$(dirname "$0")/.." && pwd)"
+pyenv="$root/target/pyenv"
+requirements="$root/scripts/python-requirements.txt"
+if ! { cmp -s "$requirements" "$pyenv/requirements.txt" &&
+  "$pyenv/bin/python" -c 'import mcap.reader, pandas' >/dev/null 2>&1; }; then
+  echo "making the Python venv $pyenv"
+  mkdir -p "$root/target"
+  python3 -m venv "$pyenv"
+  "$pyenv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements"
+  cp "$requirements" "$pyenv/requirements.txt"
 fi
 
 # The toolchain (and its components) named in rust-toolchain.toml.

@@ -4,6 +4,7 @@
 
 mod calibrate;
 mod hardware;
+mod recordings_python;
 mod replay;
 mod safety;
 mod server;

@@ -22,9 +22,122 @@ pub struct ChannelDef {
     pub schema: &'static str,
 }
 
-/// The JSON Schema text of a channel's message type.
+/// The JSON Schema text of a channel's message type, in the subset every
+/// MCAP tool reads ([`for_mcap`]).
 fn schema_text<T: JsonSchema>() -> String {
-    reply_schema_for::<T>().to_string()
+    for_mcap(reply_schema_for::<T>()).to_string()
+}
+
+/// A generated schema made plain for MCAP tools (issue 13). Lichtblick and
+/// Foxglove read a `jsonschema` channel property by property from its
+/// literal `type`: they follow no `$ref` and take a `oneOf` only of number
+/// constants, and drop the whole channel otherwise. So every `$ref` is
+/// inlined (the `$defs` go), and an enum of strings (a `oneOf` of string
+/// constants, or a bare `enum`/`const`) becomes `{"type": "string",
+/// "enum": [...]}`.
+#[must_use]
+pub fn for_mcap(mut schema: serde_json::Value) -> serde_json::Value {
+    let mut defs = serde_json::Map::new();
+    if let Some(root) = schema.as_object_mut() {
+        for key in ["$defs", "definitions"] {
+            if let Some(serde_json::Value::Object(d)) = root.remove(key) {
+                defs.extend(d);
+            }
+        }
+    }
+    plain_node(schema, &serde_json::Value::Object(defs), 0)
+}
+
+/// Deeper than any message type nests: a recursive type stops here.
+const MAX_DEPTH: usize = 32;
+
+fn plain_node(
+    node: serde_json::Value,
+    defs: &serde_json::Value,
+    depth: usize,
+) -> serde_json::Value {
+    use serde_json::Value;
+    let Value::Object(mut map) = node else {
+        return node;
+    };
+    if depth > MAX_DEPTH {
+        return Value::Object(map);
+    }
+    // `$ref`: the target, with this node's own keys (a description) over it.
+    for _ in 0..MAX_DEPTH {
+        let Some(Value::String(r)) = map.get("$ref") else {
+            break;
+        };
+        let name = r
+            .strip_prefix("#/$defs/")
+            .or_else(|| r.strip_prefix("#/definitions/"));
+        let Some(Value::Object(target)) = name.and_then(|n| defs.get(n)) else {
+            break;
+        };
+        let mut merged = target.clone();
+        map.remove("$ref");
+        merged.extend(map);
+        map = merged;
+    }
+    for (key, v) in &mut map {
+        match key.as_str() {
+            // Values, not schemas.
+            "enum" | "const" | "default" | "examples" | "required" => {}
+            // Maps of names to schemas.
+            "properties" | "patternProperties" => {
+                if let Value::Object(named) = v {
+                    for s in named.values_mut() {
+                        *s = plain_node(std::mem::take(s), defs, depth + 1);
+                    }
+                }
+            }
+            // A schema (`items`, `additionalProperties`, `not`, ...) or a
+            // list of them (`oneOf`, `anyOf`, `allOf`, `prefixItems`).
+            _ => match v {
+                Value::Object(_) => *v = plain_node(std::mem::take(v), defs, depth + 1),
+                Value::Array(list) => {
+                    for s in list.iter_mut() {
+                        *s = plain_node(std::mem::take(s), defs, depth + 1);
+                    }
+                }
+                _ => {}
+            },
+        }
+    }
+    for key in ["oneOf", "anyOf"] {
+        let alternatives = map
+            .get(key)
+            .and_then(Value::as_array)
+            .filter(|alts| !alts.is_empty());
+        let strings: Option<Vec<Value>> = alternatives.and_then(|alts| {
+            alts.iter()
+                .map(|a| match (a.get("const"), a.get("enum")) {
+                    (Some(c @ Value::String(_)), _) => Some(vec![c.clone()]),
+                    (None, Some(Value::Array(e))) if e.iter().all(Value::is_string) => {
+                        Some(e.clone())
+                    }
+                    _ => None,
+                })
+                .collect::<Option<Vec<_>>>()
+                .map(|v| v.into_iter().flatten().collect())
+        });
+        if let Some(values) = strings {
+            map.remove(key);
+            map.insert("type".into(), Value::String("string".into()));
+            map.insert("enum".into(), Value::Array(values));
+        }
+    }
+    if !map.contains_key("type") {
+        let all_strings = match (map.get("enum"), map.get("const")) {
+            (Some(Value::Array(e)), _) => !e.is_empty() && e.iter().all(Value::is_string),
+            (None, Some(c)) => c.is_string(),
+            _ => false,
+        };
+        if all_strings {
+            map.insert("type".into(), Value::String("string".into()));
+        }
+    }
+    Value::Object(map)
 }
 
 /// Every channel, in the order the writer registers them. The schemas are
@@ -216,11 +329,10 @@ mod tests {
         let mut out: [Vec<u8>; 5] = Default::default();
         encode_record(&r, 1.5, &mut out);
         let event = TrialEvent {
-            t: 2.0,
-            kind: "param",
-            field: "k1",
-            from: serde_json::json!(10.0),
-            to: serde_json::json!(12.0),
+            field: "k1".into(),
+            from: "10".into(),
+            to: "12".into(),
+            ..TrialEvent::new(1000, 2.0, "param")
         };
         let messages = out.iter().cloned().chain([encode_event(&event)]);
         for (c, bytes) in channels().iter().zip(messages) {
@@ -234,6 +346,207 @@ mod tests {
         // The record's enums are named by their own types.
         let command: serde_json::Value = serde_json::from_str(channels()[0].schema).expect("json");
         assert!(command.to_string().contains("\"estopped\""), "{command}");
+    }
+
+    /// Whether `s` is a `type`: a JSON type's name or a list of them.
+    fn is_type(s: Option<&serde_json::Value>) -> bool {
+        match s {
+            Some(serde_json::Value::String(_)) => true,
+            Some(serde_json::Value::Array(list)) => {
+                !list.is_empty() && list.iter().all(serde_json::Value::is_string)
+            }
+            _ => false,
+        }
+    }
+
+    /// The JSON paths (JSON Pointer) under `node` (at `path` in `root`) of
+    /// every property and array item that has no `type`: through
+    /// `properties`, `items`, `additionalProperties`, `$defs` and
+    /// `definitions`, `anyOf`/`oneOf`/`allOf` members and `$ref` targets.
+    fn untyped(
+        root: &serde_json::Value,
+        node: &serde_json::Value,
+        path: &str,
+        refs_seen: &mut Vec<String>,
+        out: &mut Vec<String>,
+    ) {
+        use serde_json::Value;
+        let Value::Object(map) = node else {
+            return;
+        };
+        if let Some(Value::String(r)) = map.get("$ref")
+            && !refs_seen.contains(r)
+        {
+            refs_seen.push(r.clone());
+            match r.strip_prefix('#').and_then(|p| root.pointer(p)) {
+                Some(target) => untyped(root, target, r, refs_seen, out),
+                None => out.push(format!("{path}: $ref {r} resolves to nothing")),
+            }
+        }
+        if let Some(Value::Object(props)) = map.get("properties") {
+            for (name, p) in props {
+                let at = format!("{path}/properties/{name}");
+                if !is_type(p.get("type")) {
+                    out.push(at.clone());
+                }
+                untyped(root, p, &at, refs_seen, out);
+            }
+        }
+        match map.get("items") {
+            Some(item @ Value::Object(_)) => {
+                let at = format!("{path}/items");
+                if !is_type(item.get("type")) {
+                    out.push(at.clone());
+                }
+                untyped(root, item, &at, refs_seen, out);
+            }
+            Some(Value::Bool(_)) => out.push(format!("{path}/items")),
+            _ => {}
+        }
+        for key in ["$defs", "definitions"] {
+            if let Some(Value::Object(defs)) = map.get(key) {
+                for (name, d) in defs {
+                    untyped(root, d, &format!("{path}/{key}/{name}"), refs_seen, out);
+                }
+            }
+        }
+        for key in ["anyOf", "oneOf", "allOf", "prefixItems"] {
+            if let Some(Value::Array(members)) = map.get(key) {
+                for (i, m) in members.iter().enumerate() {
+                    untyped(root, m, &format!("{path}/{key}/{i}"), refs_seen, out);
+                }
+            }
+        }
+        if let Some(extra @ Value::Object(_)) = map.get("additionalProperties") {
+            untyped(
+                root,
+                extra,
+                &format!("{path}/additionalProperties"),
+                refs_seen,
+                out,
+            );
+        }
+    }
+
+    fn untyped_in(schema: &serde_json::Value) -> Vec<String> {
+        let mut out = Vec::new();
+        untyped(schema, schema, "", &mut Vec::new(), &mut out);
+        out
+    }
+
+    #[test]
+    fn every_schema_property_has_a_type() {
+        let mut missing = Vec::new();
+        for c in channels() {
+            let schema: serde_json::Value = serde_json::from_str(c.schema).expect(c.topic);
+            missing.extend(
+                untyped_in(&schema)
+                    .into_iter()
+                    .map(|path| format!("{} {}: {path}", c.topic, c.schema_name)),
+            );
+        }
+        assert!(
+            missing.is_empty(),
+            "properties without a type: {missing:#?}"
+        );
+    }
+
+    #[test]
+    fn the_schema_walk_finds_every_untyped_property() {
+        // Yesterday's `/events`: `from`/`to` were `serde_json::Value`, whose
+        // schema is `true`; and the places the walk must reach.
+        let schema = serde_json::json!({
+            "type": "object",
+            "properties": {
+                "t": {"type": "number"},
+                "from": true,
+                "mode": {"enum": ["a", "b"]},
+                "e": {"$ref": "#/$defs/E"},
+                "list": {"type": "array", "items": {"$ref": "#/$defs/E"}},
+                "either": {"type": ["object", "null"], "anyOf": [{"properties": {"x": {}}}]},
+                "opt": {"type": ["number", "null"]}
+            },
+            "$defs": {"E": {"type": "object", "properties": {"to": {"description": "x"}}}}
+        });
+        let got = untyped_in(&schema);
+        for path in [
+            "/properties/from",
+            "/properties/mode",
+            "/properties/e",
+            "/$defs/E/properties/to",
+            "/properties/list/items",
+            "/properties/either/anyOf/0/properties/x",
+        ] {
+            assert!(got.iter().any(|g| g.ends_with(path)), "{path} in {got:?}");
+        }
+        for typed in ["/properties/t", "/properties/opt"] {
+            assert!(!got.iter().any(|g| g == typed), "{typed} in {got:?}");
+        }
+        // The generated `TrialEvent` schema, before and after the MCAP pass.
+        let event = reply_schema_for::<TrialEvent>();
+        assert!(untyped_in(&for_mcap(event)).is_empty());
+    }
+
+    /// What Lichtblick's `parseJsonSchema` (`@lichtblick/mcap-support`)
+    /// refuses, in which case it drops the channel: a property whose `type`
+    /// is not one of boolean, string, number, integer, object, array (a
+    /// list of types included), a `oneOf` of anything but number
+    /// constants, an object without `properties`, an array item likewise.
+    fn lichtblick_refuses(schema: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+        use serde_json::Value;
+        if schema.get("type") != Some(&Value::from("object")) {
+            out.push(format!("{path}: not \"type\": \"object\""));
+            return;
+        }
+        let Some(Value::Object(props)) = schema.get("properties") else {
+            out.push(format!("{path}: an object without properties"));
+            return;
+        };
+        for (name, p) in props {
+            let at = format!("{path}.{name}");
+            if let Some(alts) = p.get("oneOf") {
+                let numbers = alts.as_array().is_some_and(|a| {
+                    a.iter()
+                        .all(|x| x.get("const").is_some_and(Value::is_number))
+                });
+                if !numbers {
+                    out.push(format!("{at}: a oneOf not of number constants"));
+                }
+                continue;
+            }
+            match p.get("type").and_then(Value::as_str) {
+                Some("boolean" | "string" | "number" | "integer") => {}
+                Some("object") => lichtblick_refuses(p, &at, out),
+                Some("array") => match p
+                    .get("items")
+                    .and_then(|i| i.get("type"))
+                    .and_then(Value::as_str)
+                {
+                    Some("boolean" | "string" | "number" | "integer") => {}
+                    Some("object") => lichtblick_refuses(&p["items"], &at, out),
+                    other => out.push(format!("{at}: array items of type {other:?}")),
+                },
+                _ => out.push(format!("{at}: type {:?}", p.get("type"))),
+            }
+        }
+    }
+
+    #[test]
+    fn every_schema_is_one_lichtblick_reads() {
+        let mut refused = Vec::new();
+        for c in channels() {
+            let schema: serde_json::Value = serde_json::from_str(c.schema).expect(c.topic);
+            lichtblick_refuses(&schema, c.topic, &mut refused);
+            assert!(!c.schema.contains("$ref"), "{}: {}", c.topic, c.schema);
+        }
+        assert!(refused.is_empty(), "{refused:#?}");
+        // The record's enums are plain string enums.
+        let command: serde_json::Value = serde_json::from_str(channels()[0].schema).expect("json");
+        assert_eq!(command["properties"]["control"]["type"], "string");
+        assert_eq!(
+            command["properties"]["control"]["enum"],
+            serde_json::json!(["idle", "running", "estopped", "detached"])
+        );
     }
 
     #[test]
