@@ -11,3 +11,4 @@ mod cli;
 mod control_path;
 pub(crate) mod rig;
 mod safety;
+mod trial_replay;

@@ -46,13 +46,18 @@ pub fn serve_go1(robot: &str, sensor: &std::path::Path, extra: &[&str]) -> Comma
 
 impl Rig {
     pub fn start(robot: FakeGo1Config, cup: FakeMightyConfig) -> Self {
+        Self::start_with(robot, cup, &[])
+    }
+
+    /// [`Rig::start`] with more `tandem serve` flags.
+    pub fn start_with(robot: FakeGo1Config, cup: FakeMightyConfig, extra: &[&str]) -> Self {
         let exclusive = exclusive();
         let robot = FakeGo1Peer::spawn(robot, None).expect("fake robot");
         let cup = FakeMighty::start(cup).expect("fake cup");
         let served = Served::spawn(&mut serve_go1(
             &robot.local_addr().to_string(),
             cup.slave_path(),
-            &[],
+            extra,
         ));
         Self {
             robot,

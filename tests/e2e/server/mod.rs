@@ -9,7 +9,7 @@ mod recordings;
 mod safety;
 mod telemetry;
 mod trial_labels;
-mod trial_replay;
+pub(crate) mod trial_replay;
 
 use std::time::Duration;
 
