@@ -17,7 +17,7 @@ pub struct RecordingList {
 }
 
 /// One trial on disk.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RecordingInfo {
     /// File stem (`trial-YYYYMMDD-HHMMSS-NNN`).
     pub name: String,
@@ -27,6 +27,15 @@ pub struct RecordingInfo {
     pub mcap_bytes: u64,
     /// Download paths under `/api/recordings/`.
     pub files: Vec<String>,
+    /// The trial's labels (from `NAME.trial.json`; `null` without one).
+    #[serde(default)]
+    pub labels: Option<crate::protocol::trial::TrialLabels>,
+    /// Its human-effort metrics so far (`null` without a trial file).
+    #[serde(default)]
+    pub metrics: Option<crate::effort::EffortMetrics>,
+    /// The trial has ended and its files are final.
+    #[serde(default)]
+    pub complete: bool,
 }
 
 /// The body of `POST /api/calibration/record` (go1 backend).

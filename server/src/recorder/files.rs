@@ -65,11 +65,16 @@ pub fn list_recordings(dir: &Path) -> std::io::Result<Vec<RecordingInfo>> {
             .filter(|ext| size(ext).is_some())
             .map(|ext| format!("{stem}.{ext}"))
             .collect();
+        // A trial file is small (about 5 kB plus its commands and events).
+        let trial = super::trial_json::read(&dir.join(format!("{stem}.trial.json"))).ok();
         out.push(RecordingInfo {
             name: stem.to_owned(),
             csv_bytes: size("csv").unwrap_or(0),
             mcap_bytes: size("mcap").unwrap_or(0),
             files,
+            labels: trial.as_ref().map(|t| t.labels.clone()),
+            metrics: trial.as_ref().and_then(|t| t.metrics),
+            complete: trial.is_some_and(|t| t.complete),
         });
     }
     out.sort_by(|a, b| a.name.cmp(&b.name));
