@@ -33,6 +33,7 @@ pub mod realtime;
 pub mod recorder;
 mod server;
 pub mod telemetry;
+pub mod trial_labels;
 
 use std::future::Future;
 use std::io::Write;

@@ -20,10 +20,12 @@ use tandem_core::control::{
     ControlMode, ControlRequest, EstopSource, Refusal, reset_admissible, transition,
 };
 use tandem_core::protocol::control::{ControlReply, EmptyBody, EstopBody, ResetBody};
+use tandem_core::protocol::trial::TrialLabels;
 use tandem_core::telemetry::TelemetryRecord;
 
 use super::error::ApiError;
 use super::guard::is_json;
+use super::trial;
 use super::{ACK_TIMEOUT, AppState};
 use crate::control::{ControlCommand, Outcome, QueuedCommand, estop_signal};
 
@@ -118,13 +120,44 @@ async fn request(
     }
 }
 
-/// Idle → running.
+/// The labels a start carries: none for an empty body or `{}` (the
+/// labels in force are kept), else a whole, valid [`TrialLabels`] (400 for
+/// an unknown key or a wrong type, 422 for a broken rule).
+fn start_labels(body: &Bytes) -> Result<Option<TrialLabels>, ApiError> {
+    if body.iter().all(u8::is_ascii_whitespace) {
+        return Ok(None);
+    }
+    let object: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_slice(body).map_err(|e| ApiError::bad_json(&e))?;
+    if object.is_empty() {
+        return Ok(None);
+    }
+    let labels: TrialLabels = serde_json::from_value(serde_json::Value::Object(object))
+        .map_err(|e| ApiError::bad_json(&e))?;
+    trial::validate(&labels)?;
+    Ok(Some(labels))
+}
+
+/// Idle → running. A body with labels (`PUT /api/trial`'s object) is
+/// validated before anything is queued, and set before the start is, so
+/// the trial this start opens carries them; a start that is then refused
+/// or withdrawn puts the labels it replaced back (unless a PUT came in
+/// between). An empty body or `{}` keeps the labels in force.
 pub async fn start(
     State(state): State<AppState>,
     body: Bytes,
 ) -> Result<Json<ControlReply>, ApiError> {
-    optional_body::<EmptyBody>(&body)?;
-    request(&state, ControlRequest::Start).await
+    let Some(labels) = start_labels(&body)? else {
+        return request(&state, ControlRequest::Start).await;
+    };
+    let previous = state.labels.swap(labels.clone());
+    let reply = request(&state, ControlRequest::Start).await;
+    if reply.is_err() {
+        // Every refusal of a start leaves the loop as it was: no trial
+        // began, so none took these labels.
+        state.labels.restore(&labels, previous);
+    }
+    reply
 }
 
 /// Ramp to zero, idle.

@@ -17,6 +17,7 @@ mod params;
 mod recordings;
 mod sim;
 mod state_handler;
+mod trial;
 mod web;
 mod ws;
 
@@ -95,6 +96,9 @@ pub struct Shared {
     /// Downloads (recordings, run logs) streaming now: at most
     /// `MAX_DOWNLOADS` permits.
     pub downloads: Arc<tokio::sync::Semaphore>,
+    /// The labels of the next trials (`GET|PUT /api/trial`, a labelled
+    /// start); the recorder reads the same store at each trial's start.
+    pub labels: Arc<crate::trial_labels::LabelStore>,
 }
 
 /// Handler state: cheap to clone.
@@ -110,6 +114,8 @@ pub const ROUTES: &[(Method, &str)] = &[
     (Method::POST, "/api/control/stop"),
     (Method::POST, "/api/control/estop"),
     (Method::POST, "/api/control/reset"),
+    (Method::GET, "/api/trial"),
+    (Method::PUT, "/api/trial"),
     (Method::POST, "/api/sim/hand"),
     (Method::POST, "/api/sim/scenario"),
     (Method::POST, "/api/calibration/record"),
@@ -135,6 +141,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/control/stop", post(control::stop))
         .route("/api/control/estop", post(control::estop))
         .route("/api/control/reset", post(control::reset))
+        .route("/api/trial", get(trial::get_trial).put(trial::put_trial))
         .route("/api/sim/hand", post(sim::hand))
         .route("/api/sim/scenario", post(sim::scenario))
         .route("/api/calibration/record", post(calibration::record))

@@ -15,7 +15,7 @@ use serde_json::{Map, Value, json};
 use tandem_core::protocol::schemars::generate::Contract;
 use tandem_core::protocol::schemars::{JsonSchema, SchemaGenerator};
 use tandem_core::protocol::{
-    self, control, error, experiments, params, recordings, sim, state, ws,
+    self, control, error, experiments, params, recordings, sim, state, trial, ws,
 };
 
 /// A schema of a type, its definitions collected by the generator.
@@ -135,10 +135,10 @@ const OPS: &[Op] = &[
         method: "post",
         path: "/api/control/start",
         id: "start",
-        summary: "Idle → running",
+        summary: "Idle → running. The body may carry the trial labels (as PUT /api/trial: validated first, 422 and nothing queued if broken; set before the start is queued, put back if it is refused); none or {} keeps the labels in force",
         secured: true,
         parameters: &[],
-        body: Some(schema::<control::EmptyBody>),
+        body: Some(schema::<trial::StartBody>),
         ok: Success::Json(
             200,
             "The state once the loop applied it",
@@ -190,6 +190,34 @@ const OPS: &[Op] = &[
             schema::<control::ControlReply>,
         ),
         errors: CHANGE,
+    },
+    Op {
+        method: "get",
+        path: "/api/trial",
+        id: "getTrial",
+        summary: "The labels of the next trials (subject, condition, notes)",
+        secured: true,
+        parameters: &[],
+        body: None,
+        ok: Success::Json(200, "The labels in force", schema::<trial::TrialReply>),
+        errors: &[(401, None)],
+    },
+    Op {
+        method: "put",
+        path: "/api/trial",
+        id: "putTrial",
+        summary: "Set the labels of the next trials, the whole object (a key left out becomes \"\"): each at most 200 characters, no control characters (notes may hold line breaks and tabs). A trial takes the labels in force when it starts",
+        secured: true,
+        parameters: &[],
+        body: Some(schema::<trial::TrialLabels>),
+        ok: Success::Json(200, "The labels stored", schema::<trial::TrialReply>),
+        errors: &[
+            (400, None),
+            (401, None),
+            (403, None),
+            (415, None),
+            (422, None),
+        ],
     },
     Op {
         method: "post",
