@@ -2,6 +2,7 @@
 //! model, [`App::ui`] draws the panels and sends what they asked for.
 
 use tandem_core::params::Params;
+use tandem_core::protocol::trial::TrialReply;
 
 use crate::api::{Api, ControlAction, FeedEvent, Reply, Request, TelemetryFeed};
 use crate::model::params_form::patched_field;
@@ -61,8 +62,12 @@ impl App {
         let now = ctx.input(|i| i.time);
         self.state.now_s = now;
         // Space is the E-STOP key everywhere, also while a text box has
-        // focus (no parameter needs a space).
-        if ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Space)) {
+        // focus (no parameter needs a space) — except in a trial-label box,
+        // which is open for typing only while the robot stands still.
+        let typing_label = self.state.labels.focused && self.state.robot_still();
+        if !typing_label
+            && ctx.input_mut(|i| i.consume_key(egui::Modifiers::NONE, egui::Key::Space))
+        {
             self.state.control(ControlAction::Estop);
         }
         self.drain_feed(now);
@@ -116,6 +121,7 @@ impl App {
                     // Re-read everything after a (re)connect.
                     s.outbox.push(Request::GetParams);
                     s.outbox.push(Request::GetState);
+                    s.outbox.push(Request::GetTrial);
                 }
                 FeedEvent::Message(ServerMessage::Lagged(lagged)) => {
                     s.feed.count_server_drops(lagged.lost_messages);
@@ -206,6 +212,25 @@ impl App {
                     s.server.control = Some(format!("unknown (state: {why})"));
                 }
                 (Request::SimHand(_) | Request::Scenario(_), Ok(_)) => {}
+                (Request::GetTrial, Ok(body)) => {
+                    if let Ok(labels) = serde_json::from_str::<TrialReply>(&body) {
+                        s.labels.sync(labels);
+                    }
+                }
+                (Request::PutTrial(sent), Ok(body)) => {
+                    let stored = serde_json::from_str::<TrialReply>(&body).unwrap_or(sent);
+                    s.labels.accepted(stored);
+                    s.last_error = None;
+                    // Read back what the server holds now.
+                    s.outbox.push(Request::GetTrial);
+                }
+                (Request::PutTrial(_), Err(e)) => {
+                    s.labels.refused(&e.message);
+                    s.last_error = Some(format!("labels refused: {e}"));
+                }
+                (Request::GetTrial, Err(e)) => {
+                    s.last_error = Some(format!("reading the labels failed: {e}"));
+                }
             }
         }
     }

@@ -7,6 +7,7 @@ use tandem_core::params::{DampingMode, Params};
 
 use crate::api::{ControlAction, HandForce, Request, ScenarioKind};
 use crate::model::feed::FeedStatus;
+use crate::model::labels_form::LabelsForm;
 use crate::model::params_form::ParamsForm;
 use crate::model::path::Path;
 use crate::model::server_state::ServerState;
@@ -107,6 +108,8 @@ pub struct Dashboard {
     pub window: PlotWindow,
     /// Scenario launcher.
     pub scenario: ScenarioForm,
+    /// The trial-labels form.
+    pub labels: LabelsForm,
     /// Hand drag.
     pub drag: HandDrag,
     /// The e-stop the operator is asked to confirm clearing (Reset while
@@ -140,6 +143,7 @@ impl Dashboard {
             last_error: None,
             window: PlotWindow::default(),
             scenario: ScenarioForm::default(),
+            labels: LabelsForm::default(),
             drag: HandDrag::default(),
             confirm_reset: None,
             outbox: Vec::new(),
@@ -174,6 +178,25 @@ impl Dashboard {
         self.control(ControlAction::Reset {
             estop: Some(press.seq),
         });
+    }
+
+    /// The robot is known to stand still: the newest record is not
+    /// running and commands zero velocity (the stop ramp is over), and the
+    /// last state read does not say running either. Only then are the
+    /// label boxes open for typing, where Space types a space instead of
+    /// pressing E-STOP.
+    #[must_use]
+    pub fn robot_still(&self) -> bool {
+        let record_still = self.latest.is_none_or(|r| {
+            r.control != ControlMode::Running && r.v.iter().all(|v| v.abs() < 1e-9)
+        });
+        let known = self.latest.is_some() || self.server.reply.is_some();
+        let polled_still = self
+            .server
+            .reply
+            .as_ref()
+            .is_none_or(|s| s.control != ControlMode::Running);
+        known && record_still && polled_still
     }
 
     /// The backend is the simulator (the hand drag and scenarios work).

@@ -19,6 +19,7 @@ use tandem_core::protocol::state::{
     Backend, ConnectionReport, EstopState, Links, LoopReply, RealtimeReport, StateReply,
     TelemetryReply,
 };
+use tandem_core::protocol::trial::TrialLabels;
 use tandem_core::telemetry::MAX_TICKS_PER_MESSAGE;
 
 use super::request::ControlAction;
@@ -34,6 +35,8 @@ struct ServerInner {
     mode: ControlMode,
     /// The latest e-stop press.
     estop: Option<EstopPress>,
+    /// The trial labels (`GET|PUT /api/trial`).
+    labels: TrialLabels,
     sent: Vec<Request>,
     /// Scripted answers for the next PATCH: (status, body).
     next_patch: VecDeque<(u16, String)>,
@@ -96,6 +99,13 @@ impl FakeServer {
     #[must_use]
     pub fn control(&self) -> String {
         self.lock().control.clone()
+    }
+
+    /// The trial labels the server holds (as the last accepted PUT set
+    /// them).
+    #[must_use]
+    pub fn labels(&self) -> TrialLabels {
+        self.lock().labels.clone()
     }
 
     /// Makes the next `PATCH /api/params` fail with `status` and `body`
@@ -167,6 +177,18 @@ impl FakeServer {
                 accepted: true,
                 person: r.scenario.into(),
             })),
+            Request::GetTrial => Ok(json(&s.labels)),
+            // Validated with tandem-core's rules, as the server does.
+            Request::PutTrial(labels) => match labels.validate() {
+                Ok(()) => {
+                    s.labels = labels.clone();
+                    Ok(json(&s.labels))
+                }
+                Err(e) => Err(ApiFailure::from_response(
+                    422,
+                    &invalid_body(e.field, e.rule),
+                )),
+            },
         }
     }
 }
@@ -397,6 +419,14 @@ mod tests {
                     keys: ScenarioPatch::default(),
                 }),
                 reply_schema_for::<SimReply>(),
+            ),
+            (Request::GetTrial, reply_schema_for::<TrialLabels>()),
+            (
+                Request::PutTrial(TrialLabels {
+                    subject: "S1".into(),
+                    ..TrialLabels::default()
+                }),
+                reply_schema_for::<TrialLabels>(),
             ),
         ];
         for (request, schema) in requests {

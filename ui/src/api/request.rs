@@ -5,6 +5,7 @@
 use tandem_core::control::EstopSource;
 use tandem_core::params::ParamsPatch;
 use tandem_core::protocol::control::{EmptyBody, EstopBody, ResetBody};
+use tandem_core::protocol::trial::TrialLabels;
 
 /// `POST /api/control/{action}`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -65,6 +66,10 @@ pub enum Request {
     SimHand(HandForce),
     /// `POST /api/sim/scenario`.
     Scenario(ScenarioRequest),
+    /// `GET /api/trial`: the labels of the next trials.
+    GetTrial,
+    /// `PUT /api/trial`: sets them, the whole object.
+    PutTrial(TrialLabels),
 }
 
 impl Request {
@@ -72,8 +77,9 @@ impl Request {
     #[must_use]
     pub fn method(&self) -> &'static str {
         match self {
-            Self::GetState | Self::GetParams => "GET",
+            Self::GetState | Self::GetParams | Self::GetTrial => "GET",
             Self::PatchParams(_) => "PATCH",
+            Self::PutTrial(_) => "PUT",
             Self::Control(_) | Self::SimHand(_) | Self::Scenario(_) => "POST",
         }
     }
@@ -87,6 +93,7 @@ impl Request {
             Self::Control(a) => format!("/api/control/{}", a.as_str()),
             Self::SimHand(_) => "/api/sim/hand".into(),
             Self::Scenario(_) => "/api/sim/scenario".into(),
+            Self::GetTrial | Self::PutTrial(_) => "/api/trial".into(),
         }
     }
 
@@ -94,7 +101,7 @@ impl Request {
     #[must_use]
     pub fn body(&self) -> Option<String> {
         let json = match self {
-            Self::GetState | Self::GetParams => return None,
+            Self::GetState | Self::GetParams | Self::GetTrial => return None,
             // The e-stop says who pressed it; a reset names the e-stop.
             Self::Control(ControlAction::Estop) => serde_json::to_string(&EstopBody {
                 source: Some(EstopSource::Dashboard),
@@ -108,6 +115,7 @@ impl Request {
             Self::PatchParams(p) => serde_json::to_string(p),
             Self::SimHand(h) => serde_json::to_string(h),
             Self::Scenario(s) => serde_json::to_string(s),
+            Self::PutTrial(labels) => serde_json::to_string(labels),
         };
         // These types always serialise; an empty object is a safe fallback.
         Some(json.unwrap_or_else(|_| "{}".into()))
@@ -158,6 +166,18 @@ mod tests {
             Some(r#"{"scenario":"arc","angle_deg":90.0}"#)
         );
         assert_eq!(Request::GetState.body(), None);
+        let labels = TrialLabels {
+            subject: "S 1".into(),
+            ..TrialLabels::default()
+        };
+        let r = Request::PutTrial(labels);
+        assert_eq!((r.method(), r.path().as_str()), ("PUT", "/api/trial"));
+        assert_eq!(
+            r.body().as_deref(),
+            Some(r#"{"subject":"S 1","condition":"","notes":""}"#)
+        );
+        assert_eq!(Request::GetTrial.method(), "GET");
+        assert_eq!(Request::GetTrial.body(), None);
     }
 
     /// Every body the dashboard sends holds to the schema of the type the
@@ -175,7 +195,15 @@ mod tests {
             (Request::PatchParams(patch), schema_for::<ParamsPatch>()),
             (
                 Request::Control(ControlAction::Start),
-                schema_for::<EmptyBody>(),
+                schema_for::<tandem_core::protocol::trial::StartBody>(),
+            ),
+            (
+                Request::PutTrial(TrialLabels {
+                    subject: "S1".into(),
+                    condition: "c".into(),
+                    notes: "two\nlines".into(),
+                }),
+                schema_for::<TrialLabels>(),
             ),
             (
                 Request::Control(ControlAction::Stop),

@@ -37,6 +37,7 @@ fn method(request: &Request) -> ehttp::Method {
     match request.method() {
         "GET" => ehttp::Method::GET,
         "PATCH" => ehttp::Method::PATCH,
+        "PUT" => ehttp::Method::PUT,
         _ => ehttp::Method::POST,
     }
 }

@@ -4,6 +4,7 @@
 pub mod column_reducer;
 pub mod feed;
 pub mod history;
+pub mod labels_form;
 pub mod params_form;
 pub mod path;
 pub mod ring;

@@ -2,8 +2,9 @@
 //! requests it wants sent. [`dashboard_ui`] lays them out: the control bar
 //! on top (E-STOP always visible), status at the bottom, parameters and
 //! scenarios on the left, the top-down view on the right, plots in the
-//! middle.
+//! middle. The trial labels sit under the scenarios, closed by default.
 
+mod labels;
 mod params;
 mod plots;
 mod scenario;
@@ -11,6 +12,7 @@ mod status;
 mod top_bar;
 mod topdown;
 
+pub use labels::labels_ui;
 pub use params::params_ui;
 pub use plots::plots_ui;
 pub use scenario::scenario_ui;
@@ -36,6 +38,8 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
                 params_ui(ui, s);
                 ui.separator();
                 scenario_ui(ui, s);
+                ui.separator();
+                labels_ui(ui, s);
             });
         });
     egui::Panel::right("right")

@@ -3,6 +3,7 @@
 //! one module per area.
 
 mod controls;
+mod labels;
 mod params;
 mod plots;
 mod snapshots;
