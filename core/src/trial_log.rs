@@ -378,7 +378,10 @@ mod tests {
         assert_eq!(row.mode, ControlMode::Running);
         assert_eq!(row.fault, Some(Fault::Overrun));
         assert!(matches!(row.verdict, Verdict::Rejected(_)));
-        assert_eq!((row.skipped, row.sample_fresh, row.cup_detached), (1, true, true));
+        assert_eq!(
+            (row.skipped, row.sample_fresh, row.cup_detached),
+            (1, true, true)
+        );
         assert_eq!(row.sensor_link, LinkStatus::Stale);
     }
 
@@ -388,7 +391,9 @@ mod tests {
         let mut w = TrialLogWriter::new(&mut bytes, 0, 2_000_000).expect("header");
         w.write(&TelemetryRecord::default()).expect("row");
         drop(w);
-        let text = String::from_utf8(bytes).expect("utf8").replace(",idle,", ",flying,");
+        let text = String::from_utf8(bytes)
+            .expect("utf8")
+            .replace(",idle,", ",flying,");
         let e = read_trial_log(text.as_bytes()).expect_err("bad mode");
         assert!(e.to_string().contains("row 1, column `mode`"), "{e}");
     }

@@ -15,9 +15,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::control::{
-    ControlMode, ControlRequest, Supervisor, SupervisorInput, TransitionRefused,
-};
+use crate::control::{ControlMode, ControlRequest, Supervisor, SupervisorInput, TransitionRefused};
 use crate::params::{ParamError, Params};
 use crate::telemetry::{RecordContext, TelemetryRecord};
 use crate::trial_log::{TrialInputRow, TrialLog, grid_time_s};
@@ -66,7 +64,9 @@ pub fn replay_trial(
     what_if: Option<ParamsOverride<'_>>,
     mut sink: impl FnMut(&TelemetryRecord),
 ) -> Result<u64, TrialReplayError> {
-    trial.replayable().map_err(TrialReplayError::NotReplayable)?;
+    trial
+        .replayable()
+        .map_err(TrialReplayError::NotReplayable)?;
     let change = |p: Params| what_if.map_or(p, |f| f(p));
     let mut sup = Supervisor::resume(change(trial.params), trial.supervisor, &trial.initial)?;
     let mut params_seq = trial.params_seq;

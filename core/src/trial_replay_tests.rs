@@ -65,7 +65,7 @@ impl Loop {
                 period_s: PERIOD_NS as f64 * 1e-9,
                 sensor_link: input.sensor_link,
                 robot_link: input.robot_link,
-                sample_fresh: self.seq % 3 != 0,
+                sample_fresh: !self.seq.is_multiple_of(3),
                 cmd_seq: self.cmd_seq,
                 estop: self.sup.latest_estop(),
                 params_seq: self.params_seq,
@@ -116,10 +116,12 @@ fn eventful_trial() -> (TrialRecord, Vec<TelemetryRecord>) {
                 bap: false,
                 ..*l.sup.params()
             }),
-            900 => input.sensor_verdict = Verdict::Rejected(Rejection {
-                reason: RejectReason::Jump,
-                field: SampleField::F1,
-            }),
+            900 => {
+                input.sensor_verdict = Verdict::Rejected(Rejection {
+                    reason: RejectReason::Jump,
+                    field: SampleField::F1,
+                })
+            }
             901 => input.u_h[1] = f64::NAN,
             1000 => l.params(Params {
                 damping_mode: crate::params::DampingMode::High,

@@ -17,7 +17,12 @@ use super::controller_args::ControllerArgs;
 #[derive(Debug, Args)]
 pub struct ReplayArgs {
     /// Log CSV with time(sec), f_x(N), f_y(N), tau_z(Nm), f_1(N)…f_4(N).
-    #[arg(long, value_name = "IN.csv", required_unless_present = "trial", conflicts_with = "trial")]
+    #[arg(
+        long,
+        value_name = "IN.csv",
+        required_unless_present = "trial",
+        conflicts_with = "trial"
+    )]
     pub input: Option<PathBuf>,
     /// A live trial, `DIR/NAME` (its NAME.csv and NAME.trial.json): every
     /// tick replayed as the loop ran it. With --params, --bap or --damping
@@ -58,18 +63,17 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     };
     let params = args.controller.params()?;
     params.validate().context("parameters")?;
-    let file = File::open(&input)
-        .with_context(|| format!("opening input {}", input.display()))?;
-    let samples = read_samples(BufReader::new(file))
-        .with_context(|| format!("input {}", input.display()))?;
+    let file = File::open(input).with_context(|| format!("opening input {}", input.display()))?;
+    let samples =
+        read_samples(BufReader::new(file)).with_context(|| format!("input {}", input.display()))?;
     plan(&samples, args.dt, args.max_ticks).with_context(|| {
         format!(
             "input {} (--dt sets `dt`, --max-ticks sets `max_ticks`)",
             input.display()
         )
     })?;
-    let out = File::create(&output)
-        .with_context(|| format!("creating output {}", output.display()))?;
+    let out =
+        File::create(output).with_context(|| format!("creating output {}", output.display()))?;
     let mut writer = LogWriter::new(BufWriter::new(out))?;
     let mut io_error = None;
     let ticks = replay(&samples, params, args.dt, args.max_ticks, |row| {

@@ -167,7 +167,13 @@ fn run_loop<B: Backend>(
                         if matches!(request, ControlRequest::Reset { .. }) {
                             backend.reset();
                         }
-                        publish(&mut links, &mut stats, plan.index, cmd_seq, AppliedCommand::Request { request });
+                        publish(
+                            &mut links,
+                            &mut stats,
+                            plan.index,
+                            cmd_seq,
+                            AppliedCommand::Request { request },
+                        );
                     }
                     result.map(drop).map_err(|e| Some(e.refusal))
                 }
@@ -176,7 +182,13 @@ fn run_loop<B: Backend>(
                     let applied = supervisor.set_params(params).map_err(|_| None);
                     if applied.is_ok() {
                         params_seq = seq;
-                        publish(&mut links, &mut stats, plan.index, seq, AppliedCommand::Params { params });
+                        publish(
+                            &mut links,
+                            &mut stats,
+                            plan.index,
+                            seq,
+                            AppliedCommand::Params { params },
+                        );
                     }
                     applied
                 }
@@ -193,7 +205,13 @@ fn run_loop<B: Backend>(
         // was sent wins over all of them (DESIGN §8).
         if let Some(press) = supervisor.observe_estop(links.estop.load(Ordering::SeqCst)) {
             let request = ControlRequest::Estop(press);
-            publish(&mut links, &mut stats, plan.index, 0, AppliedCommand::Request { request });
+            publish(
+                &mut links,
+                &mut stats,
+                plan.index,
+                0,
+                AppliedCommand::Request { request },
+            );
         }
         let dt_s = plan.dt_ns as f64 * 1e-9;
         let time = TickTime {

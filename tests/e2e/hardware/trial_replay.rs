@@ -37,7 +37,11 @@ async fn a_go1_trial_with_a_detachment_replays_cell_for_cell() {
     tokio::time::sleep(Duration::from_millis(300)).await;
     let (s, b) = rig
         .served
-        .api("PATCH", "/api/params", Some(json!({"k1": 12.0, "damping_mode": "high"})))
+        .api(
+            "PATCH",
+            "/api/params",
+            Some(json!({"k1": 12.0, "damping_mode": "high"})),
+        )
         .await;
     assert_eq!(s, 200, "{b}");
     assert!(rig.cup.apply(&CupCommand::AddTurn(0.4)));
@@ -45,7 +49,10 @@ async fn a_go1_trial_with_a_detachment_replays_cell_for_cell() {
     assert!(rig.cup.apply(&CupCommand::Pull(25.0)));
     tokio::time::sleep(Duration::from_millis(300)).await;
     assert!(rig.cup.apply(&CupCommand::VacuumLost(true)));
-    records_until(&mut ws, Duration::from_secs(5), |r| r["control"] == "detached").await;
+    records_until(&mut ws, Duration::from_secs(5), |r| {
+        r["control"] == "detached"
+    })
+    .await;
 
     let (name, trial) = finished_trial(&dir).await;
     assert_eq!(trial["backend"], "go1");

@@ -88,10 +88,14 @@ async fn a_labelled_live_trial_replays_cell_for_cell() {
     let (s, b) = served.api("POST", "/api/control/start", None).await;
     assert_eq!(s, 200, "{b}");
     tokio::time::sleep(Duration::from_millis(400)).await;
-    let (s, b) = served.api("PATCH", "/api/params", Some(json!({"k1": 12.5}))).await;
+    let (s, b) = served
+        .api("PATCH", "/api/params", Some(json!({"k1": 12.5})))
+        .await;
     assert_eq!(s, 200, "{b}");
     tokio::time::sleep(Duration::from_millis(300)).await;
-    let (s, b) = served.api("PATCH", "/api/params", Some(json!({"bap": false}))).await;
+    let (s, b) = served
+        .api("PATCH", "/api/params", Some(json!({"bap": false})))
+        .await;
     assert_eq!(s, 200, "{b}");
     tokio::time::sleep(Duration::from_millis(200)).await;
     signal(&served, "-STOP");
@@ -100,13 +104,20 @@ async fn a_labelled_live_trial_replays_cell_for_cell() {
     tokio::time::sleep(Duration::from_millis(300)).await;
     let (s, b) = served.api("POST", "/api/control/estop", None).await;
     assert_eq!(s, 200, "{b}");
-    records_until(&mut ws, Duration::from_secs(5), |r| r["control"] == "estopped").await;
+    records_until(&mut ws, Duration::from_secs(5), |r| {
+        r["control"] == "estopped"
+    })
+    .await;
 
     let (name, trial) = finished_trial(&dir).await;
     assert_eq!(trial["labels"], labels);
     assert_eq!(trial["backend"], "sim");
     assert_eq!(trial["format"], "tandem-trial");
-    assert!(trial["software"]["version"].is_string(), "{}", trial["software"]);
+    assert!(
+        trial["software"]["version"].is_string(),
+        "{}",
+        trial["software"]
+    );
     assert!(trial["scenario"].is_object(), "{}", trial["scenario"]);
     assert!(
         trial["loop"]["skipped_periods"].as_u64().expect("skipped") >= 10,
@@ -131,13 +142,19 @@ async fn a_labelled_live_trial_replays_cell_for_cell() {
         .filter_map(|e| e["field"].as_str())
         .collect();
     assert_eq!(params, ["k1", "bap"]);
-    assert!(trial["metrics"]["energy_j"].is_number(), "{}", trial["metrics"]);
+    assert!(
+        trial["metrics"]["energy_j"].is_number(),
+        "{}",
+        trial["metrics"]
+    );
 
     let report = assert_replays_exactly(&dir, &name, &scratch.path("replayed.csv"));
     eprintln!("{report}");
 
     // GET /api/recordings/NAME is the trial file.
-    let (s, body) = served.api("GET", &format!("/api/recordings/{name}"), None).await;
+    let (s, body) = served
+        .api("GET", &format!("/api/recordings/{name}"), None)
+        .await;
     assert_eq!(s, 200, "{body}");
     assert_eq!(body["name"], name.as_str());
     assert_eq!(body["labels"], labels);
