@@ -25,6 +25,9 @@ enum Command {
     Serve(cmd::serve::ServeArgs),
     /// Run the controller alone over a logged force profile (DESIGN §6).
     Replay(cmd::replay::ReplayArgs),
+    /// Export a recorded trial's CSV: the authors' 18 columns
+    /// (`--columns authors`, for their MATLAB script) or all of them.
+    Export(cmd::export::ExportArgs),
     /// Fit the MIGHTY calibration from recorded pressures (DESIGN §4).
     Calibrate(cmd::calibrate::CalibrateArgs),
     /// A stand-in Go1 on a UDP port (DESIGN §5).
@@ -47,6 +50,7 @@ fn main() -> anyhow::Result<()> {
         None => cmd::serve::run(&cmd::serve::ServeArgs::default()),
         Some(Command::Serve(args)) => cmd::serve::run(&args),
         Some(Command::Replay(args)) => cmd::replay::run(&args),
+        Some(Command::Export(args)) => cmd::export::run(&args),
         Some(Command::Bench(args)) => cmd::bench::run(&args),
         Some(Command::Calibrate(args)) => cmd::calibrate::run(&args),
         Some(Command::FakeGo1(args)) => cmd::fake_go1::run(&args),

@@ -28,9 +28,7 @@ use crate::log_csv::{LogRow, ns_to_s, whole_ns};
 /// Every time is a sum or a pick of the rows' own times and `dt`s, kept
 /// in whole nanoseconds where they are whole (the 2 ms grid always is), so
 /// it prints exactly (`0.5`, not `0.49999999999998`).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct EffortMetrics {
     /// E at the end (J): the energy the person put into the admittance,
     /// ∫ v · u_h dt (the last row's `E(J)`).
@@ -312,7 +310,10 @@ mod tests {
         assert!((m.rms_jerk_xy - 24f64.sqrt()).abs() < 1e-12, "{m:?}");
         assert!((m.rms_jerk_z - 8f64.sqrt()).abs() < 1e-12, "{m:?}");
         // Two rows: no jerk yet.
-        assert_eq!(effort_metrics(&[row(0, [1.0; 3], 0.0, 1.0)], 5.0).rms_jerk_xy, 0.0);
+        assert_eq!(
+            effort_metrics(&[row(0, [1.0; 3], 0.0, 1.0)], 5.0).rms_jerk_xy,
+            0.0
+        );
     }
 
     #[test]
@@ -337,7 +338,10 @@ mod tests {
         assert_eq!(m.min_f_m_n, -1.0);
         assert_eq!(m.min_f_i_n, -7.5);
         assert!(m.detached);
-        assert_eq!(m.detached_at_s.map(|t| t.to_string()).as_deref(), Some("0.012"));
+        assert_eq!(
+            m.detached_at_s.map(|t| t.to_string()).as_deref(),
+            Some("0.012")
+        );
         assert_eq!(m.energy_j, 1.25);
     }
 

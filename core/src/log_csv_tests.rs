@@ -189,7 +189,11 @@ fn the_authors_projection_keeps_the_first_18_cells_as_text() {
 #[test]
 fn the_projection_finds_columns_by_name_and_keeps_cells_unchanged() {
     // Another order, spaces after commas, CRLF, a quoted comma before.
-    let mut names: Vec<String> = AUTHORS_COLUMNS.iter().rev().map(|c| (*c).to_owned()).collect();
+    let mut names: Vec<String> = AUTHORS_COLUMNS
+        .iter()
+        .rev()
+        .map(|c| (*c).to_owned())
+        .collect();
     names.insert(3, "\"note, free\"".to_owned());
     let header = names.join(", ");
     let p = ColumnProjection::authors(&format!("{header}\r\n")).expect("all there");
@@ -222,11 +226,24 @@ fn a_projection_names_the_missing_column_and_the_bad_row() {
         Err(ProjectError::NoHeader)
     ));
     // A last line cut while it was written is dropped, not an error.
-    let cut = format!("{}{}\n{}", AUTHORS_COLUMNS.join(","), "\n0".repeat(1), "1,2");
-    let whole = format!("{}\n{}\n", AUTHORS_COLUMNS.join(","), vec!["5"; 18].join(","));
+    let cut = format!(
+        "{}{}\n{}",
+        AUTHORS_COLUMNS.join(","),
+        "\n0".repeat(1),
+        "1,2"
+    );
+    let whole = format!(
+        "{}\n{}\n",
+        AUTHORS_COLUMNS.join(","),
+        vec!["5"; 18].join(",")
+    );
     let mut out = Vec::new();
-    let rows = export_columns(format!("{whole}1,2").as_bytes(), ColumnSet::Authors, &mut out)
-        .expect("the cut line dropped");
+    let rows = export_columns(
+        format!("{whole}1,2").as_bytes(),
+        ColumnSet::Authors,
+        &mut out,
+    )
+    .expect("the cut line dropped");
     assert_eq!((rows, out), (1, whole.into_bytes()));
     assert!(export_columns(cut.as_bytes(), ColumnSet::Authors, Vec::new()).is_err());
 }

@@ -5,6 +5,7 @@ pub mod bench_flood;
 pub mod bench_udp;
 pub mod calibrate;
 pub mod controller_args;
+pub mod export;
 pub mod fake_go1;
 pub mod fake_mighty;
 pub mod replay;

@@ -3,7 +3,9 @@
 //! tests that drive Chromium and Xvfb are a binary of their own, `e2e_ui`.
 
 mod calibrate;
+mod export;
 mod hardware;
+mod pandas_example;
 mod recordings_python;
 mod replay;
 mod safety;

@@ -204,8 +204,8 @@ mod tests {
 
     #[test]
     fn json_keys_are_design_7() {
-        let m = MetricsAccumulator::new(&Scenario::new(ScenarioKind::Arc), &Params::default())
-            .finish();
+        let m =
+            MetricsAccumulator::new(&Scenario::new(ScenarioKind::Arc), &Params::default()).finish();
         let v = serde_json::to_value(m).expect("serialise");
         let mut keys: Vec<&str> = v
             .as_object()

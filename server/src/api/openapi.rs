@@ -339,9 +339,11 @@ const OPS: &[Op] = &[
         method: "get",
         path: "/api/recordings/{file}",
         id: "recordingFile",
-        summary: "Download `{name}.csv`, `{name}.mcap` or `{name}.events.jsonl`",
+        summary: "Download `{name}.csv`, `{name}.mcap` or `{name}.events.jsonl`; \
+                  `?columns=authors` gives a CSV's first 18 columns (the authors' header, \
+                  DESIGN §6), `all` (the default) the file as it is",
         secured: true,
-        parameters: &[("file", "path", "string")],
+        parameters: &[("file", "path", "string"), ("columns", "query", "string")],
         body: None,
         ok: Success::File(
             200,
@@ -352,7 +354,17 @@ const OPS: &[Op] = &[
                 "application/x-ndjson",
             ],
         ),
-        errors: &[(401, None), (404, Some("No such file")), (503, None)],
+        errors: &[
+            (401, None),
+            (404, Some("No such file")),
+            (
+                422,
+                Some(
+                    "`columns` is neither `authors` nor `all`, is given twice, or asks `authors` of a file that is not a trial CSV with the authors' columns",
+                ),
+            ),
+            (503, None),
+        ],
     },
     Op {
         method: "get",
