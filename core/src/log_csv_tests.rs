@@ -226,12 +226,6 @@ fn a_projection_names_the_missing_column_and_the_bad_row() {
         Err(ProjectError::NoHeader)
     ));
     // A last line cut while it was written is dropped, not an error.
-    let cut = format!(
-        "{}{}\n{}",
-        AUTHORS_COLUMNS.join(","),
-        "\n0".repeat(1),
-        "1,2"
-    );
     let whole = format!(
         "{}\n{}\n",
         AUTHORS_COLUMNS.join(","),
@@ -245,5 +239,7 @@ fn a_projection_names_the_missing_column_and_the_bad_row() {
     )
     .expect("the cut line dropped");
     assert_eq!((rows, out), (1, whole.into_bytes()));
+    // A short row before it, with its newline, is still an error.
+    let cut = format!("{}\n0\n1,2", AUTHORS_COLUMNS.join(","));
     assert!(export_columns(cut.as_bytes(), ColumnSet::Authors, Vec::new()).is_err());
 }
