@@ -43,7 +43,7 @@ pub mod protocol;
 pub mod recording;
 pub mod replay;
 pub mod sim;
+pub mod telemetry;
 pub mod trial_log;
 pub mod trial_record;
 pub mod trial_replay;
-pub mod telemetry;

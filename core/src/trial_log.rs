@@ -50,9 +50,7 @@ pub fn trial_header() -> String {
 /// `first_seq`: integer nanoseconds divided once (correctly rounded).
 #[must_use]
 pub fn grid_time_s(seq: u64, first_seq: u64, period_ns: u64) -> f64 {
-    let ns = u128::from(seq.saturating_sub(first_seq)) * u128::from(period_ns);
-    // Below 2^53 ns (104 days) the integer is exact in f64.
-    ns as f64 / 1e9
+    crate::log_csv::grid_time_s(seq.saturating_sub(first_seq), period_ns)
 }
 
 /// A serde enum's wire name (`running`, `sensor_stale`, `ok`).

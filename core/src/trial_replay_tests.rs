@@ -120,7 +120,7 @@ fn eventful_trial() -> (TrialRecord, Vec<TelemetryRecord>) {
                 input.sensor_verdict = Verdict::Rejected(Rejection {
                     reason: RejectReason::Jump,
                     field: SampleField::F1,
-                })
+                });
             }
             901 => input.u_h[1] = f64::NAN,
             1000 => l.params(Params {

@@ -313,7 +313,7 @@ fn calibration_in_force(
         return Some(serde_json::json!({"file": null, "constants": "the authors'"}));
     };
     let text = std::fs::read_to_string(path).unwrap_or_default();
-    let content = serde_json::from_str::<serde_json::Value>(&text)
-        .unwrap_or(serde_json::Value::String(text));
+    let content =
+        serde_json::from_str::<serde_json::Value>(&text).unwrap_or(serde_json::Value::String(text));
     Some(serde_json::json!({"file": path.display().to_string(), "content": content}))
 }

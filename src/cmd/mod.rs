@@ -9,6 +9,7 @@ pub mod export;
 pub mod fake_go1;
 pub mod fake_mighty;
 pub mod replay;
+pub mod replay_trial;
 pub mod serve;
 pub mod sim;
 #[cfg(feature = "ui")]

@@ -339,9 +339,11 @@ const OPS: &[Op] = &[
         method: "get",
         path: "/api/recordings/{file}",
         id: "recordingFile",
-        summary: "Download `{name}.csv`, `{name}.mcap` or `{name}.events.jsonl`; \
-                  `?columns=authors` gives a CSV's first 18 columns (the authors' header, \
-                  DESIGN §6), `all` (the default) the file as it is",
+        summary: "Download `{name}.csv`, `{name}.mcap`, `{name}.events.jsonl` or \
+                  `{name}.trial.json`; a bare `{name}` is the trial file as JSON (the \
+                  TrialRecord of docs/trials.md); `?columns=authors` gives a CSV's first \
+                  18 columns (the authors' header, DESIGN §6), `all` (the default) the \
+                  file as it is",
         secured: true,
         parameters: &[("file", "path", "string"), ("columns", "query", "string")],
         body: None,
@@ -352,6 +354,7 @@ const OPS: &[Op] = &[
                 "text/csv",
                 "application/octet-stream",
                 "application/x-ndjson",
+                "application/json",
             ],
         ),
         errors: &[

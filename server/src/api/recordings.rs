@@ -78,6 +78,17 @@ pub async fn file(
     Query(query): Query<Vec<(String, String)>>,
 ) -> Result<Response, ApiError> {
     let dir = state.recordings_dir.clone().ok_or(ApiError::NotFound)?;
+    // A bare trial name: its NAME.trial.json, parsed (docs/trials.md).
+    let trial_json = format!("{file}.trial.json");
+    if !file.contains('.') && is_recording_file(&trial_json) {
+        let path = dir.join(trial_json);
+        let record = tokio::task::spawn_blocking(move || crate::recorder::read_trial_json(&path))
+            .await
+            .ok()
+            .and_then(Result::ok)
+            .ok_or(ApiError::NotFound)?;
+        return Ok(Json(record).into_response());
+    }
     if !is_recording_file(&file) {
         return Err(ApiError::NotFound);
     }
@@ -95,6 +106,8 @@ pub async fn file(
         "text/csv; charset=utf-8"
     } else if file.ends_with(".mcap") {
         "application/octet-stream"
+    } else if file.ends_with(".json") {
+        "application/json"
     } else {
         "application/x-ndjson"
     };

@@ -6,6 +6,7 @@
 
 mod channels;
 mod files;
+mod mcap_out;
 mod session;
 mod trial;
 mod trial_json;

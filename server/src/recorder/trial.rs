@@ -18,11 +18,7 @@ use tandem_core::trial_log::{TrialLogWriter, grid_time_s};
 use super::channels::encode_event;
 use super::files::create_trial_files;
 
-// The MCAP part of a trial (declared here, not in `recorder/mod.rs`, so
-// the module's owner can move the line there).
-#[path = "mcap_out.rs"]
-mod mcap_out;
-use mcap_out::McapOut;
+use super::mcap_out::McapOut;
 
 /// How often the files are flushed at least.
 pub const FLUSH_EVERY: Duration = Duration::from_secs(1);

@@ -110,7 +110,10 @@ async fn a_trial_is_listed_with_csv_mcap_and_its_events() {
         .collect();
     assert_eq!(fields, vec!["k2", "bap"], "{events:?}");
     let kinds: Vec<&str> = events.iter().filter_map(|e| e["kind"].as_str()).collect();
-    assert!(kinds.contains(&"start") && kinds.contains(&"stop"), "{kinds:?}");
+    assert!(
+        kinds.contains(&"start") && kinds.contains(&"stop"),
+        "{kinds:?}"
+    );
     let (s, _) = served.get_bytes("/api/recordings/..%2Fsecret.csv").await;
     assert_eq!(s, 404);
 }
