@@ -5,29 +5,7 @@
 //! `scripts/prerequisites.sh`); without it the test fails under `CI=true`
 //! and says SKIPPED loudly elsewhere.
 
-use std::path::PathBuf;
-
-use crate::support::{Scratch, repo, run};
-
-/// The project's Python with pandas, or `None` (after a loud note) where it
-/// is missing and this is not CI.
-fn python() -> Option<PathBuf> {
-    let python = repo("target/pyenv/bin/python");
-    if python.exists() {
-        return Some(python);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "{} is missing: run scripts/prerequisites.sh",
-        python.display()
-    );
-    eprintln!(
-        "\n*** SKIPPED: {} is missing (scripts/prerequisites.sh makes it); \
-         under CI=true this test fails ***\n",
-        python.display()
-    );
-    None
-}
+use crate::support::{Scratch, python, repo, run};
 
 const HEADER: &str = "time(sec),v_x(m/s),v_y(m/s),omega_z(rad/s),f_x(N),f_y(N),tau_z(Nm),p_x(m),p_y(m),theta_z(rad),Power(Watt),d_factor,f_1(N),f_2(N),f_3(N),f_4(N),f_m(N),-f_v,W(J),dW_dfm,E(J),detached,dt(sec),barrier_violated,seq,mode,fault";
 

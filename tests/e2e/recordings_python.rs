@@ -12,13 +12,13 @@
 //! without it the test fails under `CI=true` and says SKIPPED loudly
 //! elsewhere.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
 use crate::support::served::Served;
-use crate::support::{Scratch, repo, run};
+use crate::support::{Scratch, python, run};
 
 /// The five channels written once per record (`/events` is the sixth).
 const RECORD_TOPICS: [&str; 5] = [
@@ -28,26 +28,6 @@ const RECORD_TOPICS: [&str; 5] = [
     "/pose",
     "/links",
 ];
-
-/// The project's Python with `mcap`, or `None` (after a loud note) where it
-/// is missing and this is not CI.
-fn python() -> Option<PathBuf> {
-    let python = repo("target/pyenv/bin/python");
-    if python.exists() {
-        return Some(python);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "{} is missing: run scripts/prerequisites.sh",
-        python.display()
-    );
-    eprintln!(
-        "\n*** SKIPPED: {} is missing (scripts/prerequisites.sh makes it); \
-         under CI=true this test fails ***\n",
-        python.display()
-    );
-    None
-}
 
 /// Reads the file with the official reader and prints what the test
 /// checks, as one JSON object.

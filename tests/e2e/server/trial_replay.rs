@@ -118,6 +118,15 @@ async fn a_labelled_live_trial_replays_cell_for_cell() {
         "{}",
         trial["software"]
     );
+    // Built from this checkout (server/build.rs): the commit it was built at.
+    if crate::support::repo(".git").exists() {
+        let commit = trial["software"]["commit"].as_str().unwrap_or_default();
+        assert!(
+            commit.len() == 40 && commit.bytes().all(|b| b.is_ascii_hexdigit()),
+            "{}",
+            trial["software"]
+        );
+    }
     assert!(trial["scenario"].is_object(), "{}", trial["scenario"]);
     assert!(
         trial["loop"]["skipped_periods"].as_u64().expect("skipped") >= 10,

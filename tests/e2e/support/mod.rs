@@ -100,3 +100,24 @@ impl Csv {
         self.rows.iter().map(|r| r[i]).collect()
     }
 }
+
+/// The project's Python (`target/pyenv`, with `mcap` and pandas from
+/// `scripts/python-requirements.txt`), or `None` after a loud note where it
+/// is missing and this is not CI (under `CI=true` a missing venv fails).
+pub fn python() -> Option<PathBuf> {
+    let python = repo("target/pyenv/bin/python");
+    if python.exists() {
+        return Some(python);
+    }
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{} is missing: run scripts/prerequisites.sh",
+        python.display()
+    );
+    eprintln!(
+        "\n*** SKIPPED: {} is missing (scripts/prerequisites.sh makes it); \
+         under CI=true this test fails ***\n",
+        python.display()
+    );
+    None
+}
