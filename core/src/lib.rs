@@ -44,6 +44,7 @@ pub mod recording;
 pub mod replay;
 pub mod sim;
 pub mod telemetry;
+pub mod trial_closed_loop;
 pub mod trial_log;
 pub mod trial_record;
 pub mod trial_replay;

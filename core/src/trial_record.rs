@@ -117,6 +117,11 @@ pub struct TrialRecord {
     pub events: Vec<TrialEvent>,
     /// The simulated person's scenario, if one was set (sim).
     pub scenario: Option<serde_json::Value>,
+    /// Sim: the backend's whole state before the first tick
+    /// ([`crate::trial_closed_loop::SimStart`]), for the closed-loop
+    /// what-if; `null` on the go1 backend.
+    #[serde(default)]
+    pub sim_start: Option<serde_json::Value>,
     /// The calibration in force (go1).
     pub calibration: Option<serde_json::Value>,
     /// The loop over the trial.

@@ -225,9 +225,17 @@ pub struct WhatIf {
     pub max_v_difference_xy: f64,
     /// Largest |ω_replayed − ω_recorded| at one tick (rad/s).
     pub max_omega_difference: f64,
-    /// Always true: the inputs are the recording's, not what the person
-    /// and the world would have done with the changed robot.
+    /// The inputs are the recording's, not what the person and the world
+    /// would have done with the changed robot (a go1 trial, or a sim trial
+    /// without its world's start state).
     pub open_loop: bool,
+    /// A sim trial: the world (robot, cup, scripted person) was stepped
+    /// under the replayed commands ([`crate::trial_closed_loop`]).
+    pub closed_loop: bool,
+    /// Closed loop: whether the unchanged replay reproduced every cell of
+    /// the recording (false when the world was driven by more than the
+    /// script during the trial: a hand input, a scenario set).
+    pub closed_loop_reproduces_recording: Option<bool>,
 }
 
 #[cfg(test)]

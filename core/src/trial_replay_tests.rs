@@ -170,6 +170,7 @@ fn eventful_trial() -> (TrialRecord, Vec<TelemetryRecord>) {
         commands: l.commands.clone(),
         events: Vec::new(),
         scenario: None,
+        sim_start: None,
         calibration: None,
         loop_stats: TrialLoopStats::default(),
         metrics: None,

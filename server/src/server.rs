@@ -60,9 +60,11 @@ impl Server {
                         backend: "sim",
                         reason: e.rule,
                     })?;
+                let mut backend = backend;
                 let handles = BackendHandles {
                     sim: Some(handle),
                     hardware: None,
+                    sim_starts: Some(backend.record_starts()),
                 };
                 Self::start_with(backend, handles, config, token)
             }
@@ -72,6 +74,7 @@ impl Server {
                 let handles = BackendHandles {
                     sim: None,
                     hardware: Some(handle),
+                    sim_starts: None,
                 };
                 Self::start_with(backend, handles, config, token)
             }
@@ -84,7 +87,7 @@ impl Server {
     /// A thread could not be started.
     pub fn start_with<B: Backend>(
         backend: B,
-        handles: BackendHandles,
+        mut handles: BackendHandles,
         config: &ServerConfig,
         token: String,
     ) -> Result<Self, ServerError> {
@@ -125,15 +128,18 @@ impl Server {
         let labels = Arc::new(LabelStore::default());
         let recorder = match &config.recordings_dir {
             Some(dir) => Some(
-                Recorder::spawn(RecorderSetup {
-                    dir: dir.clone(),
-                    backend: kind.as_str(),
-                    params: config.params,
-                    period_ns: config.control.period_ns,
-                    supervisor: config.control.supervisor,
-                    labels: labels.clone(),
-                    calibration: calibration_in_force(kind, &config.go1.calibration),
-                })
+                Recorder::spawn(
+                    RecorderSetup {
+                        dir: dir.clone(),
+                        backend: kind.as_str(),
+                        params: config.params,
+                        period_ns: config.control.period_ns,
+                        supervisor: config.control.supervisor,
+                        labels: labels.clone(),
+                        calibration: calibration_in_force(kind, &config.go1.calibration),
+                    },
+                    handles.sim_starts.take(),
+                )
                 .map_err(ServerError::io("starting the recorder"))?,
             ),
             None => None,

@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use tandem_core::params::Params;
 use tandem_core::telemetry::TelemetryRecord;
-use tandem_core::trial_log::{TrialLog, TrialLogWriter, read_trial_log};
+use tandem_core::trial_closed_loop::{SimStart, replay_closed_loop};
+use tandem_core::trial_log::{TrialLog, TrialLogWriter, format_line, read_trial_log};
 use tandem_core::trial_record::TrialRecord;
 use tandem_core::trial_replay::{OutcomeAccumulator, WhatIf, replay_trial};
 
@@ -139,23 +140,50 @@ fn print_what_if(
         exact.push(*r);
     })
     .context("replaying the recording")?;
+    let sim_start: Option<SimStart> = record
+        .sim_start
+        .clone()
+        .map(serde_json::from_value)
+        .transpose()
+        .context("the trial file's `sim_start`")?;
     let mut replayed = OutcomeAccumulator::new(record.period_ns);
     let (mut dv_xy, mut dw, mut k) = (0.0_f64, 0.0_f64, 0);
-    replay_trial(record, log, Some(change), |r| {
+    let mut compare = |r: &TelemetryRecord| {
         replayed.push(r);
         if let Some(e) = exact.get(k) {
             dv_xy = dv_xy.max((r.v[0] - e.v[0]).hypot(r.v[1] - e.v[1]));
             dw = dw.max((r.v[2] - e.v[2]).abs());
         }
         k += 1;
-    })
-    .context("the what-if")?;
+    };
+    let mut reproduces = None;
+    match &sim_start {
+        Some(start) => {
+            // First the unchanged closed loop against the recording: the
+            // what-if is only as good as this.
+            let (mut same, mut line, mut row) = (true, String::new(), 0);
+            replay_closed_loop(record, log, start, None, |r| {
+                format_line(&mut line, r, record.first_seq, record.period_ns);
+                same &= log.lines.get(row).is_some_and(|l| l == line.trim_end());
+                row += 1;
+            })
+            .context("the closed-loop replay")?;
+            reproduces = Some(same && row == log.lines.len());
+            replay_closed_loop(record, log, start, Some(change), &mut compare)
+                .context("the what-if")?;
+        }
+        None => {
+            replay_trial(record, log, Some(change), &mut compare).context("the what-if")?;
+        }
+    }
     let report = WhatIf {
         recorded: recorded.finish(),
         replayed: replayed.finish(),
         max_v_difference_xy: dv_xy,
         max_omega_difference: dw,
-        open_loop: true,
+        open_loop: sim_start.is_none(),
+        closed_loop: sim_start.is_some(),
+        closed_loop_reproduces_recording: reproduces,
     };
     println!("{}", serde_json::to_string(&report)?);
     Ok(())

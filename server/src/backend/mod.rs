@@ -63,6 +63,9 @@ pub struct BackendHandles {
     pub sim: Option<sim::SimHandle>,
     /// The hardware links' status and recorder.
     pub hardware: Option<go1::HardwareHandle>,
+    /// Sim: the world's state at each start, for the recorder (the
+    /// closed-loop what-if of a trial, issue 13).
+    pub sim_starts: Option<rtrb::Consumer<tandem_core::trial_closed_loop::SimStart>>,
 }
 
 /// Commands zero velocity from any thread, at any time, without locks:
@@ -91,4 +94,9 @@ pub trait Backend: Send + 'static {
 
     /// The handle the panic hook uses.
     fn emergency_stop(&self) -> Arc<dyn EmergencyStop>;
+
+    /// The loop accepted a start before tick `seq` (before this tick's
+    /// [`Backend::read`]): the sim hands a copy of its world to the
+    /// recorder. No allocation (a fixed ring; a full one drops).
+    fn started(&mut self, _seq: u64) {}
 }

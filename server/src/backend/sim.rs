@@ -15,6 +15,7 @@ use rtrb::{Consumer, Producer, RingBuffer};
 use tandem_core::control::{LinkStatus, RobotCommand};
 use tandem_core::plausibility::{PlausibilityGate, Verdict};
 use tandem_core::sim::{HandInput, PersonMode, Scenario, SimWorld};
+use tandem_core::trial_closed_loop::SimStart;
 
 use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
 use crate::config::SimConfig;
@@ -70,6 +71,8 @@ pub struct SimBackend {
     gate: PlausibilityGate,
     /// Its verdict on the held sample.
     verdict: Verdict,
+    /// The world at each start, out to the recorder (when one listens).
+    starts: Option<Producer<SimStart>>,
 }
 
 /// Room for this many sim commands between two ticks.
@@ -92,8 +95,17 @@ impl SimBackend {
             zero: Arc::default(),
             gate: PlausibilityGate::default(),
             verdict: Verdict::Accepted,
+            starts: None,
         };
         Ok((backend, SimHandle { tx: Mutex::new(tx) }))
+    }
+
+    /// The recorder's end of the world-at-start ring (a few starts fit
+    /// between two recorder passes).
+    pub fn record_starts(&mut self) -> Consumer<SimStart> {
+        let (tx, rx) = RingBuffer::new(8);
+        self.starts = Some(tx);
+        rx
     }
 
     fn apply(&mut self, command: SimCommand, t_s: f64) {
@@ -167,6 +179,18 @@ impl Backend for SimBackend {
 
     fn emergency_stop(&self) -> Arc<dyn EmergencyStop> {
         self.zero.clone()
+    }
+
+    fn started(&mut self, seq: u64) {
+        if let Some(tx) = &mut self.starts {
+            // SimWorld is plain data: the copy does not allocate.
+            let _ = tx.push(SimStart {
+                seq,
+                world: self.world.clone(),
+                command: self.command,
+                verdict: self.verdict,
+            });
+        }
     }
 }
 

@@ -164,8 +164,10 @@ fn run_loop<B: Backend>(
                 ControlCommand::Request { request, .. } => {
                     let result = supervisor.request(request);
                     if result.is_ok() {
-                        if matches!(request, ControlRequest::Reset { .. }) {
-                            backend.reset();
+                        match request {
+                            ControlRequest::Reset { .. } => backend.reset(),
+                            ControlRequest::Start => backend.started(plan.index),
+                            _ => {}
                         }
                         publish(
                             &mut links,

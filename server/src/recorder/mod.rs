@@ -95,7 +95,10 @@ impl Recorder {
     ///
     /// # Errors
     /// The directory or the thread could not be created.
-    pub fn spawn(setup: RecorderSetup) -> std::io::Result<Self> {
+    pub fn spawn(
+        setup: RecorderSetup,
+        sim_starts: Option<rtrb::Consumer<tandem_core::trial_closed_loop::SimStart>>,
+    ) -> std::io::Result<Self> {
         std::fs::create_dir_all(&setup.dir)?;
         let (tx, rx) = sync_channel(CHANNEL_BATCHES);
         let handle = RecorderHandle {
@@ -103,7 +106,7 @@ impl Recorder {
             dropped: Arc::new(AtomicU64::new(0)),
         };
         let dir = setup.dir.clone();
-        let session = Session::new(setup);
+        let session = Session::new(setup, sim_starts);
         let join = std::thread::Builder::new()
             .name("tandem-recorder".into())
             .spawn(move || record(&rx, session))?;

@@ -18,6 +18,7 @@ use tandem_core::effort::EffortAccumulator;
 use tandem_core::params::Params;
 use tandem_core::recording::{TrialCutter, TrialEvent, TrialStep, param_changes};
 use tandem_core::telemetry::TelemetryRecord;
+use tandem_core::trial_closed_loop::SimStart;
 use tandem_core::trial_log::{grid_time_s, trial_log_row};
 use tandem_core::trial_record::{
     AppliedCommand, TRIAL_FORMAT, TRIAL_VERSION, TimedCommand, TrialLoopStats, TrialRecord,
@@ -77,6 +78,7 @@ pub struct Session {
     scenario: Option<serde_json::Value>,
     trial: Option<OpenTrial>,
     count: u32,
+    sim_starts: Option<rtrb::Consumer<SimStart>>,
 }
 
 impl std::fmt::Debug for Session {
@@ -151,7 +153,7 @@ fn fault_text(f: Option<tandem_core::control::Fault>) -> String {
 impl Session {
     /// A session before the loop's first tick.
     #[must_use]
-    pub fn new(setup: RecorderSetup) -> Self {
+    pub fn new(setup: RecorderSetup, sim_starts: Option<rtrb::Consumer<SimStart>>) -> Self {
         let params = setup.params;
         Self {
             cutter: TrialCutter::default(),
@@ -167,8 +169,22 @@ impl Session {
             scenario: None,
             trial: None,
             count: 0,
+            sim_starts,
             setup,
         }
+    }
+
+    /// The sim world as it was before tick `seq`, if the backend handed
+    /// it over (it does at every accepted start), as JSON.
+    fn sim_start(&mut self, seq: u64) -> Option<serde_json::Value> {
+        let rx = self.sim_starts.as_mut()?;
+        let mut found = None;
+        while let Ok(s) = rx.pop() {
+            if s.seq == seq {
+                found = Some(s);
+            }
+        }
+        found.and_then(|s| serde_json::to_value(s).ok())
     }
 
     /// The directory.
@@ -250,6 +266,7 @@ impl Session {
             commands: Vec::new(),
             events: Vec::new(),
             scenario: self.scenario.clone(),
+            sim_start: self.sim_start(r.seq),
             calibration: self.setup.calibration.clone(),
             loop_stats: TrialLoopStats::default(),
             metrics: None,

@@ -42,7 +42,7 @@ fn scratch(name: &str) -> PathBuf {
 #[test]
 fn a_trial_is_written_as_csv_mcap_and_events() {
     let dir = scratch("trial");
-    let recorder = Recorder::spawn(setup(&dir)).expect("spawn");
+    let recorder = Recorder::spawn(setup(&dir), None).expect("spawn");
     let h = recorder.handle();
     let idle: Vec<_> = (0..5).map(|k| rec(k, ControlMode::Idle, 0.0)).collect();
     h.records(&idle);
@@ -179,8 +179,8 @@ fn two_recorders_on_one_directory_in_one_second_keep_both_trials() {
     // second must take the next number, never truncate the first.
     let dir = scratch("two");
     let recorders = [
-        Recorder::spawn(setup(&dir)).expect("spawn a"),
-        Recorder::spawn(setup(&dir)).expect("spawn b"),
+        Recorder::spawn(setup(&dir), None).expect("spawn a"),
+        Recorder::spawn(setup(&dir), None).expect("spawn b"),
     ];
     let running: Vec<_> = (0..300)
         .map(|k| rec(k, ControlMode::Running, 0.1))

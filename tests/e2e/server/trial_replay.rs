@@ -180,7 +180,14 @@ async fn a_labelled_live_trial_replays_cell_for_cell() {
         String::from_utf8_lossy(&output.stderr)
     );
     let what_if: Value = serde_json::from_slice(&output.stdout).expect("one JSON object");
-    assert_eq!(what_if["open_loop"], true);
+    // A sim trial: the world is stepped under the replayed commands, and
+    // unchanged it reproduces the recording (the world's start is in the
+    // trial file; the script alone drove it, SIGSTOP and all).
+    assert_eq!(what_if["closed_loop"], true, "{what_if}");
+    assert_eq!(
+        what_if["closed_loop_reproduces_recording"], true,
+        "{what_if}"
+    );
     for side in ["recorded", "replayed"] {
         for key in ["energy_j", "detached", "min_f_m_n", "max_dv_xy"] {
             assert!(!what_if[side][key].is_null(), "{side}.{key}: {what_if}");
@@ -190,4 +197,61 @@ async fn a_labelled_live_trial_replays_cell_for_cell() {
         what_if["max_omega_difference"].as_f64().expect("number") > 0.0,
         "without the barrier torque the turn differs: {what_if}"
     );
+}
+
+/// The what-if: a held arc trial (the barrier on, the object
+/// stays on the cup) replayed with `--bap off` detaches, closed loop
+/// against the scripted person; `--bap on` changes nothing.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_held_arc_trial_detaches_in_its_bap_off_what_if() {
+    let scratch = Scratch::new("trial-what-if");
+    let dir = scratch.path("rec");
+    let served = Served::start_args(&["--recordings", dir.to_str().expect("utf8")]);
+    let (mut ws, _) = served.telemetry("").await;
+    let (s, b) = served
+        .api(
+            "POST",
+            "/api/sim/scenario",
+            Some(json!({"scenario": "arc", "start_delay_s": 0.0})),
+        )
+        .await;
+    assert_eq!(s, 200, "{b}");
+    let (s, b) = served.api("POST", "/api/control/start", None).await;
+    assert_eq!(s, 200, "{b}");
+    tokio::time::sleep(Duration::from_secs(4)).await;
+    let (s, b) = served.api("POST", "/api/control/stop", None).await;
+    assert_eq!(s, 200, "{b}");
+    records_until(&mut ws, Duration::from_secs(5), |r| {
+        r["control"] == "idle" && r["v"][0] == 0.0 && r["v"][2] == 0.0
+    })
+    .await;
+    let (name, trial) = finished_trial(&dir).await;
+    assert_eq!(
+        trial["metrics"]["detached"], false,
+        "held: {}",
+        trial["metrics"]
+    );
+    assert!(trial["sim_start"].is_object(), "the world's start is kept");
+    let what_if = |bap: &str| -> Value {
+        let output = run(tandem()
+            .arg("replay")
+            .arg("--trial")
+            .arg(dir.join(&name))
+            .args(["--bap", bap]));
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        serde_json::from_slice(&output.stdout).expect("one JSON object")
+    };
+    let off = what_if("off");
+    assert_eq!(off["closed_loop"], true, "{off}");
+    assert_eq!(off["closed_loop_reproduces_recording"], true, "{off}");
+    assert_eq!(off["recorded"]["detached"], false, "{off}");
+    assert_eq!(off["replayed"]["detached"], true, "{off}");
+    assert!(off["replayed"]["detached_at_s"].is_number(), "{off}");
+    let on = what_if("on");
+    assert_eq!(on["replayed"], on["recorded"], "{on}");
+    assert_eq!(on["max_omega_difference"], 0.0, "{on}");
 }
