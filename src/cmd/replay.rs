@@ -27,8 +27,8 @@ pub struct ReplayArgs {
     /// A live trial, `DIR/NAME` (its NAME.csv and NAME.trial.json): every
     /// tick replayed as the loop ran it. With --params, --bap or --damping
     /// a what-if: one JSON object comparing recorded and replayed outcomes
-    /// on stdout (open loop: the recorded inputs, not what the person
-    /// would have done).
+    /// on stdout (a sim trial closed loop against its simulated world and
+    /// scripted person; a go1 trial open loop on the recorded forces).
     #[arg(long, value_name = "DIR/NAME")]
     pub trial: Option<PathBuf>,
     /// Where to write the replayed log CSV (required without --trial's

@@ -2,7 +2,9 @@
 //! ([`tandem_core::trial_replay`]). Without parameter flags it writes the
 //! trial's CSV again and says whether every cell equals the recording's;
 //! with `--params`, `--bap` or `--damping` it is a what-if and prints one
-//! JSON object comparing the recorded and replayed outcomes.
+//! JSON object comparing the recorded and replayed outcomes: closed loop
+//! for a sim trial whose file keeps its world's start
+//! ([`tandem_core::trial_closed_loop`]), open loop otherwise.
 
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Write};
