@@ -95,8 +95,9 @@ pub trait Backend: Send + 'static {
     /// The handle the panic hook uses.
     fn emergency_stop(&self) -> Arc<dyn EmergencyStop>;
 
-    /// The loop accepted a start before tick `seq` (before this tick's
-    /// [`Backend::read`]): the sim hands a copy of its world to the
-    /// recorder. No allocation (a fixed ring; a full one drops).
-    fn started(&mut self, _seq: u64) {}
+    /// The loop accepted a start before tick `seq` at grid time `t_s`
+    /// (before this tick's [`Backend::read`]): the sim hands a copy of its
+    /// world, as that tick will step it, to the recorder. No allocation
+    /// (a fixed ring; a full one drops).
+    fn started(&mut self, _seq: u64, _t_s: f64) {}
 }

@@ -181,7 +181,12 @@ impl Backend for SimBackend {
         self.zero.clone()
     }
 
-    fn started(&mut self, seq: u64) {
+    fn started(&mut self, seq: u64, t_s: f64) {
+        // What `read` would apply first this tick (a scenario set just
+        // before the start): the copy must be the world the tick steps.
+        while let Ok(cmd) = self.rx.pop() {
+            self.apply(cmd, t_s);
+        }
         if let Some(tx) = &mut self.starts {
             // SimWorld is plain data: the copy does not allocate.
             let _ = tx.push(SimStart {
@@ -253,5 +258,29 @@ mod tests {
             drive: tandem_core::control::DriveMode::Walk,
         });
         assert_eq!(b.command, RobotCommand::STOP, "the panic flag forces zero");
+    }
+
+    /// The world handed over at a start is the one the start's tick steps:
+    /// a scenario set just before the start, in the same tick, is in it
+    /// (CI found a copy taken before it was applied).
+    #[test]
+    fn the_world_at_a_start_includes_a_scenario_set_in_the_same_tick() {
+        let (mut b, handle) = SimBackend::new(SimConfig::default()).expect("valid");
+        let mut starts = b.record_starts();
+        for k in 0..10 {
+            tick(&mut b, k);
+        }
+        assert!(handle.send(SimCommand::Scenario(Scenario::new(
+            tandem_core::sim::ScenarioKind::Arc
+        ))));
+        b.started(10, 0.02);
+        let start = starts.pop().expect("a copy");
+        assert_eq!(start.seq, 10);
+        assert_eq!(start.world.person(), PersonMode::Scripted);
+        // And the tick then steps that same world.
+        let mut world = start.world.clone();
+        let expected = world.step(start.command.velocity_body, 0.002);
+        let r = tick(&mut b, 10);
+        assert_eq!((r.u_h, r.f), (expected.u_h, expected.f_n));
     }
 }

@@ -166,7 +166,9 @@ fn run_loop<B: Backend>(
                     if result.is_ok() {
                         match request {
                             ControlRequest::Reset { .. } => backend.reset(),
-                            ControlRequest::Start => backend.started(plan.index),
+                            ControlRequest::Start => {
+                                backend.started(plan.index, plan.index as f64 * period_s);
+                            }
                             _ => {}
                         }
                         publish(
