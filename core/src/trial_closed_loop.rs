@@ -9,13 +9,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{ControlRequest, LinkStatus, RobotCommand, Supervisor, SupervisorInput};
+use crate::control::{LinkStatus, RobotCommand, SupervisorInput};
 use crate::plausibility::{PlausibilityGate, Verdict};
 use crate::sim::SimWorld;
 use crate::telemetry::{RecordContext, TelemetryRecord};
-use crate::trial_log::{TrialLog, grid_time_s};
-use crate::trial_record::{AppliedCommand, TrialRecord};
-use crate::trial_replay::{ParamsOverride, TrialReplayError};
+use crate::trial_log::TrialLog;
+use crate::trial_record::TrialRecord;
+use crate::trial_replay::{ParamsOverride, Resumed, TrialReplayError};
 
 /// The sim backend's state before a trial's first tick (its world has not
 /// stepped for that tick yet).
@@ -46,41 +46,21 @@ pub fn replay_closed_loop(
     what_if: Option<ParamsOverride<'_>>,
     mut sink: impl FnMut(&TelemetryRecord),
 ) -> Result<u64, TrialReplayError> {
-    trial
-        .replayable()
-        .map_err(TrialReplayError::NotReplayable)?;
-    let change = |p| what_if.map_or(p, |f| f(p));
-    let mut sup = Supervisor::resume(change(trial.params), trial.supervisor, &trial.initial)?;
+    let mut resumed = Resumed::new(trial, what_if, false)?;
     let mut world = start.world.clone();
-    let mut command = start.command;
+    // The velocity the world steps under: the command the backend holds.
+    let mut v = start.command.velocity_body;
     let mut gate = PlausibilityGate::default();
     let mut verdict = start.verdict;
-    let mut params_seq = trial.params_seq;
-    let period_s = trial.period_ns as f64 * 1e-9;
-    let mut next = 0;
-    let mut ticks = 0;
     for row in &log.rows {
-        while let Some(c) = trial.commands.get(next).filter(|c| c.seq <= row.seq) {
-            next += 1;
-            match c.command {
-                AppliedCommand::Params { params } => {
-                    sup.set_params(change(params))?;
-                    params_seq = c.cmd_seq;
-                }
-                AppliedCommand::Request { request } => {
-                    // As the control thread: a reset the supervisor takes
-                    // also resets the world (SimBackend::reset).
-                    if sup.request(request).is_ok()
-                        && matches!(request, ControlRequest::Reset { .. })
-                    {
-                        world.reset();
-                        world.set_hand_input(None);
-                        command = RobotCommand::STOP;
-                    }
-                }
-            }
+        // As the control thread: a reset the supervisor takes also resets
+        // the world (SimBackend::reset).
+        if resumed.apply_commands(row.seq)? {
+            world.reset();
+            world.set_hand_input(None);
+            v = RobotCommand::STOP.velocity_body;
         }
-        let sample = world.step(command.velocity_body, row.dt_s);
+        let sample = world.step(v, row.dt_s);
         if sample.new_sample {
             verdict = gate.check_forces(&sample.f_n, &sample.u_h);
         }
@@ -94,27 +74,17 @@ pub fn replay_closed_loop(
             sensor_verdict: verdict,
             skipped_periods: row.skipped,
         };
-        let out = sup.tick(&input);
-        command = out.command;
-        let mut record = TelemetryRecord::new(
-            &out,
-            sup.params(),
-            &RecordContext {
-                seq: row.seq,
-                period_s,
+        let record = resumed.tick(
+            row.seq,
+            &input,
+            RecordContext {
                 robot_pose: sample.robot_pose,
                 sample_fresh: sample.new_sample,
-                estop: sup.latest_estop(),
-                params_seq,
-                verdict: input.verdict_in_effect(),
-                skipped: row.skipped,
-                cup_detached: sample.detached,
                 ..RecordContext::default()
             },
         );
-        record.t = grid_time_s(row.seq, 0, trial.period_ns);
+        v = record.v;
         sink(&record);
-        ticks += 1;
     }
-    Ok(ticks)
+    Ok(resumed.ticks)
 }

@@ -64,55 +64,113 @@ pub fn replay_trial(
     what_if: Option<ParamsOverride<'_>>,
     mut sink: impl FnMut(&TelemetryRecord),
 ) -> Result<u64, TrialReplayError> {
-    trial
-        .replayable()
-        .map_err(TrialReplayError::NotReplayable)?;
-    let change = |p: Params| what_if.map_or(p, |f| f(p));
-    let mut sup = Supervisor::resume(change(trial.params), trial.supervisor, &trial.initial)?;
-    let mut params_seq = trial.params_seq;
-    let mut next = 0;
-    let period_s = trial.period_ns as f64 * 1e-9;
-    let mut ticks = 0;
+    let mut resumed = Resumed::new(trial, what_if, what_if.is_none())?;
     for row in &log.rows {
-        while let Some(c) = trial.commands.get(next).filter(|c| c.seq <= row.seq) {
-            next += 1;
-            match c.command {
-                AppliedCommand::Params { params } => {
-                    sup.set_params(change(params))?;
-                    params_seq = c.cmd_seq;
-                }
-                AppliedCommand::Request { request } => {
-                    if let Err(e) = sup.request(request)
-                        && what_if.is_none()
-                    {
-                        return Err(diverged(row.seq, request, &e));
-                    }
-                }
-            }
-        }
-        let out = sup.tick(&input_of(row));
-        let mut record = TelemetryRecord::new(
-            &out,
-            sup.params(),
-            &RecordContext {
-                seq: row.seq,
-                period_s,
+        resumed.apply_commands(row.seq)?;
+        let input = input_of(row);
+        sink(&resumed.tick(
+            row.seq,
+            &input,
+            RecordContext {
                 sensor_link: row.sensor_link,
                 robot_link: row.robot_link,
                 sample_fresh: row.sample_fresh,
-                estop: sup.latest_estop(),
-                params_seq,
-                verdict: row.verdict,
-                skipped: row.skipped,
-                cup_detached: row.cup_detached,
                 ..RecordContext::default()
             },
-        );
-        record.t = grid_time_s(row.seq, 0, trial.period_ns);
-        sink(&record);
-        ticks += 1;
+        ));
     }
-    Ok(ticks)
+    Ok(resumed.ticks)
+}
+
+/// A supervisor resumed from a trial's file, re-applying its commands at
+/// their ticks and ticking as the live loop did: the part the open-loop
+/// replay and the closed-loop what-if ([`crate::trial_closed_loop`])
+/// share.
+pub(crate) struct Resumed<'a> {
+    sup: Supervisor,
+    trial: &'a TrialRecord,
+    what_if: Option<ParamsOverride<'a>>,
+    /// A refused recorded request is an error (an exact replay), not
+    /// skipped (a what-if, where the changed run may refuse it).
+    strict: bool,
+    next: usize,
+    params_seq: u64,
+    /// Ticks run.
+    pub(crate) ticks: u64,
+}
+
+impl<'a> Resumed<'a> {
+    /// The supervisor as it was before the trial's first tick.
+    pub(crate) fn new(
+        trial: &'a TrialRecord,
+        what_if: Option<ParamsOverride<'a>>,
+        strict: bool,
+    ) -> Result<Self, TrialReplayError> {
+        trial
+            .replayable()
+            .map_err(TrialReplayError::NotReplayable)?;
+        let params = what_if.map_or(trial.params, |f| f(trial.params));
+        Ok(Self {
+            sup: Supervisor::resume(params, trial.supervisor, &trial.initial)?,
+            trial,
+            what_if,
+            strict,
+            next: 0,
+            params_seq: trial.params_seq,
+            ticks: 0,
+        })
+    }
+
+    /// Applies the recorded commands up to tick `seq`, as the live loop
+    /// applied them before that tick; returns whether a reset was taken
+    /// (the loop then resets its backend too).
+    pub(crate) fn apply_commands(&mut self, seq: u64) -> Result<bool, TrialReplayError> {
+        let mut reset = false;
+        while let Some(c) = self.trial.commands.get(self.next).filter(|c| c.seq <= seq) {
+            self.next += 1;
+            match c.command {
+                AppliedCommand::Params { params } => {
+                    self.sup
+                        .set_params(self.what_if.map_or(params, |f| f(params)))?;
+                    self.params_seq = c.cmd_seq;
+                }
+                AppliedCommand::Request { request } => match self.sup.request(request) {
+                    Ok(_) => reset |= matches!(request, ControlRequest::Reset { .. }),
+                    Err(e) if self.strict => return Err(diverged(seq, request, &e)),
+                    Err(_) => {}
+                },
+            }
+        }
+        Ok(reset)
+    }
+
+    /// Ticks with `input` and returns the record, as the live loop makes
+    /// it; `ctx` gives what the backend reports (links, freshness, pose).
+    pub(crate) fn tick(
+        &mut self,
+        seq: u64,
+        input: &SupervisorInput,
+        ctx: RecordContext,
+    ) -> TelemetryRecord {
+        let out = self.sup.tick(input);
+        let mut record = TelemetryRecord::new(
+            &out,
+            self.sup.params(),
+            &RecordContext {
+                seq,
+                period_s: self.trial.period_ns as f64 * 1e-9,
+                estop: self.sup.latest_estop(),
+                params_seq: self.params_seq,
+                verdict: input.verdict_in_effect(),
+                skipped: input.skipped_periods,
+                cup_detached: input.detached,
+                ..ctx
+            },
+        );
+        record.t = grid_time_s(seq, 0, self.trial.period_ns);
+        self.ticks += 1;
+        record
+    }
 }
 
 fn diverged(seq: u64, request: ControlRequest, e: &TransitionRefused) -> TrialReplayError {
