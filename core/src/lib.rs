@@ -33,6 +33,7 @@ pub mod control;
 pub mod damping;
 pub mod effort;
 pub mod go1;
+pub mod log_columns;
 pub mod log_csv;
 pub mod loop_stats;
 pub mod mighty;
