@@ -147,22 +147,6 @@ pub struct SupervisorOutput {
     pub fault: Option<Fault>,
 }
 
-/// The supervisor's whole state between ticks, without its parameters and
-/// settings: a trial's replay resumes from the one before its first tick
-/// (issue 13). With the parameters and the [`SupervisorConfig`] it is all
-/// a tick depends on besides its input.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
-pub struct SupervisorSnapshot {
-    /// The state.
-    pub mode: ControlMode,
-    /// The detachment latch.
-    pub detached: bool,
-    /// The latest e-stop press applied.
-    pub latest_estop: Option<EstopPress>,
-    /// The controller's v, E and pose.
-    pub controller: ControllerState,
-}
-
 /// The controller inside the state machine. Its state serialises through
 /// the controller's, so a run can be recorded and replayed.
 #[derive(Debug, Clone, PartialEq)]
@@ -189,39 +173,6 @@ impl Supervisor {
             detached: false,
             latest_estop: None,
         })
-    }
-
-    /// A supervisor resumed from `snapshot` (taken with
-    /// [`Supervisor::snapshot`]): it ticks on exactly as the one it was
-    /// taken from.
-    ///
-    /// # Errors
-    /// The first parameter that breaks its rule.
-    pub fn resume(
-        params: Params,
-        config: SupervisorConfig,
-        snapshot: &SupervisorSnapshot,
-    ) -> Result<Self, ParamError> {
-        let mut controller = Controller::new(params)?;
-        controller.set_state(snapshot.controller);
-        Ok(Self {
-            controller,
-            mode: snapshot.mode,
-            config,
-            detached: snapshot.detached,
-            latest_estop: snapshot.latest_estop,
-        })
-    }
-
-    /// The whole state between ticks.
-    #[must_use]
-    pub fn snapshot(&self) -> SupervisorSnapshot {
-        SupervisorSnapshot {
-            mode: self.mode,
-            detached: self.detached,
-            latest_estop: self.latest_estop,
-            controller: *self.controller.state(),
-        }
     }
 
     /// The settings it was made with.
@@ -500,6 +451,10 @@ impl Supervisor {
         }
     }
 }
+
+#[path = "supervisor_snapshot.rs"]
+mod snapshot;
+pub use snapshot::SupervisorSnapshot;
 
 #[cfg(test)]
 #[path = "supervisor_tests.rs"]

@@ -1,0 +1,60 @@
+//! The supervisor's whole state between ticks, and a supervisor resumed
+//! from it: what a trial's replay starts from (issue 13).
+
+use serde::{Deserialize, Serialize};
+
+use super::{Supervisor, SupervisorConfig};
+use crate::admittance::{Controller, ControllerState};
+use crate::control::{ControlMode, EstopPress};
+use crate::params::{ParamError, Params};
+
+/// The supervisor's whole state between ticks, without its parameters and
+/// settings: a trial's replay resumes from the one before its first tick
+/// (issue 13). With the parameters and the [`SupervisorConfig`] it is all
+/// a tick depends on besides its input.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct SupervisorSnapshot {
+    /// The state.
+    pub mode: ControlMode,
+    /// The detachment latch.
+    pub detached: bool,
+    /// The latest e-stop press applied.
+    pub latest_estop: Option<EstopPress>,
+    /// The controller's v, E and pose.
+    pub controller: ControllerState,
+}
+
+impl Supervisor {
+    /// A supervisor resumed from `snapshot` (taken with
+    /// [`Supervisor::snapshot`]): it ticks on exactly as the one it was
+    /// taken from.
+    ///
+    /// # Errors
+    /// The first parameter that breaks its rule.
+    pub fn resume(
+        params: Params,
+        config: SupervisorConfig,
+        snapshot: &SupervisorSnapshot,
+    ) -> Result<Self, ParamError> {
+        let mut controller = Controller::new(params)?;
+        controller.set_state(snapshot.controller);
+        Ok(Self {
+            controller,
+            mode: snapshot.mode,
+            config,
+            detached: snapshot.detached,
+            latest_estop: snapshot.latest_estop,
+        })
+    }
+
+    /// The whole state between ticks.
+    #[must_use]
+    pub fn snapshot(&self) -> SupervisorSnapshot {
+        SupervisorSnapshot {
+            mode: self.mode,
+            detached: self.detached,
+            latest_estop: self.latest_estop,
+            controller: *self.controller.state(),
+        }
+    }
+}
