@@ -7,6 +7,7 @@
 mod channels;
 mod files;
 mod mcap_out;
+mod mcap_schema;
 mod session;
 mod trial;
 mod trial_json;
