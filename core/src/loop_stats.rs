@@ -166,7 +166,9 @@ pub struct LoopStats {
     pub overrun_events: u64,
     /// Telemetry records dropped because the ring was full.
     pub telemetry_dropped: u64,
-    /// Applied parameter sets the pump could not be told of (full ring).
+    /// Applied commands (parameter sets, accepted requests, e-stop
+    /// presses) the pump could not be told of (full ring); the name is
+    /// from when only parameter sets went that way.
     pub applied_params_dropped: u64,
     /// Ticks whose dt was capped at the configured maximum.
     pub dt_capped: u64,
@@ -241,8 +243,9 @@ pub struct LoopStatsSnapshot {
     pub overrun_events: u64,
     /// Telemetry records dropped on a full ring.
     pub telemetry_dropped: u64,
-    /// Applied parameter sets not published (full ring; 0 unless the pump
-    /// stalls while PATCHes keep coming).
+    /// Applied commands not published (full ring; 0 unless the pump
+    /// stalls while commands keep coming). Named when only parameter sets
+    /// went that way.
     #[serde(default)]
     pub applied_params_dropped: u64,
     /// Ticks whose integration dt was capped.

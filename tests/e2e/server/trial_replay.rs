@@ -68,15 +68,8 @@ pub fn assert_replays_exactly(dir: &Path, name: &str, out: &Path) -> String {
     report
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_labelled_live_trial_replays_cell_for_cell() {
-    let scratch = Scratch::new("trial-replay");
-    let dir = scratch.path("rec");
-    let served = Served::start_args(&["--recordings", dir.to_str().expect("utf8")]);
-    let labels = json!({"subject": "S07", "condition": "bap-toggle", "notes": "replay test"});
-    let (s, b) = served.api("PUT", "/api/trial", Some(labels.clone())).await;
-    assert_eq!(s, 200, "{b}");
-    let (mut ws, _) = served.telemetry("").await;
+/// The scripted person walks an arc from now, and the controller follows.
+async fn start_arc(served: &Served) {
     let (s, b) = served
         .api(
             "POST",
@@ -87,6 +80,18 @@ async fn a_labelled_live_trial_replays_cell_for_cell() {
     assert_eq!(s, 200, "{b}");
     let (s, b) = served.api("POST", "/api/control/start", None).await;
     assert_eq!(s, 200, "{b}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_labelled_live_trial_replays_cell_for_cell() {
+    let scratch = Scratch::new("trial-replay");
+    let dir = scratch.path("rec");
+    let served = Served::start_args(&["--recordings", dir.to_str().expect("utf8")]);
+    let labels = json!({"subject": "S07", "condition": "bap-toggle", "notes": "replay test"});
+    let (s, b) = served.api("PUT", "/api/trial", Some(labels.clone())).await;
+    assert_eq!(s, 200, "{b}");
+    let (mut ws, _) = served.telemetry("").await;
+    start_arc(&served).await;
     tokio::time::sleep(Duration::from_millis(400)).await;
     let (s, b) = served
         .api("PATCH", "/api/params", Some(json!({"k1": 12.5})))
@@ -208,16 +213,7 @@ async fn a_held_arc_trial_detaches_in_its_bap_off_what_if() {
     let dir = scratch.path("rec");
     let served = Served::start_args(&["--recordings", dir.to_str().expect("utf8")]);
     let (mut ws, _) = served.telemetry("").await;
-    let (s, b) = served
-        .api(
-            "POST",
-            "/api/sim/scenario",
-            Some(json!({"scenario": "arc", "start_delay_s": 0.0})),
-        )
-        .await;
-    assert_eq!(s, 200, "{b}");
-    let (s, b) = served.api("POST", "/api/control/start", None).await;
-    assert_eq!(s, 200, "{b}");
+    start_arc(&served).await;
     tokio::time::sleep(Duration::from_secs(4)).await;
     let (s, b) = served.api("POST", "/api/control/stop", None).await;
     assert_eq!(s, 200, "{b}");
