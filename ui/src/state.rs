@@ -10,6 +10,7 @@ use crate::model::feed::FeedStatus;
 use crate::model::labels_form::LabelsForm;
 use crate::model::params_form::ParamsForm;
 use crate::model::path::Path;
+use crate::model::review::{Marker, Review};
 use crate::model::server_state::ServerState;
 use crate::model::telemetry::TickRecord;
 use crate::model::{ColumnReducer, History};
@@ -121,6 +122,8 @@ pub struct Dashboard {
     pub now_s: f64,
     /// Where the key widgets are (for the browser test).
     pub probe: Probe,
+    /// A recorded trial under review; `None` shows the live stream.
+    pub review: Option<Review>,
 }
 
 impl Dashboard {
@@ -149,6 +152,7 @@ impl Dashboard {
             outbox: Vec::new(),
             now_s: 0.0,
             probe: Probe::default(),
+            review: None,
         }
     }
 
@@ -219,5 +223,47 @@ impl Dashboard {
         } else {
             self.window.frozen
         }
+    }
+
+    /// The history the plots draw: the trial under review, or the live one.
+    #[must_use]
+    pub fn plot_history(&self) -> &History {
+        self.review.as_ref().map_or(&self.history, |r| &r.a.history)
+    }
+
+    /// The trial overlaid on the plots (B of an A/B comparison) and the
+    /// offset (s) added to its times to align it with A.
+    #[must_use]
+    pub fn plot_overlay(&self) -> Option<(&History, f64)> {
+        let r = self.review.as_ref()?;
+        r.b.as_ref().map(|b| (&b.history, r.b_offset_s))
+    }
+
+    /// The event markers drawn on the plots (review only).
+    #[must_use]
+    pub fn plot_markers(&self) -> &[Marker] {
+        self.review.as_ref().map_or(&[], |r| r.a.markers.as_slice())
+    }
+
+    /// The review's playhead (s), drawn as a line on every plot.
+    #[must_use]
+    pub fn playhead_s(&self) -> Option<f64> {
+        self.review.as_ref().map(|r| r.playhead_s)
+    }
+
+    /// The record the top-down view and the readouts show: the one at the
+    /// playhead in review, the newest live.
+    #[must_use]
+    pub fn shown_record(&self) -> Option<&TickRecord> {
+        match &self.review {
+            Some(r) => r.a.record_at(r.playhead_s),
+            None => self.latest.as_ref(),
+        }
+    }
+
+    /// The robot path the top-down view draws.
+    #[must_use]
+    pub fn shown_path(&self) -> &Path {
+        self.review.as_ref().map_or(&self.path, |r| &r.a.path)
     }
 }

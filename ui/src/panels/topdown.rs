@@ -67,14 +67,15 @@ pub fn topdown_ui(ui: &mut Ui, s: &mut Dashboard) {
     let rect = response.rect;
     painter.rect_filled(rect, 4.0, Color32::from_gray(24));
     // The robot's own pose (the backend's), not the controller's integral.
-    let pose = s.latest.as_ref().map_or([0.0; 3], |r| r.robot_pose);
+    let shown = s.shown_record().copied();
+    let pose = shown.as_ref().map_or([0.0; 3], |r| r.robot_pose);
     let frame = Frame {
         centre: rect.center(),
         origin: [pose[0], pose[1]],
         px_per_m: side / SPAN_M as f32,
     };
     grid(&painter, &frame, rect);
-    let path: Vec<Pos2> = s.path.points().map(|p| frame.to_screen(*p)).collect();
+    let path: Vec<Pos2> = s.shown_path().points().map(|p| frame.to_screen(*p)).collect();
     painter.add(Shape::line(
         path,
         Stroke::new(1.5, Color32::from_rgb(90, 140, 200)),
@@ -83,7 +84,7 @@ pub fn topdown_ui(ui: &mut Ui, s: &mut Dashboard) {
 
     let cup = body_to_world(pose, [CUP_X_M, 0.0]);
     let end = body_to_world(pose, [CUP_X_M + LEVER_M, 0.0]);
-    let detached = s.latest.as_ref().is_some_and(|r| r.detached);
+    let detached = shown.as_ref().is_some_and(|r| r.detached);
     let object_colour = if detached {
         Color32::from_gray(90)
     } else {
@@ -97,7 +98,7 @@ pub fn topdown_ui(ui: &mut Ui, s: &mut Dashboard) {
     // The person holds the object's far end.
     let hand = end;
     painter.circle_filled(frame.to_screen(hand), 7.0, Color32::from_rgb(250, 200, 170));
-    if let Some(r) = &s.latest {
+    if let Some(r) = &shown {
         // u_h is in the body frame; draw it at the hand in the world frame.
         let f = body_to_world([0.0, 0.0, pose[2]], [r.u_h[0], r.u_h[1]]);
         let tip = [
