@@ -74,6 +74,43 @@ pub struct StateReply<H = HardwareObject> {
     pub telemetry: TelemetryReply,
     /// Open connections, their cap and why the server closed some.
     pub connections: ConnectionReport,
+    /// The simulated person (sim backend only): who moves the object's
+    /// end and how far the script is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sim: Option<SimReport>,
+}
+
+/// Who moves the simulated object's end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SimPerson {
+    /// The scripted person of the scenario (`POST /api/sim/scenario`).
+    Scripted,
+    /// An operator's hand force (`POST /api/sim/hand`, the dashboard's
+    /// drag); no force while none is held.
+    Operator,
+}
+
+/// The simulated person now.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SimReport {
+    /// Who moves the object's end.
+    pub person: SimPerson,
+    /// The scenario in force (the scripted person's move).
+    pub scenario: crate::sim::ScenarioKind,
+    /// Translate distance (m).
+    pub distance_m: f64,
+    /// Arc angle (deg).
+    pub angle_deg: f64,
+    /// The hand's wait before it moves (s).
+    pub start_delay_s: f64,
+    /// The hand's move time (s).
+    pub move_time_s: f64,
+    /// Time into the script (s); `null` while a scripted person waits for
+    /// the next start (after a reset) and for an operator.
+    pub script_s: Option<f64>,
+    /// An operator's hand force is held now.
+    pub hand_held: bool,
 }
 
 /// The latest e-stop.

@@ -49,6 +49,16 @@ pub(super) fn sample_state() -> StateReply {
         },
         telemetry: TelemetryReply::default(),
         connections: ConnectionReport::default(),
+        sim: Some(super::state::SimReport {
+            person: super::state::SimPerson::Scripted,
+            scenario: crate::sim::ScenarioKind::Arc,
+            distance_m: 1.0,
+            angle_deg: 90.0,
+            start_delay_s: 1.0,
+            move_time_s: 3.0,
+            script_s: None,
+            hand_held: false,
+        }),
     }
 }
 
@@ -150,6 +160,7 @@ fn the_wire_names_are_the_documented_ones() {
             "links",
             "loop",
             "params",
+            "sim",
             "t",
             "telemetry"
         ]

@@ -47,6 +47,13 @@ pub struct SimSample {
     pub detached_at_s: Option<f64>,
 }
 
+/// A world's script starts with its clock (the serde default, so a world
+/// saved before scripts could be held loads unchanged).
+#[allow(clippy::unnecessary_wraps)] // serde's default wants this type
+fn script_from_zero() -> Option<f64> {
+    Some(0.0)
+}
+
 /// The whole simulated world. Serialises without the wrench map, which is
 /// a constant rebuilt on load.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -58,6 +65,12 @@ pub struct SimWorld {
     robot: RobotState,
     sensor: Sensor,
     last: SimSample,
+    /// World time (s) at which the scripted person's script began, or
+    /// `None` while it is held at its first pose (a server holds it after
+    /// a reset until the next start, so a person never walks off while the
+    /// controller is idle). A fresh world starts its script at t = 0.
+    #[serde(default = "script_from_zero")]
+    script_origin_s: Option<f64>,
     #[serde(skip)]
     wrench_map: WrenchMap,
 }
@@ -79,6 +92,7 @@ impl SimWorld {
             robot: RobotState::default(),
             sensor: Sensor::new(scenario.sensor_hz, scenario.sensor_dead_zone_n),
             last: SimSample::default(),
+            script_origin_s: script_from_zero(),
             wrench_map: WrenchMap::default(),
         };
         world.reset();
@@ -86,12 +100,33 @@ impl SimWorld {
     }
 
     /// Back to t = 0: robot at the origin and at rest, object attached,
-    /// sensor restarted. The person mode and the operator's input are kept.
+    /// sensor restarted, the script's clock from zero. The person mode and
+    /// the operator's input are kept.
     pub fn reset(&mut self) {
         self.robot = RobotState::default();
+        self.script_origin_s = script_from_zero();
         self.sensor = Sensor::new(self.scenario.sensor_hz, self.scenario.sensor_dead_zone_n);
         self.last = SimSample::default();
         self.settle(0.0, true);
+    }
+
+    /// Holds the scripted person at the script's first pose until
+    /// [`start_script`](Self::start_script).
+    pub fn hold_script(&mut self) {
+        self.script_origin_s = None;
+    }
+
+    /// Starts a held script now (world time); a running one goes on.
+    pub fn start_script(&mut self) {
+        if self.script_origin_s.is_none() {
+            self.script_origin_s = Some(self.last.time_s);
+        }
+    }
+
+    /// Time into the script (s): `None` while it is held.
+    #[must_use]
+    pub fn script_time_s(&self) -> Option<f64> {
+        self.script_origin_s.map(|o| self.last.time_s - o)
     }
 
     /// The scenario in force.
@@ -173,7 +208,8 @@ impl SimWorld {
         let (sin, cos) = self.robot.pose_world[2].sin_cos();
         let (hand_m, force_body, tau_hand) = match self.person {
             PersonMode::Scripted => {
-                let hand = hand_reference(s, t_s);
+                // Held: the script's first pose (t = 0 of the script).
+                let hand = hand_reference(s, self.script_origin_s.map_or(0.0, |o| t_s - o));
                 let fw = arm_force(s, &hand, end_m, end_v);
                 // World to body: Rᵀ(θ).
                 let fb = [cos * fw[0] + sin * fw[1], -sin * fw[0] + cos * fw[1]];

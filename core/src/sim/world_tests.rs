@@ -296,3 +296,51 @@ fn switching_person_modes() {
         Err("sensor_hz")
     );
 }
+
+/// A held script keeps the person's hand on its first pose however long
+/// the world runs; started, it plays from its beginning (the same hand
+/// path, shifted to the start), and a reset runs it from zero again.
+#[test]
+fn a_held_script_waits_for_its_start() {
+    let mut w = still_hand(500.0);
+    let first = w.observe().hand_m;
+    w.hold_script();
+    assert_eq!(w.script_time_s(), None);
+    let delay = w.scenario().start_delay_s;
+    let move_ticks = ((delay + w.scenario().move_time_s) / DT) as usize;
+    for _ in 0..move_ticks {
+        w.step([0.0; 3], DT);
+    }
+    let s = w.observe();
+    assert_eq!(s.hand_m, first, "held: the person did not move");
+    assert!(!s.detached);
+
+    w.start_script();
+    let started_at = w.observe().time_s;
+    let mut fresh = still_hand(500.0);
+    for _ in 0..((delay + 1.0) / DT) as usize {
+        w.step([0.0; 3], DT);
+        fresh.step([0.0; 3], DT);
+    }
+    let (a, b) = (w.observe().hand_m, fresh.observe().hand_m);
+    assert_ne!(a, first, "started: the person moves");
+    // Same script time: the same hand position (up to the rounding of
+    // the shifted clock).
+    assert!((a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9, "{a:?} {b:?}");
+    let t = w.script_time_s().expect("running");
+    assert!((t - (w.observe().time_s - started_at)).abs() < 1e-12);
+
+    w.reset();
+    assert_eq!(w.script_time_s(), Some(0.0), "a reset runs the script from zero");
+}
+
+/// A world saved before scripts could be held loads with its script
+/// running from zero.
+#[test]
+fn a_saved_world_without_a_script_clock_loads_running() {
+    let w = still_hand(10.0);
+    let mut v = serde_json::to_value(&w).expect("serialise");
+    v.as_object_mut().expect("object").remove("script_origin_s");
+    let back: SimWorld = serde_json::from_value(v).expect("load");
+    assert_eq!(back.script_time_s(), Some(0.0));
+}

@@ -62,5 +62,6 @@ pub async fn get_state(
             lost_messages: state.lost_messages.load(Ordering::Relaxed),
             evicted: state.clients.evicted(),
         },
+        sim: state.sim.as_ref().map(crate::backend::sim::SimHandle::report),
     }))
 }

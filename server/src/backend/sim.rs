@@ -8,12 +8,13 @@
 //! command for the next step. All of it allocation-free (the world's own
 //! test proves its step is).
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 use rtrb::{Consumer, Producer, RingBuffer};
 use tandem_core::control::{LinkStatus, RobotCommand};
 use tandem_core::plausibility::{PlausibilityGate, Verdict};
+use tandem_core::protocol::state::{SimPerson, SimReport};
 use tandem_core::sim::{HandInput, PersonMode, Scenario, SimWorld};
 use tandem_core::trial_closed_loop::SimStart;
 
@@ -34,16 +35,58 @@ pub enum SimCommand {
 #[derive(Debug)]
 pub struct SimHandle {
     tx: Mutex<Producer<SimCommand>>,
+    /// The scenario last set (API side only; the loop never locks it).
+    scenario: Mutex<Scenario>,
+    /// What the loop publishes of the person each tick.
+    person: Arc<PersonStatus>,
 }
 
 impl SimHandle {
     /// Queues a command for the next tick; false if the ring is full.
     pub fn send(&self, command: SimCommand) -> bool {
-        match self.tx.lock() {
+        let sent = match self.tx.lock() {
             Ok(mut tx) => tx.push(command).is_ok(),
             Err(_) => false,
+        };
+        if let (true, SimCommand::Scenario(scenario)) = (sent, command)
+            && let Ok(mut s) = self.scenario.lock()
+        {
+            *s = scenario;
+        }
+        sent
+    }
+
+    /// The person now, for `GET /api/state`.
+    pub fn report(&self) -> SimReport {
+        let s = self.scenario.lock().map(|s| *s).unwrap_or_default();
+        let p = &self.person;
+        let scripted = p.scripted.load(Ordering::Relaxed);
+        let script_s = f64::from_bits(p.script_s_bits.load(Ordering::Relaxed));
+        SimReport {
+            person: if scripted {
+                SimPerson::Scripted
+            } else {
+                SimPerson::Operator
+            },
+            scenario: s.kind,
+            distance_m: s.distance_m,
+            angle_deg: s.angle_deg,
+            start_delay_s: s.start_delay_s,
+            move_time_s: s.move_time_s,
+            script_s: (scripted && script_s.is_finite()).then_some(script_s),
+            hand_held: p.hand_held.load(Ordering::Relaxed),
         }
     }
+}
+
+/// The person as the loop last stepped it: plain atomics, written with
+/// relaxed stores each tick (no lock in the control thread).
+#[derive(Debug)]
+struct PersonStatus {
+    scripted: AtomicBool,
+    /// Time into the script (s) as f64 bits; NaN while held.
+    script_s_bits: AtomicU64,
+    hand_held: AtomicBool,
 }
 
 #[derive(Debug, Default)]
@@ -73,6 +116,8 @@ pub struct SimBackend {
     verdict: Verdict,
     /// The world at each start, out to the recorder (when one listens).
     starts: Option<Producer<SimStart>>,
+    /// The person, published for the API.
+    person: Arc<PersonStatus>,
 }
 
 /// Room for this many sim commands between two ticks.
@@ -86,6 +131,11 @@ impl SimBackend {
     /// The configured scenario breaks a rule.
     pub fn new(config: SimConfig) -> Result<(Self, SimHandle), tandem_core::sim::ScenarioError> {
         let (tx, rx) = RingBuffer::new(SIM_RING);
+        let person = Arc::new(PersonStatus {
+            scripted: AtomicBool::new(false),
+            script_s_bits: AtomicU64::new(f64::NAN.to_bits()),
+            hand_held: AtomicBool::new(false),
+        });
         let backend = Self {
             rx,
             world: SimWorld::new(config.scenario, PersonMode::External)?,
@@ -96,8 +146,14 @@ impl SimBackend {
             gate: PlausibilityGate::default(),
             verdict: Verdict::Accepted,
             starts: None,
+            person: person.clone(),
         };
-        Ok((backend, SimHandle { tx: Mutex::new(tx) }))
+        let handle = SimHandle {
+            tx: Mutex::new(tx),
+            scenario: Mutex::new(config.scenario),
+            person,
+        };
+        Ok((backend, handle))
     }
 
     /// The recorder's end of the world-at-start ring (a few starts fit
@@ -106,6 +162,17 @@ impl SimBackend {
         let (tx, rx) = RingBuffer::new(8);
         self.starts = Some(tx);
         rx
+    }
+
+    /// Relaxed atomic stores: the API reads them when asked.
+    fn publish_person(&self) {
+        let p = &self.person;
+        let scripted = self.world.person() == PersonMode::Scripted;
+        p.scripted.store(scripted, Ordering::Relaxed);
+        let script_s = self.world.script_time_s().unwrap_or(f64::NAN);
+        p.script_s_bits.store(script_s.to_bits(), Ordering::Relaxed);
+        p.hand_held
+            .store(self.world.hand_input().is_some(), Ordering::Relaxed);
     }
 
     fn apply(&mut self, command: SimCommand, t_s: f64) {
@@ -147,6 +214,7 @@ impl Backend for SimBackend {
             self.command = RobotCommand::STOP;
         }
         let sample = self.world.step(self.command.velocity_body, time.dt_s);
+        self.publish_person();
         if sample.new_sample {
             self.verdict = self.gate.check_forces(&sample.f_n, &sample.u_h);
         }
@@ -172,6 +240,10 @@ impl Backend for SimBackend {
 
     fn reset(&mut self) {
         self.world.reset();
+        // A scripted person waits at the script's start until the next
+        // start: a reset never sets someone walking while the controller
+        // is idle (issue 14).
+        self.world.hold_script();
         self.world.set_hand_input(None);
         self.hand_since_s = None;
         self.command = RobotCommand::STOP;
@@ -187,6 +259,8 @@ impl Backend for SimBackend {
         while let Ok(cmd) = self.rx.pop() {
             self.apply(cmd, t_s);
         }
+        // A script held since a reset plays from this start on.
+        self.world.start_script();
         if let Some(tx) = &mut self.starts {
             // SimWorld is plain data: the copy does not allocate.
             let _ = tx.push(SimStart {
@@ -282,5 +356,67 @@ mod tests {
         let expected = world.step(start.command.velocity_body, 0.002);
         let r = tick(&mut b, 10);
         assert_eq!((r.u_h, r.f), (expected.u_h, expected.f_n));
+    }
+}
+
+#[cfg(test)]
+mod person_tests {
+    use super::*;
+    use tandem_core::protocol::state::SimPerson;
+
+    fn tick(b: &mut SimBackend, k: u32) -> SensorReading {
+        b.read(&TickTime {
+            t_s: f64::from(k) * 0.002,
+            dt_s: 0.002,
+            now_ns: 0,
+        })
+    }
+
+    /// Issue 14: after a reset the scripted person waits for the next
+    /// start, however long the controller stays idle; the state reply says
+    /// so, and says how far the script is once it plays.
+    #[test]
+    fn a_reset_holds_the_scripted_person_until_the_next_start() {
+        let (mut b, handle) = SimBackend::new(SimConfig::default()).expect("valid");
+        let arc = Scenario::new(tandem_core::sim::ScenarioKind::Arc);
+        assert!(handle.send(SimCommand::Scenario(arc)));
+        tick(&mut b, 0);
+        let r = handle.report();
+        assert_eq!(r.person, SimPerson::Scripted);
+        assert_eq!(r.scenario, tandem_core::sim::ScenarioKind::Arc);
+        assert!(r.script_s.is_some(), "a new scenario plays at once");
+
+        b.reset();
+        let start = b.world.observe().hand_m;
+        let idle_ticks = ((arc.start_delay_s + arc.move_time_s) / 0.002) as u32 + 100;
+        for k in 1..idle_ticks {
+            let reading = tick(&mut b, k);
+            assert!(!reading.detached, "tick {k}: the idle person tore the object off");
+        }
+        assert_eq!(b.world.observe().hand_m, start, "held while idle");
+        assert_eq!(handle.report().script_s, None, "the reply says it waits");
+
+        b.started(u64::from(idle_ticks), f64::from(idle_ticks) * 0.002);
+        let moved = (0..((arc.start_delay_s + 0.5) / 0.002) as u32)
+            .map(|k| tick(&mut b, idle_ticks + k))
+            .count();
+        assert!(moved > 0);
+        assert_ne!(b.world.observe().hand_m, start, "plays from the start on");
+        let s = handle.report().script_s.expect("playing");
+        assert!((s - arc.start_delay_s - 0.5).abs() < 0.01, "{s}");
+    }
+
+    #[test]
+    fn the_operator_is_reported_with_a_held_hand() {
+        let (mut b, handle) = SimBackend::new(SimConfig::default()).expect("valid");
+        tick(&mut b, 0);
+        let r = handle.report();
+        assert_eq!((r.person, r.hand_held, r.script_s), (SimPerson::Operator, false, None));
+        assert!(handle.send(SimCommand::Hand(HandInput {
+            fx_n: 5.0,
+            ..HandInput::default()
+        })));
+        tick(&mut b, 1);
+        assert!(handle.report().hand_held);
     }
 }

@@ -42,6 +42,8 @@ struct ServerInner {
     next_patch: VecDeque<(u16, String)>,
     /// Gone: every request fails as if nothing listened.
     unreachable: bool,
+    /// The simulated person `GET /api/state` reports.
+    sim: Option<tandem_core::protocol::state::SimReport>,
 }
 
 /// A fake server shared between the test and the [`FakeApi`] it hands out.
@@ -66,6 +68,11 @@ impl FakeServer {
             server: self.clone(),
             ready: Vec::new(),
         }
+    }
+
+    /// Sets the simulated person `GET /api/state` reports.
+    pub fn set_sim(&self, sim: Option<tandem_core::protocol::state::SimReport>) {
+        self.lock().sim = sim;
     }
 
     /// Every request received, in order.
@@ -235,6 +242,7 @@ impl ServerInner {
             },
             telemetry: TelemetryReply::default(),
             connections: ConnectionReport::default(),
+            sim: self.sim,
         }
     }
 }
