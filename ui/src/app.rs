@@ -72,6 +72,7 @@ impl App {
         }
         self.drain_feed(now);
         self.drain_replies();
+        self.state.stamp_message();
         if now >= self.next_poll_s {
             self.next_poll_s = now + STATE_POLL_S;
             self.state.outbox.push(Request::GetState);
@@ -94,6 +95,8 @@ impl App {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         crate::panels::dashboard_ui(ui, &mut self.state);
         self.flush();
+        // Renewed every frame; the transport posts it at its own rate.
+        self.api.hold_hand(self.state.drag.force, self.state.now_s);
         #[cfg(target_arch = "wasm32")]
         {
             // Lets a browser test see that frames are drawn, and how often.
@@ -139,6 +142,8 @@ impl App {
                         s.path.offer([r.robot_pose[0], r.robot_pose[1]]);
                     }
                     s.ticks_received += batch.records.len() as u64;
+                    // Any telemetry message says the stream is alive.
+                    s.last_telemetry_s = Some(now);
                     if let Some(last) = batch.records.last() {
                         s.latest = Some(*last);
                     }
@@ -153,6 +158,13 @@ impl App {
         self.api.poll(&mut self.replies);
         for Reply { request, outcome } in self.replies.drain(..) {
             let s = &mut self.state;
+            // A 401 anywhere means the token is wrong or missing; any
+            // answer that is not one means it is accepted.
+            match &outcome {
+                Err(e) if e.status == Some(401) => s.auth_refused = true,
+                Err(e) if e.status.is_none() => {}
+                _ => s.auth_refused = false,
+            }
             match (request, outcome) {
                 (Request::GetState, Ok(body)) => {
                     self.unanswered_polls = 0;

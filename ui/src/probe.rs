@@ -23,6 +23,12 @@ impl Probe {
         self.values.insert(name, value.into());
     }
 
+    /// The value `name`, if one was recorded.
+    #[must_use]
+    pub fn value_of(&self, name: &str) -> Option<&str> {
+        self.values.get(name).map(String::as_str)
+    }
+
     /// The rectangle of widget `name`, if it was drawn.
     #[must_use]
     pub fn get(&self, name: &str) -> Option<egui::Rect> {

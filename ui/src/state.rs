@@ -70,10 +70,9 @@ impl Default for ScenarioForm {
 /// Dragging the object's end in the top-down view (sim only).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct HandDrag {
-    /// The force being applied, if a drag is on.
+    /// The force being applied, if a drag is on (renewed to the
+    /// transport's fixed-rate sender every frame).
     pub force: Option<HandForce>,
-    /// App time the last `POST /api/sim/hand` left.
-    pub last_sent_s: f64,
 }
 
 /// The dashboard's whole state.
@@ -124,6 +123,12 @@ pub struct Dashboard {
     pub probe: Probe,
     /// A recorded trial under review; `None` shows the live stream.
     pub review: Option<Review>,
+    /// App time (s) the last telemetry records arrived.
+    pub last_telemetry_s: Option<f64>,
+    /// The server refused the token (HTTP 401) on the last request.
+    pub auth_refused: bool,
+    /// `last_error` as the banner last stamped it, and when (app time).
+    pub error_seen: (Option<String>, f64),
 }
 
 impl Dashboard {
@@ -153,6 +158,9 @@ impl Dashboard {
             now_s: 0.0,
             probe: Probe::default(),
             review: None,
+            last_telemetry_s: None,
+            auth_refused: false,
+            error_seen: (None, 0.0),
         }
     }
 
@@ -223,6 +231,48 @@ impl Dashboard {
         } else {
             self.window.frozen
         }
+    }
+
+    /// Whether `last_error` was set within the last
+    /// [`MESSAGE_S`](crate::panels::banner::MESSAGE_S) (the banner shows it
+    /// that long in its reserved line).
+    #[must_use]
+    pub fn message_fresh(&self) -> bool {
+        self.last_error.is_some()
+            && self.error_seen.0 == self.last_error
+            && self.now_s - self.error_seen.1 < crate::panels::banner::MESSAGE_S
+    }
+
+    /// Stamps a new `last_error` with the time it appeared.
+    pub fn stamp_message(&mut self) {
+        if self.error_seen.0 != self.last_error {
+            self.error_seen = (self.last_error.clone(), self.now_s);
+        }
+    }
+
+    /// Seconds since telemetry last arrived (`None` before the first).
+    #[must_use]
+    pub fn telemetry_age_s(&self) -> Option<f64> {
+        self.last_telemetry_s.map(|t| (self.now_s - t).max(0.0))
+    }
+
+    /// Whether what is shown is live: connected, telemetry fresh, token
+    /// accepted. Otherwise every control but E-STOP is off.
+    #[must_use]
+    pub fn is_live(&self) -> bool {
+        crate::model::banner::Banner::of(self).kind.is_live()
+    }
+
+    /// The latest e-stop press: the newest record's, else the state's.
+    #[must_use]
+    pub fn shown_estop(&self) -> Option<EstopPress> {
+        self.latest.and_then(|r| r.estop).or_else(|| {
+            let e = self.server.reply.as_ref()?.estop?;
+            Some(EstopPress {
+                seq: e.seq,
+                source: e.source,
+            })
+        })
     }
 
     /// The history the plots draw: the trial under review, or the live one.

@@ -326,12 +326,19 @@ fn a_held_script_waits_for_its_start() {
     assert_ne!(a, first, "started: the person moves");
     // Same script time: the same hand position (up to the rounding of
     // the shifted clock).
-    assert!((a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9, "{a:?} {b:?}");
+    assert!(
+        (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9,
+        "{a:?} {b:?}"
+    );
     let t = w.script_time_s().expect("running");
     assert!((t - (w.observe().time_s - started_at)).abs() < 1e-12);
 
     w.reset();
-    assert_eq!(w.script_time_s(), Some(0.0), "a reset runs the script from zero");
+    assert_eq!(
+        w.script_time_s(),
+        Some(0.0),
+        "a reset runs the script from zero"
+    );
 }
 
 /// A world saved before scripts could be held loads with its script

@@ -37,7 +37,7 @@ fn send(handle: &SimHandle, command: SimCommand) -> Result<(), ApiError> {
 }
 
 /// Sets the operator's hand (it falls back to zero unless refreshed
-/// within the hand timeout, 200 ms by default).
+/// within the hand timeout, 500 ms by default).
 pub async fn hand(State(state): State<AppState>, body: Bytes) -> Result<Json<SimReply>, ApiError> {
     let handle = sim(&state)?;
     let req: HandRequest = serde_json::from_slice(&body).map_err(|e| ApiError::bad_json(&e))?;

@@ -62,6 +62,9 @@ pub async fn get_state(
             lost_messages: state.lost_messages.load(Ordering::Relaxed),
             evicted: state.clients.evicted(),
         },
-        sim: state.sim.as_ref().map(crate::backend::sim::SimHandle::report),
+        sim: state
+            .sim
+            .as_ref()
+            .map(crate::backend::sim::SimHandle::report),
     }))
 }

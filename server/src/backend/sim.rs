@@ -302,10 +302,14 @@ mod tests {
             "a pull away shows as +f_x within 0.2 s (10 Hz sensor)"
         );
         assert!(b.world.hand_input().is_some());
-        for k in 100..400 {
+        for k in 100..240 {
             tick(&mut b, k);
         }
-        assert_eq!(b.world.hand_input(), None, "let go after 200 ms");
+        assert!(b.world.hand_input().is_some(), "held within the 500 ms");
+        for k in 240..400 {
+            tick(&mut b, k);
+        }
+        assert_eq!(b.world.hand_input(), None, "let go after 500 ms");
     }
 
     #[test]
@@ -376,6 +380,7 @@ mod person_tests {
     /// start, however long the controller stays idle; the state reply says
     /// so, and says how far the script is once it plays.
     #[test]
+    #[allow(clippy::float_cmp)] // exact: a held hand does not move at all
     fn a_reset_holds_the_scripted_person_until_the_next_start() {
         let (mut b, handle) = SimBackend::new(SimConfig::default()).expect("valid");
         let arc = Scenario::new(tandem_core::sim::ScenarioKind::Arc);
@@ -391,7 +396,10 @@ mod person_tests {
         let idle_ticks = ((arc.start_delay_s + arc.move_time_s) / 0.002) as u32 + 100;
         for k in 1..idle_ticks {
             let reading = tick(&mut b, k);
-            assert!(!reading.detached, "tick {k}: the idle person tore the object off");
+            assert!(
+                !reading.detached,
+                "tick {k}: the idle person tore the object off"
+            );
         }
         assert_eq!(b.world.observe().hand_m, start, "held while idle");
         assert_eq!(handle.report().script_s, None, "the reply says it waits");
@@ -411,7 +419,10 @@ mod person_tests {
         let (mut b, handle) = SimBackend::new(SimConfig::default()).expect("valid");
         tick(&mut b, 0);
         let r = handle.report();
-        assert_eq!((r.person, r.hand_held, r.script_s), (SimPerson::Operator, false, None));
+        assert_eq!(
+            (r.person, r.hand_held, r.script_s),
+            (SimPerson::Operator, false, None)
+        );
         assert!(handle.send(SimCommand::Hand(HandInput {
             fx_n: 5.0,
             ..HandInput::default()

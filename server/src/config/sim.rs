@@ -20,7 +20,7 @@ pub struct SimSection {
 impl Default for SimSection {
     fn default() -> Self {
         Self {
-            hand_timeout_ms: 200,
+            hand_timeout_ms: 500,
             world: ScenarioPatch::default(),
         }
     }
@@ -38,7 +38,7 @@ pub struct SimConfig {
 impl Default for SimConfig {
     fn default() -> Self {
         Self {
-            hand_timeout_s: 0.2,
+            hand_timeout_s: 0.5,
             scenario: Scenario::default(),
         }
     }

@@ -22,7 +22,7 @@ use crate::support::{Scratch, tandem};
 
 const DT: f64 = 0.002;
 
-/// Keeps the operator's hand on the object (the sim zeroes it after 200 ms).
+/// Keeps the operator's hand on the object (the sim zeroes it after 500 ms).
 fn keep_pulling(served: &Served, fx: f64) -> tokio::task::JoinHandle<()> {
     let addr = served.addr.clone();
     tokio::spawn(async move {

@@ -10,12 +10,37 @@ pub struct Endpoint {
 }
 
 impl Endpoint {
-    /// `base` is like `http://127.0.0.1:8080` (a trailing `/` is fine).
+    /// `base` is like `http://127.0.0.1:8080`, or the dashboard URL that
+    /// `tandem serve` prints (`http://127.0.0.1:8080/?token=T`): a path,
+    /// query and fragment are dropped, and the query's `token` is taken
+    /// when `token` is empty. Without a scheme, `http://` is meant.
     #[must_use]
     pub fn new(base: &str, token: &str) -> Self {
+        let base = base.trim();
+        let base = base.split_once('#').map_or(base, |(b, _)| b);
+        let (base, query) = base.split_once('?').unwrap_or((base, ""));
+        let with_scheme = if base.contains("://") {
+            base.to_owned()
+        } else {
+            format!("http://{base}")
+        };
+        // Keep scheme://authority only: the API lives at the root.
+        let authority_end = with_scheme
+            .find("://")
+            .and_then(|i| with_scheme[i + 3..].find('/').map(|j| i + 3 + j))
+            .unwrap_or(with_scheme.len());
+        let from_url = query
+            .split('&')
+            .find_map(|kv| kv.strip_prefix("token="))
+            .map(percent_decode);
+        let token = if token.is_empty() {
+            from_url.unwrap_or_default()
+        } else {
+            token.to_owned()
+        };
         Self {
-            base: base.trim_end_matches('/').to_owned(),
-            token: token.to_owned(),
+            base: with_scheme[..authority_end].to_owned(),
+            token,
         }
     }
 
@@ -55,6 +80,31 @@ impl Endpoint {
     }
 }
 
+/// Decodes `%XX` escapes (and `+` as a space, as a query may have it); a
+/// broken escape stays as it is.
+fn percent_decode(s: &str) -> String {
+    let bytes = s.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let hex = |b: u8| char::from(b).to_digit(16);
+        match bytes[i] {
+            b'%' if i + 2 < bytes.len() => {
+                if let (Some(h), Some(l)) = (hex(bytes[i + 1]), hex(bytes[i + 2])) {
+                    out.push((h * 16 + l) as u8);
+                    i += 3;
+                    continue;
+                }
+                out.push(b'%');
+            }
+            b'+' => out.push(b' '),
+            b => out.push(b),
+        }
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
 /// Percent-encodes all but the unreserved characters of RFC 3986.
 fn percent_encode(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
@@ -84,5 +134,28 @@ mod tests {
         let s = Endpoint::new("https://lab", "");
         assert_eq!(s.telemetry_url(), "wss://lab/ws/telemetry");
         assert_eq!(s.authorization(), None);
+    }
+
+    /// Issue 14: `tandem ui --server <the URL serve prints>` used to fail
+    /// with "handshake failed: 200 OK" (the page's URL, query and all,
+    /// became the WebSocket's base).
+    #[test]
+    fn the_url_serve_prints_is_accepted() {
+        let e = Endpoint::new("http://127.0.0.1:8080/?token=s3cr%2Ft", "");
+        assert_eq!(e.base(), "http://127.0.0.1:8080");
+        assert_eq!(e.authorization().as_deref(), Some("Bearer s3cr/t"));
+        assert_eq!(
+            e.telemetry_url(),
+            "ws://127.0.0.1:8080/ws/telemetry?token=s3cr%2Ft"
+        );
+        // An explicit token wins; other keys, paths and fragments go.
+        let e = Endpoint::new("http://lab:8080/index.html?trial=a&token=x#top", "y");
+        assert_eq!(e.base(), "http://lab:8080");
+        assert_eq!(e.authorization().as_deref(), Some("Bearer y"));
+        // No scheme: http.
+        assert_eq!(Endpoint::new("lab:8080", "").base(), "http://lab:8080");
+        // A broken escape stays as typed.
+        let e = Endpoint::new("http://h/?token=a%2", "");
+        assert_eq!(e.authorization().as_deref(), Some("Bearer a%2"));
     }
 }

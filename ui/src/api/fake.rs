@@ -44,6 +44,8 @@ struct ServerInner {
     unreachable: bool,
     /// The simulated person `GET /api/state` reports.
     sim: Option<tandem_core::protocol::state::SimReport>,
+    /// Every request is answered 401 (a wrong or missing token).
+    token_refused: bool,
 }
 
 /// A fake server shared between the test and the [`FakeApi`] it hands out.
@@ -67,7 +69,14 @@ impl FakeServer {
         FakeApi {
             server: self.clone(),
             ready: Vec::new(),
+            hand: crate::model::hand_hold::HandHold::default(),
         }
+    }
+
+    /// Answers every request 401 (`true`), as a server does to a page
+    /// opened without its token.
+    pub fn set_token_refused(&self, refused: bool) {
+        self.lock().token_refused = refused;
     }
 
     /// Sets the simulated person `GET /api/state` reports.
@@ -136,6 +145,16 @@ impl FakeServer {
         s.sent.push(request.clone());
         if s.unreachable {
             return Err(ApiFailure::transport("connection refused"));
+        }
+        if s.token_refused {
+            return Err(ApiFailure::from_response(
+                401,
+                &json(&ErrorBody {
+                    error: "missing or wrong token".into(),
+                    field: None,
+                    rule: None,
+                }),
+            ));
         }
         match request {
             Request::GetParams => Ok(json(&s.params)),
@@ -252,6 +271,8 @@ impl ServerInner {
 pub struct FakeApi {
     server: FakeServer,
     ready: Vec<Reply>,
+    /// The hand, timed by the app's clock (the fake's timer is the frame).
+    hand: crate::model::hand_hold::HandHold,
 }
 
 impl Api for FakeApi {
@@ -263,6 +284,13 @@ impl Api for FakeApi {
     fn poll(&mut self, out: &mut Vec<Reply>) {
         out.append(&mut self.ready);
     }
+
+    fn hold_hand(&mut self, force: Option<crate::api::HandForce>, now_s: f64) {
+        self.hand.renew(force, now_s);
+        if let Some(f) = self.hand.due(now_s) {
+            self.send(Request::SimHand(f));
+        }
+    }
 }
 
 /// A telemetry feed the test fills; clones share one queue.
@@ -270,6 +298,10 @@ impl Api for FakeApi {
 pub struct FakeFeed {
     queue: Arc<Mutex<VecDeque<FeedEvent>>>,
     reconnects: Arc<Mutex<Vec<String>>>,
+    /// Sends an empty telemetry batch on every poll that finds nothing
+    /// queued: a server whose stream never goes quiet (the banner calls a
+    /// quiet one stale).
+    heartbeat: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl FakeFeed {
@@ -287,6 +319,21 @@ impl FakeFeed {
             params: Params::default(),
         })));
         feed
+    }
+
+    /// This feed with a heartbeat (see the field): telemetry keeps
+    /// arriving, so what the app shows stays fresh.
+    #[must_use]
+    pub fn with_heartbeat(self) -> Self {
+        self.heartbeat
+            .store(true, std::sync::atomic::Ordering::Relaxed);
+        self
+    }
+
+    /// Stops (or restarts) the heartbeat: the stream goes quiet.
+    pub fn set_heartbeat(&self, on: bool) {
+        self.heartbeat
+            .store(on, std::sync::atomic::Ordering::Relaxed);
     }
 
     /// The reasons the app gave each time it asked for a reconnect.
@@ -322,12 +369,18 @@ impl FakeFeed {
 
 impl TelemetryFeed for FakeFeed {
     fn poll(&mut self, out: &mut Vec<FeedEvent>) {
+        let before = out.len();
         out.extend(
             self.queue
                 .lock()
                 .unwrap_or_else(PoisonError::into_inner)
                 .drain(..),
         );
+        if out.len() == before && self.heartbeat.load(std::sync::atomic::Ordering::Relaxed) {
+            out.push(FeedEvent::Message(ServerMessage::Telemetry(Batch {
+                records: Vec::new(),
+            })));
+        }
     }
 
     /// Drops what was queued (the old socket's data) and reports the close,

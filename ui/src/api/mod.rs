@@ -11,11 +11,15 @@ mod endpoint;
 mod failure;
 pub mod fake;
 #[cfg(not(target_arch = "wasm32"))]
+mod native_hand;
+#[cfg(not(target_arch = "wasm32"))]
 mod native_http;
 #[cfg(not(target_arch = "wasm32"))]
 mod native_ws;
 mod request;
 mod retry;
+#[cfg(target_arch = "wasm32")]
+mod web_hand;
 #[cfg(target_arch = "wasm32")]
 mod web_http;
 #[cfg(target_arch = "wasm32")]
@@ -53,6 +57,12 @@ pub trait Api {
     fn send(&mut self, request: Request);
     /// Moves the replies that have arrived since the last call into `out`.
     fn poll(&mut self, out: &mut Vec<Reply>);
+    /// Renews the operator's hand on the simulated object (`None`: let
+    /// go), called every frame with the app's clock `now_s`. The transport
+    /// posts it at a fixed rate on its own timer
+    /// ([`crate::model::hand_hold`]); failures come back through
+    /// [`poll`](Self::poll) as `Request::SimHand` replies.
+    fn hold_hand(&mut self, force: Option<HandForce>, now_s: f64);
 }
 
 /// What the telemetry connection reports.

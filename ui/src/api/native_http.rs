@@ -18,6 +18,8 @@ pub struct NativeApi {
     replies: Receiver<Reply>,
     /// Failures decided on this thread (queue full, worker gone).
     local: Vec<Reply>,
+    /// The hand's fixed-rate sender.
+    hand: super::native_hand::NativeHand,
 }
 
 impl NativeApi {
@@ -32,12 +34,14 @@ impl NativeApi {
     ) -> std::io::Result<Self> {
         let (reply_tx, replies) = sync_channel(QUEUE * 4);
         let normal = spawn_worker("tandem-ui-http", endpoint, reply_tx.clone(), wake.clone())?;
+        let hand = super::native_hand::NativeHand::start(endpoint, reply_tx.clone(), wake.clone())?;
         let urgent = spawn_worker("tandem-ui-http-stop", endpoint, reply_tx, wake)?;
         Ok(Self {
             normal,
             urgent,
             replies,
             local: Vec::new(),
+            hand,
         })
     }
 }
@@ -63,6 +67,10 @@ impl Api for NativeApi {
     fn poll(&mut self, out: &mut Vec<Reply>) {
         out.append(&mut self.local);
         out.extend(self.replies.try_iter());
+    }
+
+    fn hold_hand(&mut self, force: Option<super::HandForce>, _now_s: f64) {
+        self.hand.renew(force);
     }
 }
 
@@ -95,7 +103,11 @@ fn spawn_worker(
     Ok(tx)
 }
 
-fn call(agent: &ureq::Agent, endpoint: &Endpoint, request: &Request) -> Result<String, ApiFailure> {
+pub(super) fn call(
+    agent: &ureq::Agent,
+    endpoint: &Endpoint,
+    request: &Request,
+) -> Result<String, ApiFailure> {
     let mut builder = ureq::http::Request::builder()
         .method(request.method())
         .uri(endpoint.http_url(&request.path()));

@@ -6,11 +6,12 @@ use std::sync::{Arc, Mutex};
 use super::{Api, ApiFailure, Endpoint, Reply, Request};
 
 /// The real REST client for the browser.
-#[derive(Clone)]
 pub struct WebApi {
     endpoint: Endpoint,
     replies: Arc<Mutex<Vec<Reply>>>,
     wake: Arc<dyn Fn() + Send + Sync>,
+    /// The hand's fixed-rate sender.
+    hand: super::web_hand::WebHand,
 }
 
 impl std::fmt::Debug for WebApi {
@@ -25,10 +26,13 @@ impl WebApi {
     /// A client of `endpoint`; `wake` repaints the UI after each reply.
     #[must_use]
     pub fn new(endpoint: Endpoint, wake: impl Fn() + Send + Sync + 'static) -> Self {
+        let replies = Arc::default();
+        let hand = super::web_hand::WebHand::start(&endpoint, Arc::clone(&replies));
         Self {
             endpoint,
-            replies: Arc::default(),
+            replies,
             wake: Arc::new(wake),
+            hand,
         }
     }
 }
@@ -76,5 +80,9 @@ impl Api for WebApi {
         if let Ok(mut q) = self.replies.lock() {
             out.append(&mut q);
         }
+    }
+
+    fn hold_hand(&mut self, force: Option<super::HandForce>, _now_s: f64) {
+        self.hand.renew(force);
     }
 }

@@ -1,8 +1,10 @@
 //! The dashboard's model: everything it knows, kept apart from drawing so
 //! it can be tested and benchmarked without a window.
 
+pub mod banner;
 pub mod column_reducer;
 pub mod feed;
+pub mod hand_hold;
 pub mod history;
 pub mod labels_form;
 pub mod params_form;

@@ -4,6 +4,7 @@
 //! scenarios on the left, the top-down view on the right, plots in the
 //! middle. The trial labels sit under the scenarios, closed by default.
 
+pub mod banner;
 mod labels;
 mod params;
 mod plots;
@@ -28,18 +29,24 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
         ui.add_space(4.0);
         top_bar_ui(ui, s);
         ui.add_space(2.0);
+        banner::banner_ui(ui, s);
+        ui.add_space(4.0);
     });
+    let live = s.is_live();
     egui::Panel::bottom("status_bar").show(ui, |ui| status_line_ui(ui, s));
     egui::Panel::left("left")
         .default_size(250.0)
         .resizable(true)
         .show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
-                params_ui(ui, s);
-                ui.separator();
-                scenario_ui(ui, s);
-                ui.separator();
-                labels_ui(ui, s);
+                // Nothing is sent on stale state: off until it is fresh.
+                ui.add_enabled_ui(live, |ui| {
+                    params_ui(ui, s);
+                    ui.separator();
+                    scenario_ui(ui, s);
+                    ui.separator();
+                    labels_ui(ui, s);
+                });
             });
         });
     egui::Panel::right("right")
@@ -50,5 +57,30 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
             ui.separator();
             egui::ScrollArea::vertical().show(ui, |ui| status_details_ui(ui, s));
         });
-    egui::CentralPanel::default().show(ui, |ui| plots_ui(ui, s));
+    egui::CentralPanel::default().show(ui, |ui| {
+        plots_ui(ui, s);
+        if !live && s.review.is_none() {
+            stale_veil(ui, s);
+        }
+    });
+}
+
+/// Greys the live plots and says they are old: drawn over them, so the
+/// last picture stays readable but cannot pass for a live one.
+fn stale_veil(ui: &egui::Ui, s: &Dashboard) {
+    let rect = ui.max_rect();
+    let painter = ui.painter();
+    painter.rect_filled(rect, 0.0, egui::Color32::from_black_alpha(140));
+    let age = s
+        .telemetry_age_s()
+        .map_or("no telemetry yet".to_owned(), |a| {
+            format!("no telemetry for {a:.0} s")
+        });
+    painter.text(
+        rect.center_top() + egui::vec2(0.0, 40.0),
+        egui::Align2::CENTER_CENTER,
+        format!("STALE: {age}"),
+        egui::FontId::proportional(24.0),
+        egui::Color32::from_rgb(255, 220, 120),
+    );
 }

@@ -10,9 +10,10 @@ const WARN: Color32 = Color32::from_rgb(230, 160, 40);
 const BAD: Color32 = Color32::from_rgb(230, 80, 60);
 const GOOD: Color32 = Color32::from_rgb(80, 190, 90);
 
-/// One line for the bottom bar.
+/// One line for the bottom bar (one line always: the notice is cut to
+/// fit, so the plots above never move).
 pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
-    ui.horizontal_wrapped(|ui| {
+    ui.horizontal(|ui| {
         let colour = match s.feed.state {
             FeedState::Connected => GOOD,
             FeedState::Connecting { .. } => WARN,
@@ -30,11 +31,12 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
             .unwrap_or_else(|| "?".into());
         ui.label(format!("backend {backend}"));
         ui.separator();
+        // The newest record first: the poll is up to a second old.
         let control = s
-            .server
-            .control
-            .clone()
-            .or_else(|| s.latest.as_ref().map(|r| r.control.as_str().to_owned()))
+            .latest
+            .as_ref()
+            .map(|r| r.control.as_str().to_owned())
+            .or_else(|| s.server.control.clone())
             .unwrap_or_else(|| "?".into());
         ui.label(format!("control {control}"));
         ui.separator();
@@ -70,46 +72,87 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
         // the link is back (e.g. "reconnected").
         if let Some(n) = s.feed.notice.as_ref().filter(|_| s.feed.is_connected()) {
             ui.separator();
-            ui.label(RichText::new(n).italics());
+            ui.add(egui::Label::new(RichText::new(n).italics()).truncate());
         }
     });
 }
 
-/// The detailed status: link health and loop statistics from
-/// `GET /api/state`, and the latest tick's link field.
+/// The detailed status: link health first and coloured, the loop as a
+/// short summary (lateness p99/max, overruns), then every figure of
+/// `GET /api/state` folded. When the state is not fresh every row is
+/// greyed and says how old it is.
 pub fn status_details_ui(ui: &mut Ui, s: &Dashboard) {
     ui.heading("Status");
-    egui::Grid::new("status_grid")
+    let live = s.is_live();
+    if !live {
+        let age = s.telemetry_age_s().map_or("never heard".to_owned(), |a| {
+            format!("last heard {a:.0} s ago")
+        });
+        ui.label(RichText::new(format!("STALE: {age}")).color(WARN).strong());
+    }
+    let paint = |text: String, colour: Color32| {
+        RichText::new(text).color(if live { colour } else { Color32::GRAY })
+    };
+    egui::Grid::new("status_links")
         .num_columns(2)
         .striped(true)
         .show(ui, |ui| {
-            let rows = s
-                .server
-                .links
-                .iter()
-                .map(|(k, v)| (format!("link {k}"), v.clone()))
-                .chain(
-                    s.server
-                        .loop_stats
-                        .iter()
-                        .map(|(k, v)| (format!("loop {k}"), v.clone())),
-                );
-            for (k, v) in rows {
-                ui.label(k);
-                ui.label(v);
+            let r = s.latest.as_ref();
+            let robot = r
+                .map(|r| r.robot_link)
+                .or(s.server.reply.as_ref().map(|x| x.links.robot));
+            let sensor =
+                r.map(|r| r.sensor_link)
+                    .or(s.server.reply.as_ref().map(|x| x.links.sensor));
+            for (name, status) in [("robot link", robot), ("sensor link", sensor)] {
+                ui.label(RichText::new(name).strong());
+                let text = status.map_or("?", |l| l.as_str()).to_owned();
+                ui.label(paint(text, link_colour(status)));
                 ui.end_row();
             }
-            if let Some(r) = &s.latest {
-                let sample = if r.sample_fresh { "fresh" } else { "held" };
-                for (k, v) in [
-                    ("tick robot link", r.robot_link.as_str()),
-                    ("tick sensor link", r.sensor_link.as_str()),
-                    ("tick sensor sample", sample),
-                ] {
-                    ui.label(k);
-                    ui.label(v);
-                    ui.end_row();
-                }
+            if let Some(r) = r {
+                ui.label(RichText::new("sensor sample").strong());
+                let (text, colour) = if r.sample_fresh {
+                    ("fresh", GOOD)
+                } else {
+                    ("held", Color32::LIGHT_GRAY)
+                };
+                ui.label(paint(text.to_owned(), colour));
+                ui.end_row();
             }
         });
+    if let Some(reply) = &s.server.reply {
+        let st = &reply.loop_stats.stats;
+        let over = if st.overruns > 0 { WARN } else { GOOD };
+        ui.label(paint(
+            format!(
+                "loop: lateness p99 {:.0} µs, max {:.0} µs; overruns {}",
+                st.lateness.p99_us, st.lateness.max_us, st.overruns
+            ),
+            over,
+        ));
+    }
+    egui::CollapsingHeader::new("All loop figures")
+        .default_open(false)
+        .show(ui, |ui| {
+            egui::Grid::new("status_grid")
+                .num_columns(2)
+                .striped(true)
+                .show(ui, |ui| {
+                    for (k, v) in &s.server.loop_stats {
+                        ui.label(k);
+                        ui.label(paint(v.clone(), Color32::LIGHT_GRAY));
+                        ui.end_row();
+                    }
+                });
+        });
+}
+
+fn link_colour(status: Option<tandem_core::control::LinkStatus>) -> Color32 {
+    use tandem_core::control::LinkStatus;
+    match status {
+        Some(LinkStatus::Ok) => GOOD,
+        Some(LinkStatus::Stale) => WARN,
+        Some(LinkStatus::Down) | None => BAD,
+    }
 }

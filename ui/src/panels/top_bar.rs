@@ -6,41 +6,61 @@ use egui::{Color32, RichText, Ui};
 use tandem_core::params::{DampingMode, ParamsPatch};
 
 use crate::api::{ControlAction, Request};
+use crate::model::banner::availability;
 use crate::state::Dashboard;
 
-/// Draws the top bar.
+/// Draws the top bar. Start, Stop and Reset are off (with the reason as
+/// tooltip) where the transition table refuses them or the state is not
+/// fresh; E-STOP is never off.
 pub fn top_bar_ui(ui: &mut Ui, s: &mut Dashboard) {
-    ui.horizontal_wrapped(|ui| {
+    let live = s.is_live();
+    ui.horizontal(|ui| {
         estop_ui(ui, s);
         ui.separator();
         for (label, action) in [
             ("Start", ControlAction::Start),
             ("Stop", ControlAction::Stop),
+            ("Reset", ControlAction::Reset { estop: None }),
         ] {
-            let r = ui.button(label);
+            let allowed = availability(s, action);
+            let hover = match (&allowed, action) {
+                (Err(why), _) => format!("{label} is off: {why}"),
+                (Ok(()), ControlAction::Reset { .. }) => {
+                    "Clear a stop, a detachment or an e-stop (asks first); never restarts".into()
+                }
+                (Ok(()), ControlAction::Start) => "Follow the person (admittance law)".into(),
+                (Ok(()), _) => "Ramp the command to zero, then idle".into(),
+            };
+            let r = ui
+                .add_enabled(allowed.is_ok(), egui::Button::new(label))
+                .on_hover_text(&hover)
+                .on_disabled_hover_text(&hover);
             s.probe.rect(action.as_str(), r.rect);
+            s.probe.value(
+                match action {
+                    ControlAction::Start => "start_enabled",
+                    ControlAction::Stop => "stop_enabled",
+                    _ => "reset_enabled",
+                },
+                allowed.is_ok().to_string(),
+            );
             if r.clicked() {
-                s.control(action);
+                match action {
+                    ControlAction::Reset { .. } => s.reset_pressed(),
+                    _ => s.control(action),
+                }
             }
         }
-        let r = ui
-            .button("Reset")
-            .on_hover_text("Clear a stop, a detachment or an e-stop (asks first); never restarts");
-        s.probe.rect("reset", r.rect);
-        if r.clicked() {
-            s.reset_pressed();
-        }
         ui.separator();
-        bap_ui(ui, s);
-        ui.separator();
-        damping_ui(ui, s);
+        ui.add_enabled_ui(live, |ui| {
+            bap_ui(ui, s);
+            ui.separator();
+            damping_ui(ui, s);
+        });
         ui.separator();
         window_ui(ui, s);
     });
     confirm_reset_ui(ui.ctx(), s);
-    if let Some(e) = &s.last_error {
-        ui.colored_label(Color32::from_rgb(230, 80, 60), e);
-    }
     s.probe
         .value("error", s.last_error.clone().unwrap_or_default());
 }
@@ -80,19 +100,39 @@ fn confirm_reset_ui(ctx: &egui::Context, s: &mut Dashboard) {
     }
 }
 
-/// The E-STOP button: large, red, first in the bar.
+/// The E-STOP button: large, red, first in the bar, always on. Latched,
+/// it says so and looks pressed (dark, with a yellow ring), so a glance
+/// tells a latched stop from a ready button.
 pub fn estop_ui(ui: &mut Ui, s: &mut Dashboard) {
-    let text = RichText::new("E-STOP")
+    let latched = s
+        .latest
+        .as_ref()
+        .is_some_and(|r| r.control == tandem_core::control::ControlMode::Estopped);
+    let (label, fill, ring) = if latched {
+        (
+            "E-STOPPED",
+            Color32::from_rgb(110, 0, 0),
+            egui::Stroke::new(3.0, Color32::from_rgb(255, 210, 0)),
+        )
+    } else {
+        ("E-STOP", Color32::from_rgb(200, 30, 30), egui::Stroke::NONE)
+    };
+    let text = RichText::new(label)
         .strong()
         .size(18.0)
         .color(Color32::WHITE);
     let button = egui::Button::new(text)
-        .fill(Color32::from_rgb(200, 30, 30))
-        .min_size(egui::vec2(110.0, 34.0));
-    let r = ui
-        .add(button)
-        .on_hover_text("Emergency stop (Space): zero velocity, latched until a confirmed Reset");
+        .fill(fill)
+        .stroke(ring)
+        .min_size(egui::vec2(130.0, 34.0));
+    let hover = if latched {
+        "Latched: zero velocity until a confirmed Reset. Press again (Space) for a new e-stop"
+    } else {
+        "Emergency stop (Space): zero velocity, latched until a confirmed Reset"
+    };
+    let r = ui.add(button).on_hover_text(hover);
     s.probe.rect("estop", r.rect);
+    s.probe.value("estop_latched", latched.to_string());
     if r.clicked() {
         s.control(ControlAction::Estop);
     }
@@ -117,8 +157,11 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
             ..ParamsPatch::default()
         }));
     }
+    // The spinner's room is kept whether or not it spins, so the
+    // damping buttons never move under the pointer.
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(16.0, 16.0), egui::Sense::hover());
     if s.pending_bap.is_some() {
-        ui.spinner();
+        egui::Spinner::new().size(14.0).paint_at(ui, rect);
     }
 }
 

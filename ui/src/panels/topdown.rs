@@ -7,7 +7,7 @@
 
 use egui::{Color32, Pos2, Sense, Shape, Stroke, Ui, Vec2, vec2};
 
-use crate::api::{HandForce, Request};
+use crate::api::HandForce;
 use crate::state::Dashboard;
 
 /// Cup position along the body x axis (m), DESIGN §4 p_bs.
@@ -20,11 +20,12 @@ const BODY_M: (f64, f64) = (0.65, 0.28);
 const SPAN_M: f64 = 4.0;
 /// Arrow length per newton (m/N).
 const ARROW_M_PER_N: f64 = 0.02;
-/// Drag spring: newtons per metre of drag, and the largest force sent.
-const DRAG_N_PER_M: f64 = 120.0;
-const DRAG_MAX_N: f64 = 60.0;
-/// Least time between two hand posts while dragging (s).
-const DRAG_PERIOD_S: f64 = 0.05;
+/// Drag spring: newtons per point (screen pixel) of drag, whatever the
+/// view's size, and the largest force sent. Gentle on purpose: the cup
+/// lets go at about 4 N sideways (DESIGN §7), 40 points of drag here.
+pub const DRAG_N_PER_POINT: f64 = 0.1;
+/// The largest drag force (N).
+pub const DRAG_MAX_N: f64 = 30.0;
 
 /// World ↔ screen for one frame, centred on the robot.
 struct Frame {
@@ -75,7 +76,11 @@ pub fn topdown_ui(ui: &mut Ui, s: &mut Dashboard) {
         px_per_m: side / SPAN_M as f32,
     };
     grid(&painter, &frame, rect);
-    let path: Vec<Pos2> = s.shown_path().points().map(|p| frame.to_screen(*p)).collect();
+    let path: Vec<Pos2> = s
+        .shown_path()
+        .points()
+        .map(|p| frame.to_screen(*p))
+        .collect();
     painter.add(Shape::line(
         path,
         Stroke::new(1.5, Color32::from_rgb(90, 140, 200)),
@@ -155,7 +160,8 @@ fn drag(
     end: [f64; 2],
     pose: [f64; 3],
 ) {
-    if !s.is_sim() {
+    if !s.is_sim() || !s.is_live() || s.review.is_some() {
+        s.drag.force = None;
         return;
     }
     let end_px = frame.to_screen(end);
@@ -165,10 +171,8 @@ fn drag(
             .is_some_and(|p| s.drag.force.is_some() || p.distance(end_px) < 24.0);
     if grab && let Some(p) = response.interact_pointer_pos() {
         let w = frame.to_world(p);
-        let mut f = [
-            (w[0] - end[0]) * DRAG_N_PER_M,
-            (w[1] - end[1]) * DRAG_N_PER_M,
-        ];
+        let n_per_m = DRAG_N_PER_POINT * f64::from(frame.px_per_m);
+        let mut f = [(w[0] - end[0]) * n_per_m, (w[1] - end[1]) * n_per_m];
         let norm = f[0].hypot(f[1]);
         if norm > DRAG_MAX_N {
             f = [f[0] * DRAG_MAX_N / norm, f[1] * DRAG_MAX_N / norm];
@@ -184,23 +188,22 @@ fn drag(
             [end_px, p],
             Stroke::new(1.5, Color32::from_rgb(255, 220, 120)),
         );
+        // The transport posts it at a fixed rate (model::hand_hold); the
+        // app renews it every frame while the drag lasts.
         s.drag.force = Some(force);
-        // The server lets go of the hand unless it is refreshed (200 ms).
-        response
-            .ctx
-            .request_repaint_after(std::time::Duration::from_secs_f64(DRAG_PERIOD_S));
-        if s.now_s - s.drag.last_sent_s >= DRAG_PERIOD_S {
-            s.drag.last_sent_s = s.now_s;
-            s.outbox.push(Request::SimHand(force));
-        }
-    } else if s.drag.force.take().is_some() {
-        s.outbox.push(Request::SimHand(HandForce::default()));
-    }
-    let hint = if s.drag.force.is_some() {
-        "pulling"
     } else {
-        "drag the object's end to pull"
+        s.drag.force = None;
+    }
+    let hint = match s.drag.force {
+        Some(f) => format!(
+            "pull {:+.1} N, side {:+.1} N, moment {:+.2} N·m",
+            f.fx,
+            f.fy,
+            f.fy * LEVER_M
+        ),
+        None => "drag the object's end to pull (0.1 N per point)".to_owned(),
     };
+    s.probe.value("hand", hint.clone());
     painter.text(
         response.rect.left_bottom() + vec2(6.0, -6.0),
         egui::Align2::LEFT_BOTTOM,

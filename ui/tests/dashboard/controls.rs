@@ -6,11 +6,11 @@ use tandem_core::params::{DampingMode, ParamsPatch};
 use tandem_ui::api::fake::synthetic_ticks;
 use tandem_ui::api::{ControlAction, Request};
 
-use crate::support::{Rig, rig};
+use crate::support::{Rig, live_rig};
 
 #[test]
 fn bap_toggle_sends_one_patch_and_follows_the_server() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     assert!(rig.server.params().bap, "the paper's default is on");
     rig.server.clear_sent();
     rig.harness.get_by_label("BAP").click();
@@ -34,7 +34,7 @@ fn bap_toggle_sends_one_patch_and_follows_the_server() {
 
 #[test]
 fn damping_selector_sends_the_mode_by_name() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.server.clear_sent();
     for (label, mode) in [
         ("low", DampingMode::Low),
@@ -71,7 +71,7 @@ fn damping_selector_sends_the_mode_by_name() {
 
 #[test]
 fn estop_is_one_click_and_the_space_key() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.server.clear_sent();
     rig.harness.get_by_label("E-STOP").click();
     rig.harness.run();
@@ -92,7 +92,7 @@ fn assert_only_estop_sent(rig: &Rig) {
 
 #[test]
 fn space_stops_even_while_typing_a_gain() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.harness.get_by_label("k1").focus();
     rig.harness.run();
     rig.server.clear_sent();
@@ -103,7 +103,7 @@ fn space_stops_even_while_typing_a_gain() {
 
 #[test]
 fn start_stop_reset_post_their_routes() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.server.clear_sent();
     for label in ["Start", "Stop", "Reset"] {
         rig.harness.get_by_label(label).click();
@@ -123,7 +123,7 @@ fn start_stop_reset_post_their_routes() {
 
 #[test]
 fn estop_stays_visible_in_a_small_window() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.harness.set_size(egui::vec2(820.0, 500.0));
     rig.harness.run();
     let r = rig.harness.get_by_label("E-STOP").rect();
@@ -135,7 +135,7 @@ fn estop_stays_visible_in_a_small_window() {
 
 #[test]
 fn dragging_the_objects_end_pulls_through_the_sim_hand_api() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     let view = rig
         .harness
         .state()
@@ -165,9 +165,12 @@ fn dragging_the_objects_end_pulls_through_the_sim_hand_api() {
         .collect();
     assert!(hands.len() >= 2, "{hands:?}");
     let pull = hands[hands.len() - 2];
+    // A gentle spring: 0.1 N per point of drag (issue 14: it used to be
+    // 1.7 N per pixel against a cup that lets go at about 4 N sideways).
+    let points = 0.25 * f64::from(px_per_m);
     assert!(
-        pull.fx > 20.0 && pull.fy.abs() < 1.0,
-        "pulls forward: {pull:?}"
+        (pull.fx - 0.1 * points).abs() < 0.3 && pull.fy.abs() < 0.3,
+        "pulls forward gently ({points:.0} points): {pull:?}"
     );
     assert_eq!(
         *hands.last().expect("release"),
@@ -177,7 +180,7 @@ fn dragging_the_objects_end_pulls_through_the_sim_hand_api() {
 
 #[test]
 fn reset_of_an_estop_asks_first_and_names_its_number() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     let press = EstopPress {
         seq: 3,
         source: EstopSource::Rest,

@@ -9,9 +9,12 @@ use tandem_core::protocol::trial::TrialLabels;
 use tandem_ui::api::fake::synthetic_ticks;
 use tandem_ui::api::{ControlAction, Request};
 
-use crate::support::{Rig, rig};
+use crate::support::{Rig, live_rig};
 
 fn open_form(rig: &mut Rig) {
+    // Tall enough that the whole form fits below the parameters.
+    rig.harness.set_size(egui::vec2(1280.0, 1100.0));
+    rig.harness.run();
     rig.harness.get_by_label("Trial labels").click();
     rig.harness.run();
 }
@@ -25,7 +28,7 @@ fn type_into(rig: &mut Rig, label: &str, text: &str) {
 
 #[test]
 fn typed_labels_are_put_exactly_and_shown_as_the_servers() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     assert!(
         rig.server
             .sent()
@@ -67,7 +70,7 @@ fn typed_labels_are_put_exactly_and_shown_as_the_servers() {
 
 #[test]
 fn a_label_breaking_a_rule_shows_it_and_sends_nothing() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     open_form(&mut rig);
     rig.server.clear_sent();
     type_into(&mut rig, "subject", &"x".repeat(201));
@@ -85,7 +88,7 @@ fn a_label_breaking_a_rule_shows_it_and_sends_nothing() {
 
 #[test]
 fn space_in_a_label_box_is_a_space_only_while_the_robot_stands_still() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     open_form(&mut rig);
     rig.harness.get_by_label("subject").focus();
     rig.harness.run();

@@ -2,6 +2,7 @@
 //! fake telemetry feed: no GPU, no network. One test binary (link time),
 //! one module per area.
 
+mod banner;
 mod controls;
 mod labels;
 mod params;

@@ -4,7 +4,7 @@
 use egui_kittest::kittest::Queryable;
 use tandem_ui::api::Request;
 
-use crate::support::rig;
+use crate::support::live_rig;
 
 fn type_into(rig: &mut crate::support::Rig, label: &str, text: &str) {
     let node = rig.harness.get_by_label(label);
@@ -24,7 +24,7 @@ fn commit(rig: &mut crate::support::Rig) {
 
 #[test]
 fn a_valid_gain_is_applied_live() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.server.clear_sent();
     type_into(&mut rig, "k1", "12.5");
     assert!(
@@ -40,7 +40,7 @@ fn a_valid_gain_is_applied_live() {
 
 #[test]
 fn an_invalid_gain_shows_the_rule_and_sends_nothing() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.server.clear_sent();
     type_into(&mut rig, "k1", "-4");
     rig.harness
@@ -56,7 +56,7 @@ fn an_invalid_gain_shows_the_rule_and_sends_nothing() {
 
 #[test]
 fn the_servers_422_is_shown_next_to_the_field_and_nothing_else_is_sent() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.server.fail_next_patch(
         422,
         r#"{"error":"invalid parameter `k2`: must be ≤ 5 on the robot","field":"k2","rule":"must be ≤ 5 on the robot"}"#,
@@ -83,7 +83,7 @@ fn the_servers_422_is_shown_next_to_the_field_and_nothing_else_is_sent() {
 
 #[test]
 fn a_speed_limit_above_the_robots_shows_cores_bound_and_sends_nothing() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.server.clear_sent();
     type_into(&mut rig, "v_max", "2");
     rig.harness.get_by_label(

@@ -5,11 +5,11 @@
 use egui_kittest::kittest::Queryable;
 use tandem_ui::api::fake::synthetic_ticks;
 
-use crate::support::rig;
+use crate::support::live_rig;
 
 #[test]
 fn dashboard_with_telemetry() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.feed.push_ticks(synthetic_ticks(0.0, 5000), 0);
     rig.harness.run();
     rig.harness.snapshot("dashboard_with_telemetry");
@@ -17,7 +17,7 @@ fn dashboard_with_telemetry() {
 
 #[test]
 fn invalid_gain_message() {
-    let mut rig = rig();
+    let mut rig = live_rig();
     rig.feed.push_ticks(synthetic_ticks(0.0, 500), 0);
     let node = rig.harness.get_by_label("β");
     node.focus();

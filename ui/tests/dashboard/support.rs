@@ -14,10 +14,24 @@ pub struct Rig {
     pub feed: FakeFeed,
 }
 
-/// A dashboard connected to a fresh fake server, settled.
+/// A dashboard connected to a fresh fake server, settled: one idle
+/// record, then a stream that never goes quiet (so the state is fresh and
+/// the controls are on).
+pub fn live_rig() -> Rig {
+    let feed = FakeFeed::connected().with_heartbeat();
+    feed.push_ticks(vec![tandem_ui::model::telemetry::TickRecord::default()], 0);
+    rig_on(feed)
+}
+
+/// A dashboard connected to a fresh fake server, settled, with no
+/// telemetry yet (the banner says STALE until some arrives).
 pub fn rig() -> Rig {
+    rig_on(FakeFeed::connected())
+}
+
+/// A dashboard on `feed` and a fresh fake server, settled.
+pub fn rig_on(feed: FakeFeed) -> Rig {
     let server = FakeServer::new();
-    let feed = FakeFeed::connected();
     let app = App::new(Box::new(server.api()), Box::new(feed.clone()), 60.0);
     let harness = Harness::builder().with_size(SIZE).build_ui_state(
         |ui, app: &mut App| {

@@ -1,0 +1,219 @@
+//! The state banner (issue 14): one large, colour-coded word for where the
+//! controller stands, what clears a latch, and which controls the
+//! transition table allows now. Pure: it reads the [`Dashboard`] and draws
+//! nothing, so every state is tested without a window.
+//!
+//! The banner trusts only what is fresh: with the telemetry socket down,
+//! or no record for [`STALE_AFTER_S`], it says DISCONNECTED or STALE and
+//! every control but E-STOP is off (an e-stop is always sent: the REST
+//! route may still reach the server when the socket does not).
+
+use tandem_core::control::{ControlMode, ControlRequest, EstopPress, EstopSource, transition};
+use tandem_core::protocol::state::{SimPerson, SimReport};
+
+use crate::api::ControlAction;
+use crate::state::Dashboard;
+
+/// With the socket open, no telemetry for this long (app time, s) makes
+/// everything shown stale. The server sends a batch at least every 20 ms;
+/// a browser drawing 2 frames/s still sees one each frame.
+pub const STALE_AFTER_S: f64 = 1.0;
+
+/// The banner's states, most urgent first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BannerKind {
+    /// The server refused the token (HTTP 401) or the page has none.
+    NoToken,
+    /// No telemetry connection.
+    Disconnected,
+    /// Connected, but no telemetry for [`STALE_AFTER_S`].
+    Stale,
+    /// E-stop latched.
+    Estopped,
+    /// The object left the cup (latched).
+    Detached,
+    /// Idle while the command still ramps to zero.
+    Stopping,
+    /// The admittance law drives the robot.
+    Running,
+    /// Idle, standing still.
+    Idle,
+}
+
+impl BannerKind {
+    /// The word on the banner (also the probe's `banner`).
+    #[must_use]
+    pub fn word(self) -> &'static str {
+        match self {
+            Self::NoToken => "NO TOKEN",
+            Self::Disconnected => "DISCONNECTED",
+            Self::Stale => "STALE",
+            Self::Estopped => "E-STOPPED",
+            Self::Detached => "DETACHED",
+            Self::Stopping => "STOPPING",
+            Self::Running => "RUNNING",
+            Self::Idle => "IDLE",
+        }
+    }
+
+    /// Whether what the panels show is live (controls on, values fresh).
+    #[must_use]
+    pub fn is_live(self) -> bool {
+        !matches!(self, Self::NoToken | Self::Disconnected | Self::Stale)
+    }
+}
+
+/// What the banner says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Banner {
+    /// Its state.
+    pub kind: BannerKind,
+    /// The line under the word: what it means and what clears it.
+    pub detail: String,
+}
+
+impl Banner {
+    /// The banner for the dashboard now.
+    #[must_use]
+    pub fn of(s: &Dashboard) -> Self {
+        let kind = kind_of(s);
+        let detail = match kind {
+            BannerKind::NoToken => {
+                "the server wants its token: open the URL `tandem serve` printed \
+                 (http://HOST:PORT/?token=…), or pass --token to `tandem ui`"
+                    .to_owned()
+            }
+            BannerKind::Disconnected => format!(
+                "no telemetry: {}; every value shown is old, controls are off (E-STOP still sends)",
+                s.feed.summary(s.now_s)
+            ),
+            BannerKind::Stale => format!(
+                "no telemetry for {:.1} s; every value shown is old, controls are off",
+                s.telemetry_age_s().unwrap_or(f64::INFINITY)
+            ),
+            BannerKind::Estopped => estop_detail(s.shown_estop()),
+            BannerKind::Detached => {
+                "the object left the cup: zero velocity, latched; Reset clears it, then Start"
+                    .to_owned()
+            }
+            BannerKind::Stopping => "ramping the command to zero, then idle".to_owned(),
+            BannerKind::Running => {
+                let p = &s.params;
+                format!(
+                    "the admittance law drives the robot; BAP {}, damping {}",
+                    if p.bap { "on" } else { "off" },
+                    p.damping_mode.as_str()
+                )
+            }
+            BannerKind::Idle => "standing still; Start follows the person".to_owned(),
+        };
+        Self { kind, detail }
+    }
+}
+
+fn kind_of(s: &Dashboard) -> BannerKind {
+    if s.auth_refused {
+        return BannerKind::NoToken;
+    }
+    if !s.feed.is_connected() {
+        return BannerKind::Disconnected;
+    }
+    if s.telemetry_age_s().is_none_or(|age| age > STALE_AFTER_S) {
+        return BannerKind::Stale;
+    }
+    let Some(r) = s.latest.as_ref() else {
+        return BannerKind::Stale;
+    };
+    match r.control {
+        ControlMode::Estopped => BannerKind::Estopped,
+        ControlMode::Detached => BannerKind::Detached,
+        ControlMode::Running => BannerKind::Running,
+        ControlMode::Idle if r.v.iter().any(|v| v.abs() > 1e-9) => BannerKind::Stopping,
+        ControlMode::Idle => BannerKind::Idle,
+    }
+}
+
+fn estop_detail(press: Option<EstopPress>) -> String {
+    match press {
+        Some(p) => format!(
+            "latched: e-stop #{} pressed by {}; Reset (confirming #{}) clears it, \
+             then Start runs again",
+            p.seq,
+            p.source.as_str(),
+            p.seq
+        ),
+        None => "latched; Reset clears it, then Start runs again".to_owned(),
+    }
+}
+
+/// Whether `action` may be sent now: `Err` holds why not, for the
+/// button's tooltip. E-STOP is always allowed.
+///
+/// # Errors
+/// The reason the button is off: stale or missing state, or the rule the
+/// transition table (`tandem_core::control::transition`) refuses it by.
+pub fn availability(s: &Dashboard, action: ControlAction) -> Result<(), String> {
+    if action == ControlAction::Estop {
+        return Ok(());
+    }
+    let kind = kind_of(s);
+    if !kind.is_live() {
+        return Err(format!(
+            "{}: the state is unknown",
+            kind.word().to_lowercase()
+        ));
+    }
+    let Some(r) = s.latest.as_ref() else {
+        return Err("no telemetry yet".to_owned());
+    };
+    let latest = r.estop.map(|p| p.seq);
+    let request = match action {
+        ControlAction::Start => ControlRequest::Start,
+        ControlAction::Stop => return Ok(()), // always safe: ramps to zero
+        ControlAction::Reset { .. } => ControlRequest::Reset { estop: latest },
+        ControlAction::Estop => ControlRequest::Estop(EstopPress {
+            seq: 0,
+            source: EstopSource::Dashboard,
+        }),
+    };
+    match transition(r.control, request, latest) {
+        Err(refused) => Err(refused.rule().to_owned()),
+        Ok(ControlMode::Running) if r.control == ControlMode::Running => {
+            Err("already running".to_owned())
+        }
+        Ok(_) => Ok(()),
+    }
+}
+
+/// One line on the simulated person: who moves the object's end and how
+/// far the script is (sim only; `None` on the robot or before the first
+/// state reply).
+#[must_use]
+pub fn person_line(sim: Option<&SimReport>) -> Option<String> {
+    let p = sim?;
+    Some(match p.person {
+        SimPerson::Operator if p.hand_held => {
+            "person: operator, pulling (drag in the top-down view)".to_owned()
+        }
+        SimPerson::Operator => {
+            "person: operator, hands off (drag the object's end in the top-down view)".to_owned()
+        }
+        SimPerson::Scripted => {
+            let what = match p.scenario {
+                tandem_core::sim::ScenarioKind::Translate => {
+                    format!("translate {:.2} m", p.distance_m)
+                }
+                tandem_core::sim::ScenarioKind::Arc => format!("arc {:.0}°", p.angle_deg),
+            };
+            let total = p.start_delay_s + p.move_time_s;
+            match p.script_s {
+                None => format!("person: scripted {what}, waiting for Start"),
+                Some(t) if t >= total => format!("person: scripted {what}, done, holding"),
+                Some(t) => format!(
+                    "person: scripted {what}, {t:.1} / {total:.1} s ({:.0}%)",
+                    100.0 * t / total
+                ),
+            }
+        }
+    })
+}
