@@ -47,5 +47,6 @@ pub mod sim;
 pub mod telemetry;
 pub mod trial_closed_loop;
 pub mod trial_log;
+pub mod trial_log_records;
 pub mod trial_record;
 pub mod trial_replay;
