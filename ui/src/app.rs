@@ -231,6 +231,12 @@ impl App {
                 (Request::GetTrial, Err(e)) => {
                     s.last_error = Some(format!("reading the labels failed: {e}"));
                 }
+                (
+                    request @ (Request::ListRecordings
+                    | Request::GetRecording(_)
+                    | Request::GetRecordingCsv(_)),
+                    outcome,
+                ) => s.on_recordings_reply(&request, outcome),
             }
         }
     }

@@ -14,6 +14,7 @@ use tandem_core::control::{ControlMode, EstopPress, EstopSource};
 use tandem_core::params::Params;
 use tandem_core::protocol::control::ControlReply;
 use tandem_core::protocol::error::ErrorBody;
+use tandem_core::protocol::recordings::{RecordingInfo, RecordingList};
 use tandem_core::protocol::sim::{Person, SimReply};
 use tandem_core::protocol::state::{
     Backend, ConnectionReport, EstopState, Links, LoopReply, RealtimeReport, StateReply,
@@ -21,6 +22,7 @@ use tandem_core::protocol::state::{
 };
 use tandem_core::protocol::trial::TrialLabels;
 use tandem_core::telemetry::MAX_TICKS_PER_MESSAGE;
+use tandem_core::trial_record::TrialRecord;
 
 use super::request::ControlAction;
 use super::{Api, ApiFailure, FeedEvent, Reply, Request, TelemetryFeed};
@@ -42,6 +44,8 @@ struct ServerInner {
     next_patch: VecDeque<(u16, String)>,
     /// Gone: every request fails as if nothing listened.
     unreachable: bool,
+    /// Recorded trials (`/api/recordings`): name, CSV, trial file.
+    recordings: Vec<(String, String, Option<TrialRecord>)>,
 }
 
 /// A fake server shared between the test and the [`FakeApi`] it hands out.
@@ -120,6 +124,12 @@ impl FakeServer {
         self.lock().unreachable = !reachable;
     }
 
+    /// Adds a recorded trial: its log CSV and, if it has one, its
+    /// `NAME.trial.json` (listed with its labels, metrics and `complete`).
+    pub fn add_recording(&self, name: &str, csv: String, record: Option<TrialRecord>) {
+        self.lock().recordings.push((name.to_owned(), csv, record));
+    }
+
     fn lock(&self) -> MutexGuard<'_, ServerInner> {
         self.inner.lock().unwrap_or_else(PoisonError::into_inner)
     }
@@ -178,6 +188,15 @@ impl FakeServer {
                 person: r.scenario.into(),
             })),
             Request::GetTrial => Ok(json(&s.labels)),
+            Request::ListRecordings => Ok(json(&s.recording_list())),
+            Request::GetRecording(name) => match s.recording(name) {
+                Some((_, _, Some(record))) => Ok(json(record)),
+                _ => Err(not_found()),
+            },
+            Request::GetRecordingCsv(name) => s
+                .recording(name)
+                .map(|(_, csv, _)| csv.clone())
+                .ok_or_else(not_found),
             // Validated with tandem-core's rules, as the server does.
             Request::PutTrial(labels) => match labels.validate() {
                 Ok(()) => {
@@ -202,12 +221,49 @@ fn invalid_body(field: &str, rule: &str) -> String {
     })
 }
 
+/// The server's 404 (`ApiError::NotFound`).
+fn not_found() -> ApiFailure {
+    ApiFailure::from_response(
+        404,
+        &json(&ErrorBody {
+            error: "no such route (see GET /api/openapi.json)".into(),
+            field: None,
+            rule: None,
+        }),
+    )
+}
+
 /// A protocol value as the server writes it.
 fn json<T: Serialize>(value: &T) -> String {
     serde_json::to_string(value).unwrap_or_default()
 }
 
 impl ServerInner {
+    fn recording(&self, name: &str) -> Option<&(String, String, Option<TrialRecord>)> {
+        self.recordings.iter().find(|(n, _, _)| n == name)
+    }
+
+    /// `GET /api/recordings`, as the server lists the trials.
+    fn recording_list(&self) -> RecordingList {
+        RecordingList {
+            dir: Some("recordings".into()),
+            recordings: self
+                .recordings
+                .iter()
+                .map(|(name, csv, record)| RecordingInfo {
+                    name: name.clone(),
+                    csv_bytes: csv.len() as u64,
+                    mcap_bytes: 0,
+                    files: vec![format!("{name}.csv")],
+                    labels: record.as_ref().map(|r| r.labels.clone()),
+                    metrics: record.as_ref().and_then(|r| r.metrics),
+                    complete: record.as_ref().is_some_and(|r| r.complete),
+                })
+                .collect(),
+            dropped: 0,
+        }
+    }
+
     /// `GET /api/state` of an idle sim server with this fake's state.
     fn state_reply(&self) -> StateReply {
         StateReply {
@@ -421,6 +477,7 @@ mod tests {
                 reply_schema_for::<SimReply>(),
             ),
             (Request::GetTrial, reply_schema_for::<TrialLabels>()),
+            (Request::ListRecordings, reply_schema_for::<RecordingList>()),
             (
                 Request::PutTrial(TrialLabels {
                     subject: "S1".into(),

@@ -70,6 +70,12 @@ pub enum Request {
     GetTrial,
     /// `PUT /api/trial`: sets them, the whole object.
     PutTrial(TrialLabels),
+    /// `GET /api/recordings`: the trials recorded.
+    ListRecordings,
+    /// `GET /api/recordings/NAME`: a trial's `NAME.trial.json`.
+    GetRecording(String),
+    /// `GET /api/recordings/NAME.csv`: a trial's whole log CSV.
+    GetRecordingCsv(String),
 }
 
 impl Request {
@@ -78,6 +84,7 @@ impl Request {
     pub fn method(&self) -> &'static str {
         match self {
             Self::GetState | Self::GetParams | Self::GetTrial => "GET",
+            Self::ListRecordings | Self::GetRecording(_) | Self::GetRecordingCsv(_) => "GET",
             Self::PatchParams(_) => "PATCH",
             Self::PutTrial(_) => "PUT",
             Self::Control(_) | Self::SimHand(_) | Self::Scenario(_) => "POST",
@@ -94,6 +101,9 @@ impl Request {
             Self::SimHand(_) => "/api/sim/hand".into(),
             Self::Scenario(_) => "/api/sim/scenario".into(),
             Self::GetTrial | Self::PutTrial(_) => "/api/trial".into(),
+            Self::ListRecordings => "/api/recordings".into(),
+            Self::GetRecording(name) => format!("/api/recordings/{name}"),
+            Self::GetRecordingCsv(name) => format!("/api/recordings/{name}.csv"),
         }
     }
 
@@ -102,6 +112,7 @@ impl Request {
     pub fn body(&self) -> Option<String> {
         let json = match self {
             Self::GetState | Self::GetParams | Self::GetTrial => return None,
+            Self::ListRecordings | Self::GetRecording(_) | Self::GetRecordingCsv(_) => return None,
             // The e-stop says who pressed it; a reset names the e-stop.
             Self::Control(ControlAction::Estop) => serde_json::to_string(&EstopBody {
                 source: Some(EstopSource::Dashboard),
@@ -178,6 +189,15 @@ mod tests {
         );
         assert_eq!(Request::GetTrial.method(), "GET");
         assert_eq!(Request::GetTrial.body(), None);
+        let r = Request::GetRecordingCsv("trial-1".into());
+        assert_eq!(
+            (r.method(), r.path().as_str()),
+            ("GET", "/api/recordings/trial-1.csv")
+        );
+        assert_eq!(r.body(), None);
+        let r = Request::GetRecording("trial-1".into());
+        assert_eq!(r.path(), "/api/recordings/trial-1");
+        assert_eq!(Request::ListRecordings.path(), "/api/recordings");
     }
 
     /// Every body the dashboard sends holds to the schema of the type the

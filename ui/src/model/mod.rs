@@ -7,10 +7,15 @@ pub mod history;
 pub mod labels_form;
 pub mod params_form;
 pub mod path;
+pub mod recordings;
 pub mod review;
+pub mod review_play;
 pub mod ring;
 pub mod server_state;
 pub mod telemetry;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod trial_file;
+pub mod trial_load;
 
 pub use column_reducer::{ColumnReducer, View};
 pub use history::{History, Signal};

@@ -12,7 +12,9 @@
 
 use crate::model::History;
 use crate::model::path::Path;
+pub use crate::model::review_play::{Align, SPEEDS};
 use crate::model::telemetry::TickRecord;
+use tandem_core::trial_record::TrialRecord;
 
 /// What kind of moment a marker notes, for its colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -36,7 +38,8 @@ pub struct Marker {
     pub t: f64,
     /// What it marks.
     pub kind: MarkerKind,
-    /// A short text for its tooltip, e.g. `"k1: 0.5 → 0.8"`.
+    /// A short text for its tooltip, e.g. `"k1: 0.5 -> 0.8"` (egui's default
+    /// fonts have no `→`).
     pub label: String,
 }
 
@@ -53,6 +56,9 @@ pub struct LoadedTrial {
     pub path: Path,
     /// Every tick record (for the top-down view at the playhead).
     pub records: Vec<TickRecord>,
+    /// Its `NAME.trial.json` (labels, metrics, events), when it came with
+    /// one.
+    pub info: Option<TrialRecord>,
 }
 
 impl LoadedTrial {
@@ -74,7 +80,20 @@ impl LoadedTrial {
             markers,
             path,
             records,
+            info: None,
         }
+    }
+
+    /// Time (s) of the first record (0 without records).
+    #[must_use]
+    pub fn start_s(&self) -> f64 {
+        self.records.first().map_or(0.0, |r| r.t)
+    }
+
+    /// Time (s) of the last record (0 without records).
+    #[must_use]
+    pub fn end_s(&self) -> f64 {
+        self.records.last().map_or(0.0, |r| r.t)
     }
 
     /// The record at or just before trial time `t` (the first one before
@@ -97,6 +116,16 @@ pub struct Review {
     pub b_offset_s: f64,
     /// The playhead, in A's time (s).
     pub playhead_s: f64,
+    /// Playback: whether the playhead moves.
+    pub playing: bool,
+    /// Playback speed, one of [`SPEEDS`].
+    pub speed: f64,
+    /// App time (s) of the last [`Review::advance`] while playing.
+    pub last_advance_s: Option<f64>,
+    /// How B is aligned with A.
+    pub align: Align,
+    /// Why the last alignment could not be made, for the review bar.
+    pub note: Option<String>,
 }
 
 impl Review {
@@ -109,6 +138,11 @@ impl Review {
             b: None,
             b_offset_s: 0.0,
             playhead_s,
+            playing: false,
+            speed: 1.0,
+            last_advance_s: None,
+            align: Align::Start,
+            note: None,
         }
     }
 }
