@@ -1,4 +1,5 @@
-//! `tandem ui --server URL --token T [--history-secs S]`: the dashboard as
+//! `tandem ui --server URL --token T [--history-secs S] [--trial NAME |
+//! --open FILE.csv|FILE.mcap]`: the dashboard as
 //! a native window (eframe + wgpu), the operator console. The same app as
 //! the page `tandem serve` serves at `/`.
 

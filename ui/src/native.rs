@@ -1,5 +1,7 @@
 //! The native operator console: `tandem ui --server URL --token T` (or
-//! `cargo run -p tandem-ui -- …`) opens a window rendered with wgpu.
+//! `cargo run -p tandem-ui -- …`) opens a window rendered with wgpu;
+//! `--trial NAME` opens a recorded trial of the server for review,
+//! `--open FILE.csv|FILE.mcap` a trial's file (no server needed).
 
 use crate::App;
 use crate::api::{Endpoint, NativeApi, NativeFeed};
@@ -16,6 +18,15 @@ pub struct UiArgs {
     /// Seconds of full-rate (500 Hz) history kept for the plots.
     #[arg(long, default_value_t = 120.0)]
     pub history_secs: f64,
+    /// Opens this recorded trial of the server for review (its name, as
+    /// `GET /api/recordings` lists it).
+    #[arg(long, value_name = "NAME", conflicts_with = "open")]
+    pub trial: Option<String>,
+    /// Opens a trial's file for review: `NAME.csv` (with `NAME.trial.json`
+    /// beside it, if there is one) or `NAME.mcap`. No server is needed;
+    /// without one the live side just reports disconnected.
+    #[arg(long, value_name = "FILE")]
+    pub open: Option<std::path::PathBuf>,
 }
 
 /// Opens the window and runs until it is closed.
@@ -25,6 +36,12 @@ pub struct UiArgs {
 pub fn run(args: &UiArgs) -> eframe::Result {
     let endpoint = Endpoint::new(&args.server, &args.token);
     let history_secs = args.history_secs.max(1.0);
+    let trial = args.trial.clone();
+    // Read before the window opens; a failure is shown in the window.
+    let opened = args
+        .open
+        .as_deref()
+        .map(crate::model::trial_file::load_file);
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title(format!("Tandem — {}", endpoint.base()))
@@ -40,11 +57,16 @@ pub fn run(args: &UiArgs) -> eframe::Result {
             let wake_feed = cc.egui_ctx.clone();
             let api = NativeApi::start(&endpoint, move || wake_api.request_repaint())?;
             let feed = NativeFeed::start(&endpoint, move || wake_feed.request_repaint())?;
-            Ok(Box::new(App::new(
-                Box::new(api),
-                Box::new(feed),
-                history_secs,
-            )))
+            let mut app = App::new(Box::new(api), Box::new(feed), history_secs);
+            if let Some(name) = &trial {
+                app.open_trial(name);
+            }
+            match opened {
+                Some(Ok(loaded)) => app.open_loaded(loaded),
+                Some(Err(e)) => app.state.recordings.error = Some(e),
+                None => {}
+            }
+            Ok(Box::new(app))
         }),
     )
 }

@@ -29,6 +29,8 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
     let origin = location.origin()?;
     let query = web_sys::UrlSearchParams::new_with_str(&location.search()?)?;
     let token = query.get("token").unwrap_or_default();
+    // `?trial=NAME` opens that recorded trial for review.
+    let trial = query.get("trial").filter(|t| !t.is_empty());
     let endpoint = Endpoint::new(&origin, &token);
     CANVAS.with(|c| *c.borrow_mut() = Some((canvas.clone(), String::new())));
     eframe::WebRunner::new()
@@ -40,7 +42,11 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
                 let wake_feed = cc.egui_ctx.clone();
                 let api = WebApi::new(endpoint.clone(), move || wake_api.request_repaint());
                 let feed = WebFeed::new(&endpoint, move || wake_feed.request_repaint());
-                Ok(Box::new(App::new(Box::new(api), Box::new(feed), HISTORY_S)))
+                let mut app = App::new(Box::new(api), Box::new(feed), HISTORY_S);
+                if let Some(name) = &trial {
+                    app.open_trial(name);
+                }
+                Ok(Box::new(app))
             }),
         )
         .await

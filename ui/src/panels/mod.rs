@@ -7,6 +7,8 @@
 mod labels;
 mod params;
 mod plots;
+mod recordings;
+mod review;
 mod scenario;
 mod status;
 mod top_bar;
@@ -15,6 +17,8 @@ mod topdown;
 pub use labels::labels_ui;
 pub use params::params_ui;
 pub use plots::plots_ui;
+pub use recordings::recordings_ui;
+pub use review::{publish_view, review_ui};
 pub use scenario::scenario_ui;
 pub use status::{status_details_ui, status_line_ui};
 pub use top_bar::{estop_ui, top_bar_ui};
@@ -40,6 +44,8 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
                 scenario_ui(ui, s);
                 ui.separator();
                 labels_ui(ui, s);
+                ui.separator();
+                recordings_ui(ui, s);
             });
         });
     egui::Panel::right("right")
@@ -50,5 +56,9 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
             ui.separator();
             egui::ScrollArea::vertical().show(ui, |ui| status_details_ui(ui, s));
         });
-    egui::CentralPanel::default().show(ui, |ui| plots_ui(ui, s));
+    egui::CentralPanel::default().show(ui, |ui| {
+        review_ui(ui, s);
+        plots_ui(ui, s);
+    });
+    publish_view(s);
 }

@@ -6,5 +6,6 @@ mod controls;
 mod labels;
 mod params;
 mod plots;
+mod review;
 mod snapshots;
 mod support;
