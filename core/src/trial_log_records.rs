@@ -254,7 +254,7 @@ mod tests {
             },
             fault: (seq == 12).then_some(Fault::Overrun),
             params_seq: 4,
-            sample_fresh: seq % 2 == 0,
+            sample_fresh: seq.is_multiple_of(2),
             skipped: u64::from(seq == 11),
             sensor_link: LinkStatus::Stale,
             robot_link: LinkStatus::Ok,
