@@ -10,6 +10,14 @@ use super::{Api, ApiFailure, Endpoint, Reply, Request};
 
 const QUEUE: usize = 64;
 
+/// Largest answer read (bytes): ureq's default of 10 MB, except a whole
+/// trial's CSV (issue 14: about 128 KB per second of trial).
+const BODY_LIMIT: u64 = 10 << 20;
+/// Largest trial CSV read (bytes): a little over an hour of trial.
+const CSV_LIMIT: u64 = 1 << 30;
+/// Time for a whole trial CSV to arrive (the others get 5 s).
+const CSV_TIMEOUT: Duration = Duration::from_secs(120);
+
 /// The real REST client for the native app.
 #[derive(Debug)]
 pub struct NativeApi {
@@ -106,15 +114,24 @@ fn call(agent: &ureq::Agent, endpoint: &Endpoint, request: &Request) -> Result<S
     if body.is_some() {
         builder = builder.header("Content-Type", "application/json");
     }
-    let http_request = builder
+    let mut http_request = builder
         .body(body.unwrap_or_default())
         .map_err(|e| ApiFailure::transport(format!("bad request: {e}")))?;
+    let whole_trial = matches!(request, Request::GetRecordingCsv(_));
+    if whole_trial {
+        http_request = agent
+            .configure_request(http_request)
+            .timeout_global(Some(CSV_TIMEOUT))
+            .build();
+    }
     let mut response = agent
         .run(http_request)
         .map_err(|e| ApiFailure::transport(format!("server unreachable: {e}")))?;
     let status = response.status().as_u16();
     let text = response
         .body_mut()
+        .with_config()
+        .limit(if whole_trial { CSV_LIMIT } else { BODY_LIMIT })
         .read_to_string()
         .map_err(|e| ApiFailure::transport(format!("reading the answer: {e}")))?;
     if (200..300).contains(&status) {
