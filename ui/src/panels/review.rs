@@ -36,7 +36,8 @@ pub fn review_ui(ui: &mut Ui, s: &mut Dashboard) {
         ui.ctx().request_repaint();
     }
     let mut leave = false;
-    ui.horizontal(|ui| {
+    // Wrapped: a narrow centre keeps every control on screen.
+    ui.horizontal_wrapped(|ui| {
         ui.label(RichText::new(format!("Reviewing {}", r.a.name)).strong());
         leave = ui.button("Back to live").clicked();
         ui.separator();
@@ -59,7 +60,7 @@ pub fn review_ui(ui: &mut Ui, s: &mut Dashboard) {
         r.scrub(t);
     }
     if r.b.is_some() {
-        ui.horizontal(|ui| b_ui(ui, r));
+        ui.horizontal_wrapped(|ui| b_ui(ui, r));
     }
     if leave {
         s.back_to_live();

@@ -288,6 +288,10 @@ fn b_overlays_a_aligned_at_a_chosen_event_and_back_to_live_restores_live() {
     rig.harness.run();
     let offset = rig.harness.state().state.plot_overlay().expect("B").1;
     assert!((offset - 0.4).abs() < 1e-9, "{offset}");
+    // The review bar, B aligned, the markers (`UPDATE_SNAPSHOTS=1`
+    // rewrites it; the plots draw B and the markers as the plots file has
+    // it).
+    rig.harness.snapshot("review_with_b");
     rig.harness.get_by_label("Clear B").click();
     rig.harness.run();
     assert!(rig.harness.state().state.plot_overlay().is_none());
