@@ -70,3 +70,28 @@ pub fn run(args: &UiArgs) -> eframe::Result {
         }),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::UiArgs;
+
+    #[derive(Debug, Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: UiArgs,
+    }
+
+    #[test]
+    fn trial_and_open_parse_and_exclude_each_other() {
+        let cli = Cli::try_parse_from(["ui", "--trial", "trial-1"]).expect("--trial");
+        assert_eq!(cli.args.trial.as_deref(), Some("trial-1"));
+        let cli = Cli::try_parse_from(["ui", "--open", "/data/t.mcap"]).expect("--open");
+        assert_eq!(
+            cli.args.open.as_deref(),
+            Some(std::path::Path::new("/data/t.mcap"))
+        );
+        assert!(Cli::try_parse_from(["ui", "--trial", "a", "--open", "b.csv"]).is_err());
+    }
+}

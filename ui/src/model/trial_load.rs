@@ -101,14 +101,41 @@ pub fn trial_from_csv(
     csv: &str,
     record: Option<&TrialRecord>,
 ) -> Result<LoadedTrial, String> {
-    let records = records_from_log_csv(csv).map_err(|e| format!("{name}.csv: {e}"))?;
+    let mut records = records_from_log_csv(csv).map_err(|e| format!("{name}.csv: {e}"))?;
     let markers = match record {
-        Some(r) => markers_of_events(&r.events),
+        Some(r) => {
+            apply_toggles(&mut records, r);
+            markers_of_events(&r.events)
+        }
         None => markers_of_records(&records),
     };
     let mut trial = LoadedTrial::new(name, records, markers);
     trial.info = record.cloned();
     Ok(trial)
+}
+
+/// Sets each record's BAP and damping mode (not columns of the log) from
+/// the trial file: the parameters it started with, then each `param`
+/// event of `bap` or `damping_mode` from its tick on.
+fn apply_toggles(records: &mut [TickRecord], trial: &TrialRecord) {
+    let (mut bap, mut damping) = (trial.params.bap, trial.params.damping_mode);
+    let mut changes = trial
+        .events
+        .iter()
+        .filter(|e| e.kind == "param" && (e.field == "bap" || e.field == "damping_mode"))
+        .peekable();
+    for r in records {
+        while let Some(e) = changes.next_if(|e| e.t <= r.t) {
+            if e.field == "bap" {
+                bap = e.to == "true";
+            } else if let Ok(mode) = serde_json::from_value(serde_json::Value::String(e.to.clone()))
+            {
+                damping = mode;
+            }
+        }
+        r.bap = bap;
+        r.damping_mode = damping;
+    }
 }
 
 /// Whether `name` is a trial name the server lists (its file stem:
@@ -183,6 +210,46 @@ mod tests {
                 (0.1, MarkerKind::Param),
                 (0.2, MarkerKind::Detach),
                 (0.3, MarkerKind::Estop),
+            ]
+        );
+    }
+
+    #[test]
+    fn bap_and_damping_follow_the_trial_files_events() {
+        use tandem_core::params::DampingMode;
+        let mut records: Vec<TickRecord> = (0..4)
+            .map(|k| TickRecord {
+                t: f64::from(k),
+                ..TickRecord::default()
+            })
+            .collect();
+        let trial: TrialRecord = serde_json::from_value(serde_json::json!({
+            "format": "tandem-trial", "version": 1, "name": "t",
+            "labels": {"subject": "", "condition": "", "notes": ""},
+            "backend": "sim", "software": {"version": "0", "commit": null},
+            "started_utc": "2026-12-16T23:10:27Z", "period_ns": 2_000_000,
+            "first_seq": 0, "params": tandem_core::params::Params::default(),
+            "params_seq": 0,
+            "supervisor": tandem_core::control::SupervisorConfig::default(),
+            "initial": tandem_core::control::SupervisorSnapshot::default(),
+            "commands": [], "scenario": null, "calibration": null,
+            "loop": {"ticks": 4, "skipped_periods": 0, "late_ticks": 0,
+                "records_lost": 0, "max_dt_s": 0.002, "long_ticks": 0},
+            "metrics": null, "complete": true,
+            "events": [event(1.0, "param", "bap", "true", "false"),
+                event(2.0, "param", "damping_mode", "variable", "low")],
+        }))
+        .expect("a trial file");
+        apply_toggles(&mut records, &trial);
+        let got: Vec<(bool, DampingMode)> =
+            records.iter().map(|r| (r.bap, r.damping_mode)).collect();
+        assert_eq!(
+            got,
+            [
+                (true, DampingMode::Variable),
+                (false, DampingMode::Variable),
+                (false, DampingMode::Low),
+                (false, DampingMode::Low),
             ]
         );
     }
