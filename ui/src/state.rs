@@ -222,6 +222,10 @@ impl Dashboard {
     #[must_use]
     pub fn plot_range(&self) -> (f64, f64) {
         if self.window.live {
+            // "Live" (or a double-click) while reviewing: the whole trial.
+            if let Some(r) = &self.review {
+                return (r.a.start_s(), r.a.end_s().max(r.a.start_s() + 0.001));
+            }
             let end = self.history.time_range().map_or(0.0, |(_, last)| last);
             (end - self.window.live_span_s, end)
         } else {

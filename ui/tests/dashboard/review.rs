@@ -180,6 +180,12 @@ fn a_recorded_trial_opens_over_its_whole_length_with_its_markers() {
     assert_eq!((first, last), (0.0, 2.998));
     assert_eq!(s.plot_range(), (0.0, 2.998));
     assert!(!s.window.live);
+    // "Live" in review fits the whole trial again, not the live stream.
+    rig.harness.get_by_label("Live").click();
+    rig.harness.run();
+    let s = &rig.harness.state().state;
+    assert!(s.window.live);
+    assert_eq!(s.plot_range(), (0.0, 2.998));
     let marks: Vec<(f64, MarkerKind, &str)> = s
         .plot_markers()
         .iter()
