@@ -51,24 +51,40 @@ fn wait_for(browser: &mut Browser, what: &str, within: Duration, ok: impl Fn(&Va
 /// `dir` and returns its name once its trial file says complete.
 fn record_a_trial(served: &Served, dir: &Path) -> String {
     let body = r#"{"scenario":"arc","start_delay_s":0.0,"move_time_s":2.0}"#;
-    assert_eq!(served.api_blocking("POST", "/api/sim/scenario", Some(body)).0, 200);
-    assert_eq!(served.api_blocking("POST", "/api/control/start", None).0, 200);
+    assert_eq!(
+        served
+            .api_blocking("POST", "/api/sim/scenario", Some(body))
+            .0,
+        200
+    );
+    assert_eq!(
+        served.api_blocking("POST", "/api/control/start", None).0,
+        200
+    );
     std::thread::sleep(Duration::from_millis(1500));
-    assert_eq!(served.api_blocking("POST", "/api/control/stop", None).0, 200);
+    assert_eq!(
+        served.api_blocking("POST", "/api/control/stop", None).0,
+        200
+    );
     let start = Instant::now();
     loop {
         let done = std::fs::read_dir(dir).ok().and_then(|entries| {
             entries.filter_map(Result::ok).find_map(|e| {
                 let file = e.file_name().to_string_lossy().into_owned();
                 let name = file.strip_suffix(".trial.json")?.to_owned();
-                let v: Value = serde_json::from_str(&std::fs::read_to_string(e.path()).ok()?).ok()?;
+                let v: Value =
+                    serde_json::from_str(&std::fs::read_to_string(e.path()).ok()?).ok()?;
                 (v["complete"] == true).then_some(name)
             })
         });
         if let Some(name) = done {
             return name;
         }
-        assert!(start.elapsed() < Duration::from_secs(15), "no complete trial in {}", dir.display());
+        assert!(
+            start.elapsed() < Duration::from_secs(15),
+            "no complete trial in {}",
+            dir.display()
+        );
         std::thread::sleep(Duration::from_millis(100));
     }
 }
@@ -99,9 +115,12 @@ fn a_trial_opens_from_its_url_after_a_restart_and_a_dead_server_disables_the_con
     );
     // Drawn: the plots carry the trial (many colours), and the live side
     // is up meanwhile (the banner reads the restarted server).
-    wait_for(&mut browser, "the live banner", Duration::from_secs(60), |p| {
-        value(p, "banner") == "IDLE"
-    });
+    wait_for(
+        &mut browser,
+        "the live banner",
+        Duration::from_secs(60),
+        |p| value(p, "banner") == "IDLE",
+    );
     let shot = browser.screenshot_png();
     std::fs::write(screenshot_dir().join("browser-review.png"), &shot).expect("save");
     let (rgba, w, h) = decode_png(&shot);
@@ -136,7 +155,10 @@ fn a_page_without_its_token_says_how_to_get_one() {
     let profile = Scratch::new("chromium-profile-token");
     let url = format!("http://{}/", served.addr);
     let mut browser = Browser::launch(&exe, &url, &profile.path(""), W, H);
-    wait_for(&mut browser, "the NO TOKEN banner", Duration::from_secs(120), |p| {
-        value(p, "banner") == "NO TOKEN"
-    });
+    wait_for(
+        &mut browser,
+        "the NO TOKEN banner",
+        Duration::from_secs(120),
+        |p| value(p, "banner") == "NO TOKEN",
+    );
 }

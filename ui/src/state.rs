@@ -10,6 +10,7 @@ use crate::model::feed::FeedStatus;
 use crate::model::labels_form::LabelsForm;
 use crate::model::params_form::ParamsForm;
 use crate::model::path::Path;
+use crate::model::recordings::RecordingsBrowser;
 use crate::model::review::{Marker, Review};
 use crate::model::server_state::ServerState;
 use crate::model::telemetry::TickRecord;
@@ -129,6 +130,8 @@ pub struct Dashboard {
     pub auth_refused: bool,
     /// `last_error` as the banner last stamped it, and when (app time).
     pub error_seen: (Option<String>, f64),
+    /// The recordings browser and the trials being fetched.
+    pub recordings: RecordingsBrowser,
 }
 
 impl Dashboard {
@@ -161,6 +164,7 @@ impl Dashboard {
             last_telemetry_s: None,
             auth_refused: false,
             error_seen: (None, 0.0),
+            recordings: RecordingsBrowser::default(),
         }
     }
 
@@ -226,6 +230,10 @@ impl Dashboard {
     #[must_use]
     pub fn plot_range(&self) -> (f64, f64) {
         if self.window.live {
+            // "Live" (or a double-click) while reviewing: the whole trial.
+            if let Some(r) = &self.review {
+                return (r.a.start_s(), r.a.end_s().max(r.a.start_s() + 0.001));
+            }
             let end = self.history.time_range().map_or(0.0, |(_, last)| last);
             (end - self.window.live_span_s, end)
         } else {

@@ -8,6 +8,8 @@ pub mod banner;
 mod labels;
 mod params;
 mod plots;
+mod recordings;
+mod review;
 mod scenario;
 mod status;
 mod top_bar;
@@ -16,6 +18,8 @@ mod topdown;
 pub use labels::labels_ui;
 pub use params::params_ui;
 pub use plots::plots_ui;
+pub use recordings::recordings_ui;
+pub use review::{publish_view, review_ui};
 pub use scenario::scenario_ui;
 pub use status::{status_details_ui, status_line_ui};
 pub use top_bar::{estop_ui, top_bar_ui};
@@ -47,6 +51,8 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
                     ui.separator();
                     labels_ui(ui, s);
                 });
+                ui.separator();
+                recordings_ui(ui, s);
             });
         });
     egui::Panel::right("right")
@@ -58,11 +64,13 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
             egui::ScrollArea::vertical().show(ui, |ui| status_details_ui(ui, s));
         });
     egui::CentralPanel::default().show(ui, |ui| {
+        review_ui(ui, s);
         plots_ui(ui, s);
         if !live && s.review.is_none() {
             stale_veil(ui, s);
         }
     });
+    publish_view(s);
 }
 
 /// Greys the live plots and says they are old: drawn over them, so the
