@@ -10,6 +10,7 @@ use crate::model::feed::FeedStatus;
 use crate::model::labels_form::LabelsForm;
 use crate::model::params_form::ParamsForm;
 use crate::model::path::Path;
+use crate::model::plot_prefs::PlotState;
 use crate::model::review::{Marker, Review};
 use crate::model::server_state::ServerState;
 use crate::model::telemetry::TickRecord;
@@ -124,6 +125,9 @@ pub struct Dashboard {
     pub probe: Probe,
     /// A recorded trial under review; `None` shows the live stream.
     pub review: Option<Review>,
+    /// The plots' choices: extra plots, hidden series, fixed ranges, the
+    /// cursor readout and exports.
+    pub plots: PlotState,
 }
 
 impl Dashboard {
@@ -153,6 +157,7 @@ impl Dashboard {
             now_s: 0.0,
             probe: Probe::default(),
             review: None,
+            plots: PlotState::default(),
         }
     }
 

@@ -41,6 +41,13 @@ impl ColumnReducer {
     /// One sample on each side of the window is included so lines reach
     /// the edges.
     pub fn prepare(&mut self, history: &History, view: View) {
+        self.prepare_some(history, view, |_| true);
+    }
+
+    /// [`Self::prepare`] for the signals `wanted` says (by index) only; the
+    /// others are left empty. The plots reduce what they draw, so hidden
+    /// series and plots not shown cost nothing.
+    pub fn prepare_some(&mut self, history: &History, view: View, wanted: impl Fn(usize) -> bool) {
         let n = history.signal_count();
         self.points.resize_with(n, Vec::new);
         self.view = Some(view);
@@ -67,6 +74,9 @@ impl ColumnReducer {
         self.raw = end - first <= 2 * columns as u64;
         if self.raw {
             for (s, out) in self.points.iter_mut().enumerate() {
+                if !wanted(s) {
+                    continue;
+                }
                 let ring = history.series(s);
                 out.extend((first..end).map(|i| PlotPoint::new(times.at(i), ring.at(i))));
             }
@@ -105,6 +115,9 @@ impl ColumnReducer {
             let inner_a = a.div_ceil(block);
             let inner_b = b / block;
             for (s, out) in self.points.iter_mut().enumerate() {
+                if !wanted(s) {
+                    continue;
+                }
                 let ring = history.series(s);
                 let extremes = if inner_a < inner_b {
                     let mid = ring.blocks_min_max(level, inner_a, inner_b);
@@ -257,6 +270,23 @@ mod tests {
         assert!(d.points(0).len() <= 1);
         d.prepare(&History::new(2, 8), h_view());
         assert_eq!(d.point_count(), 0);
+    }
+
+    #[test]
+    fn only_the_wanted_signals_are_reduced() {
+        let h = ramp(20_000);
+        let mut d = ColumnReducer::default();
+        let view = View {
+            start_s: 0.0,
+            end_s: 40.0,
+            columns: 100,
+        };
+        d.prepare(&h, view);
+        assert!(!d.points(0).is_empty() && !d.points(1).is_empty());
+        d.prepare_some(&h, view, |s| s == 1);
+        assert!(d.points(0).is_empty(), "an unwanted series is emptied");
+        assert!(d.points(1).iter().all(|p| (p.y - 7.0).abs() < 1e-9));
+        assert!(!d.points(1).is_empty());
     }
 
     fn h_view() -> View {

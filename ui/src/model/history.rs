@@ -33,11 +33,28 @@ pub enum Signal {
     Vy,
     /// Commanded yaw rate ω (rad/s).
     Omega,
+    /// Hand force u_h,x in {B} (N).
+    HandFx,
+    /// Hand force u_h,y in {B} (N).
+    HandFy,
+    /// Hand moment u_h,τ (N·m).
+    HandTau,
+    /// Controller pose x (m): the pose the controller integrates from its
+    /// commands (`pose`), not the robot's reported one.
+    PoseX,
+    /// Controller pose y (m).
+    PoseY,
+    /// Controller pose θ (rad).
+    PoseTheta,
+    /// Barrier potential W (J).
+    W,
+    /// ∂W/∂f_m, as the controller computes it (the sign the paper writes).
+    DwDfm,
 }
 
 impl Signal {
     /// All signals, in storage order.
-    pub const ALL: [Self; 13] = [
+    pub const ALL: [Self; 21] = [
         Self::F1,
         Self::F2,
         Self::F3,
@@ -51,6 +68,14 @@ impl Signal {
         Self::Vx,
         Self::Vy,
         Self::Omega,
+        Self::HandFx,
+        Self::HandFy,
+        Self::HandTau,
+        Self::PoseX,
+        Self::PoseY,
+        Self::PoseTheta,
+        Self::W,
+        Self::DwDfm,
     ];
 
     /// Position in [`Self::ALL`] and in a [`History`] built by
@@ -77,6 +102,32 @@ impl Signal {
             Self::Vx => "v_x",
             Self::Vy => "v_y",
             Self::Omega => "ω",
+            Self::HandFx => "u_h,x",
+            Self::HandFy => "u_h,y",
+            Self::HandTau => "τ",
+            Self::PoseX => "x",
+            Self::PoseY => "y",
+            Self::PoseTheta => "θ",
+            Self::W => "W",
+            Self::DwDfm => "∂W/∂f_m",
+        }
+    }
+
+    /// The unit, for exported column names (`""` when dimensionless).
+    #[must_use]
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::F1 | Self::F2 | Self::F3 | Self::F4 | Self::FM => "N",
+            Self::HandFx | Self::HandFy => "N",
+            Self::FV | Self::HandTau => "N·m",
+            Self::NegDwDfm | Self::DwDfm => "J/N",
+            Self::Zeta => "",
+            Self::PowerPos => "W",
+            Self::Energy | Self::W => "J",
+            Self::Vx | Self::Vy => "m/s",
+            Self::Omega => "rad/s",
+            Self::PoseX | Self::PoseY => "m",
+            Self::PoseTheta => "rad",
         }
     }
 
@@ -97,6 +148,14 @@ impl Signal {
             Self::Vx => r.v[0],
             Self::Vy => r.v[1],
             Self::Omega => r.v[2],
+            Self::HandFx => r.u_h[0],
+            Self::HandFy => r.u_h[1],
+            Self::HandTau => r.u_h[2],
+            Self::PoseX => r.pose[0],
+            Self::PoseY => r.pose[1],
+            Self::PoseTheta => r.pose[2],
+            Self::W => r.w,
+            Self::DwDfm => r.dw_dfm,
         };
         v as f32
     }
@@ -190,6 +249,19 @@ impl History {
         (!span.is_empty()).then(|| (self.times.at(span.first), self.times.at(span.end - 1)))
     }
 
+    /// The index of the sample nearest to time `t_s` (the earlier one on a
+    /// tie), `None` when empty: what the cursor readout shows.
+    #[must_use]
+    pub fn nearest(&self, t_s: f64) -> Option<u64> {
+        let span = self.span();
+        if span.is_empty() {
+            return None;
+        }
+        let i = self.times.lower_bound(t_s).clamp(span.first, span.end - 1);
+        let before = i > span.first && t_s - self.times.at(i - 1) <= self.times.at(i) - t_s;
+        Some(if before { i - 1 } else { i })
+    }
+
     /// Seconds of history the rings can hold at the period `dt_s`.
     #[must_use]
     pub fn capacity_secs(&self, dt_s: f64) -> f64 {
@@ -221,8 +293,17 @@ mod tests {
         assert_eq!(pos, Some((0.0, 0.0)), "P⁺ clips negative power");
         let neg = h.series(Signal::NegDwDfm.index()).min_max(0, 10);
         assert_eq!(neg, Some((-2.0, -2.0)));
+        let raw = h.series(Signal::DwDfm.index()).min_max(0, 10);
+        assert_eq!(raw, Some((2.0, 2.0)));
+        assert!(Signal::ALL.iter().enumerate().all(|(i, s)| s.index() == i));
         assert!((h.series(Signal::F3.index()).at(4) - 3.0).abs() < 1e-6);
+        assert_eq!(h.nearest(0.0049), Some(2), "4.9 ms is nearer 4 ms");
+        assert_eq!(h.nearest(0.0051), Some(3));
+        assert_eq!(h.nearest(-1.0), Some(0));
+        assert_eq!(h.nearest(9.0), Some(9));
         h.push_record(&TickRecord::default());
         assert_eq!(h.span().len(), 1, "a new run starts a new history");
+        h.clear();
+        assert_eq!(h.nearest(0.0), None);
     }
 }

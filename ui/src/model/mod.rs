@@ -7,6 +7,7 @@ pub mod history;
 pub mod labels_form;
 pub mod params_form;
 pub mod path;
+pub mod plot_prefs;
 pub mod review;
 pub mod ring;
 pub mod server_state;
