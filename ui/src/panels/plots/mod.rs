@@ -1,102 +1,78 @@
-//! The live plots (paper Fig. 7 and 9): chamber forces with f_min, f_m with
-//! f0 and 0, the BAP torque with −∂W/∂f_m, ζ, P⁺, energy and velocities.
+//! The plots (paper Fig. 7 and 9): chamber forces with f_min, f_m with
+//! f0 and 0, the BAP torque with −∂W/∂f_m, ζ, P⁺, energy and velocities;
+//! and on request the hand wrench, the controller pose, W and ∂W/∂f_m.
 //!
-//! All plots share one time axis. Each frame the history is decimated once
-//! for that axis ([`crate::model::ColumnReducer`]) and the plots borrow the
-//! result, so the cost of a frame follows the plot width, not the history.
-//! Live, the axis follows the newest tick; dragging or scrolling a plot (or
-//! Pause) freezes it for pan and zoom (Ctrl + scroll); double-click or Live
-//! goes back.
+//! All plots share one time axis. Each frame the history drawn
+//! ([`Dashboard::plot_history`]) is decimated once for that axis
+//! ([`crate::model::ColumnReducer`], only the series drawn) and the plots
+//! borrow the result, so the cost of a frame follows the plot width, not
+//! the history. Live, the axis follows the newest tick; dragging or
+//! scrolling a plot (or Pause) freezes it for pan and zoom (Ctrl +
+//! scroll); double-click or Live goes back. Each y axis fits its data
+//! with a minimum span ([`PlotId::min_span`]) unless the reader fixed it.
+
+mod axes;
+mod export;
+mod legend;
+mod readout;
+mod save;
 
 use egui::{Color32, Ui};
-use egui_plot::{GridInput, GridMark, HLine, Line, Plot, PlotPoints};
+use egui_plot::{HLine, Line, LineStyle, Plot, PlotPoint, PlotPoints, VLine};
 
-use crate::model::{Signal, View};
+use crate::model::plot_prefs::PlotId;
+use crate::model::review::MarkerKind;
+use crate::model::{ColumnReducer, Signal, View};
 use crate::state::Dashboard;
+use legend::colour;
+use readout::Readout;
 
-/// One plot: a title and the signals it draws.
-struct Spec {
-    id: &'static str,
-    title: &'static str,
-    signals: &'static [Signal],
-}
+/// Room left under the plots so the bottom time labels clear the status
+/// bar (points).
+const BOTTOM_MARGIN: f32 = 6.0;
 
-const PLOTS: [Spec; 7] = [
-    Spec {
-        id: "plot_forces",
-        title: "Forces (N)",
-        signals: &[Signal::F1, Signal::F2, Signal::F3, Signal::F4],
-    },
-    Spec {
-        id: "plot_fm",
-        title: "Barrier margin f_m (N)",
-        signals: &[Signal::FM],
-    },
-    Spec {
-        id: "plot_bap",
-        title: "BAP torque (N·m)",
-        signals: &[Signal::FV, Signal::NegDwDfm],
-    },
-    Spec {
-        id: "plot_zeta",
-        title: "Damping factor ζ",
-        signals: &[Signal::Zeta],
-    },
-    Spec {
-        id: "plot_power",
-        title: "Positive power P+ (W)",
-        signals: &[Signal::PowerPos],
-    },
-    Spec {
-        id: "plot_energy",
-        title: "Energy E (J)",
-        signals: &[Signal::Energy],
-    },
-    Spec {
-        id: "plot_velocity",
-        title: "Velocity (m/s, rad/s)",
-        signals: &[Signal::Vx, Signal::Vy, Signal::Omega],
-    },
-];
-
-/// Line colour of a signal.
-fn colour(signal: Signal) -> Color32 {
-    match signal {
-        Signal::F1 | Signal::FM | Signal::Zeta | Signal::Vx => Color32::from_rgb(66, 133, 244),
-        Signal::F2 | Signal::NegDwDfm | Signal::Vy => Color32::from_rgb(234, 67, 53),
-        Signal::F3 | Signal::Omega => Color32::from_rgb(52, 168, 83),
-        Signal::F4 => Color32::from_rgb(251, 188, 5),
-        Signal::FV | Signal::PowerPos | Signal::Energy => Color32::from_rgb(171, 71, 188),
-    }
-}
-
-/// Draws every plot in a two-column grid filling the space given.
+/// Draws the toolbar and every shown plot in a two-column grid filling the
+/// space given.
 pub fn plots_ui(ui: &mut Ui, s: &mut Dashboard) {
+    export::poll(ui, s);
+    s.probe.rect("plots_area", ui.max_rect());
+    let readout = Readout::new(s);
+    let export = legend::toolbar_ui(ui, s, &readout);
     let (start_s, end_s) = s.plot_range();
     let gap = ui.spacing().item_spacing;
     let column_w = ((ui.available_width() - gap.x) / 2.0).max(50.0);
     let columns = (column_w * ui.ctx().pixels_per_point()).round() as usize;
     s.window.columns = columns.max(1);
-    s.reducer.prepare(
-        &s.history,
-        View {
-            start_s,
-            end_s,
-            columns: s.window.columns,
-        },
-    );
-    let rows = PLOTS.len().div_ceil(2);
-    let plot_h = ((ui.available_height() - rows as f32 * (gap.y + 18.0)) / rows as f32).max(60.0);
+    prepare(s, start_s, end_s);
+    let shown: Vec<PlotId> = s.plots.shown().collect();
+    let header_h = ui.spacing().interact_size.y;
+    let rows = shown.len().div_ceil(2) as f32;
+    let free = ui.available_height() - BOTTOM_MARGIN - rows * (header_h + 2.0 * gap.y);
+    let plot_h = (free / rows).max(60.0);
+    let plots_top = ui.cursor().min;
     let mut interaction: Option<(f64, f64)> = None;
     let mut back_to_live = false;
+    let mut cursor = None;
     ui.columns(2, |cols| {
-        for (i, spec) in PLOTS.iter().enumerate() {
+        for (i, &id) in shown.iter().enumerate() {
             let ui = &mut cols[i % 2];
-            let outcome = plot_ui(ui, s, spec, plot_h, (start_s, end_s));
+            legend::header_ui(ui, s, id, &readout, header_h);
+            let outcome = plot_ui(ui, s, id, plot_h, (start_s, end_s));
             interaction = outcome.moved.or(interaction);
             back_to_live |= outcome.reset;
+            cursor = outcome.cursor_t.or(cursor);
         }
     });
+    let plots_rect = egui::Rect::from_min_max(plots_top, ui.min_rect().max);
+    s.probe.rect("plots", plots_rect);
+    s.plots.cursor_t = cursor;
+    s.probe.value(
+        "readout_t",
+        cursor.map_or_else(String::new, |t| format!("{t:.4}")),
+    );
+    if export {
+        export::export_view(ui, s, plots_rect);
+    }
     if back_to_live {
         s.window.live = true;
     } else if let Some(range) = interaction {
@@ -105,20 +81,87 @@ pub fn plots_ui(ui: &mut Ui, s: &mut Dashboard) {
     }
 }
 
+/// Decimates the drawn series of A (and of B, on its own time axis) for
+/// this frame's window.
+fn prepare(s: &mut Dashboard, start_s: f64, end_s: f64) {
+    let columns = s.window.columns;
+    let wanted: Vec<bool> = Signal::ALL.iter().map(|sig| s.plots.draws(*sig)).collect();
+    let want = |i: usize| wanted.get(i).copied().unwrap_or(false);
+    let mut reducer = std::mem::take(&mut s.reducer);
+    let view = View {
+        start_s,
+        end_s,
+        columns,
+    };
+    reducer.prepare_some(s.plot_history(), view, want);
+    s.reducer = reducer;
+    let mut overlay = std::mem::take(&mut s.plots.overlay_reducer);
+    match s.plot_overlay() {
+        Some((b, offset)) => {
+            let view = View {
+                start_s: start_s - offset,
+                end_s: end_s - offset,
+                columns,
+            };
+            overlay.prepare_some(b, view, want);
+        }
+        None => overlay = ColumnReducer::default(),
+    }
+    s.plots.overlay_reducer = overlay;
+}
+
 struct Outcome {
     /// The user panned or zoomed: the new x range.
     moved: Option<(f64, f64)>,
     /// The user double-clicked: back to live.
     reset: bool,
+    /// The time under the pointer, when it is over this plot.
+    cursor_t: Option<f64>,
 }
 
-fn plot_ui(ui: &mut Ui, s: &mut Dashboard, spec: &Spec, height: f32, range: (f64, f64)) -> Outcome {
-    header_ui(ui, s, spec);
+/// The y range plot `id` shows: the fixed one, or its drawn data (A and B)
+/// and reference lines with a margin and the plot's minimum span.
+fn y_range(s: &Dashboard, id: PlotId, refs: &[f64]) -> (f64, f64) {
+    if let Some(fixed) = s.plots.fixed_range(id) {
+        return fixed;
+    }
+    let mut lo_hi: Option<(f64, f64)> = None;
+    let offset = s.plot_overlay().map_or(0.0, |(_, o)| o);
+    let (start, end) = s.plot_range();
+    for &sig in id.signals().iter().filter(|sig| s.plots.draws(**sig)) {
+        let a = s.reducer.points(sig.index()).iter();
+        let b = s.plots.overlay_reducer.points(sig.index()).iter();
+        let in_view = a
+            .filter(|p| p.x >= start && p.x <= end)
+            .chain(b.filter(|p| p.x + offset >= start && p.x + offset <= end));
+        for p in in_view {
+            lo_hi = Some(lo_hi.map_or((p.y, p.y), |(lo, hi)| (lo.min(p.y), hi.max(p.y))));
+        }
+    }
+    axes::y_range(lo_hi, refs, id.min_span())
+}
+
+fn plot_ui(ui: &mut Ui, s: &mut Dashboard, id: PlotId, height: f32, range: (f64, f64)) -> Outcome {
     let live = s.window.live;
-    let f_min = s.params.f_min;
-    let f0 = s.params.f0;
+    let (f_min, f0) = (s.params.f_min, s.params.f0);
+    let refs: &[f64] = match id {
+        PlotId::Forces => &[f_min],
+        PlotId::Margin => &[f0, 0.0],
+        _ => &[],
+    };
+    let (y_lo, y_hi) = y_range(s, id, refs);
+    let offset = s.plot_overlay().map_or(0.0, |(_, o)| o);
+    let markers: Vec<(f64, MarkerKind)> = s.plot_markers().iter().map(|m| (m.t, m.kind)).collect();
+    let playhead = s.playhead_s();
+    let drawn: Vec<Signal> = id
+        .signals()
+        .iter()
+        .copied()
+        .filter(|sig| s.plots.draws(*sig))
+        .collect();
     let reducer = &s.reducer;
-    let plot = Plot::new(spec.id)
+    let overlay = &s.plots.overlay_reducer;
+    let plot = Plot::new(id.id())
         .height(height)
         .link_axis(egui::Id::unique("tandem_time"), [true, false])
         .link_cursor(egui::Id::unique("tandem_time"), [true, false])
@@ -127,14 +170,29 @@ fn plot_ui(ui: &mut Ui, s: &mut Dashboard, spec: &Spec, height: f32, range: (f64
         .allow_scroll([true, false])
         .allow_boxed_zoom(false)
         .allow_double_click_reset(false)
-        .y_axis_min_width(36.0)
-        .x_grid_spacer(time_marks);
+        .custom_y_axes(vec![axes::y_axis()])
+        .y_grid_spacer(axes::y_marks)
+        .x_grid_spacer(axes::time_marks);
     let response = plot.show(ui, |plot_ui| {
         if live {
             plot_ui.set_plot_bounds_x(range.0..=range.1);
         }
-        plot_ui.set_auto_bounds([false, true]);
-        for &signal in spec.signals {
+        plot_ui.set_auto_bounds([false, false]);
+        plot_ui.set_plot_bounds_y(y_lo..=y_hi);
+        for &signal in &drawn {
+            let b = overlay.points(signal.index());
+            if !b.is_empty() {
+                let shifted = b.iter().map(|p| PlotPoint::new(p.x + offset, p.y));
+                plot_ui.line(
+                    Line::new(
+                        format!("{} (B)", signal.label()),
+                        PlotPoints::Owned(shifted.collect()),
+                    )
+                    .color(colour(signal).gamma_multiply(0.5))
+                    .style(LineStyle::dashed_dense())
+                    .width(1.0),
+                );
+            }
             let points = PlotPoints::Borrowed(reducer.points(signal.index()));
             plot_ui.line(
                 Line::new(signal.label(), points)
@@ -142,79 +200,85 @@ fn plot_ui(ui: &mut Ui, s: &mut Dashboard, spec: &Spec, height: f32, range: (f64
                     .width(1.2),
             );
         }
-        match spec.id {
-            "plot_forces" => plot_ui.hline(
-                HLine::new("f_min", f_min)
-                    .color(Color32::from_rgb(230, 80, 60))
-                    .style(egui_plot::LineStyle::dashed_loose()),
-            ),
-            "plot_fm" => {
-                plot_ui.hline(
-                    HLine::new("f0", f0)
-                        .color(Color32::GRAY)
-                        .style(egui_plot::LineStyle::dashed_loose()),
-                );
-                plot_ui.hline(HLine::new("0", 0.0).color(Color32::from_rgb(230, 80, 60)));
-            }
-            _ => {}
+        reference_lines(plot_ui, id, f_min, f0);
+        for &(t, kind) in &markers {
+            plot_ui.vline(
+                VLine::new("marker", t)
+                    .color(marker_colour(kind))
+                    .width(1.0),
+            );
+        }
+        if let Some(t) = playhead {
+            plot_ui.vline(VLine::new("playhead", t).color(Color32::WHITE).width(1.5));
         }
     });
-    s.probe.rect(spec.id, response.response.rect);
+    s.probe.rect(id.id(), response.response.rect);
+    s.probe.rect(id.frame_id(), *response.transform.frame());
+    s.probe.value("plot_markers", markers.len().to_string());
     let r = &response.response;
+    let cursor_t = r
+        .hover_pos()
+        .filter(|p| response.transform.frame().contains(*p))
+        .map(|p| response.transform.value_from_position(p).x);
+    if let Some(pos) = r.hover_pos() {
+        marker_tooltip(s, r, &response.transform, pos);
+    }
     let reset = r.double_clicked();
     let scrolled = r.hovered() && ui.input(|i| i.smooth_scroll_delta != egui::Vec2::ZERO);
     let bounds = response.transform.bounds();
     let moved = (r.dragged() || scrolled).then(|| (bounds.min()[0], bounds.max()[0]));
-    Outcome { moved, reset }
+    Outcome {
+        moved,
+        reset,
+        cursor_t,
+    }
 }
 
-/// Title, the signals in their colours with their newest values (the
-/// legend; also what a test can read), and the reference lines.
-fn header_ui(ui: &mut Ui, s: &Dashboard, spec: &Spec) {
-    ui.horizontal(|ui| {
-        ui.strong(spec.title);
-        for &signal in spec.signals {
-            let text = match &s.latest {
-                Some(r) => format!("{} {:.2}", signal.label(), signal.of(r)),
-                None => signal.label().to_owned(),
-            };
-            ui.label(egui::RichText::new(text).color(colour(signal)).small());
+/// f_min on the forces; f0 and the barrier (0) on f_m.
+fn reference_lines(plot_ui: &mut egui_plot::PlotUi<'_>, id: PlotId, f_min: f64, f0: f64) {
+    let red = Color32::from_rgb(230, 80, 60);
+    match id {
+        PlotId::Forces => {
+            plot_ui.hline(
+                HLine::new("f_min", f_min)
+                    .color(red)
+                    .style(LineStyle::dashed_loose()),
+            );
         }
-        let reference = match spec.id {
-            "plot_forces" => "- - f_min".to_owned(),
-            "plot_fm" => "- - f0".to_owned(),
-            _ => String::new(),
-        };
-        if !reference.is_empty() {
-            ui.label(egui::RichText::new(reference).weak().small());
+        PlotId::Margin => {
+            let f0_line = HLine::new("f0", f0).color(Color32::GRAY);
+            plot_ui.hline(f0_line.style(LineStyle::dashed_loose()));
+            plot_ui.hline(HLine::new("0", 0.0).color(red));
         }
-    });
+        _ => {}
+    }
 }
 
-/// Time-axis marks at 1, 2 or 5 × 10^k seconds, about five labels across,
-/// with minor marks at a fifth of that (egui_plot's default spacer steps by
-/// powers of ten, which leaves a 10 s window with one label).
-#[allow(clippy::needless_pass_by_value)] // the signature egui_plot wants
-fn time_marks(input: GridInput) -> Vec<GridMark> {
-    let (lo, hi) = input.bounds;
-    let span = hi - lo;
-    if !(span.is_finite() && span > 0.0) {
-        return Vec::new();
+/// A marker's colour by what it marks.
+fn marker_colour(kind: MarkerKind) -> Color32 {
+    match kind {
+        MarkerKind::Param => Color32::from_rgb(66, 133, 244),
+        MarkerKind::Estop => Color32::from_rgb(230, 60, 60),
+        MarkerKind::Detach => Color32::from_rgb(251, 140, 0),
+        MarkerKind::Mode => Color32::from_rgb(52, 168, 83),
+        MarkerKind::Other => Color32::GRAY,
     }
-    let rough = span / 5.0;
-    let decade = 10f64.powf(rough.log10().floor());
-    let major = [1.0, 2.0, 5.0, 10.0]
-        .into_iter()
-        .map(|m| m * decade)
-        .find(|step| *step >= rough)
-        .unwrap_or(10.0 * decade);
-    let minor = major / 5.0;
-    let mut marks = Vec::new();
-    let (first, last) = ((lo / minor).ceil() as i64, (hi / minor).floor() as i64);
-    for k in first..=last.min(first + 1000) {
-        let value = k as f64 * minor;
-        let step_size = if k % 5 == 0 { major } else { minor };
-        marks.push(GridMark { value, step_size });
+}
+
+/// The label of the marker under the pointer (within 4 points), as a
+/// tooltip.
+fn marker_tooltip(
+    s: &Dashboard,
+    r: &egui::Response,
+    transform: &egui_plot::PlotTransform,
+    pos: egui::Pos2,
+) {
+    let near = s
+        .plot_markers()
+        .iter()
+        .find(|m| (transform.position_from_point_x(m.t) - pos.x).abs() <= 4.0);
+    if let Some(m) = near {
+        r.clone()
+            .on_hover_text_at_pointer(format!("{:.2} s: {}", m.t, m.label));
     }
-    marks
 }
