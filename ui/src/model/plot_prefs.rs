@@ -187,6 +187,9 @@ pub struct PlotState {
     /// The time under the pointer when it was over a plot in the last
     /// frame (the readout's time).
     pub cursor_t: Option<f64>,
+    /// The x range the plots showed at the end of the last frame (a window
+    /// that differs was set from outside and is applied).
+    pub seen_x: Option<(f64, f64)>,
     /// The overlaid trial's series (B of an A/B comparison), decimated.
     pub overlay_reducer: ColumnReducer,
     /// A screenshot for "Export view" on its way, and the plots' rect then.

@@ -268,8 +268,9 @@ fn the_default_layout_is_the_seven_paper_plots() {
     );
 }
 
-#[test]
-fn review_draws_the_overlay_markers_and_b_in_the_readout() {
+/// A dashboard reviewing trial A (two markers, the playhead at 2 s) with
+/// trial B overlaid 0.5 s later, B's f_1 100 N above A's.
+fn review_rig() -> crate::support::Rig {
     use tandem_ui::model::review::{LoadedTrial, Marker, MarkerKind, Review};
     let mut rig = rig();
     let a = LoadedTrial::new(
@@ -304,6 +305,12 @@ fn review_draws_the_overlay_markers_and_b_in_the_readout() {
         s.window.frozen = (0.0, 6.0);
     }
     rig.harness.run();
+    rig
+}
+
+#[test]
+fn review_draws_the_overlay_markers_and_b_in_the_readout() {
+    let mut rig = review_rig();
     let s = &rig.harness.state().state;
     let b_points = s.plots.overlay_reducer.points(Signal::F1.index());
     assert!(!b_points.is_empty(), "B is reduced");
@@ -322,4 +329,42 @@ fn review_draws_the_overlay_markers_and_b_in_the_readout() {
     let a_value = s.plot_history().series(Signal::F1.index()).at(i);
     rig.harness
         .get_by_label(&format!("f_1 {a_value:.2} (B {b_value:.2})"));
+}
+
+/// The review as drawn: B dashed and faded, the markers, the playhead, the
+/// cursor readout. `UPDATE_SNAPSHOTS=1` rewrites it.
+#[test]
+fn review_overlay_snapshot() {
+    let mut rig = review_rig();
+    let frame = probe_rect(&rig, "plot_bap_frame");
+    rig.harness.hover_at(frame.center());
+    rig.harness.run();
+    rig.harness.snapshot("plots_review_overlay");
+}
+
+#[test]
+fn a_plot_can_keep_a_fixed_y_range() {
+    use tandem_ui::model::plot_prefs::PlotId;
+    let mut rig = rig();
+    rig.feed.push_ticks(synthetic_ticks(0.0, 500), 0);
+    rig.harness.run();
+    assert_eq!(
+        rig.harness.state().state.plots.fixed_range(PlotId::Zeta),
+        None
+    );
+    // One plot's "y" menu.
+    let menus: Vec<_> = rig.harness.get_all_by_label("y").collect();
+    assert_eq!(menus.len(), 7, "one per plot");
+    menus[3].click();
+    rig.harness.run();
+    rig.harness.get_by_label("Fixed y range").click();
+    rig.harness.run();
+    let s = &rig.harness.state().state;
+    let fixed: Vec<PlotId> = PlotId::ALL
+        .into_iter()
+        .filter(|p| s.plots.fixed_range(*p).is_some())
+        .collect();
+    assert_eq!(fixed.len(), 1, "that plot alone: {:?}", s.plots.fixed);
+    assert_eq!(s.plots.fixed_range(fixed[0]), Some((-1.0, 1.0)));
+    rig.harness.get_by_label("y fixed");
 }

@@ -131,9 +131,10 @@ pub fn y_marks(input: GridInput) -> Vec<GridMark> {
         .collect()
 }
 
-/// Time-axis marks at 1, 2 or 5 × 10^k seconds, about five labels across,
-/// with minor marks at a fifth of that (egui_plot's default spacer steps by
-/// powers of ten, which leaves a 10 s window with one label).
+/// Time-axis marks at 1, 2 or 5 × 10^k seconds, about one label per 55
+/// points of width (at least two), with minor marks at a fifth of that
+/// (egui_plot's default spacer steps by powers of ten, which leaves a 10 s
+/// window with one label).
 #[allow(clippy::needless_pass_by_value)] // the signature egui_plot wants
 pub fn time_marks(input: GridInput) -> Vec<GridMark> {
     let (lo, hi) = input.bounds;
@@ -141,7 +142,9 @@ pub fn time_marks(input: GridInput) -> Vec<GridMark> {
     if !(span.is_finite() && span > 0.0) {
         return Vec::new();
     }
-    let major = nice_step(lo, hi, 5, 1);
+    let width_pt = span / input.base_step_size * 8.0;
+    let target = (width_pt / 55.0).floor().clamp(2.0, 10.0) as usize;
+    let major = nice_step(lo, hi, target, 2);
     let minor = major / 5.0;
     let mut marks = Vec::new();
     let (first, last) = ((lo / minor).ceil() as i64, (hi / minor).floor() as i64);
@@ -151,6 +154,15 @@ pub fn time_marks(input: GridInput) -> Vec<GridMark> {
         marks.push(GridMark { value, step_size });
     }
     marks
+}
+
+/// The time axis every plot shows: small labels, allowed closer together
+/// than egui_plot's default (60 points), which hid them on narrow plots.
+#[must_use]
+pub fn x_axis() -> AxisHints<'static> {
+    AxisHints::new_x()
+        .label_spacing(Rangef::new(30.0, 40.0))
+        .tick_label_font(FontId::proportional(TICK_FONT))
 }
 
 /// The y axis every plot uses: fixed width, small labels, labels close

@@ -1,6 +1,6 @@
 //! The row above each plot: its title, the legend (each series in its
 //! colour with its value at the cursor, or the newest value, a click hides
-//! or shows it), the reference lines, and the fixed-range menu. And the
+//! or shows it), the fixed-range menu and the reference lines. And the
 //! toolbar above all the plots: extra signals, export, the cursor time.
 
 use egui::{Color32, RichText, Sense, Ui};
@@ -30,40 +30,44 @@ pub fn colour(signal: Signal) -> Color32 {
 
 /// The header of plot `id`, one row of the height given.
 pub fn header_ui(ui: &mut Ui, s: &mut Dashboard, id: PlotId, readout: &Readout, height: f32) {
+    // A child in a rect of its own: a long legend (four forces with B's
+    // values) is cut at the column instead of widening it.
     let size = egui::vec2(ui.available_width(), height);
+    let (rect, _) = ui.allocate_exact_size(size, Sense::hover());
     let layout = egui::Layout::left_to_right(egui::Align::Center);
-    ui.allocate_ui_with_layout(size, layout, |ui| {
-        ui.set_min_size(size);
-        ui.strong(id.title());
-        for &signal in id.signals() {
-            let hidden = s.plots.hidden.contains(&signal);
-            let mut text = RichText::new(readout.text(signal)).small();
-            text = if hidden {
-                text.strikethrough().weak()
-            } else {
-                text.color(colour(signal))
-            };
-            let r = ui
-                .add(egui::Label::new(text).sense(Sense::click()))
-                .on_hover_text(if hidden {
-                    "Click to show"
-                } else {
-                    "Click to hide"
-                });
-            if r.clicked() {
-                s.plots.toggle_hidden(signal);
-            }
-        }
-        let reference = match id {
-            PlotId::Forces => "- - f_min",
-            PlotId::Margin => "- - f0",
-            _ => "",
+    let mut child = ui.new_child(egui::UiBuilder::new().max_rect(rect).layout(layout));
+    child.set_clip_rect(rect.intersect(ui.clip_rect()));
+    let ui = &mut child;
+    ui.strong(id.title());
+    // First, so a long legend cut at the column never hides it.
+    fixed_range_ui(ui, s, id);
+    for &signal in id.signals() {
+        let hidden = s.plots.hidden.contains(&signal);
+        let mut text = RichText::new(readout.text(signal)).small();
+        text = if hidden {
+            text.strikethrough().weak()
+        } else {
+            text.color(colour(signal))
         };
-        if !reference.is_empty() {
-            ui.label(RichText::new(reference).weak().small());
+        let r = ui
+            .add(egui::Label::new(text).sense(Sense::click()))
+            .on_hover_text(if hidden {
+                "Click to show"
+            } else {
+                "Click to hide"
+            });
+        if r.clicked() {
+            s.plots.toggle_hidden(signal);
         }
-        fixed_range_ui(ui, s, id);
-    });
+    }
+    let reference = match id {
+        PlotId::Forces => "- - f_min",
+        PlotId::Margin => "- - f0",
+        _ => "",
+    };
+    if !reference.is_empty() {
+        ui.label(RichText::new(reference).weak().small());
+    }
 }
 
 /// A small menu to fix plot `id`'s y range (default: what it shows now).
@@ -79,10 +83,12 @@ fn fixed_range_ui(ui: &mut Ui, s: &mut Dashboard, id: PlotId) {
         ui.checkbox(&mut range.on, "Fixed y range");
         let speed = ((range.max - range.min).abs() / 100.0).max(1e-3);
         ui.horizontal(|ui| {
-            ui.label("min");
-            ui.add(egui::DragValue::new(&mut range.min).speed(speed));
-            ui.label("max");
-            ui.add(egui::DragValue::new(&mut range.max).speed(speed));
+            let l = ui.label("min");
+            ui.add(egui::DragValue::new(&mut range.min).speed(speed))
+                .labelled_by(l.id);
+            let l = ui.label("max");
+            ui.add(egui::DragValue::new(&mut range.max).speed(speed))
+                .labelled_by(l.id);
         });
         if range.on && range.max <= range.min {
             ui.colored_label(Color32::from_rgb(230, 80, 60), "max must be above min");

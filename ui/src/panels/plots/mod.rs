@@ -53,11 +53,20 @@ pub fn plots_ui(ui: &mut Ui, s: &mut Dashboard) {
     let mut interaction: Option<(f64, f64)> = None;
     let mut back_to_live = false;
     let mut cursor = None;
+    // A window set from outside the plots (review, Pause) is applied once;
+    // one the plots made themselves (pan, zoom) is theirs already.
+    let follow = s.window.live
+        || !s
+            .plots
+            .seen_x
+            .is_some_and(|seen| same_x(seen, (start_s, end_s)));
+    let mut seen = None;
     ui.columns(2, |cols| {
         for (i, &id) in shown.iter().enumerate() {
             let ui = &mut cols[i % 2];
             legend::header_ui(ui, s, id, &readout, header_h);
-            let outcome = plot_ui(ui, s, id, plot_h, (start_s, end_s));
+            let outcome = plot_ui(ui, s, id, plot_h, (start_s, end_s), follow);
+            seen = Some(outcome.bounds);
             interaction = outcome.moved.or(interaction);
             back_to_live |= outcome.reset;
             cursor = outcome.cursor_t.or(cursor);
@@ -66,6 +75,7 @@ pub fn plots_ui(ui: &mut Ui, s: &mut Dashboard) {
     let plots_rect = egui::Rect::from_min_max(plots_top, ui.min_rect().max);
     s.probe.rect("plots", plots_rect);
     s.plots.cursor_t = cursor;
+    s.plots.seen_x = seen;
     s.probe.value(
         "readout_t",
         cursor.map_or_else(String::new, |t| format!("{t:.4}")),
@@ -78,7 +88,14 @@ pub fn plots_ui(ui: &mut Ui, s: &mut Dashboard) {
     } else if let Some(range) = interaction {
         s.window.live = false;
         s.window.frozen = range;
+        s.plots.seen_x = Some(range);
     }
+}
+
+/// Two time windows equal up to rounding.
+fn same_x(a: (f64, f64), b: (f64, f64)) -> bool {
+    let tol = 1e-9 * (1.0 + (a.1 - a.0).abs());
+    (a.0 - b.0).abs() <= tol && (a.1 - b.1).abs() <= tol
 }
 
 /// Decimates the drawn series of A (and of B, on its own time axis) for
@@ -117,6 +134,8 @@ struct Outcome {
     reset: bool,
     /// The time under the pointer, when it is over this plot.
     cursor_t: Option<f64>,
+    /// The x range the plot showed.
+    bounds: (f64, f64),
 }
 
 /// The y range plot `id` shows: the fixed one, or its drawn data (A and B)
@@ -141,8 +160,14 @@ fn y_range(s: &Dashboard, id: PlotId, refs: &[f64]) -> (f64, f64) {
     axes::y_range(lo_hi, refs, id.min_span())
 }
 
-fn plot_ui(ui: &mut Ui, s: &mut Dashboard, id: PlotId, height: f32, range: (f64, f64)) -> Outcome {
-    let live = s.window.live;
+fn plot_ui(
+    ui: &mut Ui,
+    s: &mut Dashboard,
+    id: PlotId,
+    height: f32,
+    range: (f64, f64),
+    follow: bool,
+) -> Outcome {
     let (f_min, f0) = (s.params.f_min, s.params.f0);
     let refs: &[f64] = match id {
         PlotId::Forces => &[f_min],
@@ -170,11 +195,12 @@ fn plot_ui(ui: &mut Ui, s: &mut Dashboard, id: PlotId, height: f32, range: (f64,
         .allow_scroll([true, false])
         .allow_boxed_zoom(false)
         .allow_double_click_reset(false)
+        .custom_x_axes(vec![axes::x_axis()])
         .custom_y_axes(vec![axes::y_axis()])
         .y_grid_spacer(axes::y_marks)
         .x_grid_spacer(axes::time_marks);
     let response = plot.show(ui, |plot_ui| {
-        if live {
+        if follow {
             plot_ui.set_plot_bounds_x(range.0..=range.1);
         }
         plot_ui.set_auto_bounds([false, false]);
@@ -231,6 +257,7 @@ fn plot_ui(ui: &mut Ui, s: &mut Dashboard, id: PlotId, height: f32, range: (f64,
         moved,
         reset,
         cursor_t,
+        bounds: (bounds.min()[0], bounds.max()[0]),
     }
 }
 

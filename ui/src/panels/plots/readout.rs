@@ -3,7 +3,7 @@
 //! and of the overlaid trial B); otherwise the record shown now (the newest
 //! live, the playhead's in review).
 
-use crate::model::Signal;
+use crate::model::{History, Signal};
 use crate::state::Dashboard;
 
 const N: usize = Signal::ALL.len();
@@ -15,6 +15,15 @@ pub struct Readout {
     pub time: Option<f64>,
     a: [Option<f32>; N],
     b: [Option<f32>; N],
+}
+
+/// The sample of `h` nearest `t`, unless `t` is off its data (by more
+/// than 10 ms): off a trial's end the readout shows no value, not the last.
+fn near(h: &History, t: f64) -> Option<u64> {
+    let (first, last) = h.time_range()?;
+    (t >= first - 0.01 && t <= last + 0.01)
+        .then(|| h.nearest(t))
+        .flatten()
 }
 
 impl Readout {
@@ -29,13 +38,13 @@ impl Readout {
         match s.plots.cursor_t {
             Some(t) => {
                 let h = s.plot_history();
-                if let Some(i) = h.nearest(t) {
+                if let Some(i) = near(h, t) {
                     for sig in Signal::ALL {
                         out.a[sig.index()] = Some(h.series(sig.index()).at(i));
                     }
                 }
                 if let Some((b, offset)) = s.plot_overlay()
-                    && let Some(i) = b.nearest(t - offset)
+                    && let Some(i) = near(b, t - offset)
                 {
                     for sig in Signal::ALL {
                         out.b[sig.index()] = Some(b.series(sig.index()).at(i));
