@@ -114,10 +114,8 @@ pub fn toolbar_ui(ui: &mut Ui, s: &mut Dashboard, readout: &Readout) -> bool {
                 }
             }
         });
-        export = ui
-            .button("Export view")
-            .on_hover_text("The shown series over the window in view, as CSV (full rate) and PNG")
-            .clicked();
+        // No tooltip: it would be in the screenshot.
+        export = ui.button("Export view").clicked();
         let t = readout.time.map_or_else(
             || "cursor: newest values".to_owned(),
             |t| format!("cursor t = {t:.3} s"),
