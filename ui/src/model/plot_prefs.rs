@@ -216,6 +216,15 @@ impl PlotState {
         !self.hidden.contains(&s) && self.shown().any(|p| p.signals().contains(&s))
     }
 
+    /// The series drawn, in plot order: what "Export view" writes.
+    #[must_use]
+    pub fn drawn(&self) -> Vec<Signal> {
+        self.shown()
+            .flat_map(|p| p.signals().iter().copied())
+            .filter(|s| !self.hidden.contains(s))
+            .collect()
+    }
+
     /// Hides a shown series or shows a hidden one.
     pub fn toggle_hidden(&mut self, s: Signal) {
         if !self.hidden.remove(&s) {
@@ -256,6 +265,10 @@ mod tests {
         }
         p.toggle_hidden(Signal::F2);
         assert!(!p.draws(Signal::F2));
+        let drawn = p.drawn();
+        assert_eq!(drawn.len(), 13 - 1 + 1, "13 paper series, f_2 off, W on");
+        assert!(!drawn.contains(&Signal::F2) && drawn.contains(&Signal::W));
+        assert_eq!(drawn[..3], [Signal::F1, Signal::F3, Signal::F4]);
         p.toggle_hidden(Signal::F2);
         assert!(p.draws(Signal::F2));
     }

@@ -84,12 +84,7 @@ fn stem(s: &Dashboard, (t0, t1): (f64, f64)) -> String {
 /// `plots_rect`; [`poll`] writes the PNG when it arrives.
 pub fn export_view(ui: &Ui, s: &mut Dashboard, plots_rect: Rect) {
     let window = s.plot_range();
-    let signals: Vec<Signal> = s
-        .plots
-        .shown()
-        .flat_map(|p| p.signals().iter().copied())
-        .filter(|sig| !s.plots.hidden.contains(sig))
-        .collect();
+    let signals = s.plots.drawn();
     let stem = stem(s, window);
     let text = csv(s.plot_history(), &signals, window);
     let csv_said = super::save::save(&format!("{stem}.csv"), text.as_bytes(), "text/csv");
