@@ -12,6 +12,9 @@ pub const Y_AXIS_WIDTH: f32 = 46.0;
 /// Size of the tick labels (points).
 const TICK_FONT: f32 = 11.0;
 
+/// The closest two y labels may be (points): a label's height and a bit.
+const MIN_LABEL_GAP: f64 = 16.0;
+
 /// Fraction of the data span added above and below an auto-fit range.
 const MARGIN: f64 = 0.08;
 
@@ -49,6 +52,18 @@ fn smaller(step: f64) -> f64 {
     } else {
         0.5 * decade
     }
+}
+
+/// The next step above `step` in 1, 2, 2.5, 5 × 10^k: for a plot too short
+/// for its 1-2-5 step, 2.5 keeps three labels where 5 would leave one.
+fn larger(step: f64) -> f64 {
+    let decade = 10f64.powf(step.log10().floor());
+    let m = step / decade;
+    let next = [2.0, 2.5, 5.0, 10.0]
+        .into_iter()
+        .find(|n| *n > m + 1e-9)
+        .unwrap_or(10.0);
+    next * decade
 }
 
 /// Multiples of `step` in `[lo, hi]`.
@@ -108,8 +123,13 @@ pub fn tick_label(value: f64, step: f64) -> String {
     if step < 1e-3 {
         return format!("{value:.0e}");
     }
-    let decimals = (-step.log10().floor()).max(0.0) as usize;
-    // A step of 0.25 does not occur (1-2-5), so `decimals` digits suffice.
+    // The digits the step needs: 0.5 → 1, 0.25 → 2, 20 → 0.
+    let decimals = (0..6)
+        .find(|d| {
+            let scaled = step * 10f64.powi(*d);
+            (scaled - scaled.round()).abs() < 1e-6 * scaled.max(1.0)
+        })
+        .unwrap_or(6) as usize;
     format!("{value:.decimals$}{suffix}").replace('-', "−")
 }
 
@@ -121,7 +141,12 @@ pub fn y_marks(input: GridInput) -> Vec<GridMark> {
     // `base_step_size` is the value of 8 points (egui_plot's grid spacing).
     let height_pt = (hi - lo) / input.base_step_size * 8.0;
     let target = (height_pt / 32.0).floor().clamp(3.0, 8.0) as usize;
-    let step = nice_step(lo, hi, target, 3);
+    let mut step = nice_step(lo, hi, target, 3);
+    // A very short plot cannot fit three labels: fewer, but readable ones
+    // (egui_plot skips labels closer than their height).
+    while height_pt > 0.0 && step / (hi - lo) * height_pt < MIN_LABEL_GAP {
+        step = larger(step);
+    }
     ticks(lo, hi, step)
         .into_iter()
         .map(|value| GridMark {
@@ -171,7 +196,7 @@ pub fn x_axis() -> AxisHints<'static> {
 pub fn y_axis() -> AxisHints<'static> {
     AxisHints::new_y()
         .min_thickness(Y_AXIS_WIDTH)
-        .label_spacing(Rangef::new(14.0, 22.0))
+        .label_spacing(Rangef::new(14.0, 16.0))
         .tick_label_font(FontId::proportional(TICK_FONT))
         .formatter(|mark, _range| tick_label(mark.value, mark.step_size))
 }
@@ -236,6 +261,30 @@ mod tests {
                 assert!(s.chars().count() <= 8, "{s}");
             }
         }
+    }
+
+    #[test]
+    fn y_marks_keep_labels_apart_on_short_plots_and_give_three_on_tall_ones() {
+        let marks = |lo: f64, hi: f64, height_pt: f64| {
+            let input = GridInput {
+                bounds: (lo, hi),
+                base_step_size: (hi - lo) / height_pt * 8.0,
+            };
+            y_marks(input)
+        };
+        // ζ over 70 points: 0.2 apart would be 13.5 points.
+        let short = marks(0.03, 1.07, 70.0);
+        let gap = short[0].step_size / 1.04 * 70.0;
+        assert!(gap >= MIN_LABEL_GAP, "{short:?}");
+        assert!(short.len() >= 2, "{short:?}");
+        // The same over 126 points (the default layout): three or more.
+        assert!(marks(0.03, 1.07, 126.0).len() >= 3);
+        assert!(marks(-57.0, 34.0, 126.0).len() >= 3);
+        assert!((larger(0.2) - 0.25).abs() < 1e-12);
+        assert!((larger(0.25) - 0.5).abs() < 1e-12);
+        assert!((larger(5.0) - 10.0).abs() < 1e-12);
+        assert!(short.len() >= 3, "0.25 apart: {short:?}");
+        assert_eq!(tick_label(0.75, 0.25), "0.75");
     }
 
     #[test]
