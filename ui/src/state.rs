@@ -11,6 +11,7 @@ use crate::model::labels_form::LabelsForm;
 use crate::model::params_form::ParamsForm;
 use crate::model::path::Path;
 use crate::model::recordings::RecordingsBrowser;
+use crate::model::plot_prefs::PlotState;
 use crate::model::review::{Marker, Review};
 use crate::model::server_state::ServerState;
 use crate::model::telemetry::TickRecord;
@@ -132,6 +133,9 @@ pub struct Dashboard {
     pub error_seen: (Option<String>, f64),
     /// The recordings browser and the trials being fetched.
     pub recordings: RecordingsBrowser,
+    /// The plots' choices: extra plots, hidden series, fixed ranges, the
+    /// cursor readout and exports.
+    pub plots: PlotState,
 }
 
 impl Dashboard {
@@ -165,6 +169,7 @@ impl Dashboard {
             auth_refused: false,
             error_seen: (None, 0.0),
             recordings: RecordingsBrowser::default(),
+            plots: PlotState::default(),
         }
     }
 

@@ -9,6 +9,7 @@ pub mod history;
 pub mod labels_form;
 pub mod params_form;
 pub mod path;
+pub mod plot_prefs;
 pub mod recordings;
 pub mod review;
 pub mod review_play;
