@@ -107,11 +107,38 @@ fn a_trial_opens_from_its_url_after_a_restart_and_a_dead_server_disables_the_con
     let url = format!("http://{}/?token={TOKEN}&trial={name}", served.addr);
     let profile = Scratch::new("chromium-profile-study");
     let mut browser = Browser::launch(&exe, &url, &profile.path(""), W, H);
+    // The trial file says how many ticks the trial has; the plots must
+    // draw all of them over the whole trial.
+    let trial: Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join(format!("{name}.trial.json"))).expect("trial file"),
+    )
+    .expect("json");
+    let csv = std::fs::read_to_string(dir.join(format!("{name}.csv"))).expect("csv");
+    let ticks = csv.lines().count() - 1;
+    // The first column is the tick's time (s).
+    let time_of = |line: Option<&str>| -> f64 {
+        let cell = line.and_then(|l| l.split(',').next()).expect("a row");
+        cell.parse().expect("time")
+    };
+    let (t0, t1) = (time_of(csv.lines().nth(1)), time_of(csv.lines().last()));
+    assert!(ticks > 500, "{ticks} ticks recorded; {trial}");
     wait_for(
         &mut browser,
-        "the trial to open in review",
+        "the trial to open in review, every tick drawn",
         Duration::from_secs(120),
-        |p| value(p, "view") == "review" && value(p, "trial") == name,
+        |p| {
+            value(p, "view") == "review"
+                && value(p, "trial") == name
+                && value(p, "plot_samples") == ticks.to_string()
+        },
+    );
+    let window = value(&probe(&mut browser).expect("probe"), "plot_window");
+    let (a, b) = window.split_once("..").expect("a..b");
+    let (a, b): (f64, f64) = (a.parse().expect("a"), b.parse().expect("b"));
+    let span = (ticks - 1) as f64 * 0.002;
+    assert!(
+        a <= 0.01 && b >= span - 0.01,
+        "window {window} against {span} s of trial"
     );
     // Drawn: the plots carry the trial (many colours), and the live side
     // is up meanwhile (the banner reads the restarted server).

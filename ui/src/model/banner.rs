@@ -87,10 +87,12 @@ impl Banner {
                 "no telemetry: {}; every value shown is old, controls are off (E-STOP still sends)",
                 s.feed.summary(s.now_s)
             ),
-            BannerKind::Stale => format!(
-                "no telemetry for {:.1} s; every value shown is old, controls are off",
-                s.telemetry_age_s().unwrap_or(f64::INFINITY)
-            ),
+            BannerKind::Stale => match s.telemetry_age_s() {
+                Some(age) => format!(
+                    "no telemetry for {age:.1} s; every value shown is old, controls are off"
+                ),
+                None => "no telemetry yet; controls are off until it comes".to_owned(),
+            },
             BannerKind::Estopped => estop_detail(s.shown_estop()),
             BannerKind::Detached => {
                 "the object left the cup: zero velocity, latched; Reset clears it, then Start"

@@ -44,6 +44,12 @@ pub fn plots_ui(ui: &mut Ui, s: &mut Dashboard) {
     let columns = (column_w * ui.ctx().pixels_per_point()).round() as usize;
     s.window.columns = columns.max(1);
     prepare(s, start_s, end_s);
+    // What the plots draw, for a browser test: the window and how many
+    // samples the history drawn holds.
+    s.probe
+        .value("plot_window", format!("{start_s:.3}..{end_s:.3}"));
+    s.probe
+        .value("plot_samples", s.plot_history().span().len().to_string());
     let shown: Vec<PlotId> = s.plots.shown().collect();
     let header_h = ui.spacing().interact_size.y;
     let rows = shown.len().div_ceil(2) as f32;
