@@ -12,6 +12,9 @@
 //!
 //! `TANDEM_WEB_BUNDLE=skip` builds a placeholder page instead (for quick
 //! native-only checks); anything else builds the real bundle.
+//! `TANDEM_WEB_NAMES=1` keeps the module's function names (the name
+//! section), so a CPU profile of the page (`tandem bench ui --profile`)
+//! names the Rust functions; the shipped bundle drops them (smaller).
 //! `TANDEM_WEB_CLIPPY=<wrapper>` builds the workspace's crates of the nested
 //! build with that compiler wrapper (scripts/check.sh: clippy-driver with
 //! warnings denied), which lints the code that only exists on wasm32.
@@ -51,6 +54,7 @@ fn run() -> Result<()> {
     }
     println!("cargo:rerun-if-env-changed=TANDEM_WEB_BUNDLE");
     println!("cargo:rerun-if-env-changed=TANDEM_WEB_CLIPPY");
+    println!("cargo:rerun-if-env-changed=TANDEM_WEB_NAMES");
 
     let bundle = out.join("bundle");
     if bundle.exists() {
@@ -172,7 +176,7 @@ fn bindgen(wasm: &Path, bundle: &Path) -> Result<()> {
     b.input_path(wasm)
         .web(true)?
         .typescript(false)
-        .remove_name_section(true)
+        .remove_name_section(env::var("TANDEM_WEB_NAMES").map_or(true, |v| v != "1"))
         .remove_producers_section(true);
     b.generate(bundle)
         .map_err(|e| format!("wasm-bindgen failed: {e}"))?;

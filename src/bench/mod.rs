@@ -12,8 +12,15 @@
 //!   (tandem-standins). It needs both crates, and only this binary depends
 //!   on both (the stand-ins must not depend on the server whose link
 //!   tests use them).
+//! - [`ui`] (with its server, report and the DevTools client [`cdp`]):
+//!   `tandem bench ui`, the dashboard's frame rate and staleness in
+//!   headless Chromium.
 
+pub mod cdp;
 pub mod control_loop;
 pub mod flood;
 mod flood_clients;
 pub mod udp;
+pub mod ui;
+pub mod ui_report;
+pub mod ui_server;

@@ -1,6 +1,7 @@
 //! `tandem bench loop --seconds S --clients N[,M…]`: the control loop's
 //! lateness and overruns and the tick-to-client latency, per client count;
-//! `tandem bench udp` and `tandem bench flood` in their own files.
+//! `tandem bench udp`, `tandem bench flood` and `tandem bench ui` in their
+//! own files.
 
 use crate::bench::control_loop::{BenchConfig, bench_loop, format_table};
 use clap::{Args, Subcommand};
@@ -22,6 +23,8 @@ enum BenchCommand {
     Udp(super::bench_udp::UdpArgs),
     /// The REST e-stop's answer time under a flood of connections.
     Flood(super::bench_flood::FloodArgs),
+    /// The dashboard in headless Chromium: frames/s, staleness, loss.
+    Ui(super::bench_ui::UiBenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -55,6 +58,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchCommand::Loop(a) => a,
         BenchCommand::Udp(u) => return super::bench_udp::run(u),
         BenchCommand::Flood(f) => return super::bench_flood::run(f),
+        BenchCommand::Ui(u) => return super::bench_ui::run(u),
     };
     if !(a.seconds.is_finite() && a.seconds > 0.0) {
         anyhow::bail!("--seconds must be finite and > 0");

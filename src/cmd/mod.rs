@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod bench_flood;
 pub mod bench_udp;
+pub mod bench_ui;
 pub mod calibrate;
 pub mod controller_args;
 pub mod export;

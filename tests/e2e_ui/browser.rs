@@ -24,9 +24,7 @@ const W: u32 = 1280;
 const H: u32 = 800;
 
 fn probe(browser: &mut Browser) -> Option<Value> {
-    let js = "document.getElementById('tandem_canvas').dataset.probe || null";
-    let text = browser.eval(js);
-    serde_json::from_str(text.as_str()?).ok()
+    browser.probe().expect("read the probe")
 }
 
 /// Polls the page's probe until `ok` holds for it. The failure names every
@@ -83,7 +81,7 @@ fn click_until_server_changes(
     const CLICKS: u32 = 3;
     let fps = frame_rate(browser);
     for clicks in 1..=CLICKS {
-        browser.click(at.0, at.1);
+        browser.click(at.0, at.1).expect("click");
         let start = Instant::now();
         loop {
             if served.api_blocking("GET", "/api/state", None).1["bap"] != *before {
@@ -153,7 +151,8 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
     // Something to watch: the scripted person walks the object.
     served.start_scenario(r#"{"scenario":"arc","move_time_s":20.0}"#);
     let profile = Scratch::new("chromium-profile");
-    let mut browser = Browser::launch(&exe, &served.page_url(), &profile.path(""), W, H);
+    let mut browser = Browser::launch(&exe, &served.page_url(), &profile.path(""), W, H)
+        .expect("launch chromium");
 
     // The app is up when it has published where the BAP box is and
     // telemetry has arrived.
@@ -170,10 +169,10 @@ fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
         },
     );
     let shots = screenshot_dir();
-    let first = browser.screenshot_png();
+    let first = browser.screenshot_png().expect("screenshot");
     std::fs::write(shots.join("browser-1.png"), &first).expect("save");
     std::thread::sleep(Duration::from_millis(1500));
-    let second = browser.screenshot_png();
+    let second = browser.screenshot_png().expect("screenshot");
     std::fs::write(shots.join("browser-2.png"), &second).expect("save");
     let (a, w, h) = decode_png(&first);
     let (b, ..) = decode_png(&second);

@@ -100,7 +100,7 @@ impl App {
             self.state
                 .probe
                 .value("frame", ui.ctx().cumulative_frame_nr().to_string());
-            crate::web::publish_probe(&self.state.probe);
+            crate::web::publish_probe(&mut self.state);
         }
     }
 

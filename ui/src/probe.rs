@@ -3,7 +3,7 @@
 //! publishes these rectangles (and a few values) on the canvas element as
 //! `data-probe` JSON for the test to read.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 
 /// Named rectangles and values of the last frame.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -45,9 +45,56 @@ impl Probe {
     }
 }
 
+/// Frames per second over the last second, from the times frames were
+/// drawn: the `fps` a browser test or `tandem bench ui` reads.
+#[derive(Debug, Clone, Default)]
+pub struct FrameRate {
+    /// Frame times (s), oldest first: those of the last second and the
+    /// newest one before it.
+    times: VecDeque<f64>,
+}
+
+impl FrameRate {
+    /// Notes a frame drawn at `now_s` and returns the rate: the frames
+    /// after the oldest kept one over the time since it (0 before a second
+    /// frame). At 1.5 frames/s a plain count of the last second would say
+    /// 1 or 2; this says 1.5.
+    pub fn frame(&mut self, now_s: f64) -> f64 {
+        self.times.push_back(now_s);
+        while self.times.len() > 2 && self.times[1] <= now_s - 1.0 {
+            self.times.pop_front();
+        }
+        match (self.times.front(), self.times.len()) {
+            (Some(&first), n) if n >= 2 && now_s > first => (n - 1) as f64 / (now_s - first),
+            _ => 0.0,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn frame_rate_over_the_last_second() {
+        let mut r = FrameRate::default();
+        assert!(r.frame(0.0).abs() < 1e-9, "one frame is no rate");
+        let mut fps = 0.0;
+        for i in 1..=100 {
+            fps = r.frame(f64::from(i) / 30.0);
+        }
+        assert!((fps - 30.0).abs() < 1e-6, "{fps}");
+        assert!(r.times.len() <= 32, "only the last second is kept");
+        // Slow frames: 1.5 per second, not 1 or 2.
+        let mut slow = FrameRate::default();
+        for i in 0..10 {
+            fps = slow.frame(f64::from(i) / 1.5);
+        }
+        assert!((fps - 1.5).abs() < 1e-6, "{fps}");
+        // A pause then a frame: the rate falls at once.
+        fps = slow.frame(20.0);
+        assert!(fps < 0.1, "{fps}");
+    }
 
     #[test]
     fn json_shape() {

@@ -8,13 +8,22 @@ use wasm_bindgen::prelude::*;
 
 use crate::App;
 use crate::api::{Endpoint, WebApi, WebFeed};
-use crate::probe::Probe;
+use crate::probe::FrameRate;
+use crate::state::Dashboard;
 
 /// Seconds of full-rate history kept in the browser.
 const HISTORY_S: f64 = 90.0;
 
+/// The canvas the probe is written on, the last JSON written, and the
+/// frame rate.
+struct ProbeSink {
+    canvas: web_sys::HtmlCanvasElement,
+    last: String,
+    rate: FrameRate,
+}
+
 thread_local! {
-    static CANVAS: RefCell<Option<(web_sys::HtmlCanvasElement, String)>> = const { RefCell::new(None) };
+    static CANVAS: RefCell<Option<ProbeSink>> = const { RefCell::new(None) };
 }
 
 /// Starts the dashboard in `canvas`.
@@ -30,11 +39,18 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
     let query = web_sys::UrlSearchParams::new_with_str(&location.search()?)?;
     let token = query.get("token").unwrap_or_default();
     let endpoint = Endpoint::new(&origin, &token);
-    CANVAS.with(|c| *c.borrow_mut() = Some((canvas.clone(), String::new())));
+    CANVAS.with(|c| {
+        *c.borrow_mut() = Some(ProbeSink {
+            canvas: canvas.clone(),
+            last: String::new(),
+            rate: FrameRate::default(),
+        });
+    });
+    let options = web_options(query.get("renderer").as_deref());
     eframe::WebRunner::new()
         .start(
             canvas,
-            eframe::WebOptions::default(),
+            options,
             Box::new(move |cc| {
                 let wake_api = cc.egui_ctx.clone();
                 let wake_feed = cc.egui_ctx.clone();
@@ -46,16 +62,53 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
         .await
 }
 
-/// Writes the probe onto the canvas as `data-probe` when it changed.
-pub fn publish_probe(probe: &Probe) {
+/// How the page paints. Measured with `tandem bench ui` (docs/dashboard.md,
+/// "Speed in the browser"): under software WebGL (SwiftShader, what
+/// headless Chromium and GPU-less machines get) a frame's time is almost
+/// all fragment work in the GPU process, and egui-wgpu's fragment shader
+/// carries a run-time branch into manual bilinear filtering with integer
+/// modulo (for kittest's predictable snapshots) that a software rasteriser
+/// pays on every pixel: a full-canvas fill cost several times what
+/// egui_glow's plain shader costs. So the page paints with glow (WebGL2)
+/// unless the URL says `renderer=wgpu`; the native console keeps wgpu.
+/// Dithering (noise against banding in gradients, which the dashboard does
+/// not draw) is off: it is per-pixel work too.
+fn web_options(renderer: Option<&str>) -> eframe::WebOptions {
+    eframe::WebOptions {
+        renderer: if renderer == Some("wgpu") {
+            eframe::Renderer::Wgpu
+        } else {
+            eframe::Renderer::Glow
+        },
+        dithering: false,
+        ..eframe::WebOptions::default()
+    }
+}
+
+/// Called once per drawn frame: adds the frame's figures to the probe —
+/// `fps` (over the last second), the newest drawn record's tick time
+/// `drawn_t`, and what was lost on the way: `dropped` (messages, counted
+/// by the server's `lagged` and here) and `records_missing` (gaps in the
+/// records' grid index) — and writes it onto the canvas as `data-probe`
+/// when it changed.
+pub fn publish_probe(state: &mut Dashboard) {
     CANVAS.with(|c| {
-        if let Some((canvas, last)) = c.borrow_mut().as_mut() {
-            let json = probe.to_json();
-            if *last != json {
-                // A failed attribute write only hides the probe from tests.
-                let _ = canvas.set_attribute("data-probe", &json);
-                *last = json;
-            }
+        let mut sink = c.borrow_mut();
+        let Some(sink) = sink.as_mut() else {
+            return;
+        };
+        let p = &mut state.probe;
+        p.value("fps", format!("{:.2}", sink.rate.frame(state.now_s)));
+        if let Some(r) = &state.latest {
+            p.value("drawn_t", format!("{:.3}", r.t));
+        }
+        p.value("dropped", state.feed.dropped().to_string());
+        p.value("records_missing", state.feed.records_missing.to_string());
+        let json = p.to_json();
+        if sink.last != json {
+            // A failed attribute write only hides the probe from tests.
+            let _ = sink.canvas.set_attribute("data-probe", &json);
+            sink.last = json;
         }
     });
 }

@@ -41,6 +41,13 @@ pub struct FeedStatus {
     /// A line worth showing until the next change ("reconnected: …").
     pub notice: Option<String>,
     was_connected: bool,
+    /// Records that never arrived: gaps in the grid index that the next
+    /// record's `skipped` (periods the loop itself skipped) does not
+    /// explain, across reconnects too; a restart (the index going back)
+    /// starts over.
+    pub records_missing: u64,
+    /// Grid index of the newest record received.
+    last_seq: Option<u64>,
 }
 
 impl Default for FeedStatus {
@@ -53,6 +60,8 @@ impl Default for FeedStatus {
             reconnects: 0,
             notice: None,
             was_connected: false,
+            records_missing: 0,
+            last_seq: None,
         }
     }
 }
@@ -83,6 +92,14 @@ impl FeedStatus {
             FeedEvent::LocalDrop(n) => self.local_dropped += n,
             FeedEvent::Message(crate::model::telemetry::ServerMessage::Hello(h)) => {
                 self.hello = Some(*h);
+            }
+            FeedEvent::Message(crate::model::telemetry::ServerMessage::Telemetry(batch)) => {
+                for r in &batch.records {
+                    if let Some(prev) = self.last_seq.filter(|&p| r.seq > p) {
+                        self.records_missing += (r.seq - prev - 1).saturating_sub(r.skipped);
+                    }
+                    self.last_seq = Some(r.seq);
+                }
             }
             FeedEvent::Message(_) => {}
         }
@@ -163,5 +180,37 @@ mod tests {
         l.apply(&FeedEvent::LocalDrop(2), 11.0);
         l.count_server_drops(3);
         assert_eq!(l.dropped(), 5);
+    }
+
+    fn batch(ticks: &[(u64, u64)]) -> FeedEvent {
+        use crate::model::telemetry::{Batch, TickRecord};
+        let records = ticks
+            .iter()
+            .map(|&(seq, skipped)| TickRecord {
+                seq,
+                skipped,
+                ..TickRecord::default()
+            })
+            .collect();
+        FeedEvent::Message(ServerMessage::Telemetry(Batch { records }))
+    }
+
+    #[test]
+    fn counts_records_that_never_arrived_but_not_periods_the_loop_skipped() {
+        let mut l = FeedStatus::default();
+        l.apply(&batch(&[(10, 0), (11, 0), (12, 0)]), 0.0);
+        assert_eq!(l.records_missing, 0);
+        // The loop woke late and skipped 13 and 14 itself: nothing lost.
+        l.apply(&batch(&[(15, 2), (16, 0)]), 0.0);
+        assert_eq!(l.records_missing, 0);
+        // 17..=19 were produced but never came (a message lost).
+        l.apply(&batch(&[(20, 0)]), 0.0);
+        assert_eq!(l.records_missing, 3);
+        // Both at once: 21 skipped by the loop, 22 lost.
+        l.apply(&batch(&[(23, 1)]), 0.0);
+        assert_eq!(l.records_missing, 4);
+        // A restart: the index goes back, nothing is counted.
+        l.apply(&batch(&[(0, 0), (1, 0)]), 0.0);
+        assert_eq!(l.records_missing, 4);
     }
 }
