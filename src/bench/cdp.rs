@@ -217,7 +217,11 @@ impl Browser {
                           disabled-by-default-devtools.timeline.frame,blink,cc,gpu,viz,\
                           toplevel,v8.execute";
         let extra = std::env::var("TANDEM_TRACE_CATEGORIES").unwrap_or_default();
-        let categories = if extra.is_empty() { categories.to_owned() } else { format!("{categories},{extra}") };
+        let categories = if extra.is_empty() {
+            categories.to_owned()
+        } else {
+            format!("{categories},{extra}")
+        };
         self.call(
             "Tracing.start",
             json!({"categories": categories, "transferMode": "ReturnAsStream"}),
@@ -225,7 +229,10 @@ impl Browser {
         std::thread::sleep(Duration::from_secs_f64(seconds));
         self.call("Tracing.end", json!({}))?;
         let done = self.event("Tracing.tracingComplete", Duration::from_secs(60))?;
-        let stream = done["stream"].as_str().context("no trace stream")?.to_owned();
+        let stream = done["stream"]
+            .as_str()
+            .context("no trace stream")?
+            .to_owned();
         let mut text = String::new();
         loop {
             let chunk = self.call("IO.read", json!({"handle": stream, "size": 1 << 20}))?;
@@ -238,7 +245,10 @@ impl Browser {
         let trace: Value = serde_json::from_str(&text).context("trace JSON")?;
         let events = match trace {
             Value::Array(events) => events,
-            mut v => v["traceEvents"].as_array_mut().map(std::mem::take).unwrap_or_default(),
+            mut v => v["traceEvents"]
+                .as_array_mut()
+                .map(std::mem::take)
+                .unwrap_or_default(),
         };
         Ok(events)
     }

@@ -141,10 +141,17 @@ fn run_one(
         std::fs::write(&file, profile.to_string())?;
         let shot = file.with_extension("png");
         std::fs::write(&shot, browser.screenshot_png()?)?;
-        eprintln!("CPU profile: {}; the page: {}", file.display(), shot.display());
+        eprintln!(
+            "CPU profile: {}; the page: {}",
+            file.display(),
+            shot.display()
+        );
         eprint!("{}", super::ui_report::profile_summary(&profile, 25));
         let trace = browser.trace(PROFILE_S)?;
-        std::fs::write(file.with_extension("trace.json"), Value::from(trace.clone()).to_string())?;
+        std::fs::write(
+            file.with_extension("trace.json"),
+            Value::from(trace.clone()).to_string(),
+        )?;
         eprint!("{}", super::ui_report::trace_summary(&trace, PROFILE_S, 40));
     }
     drop(browser);

@@ -315,7 +315,12 @@ pub fn profile_summary(profile: &Value, top: usize) -> String {
 /// more than the frame).
 #[must_use]
 pub fn trace_summary(events: &[Value], seconds: f64, top: usize) -> String {
-    let key = |e: &Value| (e["pid"].as_u64().unwrap_or(0), e["tid"].as_u64().unwrap_or(0));
+    let key = |e: &Value| {
+        (
+            e["pid"].as_u64().unwrap_or(0),
+            e["tid"].as_u64().unwrap_or(0),
+        )
+    };
     let threads: HashMap<(u64, u64), String> = events
         .iter()
         .filter(|e| e["ph"] == "M" && e["name"] == "thread_name")
@@ -333,7 +338,10 @@ pub fn trace_summary(events: &[Value], seconds: f64, top: usize) -> String {
     rows.sort_by(|a, b| b.1.0.total_cmp(&a.1.0));
     let mut out = format!("trace, ms per second (count) over {seconds:.0} s:\n");
     for ((thread, name), (ms, n)) in rows.into_iter().take(top) {
-        out += &format!("  {:7.1}  ({n:5})  {thread}: {name}\n", ms / seconds.max(1e-9));
+        out += &format!(
+            "  {:7.1}  ({n:5})  {thread}: {name}\n",
+            ms / seconds.max(1e-9)
+        );
     }
     out
 }
@@ -385,7 +393,13 @@ mod tests {
             frame: Some(9),
             ..s
         };
-        let r = summarise("old".into(), 1, &[s, later], ServerLoss::default(), [0.0; 2]);
+        let r = summarise(
+            "old".into(),
+            1,
+            &[s, later],
+            ServerLoss::default(),
+            [0.0; 2],
+        );
         assert!((r.frames_per_s - 2.0).abs() < 1e-9);
         assert!(r.staleness_ms.is_none() && r.fps_mean.is_none());
         assert!(r.line().contains("n/a"));

@@ -69,7 +69,10 @@ pub fn run(a: &UiBenchArgs) -> anyhow::Result<()> {
         a.warmup.is_finite() && (0.0..=600.0).contains(&a.warmup),
         "--warmup must be within 0..=600"
     );
-    anyhow::ensure!((1..=20).contains(&a.rounds), "--rounds must be within 1..=20");
+    anyhow::ensure!(
+        (1..=20).contains(&a.rounds),
+        "--rounds must be within 1..=20"
+    );
     let (width, height) = a
         .size
         .split_once('x')

@@ -40,5 +40,6 @@ pub mod probe;
 pub mod state;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
+pub mod web_paint;
 
 pub use app::App;

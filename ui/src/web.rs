@@ -47,6 +47,7 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
         });
     });
     let options = web_options(query.get("renderer").as_deref());
+    let lite = crate::web_paint::lite_wanted(query.get("paint").as_deref());
     eframe::WebRunner::new()
         .start(
             canvas,
@@ -56,7 +57,12 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
                 let wake_feed = cc.egui_ctx.clone();
                 let api = WebApi::new(endpoint.clone(), move || wake_api.request_repaint());
                 let feed = WebFeed::new(&endpoint, move || wake_feed.request_repaint());
-                Ok(Box::new(App::new(Box::new(api), Box::new(feed), HISTORY_S)))
+                let app = App::new(Box::new(api), Box::new(feed), HISTORY_S);
+                Ok(Box::new(crate::web_paint::WebApp::new(
+                    app,
+                    &cc.egui_ctx,
+                    lite,
+                )))
             }),
         )
         .await
