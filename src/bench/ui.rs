@@ -125,9 +125,14 @@ fn run_one(
     let load_start = loadavg();
     let start = Instant::now();
     let mut samples = Vec::new();
+    let mut paint = None;
     while start.elapsed().as_secs_f64() < config.seconds {
         let at = start.elapsed().as_secs_f64();
         let probe = browser.probe()?.unwrap_or(Value::Null);
+        paint = probe["values"]["paint"]
+            .as_str()
+            .map(str::to_owned)
+            .or(paint);
         let state = server.state()?;
         samples.push(Sample::read(at, &probe["values"], &state));
         std::thread::sleep(SAMPLE_EVERY);
@@ -155,13 +160,15 @@ fn run_one(
         eprint!("{}", super::ui_report::trace_summary(&trace, PROFILE_S, 40));
     }
     drop(browser);
-    Ok(summarise(
+    let mut report = summarise(
         label(source),
         round,
         &samples,
         lost_after.since(lost_before),
         [load_start, load_end],
-    ))
+    );
+    report.paint = paint;
+    Ok(report)
 }
 
 fn label_file(source: &ServerSource) -> String {

@@ -97,6 +97,8 @@ pub struct RunReport {
     pub server_loss: ServerLoss,
     /// 1-minute load average at the start and the end.
     pub loadavg: [f64; 2],
+    /// How the page painted (`lite` or `full`, the probe's `paint`).
+    pub paint: Option<String>,
 }
 
 fn delta<T: Copy>(samples: &[Sample], get: impl Fn(&Sample) -> Option<T>) -> Option<(T, T)> {
@@ -177,6 +179,7 @@ pub fn summarise(
         page_dropped: delta(samples, |s| s.dropped).map(|(a, b)| b.saturating_sub(a)),
         server_loss,
         loadavg,
+        paint: None,
     }
 }
 
@@ -199,12 +202,13 @@ impl RunReport {
     pub fn line(&self) -> String {
         let s = self.staleness_ms;
         format!(
-            "[{}] round {} {}: {:.2} frames/s (probe fps mean {} p5 {}), staleness ms p50/p99/max \
+            "[{}] round {} {} (paint {}): {:.2} frames/s (probe fps mean {} p5 {}), staleness ms p50/p99/max \
              {}/{}/{}, lost: {} records missing, {} page-dropped, {} server-lagged, {} ring-dropped; \
              load {:.2}→{:.2}",
             self.server,
             self.round,
             self.label,
+            self.paint.as_deref().unwrap_or("n/a"),
             self.frames_per_s,
             opt(self.fps_mean, 2),
             opt(self.fps_p5, 2),
@@ -299,7 +303,7 @@ pub fn profile_summary(profile: &Value, top: usize) -> String {
         total += hits;
     }
     let mut rows: Vec<(String, u64)> = by_name.into_iter().collect();
-    rows.sort_by(|a, b| b.1.cmp(&a.1));
+    rows.sort_by_key(|r| std::cmp::Reverse(r.1));
     let mut out = format!("self time of {total} samples:\n");
     for (name, hits) in rows.into_iter().take(top) {
         out += &format!(

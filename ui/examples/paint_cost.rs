@@ -38,6 +38,7 @@ fn main() {
         prims = ctx.tessellate(out.shapes, out.pixels_per_point);
     }
     let (mut verts, mut tris, mut area) = (0usize, 0usize, 0.0f64);
+    let (mut text_tris, mut text_area) = (0usize, 0.0f64);
     let mut by_clip: HashMap<String, (f64, usize)> = HashMap::new();
     let mut by_colour: HashMap<[u8; 4], (f64, usize)> = HashMap::new();
     for p in &prims {
@@ -59,6 +60,10 @@ fn main() {
             let (ab, ad) = (b.pos - a.pos, d.pos - a.pos);
             let px = f64::from((ab.x * ad.y - ab.y * ad.x).abs() / 2.0);
             area += px;
+            if a.uv != egui::epaint::WHITE_UV {
+                text_tris += 1;
+                text_area += px;
+            }
             let e = by_clip.entry(key.clone()).or_default();
             e.0 += px;
             e.1 += 1;
@@ -73,6 +78,10 @@ fn main() {
         prims.len(),
         area,
         area / screen
+    );
+    println!(
+        "of which glyphs (textured): {text_tris} triangles, {:.2} screens",
+        text_area / screen
     );
     let mut rows: Vec<_> = by_clip.into_iter().collect();
     rows.sort_by(|a, b| b.1.0.total_cmp(&a.1.0));

@@ -26,6 +26,7 @@ use crate::App;
 
 /// The dashboard app as the page runs it: [`App`] plus the painting above.
 #[cfg(target_arch = "wasm32")]
+#[derive(Debug)]
 pub struct WebApp {
     app: App,
     /// The panel fill of the light and the dark theme, as the canvas's
