@@ -208,7 +208,8 @@ impl Browser {
 impl Browser {
     /// A trace of every Chromium process over `seconds` (the Tracing
     /// domain, the categories DevTools' performance panel records, plus the
-    /// GPU's): its `traceEvents`.
+    /// GPU's, plus any in `$TANDEM_TRACE_CATEGORIES`, e.g. `gpu.angle`):
+    /// its `traceEvents`.
     ///
     /// # Errors
     /// As [`Self::call`], or the trace did not arrive.

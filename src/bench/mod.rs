@@ -12,7 +12,8 @@
 //!   (tandem-standins). It needs both crates, and only this binary depends
 //!   on both (the stand-ins must not depend on the server whose link
 //!   tests use them).
-//! - [`ui`] (with its server, report and the DevTools client [`cdp`]):
+//! - [`ui`] (with its server, report, profile summaries and the DevTools
+//!   client [`cdp`]):
 //!   `tandem bench ui`, the dashboard's frame rate and staleness in
 //!   headless Chromium.
 
@@ -22,5 +23,6 @@ pub mod flood;
 mod flood_clients;
 pub mod udp;
 pub mod ui;
+pub mod ui_profile;
 pub mod ui_report;
 pub mod ui_server;

@@ -151,13 +151,16 @@ fn run_one(
             file.display(),
             shot.display()
         );
-        eprint!("{}", super::ui_report::profile_summary(&profile, 25));
+        eprint!("{}", super::ui_profile::profile_summary(&profile, 25));
         let trace = browser.trace(PROFILE_S)?;
         std::fs::write(
             file.with_extension("trace.json"),
             Value::from(trace.clone()).to_string(),
         )?;
-        eprint!("{}", super::ui_report::trace_summary(&trace, PROFILE_S, 40));
+        eprint!(
+            "{}",
+            super::ui_profile::trace_summary(&trace, PROFILE_S, 40)
+        );
     }
     drop(browser);
     let mut report = summarise(

@@ -1,9 +1,6 @@
 //! The figures of `tandem bench ui`: what one sample reads from the page's
 //! probe and the server's state, one run's summary (frames per second,
-//! staleness quantiles, telemetry lost), the comparison across servers, and
-//! a CPU profile's heaviest functions.
-
-use std::collections::HashMap;
+//! staleness quantiles, telemetry lost) and the comparison across servers.
 
 use serde::Serialize;
 use serde_json::Value;
@@ -276,75 +273,6 @@ pub fn format_report(reports: &[RunReport]) -> String {
             opt(p99, 0),
             ratio(p99, base_p99),
             opt(worst, 0),
-        );
-    }
-    out
-}
-
-/// The `top` functions of a `.cpuprofile` by self time, with their share
-/// of all samples (wasm functions are named where the module keeps its
-/// name section: build with `TANDEM_WEB_NAMES=1`).
-#[must_use]
-pub fn profile_summary(profile: &Value, top: usize) -> String {
-    let mut by_name: HashMap<String, u64> = HashMap::new();
-    let mut total = 0;
-    for node in profile["nodes"].as_array().into_iter().flatten() {
-        let hits = node["hitCount"].as_u64().unwrap_or(0);
-        let frame = &node["callFrame"];
-        let name = frame["functionName"].as_str().unwrap_or("");
-        let url = frame["url"].as_str().unwrap_or("");
-        let file = url.rsplit('/').next().unwrap_or(url);
-        let key = if name.is_empty() {
-            format!("(anonymous) {file}")
-        } else {
-            format!("{name} {file}")
-        };
-        *by_name.entry(key).or_default() += hits;
-        total += hits;
-    }
-    let mut rows: Vec<(String, u64)> = by_name.into_iter().collect();
-    rows.sort_by_key(|r| std::cmp::Reverse(r.1));
-    let mut out = format!("self time of {total} samples:\n");
-    for (name, hits) in rows.into_iter().take(top) {
-        out += &format!(
-            "  {:5.1}%  {name}\n",
-            hits as f64 * 100.0 / total.max(1) as f64
-        );
-    }
-    out
-}
-
-/// The `top` (thread, event) pairs of a trace by total duration, in ms
-/// per second of trace (nested events each count: a frame's parts sum to
-/// more than the frame).
-#[must_use]
-pub fn trace_summary(events: &[Value], seconds: f64, top: usize) -> String {
-    let key = |e: &Value| {
-        (
-            e["pid"].as_u64().unwrap_or(0),
-            e["tid"].as_u64().unwrap_or(0),
-        )
-    };
-    let threads: HashMap<(u64, u64), String> = events
-        .iter()
-        .filter(|e| e["ph"] == "M" && e["name"] == "thread_name")
-        .map(|e| (key(e), e["args"]["name"].as_str().unwrap_or("?").to_owned()))
-        .collect();
-    let mut by_name: HashMap<(String, String), (f64, u64)> = HashMap::new();
-    for e in events.iter().filter(|e| e["ph"] == "X") {
-        let thread = threads.get(&key(e)).cloned().unwrap_or_else(|| "?".into());
-        let name = e["name"].as_str().unwrap_or("?").to_owned();
-        let slot = by_name.entry((thread, name)).or_default();
-        slot.0 += e["dur"].as_f64().unwrap_or(0.0) / 1e3;
-        slot.1 += 1;
-    }
-    let mut rows: Vec<_> = by_name.into_iter().collect();
-    rows.sort_by(|a, b| b.1.0.total_cmp(&a.1.0));
-    let mut out = format!("trace, ms per second (count) over {seconds:.0} s:\n");
-    for ((thread, name), (ms, n)) in rows.into_iter().take(top) {
-        out += &format!(
-            "  {:7.1}  ({n:5})  {thread}: {name}\n",
-            ms / seconds.max(1e-9)
         );
     }
     out
