@@ -64,6 +64,18 @@ const START_WITHIN: Duration = Duration::from_secs(120);
 /// Seconds of CPU profile per run, when asked for.
 const PROFILE_S: f64 = 5.0;
 
+/// Notes in the page when the app last wrote its probe (once per frame,
+/// during the frame, before the GPU rasterises it).
+const WATCH_PUBLISH_JS: &str = "(() => { const c = document.getElementById('tandem_canvas'); \
+    window.__tandem_probe_t = performance.now(); new MutationObserver(() => { \
+    window.__tandem_probe_t = performance.now(); }).observe(c, {attributes: true, \
+    attributeFilter: ['data-probe']}); return true; })()";
+
+/// One sample's read of the page: the probe and the time since it was
+/// written, in one evaluation.
+const READ_JS: &str = "JSON.stringify({probe: document.getElementById('tandem_canvas').dataset.probe \
+    || null, since_ms: performance.now() - window.__tandem_probe_t})";
+
 /// Runs every server `rounds` times, interleaved.
 ///
 /// # Errors
@@ -121,6 +133,7 @@ fn run_one(
         config.height,
     )?;
     wait_for_telemetry(&mut browser)?;
+    browser.eval(WATCH_PUBLISH_JS)?;
     std::thread::sleep(Duration::from_secs_f64(config.warmup_s));
     let load_start = loadavg();
     let start = Instant::now();
@@ -128,13 +141,23 @@ fn run_one(
     let mut paint = None;
     while start.elapsed().as_secs_f64() < config.seconds {
         let at = start.elapsed().as_secs_f64();
-        let probe = browser.probe()?.unwrap_or(Value::Null);
+        let read = browser.eval(READ_JS)?;
+        let read: Value = read
+            .as_str()
+            .and_then(|t| serde_json::from_str(t).ok())
+            .unwrap_or_default();
+        let probe: Value = read["probe"]
+            .as_str()
+            .and_then(|t| serde_json::from_str(t).ok())
+            .unwrap_or_default();
         paint = probe["values"]["paint"]
             .as_str()
             .map(str::to_owned)
             .or(paint);
         let state = server.state()?;
-        samples.push(Sample::read(at, &probe["values"], &state));
+        let mut sample = Sample::read(at, &probe["values"], &state);
+        sample.since_publish_s = read["since_ms"].as_f64().map(|ms| ms / 1e3);
+        samples.push(sample);
         std::thread::sleep(SAMPLE_EVERY);
     }
     let lost_after = ServerLoss::of(&server.state()?);

@@ -23,6 +23,8 @@ pub struct Sample {
     pub dropped: Option<u64>,
     /// The server's newest tick time (`GET /api/state` `t`).
     pub server_t: Option<f64>,
+    /// Seconds since the page last wrote its probe (during its last frame).
+    pub since_publish_s: Option<f64>,
 }
 
 impl Sample {
@@ -39,6 +41,7 @@ impl Sample {
             records_missing: int("records_missing"),
             dropped: int("dropped"),
             server_t: super::ui::state_t(state).ok(),
+            since_publish_s: None,
         }
     }
 }
@@ -85,6 +88,10 @@ pub struct RunReport {
     pub fps_p5: Option<f64>,
     /// Server time minus the newest drawn tick time (ms).
     pub staleness_ms: Option<Quantiles>,
+    /// How old that tick already was when its frame was built: staleness
+    /// minus the time since the frame (ms). The rest of the staleness is
+    /// the frame's own rasterising and the wait for the next one.
+    pub age_at_draw_ms: Option<Quantiles>,
     /// Records that never reached the page over the run (gaps in the grid
     /// index that the loop's own skipped periods do not explain).
     pub records_missing: Option<u64>,
@@ -158,6 +165,18 @@ pub fn summarise(
         .filter_map(|s| Some((s.server_t? - s.drawn_t?) * 1e3))
         .collect();
     stale.sort_by(f64::total_cmp);
+    let mut age: Vec<f64> = samples
+        .iter()
+        .filter_map(|s| Some((s.server_t? - s.drawn_t? - s.since_publish_s?) * 1e3))
+        .collect();
+    age.sort_by(f64::total_cmp);
+    let quantiles = |v: &[f64]| {
+        (!v.is_empty()).then(|| Quantiles {
+            p50: quantile(v, 0.50),
+            p99: quantile(v, 0.99),
+            max: quantile(v, 1.0),
+        })
+    };
     RunReport {
         label,
         server: 0,
@@ -167,11 +186,8 @@ pub fn summarise(
         frames_per_s,
         fps_mean: (!fps.is_empty()).then(|| fps.iter().sum::<f64>() / fps.len() as f64),
         fps_p5: (!fps.is_empty()).then(|| quantile(&fps, 0.05)),
-        staleness_ms: (!stale.is_empty()).then(|| Quantiles {
-            p50: quantile(&stale, 0.50),
-            p99: quantile(&stale, 0.99),
-            max: quantile(&stale, 1.0),
-        }),
+        staleness_ms: quantiles(&stale),
+        age_at_draw_ms: quantiles(&age),
         records_missing: delta(samples, |s| s.records_missing).map(|(a, b)| b.saturating_sub(a)),
         page_dropped: delta(samples, |s| s.dropped).map(|(a, b)| b.saturating_sub(a)),
         server_loss,
@@ -200,7 +216,7 @@ impl RunReport {
         let s = self.staleness_ms;
         format!(
             "[{}] round {} {} (paint {}): {:.2} frames/s (probe fps mean {} p5 {}), staleness ms p50/p99/max \
-             {}/{}/{}, lost: {} records missing, {} page-dropped, {} server-lagged, {} ring-dropped; \
+             {}/{}/{} (age when drawn p50 {}), lost: {} records missing, {} page-dropped, {} server-lagged, {} ring-dropped; \
              load {:.2}→{:.2}",
             self.server,
             self.round,
@@ -212,6 +228,7 @@ impl RunReport {
             opt(s.map(|q| q.p50), 0),
             opt(s.map(|q| q.p99), 0),
             opt(s.map(|q| q.max), 0),
+            opt(self.age_at_draw_ms.map(|q| q.p50), 0),
             self.records_missing
                 .map_or_else(|| "n/a".to_owned(), |v| v.to_string()),
             self.page_dropped
@@ -291,6 +308,7 @@ mod tests {
             records_missing: Some(missing),
             dropped: Some(0),
             server_t: Some(server),
+            since_publish_s: Some(0.02),
         }
     }
 
@@ -310,6 +328,11 @@ mod tests {
         let q = r.staleness_ms.expect("staleness");
         assert!((q.p50 - 100.0).abs() < 1e-6, "{q:?}");
         assert!((q.max - 200.0).abs() < 1e-6, "{q:?}");
+        let age = r.age_at_draw_ms.expect("age");
+        assert!(
+            (age.p50 - 80.0).abs() < 1e-6,
+            "20 ms since the frame: {age:?}"
+        );
         assert_eq!(r.records_missing, Some(10), "counted over the run only");
         assert_eq!(r.lost(), 13);
         assert!(format_report(&[r]).contains("1.00× of [0]"));

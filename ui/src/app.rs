@@ -31,6 +31,9 @@ pub struct App {
     next_poll_s: f64,
     /// `GET /api/state` calls in a row that got no answer.
     unanswered_polls: u32,
+    /// The least time between frames (the page's pacing, `pace.rs`;
+    /// zero natively).
+    pub repaint_floor: std::time::Duration,
 }
 
 impl std::fmt::Debug for App {
@@ -53,6 +56,7 @@ impl App {
             replies: Vec::new(),
             next_poll_s: 0.0,
             unanswered_polls: 0,
+            repaint_floor: std::time::Duration::ZERO,
         }
     }
 
@@ -83,11 +87,9 @@ impl App {
         // Live plots move at 30 fps; otherwise wake a few times a second so
         // reconnect timers and state polls keep running.
         let live = self.state.window.live && self.state.feed.is_connected();
-        ctx.request_repaint_after(std::time::Duration::from_millis(if live {
-            33
-        } else {
-            250
-        }));
+        ctx.request_repaint_after(
+            std::time::Duration::from_millis(if live { 33 } else { 250 }).max(self.repaint_floor),
+        );
     }
 
     /// Draws every panel, then sends the requests they made.

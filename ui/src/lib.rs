@@ -35,6 +35,7 @@ mod app;
 pub mod model;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;
+pub mod pace;
 pub mod panels;
 pub mod probe;
 pub mod state;

@@ -55,13 +55,19 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
             Box::new(move |cc| {
                 let wake_api = cc.egui_ctx.clone();
                 let wake_feed = cc.egui_ctx.clone();
+                let pacer = crate::web_paint::SharedPacer::default();
+                let feed_pacer = pacer.clone();
                 let api = WebApi::new(endpoint.clone(), move || wake_api.request_repaint());
-                let feed = WebFeed::new(&endpoint, move || wake_feed.request_repaint());
+                // A socket message repaints no sooner than the pacing allows.
+                let feed = WebFeed::new(&endpoint, move || {
+                    wake_feed.request_repaint_after(feed_pacer.woken());
+                });
                 let app = App::new(Box::new(api), Box::new(feed), HISTORY_S);
                 Ok(Box::new(crate::web_paint::WebApp::new(
                     app,
                     &cc.egui_ctx,
                     lite,
+                    pacer,
                 )))
             }),
         )

@@ -33,12 +33,52 @@ pub struct WebApp {
     /// clear colour.
     fills: [egui::Color32; 2],
     lite: bool,
+    pacer: SharedPacer,
+}
+
+/// The page's [`Pacer`](crate::pace::Pacer), shared by the frames and the
+/// socket's wake-up, on the page's clock.
+#[cfg(target_arch = "wasm32")]
+#[derive(Debug, Clone)]
+pub struct SharedPacer {
+    origin: web_time::Instant,
+    pacer: std::sync::Arc<std::sync::Mutex<crate::pace::Pacer>>,
+}
+
+#[cfg(target_arch = "wasm32")]
+impl Default for SharedPacer {
+    fn default() -> Self {
+        Self {
+            origin: web_time::Instant::now(),
+            pacer: std::sync::Arc::default(),
+        }
+    }
+}
+
+#[cfg(target_arch = "wasm32")]
+impl SharedPacer {
+    fn with<R>(&self, f: impl FnOnce(&mut crate::pace::Pacer, f64) -> R) -> R {
+        let now = self.origin.elapsed().as_secs_f64();
+        // One thread: the lock is never contended, and never poisoned
+        // (nothing panics while holding it).
+        let mut p = self
+            .pacer
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        f(&mut p, now)
+    }
+
+    /// A socket message arrived: how long its repaint should wait.
+    #[must_use]
+    pub fn woken(&self) -> std::time::Duration {
+        std::time::Duration::from_secs_f64(self.with(crate::pace::Pacer::woken))
+    }
 }
 
 #[cfg(target_arch = "wasm32")]
 impl WebApp {
     /// Wraps `app`, setting up `ctx`'s styles and tessellation.
-    pub fn new(app: App, ctx: &egui::Context, lite: bool) -> Self {
+    pub fn new(app: App, ctx: &egui::Context, lite: bool, pacer: SharedPacer) -> Self {
         let mut fills = [egui::Color32::TRANSPARENT; 2];
         for (i, theme) in [egui::Theme::Light, egui::Theme::Dark]
             .into_iter()
@@ -52,13 +92,23 @@ impl WebApp {
         if lite {
             ctx.tessellation_options_mut(|o| o.feathering = false);
         }
-        Self { app, fills, lite }
+        Self {
+            app,
+            fills,
+            lite,
+            pacer,
+        }
     }
 }
 
 #[cfg(target_arch = "wasm32")]
 impl eframe::App for WebApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        let floor = self.pacer.with(|p, now| {
+            p.frame_started(now);
+            p.floor_s()
+        });
+        self.app.repaint_floor = std::time::Duration::from_secs_f64(floor);
         self.app.logic(ctx);
     }
 
