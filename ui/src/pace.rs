@@ -19,7 +19,7 @@
 //! milliseconds and the app's own 30 frames/s policy rules.
 
 /// The idle time left after a frame, as a share of what it cost.
-pub const IDLE_SHARE: f64 = 0.5;
+pub const IDLE_SHARE: f64 = 0.25;
 
 /// The frame cost no frame is assumed to exceed (s): a stall (a hidden
 /// tab, a debugger) must not push the next frame out for long.
