@@ -75,11 +75,7 @@ pub fn topdown_ui(ui: &mut Ui, s: &mut Dashboard) {
         px_per_m: side / SPAN_M as f32,
     };
     grid(&painter, &frame, rect);
-    let path: Vec<Pos2> = s
-        .shown_path()
-        .points()
-        .map(|p| frame.to_screen(*p))
-        .collect();
+    let path: Vec<Pos2> = s.shown_path().points().map(|p| frame.to_screen(*p)).collect();
     painter.add(Shape::line(
         path,
         Stroke::new(1.5, Color32::from_rgb(90, 140, 200)),
