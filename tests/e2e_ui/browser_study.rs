@@ -21,8 +21,7 @@ const W: u32 = 1280;
 const H: u32 = 720;
 
 fn probe(browser: &mut Browser) -> Option<Value> {
-    let js = "document.getElementById('tandem_canvas').dataset.probe || null";
-    serde_json::from_str(browser.eval(js).as_str()?).ok()
+    browser.probe().ok().flatten()
 }
 
 /// The page's probe value `name`, or "".
@@ -106,7 +105,7 @@ fn a_trial_opens_from_its_url_after_a_restart_and_a_dead_server_disables_the_con
     let served = Served::start_args(&["--recordings", rec]);
     let url = format!("http://{}/?token={TOKEN}&trial={name}", served.addr);
     let profile = Scratch::new("chromium-profile-study");
-    let mut browser = Browser::launch(&exe, &url, &profile.path(""), W, H);
+    let mut browser = Browser::launch(&exe, &url, &profile.path(""), W, H).expect("chromium");
     // The trial file says how many ticks the trial has; the plots must
     // draw all of them over the whole trial.
     let trial: Value = serde_json::from_str(
@@ -135,10 +134,9 @@ fn a_trial_opens_from_its_url_after_a_restart_and_a_dead_server_disables_the_con
     let window = value(&probe(&mut browser).expect("probe"), "plot_window");
     let (a, b) = window.split_once("..").expect("a..b");
     let (a, b): (f64, f64) = (a.parse().expect("a"), b.parse().expect("b"));
-    let span = (ticks - 1) as f64 * 0.002;
     assert!(
-        a <= 0.01 && b >= span - 0.01,
-        "window {window} against {span} s of trial"
+        a <= t0 + 0.01 && b >= t1 - 0.01,
+        "window {window} against the trial's {t0}..{t1} s"
     );
     // Drawn: the plots carry the trial (many colours), and the live side
     // is up meanwhile (the banner reads the restarted server).
@@ -148,7 +146,7 @@ fn a_trial_opens_from_its_url_after_a_restart_and_a_dead_server_disables_the_con
         Duration::from_secs(60),
         |p| value(p, "banner") == "IDLE",
     );
-    let shot = browser.screenshot_png();
+    let shot = browser.screenshot_png().expect("screenshot");
     std::fs::write(screenshot_dir().join("browser-review.png"), &shot).expect("save");
     let (rgba, w, h) = decode_png(&shot);
     assert_eq!((w, h), (W, H));
@@ -181,7 +179,7 @@ fn a_page_without_its_token_says_how_to_get_one() {
     let served = Served::start();
     let profile = Scratch::new("chromium-profile-token");
     let url = format!("http://{}/", served.addr);
-    let mut browser = Browser::launch(&exe, &url, &profile.path(""), W, H);
+    let mut browser = Browser::launch(&exe, &url, &profile.path(""), W, H).expect("chromium");
     wait_for(
         &mut browser,
         "the NO TOKEN banner",

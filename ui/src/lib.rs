@@ -35,10 +35,12 @@ mod app;
 pub mod model;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;
+pub mod pace;
 pub mod panels;
 pub mod probe;
 pub mod state;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
+pub mod web_paint;
 
 pub use app::App;
