@@ -15,7 +15,8 @@
 //! - [`ui`] (with its server, report, profile summaries and the DevTools
 //!   client [`cdp`]):
 //!   `tandem bench ui`, the dashboard's frame rate and staleness in
-//!   headless Chromium.
+//!   headless Chromium, or with `--native` ([`ui_native`]) the native
+//!   console's under Xvfb.
 
 pub mod cdp;
 pub mod control_loop;
@@ -23,6 +24,7 @@ pub mod flood;
 mod flood_clients;
 pub mod udp;
 pub mod ui;
+pub mod ui_native;
 pub mod ui_profile;
 pub mod ui_report;
 pub mod ui_server;

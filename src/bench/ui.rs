@@ -55,6 +55,8 @@ pub struct UiBenchConfig {
     pub query: String,
     /// Write a CPU profile and a screenshot of each run's page here.
     pub profile: Option<PathBuf>,
+    /// Measure the native console under Xvfb instead of the page.
+    pub native: bool,
 }
 
 /// Sampling period.
@@ -124,6 +126,9 @@ fn run_one(
         ServerSource::Remote { addr, token } => BenchServer::remote(*addr, token.clone()),
     };
     let lost_before = ServerLoss::of(&server.state()?);
+    if config.native {
+        return run_native(config, source, &server, dir, round, lost_before);
+    }
     let profile_dir = dir.join("chromium-profile");
     let mut browser = Browser::launch(
         &config.chromium,
@@ -194,6 +199,44 @@ fn run_one(
         [load_start, load_end],
     );
     report.paint = paint;
+    Ok(report)
+}
+
+/// [`run_one`] for the native console: the same samples, from its probe
+/// file (a remote server is measured with this binary's console).
+fn run_native(
+    config: &UiBenchConfig,
+    source: &ServerSource,
+    server: &BenchServer,
+    dir: &Path,
+    round: usize,
+    lost_before: ServerLoss,
+) -> anyhow::Result<RunReport> {
+    let bin = match source {
+        ServerSource::Bin(bin) => bin.clone(),
+        ServerSource::Remote { .. } => std::env::current_exe()?,
+    };
+    let console =
+        super::ui_native::NativeConsole::launch(&bin, server, dir, config.width, config.height)?;
+    std::thread::sleep(Duration::from_secs_f64(config.warmup_s));
+    let load_start = loadavg();
+    let start = Instant::now();
+    let mut samples = Vec::new();
+    while start.elapsed().as_secs_f64() < config.seconds {
+        samples.push(console.sample(start.elapsed().as_secs_f64(), server)?);
+        std::thread::sleep(SAMPLE_EVERY);
+    }
+    let lost_after = ServerLoss::of(&server.state()?);
+    let load_end = loadavg();
+    drop(console);
+    let mut report = summarise(
+        format!("{} (native)", label(source)),
+        round,
+        &samples,
+        lost_after.since(lost_before),
+        [load_start, load_end],
+    );
+    report.paint = Some("native wgpu".to_owned());
     Ok(report)
 }
 

@@ -51,6 +51,10 @@ pub struct UiBenchArgs {
     /// heaviest functions.
     #[arg(long, value_name = "DIR")]
     pub profile: Option<PathBuf>,
+    /// Measure the native console (`tandem ui`) under a private Xvfb
+    /// instead of the page (needs Xvfb; each --bin runs its own console).
+    #[arg(long, conflicts_with = "profile")]
+    pub native: bool,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -79,11 +83,11 @@ pub fn run(a: &UiBenchArgs) -> anyhow::Result<()> {
         .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
         .filter(|&(w, h)| (200..=7680).contains(&w) && (200..=4320).contains(&h))
         .context("--size must be WIDTHxHEIGHT, 200..=7680 by 200..=4320")?;
-    let chromium = a
-        .chromium
-        .clone()
-        .or_else(find_chromium)
-        .context("no Chromium: install `chromium` or pass --chromium PATH")?;
+    let chromium = match (a.native, a.chromium.clone().or_else(find_chromium)) {
+        (_, Some(path)) => path,
+        (true, None) => PathBuf::new(), // not used
+        (false, None) => anyhow::bail!("no Chromium: install `chromium` or pass --chromium PATH"),
+    };
     let servers = match (a.target, &a.token) {
         (Some(addr), Some(token)) => vec![ServerSource::Remote {
             addr,
@@ -104,6 +108,7 @@ pub fn run(a: &UiBenchArgs) -> anyhow::Result<()> {
         chromium,
         profile: a.profile.clone(),
         query: a.query.clone(),
+        native: a.native,
     };
     let reports = bench_ui(&config)?;
     if a.json {

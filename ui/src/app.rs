@@ -34,6 +34,9 @@ pub struct App {
     /// The least time between frames (the page's pacing, `pace.rs`;
     /// zero natively).
     pub repaint_floor: std::time::Duration,
+    /// The native console's `--probe-file`, if asked.
+    #[cfg(not(target_arch = "wasm32"))]
+    probe_file: Option<crate::probe_file::ProbeFile>,
 }
 
 impl std::fmt::Debug for App {
@@ -57,6 +60,8 @@ impl App {
             next_poll_s: 0.0,
             unanswered_polls: 0,
             repaint_floor: std::time::Duration::ZERO,
+            #[cfg(not(target_arch = "wasm32"))]
+            probe_file: None,
         }
     }
 
@@ -107,6 +112,17 @@ impl App {
                 .value("frame", ui.ctx().cumulative_frame_nr().to_string());
             crate::web::publish_probe(&mut self.state);
         }
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Some(file) = &mut self.probe_file {
+            file.frame(&mut self.state, ui.ctx().cumulative_frame_nr());
+        }
+    }
+
+    /// Writes the probe with each frame's figures to `path` (the native
+    /// console's `--probe-file`, for `tandem bench ui --native`).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn write_probe_to(&mut self, path: std::path::PathBuf) {
+        self.probe_file = Some(crate::probe_file::ProbeFile::new(path));
     }
 
     fn flush(&mut self) {

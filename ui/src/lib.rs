@@ -38,6 +38,8 @@ pub mod native;
 pub mod pace;
 pub mod panels;
 pub mod probe;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod probe_file;
 pub mod state;
 #[cfg(target_arch = "wasm32")]
 pub mod web;

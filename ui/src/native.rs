@@ -27,6 +27,11 @@ pub struct UiArgs {
     /// without one the live side just reports disconnected.
     #[arg(long, value_name = "FILE")]
     pub open: Option<std::path::PathBuf>,
+    /// Writes the dashboard's probe (frames/s, the newest drawn tick,
+    /// losses, the banner) as JSON to this file five times a second, for
+    /// `tandem bench ui --native`.
+    #[arg(long, value_name = "FILE")]
+    pub probe_file: Option<std::path::PathBuf>,
 }
 
 /// Opens the window and runs until it is closed.
@@ -37,6 +42,7 @@ pub fn run(args: &UiArgs) -> eframe::Result {
     let endpoint = Endpoint::new(&args.server, &args.token);
     let history_secs = args.history_secs.max(1.0);
     let trial = args.trial.clone();
+    let probe_file = args.probe_file.clone();
     // Read before the window opens; a failure is shown in the window.
     let opened = args
         .open
@@ -58,6 +64,9 @@ pub fn run(args: &UiArgs) -> eframe::Result {
             let api = NativeApi::start(&endpoint, move || wake_api.request_repaint())?;
             let feed = NativeFeed::start(&endpoint, move || wake_feed.request_repaint())?;
             let mut app = App::new(Box::new(api), Box::new(feed), history_secs);
+            if let Some(path) = &probe_file {
+                app.write_probe_to(path.clone());
+            }
             if let Some(name) = &trial {
                 app.open_trial(name);
             }

@@ -77,6 +77,22 @@ impl FrameRate {
     }
 }
 
+/// Adds a drawn frame's figures to the probe: `fps` (over the last
+/// second), the newest drawn record's tick time `drawn_t`, and what was
+/// lost on the way: `dropped` (messages, counted by the server's `lagged`
+/// and here) and `records_missing` (gaps in the records' grid index). The
+/// page writes them on its canvas, the native console into its
+/// `--probe-file`.
+pub fn frame_figures(state: &mut crate::state::Dashboard, rate: &mut FrameRate) {
+    let p = &mut state.probe;
+    p.value("fps", format!("{:.2}", rate.frame(state.now_s)));
+    if let Some(r) = &state.latest {
+        p.value("drawn_t", format!("{:.3}", r.t));
+    }
+    p.value("dropped", state.feed.dropped().to_string());
+    p.value("records_missing", state.feed.records_missing.to_string());
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

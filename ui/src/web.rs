@@ -124,14 +124,8 @@ pub fn publish_probe(state: &mut Dashboard) {
         let Some(sink) = sink.as_mut() else {
             return;
         };
-        let p = &mut state.probe;
-        p.value("fps", format!("{:.2}", sink.rate.frame(state.now_s)));
-        if let Some(r) = &state.latest {
-            p.value("drawn_t", format!("{:.3}", r.t));
-        }
-        p.value("dropped", state.feed.dropped().to_string());
-        p.value("records_missing", state.feed.records_missing.to_string());
-        let json = p.to_json();
+        crate::probe::frame_figures(state, &mut sink.rate);
+        let json = state.probe.to_json();
         if sink.last != json {
             // A failed attribute write only hides the probe from tests.
             let _ = sink.canvas.set_attribute("data-probe", &json);
