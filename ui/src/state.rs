@@ -125,6 +125,9 @@ pub struct Dashboard {
     pub probe: Probe,
     /// A recorded trial under review; `None` shows the live stream.
     pub review: Option<Review>,
+    /// The page paints lite (a software rasteriser, `web_paint.rs`): the
+    /// plots then skip their background fill.
+    pub paint_lite: bool,
     /// App time (s) the last telemetry records arrived.
     pub last_telemetry_s: Option<f64>,
     /// The server refused the token (HTTP 401) on the last request.
@@ -165,6 +168,7 @@ impl Dashboard {
             now_s: 0.0,
             probe: Probe::default(),
             review: None,
+            paint_lite: false,
             last_telemetry_s: None,
             auth_refused: false,
             error_seen: (None, 0.0),

@@ -14,7 +14,8 @@
 //! - on a software rasteriser (or with `?paint=lite`) switches egui's
 //!   feathering off: the anti-aliasing fringe doubles the triangles of
 //!   every line and rounded shape, and the plots are mostly lines. Edges
-//!   are then one pixel hard; `?paint=full` keeps the fringe.
+//!   are then one pixel hard, and the plots skip their background fill
+//!   (seven plots are half the canvas); `?paint=full` keeps both.
 //!
 //! The mode is published in the probe as `paint` (`lite` or `full`).
 
@@ -78,7 +79,8 @@ impl SharedPacer {
 #[cfg(target_arch = "wasm32")]
 impl WebApp {
     /// Wraps `app`, setting up `ctx`'s styles and tessellation.
-    pub fn new(app: App, ctx: &egui::Context, lite: bool, pacer: SharedPacer) -> Self {
+    pub fn new(mut app: App, ctx: &egui::Context, lite: bool, pacer: SharedPacer) -> Self {
+        app.state.paint_lite = lite;
         let mut fills = [egui::Color32::TRANSPARENT; 2];
         for (i, theme) in [egui::Theme::Light, egui::Theme::Dark]
             .into_iter()

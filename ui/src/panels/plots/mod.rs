@@ -204,7 +204,9 @@ fn plot_ui(
         .custom_x_axes(vec![axes::x_axis()])
         .custom_y_axes(vec![axes::y_axis()])
         .y_grid_spacer(axes::y_marks)
-        .x_grid_spacer(axes::time_marks);
+        .x_grid_spacer(axes::time_marks)
+        // In software, one blended layer less over half the canvas.
+        .show_background(!s.paint_lite);
     let response = plot.show(ui, |plot_ui| {
         if follow {
             plot_ui.set_plot_bounds_x(range.0..=range.1);
