@@ -10,6 +10,7 @@
 mod endpoint;
 mod failure;
 pub mod fake;
+mod fake_feed;
 #[cfg(not(target_arch = "wasm32"))]
 mod native_hand;
 #[cfg(not(target_arch = "wasm32"))]
