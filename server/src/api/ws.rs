@@ -1,5 +1,9 @@
-//! `GET /ws/telemetry[?rate=N]`: a `hello`, then one message per batch of
-//! consecutive ticks (≤ 20 ms each). Every client reads the shared bounded
+//! `GET /ws/telemetry[?rate=N][&batch_ms=M]`: a `hello`, then one message
+//! per batch of consecutive ticks (≤ 20 ms each). With `batch_ms` the
+//! client's messages are gathered for that long (1–20 ms) and sent as one:
+//! fewer, larger messages for a client whose every message costs it (a
+//! browser page: each message is an event on its main thread), the same
+//! records in the same order. Every client reads the shared bounded
 //! broadcast at its own pace: one that falls behind loses the oldest
 //! messages, is told how many (`lagged`), and slows nobody else. One that
 //! stops reading altogether — a send to it waits longer than
@@ -39,6 +43,9 @@ const CLOSE_GRACE: Duration = Duration::from_millis(100);
 pub struct WsQuery {
     /// Records per second wanted (decimation); absent: every tick.
     pub rate: Option<f64>,
+    /// Gather this many ms of records into one message (1–20); absent:
+    /// one message per pump flush.
+    pub batch_ms: Option<u64>,
     /// The token (checked by the auth layer).
     #[allow(dead_code)]
     pub token: Option<String>,
@@ -65,6 +72,11 @@ pub async fn telemetry(
             ApiError::invalid("rate", "must be finite and > 0 (records per second)")
         })?,
     };
+    let gather = match query.batch_ms {
+        None => None,
+        Some(ms @ 1..=20) => Some(Duration::from_millis(ms)),
+        Some(_) => return Err(ApiError::invalid("batch_ms", "must be within 1..=20 (ms)")),
+    };
     let rx = state
         .telemetry
         .upgrade()
@@ -89,7 +101,16 @@ pub async fn telemetry(
         .map_err(|_| ApiError::Unavailable {
             message: "too many telemetry clients, all of them reading",
         })?;
-    Ok(upgrade.on_upgrade(move |socket| client(socket, rx, decimator, hello.into(), slot, state)))
+    let how = Delivery { decimator, gather };
+    Ok(upgrade.on_upgrade(move |socket| client(socket, rx, how, hello.into(), slot, state)))
+}
+
+/// What a client asked of its stream.
+#[derive(Debug, Clone, Copy)]
+struct Delivery {
+    decimator: Decimator,
+    /// Gather records this long into one message.
+    gather: Option<Duration>,
 }
 
 fn encode_kept(records: &[TelemetryRecord], decimator: Decimator) -> Option<Utf8Bytes> {
@@ -127,11 +148,12 @@ async fn send(tx: &mut Sink, slot: &ClientSlot, msg: Message) -> bool {
 async fn client(
     socket: WebSocket,
     mut rx: broadcast::Receiver<Arc<TelemetryBatch>>,
-    decimator: Decimator,
+    how: Delivery,
     hello: Utf8Bytes,
     slot: ClientSlot,
     state: AppState,
 ) {
+    let decimator = how.decimator;
     let (mut tx, mut incoming) = socket.split();
     if !send(&mut tx, &slot, Message::Text(hello)).await {
         return;
@@ -141,6 +163,32 @@ async fn client(
         tokio::select! {
             next = rx.recv() => {
                 let text = match next {
+                    Ok(batch) if how.gather.is_some() => {
+                        let gather = how.gather.unwrap_or_default();
+                        let (texts, after) = gathered(&mut rx, &batch, decimator, gather).await;
+                        for text in texts {
+                            if !send(&mut tx, &slot, Message::Text(text)).await {
+                                return;
+                            }
+                        }
+                        match after {
+                            // A loss or the end met while gathering: told next.
+                            Some(e) => match e {
+                                RecvError::Lagged(n) => {
+                                    lost_total += n;
+                                    state.lost_messages.fetch_add(n, Ordering::Relaxed);
+                                    let note = ServerMessage::Lagged(Lagged { lost_messages: n, lost_messages_total: lost_total });
+                                    serde_json::to_string(&note).unwrap_or_default().into()
+                                }
+                                RecvError::Closed => {
+                                    let bye = CloseFrame { code: 1001, reason: "server shutting down".into() };
+                                    let _ = send(&mut tx, &slot, Message::Close(Some(bye))).await;
+                                    break;
+                                }
+                            },
+                            None => continue,
+                        }
+                    }
                     Ok(batch) if decimator == Decimator::FULL => batch.json.clone(),
                     Ok(batch) => match encode_kept(&batch.records, decimator) {
                         Some(text) => text,
@@ -169,4 +217,35 @@ async fn client(
             () = slot.made_room() => break,
         }
     }
+}
+
+/// Gathers `first` and every batch that arrives within `gather` of it
+/// (kept by the decimator), encoded as messages of consecutive ticks (at
+/// most [`MAX_TICKS_PER_MESSAGE`] each, split at gaps, as the pump splits
+/// them). A loss or the end met on the way stops the gathering and is
+/// returned, to be told after the messages.
+async fn gathered(
+    rx: &mut broadcast::Receiver<Arc<TelemetryBatch>>,
+    first: &TelemetryBatch,
+    decimator: Decimator,
+    gather: Duration,
+) -> (Vec<Utf8Bytes>, Option<RecvError>) {
+    let deadline = tokio::time::Instant::now() + gather;
+    let mut records: Vec<TelemetryRecord> = first.records.to_vec();
+    let mut stopped = None;
+    while records.len() < MAX_TICKS_PER_MESSAGE {
+        match tokio::time::timeout_at(deadline, rx.recv()).await {
+            Ok(Ok(batch)) => records.extend_from_slice(&batch.records),
+            Ok(Err(e)) => {
+                stopped = Some(e);
+                break;
+            }
+            Err(_) => break, // gathered long enough
+        }
+    }
+    records.retain(|r| decimator.keeps(r.seq));
+    let texts = tandem_core::telemetry::batches(&records)
+        .map(TelemetryBatch::encode)
+        .collect();
+    (texts, stopped)
 }

@@ -243,3 +243,55 @@ async fn a_scripted_scenario_leads_the_robot() {
         .await;
     assert_eq!((status, err["field"].clone()), (422, json!("move_time_s")));
 }
+
+/// `?batch_ms=10` (what the page asks for): the same records, gathered
+/// into fewer messages of consecutive ticks; a value out of 1..=20 is
+/// refused naming the field.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn batch_ms_gathers_consecutive_ticks_into_fewer_messages() {
+    let served = Served::start();
+    let (mut ws, _) = served.telemetry("&batch_ms=10").await;
+    let mut sizes = Vec::new();
+    let mut last_seq: Option<u64> = None;
+    let mut ticks = 0usize;
+    let start = Instant::now();
+    while start.elapsed() < std::time::Duration::from_secs(2) {
+        let msg = next_json(&mut ws).await.expect("message");
+        if msg["type"] != "telemetry" {
+            continue;
+        }
+        let records = msg["records"].as_array().expect("records");
+        let seqs: Vec<u64> = records
+            .iter()
+            .map(|r| r["seq"].as_u64().expect("seq"))
+            .collect();
+        assert!(
+            seqs.windows(2).all(|w| w[1] == w[0] + 1),
+            "one message, consecutive ticks: {seqs:?}"
+        );
+        if let (Some(prev), Some(first)) = (last_seq, seqs.first()) {
+            assert!(*first > prev, "in order: {prev} then {first}");
+        }
+        last_seq = seqs.last().copied().or(last_seq);
+        ticks += seqs.len();
+        sizes.push(seqs.len());
+    }
+    let mean = ticks as f64 / sizes.len() as f64;
+    assert!(
+        mean >= 3.0 && sizes.iter().all(|&n| n <= 10),
+        "about five ticks a message at 10 ms (at most ten): mean {mean:.1}, {sizes:?}"
+    );
+    for bad in ["0", "21"] {
+        let url = served.ws_url(&format!("&batch_ms={bad}"));
+        match tokio_tungstenite::connect_async(url).await {
+            Err(tokio_tungstenite::tungstenite::Error::Http(response)) => {
+                let body: Value =
+                    serde_json::from_slice(response.body().as_deref().unwrap_or_default())
+                        .unwrap_or(Value::Null);
+                assert_eq!(response.status().as_u16(), 422, "batch_ms={bad}: {body}");
+                assert_eq!(body["field"], "batch_ms", "{body}");
+            }
+            other => panic!("batch_ms={bad} upgraded: {:?}", other.map(|_| ())),
+        }
+    }
+}

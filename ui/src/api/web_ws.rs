@@ -31,7 +31,7 @@ impl WebFeed {
     #[must_use]
     pub fn new(endpoint: &Endpoint, wake: impl Fn() + Send + Sync + 'static) -> Self {
         Self {
-            url: endpoint.telemetry_url(),
+            url: web_telemetry_url(endpoint),
             wake: std::sync::Arc::new(wake),
             socket: None,
             backoff: Backoff::default(),
@@ -94,4 +94,17 @@ impl TelemetryFeed for WebFeed {
             self.dropped_because = Some(reason.to_owned());
         }
     }
+}
+
+/// Milliseconds of records the page has the server gather into one
+/// message: each message is an event on the page's main thread, and at the
+/// pump's 2 ms flush that is 500 a second (docs/dashboard.md, "Speed in
+/// the browser"). 10 ms: five ticks a message, well inside a frame.
+const PAGE_BATCH_MS: u32 = 10;
+
+/// The telemetry URL the page opens: every record, gathered.
+fn web_telemetry_url(endpoint: &Endpoint) -> String {
+    let url = endpoint.telemetry_url();
+    let sep = if url.contains('?') { '&' } else { '?' };
+    format!("{url}{sep}batch_ms={PAGE_BATCH_MS}")
 }
