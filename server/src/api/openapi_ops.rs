@@ -314,7 +314,10 @@ pub(super) const OPS: &[Op] = &[
         id: "telemetry",
         summary: "WebSocket: hello, then batches of tick records, lagged notes (docs/server.md)",
         secured: true,
-        parameters: &[("rate", "query", "number")],
+        parameters: &[
+            ("rate", "query", "number"),
+            ("batch_ms", "query", "integer"),
+        ],
         body: None,
         ok: Success::Upgrade,
         errors: &[
