@@ -18,8 +18,11 @@
 //! that cost after it. Where frames are cheap (a GPU) the gap is a few
 //! milliseconds and the app's own 30 frames/s policy rules.
 
-/// The idle time left after a frame, as a share of what it cost.
-pub const IDLE_SHARE: f64 = 0.25;
+/// The idle time left after a frame, as a share of what it cost: a tenth
+/// since the page asks for `batch_ms=10` (a quarter before; with five
+/// times fewer socket messages a tenth drew ~10 % more frames at the same
+/// staleness, docs/dashboard.md).
+pub const IDLE_SHARE: f64 = 0.1;
 
 /// The frame cost no frame is assumed to exceed (s): a stall (a hidden
 /// tab, a debugger) must not push the next frame out for long.
