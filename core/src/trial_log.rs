@@ -207,13 +207,13 @@ pub struct TrialLog {
     pub rows: Vec<TrialInputRow>,
 }
 
-fn parse_enum<T: DeserializeOwned>(text: &str) -> Option<T> {
+pub(crate) fn parse_enum<T: DeserializeOwned>(text: &str) -> Option<T> {
     serde_json::from_value(serde_json::Value::String(text.to_owned())).ok()
 }
 
 /// A verdict of that kind (the reason is a placeholder: the supervisor
 /// does not read it).
-fn verdict_of(text: &str) -> Option<Verdict> {
+pub(crate) fn verdict_of(text: &str) -> Option<Verdict> {
     let placeholder = Rejection {
         reason: RejectReason::NonFinite,
         field: SampleField::FX,

@@ -18,9 +18,8 @@ use serde::de::DeserializeOwned;
 
 use crate::control::{ControlMode, Fault, LinkStatus};
 use crate::log_csv::{AUTHORS_COLUMNS, LogReadError, TANDEM_COLUMNS};
-use crate::plausibility::{RejectReason, Rejection, SampleField, Verdict};
 use crate::telemetry::TelemetryRecord;
-use crate::trial_log::TRIAL_COLUMNS;
+use crate::trial_log::{TRIAL_COLUMNS, parse_enum, verdict_of};
 
 /// The column positions of a log's header, by name.
 struct Columns {
@@ -46,24 +45,6 @@ impl Columns {
             tandem: TANDEM_COLUMNS.map(find),
             trial: TRIAL_COLUMNS.map(find),
         })
-    }
-}
-
-fn parse_enum<T: DeserializeOwned>(text: &str) -> Option<T> {
-    serde_json::from_value(serde_json::Value::String(text.to_owned())).ok()
-}
-
-/// A verdict of the logged kind (the reason is a placeholder).
-fn verdict_of(text: &str) -> Option<Verdict> {
-    let placeholder = Rejection {
-        reason: RejectReason::NonFinite,
-        field: SampleField::FX,
-    };
-    match text {
-        "accepted" => Some(Verdict::Accepted),
-        "rejected" => Some(Verdict::Rejected(placeholder)),
-        "implausible" => Some(Verdict::Implausible(placeholder)),
-        _ => None,
     }
 }
 
