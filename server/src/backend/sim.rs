@@ -276,6 +276,7 @@ impl Backend for SimBackend {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use tandem_core::protocol::state::SimPerson;
 
     fn tick(b: &mut SimBackend, k: u32) -> SensorReading {
         b.read(&TickTime {
@@ -360,20 +361,6 @@ mod tests {
         let expected = world.step(start.command.velocity_body, 0.002);
         let r = tick(&mut b, 10);
         assert_eq!((r.u_h, r.f), (expected.u_h, expected.f_n));
-    }
-}
-
-#[cfg(test)]
-mod person_tests {
-    use super::*;
-    use tandem_core::protocol::state::SimPerson;
-
-    fn tick(b: &mut SimBackend, k: u32) -> SensorReading {
-        b.read(&TickTime {
-            t_s: f64::from(k) * 0.002,
-            dt_s: 0.002,
-            now_ns: 0,
-        })
     }
 
     /// Issue 14: after a reset the scripted person waits for the next
