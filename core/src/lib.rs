@@ -29,9 +29,11 @@
 pub mod admittance;
 pub mod barrier;
 pub mod calibration;
+pub mod channels;
 pub mod control;
 pub mod damping;
 pub mod effort;
+pub mod foxglove_ws;
 pub mod go1;
 pub mod log_columns;
 pub mod log_csv;

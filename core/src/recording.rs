@@ -135,6 +135,40 @@ impl TrialEvent {
     }
 }
 
+/// A fault's wire name (`sensor_stale`, …), empty for none.
+#[must_use]
+pub fn fault_text(f: Option<crate::control::Fault>) -> String {
+    f.and_then(|f| serde_json::to_value(f).ok())
+        .and_then(|v| v.as_str().map(str::to_owned))
+        .unwrap_or_default()
+}
+
+/// What record `r` reports against the one before, `prev`, as events of
+/// its tick at trial time `t`: a mode change, a new fault, the
+/// detachment. The recorder and the live Foxglove `/events` both use it.
+pub fn record_events(
+    prev: &TelemetryRecord,
+    r: &TelemetryRecord,
+    t: f64,
+    out: &mut Vec<TrialEvent>,
+) {
+    if r.control != prev.control {
+        let mut e = TrialEvent::new(r.seq, t, "mode");
+        e.from = prev.control.as_str().to_owned();
+        e.to = r.control.as_str().to_owned();
+        out.push(e);
+    }
+    if r.fault.is_some() && r.fault != prev.fault {
+        let mut e = TrialEvent::new(r.seq, t, "fault");
+        e.from = fault_text(prev.fault);
+        e.to = fault_text(r.fault);
+        out.push(e);
+    }
+    if r.detached && !prev.detached {
+        out.push(TrialEvent::new(r.seq, t, "detached"));
+    }
+}
+
 /// A JSON value as an event's text: strings bare, others as JSON.
 fn value_text(v: &serde_json::Value) -> String {
     match v {

@@ -97,6 +97,10 @@ pub struct TelemetryRecord {
     /// dropped; MIGHTY: vacuum lost), before the supervisor's latch.
     #[serde(default)]
     pub cup_detached: bool,
+    /// f_min (N) in force this tick: the chamber-force floor the barrier
+    /// keeps the forces above (paper Fig. 7 draws it beside f_1..f_4).
+    #[serde(default)]
+    pub f_min: f64,
 }
 
 /// What a backend reports beside the sensor sample, for the record.
@@ -164,6 +168,7 @@ impl TelemetryRecord {
             verdict: ctx.verdict,
             skipped: ctx.skipped,
             cup_detached: ctx.cup_detached,
+            f_min: params.f_min,
         }
     }
 }

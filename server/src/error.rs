@@ -3,8 +3,9 @@
 use thiserror::Error;
 
 /// A server failure (start-up or I/O); handled once, by the binary. A
-/// refused configuration is no server failure: [`crate::ConfigError`]
-/// comes from `ConfigFile::validate`, before a server exists.
+/// refused configuration comes from `ConfigFile::validate`, before a server
+/// exists ([`crate::ConfigError`]); [`ServerError::Config`] is a rule
+/// checked again at start on a configuration built another way.
 #[derive(Debug, Error)]
 pub enum ServerError {
     /// The backend cannot run in this build.
@@ -18,6 +19,9 @@ pub enum ServerError {
     /// The hardware backend could not open its links.
     #[error("the go1 backend: {0}")]
     Hardware(#[from] crate::backend::go1::Go1BackendError),
+    /// A configuration rule, checked again at start.
+    #[error("{0}")]
+    Config(#[from] crate::ConfigError),
     /// An OS call failed.
     #[error("{context}: {source}")]
     Io {

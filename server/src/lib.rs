@@ -26,6 +26,7 @@ pub mod config;
 pub mod control;
 mod error;
 pub mod experiments;
+pub mod foxglove;
 pub mod http;
 pub mod links;
 pub mod panic_hook;
@@ -88,8 +89,37 @@ pub async fn run(
     if let Some(files) = page {
         server = server.with_page(files);
     }
+    let foxglove = match config.foxglove.listen {
+        Some(at) => {
+            config.foxglove.check().map_err(ServerError::Config)?;
+            let listener = tokio::net::TcpListener::bind(at)
+                .await
+                .map_err(ServerError::io("binding the Foxglove port"))?;
+            let bound = server.serve_foxglove(listener)?;
+            if !bound.ip().is_loopback() {
+                tracing::warn!(
+                    "Foxglove port on non-loopback address {bound}: the protocol has no authentication; anyone who can reach it sees the telemetry{}",
+                    if config.foxglove.control {
+                        " and can set parameters and start the robot"
+                    } else {
+                        " and can e-stop"
+                    }
+                );
+            }
+            Some(bound)
+        }
+        None => None,
+    };
     let mut out = std::io::stdout().lock();
     let _ = writeln!(out, "Tandem dashboard: {}", dashboard_url(addr, &token));
+    if let Some(at) = foxglove {
+        let mode = if config.foxglove.control {
+            "control"
+        } else {
+            "read-only"
+        };
+        let _ = writeln!(out, "Tandem Foxglove: ws://{at} ({mode})");
+    }
     let _ = out.flush();
     drop(out);
     tracing::info!(backend = config.backend.as_str(), %addr, "serving");

@@ -44,6 +44,8 @@ pub struct Server {
     http: HttpConfig,
     connections: Arc<Connections>,
     page: Option<PageFiles>,
+    /// Tells the accept loops (HTTP, Foxglove) to stop.
+    stop_accepting: tokio::sync::watch::Sender<bool>,
 }
 
 impl Server {
@@ -191,6 +193,10 @@ impl Server {
             recordings_dir: recorder.as_ref().map(|r| r.dir().to_path_buf()),
             downloads: Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_DOWNLOADS)),
             labels,
+            foxglove: Arc::new(crate::foxglove::FoxgloveStats::new(
+                config.foxglove,
+                Duration::from_millis(config.telemetry.evict_after_ms),
+            )),
         });
         Ok(Self {
             state,
@@ -202,6 +208,7 @@ impl Server {
             http: config.http,
             connections,
             page: None,
+            stop_accepting: tokio::sync::watch::channel(false).0,
         })
     }
 
@@ -211,6 +218,28 @@ impl Server {
     pub fn with_page(mut self, files: PageFiles) -> Self {
         self.page = Some(files);
         self
+    }
+
+    /// Serves the Foxglove WebSocket port ([`crate::foxglove`]) on
+    /// `listener` until the server stops; where it listens.
+    ///
+    /// # Errors
+    /// The control loop has stopped already, or the listener is unusable.
+    pub fn serve_foxglove(
+        &self,
+        listener: tokio::net::TcpListener,
+    ) -> Result<SocketAddr, ServerError> {
+        crate::foxglove::spawn(
+            listener,
+            self.state.clone(),
+            self.epoch_ns,
+            self.http,
+            self.stop_accepting.subscribe(),
+        )
+        .map_err(|reason| ServerError::BackendUnavailable {
+            backend: "foxglove",
+            reason,
+        })
     }
 
     /// The handlers' state (for [`router`] and tests).
@@ -240,13 +269,13 @@ impl Server {
         if let Some(files) = self.page {
             app = app.layer(axum::Extension(files));
         }
-        let (stop_http, http_stopped) = tokio::sync::watch::channel(false);
+        let stop_http = self.stop_accepting.clone();
         let http = tokio::spawn(http::serve(
             listener,
             app,
             self.http,
             self.connections.clone(),
-            http_stopped,
+            stop_http.subscribe(),
         ));
         shutdown.await;
         tracing::info!("shutting down: commanding zero velocity");

@@ -1,7 +1,8 @@
 //! `tandem serve [--config tandem.toml] [--backend sim|go1] [--listen ADDR]
 //! [--token T]` plus the go1 backend's `--robot ADDR --local-port P
 //! --level-flag F --stand idle|zero-walk --sensor PATH --calibration FILE`
-//! (docs/hardware.md): binds the socket, resolves the configuration (flags over
+//! (docs/hardware.md) and `--foxglove ADDR [--foxglove-allow-remote]
+//! [--foxglove-control]` (docs/foxglove.md): binds the socket, resolves the configuration (flags over
 //! `TANDEM_TOKEN` over the file over defaults) and runs the server until
 //! SIGINT or SIGTERM.
 
@@ -44,6 +45,19 @@ pub struct ServeArgs {
     /// directory (default `recordings/`, or `[recordings] dir`).
     #[arg(long, value_name = "DIR")]
     pub recordings: Option<PathBuf>,
+    /// Serve the Foxglove WebSocket protocol here (Foxglove, Lichtblick;
+    /// docs/foxglove.md), e.g. 127.0.0.1:8765; default `[foxglove] listen`,
+    /// else off.
+    #[arg(long, value_name = "ADDR")]
+    pub foxglove: Option<String>,
+    /// Allow a non-loopback `--foxglove` address (the protocol has no
+    /// authentication).
+    #[arg(long)]
+    pub foxglove_allow_remote: bool,
+    /// Allow parameter sets and the start/stop/reset services on the
+    /// Foxglove port (without: read-only, the e-stop only).
+    #[arg(long)]
+    pub foxglove_control: bool,
     #[command(flatten)]
     pub go1: Go1Args,
 }
@@ -138,6 +152,15 @@ pub fn resolve(args: &ServeArgs) -> anyhow::Result<ServerConfig> {
             .parse()
             .with_context(|| format!("--listen {listen}: must be an IP address and port"))?;
     }
+    if let Some(at) = &args.foxglove {
+        config.foxglove.listen = Some(
+            at.parse()
+                .with_context(|| format!("--foxglove {at}: must be an IP address and port"))?,
+        );
+    }
+    config.foxglove.allow_remote |= args.foxglove_allow_remote;
+    config.foxglove.control |= args.foxglove_control;
+    config.foxglove.check()?;
     let from_env = std::env::var("TANDEM_TOKEN").ok().filter(|t| !t.is_empty());
     if let Some(token) = args.token.clone().or(from_env) {
         check_token(&token).map_err(|rule| anyhow::anyhow!("token {rule}"))?;

@@ -78,6 +78,25 @@ pub struct StateReply<H = HardwareObject> {
     /// end and how far the script is.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sim: Option<SimReport>,
+    /// The Foxglove WebSocket port (docs/foxglove.md); absent while off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub foxglove: Option<FoxgloveReply>,
+}
+
+/// The Foxglove WebSocket port's figures.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct FoxgloveReply {
+    /// Where it listens.
+    pub listen: String,
+    /// Parameter sets and services other than the e-stop are allowed.
+    pub control: bool,
+    /// Foxglove clients now.
+    pub clients: usize,
+    /// Message batches lagging Foxglove clients lost, all together (a
+    /// batch is one pump flush: every channel's messages of its ticks).
+    pub lost_messages: u64,
+    /// Clients evicted for not reading, since start.
+    pub evicted: u64,
 }
 
 /// Who moves the simulated object's end.

@@ -59,6 +59,13 @@ pub(super) fn sample_state() -> StateReply {
             script_s: None,
             hand_held: false,
         }),
+        foxglove: Some(super::state::FoxgloveReply {
+            listen: "127.0.0.1:8765".into(),
+            control: false,
+            clients: 2,
+            lost_messages: 0,
+            evicted: 0,
+        }),
     }
 }
 
@@ -157,6 +164,7 @@ fn the_wire_names_are_the_documented_ones() {
             "damping_mode",
             "detached",
             "estop",
+            "foxglove",
             "links",
             "loop",
             "params",

@@ -202,6 +202,19 @@ pub async fn estop(
     } else {
         EstopSource::Rest
     };
+    press_estop(&state, source).await.map(Json)
+}
+
+/// Presses the e-stop for `source` and waits for a record that shows the
+/// loop e-stopped by this press (or a later one): what `POST
+/// /api/control/estop` and the Foxglove port's e-stop service both do.
+///
+/// # Errors
+/// The loop did not confirm in time (the press stays latched).
+pub(crate) async fn press_estop(
+    state: &AppState,
+    source: EstopSource,
+) -> Result<ControlReply, ApiError> {
     let press = estop_signal::press(&state.estop, source);
     let wait = async {
         loop {
@@ -223,9 +236,9 @@ pub async fn estop(
         .ok_or(ApiError::Unavailable {
             message: "the control loop did not confirm the e-stop in time (it stays pressed)",
         })?;
-    Ok(Json(ControlReply {
+    Ok(ControlReply {
         control: record.control,
         t: record.t,
         estop: Some(press),
-    }))
+    })
 }

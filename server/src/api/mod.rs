@@ -4,6 +4,7 @@
 //! it whole values through its inbox, and answer once a telemetry record
 //! shows the loop applied them.
 
+pub mod actions;
 mod auth;
 mod calibration;
 mod control;
@@ -96,6 +97,8 @@ pub struct Shared {
     /// Downloads (recordings, run logs) streaming now: at most
     /// `MAX_DOWNLOADS` permits.
     pub downloads: Arc<tokio::sync::Semaphore>,
+    /// The Foxglove port's books (its settings, clients, losses).
+    pub foxglove: Arc<crate::foxglove::FoxgloveStats>,
     /// The labels of the next trials (`GET|PUT /api/trial`, a labelled
     /// start); the recorder reads the same store at each trial's start.
     pub labels: Arc<crate::trial_labels::LabelStore>,

@@ -66,5 +66,6 @@ pub async fn get_state(
             .sim
             .as_ref()
             .map(crate::backend::sim::SimHandle::report),
+        foxglove: state.foxglove.report(),
     }))
 }

@@ -11,6 +11,7 @@
 //! module depends on none of them (only on the links' wire defaults).
 
 pub mod control;
+pub mod foxglove;
 pub mod go1;
 pub mod recordings;
 pub mod server;
@@ -26,6 +27,7 @@ use tandem_core::sim::ScenarioPatch;
 use thiserror::Error;
 
 pub use control::{ControlConfig, ControlSection};
+pub use foxglove::{FoxgloveConfig, FoxgloveSection};
 pub use go1::{Go1Section, Go1Settings};
 pub use recordings::{ExperimentsSection, RecordingsSection};
 pub use server::{BackendKind, DEFAULT_LISTEN, HttpConfig, ServerSection, check_token};
@@ -91,6 +93,8 @@ pub struct ConfigFile {
     pub experiments: ExperimentsSection,
     /// `[params]`: DESIGN §6 names over the paper's defaults.
     pub params: ParamsPatch,
+    /// `[foxglove]`: the Foxglove WebSocket port.
+    pub foxglove: FoxgloveSection,
 }
 
 /// Everything the server needs, validated.
@@ -122,6 +126,8 @@ pub struct ServerConfig {
     pub experiment_workers: usize,
     /// Parameters at start.
     pub params: Params,
+    /// The Foxglove WebSocket port.
+    pub foxglove: FoxgloveConfig,
 }
 
 impl Default for ServerConfig {
@@ -186,6 +192,7 @@ impl ConfigFile {
             recordings_dir: self.recordings.dir(),
             experiment_workers: self.experiments.validate()?,
             params,
+            foxglove: self.foxglove.validate()?,
         })
     }
 }

@@ -1,6 +1,8 @@
-//! The MCAP file of one trial: one JSON channel per signal group
-//! ([`crate::recorder::channels`]), the parameters and the trial's facts as
-//! MCAP metadata (plain string values), `/events` beside the records.
+//! The MCAP file of one trial: the channels of [`tandem_core::channels`]
+//! (one JSON channel per signal group, `/events`, and Foxglove's `/tf`,
+//! `/scene` and `/log`, the same as the live Foxglove stream), the
+//! parameters and the trial's facts as MCAP metadata (plain string
+//! values).
 //!
 //! Every chunk holds at least one message (issue 13): Lichtblick and
 //! Foxglove take the smallest chunk start time as the file's start, and a
@@ -20,17 +22,23 @@ use mcap::records::{MessageHeader, Metadata};
 use tandem_core::params::Params;
 use tandem_core::telemetry::TelemetryRecord;
 
+use tandem_core::channels::scene::{SceneEncoder, SceneGeometry, SceneMessages};
+use tandem_core::channels::signals::encode_record;
+use tandem_core::channels::{COUNT, EVENTS, LOG, SCENE, TF, channels, encode_log};
+use tandem_core::recording::TrialEvent;
+
 use crate::recorder::TrialMeta;
-use crate::recorder::channels::{EVENTS, channels, encode_record};
 
 /// The MCAP writer of an open trial.
 pub struct McapOut {
     writer: mcap::Writer<BufWriter<File>>,
     /// Registered with the first message (see the module's docs).
-    channel_ids: Option<[u16; 6]>,
+    channel_ids: Option<[u16; COUNT]>,
     sequence: u32,
     start_unix_ns: u64,
     scratch: [Vec<u8>; 5],
+    scene: SceneEncoder,
+    scene_scratch: SceneMessages,
 }
 
 impl std::fmt::Debug for McapOut {
@@ -108,16 +116,18 @@ impl McapOut {
             sequence: 0,
             start_unix_ns,
             scratch: Default::default(),
+            scene: SceneEncoder::new(SceneGeometry::default()),
+            scene_scratch: SceneMessages::default(),
         })
     }
 
     /// The channel ids, registering schemas and channels on first use: the
     /// caller writes a message right after, into the same chunk.
-    fn ids(&mut self) -> McapResult<[u16; 6]> {
+    fn ids(&mut self) -> McapResult<[u16; COUNT]> {
         if let Some(ids) = self.channel_ids {
             return Ok(ids);
         }
-        let mut ids = [0u16; 6];
+        let mut ids = [0u16; COUNT];
         for (id, c) in ids.iter_mut().zip(channels()) {
             let schema =
                 self.writer
@@ -150,38 +160,54 @@ impl McapOut {
     }
 
     /// One record at trial time `t_s`: a message on each of the five
-    /// record channels.
+    /// record channels, and the scene's messages when due.
     ///
     /// # Errors
     /// A write failed.
     pub fn write_record(&mut self, r: &TelemetryRecord, t_s: f64) -> McapResult<()> {
         let ids = self.ids()?;
         let mut scratch = std::mem::take(&mut self.scratch);
-        for b in &mut scratch {
+        let mut scene = std::mem::take(&mut self.scene_scratch);
+        for b in scratch
+            .iter_mut()
+            .chain(&mut scene.transforms)
+            .chain([&mut scene.scene])
+        {
             b.clear();
         }
         encode_record(r, t_s, &mut scratch);
         let log_time = self.log_time(t_s);
+        let due = self.scene.step(r, log_time, &mut scene);
         let mut result = Ok(());
-        for (data, id) in scratch.iter().zip(ids) {
+        let record = scratch.iter().zip(ids);
+        let tf = scene
+            .transforms
+            .iter()
+            .filter(|_| due.tf)
+            .map(|d| (d, ids[TF]));
+        let drawn = std::iter::once(&scene.scene)
+            .filter(|_| due.scene)
+            .map(|d| (d, ids[SCENE]));
+        for (data, id) in record.chain(tf).chain(drawn) {
             result = self.message(id, log_time, data);
             if result.is_err() {
                 break;
             }
         }
         self.scratch = scratch;
+        self.scene_scratch = scene;
         result
     }
 
-    /// An event's JSON (`json`, [`crate::recorder::channels::encode_event`])
-    /// on `/events` at trial time `t_s`.
+    /// An event on `/events` (its JSON, `json`) and as a line on `/log`.
     ///
     /// # Errors
     /// A write failed.
-    pub fn write_event(&mut self, t_s: f64, json: &[u8]) -> McapResult<()> {
+    pub fn write_event(&mut self, e: &TrialEvent, json: &[u8]) -> McapResult<()> {
         let ids = self.ids()?;
-        let log_time = self.log_time(t_s);
-        self.message(ids[EVENTS], log_time, json)
+        let log_time = self.log_time(e.t);
+        self.message(ids[EVENTS], log_time, json)?;
+        self.message(ids[LOG], log_time, &encode_log(e, log_time))
     }
 
     /// Ends the open chunk, if any, and flushes the file; writes no chunk
@@ -207,7 +233,7 @@ mod tests {
     use tandem_core::control::ControlMode;
 
     use super::*;
-    use crate::recorder::channels::encode_event;
+    use tandem_core::channels::encode_event;
 
     /// A start that is not a round number, as a live trial's is.
     const START_NS: u64 = 1_765_000_000_123_456_789;
@@ -240,7 +266,7 @@ mod tests {
             out.write_record(&rec(k), k as f64 * 0.002).expect("record");
             if k == 10 {
                 let e = tandem_core::recording::TrialEvent::new(k, 0.02, "start");
-                out.write_event(e.t, &encode_event(&e)).expect("event");
+                out.write_event(&e, &encode_event(&e)).expect("event");
             }
             if k % 100 == 99 {
                 out.flush().expect("flush");
@@ -269,7 +295,9 @@ mod tests {
             .expect("stream")
             .collect::<Result<_, _>>()
             .expect("every message");
-        assert_eq!(messages.len(), 300 * 5 + 1);
+        // Five record channels a tick, the transforms every 10th tick (two
+        // each), the scene every 50th, the event on /events and /log.
+        assert_eq!(messages.len(), 300 * 5 + 30 * 2 + 6 + 2);
         let first = messages[0].log_time;
         assert_eq!(first, START_NS, "the first record is at trial time 0");
         assert_eq!(
@@ -296,8 +324,8 @@ mod tests {
         let stats = summary.stats.as_ref().expect("statistics");
         assert_eq!(stats.chunk_count, 3);
         assert_eq!(stats.message_start_time, first);
-        assert_eq!(summary.channels.len(), 6);
-        assert_eq!(summary.schemas.len(), 6);
+        assert_eq!(summary.channels.len(), COUNT);
+        assert_eq!(summary.schemas.len(), COUNT);
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -4,10 +4,8 @@
 //! log CSV, an MCAP file, an events list and `NAME.trial.json` in the
 //! recordings directory ([`session`] keeps the books).
 
-mod channels;
 mod files;
 mod mcap_out;
-mod mcap_schema;
 mod session;
 mod trial;
 mod trial_json;

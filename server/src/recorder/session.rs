@@ -16,7 +16,7 @@ use tandem_core::admittance::ControllerState;
 use tandem_core::control::{ControlRequest, SupervisorConfig, SupervisorSnapshot};
 use tandem_core::effort::EffortAccumulator;
 use tandem_core::params::Params;
-use tandem_core::recording::{TrialCutter, TrialEvent, TrialStep, param_changes};
+use tandem_core::recording::{TrialCutter, TrialEvent, TrialStep, param_changes, record_events};
 use tandem_core::telemetry::TelemetryRecord;
 use tandem_core::trial_closed_loop::SimStart;
 use tandem_core::trial_log::{grid_time_s, trial_log_row};
@@ -142,12 +142,6 @@ fn request_event(seq: u64, t: f64, request: ControlRequest) -> TrialEvent {
         _ => {}
     }
     e
-}
-
-fn fault_text(f: Option<tandem_core::control::Fault>) -> String {
-    f.and_then(|f| serde_json::to_value(f).ok())
-        .and_then(|v| v.as_str().map(str::to_owned))
-        .unwrap_or_default()
 }
 
 impl Session {
@@ -338,21 +332,7 @@ impl Session {
             }
             t.record.commands.push(*c);
         }
-        if r.control != t.prev.control {
-            let mut e = TrialEvent::new(r.seq, time, "mode");
-            e.from = t.prev.control.as_str().to_owned();
-            e.to = r.control.as_str().to_owned();
-            events.push(e);
-        }
-        if r.fault.is_some() && r.fault != t.prev.fault {
-            let mut e = TrialEvent::new(r.seq, time, "fault");
-            e.from = fault_text(t.prev.fault);
-            e.to = fault_text(r.fault);
-            events.push(e);
-        }
-        if r.detached && !t.prev.detached {
-            events.push(TrialEvent::new(r.seq, time, "detached"));
-        }
+        record_events(&t.prev, r, time, &mut events);
         for e in &events {
             t.files.event(e)?;
         }

@@ -94,15 +94,32 @@ fn a_trial_is_written_as_csv_mcap_and_events() {
     let summary = mcap::Summary::read(&mcap)
         .expect("summary")
         .expect("finished file has one");
-    assert_eq!(summary.channels.len(), 6);
+    assert_eq!(summary.channels.len(), tandem_core::channels::COUNT);
     let messages: Vec<_> = mcap::MessageStream::new(&mcap)
         .expect("stream")
         .collect::<Result<_, _>>()
         .expect("all");
+    let on = |topics: &[&str]| {
+        messages
+            .iter()
+            .filter(|m| topics.contains(&m.channel.topic.as_str()))
+            .count()
+    };
     assert_eq!(
-        messages.len(),
-        502 * 5 + 3,
-        "five channels per record plus three events"
+        on(&tandem_core::channels::signals::RECORD_TOPICS),
+        502 * 5,
+        "five channels per record"
+    );
+    assert_eq!(on(&["/events"]), 3, "three events");
+    assert_eq!(on(&["/log"]), 3, "each event a log line too");
+    let transforms = on(&["/tf"]);
+    assert!(
+        (100..=102).contains(&transforms),
+        "two transforms every 10th tick: {transforms}"
+    );
+    assert!(
+        (10..=11).contains(&on(&["/scene"])),
+        "a scene every 50th tick"
     );
     let event = messages
         .iter()
@@ -160,7 +177,9 @@ fn a_flushed_unfinished_trial_is_readable() {
         .expect("stream")
         .take_while(Result::is_ok)
         .count();
-    assert_eq!(got, 500, "every flushed message recovers");
+    // Five record channels a tick, two transforms every 10th, a scene
+    // every 50th.
+    assert_eq!(got, 500 + 10 * 2 + 2, "every flushed message recovers");
     let csv = std::fs::read(dir.join("t.csv")).expect("csv");
     assert_eq!(
         read_columns(csv.as_slice(), &["time(sec)"])

@@ -15,8 +15,8 @@ use tandem_core::recording::TrialEvent;
 use tandem_core::telemetry::TelemetryRecord;
 use tandem_core::trial_log::{TrialLogWriter, grid_time_s};
 
-use super::channels::encode_event;
 use super::files::create_trial_files;
+use tandem_core::channels::encode_event;
 
 use super::mcap_out::McapOut;
 
@@ -175,7 +175,7 @@ impl Trial {
     /// A write failed.
     pub fn event(&mut self, e: &TrialEvent) -> Result<(), TrialError> {
         let data = encode_event(e);
-        self.mcap.write_event(e.t, &data).map_err(self.mc())?;
+        self.mcap.write_event(e, &data).map_err(self.mc())?;
         self.events.write_all(&data).map_err(self.io())?;
         self.events.write_all(b"\n").map_err(self.io())
     }

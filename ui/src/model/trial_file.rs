@@ -3,7 +3,7 @@
 //!
 //! - `NAME.csv`: read back by tandem-core; its `NAME.trial.json` beside it,
 //!   if there is one, gives the events and labels.
-//! - `NAME.mcap`: the recorder's channels (server/src/recorder/channels.rs:
+//! - `NAME.mcap`: the record channels (`tandem_core::channels::signals`:
 //!   `/control/command`, `/sensor/chambers`, `/barrier`, `/pose`, `/links`,
 //!   one JSON message each per record, all at the record's log time) joined
 //!   back into records, and `/events` as markers. A file whose recording
@@ -12,8 +12,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::Deserialize;
-use tandem_core::control::{ControlMode, LinkStatus};
+use tandem_core::channels::signals::{RECORD_TOPICS, decode_into};
 use tandem_core::recording::TrialEvent;
 use tandem_core::trial_record::TrialRecord;
 
@@ -46,97 +45,6 @@ pub fn load_file(path: &Path) -> Result<LoadedTrial, String> {
     }
 }
 
-#[derive(Deserialize)]
-struct Command {
-    v: [f64; 3],
-    zeta: f64,
-    power: f64,
-    energy: f64,
-    control: ControlMode,
-    dt: f64,
-}
-
-#[derive(Deserialize)]
-struct Chambers {
-    f: [f64; 4],
-    u_h: [f64; 3],
-    fresh: bool,
-}
-
-#[derive(Deserialize)]
-#[allow(non_snake_case)]
-struct Barrier {
-    f_m: f64,
-    W: f64,
-    dW_dfm: f64,
-    F_v: f64,
-    barrier_violated: bool,
-    detached: bool,
-}
-
-#[derive(Deserialize)]
-struct Pose {
-    pose: [f64; 3],
-    robot_pose: [f64; 3],
-}
-
-#[derive(Deserialize)]
-struct Links {
-    robot_link: LinkStatus,
-    sensor_link: LinkStatus,
-}
-
-/// The trial time of a message (every channel's `t`).
-#[derive(Deserialize)]
-struct Time {
-    t: f64,
-}
-
-/// The record channels, in [`apply`]'s order: a record is whole when it
-/// had one message on each.
-const RECORD_TOPICS: [&str; 5] = [
-    "/control/command",
-    "/sensor/chambers",
-    "/barrier",
-    "/pose",
-    "/links",
-];
-
-/// Fills `r` from one message of `topic`; whether it parsed (a later
-/// recorder may add fields, never drop these).
-fn apply(r: &mut TickRecord, topic: &str, data: &[u8]) -> bool {
-    let parse = |r: &mut TickRecord| -> Option<()> {
-        match topic {
-            "/control/command" => {
-                let m: Command = serde_json::from_slice(data).ok()?;
-                (r.v, r.zeta, r.power, r.energy, r.control, r.dt) =
-                    (m.v, m.zeta, m.power, m.energy, m.control, m.dt);
-            }
-            "/sensor/chambers" => {
-                let m: Chambers = serde_json::from_slice(data).ok()?;
-                (r.f, r.u_h, r.sample_fresh) = (m.f, m.u_h, m.fresh);
-            }
-            "/barrier" => {
-                let m: Barrier = serde_json::from_slice(data).ok()?;
-                (r.f_m, r.w, r.dw_dfm, r.f_v) = (m.f_m, m.W, m.dW_dfm, m.F_v);
-                (r.barrier_violated, r.detached) = (m.barrier_violated, m.detached);
-            }
-            "/pose" => {
-                let m: Pose = serde_json::from_slice(data).ok()?;
-                (r.pose, r.robot_pose) = (m.pose, m.robot_pose);
-            }
-            "/links" => {
-                let m: Links = serde_json::from_slice(data).ok()?;
-                (r.robot_link, r.sensor_link) = (m.robot_link, m.sensor_link);
-            }
-            _ => return None,
-        }
-        r.t = serde_json::from_slice::<Time>(data).ok()?.t;
-        Some(())
-    };
-    parse(r).is_some()
-}
-
 /// A trial from the bytes of its MCAP file.
 ///
 /// # Errors
@@ -167,7 +75,7 @@ pub fn trial_from_mcap(name: &str, bytes: &[u8]) -> Result<LoadedTrial, String> 
             continue;
         };
         let (r, filled) = records.entry(message.log_time).or_default();
-        if apply(r, topic, &message.data) {
+        if decode_into(r, topic, &message.data) {
             *filled |= 1 << bit;
         }
     }

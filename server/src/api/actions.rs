@@ -1,0 +1,62 @@
+//! The API's actions for the other front doors (the Foxglove port): the
+//! very handlers of `PATCH /api/params` and `POST /api/control/*`, called
+//! with the same bodies, so a request from there takes the same path (the
+//! same validation, acknowledgement and trial event) and gets the same
+//! answer (DESIGN §8: one owner per state, one way in).
+
+use axum::body::Bytes;
+use axum::extract::State;
+use tandem_core::control::EstopSource;
+use tandem_core::params::Params;
+use tandem_core::protocol::control::ControlReply;
+
+use super::error::ApiError;
+use super::{AppState, control, params};
+
+/// `PATCH /api/params` with `body`.
+///
+/// # Errors
+/// As the route answers: malformed or unknown (400), a broken rule (422),
+/// refused (409) or not confirmed (503).
+pub async fn patch_params(state: &AppState, body: Vec<u8>) -> Result<Params, ApiError> {
+    params::patch_params(State(state.clone()), Bytes::from(body))
+        .await
+        .map(|j| j.0)
+}
+
+/// A control request of the transition table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// `POST /api/control/start`.
+    Start,
+    /// `POST /api/control/stop`.
+    Stop,
+    /// `POST /api/control/reset`.
+    Reset,
+}
+
+/// `POST /api/control/{start|stop|reset}` with `body`.
+///
+/// # Errors
+/// As the route answers (409 with the transition table's rule, …).
+pub async fn control(
+    state: &AppState,
+    action: Action,
+    body: Vec<u8>,
+) -> Result<ControlReply, ApiError> {
+    let (state, body) = (State(state.clone()), Bytes::from(body));
+    let reply = match action {
+        Action::Start => control::start(state, body).await,
+        Action::Stop => control::stop(state, body).await,
+        Action::Reset => control::reset(state, body).await,
+    };
+    reply.map(|j| j.0)
+}
+
+/// The e-stop, pressed by `source`: never refused.
+///
+/// # Errors
+/// The loop did not confirm in time (the press stays latched).
+pub async fn estop(state: &AppState, source: EstopSource) -> Result<ControlReply, ApiError> {
+    control::press_estop(state, source).await
+}

@@ -1,0 +1,210 @@
+//! The Foxglove WebSocket port (`tandem serve --foxglove ADDR`, issue 15):
+//! Foxglove and Lichtblick see the same channels as the MCAP recordings
+//! (`tandem_core::channels`), at the full 500 Hz, edit the parameters
+//! through `PATCH /api/params`'s own path, and call start, stop, e-stop
+//! and reset. Both subprotocols are served: `foxglove.sdk.v1` (Foxglove
+//! ≥ 2, foxglove_bridge 3, the `foxglove` crate) and
+//! `foxglove.websocket.v1` (Lichtblick, Foxglove Studio 1.x).
+//!
+//! Safety (DESIGN §8): the protocol has no authentication, so the port is
+//! loopback unless allowed (`--foxglove-allow-remote`, logged as a
+//! warning) and read-only unless `--foxglove-control`: no parameter sets
+//! and no service but the e-stop, which is always allowed. With control
+//! on, an upgrade from a web page's origin other than Foxglove's own app
+//! (or `[server] allowed_origins`) is refused, so a page the operator
+//! happens to have open cannot drive the robot through a loopback port.
+
+mod hub;
+mod services;
+mod session;
+
+use std::net::SocketAddr;
+use std::sync::atomic::AtomicU64;
+use std::sync::{Arc, OnceLock};
+use std::time::Duration;
+
+use axum::Router;
+use axum::extract::State;
+use axum::extract::ws::WebSocketUpgrade;
+use axum::http::header::{ORIGIN, SEC_WEBSOCKET_PROTOCOL};
+use axum::http::{HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
+use tandem_core::foxglove_ws::SUBPROTOCOLS;
+use tandem_core::protocol::state::FoxgloveReply;
+use tokio::sync::broadcast;
+
+pub use hub::HubBatch;
+
+use crate::api::{AppState, normalize_origin};
+use crate::config::FoxgloveConfig;
+use crate::http::Connections;
+use crate::telemetry::ClientRegistry;
+
+/// Hub batches a session may fall behind by before it loses the oldest
+/// (a batch is one pump flush, ~2 ms: about 4 s).
+pub const BACKLOG_BATCHES: usize = 2048;
+
+/// Web origins allowed to open a control port besides `[server]
+/// allowed_origins`: Foxglove's web app.
+pub const FOXGLOVE_ORIGINS: [&str; 2] = ["https://app.foxglove.dev", "https://studio.foxglove.dev"];
+
+/// The port's books, shared with `GET /api/state`.
+#[derive(Debug)]
+pub struct FoxgloveStats {
+    /// The settings.
+    pub config: FoxgloveConfig,
+    /// Where it listens, once bound.
+    pub listening: OnceLock<SocketAddr>,
+    /// Clients' slots: bounded, a stalled client evicted.
+    pub clients: Arc<ClientRegistry>,
+    /// Batches lagging clients lost, all together.
+    pub lost_messages: AtomicU64,
+}
+
+impl FoxgloveStats {
+    /// The books of a port with `config`; `stall_limit` evicts a client
+    /// that stops reading, as on the dashboard's socket.
+    #[must_use]
+    pub fn new(config: FoxgloveConfig, stall_limit: Duration) -> Self {
+        Self {
+            config,
+            listening: OnceLock::new(),
+            clients: Arc::new(ClientRegistry::new(config.max_clients, stall_limit)),
+            lost_messages: AtomicU64::new(0),
+        }
+    }
+
+    /// `GET /api/state`'s `foxglove`; `None` while the port is off.
+    #[must_use]
+    pub fn report(&self) -> Option<FoxgloveReply> {
+        let listen = self.listening.get()?;
+        Some(FoxgloveReply {
+            listen: listen.to_string(),
+            control: self.config.control,
+            clients: self.clients.count(),
+            lost_messages: self
+                .lost_messages
+                .load(std::sync::atomic::Ordering::Relaxed),
+            evicted: self.clients.evicted(),
+        })
+    }
+}
+
+/// The Foxglove router's state.
+#[derive(Debug, Clone)]
+pub struct FoxgloveState {
+    app: AppState,
+    config: FoxgloveConfig,
+    hub: broadcast::Sender<Arc<HubBatch>>,
+    session_id: String,
+    allowed_origins: Arc<Vec<String>>,
+}
+
+/// The subprotocol to answer with: the first the client offers that is
+/// served.
+fn negotiate(headers: &HeaderMap) -> Option<&'static str> {
+    let offered = headers.get_all(SEC_WEBSOCKET_PROTOCOL);
+    offered
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .flat_map(|v| v.split(','))
+        .map(str::trim)
+        .find_map(|p| SUBPROTOCOLS.iter().copied().find(|s| *s == p))
+}
+
+/// Whether a client with these headers may open a control port: no
+/// `Origin` (a desktop app, a script), `null`/`file://` (an app's page),
+/// Foxglove's web app, or an allowed origin.
+fn origin_may_control(headers: &HeaderMap, allowed: &[String]) -> bool {
+    let Some(origin) = headers.get(ORIGIN).and_then(|o| o.to_str().ok()) else {
+        return headers.get(ORIGIN).is_none();
+    };
+    if origin == "null" || origin.starts_with("file://") {
+        return true;
+    }
+    let Some(normal) = normalize_origin(origin) else {
+        return false;
+    };
+    FOXGLOVE_ORIGINS
+        .iter()
+        .filter_map(|o| normalize_origin(o))
+        .chain(allowed.iter().cloned())
+        .any(|o| o == normal)
+}
+
+async fn upgrade(
+    State(fs): State<FoxgloveState>,
+    headers: HeaderMap,
+    ws: WebSocketUpgrade,
+) -> Response {
+    let Some(protocol) = negotiate(&headers) else {
+        return (
+            StatusCode::BAD_REQUEST,
+            format!(
+                "offer a Foxglove WebSocket subprotocol: {}",
+                SUBPROTOCOLS.join(" or ")
+            ),
+        )
+            .into_response();
+    };
+    if fs.config.control && !origin_may_control(&headers, &fs.allowed_origins) {
+        return (
+            StatusCode::FORBIDDEN,
+            "a control port refuses web pages of other origins (allowed: Foxglove's app, [server] allowed_origins)",
+        )
+            .into_response();
+    }
+    let Ok(slot) = fs.app.foxglove.clients.admit(crate::clock::now_ns()) else {
+        return (
+            StatusCode::SERVICE_UNAVAILABLE,
+            "too many Foxglove clients, all of them reading",
+        )
+            .into_response();
+    };
+    ws.protocols([protocol])
+        .on_upgrade(move |socket| session::run(socket, fs, slot))
+}
+
+/// Serves the port on `listener` until `stopped` turns true: the hub and
+/// the accept loop (with the connection cap and timeouts of
+/// [`crate::http`]).
+///
+/// # Errors
+/// The control loop has stopped already.
+pub fn spawn(
+    listener: tokio::net::TcpListener,
+    app: AppState,
+    epoch_ns: u64,
+    http: crate::config::HttpConfig,
+    stopped: tokio::sync::watch::Receiver<bool>,
+) -> Result<SocketAddr, &'static str> {
+    let addr = listener
+        .local_addr()
+        .map_err(|_| "the Foxglove listener has no address")?;
+    let (tx, _) = broadcast::channel(BACKLOG_BATCHES);
+    hub::spawn(&app, epoch_ns, tx.clone())?;
+    let config = app.foxglove.config;
+    let _ = app.foxglove.listening.set(addr);
+    let session_id = format!("{}-{}", std::process::id(), epoch_ns);
+    let fs = FoxgloveState {
+        allowed_origins: Arc::new(app.allowed_origins.clone()),
+        app,
+        config,
+        hub: tx,
+        session_id,
+    };
+    let router = Router::new().fallback(upgrade).with_state(fs);
+    // Two connections a client (a reconnect overlaps its predecessor).
+    let connections = Arc::new(Connections::new(config.max_clients * 2 + 4, u64::MAX));
+    tokio::spawn(crate::http::serve(
+        listener,
+        router,
+        http,
+        connections,
+        stopped,
+    ));
+    Ok(addr)
+}
+
+#[cfg(test)]
+mod tests;
