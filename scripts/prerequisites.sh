@@ -9,6 +9,9 @@ command -v python3 >/dev/null || need_apt+=(python3)
 # `python3 -m venv` needs ensurepip, which Debian ships apart.
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need_apt+=(python3-venv)
 command -v cc >/dev/null || need_apt+=(gcc)
+# The Foxglove e2e test runs the protocol's reference client in Node.js.
+command -v node >/dev/null || need_apt+=(nodejs)
+command -v npm >/dev/null || need_apt+=(npm)
 command -v pkg-config >/dev/null || need_apt+=(pkg-config)
 # The dashboard's tests: headless Chromium (browser test), Xvfb with
 # software Vulkan/GL (lavapipe, llvmpipe) for the native window and the
@@ -41,6 +44,16 @@ if ! { cmp -s "$requirements" "$pyenv/requirements.txt" &&
   python3 -m venv "$pyenv"
   "$pyenv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements"
   cp "$requirements" "$pyenv/requirements.txt"
+fi
+
+# The Foxglove WebSocket protocol's reference client (@foxglove/ws-protocol)
+# with ws and ajv, pinned by tests/foxglove/package-lock.json; installed
+# again when the lock changed (a copy of it in node_modules says which).
+fox="$root/tests/foxglove"
+if ! cmp -s "$fox/package-lock.json" "$fox/node_modules/.tandem-lock.json"; then
+  echo "installing the Foxglove reference client in $fox"
+  (cd "$fox" && npm ci --no-audit --no-fund --silent)
+  cp "$fox/package-lock.json" "$fox/node_modules/.tandem-lock.json"
 fi
 
 # The toolchain (and its components) named in rust-toolchain.toml.

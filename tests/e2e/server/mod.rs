@@ -4,6 +4,7 @@
 
 mod api;
 mod experiments;
+mod foxglove;
 mod overrun;
 mod recordings;
 mod safety;

@@ -101,6 +101,35 @@ impl Csv {
     }
 }
 
+/// Node.js with the Foxglove reference client installed
+/// (`tests/foxglove/node_modules`, `npm ci` in scripts/prerequisites.sh):
+/// the directory to run `node client.cjs` in, or `None` after a loud note
+/// where either is missing and this is not CI (under `CI=true` it fails).
+pub fn foxglove_client() -> Option<PathBuf> {
+    let dir = repo("tests/foxglove");
+    let node = Command::new("node")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let installed = dir.join("node_modules/@foxglove/ws-protocol").exists();
+    if node && installed {
+        return Some(dir);
+    }
+    let missing = if node {
+        "tests/foxglove/node_modules"
+    } else {
+        "node"
+    };
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{missing} is missing: run scripts/prerequisites.sh"
+    );
+    eprintln!(
+        "\n*** SKIPPED: {missing} is missing (scripts/prerequisites.sh installs it); under CI=true this test fails ***\n"
+    );
+    None
+}
+
 /// The project's Python (`target/pyenv`, with `mcap` and pandas from
 /// `scripts/python-requirements.txt`), or `None` after a loud note where it
 /// is missing and this is not CI (under `CI=true` a missing venv fails).

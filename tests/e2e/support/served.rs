@@ -27,6 +27,8 @@ pub struct Served {
     pub child: Child,
     /// `127.0.0.1:PORT`.
     pub addr: String,
+    /// The Foxglove port's `ws://127.0.0.1:PORT`, when it serves one.
+    pub foxglove: Option<String>,
 }
 
 impl Served {
@@ -48,6 +50,7 @@ impl Served {
     /// Spawns `cmd` (a `tandem serve` with `--token TOKEN`) and waits for its
     /// URL line. Its stdout is drained after that so it never blocks.
     pub fn spawn(cmd: &mut Command) -> Self {
+        let foxglove = cmd.get_args().any(|a| a == "--foxglove");
         let mut child = cmd
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
@@ -61,6 +64,9 @@ impl Served {
                 let mut reader = BufReader::new(stdout);
                 let mut line = String::new();
                 let _ = reader.read_line(&mut line);
+                if foxglove {
+                    let _ = reader.read_line(&mut line);
+                }
                 let _ = tx.send(line);
                 let _ = std::io::copy(&mut reader, &mut std::io::sink());
             })
@@ -68,13 +74,26 @@ impl Served {
         let line = rx
             .recv_timeout(Duration::from_secs(30))
             .expect("the URL line within 30 s");
-        let url = line
+        let mut lines = line.lines();
+        let first = lines.next().unwrap_or_default();
+        let foxglove = foxglove.then(|| {
+            let second = lines.next().unwrap_or_default();
+            let url = second
+                .strip_prefix("Tandem Foxglove: ")
+                .unwrap_or_else(|| panic!("Foxglove line: {second:?}"));
+            url.split(' ').next().expect("ws://host:port").to_owned()
+        });
+        let url = first
             .trim()
             .strip_prefix("Tandem dashboard: http://")
             .unwrap_or_else(|| panic!("URL line: {line:?}"));
         assert!(url.ends_with(&format!("/?token={TOKEN}")), "{url}");
         let addr = url.split('/').next().expect("host:port").to_owned();
-        Self { child, addr }
+        Self {
+            child,
+            addr,
+            foxglove,
+        }
     }
 
     /// `http://ADDR`.

@@ -1,0 +1,376 @@
+//! The Foxglove port end to end (issue 15), driven by the protocol's
+//! reference client: `@foxglove/ws-protocol`'s `FoxgloveClient` in Node.js
+//! (tests/foxglove/client.cjs), once offering each subprotocol. It
+//! subscribes to every channel, checks every message against its
+//! advertised schema and the 500 Hz stream for gaps, reads and sets the
+//! parameters, and calls the services; the effects are checked over
+//! REST. Then the handshake's refusals, and the loop's lateness with 20
+//! Foxglove and 20 dashboard clients reading at full rate.
+
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+use futures_util::{SinkExt, StreamExt};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio_tungstenite::tungstenite::Message;
+use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+
+use super::*;
+use crate::support::foxglove_client;
+
+/// Runs the reference client against `served`; its JSON report. Panics
+/// with its failures when a check failed.
+fn reference_client(
+    dir: &std::path::Path,
+    served: &Served,
+    subprotocol: &str,
+    mode: &str,
+) -> Value {
+    let ws = served.foxglove.as_deref().expect("a Foxglove port");
+    let out = Command::new("node")
+        .current_dir(dir)
+        .args([
+            "client.cjs",
+            ws,
+            &served.base_url(),
+            TOKEN,
+            subprotocol,
+            mode,
+            "3",
+        ])
+        .stdin(Stdio::null())
+        .output()
+        .expect("node");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let report: Value = serde_json::from_str(stdout.trim()).unwrap_or_else(|e| {
+        panic!(
+            "{e}: stdout {stdout}, stderr {}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    assert!(
+        out.status.success() && report["failures"].as_array().is_some_and(Vec::is_empty),
+        "{subprotocol} {mode}: {:#}",
+        report["failures"]
+    );
+    assert_eq!(report["subprotocol"], subprotocol);
+    report
+}
+
+#[test]
+fn the_reference_client_streams_sets_and_estops_over_each_subprotocol() {
+    let Some(dir) = foxglove_client() else {
+        return;
+    };
+    let scratch = Scratch::new("foxglove-control");
+    let dir_arg = scratch.path("rec");
+    let served = Served::start_args(&[
+        "--foxglove",
+        "127.0.0.1:0",
+        "--foxglove-control",
+        "--recordings",
+        dir_arg.to_str().expect("utf-8"),
+    ]);
+    for subprotocol in ["foxglove.sdk.v1", "foxglove.websocket.v1"] {
+        let report = reference_client(&dir, &served, subprotocol, "control");
+        // Every channel of the recordings, and the well-known scene.
+        for topic in [
+            "/control/command",
+            "/sensor/chambers",
+            "/barrier",
+            "/pose",
+            "/links",
+            "/events",
+            "/tf",
+            "/scene",
+            "/log",
+        ] {
+            assert!(
+                report["topics"]
+                    .as_array()
+                    .expect("topics")
+                    .iter()
+                    .any(|t| t == topic),
+                "{topic}: {}",
+                report["topics"]
+            );
+        }
+        assert_eq!(
+            report["parameters"], 18,
+            "DESIGN §6's 16 numbers, bap and damping_mode"
+        );
+        assert!(
+            report["refusal"]
+                .as_str()
+                .expect("refusal")
+                .contains("v_max_xy"),
+            "{report}"
+        );
+        assert!(
+            report["reset_while_running"]
+                .as_str()
+                .expect("refusal")
+                .contains("rule"),
+            "{report}"
+        );
+        assert_eq!(report["foxglove_state"]["control"], true);
+        assert!(
+            report["foxglove_state"]["clients"].as_u64() >= Some(1),
+            "{report}"
+        );
+    }
+    // Each run's start … e-stop is a trial; its MCAP file has the same
+    // well-known channels, and the e-stop pressed from Foxglove is its
+    // event, with that source, on /events and /log.
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let mcap = loop {
+        let (_, list) = served.api_blocking("GET", "/api/recordings", None);
+        let first = list["recordings"]
+            .as_array()
+            .and_then(|r| r.first().cloned());
+        let summary = first.as_ref().and_then(|r| {
+            let bytes =
+                std::fs::read(dir_arg.join(format!("{}.mcap", r["name"].as_str()?))).ok()?;
+            mcap::Summary::read(&bytes).ok().flatten().map(|_| bytes)
+        });
+        if let Some(bytes) = summary {
+            break bytes;
+        }
+        assert!(Instant::now() < deadline, "no finished recording: {list}");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let messages: Vec<_> = mcap::MessageStream::new(&mcap)
+        .expect("mcap")
+        .collect::<Result<_, _>>()
+        .expect("messages");
+    for topic in ["/tf", "/scene", "/log", "/events"] {
+        assert!(
+            messages.iter().any(|m| m.channel.topic == topic),
+            "{topic} in the recording"
+        );
+    }
+    assert!(messages.iter().any(|m| {
+        m.channel.topic == "/events"
+            && serde_json::from_slice::<Value>(&m.data)
+                .is_ok_and(|e| e["kind"] == "estop" && e["field"] == "foxglove")
+    }));
+    assert!(messages.iter().any(|m| {
+        m.channel.topic == "/tf"
+            && m.channel
+                .schema
+                .as_ref()
+                .is_some_and(|s| s.name == "foxglove.FrameTransform")
+    }));
+}
+
+#[test]
+fn a_read_only_port_refuses_sets_and_every_service_but_the_estop() {
+    let Some(dir) = foxglove_client() else {
+        return;
+    };
+    let served = Served::start_args(&["--foxglove", "127.0.0.1:0"]);
+    let report = reference_client(&dir, &served, "foxglove.websocket.v1", "readonly");
+    assert!(
+        report["refusal"]
+            .as_str()
+            .expect("refusal")
+            .contains("read-only"),
+        "{report}"
+    );
+    assert!(
+        report["start_refused"]
+            .as_str()
+            .expect("refusal")
+            .contains("--foxglove-control"),
+        "{report}"
+    );
+    assert_eq!(report["foxglove_state"]["control"], false);
+}
+
+/// The status line of a raw upgrade request with these extra headers.
+async fn handshake_status(addr: &str, extra: &str) -> String {
+    let mut tcp = tokio::net::TcpStream::connect(addr).await.expect("connect");
+    let request = format!(
+        "GET / HTTP/1.1\r\nHost: {addr}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n\
+         Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n{extra}\r\n"
+    );
+    tcp.write_all(request.as_bytes()).await.expect("write");
+    let mut buf = vec![0; 512];
+    let n = tokio::time::timeout(Duration::from_secs(5), tcp.read(&mut buf))
+        .await
+        .expect("an answer")
+        .expect("read");
+    String::from_utf8_lossy(&buf[..n])
+        .lines()
+        .next()
+        .unwrap_or_default()
+        .to_owned()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_handshake_needs_a_foxglove_subprotocol_and_a_control_port_a_trusted_origin() {
+    let served = Served::start_args(&["--foxglove", "127.0.0.1:0", "--foxglove-control"]);
+    let addr = served
+        .foxglove
+        .as_deref()
+        .expect("port")
+        .trim_start_matches("ws://")
+        .to_owned();
+    let proto = "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n";
+    assert!(
+        handshake_status(&addr, "").await.contains(" 400 "),
+        "no subprotocol"
+    );
+    assert!(
+        handshake_status(&addr, "Sec-WebSocket-Protocol: foxglove.websocket.v2\r\n")
+            .await
+            .contains(" 400 ")
+    );
+    assert!(
+        handshake_status(&addr, proto).await.contains(" 101 "),
+        "a desktop client"
+    );
+    let foreign = format!("{proto}Origin: https://evil.example\r\n");
+    assert!(
+        handshake_status(&addr, &foreign).await.contains(" 403 "),
+        "a foreign page on a control port"
+    );
+    let app = format!("{proto}Origin: https://app.foxglove.dev\r\n");
+    assert!(
+        handshake_status(&addr, &app).await.contains(" 101 "),
+        "Foxglove's web app"
+    );
+    // A read-only port takes any page: it can watch and e-stop, nothing more.
+    let read_only = Served::start_args(&["--foxglove", "127.0.0.1:0"]);
+    let addr = read_only
+        .foxglove
+        .as_deref()
+        .expect("port")
+        .trim_start_matches("ws://")
+        .to_owned();
+    assert!(handshake_status(&addr, &foreign).await.contains(" 101 "));
+    // A remote address is refused unless allowed, naming the rule.
+    let out = crate::support::tandem()
+        .args([
+            "serve",
+            "--listen",
+            "127.0.0.1:0",
+            "--foxglove",
+            "0.0.0.0:0",
+        ])
+        .output()
+        .expect("run");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("foxglove.listen") && stderr.contains("allow"),
+        "{stderr}"
+    );
+}
+
+/// A Foxglove client subscribed to every channel, counting bytes until
+/// `stop`.
+async fn foxglove_reader(url: String, stop: tokio::sync::watch::Receiver<bool>) -> u64 {
+    let mut request = url.into_client_request().expect("request");
+    request.headers_mut().insert(
+        "sec-websocket-protocol",
+        "foxglove.sdk.v1".parse().expect("header"),
+    );
+    let (mut ws, _) = tokio_tungstenite::connect_async(request)
+        .await
+        .expect("connect");
+    let mut bytes = 0;
+    let mut stop = stop;
+    loop {
+        tokio::select! {
+            _ = stop.changed() => break,
+            msg = ws.next() => match msg {
+                Some(Ok(Message::Text(t))) => {
+                    let v: Value = serde_json::from_str(t.as_str()).expect("json");
+                    if v["op"] == "advertise" {
+                        let subs: Vec<Value> = v["channels"].as_array().expect("channels").iter()
+                            .map(|c| json!({"id": c["id"], "channelId": c["id"]})).collect();
+                        let sub = json!({"op": "subscribe", "subscriptions": subs}).to_string();
+                        ws.send(Message::Text(sub.into())).await.expect("subscribe");
+                    }
+                }
+                Some(Ok(Message::Binary(b))) => bytes += b.len() as u64,
+                Some(Ok(_)) => {}
+                _ => break,
+            },
+        }
+    }
+    bytes
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn twenty_foxglove_and_twenty_dashboard_clients_leave_the_loop_within_its_goals() {
+    let served = Served::start_args(&["--foxglove", "127.0.0.1:0"]);
+    let fox = served.foxglove.clone().expect("port");
+    let (stop_tx, stop) = tokio::sync::watch::channel(false);
+    let mut foxes = Vec::new();
+    for _ in 0..20 {
+        foxes.push(tokio::spawn(foxglove_reader(fox.clone(), stop.clone())));
+    }
+    let mut dashboards = Vec::new();
+    for _ in 0..20 {
+        let (mut ws, _) = served.telemetry("").await;
+        let mut stop = stop.clone();
+        dashboards.push(tokio::spawn(async move {
+            let mut n = 0u64;
+            loop {
+                tokio::select! {
+                    _ = stop.changed() => break n,
+                    m = ws.next() => match m { Some(Ok(_)) => n += 1, _ => break n },
+                }
+            }
+        }));
+    }
+    served.start_scenario(r#"{"scenario": "arc"}"#);
+    let (_, before) = served.api("GET", "/api/state", None).await;
+    let started = Instant::now();
+    tokio::time::sleep(Duration::from_secs(8)).await;
+    let (_, state) = served.api("GET", "/api/state", None).await;
+    let _ = stop_tx.send(true);
+    let mut fox_bytes = Vec::new();
+    for f in foxes {
+        fox_bytes.push(f.await.expect("reader"));
+    }
+    for d in dashboards {
+        assert!(d.await.expect("reader") > 100, "a dashboard client read");
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    // Every Foxglove client read the stream: ~10 messages a tick at 500 Hz.
+    for b in &fox_bytes {
+        assert!(
+            *b as f64 > seconds * 500.0 * 5.0 * 100.0,
+            "a Foxglove client read {b} bytes in {seconds:.1} s"
+        );
+    }
+    assert_eq!(state["foxglove"]["clients"], 20, "{}", state["foxglove"]);
+    assert_eq!(state["telemetry"]["clients"], 20, "{}", state["telemetry"]);
+    // DESIGN §2's goals under load: lateness p99 ≤ 250 µs, p99.9 ≤ 1 ms,
+    // periods missed ≤ 0.05 % (over the whole run, clients from the
+    // start).
+    let l = &state["loop"]["lateness"];
+    let (p99, p999) = (
+        l["p99_us"].as_f64().expect("p99"),
+        l["p999_us"].as_f64().expect("p99.9"),
+    );
+    let ticks = state["loop"]["ticks"].as_u64().expect("ticks") as f64;
+    let missed = state["loop"]["overruns"].as_u64().expect("overruns") as f64;
+    assert!(
+        p99 <= 250.0 && p999 <= 1000.0,
+        "lateness p99 {p99} µs, p99.9 {p999} µs: {}",
+        state["loop"]
+    );
+    assert!(
+        missed <= 0.0005 * ticks,
+        "{missed} periods missed of {ticks}: {}",
+        state["loop"]
+    );
+    let lost = state["foxglove"]["lost_messages"].as_u64().expect("lost")
+        - before["foxglove"]["lost_messages"].as_u64().unwrap_or(0);
+    eprintln!(
+        "20+20 clients, {seconds:.1} s: lateness p99 {p99} µs, p99.9 {p999} µs, {missed} missed of {ticks}; Foxglove batches lost {lost}"
+    );
+}
