@@ -24,6 +24,9 @@ pub struct BenchConfig {
     pub seconds: f64,
     /// One phase per client count.
     pub clients: Vec<usize>,
+    /// Foxglove clients in every phase (the Foxglove port is served when
+    /// there are any).
+    pub foxglove_clients: usize,
     /// Server settings (listen address and backend are overridden).
     pub server: ServerConfig,
 }
@@ -59,6 +62,13 @@ pub struct PhaseReport {
     pub loop_stats: LoopStatsSnapshot,
     /// Latency, if there were clients.
     pub latency: Option<LatencyReport>,
+    /// Foxglove clients.
+    pub foxglove_clients: usize,
+    /// Tick-to-Foxglove-client latency of `/control/command`, if there
+    /// were Foxglove clients.
+    pub foxglove_latency: Option<DurationSummary>,
+    /// Batches the Foxglove clients lost.
+    pub foxglove_lost: u64,
 }
 
 #[derive(Deserialize)]
@@ -133,6 +143,14 @@ async fn phase(config: &BenchConfig, clients: usize) -> Result<PhaseReport, Serv
     let addr = listener
         .local_addr()
         .map_err(ServerError::io("reading the bench address"))?;
+    let foxglove_url = if config.foxglove_clients > 0 {
+        let fox = tokio::net::TcpListener::bind("127.0.0.1:0")
+            .await
+            .map_err(ServerError::io("binding the bench's Foxglove listener"))?;
+        Some(format!("ws://{}", server.serve_foxglove(fox)?))
+    } else {
+        None
+    };
     let (stop_server, server_stopped) = tokio::sync::oneshot::channel::<()>();
     let serving = tokio::spawn(server.serve(listener, async {
         let _ = server_stopped.await;
@@ -143,8 +161,30 @@ async fn phase(config: &BenchConfig, clients: usize) -> Result<PhaseReport, Serv
     let tasks: Vec<_> = (0..clients)
         .map(|_| tokio::spawn(client(url.clone(), epoch_ns, period_ns, stop_rx.clone())))
         .collect();
+    let foxes: Vec<_> = foxglove_url
+        .iter()
+        .flat_map(|u| std::iter::repeat_n(u.clone(), config.foxglove_clients))
+        .map(|u| {
+            tokio::spawn(super::foxglove_clients::client(
+                u,
+                epoch_ns,
+                period_ns,
+                stop_rx.clone(),
+            ))
+        })
+        .collect();
     tokio::time::sleep(Duration::from_secs_f64(config.seconds)).await;
+    let foxglove_lost = state
+        .foxglove
+        .lost_messages
+        .load(std::sync::atomic::Ordering::Relaxed);
     let _ = stop_tx.send(true);
+    let mut fox_latency = Box::<DurationHistogram>::default();
+    for f in foxes {
+        if let Ok(Some(r)) = f.await {
+            fox_latency.merge(&r.latency);
+        }
+    }
     let mut every = Box::<DurationHistogram>::default();
     let mut newest = Box::<DurationHistogram>::default();
     let mut lost = 0;
@@ -173,6 +213,9 @@ async fn phase(config: &BenchConfig, clients: usize) -> Result<PhaseReport, Serv
             records: every.count(),
             lost_messages: lost,
         }),
+        foxglove_clients: config.foxglove_clients,
+        foxglove_latency: (config.foxglove_clients > 0).then(|| fox_latency.summary()),
+        foxglove_lost,
     })
 }
 
@@ -212,7 +255,7 @@ pub fn format_table(reports: &[PhaseReport]) -> String {
             first.flush_ms
         );
     }
-    s += "clients  seconds  ticks    overruns  lateness µs p50 / p99 / p99.9 / max   period µs min / max   tick→client ms, every record p50 / p99 / max; newest p50 / p99; lost msgs\n";
+    s += "clients  seconds  ticks    overruns  lateness µs p50 / p99 / p99.9 / max   period µs min / max   tick→client ms, every record p50 / p99 / max; newest p50 / p99; lost msgs   foxglove clients: tick→client ms p50 / p99 / max; lost batches\n";
     for r in reports {
         let l = &r.loop_stats.lateness;
         let lat = r.latency.map_or_else(
@@ -229,8 +272,21 @@ pub fn format_table(reports: &[PhaseReport]) -> String {
                 )
             },
         );
+        let fox = r.foxglove_latency.map_or_else(
+            || "-".to_owned(),
+            |x| {
+                format!(
+                    "{}: {:.2} / {:.2} / {:.2}; {}",
+                    r.foxglove_clients,
+                    x.p50_us / 1e3,
+                    x.p99_us / 1e3,
+                    x.max_us / 1e3,
+                    r.foxglove_lost
+                )
+            },
+        );
         s += &format!(
-            "{:<8} {:<8.0} {:<8} {:<9} {:.1} / {:.1} / {:.1} / {:.1}    {:.1} / {:.1}    {lat}\n",
+            "{:<8} {:<8.0} {:<8} {:<9} {:.1} / {:.1} / {:.1} / {:.1}    {:.1} / {:.1}    {lat}   {fox}\n",
             r.clients,
             r.seconds,
             r.loop_stats.ticks,

@@ -4,7 +4,8 @@
 //! carries none of them:
 //!
 //! - [`control_loop`]: `tandem bench loop`, the control loop's lateness and
-//!   overruns and the tick-to-client latency with N WebSocket clients.
+//!   overruns and the tick-to-client latency with N WebSocket clients and
+//!   M Foxglove clients ([`foxglove_clients`]).
 //! - [`flood`] (with its clients): `tandem bench flood`, the REST e-stop's
 //!   answer time under a flood of connections.
 //! - [`udp`]: `tandem bench udp`, UDP round trip and HighCmd send-time
@@ -22,6 +23,7 @@ pub mod cdp;
 pub mod control_loop;
 pub mod flood;
 mod flood_clients;
+mod foxglove_clients;
 pub mod udp;
 pub mod ui;
 pub mod ui_native;

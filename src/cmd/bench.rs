@@ -35,6 +35,10 @@ struct LoopArgs {
     /// Client counts, one phase each.
     #[arg(long, value_delimiter = ',', default_value = "0,50")]
     clients: Vec<usize>,
+    /// Foxglove clients in every phase, each subscribed to every channel
+    /// (serves the Foxglove port on a free loopback port).
+    #[arg(long, default_value_t = 0)]
+    foxglove_clients: usize,
     /// Server configuration (as for `tandem serve`).
     #[arg(long, value_name = "tandem.toml")]
     config: Option<std::path::PathBuf>,
@@ -83,6 +87,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let config = BenchConfig {
         seconds: a.seconds,
         clients: a.clients.clone(),
+        foxglove_clients: a.foxglove_clients,
         server,
     };
     let reports = runtime(fanout_priority)?.block_on(bench_loop(&config))?;
