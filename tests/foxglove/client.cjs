@@ -151,6 +151,14 @@ async function main() {
     ok("read-only set refused");
   }
 
+  // A change made elsewhere (REST) reaches the subscribed panel.
+  const k2 = before.k2 + 0.5;
+  const patched = await rest("PATCH", "/api/params", { k2 });
+  if (patched.status !== 200) fail(`PATCH k2: ${JSON.stringify(patched)}`);
+  await within(3000, "a parameter update for a change made over REST", () =>
+    paramValues.find((m) => m.id === undefined && m.parameters.some((p) => p.name === "k2" && p.value === k2)));
+  ok("sees changes made elsewhere");
+
   // Services, with the transition table's answers.
   const id = (name) => services.find((s) => s.name === name).id;
   let callId = 100;

@@ -8,7 +8,8 @@
 //!
 //! The transforms go out every [`TF_EVERY`]-th tick (50 Hz) and the scene
 //! every [`SCENE_EVERY`]-th (10 Hz), chosen by the tick's grid index so
-//! every client and the recorder pick the same ticks. The signal channels
+//! every client and the recorder pick the same ticks, and both at an
+//! encoder's first tick (a recording opens with its scene). The signal channels
 //! stay at the full 500 Hz; the 3D panel draws at display rate, and the
 //! entities fixed to `base_link` and `cup` move with every transform.
 
@@ -79,6 +80,10 @@ pub struct SceneMessages {
 pub struct SceneEncoder {
     geometry: SceneGeometry,
     path: VecDeque<Point3>,
+    /// No record seen yet: the first one gets the transforms and a scene
+    /// whatever its index, so a recording (or a short trial) opens with
+    /// its scene.
+    fresh: bool,
 }
 
 fn rgba(r: f64, g: f64, b: f64, a: f64) -> Color {
@@ -97,15 +102,17 @@ impl SceneEncoder {
         Self {
             geometry,
             path: VecDeque::with_capacity(PATH_POINTS),
+            fresh: true,
         }
     }
 
     /// The messages due at `r` (stamped `stamp_ns`, Unix ns), written
     /// into `out`.
     pub fn step(&mut self, r: &TelemetryRecord, stamp_ns: u64, out: &mut SceneMessages) -> Due {
+        let first = std::mem::take(&mut self.fresh);
         let due = Due {
-            tf: r.seq.is_multiple_of(TF_EVERY),
-            scene: r.seq.is_multiple_of(SCENE_EVERY),
+            tf: first || r.seq.is_multiple_of(TF_EVERY),
+            scene: first || r.seq.is_multiple_of(SCENE_EVERY),
         };
         let stamp = Time::from_ns(stamp_ns);
         if due.tf {

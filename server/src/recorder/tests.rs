@@ -178,7 +178,7 @@ fn a_flushed_unfinished_trial_is_readable() {
         .take_while(Result::is_ok)
         .count();
     // Five record channels a tick, two transforms every 10th, a scene
-    // every 50th.
+    // every 50th (the first tick, 0, is on both grids).
     assert_eq!(got, 500 + 10 * 2 + 2, "every flushed message recovers");
     let csv = std::fs::read(dir.join("t.csv")).expect("csv");
     assert_eq!(
