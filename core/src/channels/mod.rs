@@ -126,4 +126,6 @@ pub fn encode_log(e: &TrialEvent, stamp_ns: u64) -> Vec<u8> {
 }
 
 #[cfg(test)]
+mod layout_tests;
+#[cfg(test)]
 mod tests;

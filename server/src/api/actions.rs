@@ -6,7 +6,7 @@
 
 use axum::body::Bytes;
 use axum::extract::State;
-use tandem_core::control::EstopSource;
+use tandem_core::control::{EstopPress, EstopSource};
 use tandem_core::params::Params;
 use tandem_core::protocol::control::ControlReply;
 
@@ -51,6 +51,21 @@ pub async fn control(
         Action::Reset => control::reset(state, body).await,
     };
     reply.map(|j| j.0)
+}
+
+/// Presses the e-stop for `source` now, without waiting: never refused,
+/// whatever else a client has pending.
+#[must_use]
+pub fn press_estop(state: &AppState, source: EstopSource) -> EstopPress {
+    crate::control::estop_signal::press(&state.estop, source)
+}
+
+/// Waits for the loop to show `press` applied.
+///
+/// # Errors
+/// The loop did not confirm in time (the press stays latched).
+pub async fn confirm_estop(state: &AppState, press: EstopPress) -> Result<ControlReply, ApiError> {
+    control::confirm_estop(state, press).await
 }
 
 /// The e-stop, pressed by `source`: never refused.

@@ -17,7 +17,7 @@ use axum::http::HeaderMap;
 use axum::http::header::CONTENT_TYPE;
 use serde::Deserialize;
 use tandem_core::control::{
-    ControlMode, ControlRequest, EstopSource, Refusal, reset_admissible, transition,
+    ControlMode, ControlRequest, EstopPress, EstopSource, Refusal, reset_admissible, transition,
 };
 use tandem_core::protocol::control::{ControlReply, EmptyBody, EstopBody, ResetBody};
 use tandem_core::protocol::trial::TrialLabels;
@@ -216,6 +216,18 @@ pub(crate) async fn press_estop(
     source: EstopSource,
 ) -> Result<ControlReply, ApiError> {
     let press = estop_signal::press(&state.estop, source);
+    confirm_estop(state, press).await
+}
+
+/// Waits for a record that shows the loop e-stopped by `press` (or a
+/// later one).
+///
+/// # Errors
+/// The loop did not confirm in time (the press stays latched).
+pub(crate) async fn confirm_estop(
+    state: &AppState,
+    press: EstopPress,
+) -> Result<ControlReply, ApiError> {
     let wait = async {
         loop {
             if let Some(r) = state.board.latest().filter(|r| {

@@ -89,6 +89,28 @@ pub fn error_text(e: &ApiError) -> String {
     text
 }
 
+/// Whether service `id` is the e-stop: pressed at once, before any limit
+/// on a client's pending requests applies.
+#[must_use]
+pub fn is_estop(id: u32) -> bool {
+    usize::try_from(id)
+        .ok()
+        .and_then(|i| i.checked_sub(1))
+        .and_then(|i| SERVICES.get(i))
+        .is_some_and(|(_, kind)| *kind == Kind::Estop)
+}
+
+/// Confirms an e-stop already pressed: the reply's JSON, or why not.
+pub async fn confirm_estop(
+    state: &AppState,
+    press: tandem_core::control::EstopPress,
+) -> Result<Vec<u8>, String> {
+    actions::confirm_estop(state, press)
+        .await
+        .map(|r| serde_json::to_vec(&r).unwrap_or_default())
+        .map_err(|e| format!("/tandem/estop: {}", error_text(&e)))
+}
+
 /// Calls service `id` with `data` (JSON): the reply's JSON, or why not.
 pub async fn call(
     state: &AppState,

@@ -29,6 +29,22 @@ type Sink = SplitSink<WebSocket, Message>;
 
 /// Answers of the tasks a session started.
 const ANSWERS: usize = 16;
+/// Parameter sets and service calls of one client awaiting the loop at
+/// once; more are refused, so a flood of requests cannot pile up tasks.
+pub const IN_FLIGHT: usize = 8;
+
+/// A client's requests that wait for the loop: each holds a permit.
+type InFlight = std::sync::Arc<tokio::sync::Semaphore>;
+
+/// A permit for one more request, or the status refusing it.
+fn permit(in_flight: &InFlight, what: &str) -> Result<tokio::sync::OwnedSemaphorePermit, Message> {
+    in_flight.clone().try_acquire_owned().map_err(|_| {
+        status(
+            level::ERROR,
+            format!("{what} refused: {IN_FLIGHT} requests of this client already wait for the loop; nothing changed"),
+        )
+    })
+}
 
 /// What one client asked for.
 #[derive(Debug, Default)]
@@ -133,6 +149,7 @@ pub async fn run(socket: WebSocket, fs: FoxgloveState, slot: ClientSlot) {
         return;
     }
     let (answer_tx, mut answers) = mpsc::channel::<Message>(ANSWERS);
+    let in_flight: InFlight = std::sync::Arc::new(tokio::sync::Semaphore::new(IN_FLIGHT));
     let mut wants = Wants::default();
     let mut scratch = Vec::new();
     let mut lost_total = 0u64;
@@ -156,8 +173,8 @@ pub async fn run(socket: WebSocket, fs: FoxgloveState, slot: ClientSlot) {
             Some(answer) = answers.recv() => vec![answer],
             msg = incoming.next() => match msg {
                 None | Some(Err(_) | Ok(Message::Close(_))) => break,
-                Some(Ok(Message::Text(t))) => request(t.as_str(), &mut wants, &fs, &answer_tx),
-                Some(Ok(Message::Binary(b))) => vec![service_call(&b, &fs, &answer_tx)].into_iter().flatten().collect(),
+                Some(Ok(Message::Text(t))) => request(t.as_str(), &mut wants, &fs, &answer_tx, &in_flight),
+                Some(Ok(Message::Binary(b))) => vec![service_call(&b, &fs, &answer_tx, &in_flight)].into_iter().flatten().collect(),
                 Some(Ok(_)) => Vec::new(),
             },
             () = slot.made_room() => break,
@@ -174,14 +191,45 @@ fn service_call(
     bytes: &[u8],
     fs: &FoxgloveState,
     answers: &mpsc::Sender<Message>,
+    in_flight: &InFlight,
 ) -> Option<Message> {
     let call = match parse_service_call(bytes) {
         Ok(c) => c,
         Err(why) => return Some(status(level::ERROR, why)),
     };
     let (service_id, call_id) = (call.service_id, call.call_id);
-    let (encoding, data) = (call.encoding.to_owned(), call.data.to_vec());
     let (state, control, answers) = (fs.app.clone(), fs.config.control, answers.clone());
+    // The e-stop is pressed now, whatever this client has pending; only
+    // its confirmation waits (DESIGN §8: an e-stop is never refused).
+    if services::is_estop(service_id) {
+        let press = actions::press_estop(&state, tandem_core::control::EstopSource::Foxglove);
+        let permit = in_flight.clone().try_acquire_owned().ok();
+        tokio::spawn(async move {
+            let answer = match services::confirm_estop(&state, press).await {
+                Ok(reply) => {
+                    Message::Binary(service_response(service_id, call_id, "json", &reply).into())
+                }
+                Err(message) => text(&ServerMessage::ServiceCallFailure {
+                    service_id,
+                    call_id,
+                    message,
+                }),
+            };
+            let _ = answers.send(answer).await;
+            drop(permit);
+        });
+        return None;
+    }
+    let Ok(permit) = permit(in_flight, "a service call") else {
+        return Some(text(&ServerMessage::ServiceCallFailure {
+            service_id,
+            call_id,
+            message: format!(
+                "{IN_FLIGHT} requests of this client already wait for the loop; nothing was done, try again"
+            ),
+        }));
+    };
+    let (encoding, data) = (call.encoding.to_owned(), call.data.to_vec());
     tokio::spawn(async move {
         let answer = match services::call(&state, control, service_id, &encoding, &data).await {
             Ok(reply) => {
@@ -194,6 +242,7 @@ fn service_call(
             }),
         };
         let _ = answers.send(answer).await;
+        drop(permit);
     });
     None
 }
@@ -204,6 +253,7 @@ fn request(
     wants: &mut Wants,
     fs: &FoxgloveState,
     answers: &mpsc::Sender<Message>,
+    in_flight: &InFlight,
 ) -> Vec<Message> {
     let msg: ClientMessage = match serde_json::from_str(raw) {
         Ok(m) => m,
@@ -270,7 +320,7 @@ fn request(
             Vec::new()
         }
         ClientMessage::SetParameters { parameters, id } => {
-            set_parameters(&parameters, id, fs, answers)
+            set_parameters(&parameters, id, fs, answers, in_flight)
         }
         ClientMessage::Advertise {} | ClientMessage::Unadvertise {} => {
             vec![status(
@@ -295,6 +345,7 @@ fn set_parameters(
     id: Option<String>,
     fs: &FoxgloveState,
     answers: &mpsc::Sender<Message>,
+    in_flight: &InFlight,
 ) -> Vec<Message> {
     let names: Vec<String> = parameters.iter().map(|p| p.name.clone()).collect();
     let now = move |state: &crate::api::AppState, id: Option<String>| {
@@ -326,8 +377,13 @@ fn set_parameters(
                 .collect();
         }
     };
+    let permit = match permit(in_flight, "setParameters") {
+        Ok(p) => p,
+        Err(refusal) => return vec![refusal],
+    };
     let (state, answers) = (fs.app.clone(), answers.clone());
     tokio::spawn(async move {
+        let _permit = permit;
         let result = actions::patch_params(&state, body).await;
         if let Err(e) = &result {
             let refusal = status(

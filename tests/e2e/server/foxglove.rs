@@ -379,3 +379,105 @@ async fn twenty_foxglove_and_twenty_dashboard_clients_leave_the_loop_within_its_
         "20+20 clients, {seconds:.1} s: lateness p99 {p99} µs, p99.9 {p999} µs, {late} late wake-ups, {missed} periods missed of {ticks}; Foxglove batches lost {lost}"
     );
 }
+
+/// A binary service call frame (opcode 0x02, service, call, encoding).
+fn service_call_frame(service: u32, call: u32, body: &[u8]) -> Vec<u8> {
+    let mut f = vec![0x02];
+    for n in [service, call, 4] {
+        f.extend_from_slice(&n.to_le_bytes());
+    }
+    f.extend_from_slice(b"json");
+    f.extend_from_slice(body);
+    f
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_estop_call_behind_a_flood_of_sets_is_pressed_and_answered() {
+    let served = Served::start_args(&["--foxglove", "127.0.0.1:0", "--foxglove-control"]);
+    let url = served.foxglove.clone().expect("port");
+    let mut request = url.into_client_request().expect("request");
+    request.headers_mut().insert(
+        "sec-websocket-protocol",
+        "foxglove.websocket.v1".parse().expect("header"),
+    );
+    let (mut ws, _) = tokio_tungstenite::connect_async(request)
+        .await
+        .expect("connect");
+    let mut estop_id = None;
+    while estop_id.is_none() {
+        let Some(Ok(Message::Text(t))) = ws.next().await else {
+            panic!("the server's hello")
+        };
+        let v: Value = serde_json::from_str(t.as_str()).expect("json");
+        if v["op"] == "advertiseServices" {
+            estop_id = v["services"]
+                .as_array()
+                .expect("services")
+                .iter()
+                .find(|s| s["name"] == "/tandem/estop")
+                .and_then(|s| s["id"].as_u64());
+        }
+    }
+    // 300 sets at once (each waits for the loop), garbage, then the e-stop.
+    for i in 0..300 {
+        let set = json!({"op": "setParameters", "parameters": [{"name": "k1", "value": 10.0 + f64::from(i % 7)}], "id": format!("s{i}")});
+        ws.feed(Message::Text(set.to_string().into()))
+            .await
+            .expect("send");
+    }
+    ws.feed(Message::Text("{not json".into()))
+        .await
+        .expect("send");
+    ws.feed(Message::Binary(vec![0x02, 1].into()))
+        .await
+        .expect("send");
+    let estop = u32::try_from(estop_id.expect("estop")).expect("id");
+    ws.feed(Message::Binary(service_call_frame(estop, 9, b"{}").into()))
+        .await
+        .expect("send");
+    ws.flush().await.expect("flush");
+    let sent = Instant::now();
+    let (mut refused_busy, mut errors) = (0, 0);
+    let answer = loop {
+        let msg = tokio::time::timeout(Duration::from_secs(5), ws.next())
+            .await
+            .expect("an answer within 5 s");
+        match msg {
+            Some(Ok(Message::Binary(b))) if b.first() == Some(&0x03) => break b,
+            Some(Ok(Message::Text(t))) => {
+                let v: Value = serde_json::from_str(t.as_str()).expect("json");
+                if v["op"] == "serviceCallFailure" {
+                    panic!("the e-stop was refused: {v}");
+                }
+                if v["op"] == "status" && v["level"] == 2 {
+                    errors += 1;
+                    refused_busy += usize::from(
+                        v["message"]
+                            .as_str()
+                            .is_some_and(|m| m.contains("already wait")),
+                    );
+                }
+            }
+            Some(Ok(_)) => {}
+            other => panic!("the socket ended: {other:?}"),
+        }
+    };
+    let reply: Value = serde_json::from_slice(&answer[17..]).expect("reply json");
+    assert_eq!(reply["control"], "estopped", "{reply}");
+    assert!(
+        sent.elapsed() < Duration::from_secs(2),
+        "the e-stop answered in {:?}",
+        sent.elapsed()
+    );
+    let (_, state) = served.api("GET", "/api/state", None).await;
+    assert_eq!(state["control"], "estopped");
+    assert_eq!(state["estop"]["source"], "foxglove");
+    assert!(
+        errors >= 2,
+        "the garbage was answered with errors: {errors}"
+    );
+    eprintln!(
+        "{refused_busy} sets refused while 8 waited; e-stop answered in {:?}",
+        sent.elapsed()
+    );
+}
