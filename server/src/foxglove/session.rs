@@ -185,6 +185,18 @@ pub async fn run(socket: WebSocket, fs: FoxgloveState, slot: ClientSlot) {
     }
 }
 
+/// A service call's answer: the response frame, or the failure naming why.
+fn answer_of(service_id: u32, call_id: u32, result: Result<Vec<u8>, String>) -> Message {
+    match result {
+        Ok(reply) => Message::Binary(service_response(service_id, call_id, "json", &reply).into()),
+        Err(message) => text(&ServerMessage::ServiceCallFailure {
+            service_id,
+            call_id,
+            message,
+        }),
+    }
+}
+
 /// A binary request (a service call): answered by a task; a frame that
 /// does not parse is answered at once.
 fn service_call(
@@ -205,16 +217,11 @@ fn service_call(
         let press = actions::press_estop(&state, tandem_core::control::EstopSource::Foxglove);
         let permit = in_flight.clone().try_acquire_owned().ok();
         tokio::spawn(async move {
-            let answer = match services::confirm_estop(&state, press).await {
-                Ok(reply) => {
-                    Message::Binary(service_response(service_id, call_id, "json", &reply).into())
-                }
-                Err(message) => text(&ServerMessage::ServiceCallFailure {
-                    service_id,
-                    call_id,
-                    message,
-                }),
-            };
+            let answer = answer_of(
+                service_id,
+                call_id,
+                services::confirm_estop(&state, press).await,
+            );
             let _ = answers.send(answer).await;
             drop(permit);
         });
@@ -231,16 +238,8 @@ fn service_call(
     };
     let (encoding, data) = (call.encoding.to_owned(), call.data.to_vec());
     tokio::spawn(async move {
-        let answer = match services::call(&state, control, service_id, &encoding, &data).await {
-            Ok(reply) => {
-                Message::Binary(service_response(service_id, call_id, "json", &reply).into())
-            }
-            Err(message) => text(&ServerMessage::ServiceCallFailure {
-                service_id,
-                call_id,
-                message,
-            }),
-        };
+        let result = services::call(&state, control, service_id, &encoding, &data).await;
+        let answer = answer_of(service_id, call_id, result);
         let _ = answers.send(answer).await;
         drop(permit);
     });

@@ -74,17 +74,7 @@ fn the_reference_client_streams_sets_and_estops_over_each_subprotocol() {
     for subprotocol in ["foxglove.sdk.v1", "foxglove.websocket.v1"] {
         let report = reference_client(&dir, &served, subprotocol, "control");
         // Every channel of the recordings, and the well-known scene.
-        for topic in [
-            "/control/command",
-            "/sensor/chambers",
-            "/barrier",
-            "/pose",
-            "/links",
-            "/events",
-            "/tf",
-            "/scene",
-            "/log",
-        ] {
+        for topic in tandem_core::channels::channels().map(|c| c.topic) {
             assert!(
                 report["topics"]
                     .as_array()
@@ -267,17 +257,23 @@ async fn the_handshake_needs_a_foxglove_subprotocol_and_a_control_port_a_trusted
     );
 }
 
-/// A Foxglove client subscribed to every channel, counting bytes until
-/// `stop`.
-async fn foxglove_reader(url: String, stop: tokio::sync::watch::Receiver<bool>) -> u64 {
+/// A WebSocket to the Foxglove port `url`, offering `subprotocol`.
+async fn connect_foxglove(url: &str, subprotocol: &str) -> crate::support::ws::Ws {
     let mut request = url.into_client_request().expect("request");
     request.headers_mut().insert(
         "sec-websocket-protocol",
-        "foxglove.sdk.v1".parse().expect("header"),
+        subprotocol.parse().expect("header"),
     );
-    let (mut ws, _) = tokio_tungstenite::connect_async(request)
+    tokio_tungstenite::connect_async(request)
         .await
-        .expect("connect");
+        .expect("connect")
+        .0
+}
+
+/// A Foxglove client subscribed to every channel, counting bytes until
+/// `stop`.
+async fn foxglove_reader(url: String, stop: tokio::sync::watch::Receiver<bool>) -> u64 {
+    let mut ws = connect_foxglove(&url, "foxglove.sdk.v1").await;
     let mut bytes = 0;
     let mut stop = stop;
     loop {
@@ -395,14 +391,7 @@ fn service_call_frame(service: u32, call: u32, body: &[u8]) -> Vec<u8> {
 async fn an_estop_call_behind_a_flood_of_sets_is_pressed_and_answered() {
     let served = Served::start_args(&["--foxglove", "127.0.0.1:0", "--foxglove-control"]);
     let url = served.foxglove.clone().expect("port");
-    let mut request = url.into_client_request().expect("request");
-    request.headers_mut().insert(
-        "sec-websocket-protocol",
-        "foxglove.websocket.v1".parse().expect("header"),
-    );
-    let (mut ws, _) = tokio_tungstenite::connect_async(request)
-        .await
-        .expect("connect");
+    let mut ws = connect_foxglove(&url, "foxglove.websocket.v1").await;
     let mut estop_id = None;
     while estop_id.is_none() {
         let Some(Ok(Message::Text(t))) = ws.next().await else {
