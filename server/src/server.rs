@@ -286,7 +286,8 @@ impl Server {
     }
 
     /// Ends the loop (at least 10 zero-velocity ticks), drains telemetry,
-    /// lets WebSocket clients close, and returns the loop's report.
+    /// lets WebSocket clients (the dashboard's and Foxglove's) close, and
+    /// returns the loop's report.
     pub async fn stop(self) -> LoopReport {
         self.shutdown.store(true, Ordering::SeqCst);
         let control = self.control;
@@ -302,7 +303,7 @@ impl Server {
             let _ = tokio::task::spawn_blocking(move || recorder.close()).await;
         }
         let wait_clients = async {
-            while self.state.clients.count() > 0 {
+            while self.state.clients.count() > 0 || self.state.foxglove.clients.count() > 0 {
                 tokio::time::sleep(Duration::from_millis(5)).await;
             }
         };

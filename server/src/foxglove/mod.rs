@@ -95,7 +95,9 @@ impl FoxgloveStats {
 pub struct FoxgloveState {
     app: AppState,
     config: FoxgloveConfig,
-    hub: broadcast::Sender<Arc<HubBatch>>,
+    /// Weak: the hub holds the one sender, so its end (the pump's) ends
+    /// every session.
+    hub: broadcast::WeakSender<Arc<HubBatch>>,
     session_id: String,
     allowed_origins: Arc<Vec<String>>,
 }
@@ -182,7 +184,8 @@ pub fn spawn(
         .local_addr()
         .map_err(|_| "the Foxglove listener has no address")?;
     let (tx, _) = broadcast::channel(BACKLOG_BATCHES);
-    hub::spawn(&app, epoch_ns, tx.clone())?;
+    let weak = tx.downgrade();
+    hub::spawn(&app, epoch_ns, tx)?;
     let config = app.foxglove.config;
     let _ = app.foxglove.listening.set(addr);
     let session_id = format!("{}-{}", std::process::id(), epoch_ns);
@@ -190,7 +193,7 @@ pub fn spawn(
         allowed_origins: Arc::new(app.allowed_origins.clone()),
         app,
         config,
-        hub: tx,
+        hub: weak,
         session_id,
     };
     let router = Router::new().fallback(upgrade).with_state(fs);

@@ -110,7 +110,14 @@ fn frames(batch: &HubBatch, wants: &Wants, scratch: &mut Vec<u8>) -> Vec<Message
 /// Serves one client until it leaves, is evicted, or the server stops.
 pub async fn run(socket: WebSocket, fs: FoxgloveState, slot: ClientSlot) {
     let (mut tx, mut incoming) = socket.split();
-    let mut hub = fs.hub.subscribe();
+    let Some(mut hub) = fs.hub.upgrade().map(|tx| tx.subscribe()) else {
+        let bye = CloseFrame {
+            code: 1001,
+            reason: "server shutting down".into(),
+        };
+        let _ = send(&mut tx, &slot, Message::Close(Some(bye))).await;
+        return;
+    };
     let control = fs.config.control;
     let mut capabilities = vec!["parameters", "parametersSubscribe", "services"];
     capabilities.sort_unstable();

@@ -470,3 +470,35 @@ async fn an_estop_call_behind_a_flood_of_sets_is_pressed_and_answered() {
         sent.elapsed()
     );
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_stopping_server_closes_its_foxglove_clients_and_exits() {
+    let mut served = Served::start_args(&["--foxglove", "127.0.0.1:0"]);
+    let url = served.foxglove.clone().expect("port");
+    let mut ws = connect_foxglove(&url, "foxglove.sdk.v1").await;
+    // The hello arrives; then the server is told to stop.
+    let first = tokio::time::timeout(Duration::from_secs(5), ws.next())
+        .await
+        .expect("hello");
+    assert!(matches!(first, Some(Ok(Message::Text(_)))), "{first:?}");
+    served.sigterm();
+    let closed = tokio::time::timeout(Duration::from_secs(5), async {
+        loop {
+            match ws.next().await {
+                Some(Ok(Message::Close(frame))) => break frame.map(|f| u16::from(f.code)),
+                None | Some(Err(_)) => break None,
+                Some(Ok(_)) => {}
+            }
+        }
+    })
+    .await
+    .expect("the client is closed within 5 s of SIGTERM");
+    assert!(
+        closed.is_none_or(|code| code == 1001),
+        "close code {closed:?}"
+    );
+    let status = served
+        .wait_exit(Duration::from_secs(10))
+        .expect("the server exits");
+    assert!(status.success(), "{status:?}");
+}
