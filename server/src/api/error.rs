@@ -65,6 +65,33 @@ impl ApiError {
         Self::BadRequest { message, field }
     }
 
+    /// Reads a JSON body as `T`: 400 for malformed JSON, and for a value of
+    /// the wrong type 400 naming the field (by its path, `k1` or
+    /// `runs[2].params.k1`) and what it must be.
+    ///
+    /// # Errors
+    /// The body is not a `T`.
+    pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Self> {
+        let de = &mut serde_json::Deserializer::from_slice(body);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            if inner.is_syntax()
+                || inner.is_eof()
+                || path == "."
+                || inner.to_string().contains("unknown field")
+            {
+                return Self::bad_json(&inner);
+            }
+            let what = inner.to_string();
+            let rule = what.split(" at line ").next().unwrap_or(&what).to_owned();
+            Self::BadRequest {
+                message: format!("malformed request body: `{path}`: {rule}"),
+                field: Some(path),
+            }
+        })
+    }
+
     /// 422 for `field` breaking `rule`.
     #[must_use]
     pub fn invalid(field: &str, rule: &str) -> Self {

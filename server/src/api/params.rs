@@ -29,7 +29,7 @@ pub async fn patch_params(
     State(state): State<AppState>,
     body: Bytes,
 ) -> Result<Json<Params>, ApiError> {
-    let patch: ParamsPatch = serde_json::from_slice(&body).map_err(|e| ApiError::bad_json(&e))?;
+    let patch: ParamsPatch = ApiError::parse_json(&body)?;
     let _one_at_a_time = state.patch_lock.lock().await;
     let next = state.board.applied_params().params.patched(&patch);
     next.validate()

@@ -133,15 +133,22 @@ async fn patch_round_trip_and_refusals_change_nothing() {
     .await;
     assert_eq!(status, StatusCode::BAD_REQUEST);
     assert_eq!(err["field"], "mass");
-    let (status, _) = call(
-        &app,
-        "PATCH",
-        "/api/params",
-        Some(TOKEN),
-        Some(json!({"bap": "yes"})),
-    )
-    .await;
-    assert_eq!(status, StatusCode::BAD_REQUEST);
+    // A value of the wrong type names its field (it used to say only
+    // "invalid type … at line 1 column 11").
+    for (body, field) in [
+        (json!({"bap": "yes"}), "bap"),
+        (json!({"k1": 1.0, "k2": "NaN"}), "k2"),
+    ] {
+        let (status, err) = call(&app, "PATCH", "/api/params", Some(TOKEN), Some(body)).await;
+        assert_eq!(status, StatusCode::BAD_REQUEST);
+        assert_eq!(err["field"], field, "{err}");
+        assert!(
+            err["error"]
+                .as_str()
+                .is_some_and(|e| e.contains(field) && !e.contains("line 1")),
+            "{err}"
+        );
+    }
     let (_, after) = call(&app, "GET", "/api/params", Some(TOKEN), None).await;
     assert_eq!(after, params, "nothing applied");
     server.stop().await;

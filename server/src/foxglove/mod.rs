@@ -44,6 +44,10 @@ use crate::telemetry::ClientRegistry;
 /// (a batch is one pump flush, ~2 ms: about 4 s).
 pub const BACKLOG_BATCHES: usize = 2048;
 
+/// The largest message a client may send (a set of every parameter is
+/// about a kilobyte).
+pub const MAX_REQUEST_BYTES: usize = 1 << 20;
+
 /// Web origins allowed to open a control port besides `[server]
 /// allowed_origins`: Foxglove's web app.
 pub const FOXGLOVE_ORIGINS: [&str; 2] = ["https://app.foxglove.dev", "https://studio.foxglove.dev"];
@@ -163,7 +167,10 @@ async fn upgrade(
         )
             .into_response();
     };
+    // A client's requests are small: a megabyte bounds what one costs.
     ws.protocols([protocol])
+        .max_message_size(MAX_REQUEST_BYTES)
+        .max_frame_size(MAX_REQUEST_BYTES)
         .on_upgrade(move |socket| session::run(socket, fs, slot))
 }
 

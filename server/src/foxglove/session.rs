@@ -286,10 +286,23 @@ fn request(
                     None => refused.push(format!("no channel {}", s.channel_id)),
                 }
             }
-            refused
-                .into_iter()
-                .map(|r| status(level::ERROR, r))
-                .collect()
+            // One status however long the list: a hostile list cannot
+            // multiply the answers.
+            match refused.len() {
+                0 => Vec::new(),
+                n => {
+                    let shown: Vec<&str> = refused.iter().take(5).map(String::as_str).collect();
+                    let more = if n > 5 {
+                        format!(" and {} more", n - 5)
+                    } else {
+                        String::new()
+                    };
+                    vec![status(
+                        level::ERROR,
+                        format!("subscribe: {}{more}", shown.join("; ")),
+                    )]
+                }
+            }
         }
         ClientMessage::Unsubscribe { subscription_ids } => {
             for slot in &mut wants.subs {

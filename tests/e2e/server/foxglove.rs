@@ -502,3 +502,79 @@ async fn a_stopping_server_closes_its_foxglove_clients_and_exits() {
         .expect("the server exits");
     assert!(status.success(), "{status:?}");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn garbage_gets_one_clear_error_each_and_changes_nothing() {
+    let served = Served::start_args(&["--foxglove", "127.0.0.1:0", "--foxglove-control"]);
+    let url = served.foxglove.clone().expect("port");
+    let (_, params_before) = served.api("GET", "/api/params", None).await;
+    let mut ws = connect_foxglove(&url, "foxglove.websocket.v1").await;
+    let bad_subs: Vec<Value> = (0..10_000)
+        .map(|i| json!({"id": i, "channelId": 1000 + i}))
+        .collect();
+    let requests = [
+        "{not json".to_owned(),
+        json!({"op": "explode"}).to_string(),
+        json!({"op": "subscribe", "subscriptions": bad_subs}).to_string(),
+        json!({"op": "setParameters", "parameters": [{"name": "k1"}], "id": "unset"}).to_string(),
+        json!({"op": "setParameters", "parameters": [{"name": "nope", "value": 1}]}).to_string(),
+        json!({"op": "setParameters", "parameters": [{"name": "k1", "value": f64::NAN.to_string()}]}).to_string(),
+    ];
+    for r in &requests {
+        ws.send(Message::Text(r.clone().into()))
+            .await
+            .expect("send");
+    }
+    let mut errors = Vec::new();
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while errors.len() < requests.len() && Instant::now() < deadline {
+        let Ok(Some(Ok(msg))) = tokio::time::timeout(Duration::from_secs(2), ws.next()).await
+        else {
+            break;
+        };
+        if let Message::Text(t) = msg {
+            let v: Value = serde_json::from_str(t.as_str()).expect("json");
+            if v["op"] == "status" && v["level"] == 2 {
+                errors.push(v["message"].as_str().unwrap_or_default().to_owned());
+            }
+        }
+    }
+    assert_eq!(errors.len(), requests.len(), "one error each: {errors:#?}");
+    assert!(
+        errors[2].contains("no channel 1000") && errors[2].contains("9995 more"),
+        "{}",
+        errors[2]
+    );
+    assert!(
+        errors[3].contains("k1") && errors[3].contains("unset"),
+        "{}",
+        errors[3]
+    );
+    assert!(
+        errors[4].contains("nope"),
+        "the unknown parameter named: {}",
+        errors[4]
+    );
+    assert!(
+        errors[5].contains("k1"),
+        "a string for a number names the field: {}",
+        errors[5]
+    );
+    // A message over the bound ends that client, nothing else.
+    let huge = "x".repeat(2 << 20);
+    let _ = ws.send(Message::Text(huge.into())).await;
+    let ended = tokio::time::timeout(Duration::from_secs(5), async {
+        loop {
+            match ws.next().await {
+                None | Some(Err(_) | Ok(Message::Close(_))) => break,
+                Some(Ok(_)) => {}
+            }
+        }
+    })
+    .await;
+    assert!(ended.is_ok(), "an oversized message ends its connection");
+    let (_, state) = served.api("GET", "/api/state", None).await;
+    assert_eq!(state["control"], "idle", "nothing moved");
+    assert_eq!(state["params"], params_before, "nothing changed");
+    let _again = connect_foxglove(&url, "foxglove.websocket.v1").await;
+}
