@@ -540,26 +540,20 @@ async fn garbage_gets_one_clear_error_each_and_changes_nothing() {
         }
     }
     assert_eq!(errors.len(), requests.len(), "one error each: {errors:#?}");
-    assert!(
-        errors[2].contains("no channel 1000") && errors[2].contains("9995 more"),
-        "{}",
-        errors[2]
-    );
-    assert!(
-        errors[3].contains("k1") && errors[3].contains("unset"),
-        "{}",
-        errors[3]
-    );
-    assert!(
-        errors[4].contains("nope"),
-        "the unknown parameter named: {}",
-        errors[4]
-    );
-    assert!(
-        errors[5].contains("k1"),
-        "a string for a number names the field: {}",
-        errors[5]
-    );
+    // Sets are answered by tasks of their own: in any order.
+    let one = |what: &str, pred: &dyn Fn(&str) -> bool| {
+        assert!(errors.iter().any(|e| pred(e)), "{what}: {errors:#?}");
+    };
+    one("the bad subscriptions in one status", &|e| {
+        e.contains("no channel 1000") && e.contains("9995 more")
+    });
+    one("the unset named", &|e| {
+        e.contains("k1") && e.contains("unset")
+    });
+    one("the unknown parameter named", &|e| e.contains("nope"));
+    one("a string for a number names the field", &|e| {
+        e.contains("`k1`") && e.contains("invalid type")
+    });
     // A message over the bound ends that client, nothing else.
     let huge = "x".repeat(2 << 20);
     let _ = ws.send(Message::Text(huge.into())).await;
