@@ -73,6 +73,8 @@ pub fn replay_closed_loop(
             robot_link: LinkStatus::Ok,
             sensor_verdict: verdict,
             skipped_periods: row.skipped,
+            // Trials are start … stop of the admittance law: no drive.
+            drive: None,
         };
         let record = resumed.tick(
             row.seq,

@@ -193,6 +193,8 @@ pub fn input_of(row: &TrialInputRow) -> SupervisorInput {
         robot_link: row.robot_link,
         sensor_verdict: row.verdict,
         skipped_periods: row.skipped,
+        // Trials are start … stop of the admittance law: no drive.
+        drive: None,
     }
 }
 

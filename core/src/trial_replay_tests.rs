@@ -194,8 +194,12 @@ fn csv_of(records: &[TelemetryRecord], first_seq: u64) -> String {
 fn a_replayed_trial_reproduces_every_cell() {
     let (trial, records) = eventful_trial();
     let text = csv_of(&records, trial.first_seq);
-    // The trial has what it should: every mode and a detachment.
-    for mode in ControlMode::ALL {
+    // The trial has what it should: every mode of a trial (manual drive
+    // is no trial's) and a detachment.
+    for mode in ControlMode::ALL
+        .into_iter()
+        .filter(|m| *m != ControlMode::Manual)
+    {
         assert!(records.iter().any(|r| r.control == mode), "{mode:?}");
     }
     assert!(records.iter().any(|r| r.skipped == 49));

@@ -1,5 +1,6 @@
 //! The e-stop race of issue 11, exhaustively (DESIGN §8): every order of
-//! up to four requests (estop, reset, start, stop) spread over three ticks,
+//! up to four requests (estop, reset, start, stop, manual) spread over
+//! three ticks,
 //! from every starting state, with every number a reset could name. The
 //! model is the server's pipeline with the real pieces: the API's check at
 //! receipt ([`reset_admissible`] against the e-stop word), the inbox, and
@@ -8,8 +9,9 @@
 //!
 //! Asserted after every tick: (1) a press sent during a tick leaves that
 //! tick e-stopped, whatever was queued with it; (2) after any press the
-//! mode is running only after a reset that named the latest press was
-//! applied and a start was applied after it.
+//! mode is running (or manual drive, issue 16) only after a reset that
+//! named the latest press was applied and a start (a manual request) was
+//! applied after it.
 
 use tandem_core::control::{
     ControlMode, ControlRequest, EstopPress, EstopSource, Supervisor, SupervisorConfig,
@@ -23,6 +25,7 @@ enum Kind {
     Reset,
     Start,
     Stop,
+    Manual,
 }
 
 /// What a reset names, relative to the e-stop word when it is sent.
@@ -45,7 +48,13 @@ struct Event {
 }
 
 const TICKS: usize = 3;
-const KINDS: [Kind; 4] = [Kind::Estop, Kind::Reset, Kind::Start, Kind::Stop];
+const KINDS: [Kind; 5] = [
+    Kind::Estop,
+    Kind::Reset,
+    Kind::Start,
+    Kind::Stop,
+    Kind::Manual,
+];
 const NAMINGS: [Naming; 4] = [Naming::Nothing, Naming::Latest, Naming::Older, Naming::Next];
 
 /// A supervisor in `mode`; e-stopped means one press (seq 1) already.
@@ -56,6 +65,9 @@ fn start_in(mode: ControlMode) -> (Supervisor, u64) {
         ControlMode::Idle => {}
         ControlMode::Running => {
             s.request(ControlRequest::Start).expect("start");
+        }
+        ControlMode::Manual => {
+            s.request(ControlRequest::Manual).expect("manual");
         }
         ControlMode::Estopped => {
             word = EstopPress::next_word(word, EstopSource::Rest);
@@ -93,6 +105,7 @@ fn check(initial: ControlMode, events: &[Event]) {
                 }
                 Kind::Start => queue.push(ControlRequest::Start),
                 Kind::Stop => queue.push(ControlRequest::Stop),
+                Kind::Manual => queue.push(ControlRequest::Manual),
                 Kind::Reset => {
                     let named = match e.naming {
                         Naming::Nothing => None,
@@ -126,9 +139,13 @@ fn check(initial: ControlMode, events: &[Event]) {
         if let Some(latest) = EstopPress::unpack(word).map(|p| p.seq) {
             pressed_before = Some(latest);
         }
-        if mode == ControlMode::Running
-            && let Some(latest) = pressed_before
-        {
+        let moving = matches!(mode, ControlMode::Running | ControlMode::Manual);
+        let entry = if mode == ControlMode::Manual {
+            ControlRequest::Manual
+        } else {
+            ControlRequest::Start
+        };
+        if moving && let Some(latest) = pressed_before {
             let reset_at = applied.iter().rposition(|(r, ok)| {
                 *ok && *r
                     == ControlRequest::Reset {
@@ -144,14 +161,11 @@ fn check(initial: ControlMode, events: &[Event]) {
                 (Some(_), None) => true,
                 _ => false,
             };
-            let restarted = reset_at.is_some_and(|r| {
-                applied[r + 1..]
-                    .iter()
-                    .any(|(q, ok)| *ok && *q == ControlRequest::Start)
-            });
+            let restarted =
+                reset_at.is_some_and(|r| applied[r + 1..].iter().any(|(q, ok)| *ok && *q == entry));
             assert!(
                 cleared && restarted,
-                "running after e-stop {latest} without a reset naming it and a later start: \
+                "{mode:?} after e-stop {latest} without a reset naming it and a later entry: \
                  {initial:?} {events:?} applied {applied:?}"
             );
         }
@@ -192,8 +206,8 @@ fn no_order_of_four_requests_over_three_ticks_undoes_an_estop() {
             });
         }
     }
-    // Every schedule was run (not a vacuous pass): 4 starting states.
-    assert!(count > 4 * 20_000, "{count} schedules");
+    // Every schedule was run (not a vacuous pass): 5 starting states.
+    assert!(count > 5 * 20_000, "{count} schedules");
 }
 
 #[test]
@@ -219,6 +233,7 @@ fn the_race_the_hostile_test_found_ends_estopped() {
                 Kind::Reset => drop(sup.request(ControlRequest::Reset { estop: None })),
                 Kind::Start => drop(sup.request(ControlRequest::Start)),
                 Kind::Stop => drop(sup.request(ControlRequest::Stop)),
+                Kind::Manual => drop(sup.request(ControlRequest::Manual)),
             }
         }
         sup.observe_estop(word);

@@ -106,6 +106,7 @@ impl Server {
         let (applied_tx, applied_rx) = RingBuffer::new(control::APPLIED_RING);
         let shutdown = Arc::new(AtomicBool::new(false));
         let estop = Arc::new(AtomicU64::new(0));
+        let (drive, drive_reader) = control::drive::drive_channel();
         let thread = control::spawn(
             backend,
             ControlThreadConfig {
@@ -119,6 +120,7 @@ impl Server {
                 applied: applied_tx,
                 shutdown: shutdown.clone(),
                 estop: estop.clone(),
+                drive: drive_reader,
             },
         )
         .map_err(ServerError::io("starting the control thread"))?;
@@ -193,6 +195,8 @@ impl Server {
             recordings_dir: recorder.as_ref().map(|r| r.dir().to_path_buf()),
             downloads: Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_DOWNLOADS)),
             labels,
+            drive: Arc::new(drive),
+            drive_limits: config.control.supervisor.drive,
             foxglove: Arc::new(crate::foxglove::FoxgloveStats::new(
                 config.foxglove,
                 Duration::from_millis(config.telemetry.evict_after_ms),

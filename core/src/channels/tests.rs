@@ -269,7 +269,7 @@ fn every_schema_is_one_lichtblick_reads() {
     assert_eq!(command["properties"]["control"]["type"], "string");
     assert_eq!(
         command["properties"]["control"]["enum"],
-        serde_json::json!(["idle", "running", "estopped", "detached"])
+        serde_json::json!(["idle", "running", "estopped", "detached", "manual"])
     );
 }
 

@@ -23,6 +23,7 @@
 //! assert_eq!(sup.mode(), ControlMode::Idle);
 //! ```
 
+mod drive;
 mod estop;
 mod fault;
 mod mode;
@@ -30,6 +31,7 @@ mod schedule;
 mod stop_ramp;
 mod supervisor;
 
+pub use drive::{DriveIntent, DriveLimits};
 pub use estop::{EstopPress, EstopSource, reset_admissible};
 pub use fault::{Fault, FaultAction, fault_policy};
 pub use mode::{ControlMode, ControlRequest, Refusal, TransitionRefused, transition};

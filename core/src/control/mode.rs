@@ -1,5 +1,5 @@
-//! The control state machine: four states, four requests, one table
-//! (DESIGN §8). An e-stop wins from every state; a latch is left only by a
+//! The control state machine: five states, five requests, one table
+//! (DESIGN §8; `manual`, the operator's drive with a deadman, issue 16). An e-stop wins from every state; a latch is left only by a
 //! reset, and an e-stop latch only by a reset that names the latest press
 //! ([`super::estop`]); a reset never restarts: running again is a separate
 //! start (ISO 13850).
@@ -24,11 +24,22 @@ pub enum ControlMode {
     Estopped,
     /// The object left the cup: zero velocity, latched until a reset.
     Detached,
+    /// The operator drives the robot (positioning between trials) while a
+    /// deadman lease holds; the admittance law does not run. Entered from
+    /// idle only; left by stop (ramp), e-stop (latched) or a lost lease
+    /// (ramp to idle).
+    Manual,
 }
 
 impl ControlMode {
     /// Every state.
-    pub const ALL: [Self; 4] = [Self::Idle, Self::Running, Self::Estopped, Self::Detached];
+    pub const ALL: [Self; 5] = [
+        Self::Idle,
+        Self::Running,
+        Self::Estopped,
+        Self::Detached,
+        Self::Manual,
+    ];
 
     /// The wire name.
     #[must_use]
@@ -38,6 +49,7 @@ impl ControlMode {
             Self::Running => "running",
             Self::Estopped => "estopped",
             Self::Detached => "detached",
+            Self::Manual => "manual",
         }
     }
 
@@ -66,6 +78,8 @@ pub enum ControlRequest {
         /// The e-stop this reset clears, as the client last saw it.
         estop: Option<u64>,
     },
+    /// Hand the robot to the operator's drive (from idle only).
+    Manual,
 }
 
 impl ControlRequest {
@@ -77,6 +91,7 @@ impl ControlRequest {
             Self::Stop => "stop",
             Self::Estop(_) => "estop",
             Self::Reset { .. } => "reset",
+            Self::Manual => "manual",
         }
     }
 }
@@ -94,16 +109,25 @@ pub enum Refusal {
     ResetNamesNoEstop,
     /// Reset of an e-stop latch that named an older (or unknown) press.
     ResetNamesAnotherEstop,
+    /// Manual drive asked for while running.
+    ManualFromIdleOnly,
+    /// Start asked for while the operator drives.
+    ManualDriveOn,
+    /// Reset asked for while the operator drives.
+    ResetWhileDriving,
 }
 
 impl Refusal {
     /// Every rule, in code order.
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 8] = [
         Self::ResetWhileRunning,
         Self::EstopLatched,
         Self::DetachedLatched,
         Self::ResetNamesNoEstop,
         Self::ResetNamesAnotherEstop,
+        Self::ManualFromIdleOnly,
+        Self::ManualDriveOn,
+        Self::ResetWhileDriving,
     ];
 
     /// The rule, in words.
@@ -118,6 +142,13 @@ impl Refusal {
             }
             Self::ResetNamesAnotherEstop => {
                 "the reset names an e-stop that is not the latest: a newer e-stop must be seen before it is cleared"
+            }
+            Self::ManualFromIdleOnly => {
+                "manual drive starts from idle only: stop first (the admittance law and manual drive never run together)"
+            }
+            Self::ManualDriveOn => "the operator drives the robot: stop the manual drive first",
+            Self::ResetWhileDriving => {
+                "stop the manual drive first: a reset is not allowed while it drives"
             }
         }
     }
@@ -161,7 +192,11 @@ impl TransitionRefused {
 /// left only by a reset, an e-stop latch only by one that names
 /// `latest_estop`; a reset is refused while running (stop first, so the
 /// robot is never brought to zero by surprise or its odometry cleared in
-/// motion); no request but start leads to running.
+/// motion); no request but start leads to running. Manual drive
+/// (issue 16) is entered from idle only (asking again while driving keeps
+/// it), is never entered from running or a latch, refuses start and
+/// reset, and is left by stop or an e-stop; a lost deadman lease ends it
+/// in the supervisor, not here.
 ///
 /// # Errors
 /// [`TransitionRefused`] naming the rule.
@@ -170,8 +205,8 @@ pub fn transition(
     request: ControlRequest,
     latest_estop: Option<u64>,
 ) -> Result<ControlMode, TransitionRefused> {
-    use ControlMode::{Detached, Estopped, Idle, Running};
-    use ControlRequest::{Estop, Reset, Start, Stop};
+    use ControlMode::{Detached, Estopped, Idle, Manual, Running};
+    use ControlRequest::{Estop, Manual as ManualReq, Reset, Start, Stop};
     let refuse = |refusal| {
         Err(TransitionRefused {
             from,
@@ -182,7 +217,7 @@ pub fn transition(
     match (from, request) {
         (_, Estop(_)) => Ok(Estopped),
         (Idle | Running, Start) => Ok(Running),
-        (Idle | Running, Stop) => Ok(Idle),
+        (Idle | Running | Manual, Stop) => Ok(Idle),
         (Estopped, Stop) => Ok(Estopped),
         (Detached, Stop) => Ok(Detached),
         (Idle | Detached, Reset { .. }) => Ok(Idle),
@@ -190,8 +225,12 @@ pub fn transition(
         (Estopped, Reset { estop: Some(n) }) if Some(n) == latest_estop => Ok(Idle),
         (Estopped, Reset { estop: Some(_) }) => refuse(Refusal::ResetNamesAnotherEstop),
         (Running, Reset { .. }) => refuse(Refusal::ResetWhileRunning),
-        (Estopped, Start) => refuse(Refusal::EstopLatched),
-        (Detached, Start) => refuse(Refusal::DetachedLatched),
+        (Manual, Reset { .. }) => refuse(Refusal::ResetWhileDriving),
+        (Estopped, Start | ManualReq) => refuse(Refusal::EstopLatched),
+        (Detached, Start | ManualReq) => refuse(Refusal::DetachedLatched),
+        (Idle | Manual, ManualReq) => Ok(Manual),
+        (Running, ManualReq) => refuse(Refusal::ManualFromIdleOnly),
+        (Manual, Start) => refuse(Refusal::ManualDriveOn),
     }
 }
 

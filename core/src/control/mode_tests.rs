@@ -44,6 +44,54 @@ fn the_table() {
     no(Running, reset(latest), Refusal::ResetWhileRunning);
     no(Estopped, Start, Refusal::EstopLatched);
     no(Detached, Start, Refusal::DetachedLatched);
+    // Manual drive (issue 16): from idle only, left by stop or e-stop.
+    let manual = ControlRequest::Manual;
+    ok(Idle, manual, Manual);
+    ok(Manual, manual, Manual);
+    ok(Manual, Stop, Idle);
+    ok(Manual, Estop(PRESS), Estopped);
+    no(Running, manual, Refusal::ManualFromIdleOnly);
+    no(Estopped, manual, Refusal::EstopLatched);
+    no(Detached, manual, Refusal::DetachedLatched);
+    no(Manual, Start, Refusal::ManualDriveOn);
+    no(Manual, reset(None), Refusal::ResetWhileDriving);
+    no(Manual, reset(latest), Refusal::ResetWhileDriving);
+}
+
+#[test]
+fn manual_drive_and_the_admittance_law_never_meet() {
+    // No request leads from running to manual or from manual to running.
+    let requests = [
+        ControlRequest::Start,
+        ControlRequest::Stop,
+        ControlRequest::Manual,
+        ControlRequest::Estop(PRESS),
+        reset(None),
+        reset(Some(PRESS.seq)),
+    ];
+    for req in requests {
+        assert_ne!(
+            transition(Running, req, Some(PRESS.seq)),
+            Ok(Manual),
+            "{req:?}"
+        );
+        assert_ne!(
+            transition(Manual, req, Some(PRESS.seq)),
+            Ok(Running),
+            "{req:?}"
+        );
+    }
+    // Only the manual request leads to manual, and only from idle or manual.
+    for from in ControlMode::ALL {
+        for req in requests {
+            if transition(from, req, Some(PRESS.seq)) == Ok(Manual) {
+                assert!(
+                    req == ControlRequest::Manual && matches!(from, Idle | Manual),
+                    "{from:?} {req:?}"
+                );
+            }
+        }
+    }
 }
 
 #[test]
@@ -51,6 +99,7 @@ fn only_start_leads_to_running() {
     let requests = [
         ControlRequest::Stop,
         ControlRequest::Estop(PRESS),
+        ControlRequest::Manual,
         reset(None),
         reset(Some(PRESS.seq)),
     ];
@@ -82,7 +131,7 @@ fn names() {
         );
     }
     assert!(Estopped.is_latched() && Detached.is_latched());
-    assert!(!Idle.is_latched() && !Running.is_latched());
+    assert!(!Idle.is_latched() && !Running.is_latched() && !Manual.is_latched());
     let refused = transition(Estopped, reset(None), Some(1)).expect_err("refused");
     assert!(
         refused

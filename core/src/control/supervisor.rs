@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::drive::{DriveIntent, DriveLimits};
 use super::estop::EstopPress;
 use super::fault::{Fault, FaultAction, fault_policy, scrub_non_finite};
 use super::mode::{ControlMode, ControlRequest, TransitionRefused, transition};
@@ -102,6 +103,10 @@ pub struct SupervisorInput {
     /// periods late; `TickPlan::skipped`): more than 0 raises
     /// [`Fault::Overrun`] when the tick has no worse fault.
     pub skipped_periods: u64,
+    /// The operator's newest valid drive message and its age on the tick
+    /// clock (manual drive, issue 16); `None` when there is none since
+    /// the drive began.
+    pub drive: Option<DriveIntent>,
 }
 
 impl SupervisorInput {
@@ -130,6 +135,10 @@ impl SupervisorInput {
 pub struct SupervisorConfig {
     /// The stop ramp's deceleration limits.
     pub stop_ramp: StopRamp,
+    /// Manual drive's limits and lease (absent in trial files before
+    /// issue 16: the defaults).
+    #[serde(default)]
+    pub drive: DriveLimits,
 }
 
 /// One tick's result.
@@ -235,7 +244,7 @@ impl Supervisor {
                     self.latest_estop = Some(press);
                 }
             }
-            ControlRequest::Start | ControlRequest::Stop => {}
+            ControlRequest::Start | ControlRequest::Stop | ControlRequest::Manual => {}
         }
         self.mode = next;
         Ok(next)
@@ -257,7 +266,9 @@ impl Supervisor {
     }
 
     /// One tick. Running: the admittance law (DESIGN §3). Idle: the command
-    /// ramps to zero. E-stopped or detached: zero. In every state the
+    /// ramps to zero. Manual: toward the operator's target within the
+    /// drive's limits while its lease holds, else a ramp to idle (issue
+    /// 16). E-stopped or detached: zero. In every state the
     /// barrier and ζ are evaluated for telemetry, and E and the pose
     /// integrate the command actually sent. The fault policy
     /// ([`fault_policy`]) is carried out first (`react_to_faults`):
@@ -290,6 +301,27 @@ impl Supervisor {
                     .step(self.controller.state().v, input.dt_s);
                 self.coast(input, v)
             }
+            ControlMode::Manual => match input.drive.filter(|d| d.holds(&self.config.drive)) {
+                // The deadman holds: toward the operator's target at the
+                // drive's acceleration, within its caps.
+                Some(d) => {
+                    let v = self
+                        .config
+                        .drive
+                        .step(self.controller.state().v, d.v, input.dt_s);
+                    self.coast(input, v)
+                }
+                // The lease is lost (or never came): ramp down as a stop
+                // does, from this tick, and the drive is over.
+                None => {
+                    self.mode = ControlMode::Idle;
+                    let v = self
+                        .config
+                        .stop_ramp
+                        .step(self.controller.state().v, input.dt_s);
+                    self.coast(input, v)
+                }
+            },
             ControlMode::Estopped | ControlMode::Detached => self.coast(input, [0.0; 3]),
         };
         if fault.is_none() && tick.barrier_violated {
@@ -307,7 +339,7 @@ impl Supervisor {
                 fault = Some(Fault::NonFiniteOutput);
             }
         }
-        let drive = if self.mode == ControlMode::Running
+        let drive = if matches!(self.mode, ControlMode::Running | ControlMode::Manual)
             || (self.mode == ControlMode::Idle && !StopRamp::at_rest(&tick.v))
         {
             DriveMode::Walk
@@ -333,7 +365,7 @@ impl Supervisor {
     /// state's non-finite parts (E, pose) zeroed so the next tick starts
     /// from numbers again.
     fn halt_non_finite(&mut self) {
-        if self.mode == ControlMode::Running {
+        if matches!(self.mode, ControlMode::Running | ControlMode::Manual) {
             self.mode = ControlMode::Idle;
         }
         let mut s = *self.controller.state();
@@ -392,7 +424,9 @@ impl Supervisor {
                 }
             }
             FaultAction::Halt => {
-                if self.mode == ControlMode::Running {
+                // A stalled or lost link ends manual drive as it ends
+                // the admittance law.
+                if matches!(self.mode, ControlMode::Running | ControlMode::Manual) {
                     self.mode = ControlMode::Idle;
                 }
                 self.controller.halt();
@@ -459,3 +493,7 @@ pub use snapshot::SupervisorSnapshot;
 #[cfg(test)]
 #[path = "supervisor_tests.rs"]
 mod tests;
+
+#[cfg(test)]
+#[path = "supervisor_drive_tests.rs"]
+mod drive_tests;

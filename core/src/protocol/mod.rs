@@ -19,6 +19,7 @@
 
 pub mod conformance;
 pub mod control;
+pub mod drive;
 pub mod error;
 pub mod experiments;
 pub mod params;

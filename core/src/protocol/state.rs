@@ -78,6 +78,10 @@ pub struct StateReply<H = HardwareObject> {
     /// end and how far the script is.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sim: Option<SimReport>,
+    /// Manual drive (issue 16): the drive connection, its counters and
+    /// limits.
+    #[serde(default)]
+    pub drive: crate::protocol::drive::DriveReport,
     /// The Foxglove WebSocket port (docs/foxglove.md); absent while off.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub foxglove: Option<FoxgloveReply>,

@@ -59,6 +59,7 @@ pub(super) fn sample_state() -> StateReply {
             script_s: None,
             hand_held: false,
         }),
+        drive: super::drive::DriveReport::default(),
         foxglove: Some(super::state::FoxgloveReply {
             listen: "127.0.0.1:8765".into(),
             control: false,
@@ -163,6 +164,7 @@ fn the_wire_names_are_the_documented_ones() {
             "control",
             "damping_mode",
             "detached",
+            "drive",
             "estop",
             "foxglove",
             "links",

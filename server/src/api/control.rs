@@ -98,7 +98,8 @@ async fn request(
         // An e-stop pressed in the same tick overrode the start: the start
         // did not take, so it is not answered as if it had.
         Ok(record)
-            if request == ControlRequest::Start && record.control == ControlMode::Estopped =>
+            if matches!(request, ControlRequest::Start | ControlRequest::Manual)
+                && record.control == ControlMode::Estopped =>
         {
             Err(conflict(
                 &request,
@@ -158,6 +159,16 @@ pub async fn start(
         state.labels.restore(&labels, previous);
     }
     reply
+}
+
+/// Idle → manual: the operator drives over `/ws/drive` while the deadman
+/// lease holds (issue 16); 409 from running, e-stopped or detached.
+pub async fn manual(
+    State(state): State<AppState>,
+    body: Bytes,
+) -> Result<Json<ControlReply>, ApiError> {
+    optional_body::<EmptyBody>(&body)?;
+    request(&state, ControlRequest::Manual).await
 }
 
 /// Ramp to zero, idle.

@@ -9,6 +9,7 @@ mod auth;
 mod calibration;
 mod control;
 mod download;
+mod drive;
 mod error;
 mod experiments;
 mod guard;
@@ -97,6 +98,12 @@ pub struct Shared {
     /// Downloads (recordings, run logs) streaming now: at most
     /// `MAX_DOWNLOADS` permits.
     pub downloads: Arc<tokio::sync::Semaphore>,
+    /// Manual drive's way into the loop: the one drive connection's
+    /// ring and the counters (issue 16).
+    pub drive: Arc<crate::control::drive::DriveHandle>,
+    /// Manual drive's limits (`[drive]`), which `/ws/drive` checks each
+    /// message against before it reaches the loop.
+    pub drive_limits: tandem_core::control::DriveLimits,
     /// The Foxglove port's books (its settings, clients, losses).
     pub foxglove: Arc<crate::foxglove::FoxgloveStats>,
     /// The labels of the next trials (`GET|PUT /api/trial`, a labelled
@@ -117,6 +124,7 @@ pub const ROUTES: &[(Method, &str)] = &[
     (Method::POST, "/api/control/stop"),
     (Method::POST, "/api/control/estop"),
     (Method::POST, "/api/control/reset"),
+    (Method::POST, "/api/control/manual"),
     (Method::GET, "/api/trial"),
     (Method::PUT, "/api/trial"),
     (Method::POST, "/api/sim/hand"),
@@ -130,6 +138,7 @@ pub const ROUTES: &[(Method, &str)] = &[
     (Method::GET, "/api/recordings/{file}"),
     (Method::GET, "/api/openapi.json"),
     (Method::GET, "/ws/telemetry"),
+    (Method::GET, "/ws/drive"),
 ];
 
 /// The whole HTTP surface.
@@ -144,6 +153,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/control/stop", post(control::stop))
         .route("/api/control/estop", post(control::estop))
         .route("/api/control/reset", post(control::reset))
+        .route("/api/control/manual", post(control::manual))
         .route("/api/trial", get(trial::get_trial).put(trial::put_trial))
         .route("/api/sim/hand", post(sim::hand))
         .route("/api/sim/scenario", post(sim::scenario))
@@ -161,6 +171,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/recordings/{file}", get(recordings::file))
         .route("/api/openapi.json", get(openapi::document))
         .route("/ws/telemetry", get(ws::telemetry))
+        .route("/ws/drive", get(drive::drive))
         .route_layer(middleware::from_fn_with_state(
             state.clone(),
             auth::require_token,

@@ -120,6 +120,21 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
+        method: "post",
+        path: "/api/control/manual",
+        id: "manual",
+        summary: "Idle → manual: the operator drives over /ws/drive while the deadman lease holds (drive.lease_ms); stop, an e-stop or a lost lease ends it. Refused (409) from running, e-stopped or detached; start and reset are refused while it drives",
+        secured: true,
+        parameters: &[],
+        body: Some(schema::<control::EmptyBody>),
+        ok: Success::Json(
+            200,
+            "The state once the loop applied it",
+            schema::<control::ControlReply>,
+        ),
+        errors: CHANGE,
+    },
+    Op {
         method: "get",
         path: "/api/trial",
         id: "getTrial",
@@ -330,6 +345,25 @@ pub(super) const OPS: &[Op] = &[
             ),
             (422, None),
             (503, None),
+        ],
+    },
+    Op {
+        method: "get",
+        path: "/ws/drive",
+        id: "drive",
+        summary: "WebSocket: the operator's deadman (issue 16). One connection at a time (a second is closed with 1008); send {vx, vy, wz, seq} at 20–50 Hz while the deadman is held, or {released: true}; the server sends its limits, and names each message it refused",
+        secured: true,
+        parameters: &[],
+        body: None,
+        ok: Success::Upgrade,
+        errors: &[
+            (401, None),
+            (
+                403,
+                Some(
+                    "A foreign Origin (not absent, not this server's, not in [server] allowed_origins)",
+                ),
+            ),
         ],
     },
 ];

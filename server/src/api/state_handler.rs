@@ -66,6 +66,18 @@ pub async fn get_state(
             .sim
             .as_ref()
             .map(crate::backend::sim::SimHandle::report),
+        drive: {
+            let d = &state.drive;
+            tandem_core::protocol::drive::DriveReport {
+                held: d.is_held(),
+                accepted: d.accepted.load(Ordering::Relaxed),
+                refused: d.refused.load(Ordering::Relaxed),
+                refused_connections: d.refused_connections.load(Ordering::Relaxed),
+                v_max_xy: state.drive_limits.v_max_xy,
+                omega_max: state.drive_limits.omega_max,
+                lease_ms: state.drive_limits.lease_ms,
+            }
+        },
         foxglove: state.foxglove.report(),
     }))
 }

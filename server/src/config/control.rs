@@ -110,6 +110,8 @@ impl ControlSection {
                     decel_xy_m_per_s2: self.stop_decel_xy_m_per_s2,
                     decel_yaw_rad_per_s2: self.stop_decel_yaw_rad_per_s2,
                 },
+                // `[drive]`, laid over by `ConfigFile::validate`.
+                drive: tandem_core::control::DriveLimits::default(),
             },
         })
     }

@@ -95,6 +95,8 @@ pub struct ConfigFile {
     pub params: ParamsPatch,
     /// `[foxglove]`: the Foxglove WebSocket port.
     pub foxglove: FoxgloveSection,
+    /// `[drive]`: manual drive's limits and lease (issue 16).
+    pub drive: tandem_core::control::DriveLimits,
 }
 
 /// Everything the server needs, validated.
@@ -170,7 +172,11 @@ impl ConfigFile {
     /// [`ConfigError::Invalid`] naming the first key that breaks its rule.
     pub fn validate(&self) -> Result<ServerConfig, ConfigError> {
         let server = self.server.validate()?;
-        let control = self.control.validate()?;
+        let mut control = self.control.validate()?;
+        self.drive
+            .validate()
+            .map_err(|ParamError { field, rule }| invalid(field, rule))?;
+        control.supervisor.drive = self.drive;
         let telemetry = self.telemetry.validate(&self.control)?;
         let sim = self.sim.validate()?;
         let go1 = self.go1.validate()?;

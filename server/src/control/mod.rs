@@ -1,7 +1,8 @@
-//! The 2 ms control thread, its inbox, the outcome of each command and
-//! the e-stop signal.
+//! The 2 ms control thread, its inbox, the outcome of each command, the
+//! e-stop signal and manual drive's ring.
 
 mod applied;
+pub mod drive;
 pub mod estop_signal;
 mod inbox;
 pub mod outcome;

@@ -11,7 +11,8 @@ use std::thread::JoinHandle;
 
 use rtrb::Producer;
 use tandem_core::control::{
-    ControlRequest, EstopSource, RobotCommand, Supervisor, SupervisorInput, TickSchedule,
+    ControlMode, ControlRequest, EstopSource, RobotCommand, Supervisor, SupervisorInput,
+    TickSchedule,
 };
 use tandem_core::loop_stats::{LoopStats, LoopStatsSnapshot};
 use tandem_core::params::Params;
@@ -65,6 +66,8 @@ pub struct ControlLinks {
     /// names a newer press. It bypasses the command ring, so a full ring
     /// cannot delay an e-stop.
     pub estop: Arc<AtomicU64>,
+    /// Manual drive's messages in ([`super::drive`]).
+    pub drive: super::drive::DriveReader,
 }
 
 /// What the loop hands back when it ends.
@@ -162,10 +165,16 @@ fn run_loop<B: Backend>(
             cmd_seq = cmd.seq();
             let outcome = match cmd {
                 ControlCommand::Request { request, .. } => {
+                    let was = supervisor.mode();
                     let result = supervisor.request(request);
                     if result.is_ok() {
                         match request {
                             ControlRequest::Reset { .. } => backend.reset(),
+                            // Only messages from this tick on drive (asked
+                            // again while driving, the drive goes on).
+                            ControlRequest::Manual if was != ControlMode::Manual => {
+                                links.drive.begin(wake_ns);
+                            }
                             ControlRequest::Start => {
                                 backend.started(plan.index, plan.index as f64 * period_s);
                             }
@@ -233,6 +242,8 @@ fn run_loop<B: Backend>(
             robot_link: reading.robot_link,
             sensor_verdict: reading.sensor_verdict,
             skipped_periods: plan.skipped,
+            // The lease is judged on the tick clock (issue 16).
+            drive: links.drive.intent(wake_ns),
         };
         let out = supervisor.tick(&input);
         let command = if stopping {

@@ -318,6 +318,7 @@ impl ServerInner {
             telemetry: TelemetryReply::default(),
             connections: ConnectionReport::default(),
             sim: self.sim,
+            drive: tandem_core::protocol::drive::DriveReport::default(),
             foxglove: None,
         }
     }

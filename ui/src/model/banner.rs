@@ -36,6 +36,8 @@ pub enum BannerKind {
     Stopping,
     /// The admittance law drives the robot.
     Running,
+    /// The operator drives the robot with the deadman (issue 16).
+    Manual,
     /// Idle, standing still.
     Idle,
 }
@@ -52,6 +54,7 @@ impl BannerKind {
             Self::Detached => "DETACHED",
             Self::Stopping => "STOPPING",
             Self::Running => "RUNNING",
+            Self::Manual => "MANUAL DRIVE",
             Self::Idle => "IDLE",
         }
     }
@@ -107,6 +110,11 @@ impl Banner {
                     p.damping_mode.as_str()
                 )
             }
+            BannerKind::Manual => {
+                "the operator drives the robot while the deadman is held; releasing it \
+                 (or losing the link) ramps to a stop"
+                    .to_owned()
+            }
             BannerKind::Idle => "standing still; Start follows the person".to_owned(),
         };
         Self { kind, detail }
@@ -130,6 +138,7 @@ fn kind_of(s: &Dashboard) -> BannerKind {
         ControlMode::Estopped => BannerKind::Estopped,
         ControlMode::Detached => BannerKind::Detached,
         ControlMode::Running => BannerKind::Running,
+        ControlMode::Manual => BannerKind::Manual,
         ControlMode::Idle if r.v.iter().any(|v| v.abs() > 1e-9) => BannerKind::Stopping,
         ControlMode::Idle => BannerKind::Idle,
     }

@@ -20,6 +20,7 @@ pub const MESSAGE_S: f64 = 10.0;
 pub fn colours(kind: BannerKind) -> (Color32, Color32) {
     match kind {
         BannerKind::Running => (Color32::from_rgb(30, 140, 60), Color32::WHITE),
+        BannerKind::Manual => (Color32::from_rgb(40, 90, 180), Color32::WHITE),
         BannerKind::Idle => (Color32::from_rgb(60, 70, 90), Color32::WHITE),
         BannerKind::Stopping => (Color32::from_rgb(220, 150, 20), Color32::BLACK),
         BannerKind::Estopped => (Color32::from_rgb(200, 20, 20), Color32::WHITE),
