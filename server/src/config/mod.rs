@@ -227,6 +227,8 @@ mod tests {
             "colour = 1",
             "[sim]\nx=1",
             "[sim.world]\nspeed = 1",
+            "[drive]\nspeed = 1",
+            "[foxglove]\nport = 1",
         ] {
             let e = ConfigFile::parse(text, "t.toml").expect_err(text);
             let msg = e.to_string();
@@ -238,6 +240,9 @@ mod tests {
     fn rules_name_the_field() {
         let cases = [
             ("[control]\nperiod_us = 10", "control.period_us"),
+            ("[drive]\nv_max_xy = 0.9", "drive.v_max_xy"),
+            ("[drive]\nlease_ms = 5", "drive.lease_ms"),
+            ("[foxglove]\nlisten = \"0.0.0.0:8765\"", "foxglove.listen"),
             ("[control]\nspin_us = 5000", "control.spin_us"),
             ("[control]\nmax_dt_ms = 1.0", "control.max_dt_ms"),
             (

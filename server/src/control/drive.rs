@@ -5,7 +5,9 @@
 //! target and its age on the tick clock, which is where the lease is
 //! checked ([`tandem_core::control::DriveIntent::holds`]). Only messages
 //! that arrived after the tick that entered manual drive count, so a
-//! drive never starts from a message sent before it was asked for.
+//! drive never starts from a message sent before it was asked for; the
+//! entry itself asks for rest, so the drive waits one lease, standing,
+//! for the console's first message.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -39,9 +41,16 @@ pub struct DriveReader {
 
 impl DriveReader {
     /// Only messages arriving at or after `now_ns` count from here on
-    /// (the loop calls it when it applies a manual request).
+    /// (the loop calls it when it applies a manual request), and the entry
+    /// itself counts as one that asks for rest: the drive holds still for
+    /// one lease while the console's first message comes, and ends if
+    /// none does.
     pub fn begin(&mut self, now_ns: u64) {
-        self.held = None;
+        self.held = Some(DriveMessage {
+            v: [0.0; 3],
+            received_ns: now_ns,
+            released: false,
+        });
         self.since_ns = now_ns;
     }
 
@@ -164,6 +173,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::float_cmp)] // the targets pass through unchanged
     fn the_newest_message_counts_a_release_ends_it_and_old_ones_never_do() {
         let (handle, mut reader) = drive_channel();
         let handle = Arc::new(handle);
@@ -173,7 +183,9 @@ mod tests {
         // Sent before the drive began: ignored.
         let began = crate::clock::now_ns();
         reader.begin(began);
-        assert_eq!(reader.intent(began), None);
+        // The entry holds still for one lease; the earlier message is gone.
+        let entry = reader.intent(began).expect("the entry");
+        assert_eq!((entry.v, entry.age_s), ([0.0; 3], 0.0));
         lease.send([0.2, 0.0, 0.0]);
         lease.send([0.25, 0.0, 0.1]);
         let now = crate::clock::now_ns() + 5_000_000;

@@ -3,6 +3,7 @@
 //! `crate::support`). The tests are in the submodules.
 
 mod api;
+mod drive;
 mod experiments;
 mod foxglove;
 mod overrun;
