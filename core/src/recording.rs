@@ -29,25 +29,36 @@ pub enum TrialStep {
 }
 
 /// Cuts the stream into trials: a trial begins with the first `running`
-/// record and ends once the loop has left `running` and the command is zero
-/// (the stop ramp recorded too), or [`RAMP_GRACE_S`] after it left.
+/// (or `manual`, issue 16: a manual drive is recorded the same way) record
+/// and ends once the loop has left that mode and the command is zero (the
+/// stop ramp recorded too), or [`RAMP_GRACE_S`] after it left.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct TrialCutter {
     open: bool,
     left_running_at_s: Option<f64>,
+    /// The moving mode the open trial began in.
+    began_in: ControlMode,
 }
 
 impl TrialCutter {
     /// Classifies the next record.
     pub fn push(&mut self, r: &TelemetryRecord) -> TrialStep {
-        let running = r.control == ControlMode::Running;
+        let running = matches!(r.control, ControlMode::Running | ControlMode::Manual);
         if !self.open {
             if running {
                 self.open = true;
                 self.left_running_at_s = None;
+                self.began_in = r.control;
                 return TrialStep::Begin;
             }
             return TrialStep::Outside;
+        }
+        if running && r.control != self.began_in {
+            // Manual drive asked for while a trial's stop still ramped (or
+            // the other way round): that trial ends here, the next record
+            // begins the other.
+            self.open = false;
+            return TrialStep::End;
         }
         if running {
             self.left_running_at_s = None;
@@ -212,6 +223,31 @@ mod tests {
             v: [vx, 0.0, 0.0],
             ..TelemetryRecord::default()
         }
+    }
+
+    #[test]
+    fn a_manual_drive_is_a_trial_of_its_own() {
+        use crate::trial_record::TrialKind;
+        let mut c = TrialCutter::default();
+        let records = [
+            rec(0.000, ControlMode::Manual, 0.0),
+            rec(0.002, ControlMode::Manual, 0.1),
+            rec(0.004, ControlMode::Idle, 0.05),
+            rec(0.006, ControlMode::Idle, 0.0),
+            rec(0.008, ControlMode::Running, 0.0),
+            rec(0.010, ControlMode::Idle, 0.02),
+            // Manual asked for while the trial's stop still ramps.
+            rec(0.012, ControlMode::Manual, 0.01),
+            rec(0.014, ControlMode::Manual, 0.02),
+        ];
+        let steps: Vec<TrialStep> = records.iter().map(|r| c.push(r)).collect();
+        use TrialStep::{Begin, End, Inside};
+        assert_eq!(
+            steps,
+            [Begin, Inside, Inside, End, Begin, Inside, End, Begin]
+        );
+        assert_eq!(TrialKind::of(records[0].control), TrialKind::Manual);
+        assert_eq!(TrialKind::of(records[4].control), TrialKind::Admittance);
     }
 
     #[test]

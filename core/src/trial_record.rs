@@ -79,6 +79,41 @@ pub struct TrialLoopStats {
     pub long_ticks: u64,
 }
 
+/// What a recording is of.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum TrialKind {
+    /// A start … stop of the admittance law: a trial of the controller.
+    #[default]
+    Admittance,
+    /// A manual drive (issue 16): the operator positioning the robot,
+    /// kept on file; there is no controller to replay.
+    Manual,
+}
+
+impl TrialKind {
+    /// The kind of a trial that begins with a record in `mode`.
+    #[must_use]
+    pub fn of(mode: crate::control::ControlMode) -> Self {
+        if mode == crate::control::ControlMode::Manual {
+            Self::Manual
+        } else {
+            Self::Admittance
+        }
+    }
+
+    /// The wire name.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Admittance => "admittance",
+            Self::Manual => "manual",
+        }
+    }
+}
+
 /// `NAME.trial.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct TrialRecord {
@@ -88,6 +123,10 @@ pub struct TrialRecord {
     pub version: u32,
     /// The trial's file stem.
     pub name: String,
+    /// A trial of the controller, or a manual drive (absent before issue
+    /// 16: `admittance`).
+    #[serde(default)]
+    pub kind: TrialKind,
     /// Subject, condition and notes in force when it started.
     pub labels: TrialLabels,
     /// `sim` or `go1`.
@@ -155,6 +194,12 @@ impl TrialRecord {
         }
         if self.period_ns == 0 {
             return Err("`period_ns` = 0: must be at least 1".to_owned());
+        }
+        if self.kind == TrialKind::Manual {
+            return Err(
+                "`kind` = manual: a manual drive follows the operator's messages, which are not recorded as inputs; it is on file, not replayable"
+                    .to_owned(),
+            );
         }
         Ok(())
     }

@@ -157,6 +157,7 @@ fn eventful_trial() -> (TrialRecord, Vec<TelemetryRecord>) {
         format: TRIAL_FORMAT.to_owned(),
         version: TRIAL_VERSION,
         name: "trial-test".to_owned(),
+        kind: crate::trial_record::TrialKind::Admittance,
         labels: TrialLabels::default(),
         backend: "sim".to_owned(),
         software: Software::default(),
@@ -188,6 +189,21 @@ fn csv_of(records: &[TelemetryRecord], first_seq: u64) -> String {
     }
     drop(w);
     String::from_utf8(bytes).expect("utf8")
+}
+
+#[test]
+fn a_manual_drive_is_on_file_but_not_replayed() {
+    let (mut trial, records) = eventful_trial();
+    trial.kind = crate::trial_record::TrialKind::Manual;
+    let text = csv_of(&records, trial.first_seq);
+    let log = read_trial_log(text.as_bytes()).expect("read");
+    let e = replay_trial(&trial, &log, None, |_| {}).expect_err("manual");
+    assert!(e.to_string().contains("manual"), "{e}");
+    // An older trial file without `kind` is a trial of the controller.
+    let mut json = serde_json::to_value(&trial).expect("json");
+    json.as_object_mut().expect("object").remove("kind");
+    let old: crate::trial_record::TrialRecord = serde_json::from_value(json).expect("reads");
+    assert_eq!(old.kind, crate::trial_record::TrialKind::Admittance);
 }
 
 #[test]

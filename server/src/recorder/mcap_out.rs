@@ -77,6 +77,7 @@ impl McapOut {
         let trial = BTreeMap::from([
             ("name".to_owned(), name.to_owned()),
             ("backend".to_owned(), meta.backend.to_owned()),
+            ("kind".to_owned(), meta.kind.to_owned()),
             ("start_unix_ns".to_owned(), meta.start_unix_ns.to_string()),
             (
                 "tandem_version".to_owned(),

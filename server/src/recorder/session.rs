@@ -21,7 +21,8 @@ use tandem_core::telemetry::TelemetryRecord;
 use tandem_core::trial_closed_loop::SimStart;
 use tandem_core::trial_log::{grid_time_s, trial_log_row};
 use tandem_core::trial_record::{
-    AppliedCommand, TRIAL_FORMAT, TRIAL_VERSION, TimedCommand, TrialLoopStats, TrialRecord,
+    AppliedCommand, TRIAL_FORMAT, TRIAL_VERSION, TimedCommand, TrialKind, TrialLoopStats,
+    TrialRecord,
 };
 
 use super::files::utc_stamp;
@@ -233,8 +234,10 @@ impl Session {
         self.count += 1;
         let now = unix_ns();
         let unix_s = now / 1_000_000_000;
+        let kind = TrialKind::of(r.control);
         let meta = TrialMeta {
             name: format!("trial-{}-{:03}", utc_stamp(unix_s), self.count),
+            kind: kind.as_str(),
             backend: self.setup.backend,
             params: self.before.params,
             start_unix_ns: now,
@@ -247,6 +250,7 @@ impl Session {
             format: TRIAL_FORMAT.to_owned(),
             version: TRIAL_VERSION,
             name: files.name().to_owned(),
+            kind,
             labels: self.setup.labels.get(),
             backend: self.setup.backend.to_owned(),
             software: software(),

@@ -158,6 +158,7 @@ fn a_flushed_unfinished_trial_is_readable() {
     let meta = TrialMeta {
         name: "t".into(),
         backend: "sim",
+        kind: "admittance",
         params: Params::default(),
         start_unix_ns: 0,
         first_seq: 0,

@@ -54,6 +54,9 @@ pub struct TrialMeta {
     pub name: String,
     /// The backend (`sim` or `go1`).
     pub backend: &'static str,
+    /// `admittance` (a trial of the controller) or `manual` (a manual
+    /// drive), as the MCAP metadata says.
+    pub kind: &'static str,
     /// Parameters in force at the start.
     pub params: Params,
     /// Wall-clock start (ns since the Unix epoch): the MCAP log times.

@@ -9,6 +9,7 @@
 
 mod cli;
 mod control_path;
+mod drive;
 pub(crate) mod rig;
 mod safety;
 mod trial_replay;

@@ -52,7 +52,7 @@ fn skipped_between(records: &[Value], from_seq: f64, to_seq: f64) -> f64 {
 /// if they came after the stop. Packets arrive in order (loopback), and a
 /// lost one only moves later ones to lower indices, so "no moving command at
 /// or after index `sent`" holds whatever the peer missed.
-async fn robot_sent(rig: &Rig) -> usize {
+pub(crate) async fn robot_sent(rig: &Rig) -> usize {
     let (_, state) = rig.served.api("GET", "/api/state", None).await;
     let sent = state["hardware"]["robot"]["sent"].as_u64().expect("sent");
     usize::try_from(sent).expect("fits")
@@ -61,7 +61,7 @@ async fn robot_sent(rig: &Rig) -> usize {
 /// No packet the robot peer got at or after index `sent` (see
 /// [`robot_sent`]) moves it, and more than `zeros` zero packets followed
 /// the last moving one.
-fn assert_only_zero_from(rig: &Rig, sent: usize, what: &str, zeros: usize) {
+pub(crate) fn assert_only_zero_from(rig: &Rig, sent: usize, what: &str, zeros: usize) {
     let cmds = rig.robot.commands();
     let last_moving = cmds.iter().rposition(moving).expect("it walked");
     assert!(

@@ -96,7 +96,9 @@ fn ramped_down(records: &[Value], cap: f64, within_s: f64) {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_console_that_stops_sending_or_closes_ramps_the_robot_to_idle() {
-    let served = Served::start();
+    let scratch = Scratch::new("drive-recorded");
+    let dir = scratch.path("rec");
+    let served = Served::start_args(&["--recordings", dir.to_str().expect("utf-8")]);
     let (mut telemetry, _) = served.telemetry("").await;
     for close in [false, true] {
         // The console connects first; the deadman's press enters the
@@ -131,6 +133,42 @@ async fn a_console_that_stops_sending_or_closes_ramps_the_robot_to_idle() {
         drop(ws);
         // The drive is free again for the next round.
         tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    // Each drive is on file like a trial, of kind manual, and says it
+    // does not replay.
+    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    let manual: Vec<Value> = loop {
+        let found: Vec<Value> = std::fs::read_dir(&dir)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".trial.json"))
+            .filter_map(|e| serde_json::from_slice(&std::fs::read(e.path()).ok()?).ok())
+            .filter(|t: &Value| t["complete"] == true)
+            .collect();
+        if found.len() >= 2 || std::time::Instant::now() > deadline {
+            break found;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    assert_eq!(manual.len(), 2, "two drives recorded: {manual:?}");
+    for t in &manual {
+        assert_eq!(t["kind"], "manual", "{t}");
+        let name = t["name"].as_str().expect("name");
+        let mcap = std::fs::read(dir.join(format!("{name}.mcap"))).expect("mcap");
+        let summary = mcap::Summary::read(&mcap)
+            .expect("summary")
+            .expect("finished");
+        let meta = summary
+            .metadata_indexes
+            .iter()
+            .find(|m| m.name == "trial")
+            .expect("trial metadata");
+        let record = mcap::read::metadata(&mcap, meta).expect("metadata");
+        assert_eq!(
+            record.metadata.get("kind").map(String::as_str),
+            Some("manual")
+        );
     }
 }
 

@@ -92,6 +92,7 @@ fn recorded(
         format: TRIAL_FORMAT.into(),
         version: TRIAL_VERSION,
         name: name.into(),
+        kind: tandem_core::trial_record::TrialKind::Admittance,
         labels: TrialLabels {
             subject: "S07".into(),
             condition: "bap on".into(),

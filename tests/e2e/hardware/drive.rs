@@ -1,0 +1,84 @@
+//! Manual drive on the go1 backend against the stand-in Go1 (issue 16):
+//! while the console holds the deadman the robot gets walk HighCmds at the
+//! drive's velocity, reached as a ramp; when the console falls silent the
+//! lease runs out, the stop ramp brings the walk command to zero and only
+//! zero commands follow.
+
+use std::time::{Duration, Instant};
+
+use futures_util::SinkExt;
+use serde_json::json;
+use tandem_standins::fake_go1::FakeGo1Config;
+use tandem_standins::fake_mighty::FakeMightyConfig;
+use tokio_tungstenite::tungstenite::Message;
+
+use super::rig::{Rig, walk_velocity};
+use super::safety::{assert_only_zero_from, robot_sent};
+use crate::support::served::TOKEN;
+use crate::support::ws::next_json;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_deadman_walks_the_go1_and_its_silence_stops_it() {
+    let rig = Rig::start(FakeGo1Config::default(), FakeMightyConfig::default());
+    // Both links up before the drive (a stale link would end it).
+    let start = Instant::now();
+    loop {
+        let (_, s) = rig.served.api("GET", "/api/state", None).await;
+        if s["links"]["robot"] == "ok"
+            && s["links"]["sensor"] == "ok"
+            && s["hardware"]["robot"]["good"].as_u64() > Some(0)
+        {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "links not ok: {s}"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let url = format!("ws://{}/ws/drive?token={TOKEN}", rig.served.addr);
+    let (mut ws, _) = tokio_tungstenite::connect_async(url)
+        .await
+        .expect("connect");
+    let hello = next_json(&mut ws).await.expect("hello");
+    assert_eq!(hello["type"], "hello");
+    let (status, reply) = rig.served.api("POST", "/api/control/manual", None).await;
+    assert_eq!(status, 200, "{reply}");
+    let target = 0.2_f32;
+    let until = Instant::now() + Duration::from_millis(700);
+    let mut seq = 0;
+    while Instant::now() < until {
+        seq += 1;
+        let m = json!({"vx": target, "vy": 0.0, "wz": 0.0, "seq": seq});
+        ws.send(Message::Text(m.to_string().into()))
+            .await
+            .expect("send");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    // Silence: lease (150 ms) + stop ramp (0.2 m/s at 2 m/s²: 100 ms).
+    tokio::time::sleep(Duration::from_millis(450)).await;
+    let sent = robot_sent(&rig).await;
+    std::thread::sleep(Duration::from_millis(200));
+    let cmds = rig.robot.commands();
+    let walks: Vec<f32> = cmds
+        .iter()
+        .filter_map(walk_velocity)
+        .map(|v| v[0])
+        .collect();
+    let peak = walks.iter().copied().fold(0.0_f32, f32::max);
+    assert!(
+        (peak - target).abs() < 1e-4,
+        "walked at the target: peak {peak}"
+    );
+    // Up as a ramp (the drive's 1 m/s²: 2 mm/s a tick), never a step.
+    let first_peak = walks
+        .iter()
+        .position(|v| (*v - target).abs() < 1e-4)
+        .expect("peak");
+    for w in walks[..=first_peak].windows(2) {
+        assert!(w[1] - w[0] <= 0.0021, "a step up of {}", w[1] - w[0]);
+    }
+    assert_only_zero_from(&rig, sent, "the lease ran out and the ramp ended", 50);
+    let (_, state) = rig.served.api("GET", "/api/state", None).await;
+    assert_eq!(state["control"], "idle", "{state}");
+}
