@@ -16,13 +16,7 @@ type Console = crate::support::ws::Ws;
 
 /// A console on `/ws/drive`, past its hello (which carries the limits).
 async fn console(served: &Served) -> (Console, Value) {
-    let url = format!("ws://{}/ws/drive?token={TOKEN}", served.addr);
-    let (mut ws, _) = tokio_tungstenite::connect_async(url)
-        .await
-        .expect("connect");
-    let hello = next_json(&mut ws).await.expect("hello");
-    assert_eq!(hello["type"], "hello", "{hello}");
-    (ws, hello)
+    crate::support::ws::connect(&format!("ws://{}/ws/drive?token={TOKEN}", served.addr)).await
 }
 
 async fn send(ws: &mut Console, v: Value) {
