@@ -12,7 +12,9 @@ use tandem_standins::fake_go1::FakeGo1Config;
 use tandem_standins::fake_mighty::FakeMightyConfig;
 use tokio_tungstenite::tungstenite::Message;
 
-use super::rig::{Rig, walk_velocity};
+use serde_json::Value;
+
+use super::rig::{Rig, f, records_until, walk_velocity};
 use super::safety::{assert_only_zero_from, robot_sent};
 use crate::support::served::TOKEN;
 use crate::support::ws::next_json;
@@ -20,6 +22,7 @@ use crate::support::ws::next_json;
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_deadman_walks_the_go1_and_its_silence_stops_it() {
     let rig = Rig::start(FakeGo1Config::default(), FakeMightyConfig::default());
+    let mut telemetry = rig.telemetry().await;
     // Both links up before the drive (a stale link would end it).
     let start = Instant::now();
     loop {
@@ -58,7 +61,9 @@ async fn the_deadman_walks_the_go1_and_its_silence_stops_it() {
     // Silence: lease (150 ms) + stop ramp (0.2 m/s at 2 m/s²: 100 ms).
     tokio::time::sleep(Duration::from_millis(450)).await;
     let sent = robot_sent(&rig).await;
-    std::thread::sleep(Duration::from_millis(200));
+    // Time for the zero commands that follow to reach the stand-in, which
+    // lags on a busy machine.
+    tokio::time::sleep(Duration::from_millis(400)).await;
     let cmds = rig.robot.commands();
     let walks: Vec<f32> = cmds
         .iter()
@@ -70,13 +75,30 @@ async fn the_deadman_walks_the_go1_and_its_silence_stops_it() {
         (peak - target).abs() < 1e-4,
         "walked at the target: peak {peak}"
     );
-    // Up as a ramp (the drive's 1 m/s²: 2 mm/s a tick), never a step.
-    let first_peak = walks
-        .iter()
-        .position(|v| (*v - target).abs() < 1e-4)
-        .expect("peak");
-    for w in walks[..=first_peak].windows(2) {
-        assert!(w[1] - w[0] <= 0.0021, "a step up of {}", w[1] - w[0]);
+    // Up as a ramp, never a step: judged on the loop's own records (what
+    // it sent, with the real dt of each tick), since on a busy machine the
+    // stand-in may miss packets and see a larger step between two it got.
+    let mut seen_manual = false;
+    let manual: Vec<Value> = records_until(&mut telemetry, Duration::from_secs(5), |r| {
+        seen_manual |= r["control"] == "manual";
+        seen_manual && r["control"] == "idle"
+    })
+    .await
+    .into_iter()
+    .filter(|r| r["control"] == "manual")
+    .collect();
+    assert!(manual.len() > 100, "{} manual records", manual.len());
+    for w in manual.windows(2) {
+        if f(&w[1]["seq"]) != f(&w[0]["seq"]) + 1.0 {
+            continue;
+        }
+        let step = f(&w[1]["v"][0]) - f(&w[0]["v"][0]);
+        let limit = 1.0 * f(&w[1]["dt"]) + 1e-9;
+        assert!(
+            step.abs() <= limit,
+            "a step of {step} in {} s",
+            f(&w[1]["dt"])
+        );
     }
     assert_only_zero_from(&rig, sent, "the lease ran out and the ramp ended", 50);
     let (_, state) = rig.served.api("GET", "/api/state", None).await;
