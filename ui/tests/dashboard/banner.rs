@@ -51,7 +51,12 @@ fn the_banner_names_every_controller_state() {
         (ControlMode::Idle, [0.1, 0.0, 0.0], None, "STOPPING"),
         (ControlMode::Estopped, [0.0; 3], Some(PRESS), "E-STOPPED"),
         (ControlMode::Detached, [0.0; 3], None, "DETACHED"),
+        (ControlMode::Manual, [0.1, 0.0, 0.0], None, "MANUAL DRIVE"),
     ];
+    // Every state of the transition table has its word.
+    for mode in ControlMode::ALL {
+        assert!(cases.iter().any(|c| c.0 == mode), "{mode:?} has no case");
+    }
     for (mode, v, estop, word) in cases {
         feed_mode(&mut rig, mode, v, estop);
         assert_eq!(probe(&rig, "banner"), word, "{mode:?} with v = {v:?}");
