@@ -62,6 +62,12 @@ fn commands_arrive_exactly_and_states_come_back() {
         drive(&mut link, &cmd, Duration::from_millis(20));
     }
     drain_until_good(&mut link, 51);
+    // The peer records a datagram after the link counts it sent: wait for
+    // the last one to land (loopback loses none), or the counts race.
+    let sent = link.health(Instant::now()).sent;
+    wait_until(Duration::from_secs(1), || {
+        robot.commands().len() as u64 >= sent
+    });
     let got = robot.commands();
     assert!(got.len() > 50, "{} commands", got.len());
     for r in &got {
