@@ -86,14 +86,9 @@ async fn a_trial_is_listed_with_csv_mcap_and_its_events() {
         .values()
         .map(|c| c.topic.as_str())
         .collect();
-    for t in [
-        "/control/command",
-        "/sensor/chambers",
-        "/barrier",
-        "/pose",
-        "/links",
-        "/events",
-    ] {
+    // Every channel of the one channel list (the record channels,
+    // `/events`, and Foxglove's `/tf`, `/scene`, `/log`).
+    for t in tandem_core::channels::channels().map(|c| c.topic) {
         assert!(topics.contains(&t), "{t} in {topics:?}");
     }
     let events: Vec<serde_json::Value> = mcap::MessageStream::new(&mcap_bytes)

@@ -13,16 +13,9 @@ use tandem_core::recording::TrialEvent;
 
 use super::*;
 use crate::model::review::MarkerKind;
+use tandem_core::channels::signals::RECORD_TOPICS;
 
 const START_NS: u64 = 1_765_000_000_123_456_789;
-const TOPICS: [&str; 6] = [
-    "/control/command",
-    "/sensor/chambers",
-    "/barrier",
-    "/pose",
-    "/links",
-    "/events",
-];
 
 /// The five messages of record `k` (t = k · 2 ms), as `encode_record`
 /// writes them.
@@ -48,8 +41,10 @@ fn written(finish: bool) -> Vec<u8> {
         .profile("")
         .create(Cursor::new(Vec::new()))
         .expect("writer");
-    let ids: Vec<u16> = TOPICS
+    // The record channels in `encode_record`'s order, then `/events`.
+    let ids: Vec<u16> = RECORD_TOPICS
         .iter()
+        .chain(&["/events"])
         .map(|topic| {
             let schema = w
                 .add_schema("tandem.X", "jsonschema", b"{}")
