@@ -67,11 +67,3 @@ pub fn press_estop(state: &AppState, source: EstopSource) -> EstopPress {
 pub async fn confirm_estop(state: &AppState, press: EstopPress) -> Result<ControlReply, ApiError> {
     control::confirm_estop(state, press).await
 }
-
-/// The e-stop, pressed by `source`: never refused.
-///
-/// # Errors
-/// The loop did not confirm in time (the press stays latched).
-pub async fn estop(state: &AppState, source: EstopSource) -> Result<ControlReply, ApiError> {
-    control::press_estop(state, source).await
-}

@@ -3,7 +3,6 @@
 //! transition table's answer. On a read-only port every one but the
 //! e-stop is refused before anything is queued.
 
-use tandem_core::control::EstopSource;
 use tandem_core::foxglove_ws::{Service, ServiceSchema};
 use tandem_core::protocol::control::{ControlReply, EmptyBody, ResetBody};
 use tandem_core::protocol::schemars::JsonSchema;
@@ -14,26 +13,23 @@ use crate::api::ApiError;
 use crate::api::AppState;
 use crate::api::actions::{self, Action};
 
-/// What a service does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
-    /// `POST /api/control/start` (the body: a trial's labels, or `{}`).
-    Start,
-    /// `POST /api/control/stop`.
-    Stop,
-    /// `POST /api/control/estop` (source `foxglove`); always allowed.
-    Estop,
-    /// `POST /api/control/reset` (`{"estop": N}` while e-stopped).
-    Reset,
-}
-
-/// The services, by id (index + 1).
-pub const SERVICES: [(&str, Kind); 4] = [
-    ("/tandem/start", Kind::Start),
-    ("/tandem/stop", Kind::Stop),
-    ("/tandem/estop", Kind::Estop),
-    ("/tandem/reset", Kind::Reset),
+/// The services, by id (index + 1): the API action each is, `None` for
+/// the e-stop (pressed at once by the session, never queued).
+pub const SERVICES: [(&str, Option<Action>); 4] = [
+    ("/tandem/start", Some(Action::Start)),
+    ("/tandem/stop", Some(Action::Stop)),
+    ("/tandem/estop", None),
+    ("/tandem/reset", Some(Action::Reset)),
 ];
+
+/// What a service call asks for, once [`resolve`]d.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Call {
+    /// The e-stop: always allowed, whatever the body or the port.
+    Estop,
+    /// A request of the transition table, by its service name.
+    Control(&'static str, Action),
+}
 
 fn schema<T: JsonSchema>(name: &'static str, request: bool) -> ServiceSchema {
     let s = if request {
@@ -57,9 +53,9 @@ pub fn advertised() -> Vec<Service> {
         .enumerate()
         .map(|(i, (name, kind))| {
             let request = match kind {
-                Kind::Start => schema::<TrialLabels>("tandem.StartRequest", true),
-                Kind::Reset => schema::<ResetBody>("tandem.ResetRequest", true),
-                Kind::Stop | Kind::Estop => schema::<EmptyBody>("tandem.Empty", true),
+                Some(Action::Start) => schema::<TrialLabels>("tandem.StartRequest", true),
+                Some(Action::Reset) => schema::<ResetBody>("tandem.ResetRequest", true),
+                Some(Action::Stop) | None => schema::<EmptyBody>("tandem.Empty", true),
             };
             let response = schema::<ControlReply>("tandem.ControlReply", false);
             Service {
@@ -89,15 +85,35 @@ pub fn error_text(e: &ApiError) -> String {
     text
 }
 
-/// Whether service `id` is the e-stop: pressed at once, before any limit
-/// on a client's pending requests applies.
-#[must_use]
-pub fn is_estop(id: u32) -> bool {
-    usize::try_from(id)
+/// What service `id` with a payload in `encoding` asks for, or why it is
+/// refused before anything is queued: no such service, a payload that is
+/// not JSON, a read-only port (`control` false). The e-stop is never
+/// refused.
+///
+/// # Errors
+/// The refusal, naming the service and the rule.
+pub fn resolve(id: u32, encoding: &str, control: bool) -> Result<Call, String> {
+    let Some((name, action)) = usize::try_from(id)
         .ok()
         .and_then(|i| i.checked_sub(1))
         .and_then(|i| SERVICES.get(i))
-        .is_some_and(|(_, kind)| *kind == Kind::Estop)
+    else {
+        return Err(format!("no service {id}"));
+    };
+    let Some(action) = *action else {
+        return Ok(Call::Estop);
+    };
+    if encoding != "json" {
+        return Err(format!(
+            "{name}: the request encoding must be json, not {encoding:?}"
+        ));
+    }
+    if !control {
+        return Err(format!(
+            "{name}: this Foxglove port is read-only (start the server with --foxglove-control); only /tandem/estop is allowed"
+        ));
+    }
+    Ok(Call::Control(name, action))
 }
 
 /// Confirms an e-stop already pressed: the reply's JSON, or why not.
@@ -111,39 +127,16 @@ pub async fn confirm_estop(
         .map_err(|e| format!("/tandem/estop: {}", error_text(&e)))
 }
 
-/// Calls service `id` with `data` (JSON): the reply's JSON, or why not.
-pub async fn call(
+/// Runs `action` (service `name`) with the JSON `body`: the reply's JSON,
+/// or the API's refusal as one line.
+pub async fn run(
     state: &AppState,
-    control: bool,
-    id: u32,
-    encoding: &str,
-    data: &[u8],
+    name: &str,
+    action: Action,
+    body: Vec<u8>,
 ) -> Result<Vec<u8>, String> {
-    let Some((name, kind)) = usize::try_from(id)
-        .ok()
-        .and_then(|i| i.checked_sub(1))
-        .and_then(|i| SERVICES.get(i))
-    else {
-        return Err(format!("no service {id}"));
-    };
-    if encoding != "json" {
-        return Err(format!(
-            "{name}: the request encoding must be json, not {encoding:?}"
-        ));
-    }
-    if *kind != Kind::Estop && !control {
-        return Err(format!(
-            "{name}: this Foxglove port is read-only (start the server with --foxglove-control); only /tandem/estop is allowed"
-        ));
-    }
-    let body = data.to_vec();
-    let reply = match kind {
-        Kind::Estop => actions::estop(state, EstopSource::Foxglove).await,
-        Kind::Start => actions::control(state, Action::Start, body).await,
-        Kind::Stop => actions::control(state, Action::Stop, body).await,
-        Kind::Reset => actions::control(state, Action::Reset, body).await,
-    };
-    reply
+    actions::control(state, action, body)
+        .await
         .map(|r| serde_json::to_vec(&r).unwrap_or_default())
         .map_err(|e| format!("{name}: {}", error_text(&e)))
 }

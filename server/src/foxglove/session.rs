@@ -12,6 +12,7 @@ use axum::extract::ws::{CloseFrame, Message, WebSocket};
 use futures_util::stream::SplitSink;
 use futures_util::{SinkExt, StreamExt};
 use tandem_core::channels::{COUNT, channels};
+use tandem_core::control::EstopSource;
 use tandem_core::foxglove_ws::{
     Advertised, ClientMessage, Parameter, ServerMessage, level, message_data, parameters_of,
     parse_service_call, patch_body, select, service_response,
@@ -21,7 +22,7 @@ use tokio::sync::mpsc;
 
 use super::FoxgloveState;
 use super::hub::HubBatch;
-use super::services::{self, error_text};
+use super::services::{self, Call, error_text};
 use crate::api::actions;
 use crate::telemetry::ClientSlot;
 
@@ -217,40 +218,43 @@ fn service_call(
         Err(why) => return Some(status(level::ERROR, why)),
     };
     let (service_id, call_id) = (call.service_id, call.call_id);
-    let (state, control, answers) = (fs.app.clone(), fs.config.control, answers.clone());
-    // The e-stop is pressed now, whatever this client has pending; only
-    // its confirmation waits (DESIGN §8: an e-stop is never refused).
-    if services::is_estop(service_id) {
-        let press = actions::press_estop(&state, tandem_core::control::EstopSource::Foxglove);
-        let permit = in_flight.clone().try_acquire_owned().ok();
-        tokio::spawn(async move {
-            let answer = answer_of(
-                service_id,
-                call_id,
-                services::confirm_estop(&state, press).await,
-            );
-            let _ = answers.send(answer).await;
-            drop(permit);
-        });
-        return None;
-    }
-    let Ok(permit) = permit(in_flight, "a service call") else {
-        return Some(text(&ServerMessage::ServiceCallFailure {
+    let fail = |message: String| {
+        Some(text(&ServerMessage::ServiceCallFailure {
             service_id,
             call_id,
-            message: format!(
-                "{IN_FLIGHT} requests of this client already wait for the loop; nothing was done, try again"
-            ),
-        }));
+            message,
+        }))
     };
-    let (encoding, data) = (call.encoding.to_owned(), call.data.to_vec());
-    tokio::spawn(async move {
-        let result = services::call(&state, control, service_id, &encoding, &data).await;
-        let answer = answer_of(service_id, call_id, result);
-        let _ = answers.send(answer).await;
-        drop(permit);
-    });
-    None
+    let (state, answers) = (fs.app.clone(), answers.clone());
+    match services::resolve(service_id, call.encoding, fs.config.control) {
+        Err(why) => fail(why),
+        // The e-stop is pressed now, whatever this client has pending;
+        // only its confirmation waits (DESIGN §8: never refused).
+        Ok(Call::Estop) => {
+            let press = actions::press_estop(&state, EstopSource::Foxglove);
+            let permit = in_flight.clone().try_acquire_owned().ok();
+            tokio::spawn(async move {
+                let result = services::confirm_estop(&state, press).await;
+                let _ = answers.send(answer_of(service_id, call_id, result)).await;
+                drop(permit);
+            });
+            None
+        }
+        Ok(Call::Control(name, action)) => {
+            let Ok(permit) = in_flight.clone().try_acquire_owned() else {
+                return fail(format!(
+                    "{IN_FLIGHT} requests of this client already wait for the loop; nothing was done, try again"
+                ));
+            };
+            let body = call.data.to_vec();
+            tokio::spawn(async move {
+                let result = services::run(&state, name, action, body).await;
+                let _ = answers.send(answer_of(service_id, call_id, result)).await;
+                drop(permit);
+            });
+            None
+        }
+    }
 }
 
 /// A JSON request; what to send back now.
