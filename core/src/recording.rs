@@ -154,6 +154,25 @@ pub fn fault_text(f: Option<crate::control::Fault>) -> String {
         .unwrap_or_default()
 }
 
+/// A request the loop applied, as an event of tick `seq` at trial time
+/// `t`: an e-stop names its source (`field`) and number (`to`), a reset
+/// the e-stop it cleared (`to`). The recorder and the live Foxglove
+/// `/events` both use it.
+#[must_use]
+pub fn request_event(seq: u64, t: f64, request: crate::control::ControlRequest) -> TrialEvent {
+    use crate::control::ControlRequest;
+    let mut e = TrialEvent::new(seq, t, request.name());
+    match request {
+        ControlRequest::Estop(press) => {
+            e.field = press.source.as_str().to_owned();
+            e.to = press.seq.to_string();
+        }
+        ControlRequest::Reset { estop: Some(n) } => e.to = n.to_string(),
+        _ => {}
+    }
+    e
+}
+
 /// What record `r` reports against the one before, `prev`, as events of
 /// its tick at trial time `t`: a mode change, a new fault, the
 /// detachment. The recorder and the live Foxglove `/events` both use it.

@@ -11,9 +11,10 @@ use axum::body::Bytes;
 use tandem_core::channels::scene::{SceneEncoder, SceneGeometry, SceneMessages};
 use tandem_core::channels::signals::encode_record;
 use tandem_core::channels::{EVENTS, LOG, SCENE, TF, encode_event, encode_log};
+use tandem_core::control::ControlRequest;
 use tandem_core::foxglove_ws::{Parameter, changed};
 use tandem_core::params::Params;
-use tandem_core::recording::{TrialEvent, param_changes, record_events};
+use tandem_core::recording::{TrialEvent, param_changes, record_events, request_event};
 use tandem_core::telemetry::TelemetryRecord;
 use tokio::sync::broadcast::{self, error::RecvError};
 
@@ -83,10 +84,7 @@ impl Encoder {
                 .estop
                 .filter(|p| prev.estop.is_none_or(|q| q.seq != p.seq))
             {
-                let mut e = TrialEvent::new(r.seq, r.t, "estop");
-                e.field = press.source.as_str().to_owned();
-                e.to = press.seq.to_string();
-                events.push(e);
+                events.push(request_event(r.seq, r.t, ControlRequest::Estop(press)));
             }
             record_events(prev, r, r.t, &mut events);
         }

@@ -13,10 +13,10 @@ use std::sync::Arc;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use tandem_core::admittance::ControllerState;
-use tandem_core::control::{ControlRequest, SupervisorConfig, SupervisorSnapshot};
+use tandem_core::control::{SupervisorConfig, SupervisorSnapshot};
 use tandem_core::effort::EffortAccumulator;
 use tandem_core::params::Params;
-use tandem_core::recording::{TrialCutter, TrialEvent, TrialStep, param_changes, record_events};
+use tandem_core::recording::{TrialCutter, TrialStep, param_changes, record_events, request_event};
 use tandem_core::telemetry::TelemetryRecord;
 use tandem_core::trial_closed_loop::SimStart;
 use tandem_core::trial_log::{grid_time_s, trial_log_row};
@@ -130,19 +130,6 @@ fn snapshot_of(r: &TelemetryRecord) -> SupervisorSnapshot {
             pose: r.pose,
         },
     }
-}
-
-fn request_event(seq: u64, t: f64, request: ControlRequest) -> TrialEvent {
-    let mut e = TrialEvent::new(seq, t, request.name());
-    match request {
-        ControlRequest::Estop(press) => {
-            e.field = press.source.as_str().to_owned();
-            e.to = press.seq.to_string();
-        }
-        ControlRequest::Reset { estop: Some(n) } => e.to = n.to_string(),
-        _ => {}
-    }
-    e
 }
 
 impl Session {
