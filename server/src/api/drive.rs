@@ -20,7 +20,7 @@ use tandem_core::control::DriveLimits;
 use tandem_core::protocol::drive::{DriveRelease, DriveReply, DriveTarget};
 
 use super::AppState;
-use super::error::ApiError;
+use super::error::{ApiError, serde_rule};
 use super::origin;
 
 /// A drive message is small: a kilobyte bounds what one costs.
@@ -73,13 +73,10 @@ fn read(text: &str, limits: &DriveLimits, last_seq: Option<u64>) -> Read {
             ))
         };
     }
-    // Numbers come as JSON values first, so that NaN-like strings and
-    // overflowing numbers are named by field rather than by position.
     let t: DriveTarget = match serde_json::from_str(text) {
         Ok(t) => t,
         Err(e) => {
-            let what = e.to_string();
-            let rule = what.split(" at line ").next().unwrap_or(&what);
+            let rule = serde_rule(&e);
             return Read::Refused(refused(
                 format!(
                     "not a drive message ({rule}): send {{\"vx\", \"vy\", \"wz\", \"seq\"}} or {{\"released\": true}}"

@@ -53,6 +53,15 @@ pub enum ApiError {
     },
 }
 
+/// What a serde_json error says, without its position ("invalid type:
+/// string \"NaN\", expected f64", not "… at line 1 column 11"): the rule
+/// a field broke, for messages that name the field themselves.
+#[must_use]
+pub(super) fn serde_rule(e: &serde_json::Error) -> String {
+    let what = e.to_string();
+    what.split(" at line ").next().unwrap_or(&what).to_owned()
+}
+
 impl ApiError {
     /// 400 from a serde_json error, naming an unknown field if there is one.
     #[must_use]
@@ -83,8 +92,7 @@ impl ApiError {
             {
                 return Self::bad_json(&inner);
             }
-            let what = inner.to_string();
-            let rule = what.split(" at line ").next().unwrap_or(&what).to_owned();
+            let rule = serde_rule(&inner);
             Self::BadRequest {
                 message: format!("malformed request body: `{path}`: {rule}"),
                 field: Some(path),

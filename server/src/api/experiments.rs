@@ -11,7 +11,7 @@ use tandem_core::protocol::experiments::{BatchAccepted, BatchRequest, RunErrorBo
 
 use super::AppState;
 use super::download;
-use super::error::ApiError;
+use super::error::{ApiError, serde_rule};
 use crate::experiments::{BatchError, BatchReport, RunLogError, write_run_log};
 
 /// 422 naming the run and the field.
@@ -62,7 +62,7 @@ pub async fn submit(State(state): State<AppState>, body: Bytes) -> Response {
             }
             let (run, field) = split_run_path(&path);
             let message = inner.to_string();
-            let rule = message.split(" at line ").next().unwrap_or(&message);
+            let rule = serde_rule(&inner);
             // An unknown key is named by serde in the message, not the path.
             let field = match message
                 .split_once("unknown field `")
@@ -72,7 +72,7 @@ pub async fn submit(State(state): State<AppState>, body: Bytes) -> Response {
                 Some((name, _)) => format!("{field}.{name}"),
                 None => field,
             };
-            return invalid_run(run, &field, rule);
+            return invalid_run(run, &field, &rule);
         }
     };
     match state.experiments.submit(&request.runs) {
