@@ -100,6 +100,18 @@ impl DriveLimits {
         Ok(())
     }
 
+    /// These limits with the speed caps lowered to the admittance limits
+    /// `params` puts in force, where those are lower: a drive configured
+    /// faster than the controller may go is held to the controller's caps.
+    #[must_use]
+    pub fn capped_by(&self, params: &crate::params::Params) -> Self {
+        Self {
+            v_max_xy: self.v_max_xy.min(params.v_max_xy),
+            omega_max: self.omega_max.min(params.omega_max),
+            ..*self
+        }
+    }
+
     /// The lease (s).
     #[must_use]
     pub fn lease_s(&self) -> f64 {
@@ -231,6 +243,24 @@ mod tests {
         assert!((back[0] - (d.v_max_xy - 0.002)).abs() < 1e-12, "{back:?}");
         assert_eq!(d.step([f64::NAN; 3], [f64::NAN; 3], 0.002), [0.0; 3]);
         assert_eq!(d.step(v, [0.0; 3], f64::NAN), v);
+    }
+
+    #[test]
+    fn lower_admittance_limits_cap_the_drive() {
+        let d = DriveLimits::default();
+        let params = crate::params::Params {
+            v_max_xy: 0.2,
+            omega_max: 1.0,
+            ..crate::params::Params::default()
+        };
+        let c = d.capped_by(&params);
+        assert_eq!((c.v_max_xy, c.omega_max), (0.2, d.omega_max));
+        assert_eq!(c.lease_ms, d.lease_ms);
+        let mut v = [0.0; 3];
+        for _ in 0..1000 {
+            v = c.step(v, [0.3, 0.0, 0.6], 0.002);
+        }
+        assert_eq!(v, [0.2, 0.0, 0.6]);
     }
 
     #[test]

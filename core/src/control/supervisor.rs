@@ -303,12 +303,11 @@ impl Supervisor {
             }
             ControlMode::Manual => match input.drive.filter(|d| d.holds(&self.config.drive)) {
                 // The deadman holds: toward the operator's target at the
-                // drive's acceleration, within its caps.
+                // drive's acceleration, within its caps and never past the
+                // admittance limits in force.
                 Some(d) => {
-                    let v = self
-                        .config
-                        .drive
-                        .step(self.controller.state().v, d.v, input.dt_s);
+                    let drive = self.config.drive.capped_by(self.controller.params());
+                    let v = drive.step(self.controller.state().v, d.v, input.dt_s);
                     self.coast(input, v)
                 }
                 // The lease is lost (or never came): ramp down as a stop

@@ -174,3 +174,21 @@ fn the_admittance_law_does_not_run_in_manual() {
         "no start while driving"
     );
 }
+
+#[test]
+fn the_drive_is_held_to_lower_admittance_limits_in_force() {
+    let params = Params {
+        v_max_xy: 0.2,
+        ..Params::default()
+    };
+    let mut s = Supervisor::new(params, SupervisorConfig::default()).expect("valid");
+    s.request(ControlRequest::Manual).expect("manual");
+    let mut out = SupervisorOutput::default();
+    for _ in 0..400 {
+        // A target the drive admits (≤ its 0.3 m/s) keeps the lease, and
+        // is reached only up to the controller's 0.2 m/s.
+        out = s.tick(&drive([0.3, 0.0, 0.0], 0.0));
+    }
+    assert_eq!(out.mode, ControlMode::Manual);
+    assert_eq!(out.command.velocity_body[0], 0.2);
+}
