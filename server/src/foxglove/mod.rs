@@ -98,12 +98,17 @@ impl FoxgloveStats {
 #[derive(Debug, Clone)]
 pub struct FoxgloveState {
     app: AppState,
-    config: FoxgloveConfig,
     /// Weak: the hub holds the one sender, so its end (the pump's) ends
     /// every session.
     hub: broadcast::WeakSender<Arc<HubBatch>>,
     session_id: String,
-    allowed_origins: Arc<Vec<String>>,
+}
+
+impl FoxgloveState {
+    /// The port's settings (kept in `GET /api/state`'s books).
+    fn config(&self) -> &FoxgloveConfig {
+        &self.app.foxglove.config
+    }
 }
 
 /// The subprotocol to answer with: the first the client offers that is
@@ -153,7 +158,7 @@ async fn upgrade(
         )
             .into_response();
     };
-    if fs.config.control && !origin_may_control(&headers, &fs.allowed_origins) {
+    if fs.config().control && !origin_may_control(&headers, &fs.app.allowed_origins) {
         return (
             StatusCode::FORBIDDEN,
             "a control port refuses web pages of other origins (allowed: Foxglove's app, [server] allowed_origins)",
@@ -197,9 +202,7 @@ pub fn spawn(
     let _ = app.foxglove.listening.set(addr);
     let session_id = format!("{}-{}", std::process::id(), epoch_ns);
     let fs = FoxgloveState {
-        allowed_origins: Arc::new(app.allowed_origins.clone()),
         app,
-        config,
         hub: weak,
         session_id,
     };

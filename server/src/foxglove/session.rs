@@ -119,7 +119,7 @@ pub async fn run(socket: WebSocket, fs: FoxgloveState, slot: ClientSlot) {
         let _ = send(&mut tx, &slot, Message::Close(Some(bye))).await;
         return;
     };
-    let control = fs.config.control;
+    let control = fs.config().control;
     let mut capabilities = vec!["parameters", "parametersSubscribe", "services"];
     capabilities.sort_unstable();
     let info = ServerMessage::ServerInfo {
@@ -226,7 +226,7 @@ fn service_call(
         }))
     };
     let (state, answers) = (fs.app.clone(), answers.clone());
-    match services::resolve(service_id, call.encoding, fs.config.control) {
+    match services::resolve(service_id, call.encoding, fs.config().control) {
         Err(why) => fail(why),
         // The e-stop is pressed now, whatever this client has pending;
         // only its confirmation waits (DESIGN §8: never refused).
@@ -377,7 +377,7 @@ fn set_parameters(
             id,
         })
     };
-    if !fs.config.control {
+    if !fs.config().control {
         let refusal = status(
             level::ERROR,
             "setParameters refused: this Foxglove port is read-only (start the server with --foxglove-control); nothing changed",
