@@ -5,6 +5,8 @@ use tandem_core::params::Params;
 use tandem_core::protocol::trial::TrialReply;
 
 use crate::api::{Api, ControlAction, FeedEvent, Reply, Request, TelemetryFeed};
+use crate::gamepad::GamepadSource;
+use crate::model::drive::{self, DriveInput};
 use crate::model::params_form::patched_field;
 use crate::model::server_state::ServerState;
 use crate::model::telemetry::ServerMessage;
@@ -37,6 +39,8 @@ pub struct App {
     /// The native console's `--probe-file`, if asked.
     #[cfg(not(target_arch = "wasm32"))]
     probe_file: Option<crate::probe_file::ProbeFile>,
+    /// Where a gamepad is read (issue 16), if the platform has one.
+    gamepad: Option<Box<dyn GamepadSource>>,
 }
 
 impl std::fmt::Debug for App {
@@ -62,7 +66,13 @@ impl App {
             repaint_floor: std::time::Duration::ZERO,
             #[cfg(not(target_arch = "wasm32"))]
             probe_file: None,
+            gamepad: None,
         }
+    }
+
+    /// Reads a gamepad for the manual drive from `source` each frame.
+    pub fn set_gamepad(&mut self, source: Box<dyn GamepadSource>) {
+        self.gamepad = Some(source);
     }
 
     /// Drains telemetry and replies, polls the state, handles the E-STOP
@@ -81,6 +91,7 @@ impl App {
         }
         self.drain_feed(now);
         self.drain_replies();
+        let driving = self.drive(ctx, now);
         self.state.stamp_message();
         if now >= self.next_poll_s {
             self.next_poll_s = now + STATE_POLL_S;
@@ -92,10 +103,55 @@ impl App {
         self.flush();
         // Live plots move at 30 fps; otherwise wake a few times a second so
         // reconnect timers and state polls keep running.
+        // A held deadman is renewed every 20 ms, so a key-up is seen at
+        // once and the hold never expires for want of frames.
         let live = self.state.window.live && self.state.feed.is_connected();
+        let period_ms = match (driving, live) {
+            (true, _) => 20,
+            (false, true) => 33,
+            (false, false) => 250,
+        };
         ctx.request_repaint_after(
-            std::time::Duration::from_millis(if live { 33 } else { 250 }).max(self.repaint_floor),
+            std::time::Duration::from_millis(period_ms).max(self.repaint_floor),
         );
+    }
+
+    /// The manual drive's frame (issue 16): reads the keyboard (unless a
+    /// text box has it) and the gamepad, with the window's focus, into the
+    /// drive's state, queues the press's request and renews the hold.
+    /// Returns whether the deadman is held.
+    fn drive(&mut self, ctx: &egui::Context, now: f64) -> bool {
+        let typing = ctx.egui_wants_keyboard_input();
+        let (focused, keys) = ctx.input(|i| {
+            let keys = if typing {
+                DriveInput::default()
+            } else {
+                DriveInput::keys(i.modifiers.shift, |k| i.key_down(k))
+            };
+            (i.focused, keys)
+        });
+        let pad = self.gamepad.as_mut().and_then(|g| g.poll());
+        let s = &mut self.state;
+        let input = keys.or(pad.as_ref().map(|p| p.input).unwrap_or_default());
+        if s.drive.gamepad.as_deref() != pad.as_ref().map(|p| p.name.as_str()) {
+            s.drive.gamepad = pad.map(|p| p.name);
+        }
+        s.drive_link = self.api.drive_link();
+        let report = s
+            .server
+            .reply
+            .as_ref()
+            .map(|r| (r.drive.v_max_xy, r.drive.omega_max))
+            .filter(|&(v, w)| v > 0.0 && w > 0.0);
+        let limits = drive::limits(&s.drive_link, report);
+        if let Some(request) = s
+            .drive
+            .frame(input, focused, s.latest.as_ref(), limits, now)
+        {
+            s.outbox.push(request);
+        }
+        self.api.hold_drive(s.drive.target, now);
+        s.drive.is_held()
     }
 
     /// Draws every panel, then sends the requests they made.
@@ -218,6 +274,9 @@ impl App {
                     s.pending_damping = None;
                 }
                 (Request::Control(a), Err(e)) => {
+                    if a == ControlAction::Manual {
+                        s.drive.refused(&e.to_string());
+                    }
                     s.last_error = Some(format!("{} failed: {e}", a.as_str()));
                 }
                 (Request::Control(_), Ok(_)) => {

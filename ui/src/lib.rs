@@ -32,6 +32,7 @@
 
 pub mod api;
 mod app;
+pub mod gamepad;
 pub mod model;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;

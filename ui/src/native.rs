@@ -64,6 +64,9 @@ pub fn run(args: &UiArgs) -> eframe::Result {
             let api = NativeApi::start(&endpoint, move || wake_api.request_repaint())?;
             let feed = NativeFeed::start(&endpoint, move || wake_feed.request_repaint())?;
             let mut app = App::new(Box::new(api), Box::new(feed), history_secs);
+            if let Some(pads) = crate::gamepad::Gilrs::open() {
+                app.set_gamepad(Box::new(pads));
+            }
             if let Some(path) = &probe_file {
                 app.write_probe_to(path.clone());
             }

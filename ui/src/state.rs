@@ -139,6 +139,10 @@ pub struct Dashboard {
     /// The plots' choices: extra plots, hidden series, fixed ranges, the
     /// cursor readout and exports.
     pub plots: PlotState,
+    /// The manual drive (issue 16).
+    pub drive: crate::model::drive::DriveState,
+    /// What the transport knows of the drive connection, this frame.
+    pub drive_link: crate::api::DriveLink,
 }
 
 impl Dashboard {
@@ -174,6 +178,8 @@ impl Dashboard {
             error_seen: (None, 0.0),
             recordings: RecordingsBrowser::default(),
             plots: PlotState::default(),
+            drive: crate::model::drive::DriveState::default(),
+            drive_link: crate::api::DriveLink::default(),
         }
     }
 

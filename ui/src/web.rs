@@ -65,6 +65,7 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
                     wake_feed.request_repaint_after(feed_pacer.woken());
                 });
                 let mut app = App::new(Box::new(api), Box::new(feed), HISTORY_S);
+                app.set_gamepad(Box::new(crate::gamepad::BrowserGamepads));
                 if let Some(name) = &trial {
                     app.open_trial(name);
                 }

@@ -65,6 +65,17 @@ impl Endpoint {
     /// The telemetry WebSocket URL (`ws://` or `wss://`), token in the query.
     #[must_use]
     pub fn telemetry_url(&self) -> String {
+        self.ws_url("/ws/telemetry")
+    }
+
+    /// The manual drive's WebSocket URL (issue 16), token in the query.
+    #[must_use]
+    pub fn drive_url(&self) -> String {
+        self.ws_url("/ws/drive")
+    }
+
+    /// `path` on the server as a WebSocket URL, token in the query.
+    fn ws_url(&self, path: &str) -> String {
         let ws = if let Some(rest) = self.base.strip_prefix("https://") {
             format!("wss://{rest}")
         } else if let Some(rest) = self.base.strip_prefix("http://") {
@@ -73,9 +84,9 @@ impl Endpoint {
             format!("ws://{}", self.base)
         };
         if self.token.is_empty() {
-            format!("{ws}/ws/telemetry")
+            format!("{ws}{path}")
         } else {
-            format!("{ws}/ws/telemetry?token={}", percent_encode(&self.token))
+            format!("{ws}{path}?token={}", percent_encode(&self.token))
         }
     }
 }
@@ -131,8 +142,13 @@ mod tests {
             "ws://127.0.0.1:8080/ws/telemetry?token=a%20b%26c"
         );
         assert_eq!(e.authorization().as_deref(), Some("Bearer a b&c"));
+        assert_eq!(
+            e.drive_url(),
+            "ws://127.0.0.1:8080/ws/drive?token=a%20b%26c"
+        );
         let s = Endpoint::new("https://lab", "");
         assert_eq!(s.telemetry_url(), "wss://lab/ws/telemetry");
+        assert_eq!(s.drive_url(), "wss://lab/ws/drive");
         assert_eq!(s.authorization(), None);
     }
 

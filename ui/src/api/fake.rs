@@ -50,6 +50,8 @@ struct ServerInner {
     token_refused: bool,
     /// Recorded trials (`/api/recordings`): name, CSV, trial file.
     recordings: Vec<(String, String, Option<TrialRecord>)>,
+    /// What the console sent on `/ws/drive`, in order.
+    drive: Vec<crate::model::hold::Due<[f64; 3]>>,
 }
 
 /// A fake server shared between the test and the [`FakeApi`] it hands out.
@@ -73,8 +75,17 @@ impl FakeServer {
         FakeApi {
             server: self.clone(),
             ready: Vec::new(),
-            hand: crate::model::hand_hold::HandHold::default(),
+            hand: crate::model::hold::HandHold::default(),
+            drive: crate::model::hold::Hold::drive(),
+            drive_open: false,
         }
+    }
+
+    /// What the console sent on `/ws/drive` (targets and releases), in
+    /// order.
+    #[must_use]
+    pub fn drive_sent(&self) -> Vec<crate::model::hold::Due<[f64; 3]>> {
+        self.lock().drive.clone()
     }
 
     /// Answers every request 401 (`true`), as a server does to a page
@@ -190,6 +201,7 @@ impl FakeServer {
                 s.mode = match action {
                     ControlAction::Start => ControlMode::Running,
                     ControlAction::Stop | ControlAction::Reset { .. } => ControlMode::Idle,
+                    ControlAction::Manual => ControlMode::Manual,
                     ControlAction::Estop => {
                         let seq = s.estop.map_or(1, |p| p.seq + 1);
                         s.estop = Some(EstopPress {
@@ -330,7 +342,11 @@ pub struct FakeApi {
     server: FakeServer,
     ready: Vec<Reply>,
     /// The hand, timed by the app's clock (the fake's timer is the frame).
-    hand: crate::model::hand_hold::HandHold,
+    hand: crate::model::hold::HandHold,
+    /// The drive, timed the same way.
+    drive: crate::model::hold::Hold<[f64; 3]>,
+    /// A drive message has been sent (the fake's socket is open).
+    drive_open: bool,
 }
 
 impl Api for FakeApi {
@@ -345,9 +361,38 @@ impl Api for FakeApi {
 
     fn hold_hand(&mut self, force: Option<crate::api::HandForce>, now_s: f64) {
         self.hand.renew(force, now_s);
-        if let Some(f) = self.hand.due(now_s) {
-            self.send(Request::SimHand(f));
+        if let Some(due) = self.hand.due(now_s) {
+            self.send(Request::SimHand(due.force()));
         }
+    }
+
+    fn hold_drive(&mut self, target: Option<[f64; 3]>, now_s: f64) {
+        self.drive.renew(target, now_s);
+        if let Some(due) = self.drive.due(now_s) {
+            self.drive_open = true;
+            self.server.lock().drive.push(due);
+        }
+    }
+
+    fn drive_link(&self) -> crate::api::DriveLink {
+        let limits = tandem_core::control::DriveLimits::default();
+        let mut link = crate::api::DriveLink::default();
+        if self.drive_open {
+            link.on_open();
+            link.sent = self
+                .server
+                .lock()
+                .drive
+                .iter()
+                .filter(|d| matches!(d, crate::model::hold::Due::Send(_)))
+                .count() as u64;
+            link.hello = Some(crate::api::DriveHello {
+                v_max_xy: limits.v_max_xy,
+                omega_max: limits.omega_max,
+                lease_ms: limits.lease_ms,
+            });
+        }
+        link
     }
 }
 

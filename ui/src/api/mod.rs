@@ -7,10 +7,13 @@
 //! tungstenite) and `web_*` (the browser's fetch and WebSocket); [`fake`]
 //! holds in-memory stand-ins for tests.
 
+mod drive_link;
 mod endpoint;
 mod failure;
 pub mod fake;
 mod fake_feed;
+#[cfg(not(target_arch = "wasm32"))]
+mod native_drive;
 #[cfg(not(target_arch = "wasm32"))]
 mod native_hand;
 #[cfg(not(target_arch = "wasm32"))]
@@ -20,12 +23,15 @@ mod native_ws;
 mod request;
 mod retry;
 #[cfg(target_arch = "wasm32")]
+mod web_drive;
+#[cfg(target_arch = "wasm32")]
 mod web_hand;
 #[cfg(target_arch = "wasm32")]
 mod web_http;
 #[cfg(target_arch = "wasm32")]
 mod web_ws;
 
+pub use drive_link::{DriveHello, DriveLink, DriveSocket};
 pub use endpoint::Endpoint;
 pub use failure::ApiFailure;
 #[cfg(not(target_arch = "wasm32"))]
@@ -61,9 +67,16 @@ pub trait Api {
     /// Renews the operator's hand on the simulated object (`None`: let
     /// go), called every frame with the app's clock `now_s`. The transport
     /// posts it at a fixed rate on its own timer
-    /// ([`crate::model::hand_hold`]); failures come back through
+    /// ([`crate::model::hold`]); failures come back through
     /// [`poll`](Self::poll) as `Request::SimHand` replies.
     fn hold_hand(&mut self, force: Option<HandForce>, now_s: f64);
+    /// Renews the manual drive's deadman with the target `[v_x, v_y, ω]`
+    /// (`None`: let go), called every frame with the app's clock `now_s`.
+    /// The transport sends it on `/ws/drive` at a fixed rate on its own
+    /// timer ([`crate::model::hold`]), a release once when let go.
+    fn hold_drive(&mut self, target: Option<[f64; 3]>, now_s: f64);
+    /// What the transport knows of the drive connection.
+    fn drive_link(&self) -> DriveLink;
 }
 
 /// What the telemetry connection reports.

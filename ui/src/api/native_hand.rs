@@ -7,7 +7,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 use super::{Endpoint, HandForce, Reply, Request};
-use crate::model::hand_hold::HandHold;
+use crate::model::hold::HandHold;
 
 /// The app's end: renews the hold on the thread's clock.
 #[derive(Debug)]
@@ -44,7 +44,8 @@ impl NativeHand {
                     let due = shared
                         .lock()
                         .unwrap_or_else(PoisonError::into_inner)
-                        .due(now);
+                        .due(now)
+                        .map(crate::model::hold::Due::force);
                     if let Some(force) = due {
                         let request = Request::SimHand(force);
                         if let Err(e) = super::native_http::call(&agent, &endpoint, &request)

@@ -28,6 +28,8 @@ pub struct NativeApi {
     local: Vec<Reply>,
     /// The hand's fixed-rate sender.
     hand: super::native_hand::NativeHand,
+    /// The manual drive's fixed-rate sender.
+    drive: super::native_drive::NativeDrive,
 }
 
 impl NativeApi {
@@ -43,6 +45,7 @@ impl NativeApi {
         let (reply_tx, replies) = sync_channel(QUEUE * 4);
         let normal = spawn_worker("tandem-ui-http", endpoint, reply_tx.clone(), wake.clone())?;
         let hand = super::native_hand::NativeHand::start(endpoint, reply_tx.clone(), wake.clone())?;
+        let drive = super::native_drive::NativeDrive::start(endpoint, wake.clone())?;
         let urgent = spawn_worker("tandem-ui-http-stop", endpoint, reply_tx, wake)?;
         Ok(Self {
             normal,
@@ -50,6 +53,7 @@ impl NativeApi {
             replies,
             local: Vec::new(),
             hand,
+            drive,
         })
     }
 }
@@ -79,6 +83,14 @@ impl Api for NativeApi {
 
     fn hold_hand(&mut self, force: Option<super::HandForce>, _now_s: f64) {
         self.hand.renew(force);
+    }
+
+    fn hold_drive(&mut self, target: Option<[f64; 3]>, _now_s: f64) {
+        self.drive.renew(target);
+    }
+
+    fn drive_link(&self) -> super::DriveLink {
+        self.drive.link()
     }
 }
 

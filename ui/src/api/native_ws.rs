@@ -111,23 +111,7 @@ impl Worker {
     }
 
     fn connect(&self) -> Result<tungstenite::WebSocket<TcpStream>, String> {
-        let uri: tungstenite::http::Uri = self.url.parse().map_err(|e| format!("bad URL: {e}"))?;
-        let host = uri.host().unwrap_or("127.0.0.1");
-        let port = uri.port_u16().unwrap_or(80);
-        let addr = (host, port)
-            .to_socket_addrs()
-            .map_err(|e| format!("cannot resolve {host}: {e}"))?
-            .next()
-            .ok_or_else(|| format!("no address for {host}"))?;
-        let stream = TcpStream::connect_timeout(&addr, Duration::from_secs(2))
-            .map_err(|e| format!("cannot connect to {addr}: {e}"))?;
-        stream
-            .set_read_timeout(Some(POLL))
-            .map_err(|e| e.to_string())?;
-        stream.set_nodelay(true).map_err(|e| e.to_string())?;
-        let (socket, _response) = tungstenite::client(self.url.as_str(), stream)
-            .map_err(|e| format!("WebSocket handshake failed: {e}"))?;
-        Ok(socket)
+        connect(&self.url, POLL)
     }
 
     fn read_until_closed(&self, mut socket: tungstenite::WebSocket<TcpStream>) -> String {
@@ -194,4 +178,29 @@ impl Worker {
             left -= now;
         }
     }
+}
+
+/// Opens a WebSocket to `url` over plain TCP (no TLS: the lab LAN), with
+/// Nagle off and reads that give up after `read_timeout`.
+pub(super) fn connect(
+    url: &str,
+    read_timeout: Duration,
+) -> Result<tungstenite::WebSocket<TcpStream>, String> {
+    let uri: tungstenite::http::Uri = url.parse().map_err(|e| format!("bad URL: {e}"))?;
+    let host = uri.host().unwrap_or("127.0.0.1");
+    let port = uri.port_u16().unwrap_or(80);
+    let addr = (host, port)
+        .to_socket_addrs()
+        .map_err(|e| format!("cannot resolve {host}: {e}"))?
+        .next()
+        .ok_or_else(|| format!("no address for {host}"))?;
+    let stream = TcpStream::connect_timeout(&addr, Duration::from_secs(2))
+        .map_err(|e| format!("cannot connect to {addr}: {e}"))?;
+    stream
+        .set_read_timeout(Some(read_timeout))
+        .map_err(|e| e.to_string())?;
+    stream.set_nodelay(true).map_err(|e| e.to_string())?;
+    let (socket, _response) =
+        tungstenite::client(url, stream).map_err(|e| format!("WebSocket handshake failed: {e}"))?;
+    Ok(socket)
 }

@@ -23,6 +23,9 @@ pub enum ControlAction {
         /// The e-stop press being cleared.
         estop: Option<u64>,
     },
+    /// Enter manual drive (issue 16), from idle only: the robot then moves
+    /// only while the deadman's lease on `/ws/drive` holds.
+    Manual,
 }
 
 impl ControlAction {
@@ -34,6 +37,7 @@ impl ControlAction {
             Self::Stop => "stop",
             Self::Estop => "estop",
             Self::Reset { .. } => "reset",
+            Self::Manual => "manual",
         }
     }
 }
@@ -120,7 +124,7 @@ impl Request {
             Self::Control(ControlAction::Reset { estop }) => {
                 serde_json::to_string(&ResetBody { estop: *estop })
             }
-            Self::Control(ControlAction::Start | ControlAction::Stop) => {
+            Self::Control(ControlAction::Start | ControlAction::Stop | ControlAction::Manual) => {
                 serde_json::to_string(&EmptyBody {})
             }
             Self::PatchParams(p) => serde_json::to_string(p),

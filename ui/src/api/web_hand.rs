@@ -12,7 +12,7 @@ use wasm_bindgen::closure::Closure;
 use web_time::Instant;
 
 use super::{ApiFailure, Endpoint, HandForce, Reply, Request};
-use crate::model::hand_hold::HandHold;
+use crate::model::hold::HandHold;
 
 /// The app's end: renews the hold; the interval lives as long as it does.
 pub struct WebHand {
@@ -37,7 +37,11 @@ impl WebHand {
         let endpoint = endpoint.clone();
         let tick = Closure::<dyn FnMut()>::new(move || {
             let now = epoch.elapsed().as_secs_f64();
-            let Some(force) = shared.borrow_mut().due(now) else {
+            let Some(force) = shared
+                .borrow_mut()
+                .due(now)
+                .map(crate::model::hold::Due::force)
+            else {
                 return;
             };
             let request = Request::SimHand(force);

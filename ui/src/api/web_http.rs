@@ -12,6 +12,8 @@ pub struct WebApi {
     wake: Arc<dyn Fn() + Send + Sync>,
     /// The hand's fixed-rate sender.
     hand: super::web_hand::WebHand,
+    /// The manual drive's fixed-rate sender.
+    drive: super::web_drive::WebDrive,
 }
 
 impl std::fmt::Debug for WebApi {
@@ -28,11 +30,13 @@ impl WebApi {
     pub fn new(endpoint: Endpoint, wake: impl Fn() + Send + Sync + 'static) -> Self {
         let replies = Arc::default();
         let hand = super::web_hand::WebHand::start(&endpoint, Arc::clone(&replies));
+        let drive = super::web_drive::WebDrive::start(&endpoint);
         Self {
             endpoint,
             replies,
             wake: Arc::new(wake),
             hand,
+            drive,
         }
     }
 }
@@ -84,5 +88,13 @@ impl Api for WebApi {
 
     fn hold_hand(&mut self, force: Option<super::HandForce>, _now_s: f64) {
         self.hand.renew(force);
+    }
+
+    fn hold_drive(&mut self, target: Option<[f64; 3]>, _now_s: f64) {
+        self.drive.renew(target);
+    }
+
+    fn drive_link(&self) -> super::DriveLink {
+        self.drive.link()
     }
 }

@@ -182,6 +182,7 @@ pub fn availability(s: &Dashboard, action: ControlAction) -> Result<(), String> 
         ControlAction::Start => ControlRequest::Start,
         ControlAction::Stop => return Ok(()), // always safe: ramps to zero
         ControlAction::Reset { .. } => ControlRequest::Reset { estop: latest },
+        ControlAction::Manual => ControlRequest::Manual,
         ControlAction::Estop => ControlRequest::Estop(EstopPress {
             seq: 0,
             source: EstopSource::Dashboard,

@@ -3,9 +3,10 @@
 
 pub mod banner;
 pub mod column_reducer;
+pub mod drive;
 pub mod feed;
-pub mod hand_hold;
 pub mod history;
+pub mod hold;
 pub mod labels_form;
 pub mod params_form;
 pub mod path;

@@ -1,10 +1,11 @@
 //! One file per panel; each draws from the [`Dashboard`] and queues the
 //! requests it wants sent. [`dashboard_ui`] lays them out: the control bar
 //! on top (E-STOP always visible), status at the bottom, parameters and
-//! scenarios on the left, the top-down view on the right, plots in the
-//! middle. The trial labels sit under the scenarios, closed by default.
+//! scenarios on the left, the top-down view on the right with the manual
+//! drive under it, plots in the middle. The trial labels sit under the scenarios, closed by default.
 
 pub mod banner;
+mod drive;
 mod labels;
 mod params;
 mod plots;
@@ -15,6 +16,7 @@ mod status;
 mod top_bar;
 mod topdown;
 
+pub use drive::drive_ui;
 pub use labels::labels_ui;
 pub use params::params_ui;
 pub use plots::plots_ui;
@@ -61,7 +63,12 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
         .show(ui, |ui| {
             topdown_ui(ui, s);
             ui.separator();
-            egui::ScrollArea::vertical().show(ui, |ui| status_details_ui(ui, s));
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                // Positioning the robot sits beside the view it moves in.
+                ui.add_enabled_ui(live, |ui| drive_ui(ui, s));
+                ui.separator();
+                status_details_ui(ui, s);
+            });
         });
     egui::CentralPanel::default().show(ui, |ui| {
         review_ui(ui, s);

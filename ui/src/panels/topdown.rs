@@ -188,7 +188,7 @@ fn drag(
             [end_px, p],
             Stroke::new(1.5, Color32::from_rgb(255, 220, 120)),
         );
-        // The transport posts it at a fixed rate (model::hand_hold); the
+        // The transport posts it at a fixed rate (model::hold); the
         // app renews it every frame while the drag lasts.
         s.drag.force = Some(force);
     } else {

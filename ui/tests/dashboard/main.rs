@@ -4,6 +4,7 @@
 
 mod banner;
 mod controls;
+mod drive;
 mod labels;
 mod params;
 mod plots;

@@ -253,7 +253,7 @@ fn play_advances_at_the_chosen_speed_and_a_scrub_moves_the_shown_record() {
     assert_eq!(rig.harness.state().state.playhead_s(), paused, "paused");
     // A scrub (the slider) moves the record the top-down view shows.
     rig.harness
-        .get_by_role(egui::accesskit::Role::Slider)
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "t (s)")
         .set_value_accesskit(2.5);
     rig.harness.run();
     let s = &rig.harness.state().state;

@@ -1,0 +1,235 @@
+//! The Drive panel's model (issue 16): the operator positions the robot
+//! between trials while holding a deadman. Each frame the app reads the
+//! keyboard (Shift the deadman; W/S, A/D, Q/E the axes) or a gamepad (a
+//! shoulder or trigger button the deadman; the sticks the axes) into a
+//! [`DriveInput`], and [`DriveState::frame`] turns it into the target the
+//! transport holds on `/ws/drive` and the one request a press may need
+//! (`POST /api/control/manual`, from idle only).
+//!
+//! The robot moves only while a person keeps saying so: no focus, no
+//! deadman, a drive the server ended (lease lost, stop, e-stop) or a mode
+//! that forbids it all give no target, which the transport sends as a
+//! release. A drive the server ended is not restarted while the deadman
+//! stays held: the operator lets go and presses again.
+
+use tandem_core::control::{ControlMode, ControlRequest, DriveLimits, transition};
+
+use crate::api::{ControlAction, DriveLink, Request};
+use crate::model::telemetry::TickRecord;
+
+/// A press that has not brought the server into manual drive within this
+/// long (s) is given up (the request was lost or refused).
+pub const ENTRY_TIMEOUT_S: f64 = 1.0;
+/// The measured velocity is the pose's change over at least this long (s).
+const MEASURE_SPAN_S: f64 = 0.1;
+/// The speed slider's range, as a fraction of the drive's limits.
+pub const SPEED_RANGE: (f64, f64) = (0.1, 1.0);
+
+/// One frame's reading of a deadman and its axes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DriveInput {
+    /// The deadman is held.
+    pub deadman: bool,
+    /// Forward, left, counter-clockwise, each in [-1, 1].
+    pub axes: [f64; 3],
+}
+
+impl DriveInput {
+    /// The keyboard: Shift the deadman; W/S forward and back, A/D left and
+    /// right, Q/E turn left and right.
+    #[must_use]
+    pub fn keys(shift: bool, down: impl Fn(egui::Key) -> bool) -> Self {
+        let axis = |plus, minus| f64::from(i8::from(down(plus)) - i8::from(down(minus)));
+        Self {
+            deadman: shift,
+            axes: [
+                axis(egui::Key::W, egui::Key::S),
+                axis(egui::Key::A, egui::Key::D),
+                axis(egui::Key::Q, egui::Key::E),
+            ],
+        }
+    }
+
+    /// Either source: a deadman held on either drives; the axes of the
+    /// held one (the keyboard's if both).
+    #[must_use]
+    pub fn or(self, other: Self) -> Self {
+        match (self.deadman, other.deadman) {
+            (true, _) => self,
+            (false, true) => other,
+            (false, false) => Self::default(),
+        }
+    }
+}
+
+/// Where the operator's drive stands.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Session {
+    /// No deadman held.
+    #[default]
+    Off,
+    /// Pressed while idle: `POST /api/control/manual` sent at `at_s`,
+    /// waiting for the server to say manual.
+    Entering {
+        /// When it was asked (the app's clock).
+        at_s: f64,
+    },
+    /// The server drives at the console's targets.
+    Driving,
+    /// The deadman is held but nothing is driven, and why (the mode
+    /// forbids it, the request was refused, the server ended the drive).
+    Stopped(String),
+}
+
+/// The panel's state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveState {
+    /// The speed asked for at full stick or key, as a fraction of the
+    /// drive's limits.
+    pub speed: f64,
+    /// The session.
+    pub session: Session,
+    /// The target held now (`None`: nothing, a release).
+    pub target: Option<[f64; 3]>,
+    /// The robot's velocity in {B} from its pose (v_x, v_y, ω).
+    pub measured: Option<[f64; 3]>,
+    /// The gamepad in use, by name.
+    pub gamepad: Option<String>,
+    /// The deadman as last seen (with focus).
+    held: bool,
+    /// The pose the measured velocity is taken from: (t, pose).
+    anchor: Option<(f64, [f64; 3])>,
+}
+
+impl Default for DriveState {
+    fn default() -> Self {
+        Self {
+            speed: 0.5,
+            session: Session::Off,
+            target: None,
+            measured: None,
+            gamepad: None,
+            held: false,
+            anchor: None,
+        }
+    }
+}
+
+/// The limits a target must keep: the server's hello, else its state's
+/// report, else the defaults (the server checks them again).
+#[must_use]
+pub fn limits(link: &DriveLink, report: Option<(f64, f64)>) -> (f64, f64) {
+    link.hello
+        .map(|h| (h.v_max_xy, h.omega_max))
+        .or(report)
+        .unwrap_or_else(|| {
+            let d = DriveLimits::default();
+            (d.v_max_xy, d.omega_max)
+        })
+}
+
+impl DriveState {
+    /// One frame: `input` with the window's `focused`, the newest record
+    /// and the limits `(v_max_xy, omega_max)`. Returns the request a press
+    /// needs, if any; [`target`](Self::target) is what to hold.
+    pub fn frame(
+        &mut self,
+        input: DriveInput,
+        focused: bool,
+        record: Option<&TickRecord>,
+        limits: (f64, f64),
+        now_s: f64,
+    ) -> Option<Request> {
+        if let Some(r) = record {
+            self.measure(r);
+        }
+        let deadman = focused && input.deadman;
+        let mode = record.map(|r| r.control);
+        let mut request = None;
+        if deadman && !self.held {
+            self.session = match mode {
+                Some(ControlMode::Idle) => {
+                    request = Some(Request::Control(ControlAction::Manual));
+                    Session::Entering { at_s: now_s }
+                }
+                Some(ControlMode::Manual) => Session::Driving,
+                Some(m) => Session::Stopped(match transition(m, ControlRequest::Manual, None) {
+                    Err(refused) => format!("not from {}: {}", m.as_str(), refused.rule()),
+                    Ok(_) => format!("not from {}", m.as_str()),
+                }),
+                None => Session::Stopped("no telemetry: the state is unknown".to_owned()),
+            };
+        } else if !deadman {
+            self.session = Session::Off;
+        } else {
+            self.follow(mode, now_s);
+        }
+        self.held = deadman;
+        self.target = match self.session {
+            Session::Entering { .. } | Session::Driving => {
+                let (v, w) = limits;
+                let k = self.speed.clamp(SPEED_RANGE.0, SPEED_RANGE.1);
+                let a = input.axes.map(|x| x.clamp(-1.0, 1.0) * k);
+                Some([a[0] * v, a[1] * v, a[2] * w])
+            }
+            _ => None,
+        };
+        request
+    }
+
+    /// The server refused `POST /api/control/manual` (why, in its words).
+    pub fn refused(&mut self, why: &str) {
+        if matches!(self.session, Session::Entering { .. }) {
+            self.session = Session::Stopped(format!("manual drive refused: {why}"));
+            self.target = None;
+        }
+    }
+
+    /// Whether the deadman is held (with focus).
+    #[must_use]
+    pub fn is_held(&self) -> bool {
+        self.held
+    }
+
+    /// The deadman is held: follows the server's mode.
+    fn follow(&mut self, mode: Option<ControlMode>, now_s: f64) {
+        self.session = match (&self.session, mode) {
+            (Session::Entering { .. } | Session::Driving, Some(ControlMode::Manual)) => {
+                Session::Driving
+            }
+            (Session::Entering { at_s }, _) if now_s - at_s > ENTRY_TIMEOUT_S => Session::Stopped(
+                "the server did not enter manual drive: release and press again".to_owned(),
+            ),
+            (Session::Driving, m) => Session::Stopped(format!(
+                "the drive ended ({}): release the deadman and press it again",
+                m.map_or("state unknown", ControlMode::as_str)
+            )),
+            (s, _) => s.clone(),
+        };
+    }
+
+    fn measure(&mut self, r: &TickRecord) {
+        let p = r.robot_pose;
+        match self.anchor {
+            Some((t0, _)) if r.t < t0 => self.anchor = Some((r.t, p)),
+            Some((t0, p0)) if r.t - t0 >= MEASURE_SPAN_S => {
+                let dt = r.t - t0;
+                let (dx, dy) = (p[0] - p0[0], p[1] - p0[1]);
+                let dth = (p[2] - p0[2] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+                // The heading halfway, for a turn during the span.
+                let (s, c) = (p0[2] + dth / 2.0).sin_cos();
+                self.measured = Some([(c * dx + s * dy) / dt, (-s * dx + c * dy) / dt, dth / dt]);
+                self.anchor = Some((r.t, p));
+            }
+            Some(_) => {}
+            None => self.anchor = Some((r.t, p)),
+        }
+    }
+}
+
+// Exact: targets are exact products of the limits.
+#[cfg(test)]
+#[allow(clippy::float_cmp)]
+#[path = "drive_tests.rs"]
+mod tests;

@@ -1,0 +1,186 @@
+use super::*;
+
+fn record(control: ControlMode, t: f64, pose: [f64; 3]) -> TickRecord {
+    TickRecord {
+        control,
+        t,
+        robot_pose: pose,
+        ..TickRecord::default()
+    }
+}
+
+const LIMITS: (f64, f64) = (0.3, 0.6);
+
+fn forward() -> DriveInput {
+    DriveInput {
+        deadman: true,
+        axes: [1.0, 0.0, 0.0],
+    }
+}
+
+#[test]
+fn keys_map_to_axes_and_shift_is_the_deadman() {
+    use egui::Key;
+    let i = DriveInput::keys(true, |k| matches!(k, Key::W | Key::D | Key::Q));
+    assert_eq!(
+        i,
+        DriveInput {
+            deadman: true,
+            axes: [1.0, -1.0, 1.0]
+        }
+    );
+    let both = DriveInput::keys(false, |k| matches!(k, Key::W | Key::S));
+    assert_eq!(both.axes[0], 0.0, "W and S cancel");
+    assert!(!both.deadman);
+    // Either source's deadman drives; neither gives nothing.
+    let pad = DriveInput {
+        deadman: true,
+        axes: [0.0, 0.5, 0.0],
+    };
+    assert_eq!(both.or(pad), pad);
+    assert_eq!(
+        DriveInput {
+            deadman: false,
+            axes: [1.0; 3]
+        }
+        .or(DriveInput::default()),
+        DriveInput::default()
+    );
+}
+
+/// A press while idle asks for manual once; the target is held while
+/// entering and driving; a release lets go at once.
+#[test]
+fn a_press_from_idle_asks_for_manual_once_and_a_release_lets_go() {
+    let mut d = DriveState::default();
+    let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
+    let req = d.frame(forward(), true, Some(&idle), LIMITS, 0.0);
+    assert_eq!(req, Some(Request::Control(ControlAction::Manual)));
+    assert_eq!(d.target, Some([0.15, 0.0, 0.0]), "half speed by default");
+    assert_eq!(
+        d.frame(forward(), true, Some(&idle), LIMITS, 0.05),
+        None,
+        "asked once"
+    );
+    let manual = record(ControlMode::Manual, 0.1, [0.0; 3]);
+    d.frame(forward(), true, Some(&manual), LIMITS, 0.1);
+    assert_eq!(d.session, Session::Driving);
+    d.speed = 1.0;
+    d.frame(forward(), true, Some(&manual), LIMITS, 0.12);
+    assert_eq!(
+        d.target,
+        Some([0.3, 0.0, 0.0]),
+        "full speed is the limit, never above"
+    );
+    d.frame(DriveInput::default(), true, Some(&manual), LIMITS, 0.14);
+    assert_eq!((d.target, &d.session), (None, &Session::Off));
+}
+
+/// Losing focus lets go, even with the deadman still down.
+#[test]
+fn losing_focus_lets_go() {
+    let mut d = DriveState::default();
+    let manual = record(ControlMode::Manual, 0.0, [0.0; 3]);
+    d.frame(forward(), true, Some(&manual), LIMITS, 0.0);
+    assert!(d.target.is_some());
+    d.frame(forward(), false, Some(&manual), LIMITS, 0.02);
+    assert_eq!(d.target, None);
+    assert!(!d.is_held());
+}
+
+/// A drive the server ends (lease lost, e-stop) is not restarted while
+/// the deadman stays down, and a mode that forbids manual drive sends
+/// nothing and says why.
+#[test]
+fn an_ended_or_forbidden_drive_holds_nothing_until_pressed_again() {
+    let mut d = DriveState::default();
+    let manual = record(ControlMode::Manual, 0.0, [0.0; 3]);
+    d.frame(forward(), true, Some(&manual), LIMITS, 0.0);
+    let estopped = record(ControlMode::Estopped, 0.1, [0.0; 3]);
+    assert_eq!(d.frame(forward(), true, Some(&estopped), LIMITS, 0.1), None);
+    assert_eq!(d.target, None);
+    assert!(
+        matches!(&d.session, Session::Stopped(why) if why.contains("estopped")),
+        "{:?}",
+        d.session
+    );
+    // Back to idle with the deadman still down: nothing is asked.
+    let idle = record(ControlMode::Idle, 0.2, [0.0; 3]);
+    assert_eq!(d.frame(forward(), true, Some(&idle), LIMITS, 0.2), None);
+    assert_eq!(d.target, None);
+    // A press while e-stopped: refused here with the table's rule.
+    let mut d = DriveState::default();
+    assert_eq!(d.frame(forward(), true, Some(&estopped), LIMITS, 0.0), None);
+    assert!(
+        matches!(&d.session, Session::Stopped(why) if why.starts_with("not from estopped")),
+        "{:?}",
+        d.session
+    );
+    let running = record(ControlMode::Running, 0.0, [0.0; 3]);
+    let mut d = DriveState::default();
+    assert_eq!(d.frame(forward(), true, Some(&running), LIMITS, 0.0), None);
+    assert_eq!(d.target, None);
+    // No telemetry: nothing.
+    let mut d = DriveState::default();
+    assert_eq!(d.frame(forward(), true, None, LIMITS, 0.0), None);
+    assert_eq!(d.target, None);
+}
+
+/// A refused request, or one that never takes effect, stops the press.
+#[test]
+fn a_refused_or_unanswered_entry_stops() {
+    let mut d = DriveState::default();
+    let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
+    d.frame(forward(), true, Some(&idle), LIMITS, 0.0);
+    d.refused("409: manual drive is entered from idle only");
+    assert_eq!(d.target, None);
+    d.frame(forward(), true, Some(&idle), LIMITS, 0.1);
+    assert_eq!(d.target, None, "stays stopped while held");
+    let mut d = DriveState::default();
+    d.frame(forward(), true, Some(&idle), LIMITS, 0.0);
+    d.frame(forward(), true, Some(&idle), LIMITS, ENTRY_TIMEOUT_S + 0.01);
+    assert_eq!(d.target, None);
+}
+
+/// The measured velocity is the pose's change in the body frame.
+#[test]
+fn the_measured_velocity_is_in_the_body_frame() {
+    let mut d = DriveState::default();
+    let heading = std::f64::consts::FRAC_PI_2; // facing +y
+    d.frame(
+        DriveInput::default(),
+        true,
+        Some(&record(ControlMode::Manual, 0.0, [0.0, 0.0, heading])),
+        LIMITS,
+        0.0,
+    );
+    d.frame(
+        DriveInput::default(),
+        true,
+        Some(&record(
+            ControlMode::Manual,
+            0.2,
+            [0.0, 0.04, heading + 0.02],
+        )),
+        LIMITS,
+        0.2,
+    );
+    let m = d.measured.expect("measured");
+    assert!(
+        (m[0] - 0.2).abs() < 1e-4 && m[1].abs() < 3e-3 && (m[2] - 0.1).abs() < 1e-9,
+        "{m:?}"
+    );
+}
+
+#[test]
+fn limits_come_from_the_hello_then_the_report_then_the_defaults() {
+    let mut link = DriveLink::default();
+    assert_eq!(limits(&link, None), (0.3, 0.6));
+    assert_eq!(limits(&link, Some((0.2, 0.4))), (0.2, 0.4));
+    link.hello = Some(crate::api::DriveHello {
+        v_max_xy: 0.1,
+        omega_max: 0.2,
+        lease_ms: 150,
+    });
+    assert_eq!(limits(&link, Some((0.2, 0.4))), (0.1, 0.2));
+}
