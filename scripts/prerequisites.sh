@@ -17,7 +17,7 @@ command -v pkg-config >/dev/null || need_apt+=(pkg-config)
 # software Vulkan/GL (lavapipe, llvmpipe) for the native window and the
 # snapshot renderer, ImageMagick's `import` for the X screenshot.
 for pkg in chromium xvfb xauth mesa-vulkan-drivers libgl1-mesa-dri libegl1 \
-    libegl-mesa0 libxkbcommon-x11-0 libvulkan1 imagemagick; do
+    libegl-mesa0 libxkbcommon-x11-0 libvulkan1 imagemagick libudev-dev; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "ok installed" || need_apt+=("$pkg")
 done
 

@@ -18,9 +18,13 @@
 //!   `tandem bench ui`, the dashboard's frame rate and staleness in
 //!   headless Chromium, or with `--native` ([`ui_native`]) the native
 //!   console's under Xvfb.
+//! - [`drive_latency`]: `tandem bench drive`, manual drive's key press →
+//!   HighCmd latency from the page or the native console, against the
+//!   stand-ins.
 
 pub mod cdp;
 pub mod control_loop;
+pub mod drive_latency;
 pub mod flood;
 mod flood_clients;
 mod foxglove_clients;

@@ -33,6 +33,7 @@ pub struct NativeConsole {
     ui: Killed,
     _xvfb: Killed,
     probe: PathBuf,
+    display: String,
 }
 
 impl NativeConsole {
@@ -78,6 +79,7 @@ impl NativeConsole {
             ui: Killed(ui),
             _xvfb: xvfb,
             probe,
+            display: format!(":{}", number.trim()),
         };
         let start = Instant::now();
         loop {
@@ -95,6 +97,12 @@ impl NativeConsole {
             }
             std::thread::sleep(Duration::from_millis(250));
         }
+    }
+
+    /// Its X display (`:N`), for tools that type into it.
+    #[must_use]
+    pub fn display(&self) -> &str {
+        &self.display
     }
 
     /// The probe's values as last written (`Null` before the first).

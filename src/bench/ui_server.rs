@@ -33,12 +33,21 @@ impl BenchServer {
     /// # Errors
     /// The binary did not start or printed no URL line within 60 s.
     pub fn spawn(bin: &Path, scratch: &Path) -> anyhow::Result<Self> {
+        Self::spawn_with(bin, scratch, &[])
+    }
+
+    /// [`Self::spawn`] with more `serve` flags (`--backend go1 …`).
+    ///
+    /// # Errors
+    /// As [`Self::spawn`].
+    pub fn spawn_with(bin: &Path, scratch: &Path, extra: &[String]) -> anyhow::Result<Self> {
         let recordings = scratch.join("recordings");
         std::fs::create_dir_all(&recordings)?;
         let mut child = Command::new(bin)
             .args(["serve", "--listen", "127.0.0.1:0", "--token", TOKEN])
             .arg("--recordings")
             .arg(&recordings)
+            .args(extra)
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())

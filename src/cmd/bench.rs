@@ -1,6 +1,7 @@
 //! `tandem bench loop --seconds S --clients N[,M…]`: the control loop's
 //! lateness and overruns and the tick-to-client latency, per client count;
-//! `tandem bench udp`, `tandem bench flood` and `tandem bench ui` in their
+//! `tandem bench udp`, `tandem bench flood`, `tandem bench ui` and
+//! `tandem bench drive` in their
 //! own files.
 
 use crate::bench::control_loop::{BenchConfig, bench_loop, format_table};
@@ -25,6 +26,8 @@ enum BenchCommand {
     Flood(super::bench_flood::FloodArgs),
     /// The dashboard in headless Chromium: frames/s, staleness, loss.
     Ui(super::bench_ui::UiBenchArgs),
+    /// Manual drive: key press → HighCmd latency from a console.
+    Drive(super::bench_drive::DriveBenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -63,6 +66,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchCommand::Udp(u) => return super::bench_udp::run(u),
         BenchCommand::Flood(f) => return super::bench_flood::run(f),
         BenchCommand::Ui(u) => return super::bench_ui::run(u),
+        BenchCommand::Drive(d) => return super::bench_drive::run(d),
     };
     if !(a.seconds.is_finite() && a.seconds > 0.0) {
         anyhow::bail!("--seconds must be finite and > 0");

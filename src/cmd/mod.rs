@@ -1,6 +1,7 @@
 //! One module per subcommand, plus the flags they share.
 
 pub mod bench;
+pub mod bench_drive;
 pub mod bench_flood;
 pub mod bench_udp;
 pub mod bench_ui;

@@ -144,13 +144,27 @@ impl App {
             .map(|r| (r.drive.v_max_xy, r.drive.omega_max))
             .filter(|&(v, w)| v > 0.0 && w > 0.0);
         let limits = drive::limits(&s.drive_link, report);
+        let open = s.drive_link.socket == crate::api::DriveSocket::Open;
         if let Some(request) = s
             .drive
-            .frame(input, focused, s.latest.as_ref(), limits, now)
+            .frame(input, focused, s.latest.as_ref(), open, limits, now)
         {
             s.outbox.push(request);
         }
         self.api.hold_drive(s.drive.target, now);
+        // For a test or bench outside the window: where the drive stands.
+        s.probe.value("drive", format!("{:?}", s.drive.session));
+        s.probe.value(
+            "drive_link",
+            format!(
+                "{:?}, {} sent{}",
+                s.drive_link.socket,
+                s.drive_link.sent,
+                s.last_error
+                    .as_deref()
+                    .map_or(String::new(), |e| format!("; last error: {e}"))
+            ),
+        );
         s.drive.is_held()
     }
 

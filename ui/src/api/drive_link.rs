@@ -2,18 +2,23 @@
 //! the browser transports: the messages it sends and what it knows of the
 //! connection, for the Drive panel.
 //!
-//! A transport opens the socket when the deadman is first held, sends the
+//! A transport (a thread natively, a Web Worker in the page) opens the socket when the deadman is first held, sends the
 //! held target every [`crate::model::hold::DRIVE_PERIOD_S`] with a `seq`
 //! that increases over its whole life, sends `{"released": true}` once
 //! when the deadman is let go, and closes the socket after
 //! [`CLOSE_IDLE_S`] without a hold, so that another console may take the
 //! drive.
 
-use tandem_core::protocol::drive::{DriveRelease, DriveReply, DriveTarget};
+use tandem_core::protocol::drive::DriveReply;
+#[cfg(not(target_arch = "wasm32"))]
+use tandem_core::protocol::drive::{DriveRelease, DriveTarget};
 
+// The native transport's; `js/drive_worker.js` keeps the same figures.
 /// A socket with no hold for this long (s) is closed.
+#[cfg(not(target_arch = "wasm32"))]
 pub const CLOSE_IDLE_S: f64 = 3.0;
 /// Seconds between two attempts to open the socket while a hold waits.
+#[cfg(not(target_arch = "wasm32"))]
 pub const RETRY_S: f64 = 1.0;
 
 /// The socket, as far as the console knows.
@@ -103,7 +108,9 @@ impl DriveLink {
     }
 }
 
-/// The target message, `{"vx","vy","wz","seq"}`.
+/// The target message, `{"vx","vy","wz","seq"}` (the worker writes the
+/// same in JavaScript).
+#[cfg(not(target_arch = "wasm32"))]
 #[must_use]
 pub fn target_json(v: [f64; 3], seq: u64) -> String {
     serde_json::to_string(&DriveTarget {
@@ -116,6 +123,7 @@ pub fn target_json(v: [f64; 3], seq: u64) -> String {
 }
 
 /// The release message, `{"released": true}`.
+#[cfg(not(target_arch = "wasm32"))]
 #[must_use]
 pub fn release_json() -> String {
     serde_json::to_string(&DriveRelease { released: true }).unwrap_or_default()
@@ -124,6 +132,7 @@ pub fn release_json() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use tandem_core::protocol::drive::{DriveRelease, DriveTarget};
 
     /// The console's messages are the protocol's, parsed back by the same
     /// types the server reads them with.

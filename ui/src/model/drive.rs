@@ -4,7 +4,10 @@
 //! shoulder or trigger button the deadman; the sticks the axes) into a
 //! [`DriveInput`], and [`DriveState::frame`] turns it into the target the
 //! transport holds on `/ws/drive` and the one request a press may need
-//! (`POST /api/control/manual`, from idle only).
+//! (`POST /api/control/manual`, from idle only). The request waits for the
+//! drive socket to be open: the server's entry holds still for one lease
+//! waiting for the console's first target, and a page whose socket takes
+//! longer than that to open (a busy browser) would lose the drive at once.
 //!
 //! The robot moves only while a person keeps saying so: no focus, no
 //! deadman, a drive the server ended (lease lost, stop, e-stop) or a mode
@@ -18,8 +21,11 @@ use crate::api::{ControlAction, DriveLink, Request};
 use crate::model::telemetry::TickRecord;
 
 /// A press that has not brought the server into manual drive within this
-/// long (s) is given up (the request was lost or refused).
+/// long (s) after the request is given up (lost or refused).
 pub const ENTRY_TIMEOUT_S: f64 = 1.0;
+/// A press whose drive socket has not opened within this long (s) is
+/// given up.
+pub const CONNECT_TIMEOUT_S: f64 = 3.0;
 /// The measured velocity is the pose's change over at least this long (s).
 const MEASURE_SPAN_S: f64 = 0.1;
 /// The speed slider's range, as a fraction of the drive's limits.
@@ -68,11 +74,14 @@ pub enum Session {
     /// No deadman held.
     #[default]
     Off,
-    /// Pressed while idle: `POST /api/control/manual` sent at `at_s`,
-    /// waiting for the server to say manual.
+    /// Pressed while idle: waiting for the drive socket to open
+    /// (`asked` false since `at_s`), then for the server to say manual
+    /// after `POST /api/control/manual` (`asked` true, sent at `at_s`).
     Entering {
-        /// When it was asked (the app's clock).
+        /// When the press was made, or the request sent (the app's clock).
         at_s: f64,
+        /// `POST /api/control/manual` has been sent.
+        asked: bool,
     },
     /// The server drives at the console's targets.
     Driving,
@@ -129,14 +138,16 @@ pub fn limits(link: &DriveLink, report: Option<(f64, f64)>) -> (f64, f64) {
 }
 
 impl DriveState {
-    /// One frame: `input` with the window's `focused`, the newest record
-    /// and the limits `(v_max_xy, omega_max)`. Returns the request a press
-    /// needs, if any; [`target`](Self::target) is what to hold.
+    /// One frame: `input` with the window's `focused`, the newest record,
+    /// whether the drive socket is open and the limits `(v_max_xy,
+    /// omega_max)`. Returns the request a press needs, if any;
+    /// [`target`](Self::target) is what to hold.
     pub fn frame(
         &mut self,
         input: DriveInput,
         focused: bool,
         record: Option<&TickRecord>,
+        link_open: bool,
         limits: (f64, f64),
         now_s: f64,
     ) -> Option<Request> {
@@ -148,10 +159,10 @@ impl DriveState {
         let mut request = None;
         if deadman && !self.held {
             self.session = match mode {
-                Some(ControlMode::Idle) => {
-                    request = Some(Request::Control(ControlAction::Manual));
-                    Session::Entering { at_s: now_s }
-                }
+                Some(ControlMode::Idle) => Session::Entering {
+                    at_s: now_s,
+                    asked: false,
+                },
                 Some(ControlMode::Manual) => Session::Driving,
                 Some(m) => Session::Stopped(match transition(m, ControlRequest::Manual, None) {
                     Err(refused) => format!("not from {}: {}", m.as_str(), refused.rule()),
@@ -163,6 +174,19 @@ impl DriveState {
             self.session = Session::Off;
         } else {
             self.follow(mode, now_s);
+        }
+        if let Session::Entering { at_s, asked: false } = self.session {
+            if link_open {
+                request = Some(Request::Control(ControlAction::Manual));
+                self.session = Session::Entering {
+                    at_s: now_s,
+                    asked: true,
+                };
+            } else if now_s - at_s > CONNECT_TIMEOUT_S {
+                self.session = Session::Stopped(
+                    "the drive connection did not open: release and press again".to_owned(),
+                );
+            }
         }
         self.held = deadman;
         self.target = match self.session {
@@ -197,9 +221,11 @@ impl DriveState {
             (Session::Entering { .. } | Session::Driving, Some(ControlMode::Manual)) => {
                 Session::Driving
             }
-            (Session::Entering { at_s }, _) if now_s - at_s > ENTRY_TIMEOUT_S => Session::Stopped(
-                "the server did not enter manual drive: release and press again".to_owned(),
-            ),
+            (Session::Entering { at_s, asked: true }, _) if now_s - at_s > ENTRY_TIMEOUT_S => {
+                Session::Stopped(
+                    "the server did not enter manual drive: release and press again".to_owned(),
+                )
+            }
             (Session::Driving, m) => Session::Stopped(format!(
                 "the drive ended ({}): release the deadman and press it again",
                 m.map_or("state unknown", ControlMode::as_str)

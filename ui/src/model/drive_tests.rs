@@ -54,25 +54,32 @@ fn keys_map_to_axes_and_shift_is_the_deadman() {
 fn a_press_from_idle_asks_for_manual_once_and_a_release_lets_go() {
     let mut d = DriveState::default();
     let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
-    let req = d.frame(forward(), true, Some(&idle), LIMITS, 0.0);
+    let req = d.frame(forward(), true, Some(&idle), true, LIMITS, 0.0);
     assert_eq!(req, Some(Request::Control(ControlAction::Manual)));
     assert_eq!(d.target, Some([0.15, 0.0, 0.0]), "half speed by default");
     assert_eq!(
-        d.frame(forward(), true, Some(&idle), LIMITS, 0.05),
+        d.frame(forward(), true, Some(&idle), true, LIMITS, 0.05),
         None,
         "asked once"
     );
     let manual = record(ControlMode::Manual, 0.1, [0.0; 3]);
-    d.frame(forward(), true, Some(&manual), LIMITS, 0.1);
+    d.frame(forward(), true, Some(&manual), true, LIMITS, 0.1);
     assert_eq!(d.session, Session::Driving);
     d.speed = 1.0;
-    d.frame(forward(), true, Some(&manual), LIMITS, 0.12);
+    d.frame(forward(), true, Some(&manual), true, LIMITS, 0.12);
     assert_eq!(
         d.target,
         Some([0.3, 0.0, 0.0]),
         "full speed is the limit, never above"
     );
-    d.frame(DriveInput::default(), true, Some(&manual), LIMITS, 0.14);
+    d.frame(
+        DriveInput::default(),
+        true,
+        Some(&manual),
+        true,
+        LIMITS,
+        0.14,
+    );
     assert_eq!((d.target, &d.session), (None, &Session::Off));
 }
 
@@ -81,9 +88,9 @@ fn a_press_from_idle_asks_for_manual_once_and_a_release_lets_go() {
 fn losing_focus_lets_go() {
     let mut d = DriveState::default();
     let manual = record(ControlMode::Manual, 0.0, [0.0; 3]);
-    d.frame(forward(), true, Some(&manual), LIMITS, 0.0);
+    d.frame(forward(), true, Some(&manual), true, LIMITS, 0.0);
     assert!(d.target.is_some());
-    d.frame(forward(), false, Some(&manual), LIMITS, 0.02);
+    d.frame(forward(), false, Some(&manual), true, LIMITS, 0.02);
     assert_eq!(d.target, None);
     assert!(!d.is_held());
 }
@@ -95,9 +102,12 @@ fn losing_focus_lets_go() {
 fn an_ended_or_forbidden_drive_holds_nothing_until_pressed_again() {
     let mut d = DriveState::default();
     let manual = record(ControlMode::Manual, 0.0, [0.0; 3]);
-    d.frame(forward(), true, Some(&manual), LIMITS, 0.0);
+    d.frame(forward(), true, Some(&manual), true, LIMITS, 0.0);
     let estopped = record(ControlMode::Estopped, 0.1, [0.0; 3]);
-    assert_eq!(d.frame(forward(), true, Some(&estopped), LIMITS, 0.1), None);
+    assert_eq!(
+        d.frame(forward(), true, Some(&estopped), true, LIMITS, 0.1),
+        None
+    );
     assert_eq!(d.target, None);
     assert!(
         matches!(&d.session, Session::Stopped(why) if why.contains("estopped")),
@@ -106,11 +116,17 @@ fn an_ended_or_forbidden_drive_holds_nothing_until_pressed_again() {
     );
     // Back to idle with the deadman still down: nothing is asked.
     let idle = record(ControlMode::Idle, 0.2, [0.0; 3]);
-    assert_eq!(d.frame(forward(), true, Some(&idle), LIMITS, 0.2), None);
+    assert_eq!(
+        d.frame(forward(), true, Some(&idle), true, LIMITS, 0.2),
+        None
+    );
     assert_eq!(d.target, None);
     // A press while e-stopped: refused here with the table's rule.
     let mut d = DriveState::default();
-    assert_eq!(d.frame(forward(), true, Some(&estopped), LIMITS, 0.0), None);
+    assert_eq!(
+        d.frame(forward(), true, Some(&estopped), true, LIMITS, 0.0),
+        None
+    );
     assert!(
         matches!(&d.session, Session::Stopped(why) if why.starts_with("not from estopped")),
         "{:?}",
@@ -118,11 +134,14 @@ fn an_ended_or_forbidden_drive_holds_nothing_until_pressed_again() {
     );
     let running = record(ControlMode::Running, 0.0, [0.0; 3]);
     let mut d = DriveState::default();
-    assert_eq!(d.frame(forward(), true, Some(&running), LIMITS, 0.0), None);
+    assert_eq!(
+        d.frame(forward(), true, Some(&running), true, LIMITS, 0.0),
+        None
+    );
     assert_eq!(d.target, None);
     // No telemetry: nothing.
     let mut d = DriveState::default();
-    assert_eq!(d.frame(forward(), true, None, LIMITS, 0.0), None);
+    assert_eq!(d.frame(forward(), true, None, true, LIMITS, 0.0), None);
     assert_eq!(d.target, None);
 }
 
@@ -131,14 +150,21 @@ fn an_ended_or_forbidden_drive_holds_nothing_until_pressed_again() {
 fn a_refused_or_unanswered_entry_stops() {
     let mut d = DriveState::default();
     let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
-    d.frame(forward(), true, Some(&idle), LIMITS, 0.0);
+    d.frame(forward(), true, Some(&idle), true, LIMITS, 0.0);
     d.refused("409: manual drive is entered from idle only");
     assert_eq!(d.target, None);
-    d.frame(forward(), true, Some(&idle), LIMITS, 0.1);
+    d.frame(forward(), true, Some(&idle), true, LIMITS, 0.1);
     assert_eq!(d.target, None, "stays stopped while held");
     let mut d = DriveState::default();
-    d.frame(forward(), true, Some(&idle), LIMITS, 0.0);
-    d.frame(forward(), true, Some(&idle), LIMITS, ENTRY_TIMEOUT_S + 0.01);
+    d.frame(forward(), true, Some(&idle), true, LIMITS, 0.0);
+    d.frame(
+        forward(),
+        true,
+        Some(&idle),
+        true,
+        LIMITS,
+        ENTRY_TIMEOUT_S + 0.01,
+    );
     assert_eq!(d.target, None);
 }
 
@@ -151,6 +177,7 @@ fn the_measured_velocity_is_in_the_body_frame() {
         DriveInput::default(),
         true,
         Some(&record(ControlMode::Manual, 0.0, [0.0, 0.0, heading])),
+        true,
         LIMITS,
         0.0,
     );
@@ -162,6 +189,7 @@ fn the_measured_velocity_is_in_the_body_frame() {
             0.2,
             [0.0, 0.04, heading + 0.02],
         )),
+        true,
         LIMITS,
         0.2,
     );
@@ -183,4 +211,52 @@ fn limits_come_from_the_hello_then_the_report_then_the_defaults() {
         lease_ms: 150,
     });
     assert_eq!(limits(&link, Some((0.2, 0.4))), (0.1, 0.2));
+}
+
+/// The request waits for the drive socket: the server's entry holds still
+/// for one lease waiting for a target, so a socket still opening would
+/// lose the drive at once. The target is held meanwhile (it opens the
+/// socket); a socket that never opens gives up.
+#[test]
+fn the_entry_waits_for_the_drive_socket() {
+    let mut d = DriveState::default();
+    let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
+    assert_eq!(
+        d.frame(forward(), true, Some(&idle), false, LIMITS, 0.0),
+        None
+    );
+    assert!(
+        d.target.is_some(),
+        "held, so the transport opens the socket"
+    );
+    assert_eq!(
+        d.frame(forward(), true, Some(&idle), false, LIMITS, 0.5),
+        None
+    );
+    assert_eq!(
+        d.frame(forward(), true, Some(&idle), true, LIMITS, 0.6),
+        Some(Request::Control(ControlAction::Manual))
+    );
+    // The answer's timeout counts from the request, not the press.
+    d.frame(
+        forward(),
+        true,
+        Some(&idle),
+        true,
+        LIMITS,
+        0.6 + ENTRY_TIMEOUT_S - 0.01,
+    );
+    assert!(d.target.is_some());
+    let mut d = DriveState::default();
+    d.frame(forward(), true, Some(&idle), false, LIMITS, 0.0);
+    d.frame(
+        forward(),
+        true,
+        Some(&idle),
+        false,
+        LIMITS,
+        CONNECT_TIMEOUT_S + 0.01,
+    );
+    assert_eq!(d.target, None);
+    assert!(matches!(&d.session, Session::Stopped(why) if why.contains("did not open")));
 }

@@ -43,11 +43,14 @@ pub const HAND_RENEW_TIMEOUT_S: f64 = 1.0;
 /// The drive's send period (s): 25 Hz, within the 20–50 Hz and
 /// three messages inside the default 150 ms lease.
 pub const DRIVE_PERIOD_S: f64 = 0.04;
-/// A drive the app has not renewed for this long (s) is released: a few
-/// frames of a slow page, so a frozen window stops the robot within about
-/// a third of a second (plus the server's lease) even if the key-up is
-/// never seen.
-pub const DRIVE_RENEW_TIMEOUT_S: f64 = 0.3;
+/// A drive the app has not renewed for this long (s) is released: two
+/// frames of the page under software WebGL on a busy 2-core machine
+/// (~0.3 s each), so a frozen native window stops the robot within about
+/// 0.6 s plus the server's lease even if the key-up is never seen. (In the
+/// browser a frozen page also stops the interval, so the server's lease
+/// ends the drive first; and a key-up or blur there releases at once,
+/// without waiting for a frame: `web_drive.rs`.)
+pub const DRIVE_RENEW_TIMEOUT_S: f64 = 0.6;
 
 /// The hold's state, shared by the app (renewing) and the timer (sending).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,7 +83,7 @@ impl Hold<HandForce> {
 
 impl Hold<[f64; 3]> {
     /// The drive's hold of a target `[v_x, v_y, ω]`: 25 Hz, released after
-    /// 0.3 s without a renewal.
+    /// 0.6 s without a renewal.
     #[must_use]
     pub fn drive() -> Self {
         Self::new(DRIVE_PERIOD_S, DRIVE_RENEW_TIMEOUT_S)
