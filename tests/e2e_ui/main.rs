@@ -5,6 +5,7 @@
 //! hardware tests' UDP peers were starved into losing packets.
 
 mod browser;
+mod browser_drive;
 mod browser_study;
 mod cdp;
 mod external;
