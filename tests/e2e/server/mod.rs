@@ -4,6 +4,8 @@
 
 mod api;
 mod drive;
+#[cfg(feature = "ui")]
+mod drive_console;
 mod experiments;
 mod foxglove;
 mod overrun;
