@@ -144,10 +144,11 @@ impl App {
             .map(|r| (r.drive.v_max_xy, r.drive.omega_max))
             .filter(|&(v, w)| v > 0.0 && w > 0.0);
         let limits = drive::limits(&s.drive_link, report);
+        let live = s.is_live();
         let open = s.drive_link.socket == crate::api::DriveSocket::Open;
-        if let Some(request) = s
-            .drive
-            .frame(input, focused, s.latest.as_ref(), open, limits, now)
+        if let Some(request) =
+            s.drive
+                .frame(input, focused, live, s.latest.as_ref(), open, limits, now)
         {
             s.outbox.push(request);
         }

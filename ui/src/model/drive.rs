@@ -138,14 +138,17 @@ pub fn limits(link: &DriveLink, report: Option<(f64, f64)>) -> (f64, f64) {
 }
 
 impl DriveState {
-    /// One frame: `input` with the window's `focused`, the newest record,
-    /// whether the drive socket is open and the limits `(v_max_xy,
-    /// omega_max)`. Returns the request a press needs, if any;
+    /// One frame: `input` with the window's `focused`, whether the state
+    /// shown is `live` (fresh telemetry: no driving blind), the newest
+    /// record, whether the drive socket is open and the limits
+    /// `(v_max_xy, omega_max)`. Returns the request a press needs, if any;
     /// [`target`](Self::target) is what to hold.
+    #[allow(clippy::too_many_arguments)] // one frame's readings, each named
     pub fn frame(
         &mut self,
         input: DriveInput,
         focused: bool,
+        live: bool,
         record: Option<&TickRecord>,
         link_open: bool,
         limits: (f64, f64),
@@ -174,6 +177,11 @@ impl DriveState {
             self.session = Session::Off;
         } else {
             self.follow(mode, now_s);
+        }
+        if deadman && !live && !matches!(self.session, Session::Stopped(_)) {
+            self.session = Session::Stopped(
+                "the state is not live (no fresh telemetry): release and press again".to_owned(),
+            );
         }
         if let Session::Entering { at_s, asked: false } = self.session {
             if link_open {

@@ -54,19 +54,19 @@ fn keys_map_to_axes_and_shift_is_the_deadman() {
 fn a_press_from_idle_asks_for_manual_once_and_a_release_lets_go() {
     let mut d = DriveState::default();
     let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
-    let req = d.frame(forward(), true, Some(&idle), true, LIMITS, 0.0);
+    let req = d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.0);
     assert_eq!(req, Some(Request::Control(ControlAction::Manual)));
     assert_eq!(d.target, Some([0.15, 0.0, 0.0]), "half speed by default");
     assert_eq!(
-        d.frame(forward(), true, Some(&idle), true, LIMITS, 0.05),
+        d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.05),
         None,
         "asked once"
     );
     let manual = record(ControlMode::Manual, 0.1, [0.0; 3]);
-    d.frame(forward(), true, Some(&manual), true, LIMITS, 0.1);
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 0.1);
     assert_eq!(d.session, Session::Driving);
     d.speed = 1.0;
-    d.frame(forward(), true, Some(&manual), true, LIMITS, 0.12);
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 0.12);
     assert_eq!(
         d.target,
         Some([0.3, 0.0, 0.0]),
@@ -74,6 +74,7 @@ fn a_press_from_idle_asks_for_manual_once_and_a_release_lets_go() {
     );
     d.frame(
         DriveInput::default(),
+        true,
         true,
         Some(&manual),
         true,
@@ -88,9 +89,9 @@ fn a_press_from_idle_asks_for_manual_once_and_a_release_lets_go() {
 fn losing_focus_lets_go() {
     let mut d = DriveState::default();
     let manual = record(ControlMode::Manual, 0.0, [0.0; 3]);
-    d.frame(forward(), true, Some(&manual), true, LIMITS, 0.0);
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 0.0);
     assert!(d.target.is_some());
-    d.frame(forward(), false, Some(&manual), true, LIMITS, 0.02);
+    d.frame(forward(), false, true, Some(&manual), true, LIMITS, 0.02);
     assert_eq!(d.target, None);
     assert!(!d.is_held());
 }
@@ -102,10 +103,10 @@ fn losing_focus_lets_go() {
 fn an_ended_or_forbidden_drive_holds_nothing_until_pressed_again() {
     let mut d = DriveState::default();
     let manual = record(ControlMode::Manual, 0.0, [0.0; 3]);
-    d.frame(forward(), true, Some(&manual), true, LIMITS, 0.0);
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 0.0);
     let estopped = record(ControlMode::Estopped, 0.1, [0.0; 3]);
     assert_eq!(
-        d.frame(forward(), true, Some(&estopped), true, LIMITS, 0.1),
+        d.frame(forward(), true, true, Some(&estopped), true, LIMITS, 0.1),
         None
     );
     assert_eq!(d.target, None);
@@ -117,14 +118,14 @@ fn an_ended_or_forbidden_drive_holds_nothing_until_pressed_again() {
     // Back to idle with the deadman still down: nothing is asked.
     let idle = record(ControlMode::Idle, 0.2, [0.0; 3]);
     assert_eq!(
-        d.frame(forward(), true, Some(&idle), true, LIMITS, 0.2),
+        d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.2),
         None
     );
     assert_eq!(d.target, None);
     // A press while e-stopped: refused here with the table's rule.
     let mut d = DriveState::default();
     assert_eq!(
-        d.frame(forward(), true, Some(&estopped), true, LIMITS, 0.0),
+        d.frame(forward(), true, true, Some(&estopped), true, LIMITS, 0.0),
         None
     );
     assert!(
@@ -135,13 +136,16 @@ fn an_ended_or_forbidden_drive_holds_nothing_until_pressed_again() {
     let running = record(ControlMode::Running, 0.0, [0.0; 3]);
     let mut d = DriveState::default();
     assert_eq!(
-        d.frame(forward(), true, Some(&running), true, LIMITS, 0.0),
+        d.frame(forward(), true, true, Some(&running), true, LIMITS, 0.0),
         None
     );
     assert_eq!(d.target, None);
     // No telemetry: nothing.
     let mut d = DriveState::default();
-    assert_eq!(d.frame(forward(), true, None, true, LIMITS, 0.0), None);
+    assert_eq!(
+        d.frame(forward(), true, true, None, true, LIMITS, 0.0),
+        None
+    );
     assert_eq!(d.target, None);
 }
 
@@ -150,15 +154,16 @@ fn an_ended_or_forbidden_drive_holds_nothing_until_pressed_again() {
 fn a_refused_or_unanswered_entry_stops() {
     let mut d = DriveState::default();
     let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
-    d.frame(forward(), true, Some(&idle), true, LIMITS, 0.0);
+    d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.0);
     d.refused("409: manual drive is entered from idle only");
     assert_eq!(d.target, None);
-    d.frame(forward(), true, Some(&idle), true, LIMITS, 0.1);
+    d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.1);
     assert_eq!(d.target, None, "stays stopped while held");
     let mut d = DriveState::default();
-    d.frame(forward(), true, Some(&idle), true, LIMITS, 0.0);
+    d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.0);
     d.frame(
         forward(),
+        true,
         true,
         Some(&idle),
         true,
@@ -176,6 +181,7 @@ fn the_measured_velocity_is_in_the_body_frame() {
     d.frame(
         DriveInput::default(),
         true,
+        true,
         Some(&record(ControlMode::Manual, 0.0, [0.0, 0.0, heading])),
         true,
         LIMITS,
@@ -183,6 +189,7 @@ fn the_measured_velocity_is_in_the_body_frame() {
     );
     d.frame(
         DriveInput::default(),
+        true,
         true,
         Some(&record(
             ControlMode::Manual,
@@ -222,7 +229,7 @@ fn the_entry_waits_for_the_drive_socket() {
     let mut d = DriveState::default();
     let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
     assert_eq!(
-        d.frame(forward(), true, Some(&idle), false, LIMITS, 0.0),
+        d.frame(forward(), true, true, Some(&idle), false, LIMITS, 0.0),
         None
     );
     assert!(
@@ -230,16 +237,17 @@ fn the_entry_waits_for_the_drive_socket() {
         "held, so the transport opens the socket"
     );
     assert_eq!(
-        d.frame(forward(), true, Some(&idle), false, LIMITS, 0.5),
+        d.frame(forward(), true, true, Some(&idle), false, LIMITS, 0.5),
         None
     );
     assert_eq!(
-        d.frame(forward(), true, Some(&idle), true, LIMITS, 0.6),
+        d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.6),
         Some(Request::Control(ControlAction::Manual))
     );
     // The answer's timeout counts from the request, not the press.
     d.frame(
         forward(),
+        true,
         true,
         Some(&idle),
         true,
@@ -248,9 +256,10 @@ fn the_entry_waits_for_the_drive_socket() {
     );
     assert!(d.target.is_some());
     let mut d = DriveState::default();
-    d.frame(forward(), true, Some(&idle), false, LIMITS, 0.0);
+    d.frame(forward(), true, true, Some(&idle), false, LIMITS, 0.0);
     d.frame(
         forward(),
+        true,
         true,
         Some(&idle),
         false,
@@ -259,4 +268,30 @@ fn the_entry_waits_for_the_drive_socket() {
     );
     assert_eq!(d.target, None);
     assert!(matches!(&d.session, Session::Stopped(why) if why.contains("did not open")));
+}
+
+/// Telemetry gone stale while driving: no target, and fresh telemetry
+/// again does not restart the drive without a new press.
+#[test]
+fn a_drive_without_live_telemetry_stops_until_pressed_again() {
+    let mut d = DriveState::default();
+    let manual = record(ControlMode::Manual, 0.0, [0.0; 3]);
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 0.0);
+    assert!(d.target.is_some());
+    d.frame(forward(), true, false, Some(&manual), true, LIMITS, 1.5);
+    assert_eq!(d.target, None);
+    assert!(matches!(&d.session, Session::Stopped(why) if why.contains("not live")));
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 1.6);
+    assert_eq!(d.target, None, "live again, still held: no drive");
+    d.frame(
+        DriveInput::default(),
+        true,
+        true,
+        Some(&manual),
+        true,
+        LIMITS,
+        1.7,
+    );
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 1.8);
+    assert!(d.target.is_some(), "a new press drives");
 }

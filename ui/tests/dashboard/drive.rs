@@ -1,6 +1,7 @@
 //! The Drive panel (issue 16): holding Shift+W drives, releasing Shift
 //! stops, losing the window's focus stops, Space is the E-STOP while
-//! driving, and a gamepad's deadman drives as the keyboard does.
+//! driving, stale telemetry stops it, and a gamepad's deadman drives as
+//! the keyboard does.
 
 use egui::{Event, Key, Modifiers};
 use egui_kittest::kittest::Queryable;
@@ -58,8 +59,8 @@ fn targets(rig: &Rig) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// Shift+W from idle: one `POST /api/control/manual`, then forward
-/// targets within the drive's limits.
+/// Shift+W from idle: one `POST /api/control/manual` (once the drive
+/// socket is open), then forward targets within the drive's limits.
 fn drive_forward(rig: &mut Rig) {
     rig.server.clear_sent();
     shift(rig, true);
@@ -209,7 +210,8 @@ fn a_gamepads_deadman_drives_and_letting_go_stops() {
     rig.harness.get_by_label_contains("gamepad: test pad");
     rig.server.clear_sent();
     held.set(true);
-    rig.harness.step();
+    rig.harness.step(); // holds rest: the drive socket opens
+    rig.harness.step(); // open: manual drive is asked for
     assert_eq!(
         rig.server.commands(),
         vec![Request::Control(ControlAction::Manual)]
@@ -222,4 +224,27 @@ fn a_gamepads_deadman_drives_and_letting_go_stops() {
     held.set(false);
     rig.harness.step();
     assert_eq!(rig.server.drive_sent().last(), Some(&Due::Release));
+}
+
+/// Telemetry gone quiet while driving: the drive lets go (no driving
+/// blind), and fresh telemetry does not restart it without a new press.
+#[test]
+fn stale_telemetry_stops_the_drive() {
+    let mut rig = live_rig();
+    drive_forward(&mut rig);
+    rig.feed.set_heartbeat(false);
+    for _ in 0..8 {
+        rig.harness.step(); // 2 s without telemetry
+    }
+    assert_eq!(rig.server.drive_sent().last(), Some(&Due::Release));
+    assert_eq!(rig.harness.state().state.drive.target, None);
+    rig.feed.set_heartbeat(true);
+    telemetry(&mut rig, ControlMode::Manual, [0.0; 3]);
+    rig.harness.step();
+    rig.harness.step();
+    assert_eq!(
+        rig.harness.state().state.drive.target,
+        None,
+        "still held: no drive"
+    );
 }
