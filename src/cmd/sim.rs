@@ -8,10 +8,12 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use tandem_core::log_csv::LogWriter;
-use tandem_core::sim::{Scenario, ScenarioKind, run_scenario};
+use tandem_core::params::{DampingMode, Params, ParamsParseError};
+use tandem_core::sim::{
+    RunLogError, RunSpec, Scenario, ScenarioKind, ScenarioParseError, write_run_log,
+};
 
-use super::controller_args::ControllerArgs;
+use super::controller_args::{ControllerArgs, OnOff};
 
 /// `--scenario translate|arc`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -55,57 +57,84 @@ pub struct SimArgs {
 }
 
 impl SimArgs {
-    /// The validated scenario: defaults of the kind, then the file, then
-    /// the flags.
+    /// The run these flags describe, as a [`RunSpec`]: the scenario file is
+    /// its `scenario_overrides`, the parameter file its `params`, each flag
+    /// its top-level switch. `tandem sim`, `POST /api/experiments` and
+    /// Python's `tandem.sim` then resolve it with the one function,
+    /// [`RunSpec::resolve`] (defaults, then the files, then the flags).
     ///
     /// # Errors
-    /// An unreadable or invalid scenario file, or a flag breaking its rule.
-    pub fn scenario(&self) -> anyhow::Result<Scenario> {
-        let mut scenario = Scenario::new(self.scenario.into());
+    /// An unreadable file, or one that is not a patch (malformed JSON, an
+    /// unknown key, a wrong type), naming the file.
+    pub fn spec(&self) -> anyhow::Result<RunSpec> {
+        let mut spec = RunSpec::new(self.scenario.into());
         if let Some(path) = &self.scenario_file {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("reading scenario file {}", path.display()))?;
-            scenario = scenario
-                .patched_from_json(&text)
+            spec.scenario_overrides = serde_json::from_str(&text)
+                .map_err(ScenarioParseError::Json)
                 .with_context(|| format!("scenario file {}", path.display()))?;
         }
-        if let Some(hz) = self.sensor_hz {
-            scenario.sensor_hz = hz;
+        if let Some(path) = &self.controller.params {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading parameter file {}", path.display()))?;
+            spec.params = serde_json::from_str(&text)
+                .map_err(ParamsParseError::Json)
+                .with_context(|| format!("parameter file {}", path.display()))?;
         }
-        if let Some(s) = self.duration {
-            scenario.duration_s = s;
-        }
-        scenario
-            .validate()
-            .context("--sensor-hz sets `sensor_hz`, --duration sets `duration_s`")?;
-        Ok(scenario)
+        spec.bap = self.controller.bap.map(|b| b == OnOff::On);
+        spec.damping_mode = self.controller.damping.map(DampingMode::from);
+        spec.sensor_hz = self.sensor_hz;
+        spec.duration_s = self.duration;
+        Ok(spec)
+    }
+
+    /// The validated scenario and parameters: [`Self::spec`] resolved.
+    ///
+    /// # Errors
+    /// As [`Self::spec`], or a resolved value breaking its rule, named by
+    /// its place (`params.k1` from the parameter file, `sensor_hz` from
+    /// `--sensor-hz`, `scenario_overrides.lever_m` from the scenario file).
+    pub fn resolve(&self) -> anyhow::Result<(Scenario, Params)> {
+        let spec = self.spec()?;
+        spec.resolve().map_err(|e| {
+            let from = if e.field.starts_with("params.") {
+                self.controller
+                    .params
+                    .as_ref()
+                    .map(|p| format!("parameter file {}", p.display()))
+            } else if e.field.starts_with("scenario_overrides.") {
+                self.scenario_file
+                    .as_ref()
+                    .map(|p| format!("scenario file {}", p.display()))
+            } else {
+                Some("--sensor-hz sets `sensor_hz`, --duration sets `duration_s`".to_owned())
+            };
+            let e = anyhow::Error::new(e);
+            match from {
+                Some(from) => e.context(from),
+                None => e,
+            }
+        })
     }
 }
 
 /// Runs the scenario, writes the log and prints the metrics.
 ///
 /// # Errors
-/// Invalid scenario or parameters, or an unwritable output.
+/// Invalid scenario or parameters (before the output is created), or an
+/// unwritable output.
 pub fn run(args: &SimArgs) -> anyhow::Result<()> {
-    let scenario = args.scenario()?;
-    let params = args.controller.params()?;
+    let (scenario, params) = args.resolve()?;
     let out = File::create(&args.output)
         .with_context(|| format!("creating output {}", args.output.display()))?;
-    let mut writer = LogWriter::new(BufWriter::new(out))
-        .with_context(|| format!("writing {}", args.output.display()))?;
-    let mut io_error = None;
-    let metrics = run_scenario(&scenario, params, |row, _| {
-        if io_error.is_none() {
-            io_error = writer.write_row(row).err();
-        }
-    })
-    .context("simulation")?;
-    if let Some(e) = io_error {
-        return Err(e).with_context(|| format!("writing {}", args.output.display()));
-    }
-    writer
-        .into_inner()
-        .with_context(|| format!("writing {}", args.output.display()))?;
+    let (_, metrics) =
+        write_run_log(&scenario, params, BufWriter::new(out)).map_err(|e| match e {
+            RunLogError::Io(e) => {
+                anyhow::Error::new(e).context(format!("writing {}", args.output.display()))
+            }
+            e @ RunLogError::Sim(_) => anyhow::Error::new(e).context("simulation"),
+        })?;
     let json = serde_json::to_string(&metrics).context("metrics as JSON")?;
     let mut stdout = std::io::stdout().lock();
     writeln!(stdout, "{json}").context("writing metrics to stdout")?;

@@ -12,7 +12,9 @@
 //! - [`world`]: [`SimWorld`], all of it stepped together (what a live
 //!   server drives from its control thread).
 //! - [`run`]: [`run_scenario`], controller and world coupled at 2 ms.
-//! - [`run_spec`]: [`RunSpec`], one run of an experiment batch.
+//! - [`run_spec`]: [`RunSpec`], one run of an experiment batch (and of
+//!   `tandem sim`, and of Python's `tandem.sim`).
+//! - [`run_log`]: [`write_run_log`], a run written as its log CSV.
 //! - [`metrics`], [`passivity`]: what a run measured.
 //!
 //! ```
@@ -31,6 +33,7 @@ pub mod passivity;
 pub mod person;
 pub mod robot;
 pub mod run;
+pub mod run_log;
 pub mod run_spec;
 pub mod scenario;
 pub mod world;
@@ -38,6 +41,7 @@ pub mod world;
 pub use metrics::Metrics;
 pub use person::{HandInput, PersonMode};
 pub use run::{SimError, run_scenario, run_scenario_rows, tick_count};
+pub use run_log::{RunLogError, write_run_log};
 pub use run_spec::{RunSpec, RunSpecError};
 pub use scenario::{Scenario, ScenarioError, ScenarioKind, ScenarioParseError, ScenarioPatch};
 pub use world::{SimSample, SimWorld};
