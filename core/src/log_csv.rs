@@ -295,6 +295,51 @@ pub fn read_columns<R: Read>(input: R, wanted: &[&str]) -> Result<LogTable, LogR
     Ok(LogTable { headers, rows })
 }
 
+/// The DESIGN §6 columns of a log, column by column: what a data frame
+/// (Python's `tandem.read_log`) is made of.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogColumns {
+    /// The columns read, in the log's order: the authors' 18, then each of
+    /// Tandem's 6 the header has.
+    pub names: Vec<&'static str>,
+    /// One vector of values per name, a value per data row.
+    pub columns: Vec<Vec<f64>>,
+}
+
+/// Reads the DESIGN §6 columns of a log CSV with [`read_columns`] (so with
+/// its rules and its errors): the authors' 18, which must be there, then
+/// each of Tandem's 6 ([`TANDEM_COLUMNS`]) the header has. A sim or replay
+/// log gives all 24; the authors' own logs give 18; a live trial's own
+/// columns after them are left out (they are not all numbers).
+///
+/// # Errors
+/// A missing authors' column, or a cell that is not a finite number (row
+/// and column named).
+pub fn read_log_columns(input: &[u8]) -> Result<LogColumns, LogReadError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(input);
+    let header = reader.headers()?;
+    let names: Vec<&'static str> = AUTHORS_COLUMNS
+        .iter()
+        .copied()
+        .chain(
+            TANDEM_COLUMNS
+                .iter()
+                .copied()
+                .filter(|c| header.iter().any(|h| h == *c)),
+        )
+        .collect();
+    let table = read_columns(input, &names)?;
+    let mut columns = vec![Vec::with_capacity(table.rows.len()); names.len()];
+    for row in &table.rows {
+        for (column, value) in columns.iter_mut().zip(row) {
+            column.push(*value);
+        }
+    }
+    Ok(LogColumns { names, columns })
+}
+
 #[cfg(test)]
 #[path = "log_csv_tests.rs"]
 mod tests;

@@ -244,3 +244,55 @@ fn a_projection_names_the_missing_column_and_the_bad_row() {
     let cut = format!("{}\n0\n1,2", AUTHORS_COLUMNS.join(","));
     assert!(export_columns(cut.as_bytes(), ColumnSet::Authors, Vec::new()).is_err());
 }
+
+#[test]
+fn log_columns_are_the_design_columns_the_log_has_in_order() {
+    let row = LogRow {
+        time_s: 0.002,
+        tick: TickOutput {
+            v: [0.5, -0.25, 0.125],
+            energy_j: 1e-300,
+            ..TickOutput::default()
+        },
+        detached: true,
+    };
+    let mut w = LogWriter::new(Vec::new()).expect("header");
+    w.write_row(&row).expect("row");
+    w.write_row(&LogRow {
+        time_s: 0.004,
+        ..row
+    })
+    .expect("row");
+    let bytes = w.into_inner().expect("flush");
+    let log = read_log_columns(&bytes).expect("read");
+    let all: Vec<&str> = AUTHORS_COLUMNS
+        .iter()
+        .chain(&TANDEM_COLUMNS)
+        .copied()
+        .collect();
+    assert_eq!(log.names, all);
+    assert_eq!(log.columns.len(), 24);
+    for (k, column) in log.columns.iter().enumerate() {
+        let bits: Vec<u64> = column.iter().map(|x| x.to_bits()).collect();
+        let want = [
+            row.values()[k].to_bits(),
+            if k == 0 {
+                0.004f64.to_bits()
+            } else {
+                row.values()[k].to_bits()
+            },
+        ];
+        assert_eq!(bits, want, "{}", all[k]);
+    }
+    // The authors' own logs have only their 18; extra columns are left out.
+    let authors = format!(
+        "{},extra\n{},x\n",
+        AUTHORS_COLUMNS.join(", "),
+        vec!["1"; 18].join(",")
+    );
+    let log = read_log_columns(authors.as_bytes()).expect("read");
+    assert_eq!(log.names, AUTHORS_COLUMNS);
+    assert_eq!(log.columns[17], vec![1.0]);
+    let e = read_log_columns(b"time(sec)\n0\n").expect_err("short header");
+    assert_eq!(e.to_string(), "missing column `v_x(m/s)`");
+}

@@ -171,6 +171,8 @@ pub fn format_line(line: &mut String, r: &TelemetryRecord, first_seq: u64, perio
 pub struct TrialInputRow {
     /// Grid index.
     pub seq: u64,
+    /// The command that carried the parameter set in force.
+    pub params_seq: u64,
     /// The tick's dt (s).
     pub dt_s: f64,
     /// u_h as the tick used it.
@@ -300,6 +302,7 @@ pub fn read_trial_log<R: Read>(mut input: R) -> Result<TrialLog, LogReadError> {
         };
         out.rows.push(TrialInputRow {
             seq: int(0)?,
+            params_seq: int(3)?,
             mode: parse_enum::<ControlMode>(text(1)).ok_or_else(|| bad("mode", text(1)))?,
             fault,
             sample_fresh: flag(4)?,
@@ -370,7 +373,7 @@ mod tests {
         assert_eq!(log.header, trial_header());
         assert!(log.lines[0].starts_with("0.014,"), "{}", log.lines[0]);
         let row = log.rows[0];
-        assert_eq!(row.seq, 1007);
+        assert_eq!((row.seq, row.params_seq), (1007, 4));
         assert_eq!(row.dt_s, 0.0023);
         assert_eq!((row.u_h, row.f), (r.u_h, r.f));
         assert_eq!(row.mode, ControlMode::Running);
