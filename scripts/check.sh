@@ -44,4 +44,19 @@ cargo test --workspace --all-targets --locked --no-run
 step "cargo test --workspace"
 cargo test --workspace --locked
 
+# The Python package (python/, docs/python.md) built and installed into the
+# project's venv, then its tests against the binary built above. maturin
+# builds tandem-python into this target/ with the dev profile the steps
+# above used (and the same compiler wrapper), so only pyo3, rebuilt as an
+# extension module, and the crate itself compile: seconds, not a release
+# build of the core's dependencies (minutes). A user's `pip install
+# ./python` builds release.
+step "pip install ./python (target/pyenv), pytest python/tests"
+MATURIN_PEP517_ARGS="--profile dev" CARGO_TARGET_DIR="$PWD/target" \
+  PATH="$PWD/target/pyenv/bin:$PATH" \
+  target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check \
+  --no-build-isolation --no-deps --force-reinstall ./python
+TANDEM_BIN="$PWD/target/debug/tandem" \
+  target/pyenv/bin/python -m pytest python/tests -q -p no:cacheprovider
+
 step "done"
