@@ -26,6 +26,13 @@ from ._frames import EVENT_COLUMNS, TRIAL_COLUMNS, events_frame, read_log, read_
 from ._native import Controller, ValidationError, default_params, default_scenario
 from ._runs import LOG_COLUMNS, Run, batch, sim
 
+try:
+    from importlib.metadata import version as _version
+
+    __version__ = _version("tandem")
+except Exception:  # not installed (a source tree on sys.path)
+    __version__ = "unknown"
+
 __all__ = [
     "Controller",
     "EVENT_COLUMNS",
