@@ -13,6 +13,10 @@ command -v cc >/dev/null || need_apt+=(gcc)
 command -v node >/dev/null || need_apt+=(nodejs)
 command -v npm >/dev/null || need_apt+=(npm)
 command -v pkg-config >/dev/null || need_apt+=(pkg-config)
+# A plain cargo build of tandem-python (python/, the Python package's
+# crate: its lint and test build) links libpython, as pyo3 does outside
+# maturin; the headers and the library come with python3-dev.
+dpkg-query -W -f='${Status}' python3-dev 2>/dev/null | grep -q "ok installed" || need_apt+=(python3-dev)
 # The dashboard's tests: headless Chromium (browser test), Xvfb with
 # software Vulkan/GL (lavapipe, llvmpipe) for the native window and the
 # snapshot renderer, ImageMagick's `import` for the X screenshot.
