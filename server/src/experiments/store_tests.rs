@@ -59,7 +59,8 @@ fn results_equal_direct_runs_bit_for_bit() {
         assert_eq!(r.metrics, direct, "run {}", r.run);
     }
     let (scenario, params) = store.run_inputs(&id, 3).expect("run 3");
-    let csv = write_run_log(&scenario, params, Vec::new()).expect("csv");
+    let (csv, metrics) = write_run_log(&scenario, params, Vec::new()).expect("csv");
+    assert_eq!(metrics, report.results[3].metrics, "the same run");
     let lines = String::from_utf8(csv).expect("utf8");
     assert!(lines.starts_with("time(sec),v_x(m/s)"));
     assert_eq!(
