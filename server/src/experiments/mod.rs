@@ -6,8 +6,8 @@
 
 mod store;
 
-pub use tandem_core::sim::{RunLogError, write_run_log};
 pub use store::{
     BatchError, BatchReport, BatchStatus, ExperimentStore, MAX_RUNS_PER_BATCH, RETAINED_BATCHES,
     RunFailure, RunResult,
 };
+pub use tandem_core::sim::{RunLogError, write_run_log};
