@@ -15,6 +15,8 @@
 //! - [`run_spec`]: [`RunSpec`], one run of an experiment batch (and of
 //!   `tandem sim`, and of Python's `tandem.sim`).
 //! - [`run_log`]: [`write_run_log`], a run written as its log CSV.
+//! - [`population`], [`population_table`]: seeded populations of people
+//!   expanded to runs, their table and summary (issue 17).
 //! - [`metrics`], [`passivity`]: what a run measured.
 //!
 //! ```
@@ -31,6 +33,8 @@ pub mod cup;
 pub mod metrics;
 pub mod passivity;
 pub mod person;
+pub mod population;
+pub mod population_table;
 pub mod robot;
 pub mod run;
 pub mod run_log;
