@@ -39,6 +39,9 @@ enum Command {
     /// Run one of the paper's experiments in the simulator (DESIGN §7):
     /// log CSV to --output, metrics as JSON on stdout.
     Sim(cmd::sim::SimArgs),
+    /// Simulate a seeded population of people (issue 17): the per-person
+    /// table as CSV to --output, the summary on stdout.
+    Population(cmd::population::PopulationArgs),
     /// Open the dashboard as a native window on a running server.
     #[cfg(feature = "ui")]
     Ui(tandem_ui::native::UiArgs),
@@ -56,6 +59,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::FakeGo1(args)) => cmd::fake_go1::run(&args),
         Some(Command::FakeMighty(args)) => cmd::fake_mighty::run(&args),
         Some(Command::Sim(args)) => cmd::sim::run(&args),
+        Some(Command::Population(args)) => cmd::population::run(&args),
         #[cfg(feature = "ui")]
         Some(Command::Ui(args)) => cmd::ui::run(&args),
     }

@@ -10,6 +10,7 @@ pub mod controller_args;
 pub mod export;
 pub mod fake_go1;
 pub mod fake_mighty;
+pub mod population;
 pub mod replay;
 pub mod replay_trial;
 pub mod serve;

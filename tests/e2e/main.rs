@@ -6,6 +6,7 @@ mod calibrate;
 mod export;
 mod hardware;
 mod pandas_example;
+mod population;
 mod recordings_python;
 mod replay;
 mod safety;
