@@ -19,12 +19,12 @@ use tandem_core::sim::SimError;
 use crate::run::{Inputs, Output, execute, resolve, to_python};
 
 /// Worker threads when none is asked for: one per core.
-fn default_workers() -> usize {
+pub fn default_workers() -> usize {
     std::thread::available_parallelism().map_or(1, NonZeroUsize::get)
 }
 
 /// Runs every input on `workers` threads; results in input order.
-fn run_all(inputs: &[Inputs], workers: usize, keep_log: bool) -> std::io::Result<Vec<Output>> {
+pub fn run_all(inputs: &[Inputs], workers: usize, keep_log: bool) -> std::io::Result<Vec<Output>> {
     let next = AtomicUsize::new(0);
     let slots: Vec<Mutex<Option<Result<Output, SimError>>>> =
         inputs.iter().map(|_| Mutex::new(None)).collect();

@@ -18,6 +18,7 @@ mod batch;
 mod controller;
 mod errors;
 mod frames;
+mod population;
 mod pyde;
 mod run;
 mod to_py;
@@ -57,6 +58,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::Controller>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(population::population, m)?)?;
     m.add_function(wrap_pyfunction!(frames::read_log_columns, m)?)?;
     m.add_function(wrap_pyfunction!(frames::read_trial_columns, m)?)?;
     m.add_function(wrap_pyfunction!(frames::read_trial_record, m)?)?;

@@ -116,6 +116,18 @@ impl<'de> Deserializer<'de> for PyDe<'_, '_> {
     ) -> Result<V::Value, DeError> {
         // The wire's unit variants are strings (`"arc"`, `"low"`), as in
         // serde_json; anything else is refused by the visitor's words.
+        // A one-key dict is an externally tagged variant with data
+        // (`{"uniform": {"lo": 1, "hi": 2}}`, a population's draws), as
+        // serde_json reads it.
+        if let Ok(d) = self.obj.cast::<PyDict>()
+            && d.len() == 1
+        {
+            let items: Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)> = d.iter().collect();
+            return visitor.visit_enum(serde::de::value::MapAccessDeserializer::new(DictAccess {
+                items,
+                next: 0,
+            }));
+        }
         match self.obj.cast::<PyString>() {
             Ok(s) => {
                 let text = s.to_cow()?.into_owned();

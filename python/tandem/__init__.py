@@ -14,6 +14,10 @@ tandem-core, the same code as the `tandem` command, bit for bit.
     out = c.step([10.0, 0.0, 0.0], [-5.0, -5.0, -5.0, -5.0], 0.002)
     out["v"]                         # the command, DESIGN §3
 
+    people = tandem.population({"scenario": "arc", "seed": 1,
+        "draws": {"lever_m": {"uniform": {"lo": 0.4, "hi": 0.8}}}}, n=100)
+    people.attrs["summary"]["detachment_rate"]
+
     tandem.read_log("run.csv")       # a log CSV as a DataFrame
     tandem.read_trial("recordings/trial-20261216-231027-000")
 
@@ -24,6 +28,7 @@ from __future__ import annotations
 
 from ._frames import EVENT_COLUMNS, TRIAL_COLUMNS, events_frame, read_log, read_trial, trial_paths
 from ._native import Controller, ValidationError, default_params, default_scenario
+from ._population import population
 from ._runs import LOG_COLUMNS, Run, batch, sim
 
 try:
@@ -44,6 +49,7 @@ __all__ = [
     "default_params",
     "default_scenario",
     "events_frame",
+    "population",
     "read_log",
     "read_trial",
     "sim",

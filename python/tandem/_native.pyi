@@ -3,7 +3,7 @@ Rust crate python/src/). The public API is re-exported by `tandem`."""
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -75,6 +75,16 @@ def run_batch(
     specs: Sequence[Dict[str, Any]], workers: Optional[int] = None, keep_log: bool = True
 ) -> List[RawRun]:
     """The runs of `specs` on `workers` threads, the GIL released, in order."""
+    ...
+
+def population(
+    spec: Mapping[str, Any],
+    n: int,
+    params: Optional[Mapping[str, Any]] = None,
+    bap: Optional[bool] = None,
+    workers: Optional[int] = None,
+) -> Tuple[List[Tuple[str, np.ndarray]], Dict[str, Any]]:
+    """A population's table, (name, array) in order, and its summary."""
     ...
 
 def read_log_columns(path: str) -> Tuple[List[str], List[np.ndarray]]:
