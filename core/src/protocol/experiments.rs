@@ -4,14 +4,44 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use crate::params::ParamsPatch;
+pub use crate::sim::population::{PersonDraws, PopulationSpec};
+pub use crate::sim::population_table::PopulationSummary;
 pub use crate::sim::{Metrics, RunSpec};
 
-/// The body of `POST /api/experiments`.
+/// The body of `POST /api/experiments`: either `runs`, or a `population`
+/// with `n` (issue 17), expanded by `sim::population::expand` into one run
+/// per person (as `tandem population` expands it), with `params` and `bap`
+/// for every person.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BatchRequest {
     /// The runs, in order; results are reported by index.
+    #[serde(default)]
     pub runs: Vec<RunSpec>,
+    /// A population spec, instead of `runs`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub population: Option<PopulationSpec>,
+    /// With `population`: how many people.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n: Option<usize>,
+    /// With `population`: parameter overrides for everyone (`--params`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub params: Option<ParamsPatch>,
+    /// With `population`: the barrier on or off for everyone (`--bap`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bap: Option<bool>,
+}
+
+/// A population batch's own part of its report: who was drawn (run k is
+/// person k) and, once every run is done, the summary `tandem population`
+/// prints.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PopulationReport {
+    /// Each person's values of the drawable fields, in run order.
+    pub people: Vec<PersonDraws>,
+    /// The summary; `null` until every run is done.
+    pub summary: Option<PopulationSummary>,
 }
 
 /// The 202 reply of `POST /api/experiments`.
@@ -73,6 +103,9 @@ pub struct BatchReport {
     /// Runs that failed, with the reason (absent when none did).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub errors: Vec<RunFailure>,
+    /// For a batch submitted as a `population`: its people and summary.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub population: Option<PopulationReport>,
 }
 
 /// A run that could not execute.

@@ -95,6 +95,7 @@ fn every_reply_conforms_to_its_own_schema() {
         total: 2,
         results: vec![],
         errors: vec![],
+        population: None,
     });
     conforms(&RunErrorBody {
         error: "run 0: invalid `k1`".into(),

@@ -1,6 +1,9 @@
 //! `/api/experiments`: scripted batches of simulated runs (issue 7). A batch
 //! is validated whole (422 names the run index and the field), answered 202
 //! at once, and executed by the experiment workers, never the control thread.
+//! A batch may also be a `population` with `n` (issue 17): expanded here by
+//! tandem-core into one run per person, its report then carries the people
+//! and the summary.
 
 use axum::Json;
 use axum::body::Bytes;
@@ -12,7 +15,9 @@ use tandem_core::protocol::experiments::{BatchAccepted, BatchRequest, RunErrorBo
 use super::AppState;
 use super::download;
 use super::error::{ApiError, serde_rule};
-use crate::experiments::{BatchError, BatchReport, RunLogError, write_run_log};
+use tandem_core::sim::population::expand;
+
+use crate::experiments::{BatchError, BatchReport, MAX_RUNS_PER_BATCH, RunLogError, write_run_log};
 
 /// 422 naming the run and the field.
 fn invalid_run(run: Option<usize>, field: &str, rule: &str) -> Response {
@@ -75,7 +80,47 @@ pub async fn submit(State(state): State<AppState>, body: Bytes) -> Response {
             return invalid_run(run, &field, &rule);
         }
     };
-    match state.experiments.submit(&request.runs) {
+    let submitted = match &request.population {
+        None if request.n.is_some() || request.params.is_some() || request.bap.is_some() => {
+            let field = if request.n.is_some() {
+                "n"
+            } else if request.params.is_some() {
+                "params"
+            } else {
+                "bap"
+            };
+            return invalid_run(None, field, "is only allowed with `population`");
+        }
+        None => state.experiments.submit(&request.runs),
+        Some(_) if !request.runs.is_empty() => {
+            return invalid_run(None, "runs", "must be absent with `population`");
+        }
+        Some(spec) => {
+            let Some(n) = request.n else {
+                return invalid_run(None, "n", "is required with `population`");
+            };
+            if n > MAX_RUNS_PER_BATCH {
+                return invalid_run(None, "n", "must be at most 10000 (a batch's runs)");
+            }
+            let params = request.params.unwrap_or_default();
+            let people = match expand(spec, n, &params, request.bap) {
+                Ok(people) => people,
+                Err(e) => {
+                    // Fields of the spec are named inside `population`.
+                    let field = if e.field == "n" || e.field.starts_with("params.") {
+                        e.field
+                    } else {
+                        format!("population.{}", e.field)
+                    };
+                    return invalid_run(None, &field, e.rule);
+                }
+            };
+            let specs: Vec<_> = people.iter().map(|p| p.spec).collect();
+            let draws = people.iter().map(|p| p.draws).collect();
+            state.experiments.submit_with_people(&specs, Some(draws))
+        }
+    };
+    match submitted {
         Ok(id) => (StatusCode::ACCEPTED, Json(BatchAccepted { id })).into_response(),
         Err(BatchError::Run { run, field, rule }) => invalid_run(Some(run), &field, rule),
         Err(BatchError::Batch { rule }) => invalid_run(None, "runs", rule),

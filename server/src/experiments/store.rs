@@ -9,6 +9,9 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 
 use tandem_core::params::Params;
+use tandem_core::protocol::experiments::PopulationReport;
+use tandem_core::sim::population::PersonDraws;
+use tandem_core::sim::population_table::summarize;
 use tandem_core::sim::{Metrics, RunSpec, Scenario, run_scenario};
 use thiserror::Error;
 
@@ -47,6 +50,8 @@ pub use tandem_core::protocol::experiments::{BatchReport, BatchStatus, RunFailur
 struct Batch {
     id: String,
     runs: Vec<(Scenario, Params)>,
+    /// The drawn people, for a batch submitted as a population.
+    people: Option<Vec<PersonDraws>>,
     next: AtomicUsize,
     done: AtomicUsize,
     cancelled: AtomicBool,
@@ -110,6 +115,19 @@ impl ExperimentStore {
     /// # Errors
     /// The first invalid run with its field, or an empty or oversized batch.
     pub fn submit(&self, specs: &[RunSpec]) -> Result<String, BatchError> {
+        self.submit_with_people(specs, None)
+    }
+
+    /// [`Self::submit`] for a population's runs (run k is person k): the
+    /// report then carries the people and, when done, the summary.
+    ///
+    /// # Errors
+    /// As [`Self::submit`].
+    pub fn submit_with_people(
+        &self,
+        specs: &[RunSpec],
+        people: Option<Vec<PersonDraws>>,
+    ) -> Result<String, BatchError> {
         if specs.is_empty() {
             return Err(BatchError::Batch {
                 rule: "must hold at least one run",
@@ -136,6 +154,7 @@ impl ExperimentStore {
             id: format!("e{n}"),
             results: Mutex::new(vec![None; runs.len()]),
             runs,
+            people,
             next: AtomicUsize::new(0),
             done: AtomicUsize::new(0),
             cancelled: AtomicBool::new(false),
@@ -171,6 +190,7 @@ impl ExperimentStore {
             total,
             results: Vec::new(),
             errors: Vec::new(),
+            population: None,
         };
         for (run, r) in results.iter().enumerate() {
             match r {
@@ -184,6 +204,14 @@ impl ExperimentStore {
                 }),
                 None => {}
             }
+        }
+        if let Some(people) = &b.people {
+            let complete = report.results.len() == total;
+            let metrics: Vec<Metrics> = report.results.iter().map(|r| r.metrics).collect();
+            report.population = Some(PopulationReport {
+                people: people.clone(),
+                summary: if complete { summarize(&metrics) } else { None },
+            });
         }
         report.status = if b.cancelled.load(Ordering::Acquire) {
             BatchStatus::Cancelled

@@ -30,7 +30,7 @@ fn spec(k: usize) -> Value {
     })
 }
 
-async fn wait_done(served: &Served, id: &str) -> Value {
+pub(super) async fn wait_done(served: &Served, id: &str) -> Value {
     let start = Instant::now();
     loop {
         let (s, report) = served

@@ -7,6 +7,7 @@ mod drive;
 #[cfg(feature = "ui")]
 mod drive_console;
 mod experiments;
+mod experiments_population;
 mod foxglove;
 mod overrun;
 mod recordings;
