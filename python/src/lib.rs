@@ -59,6 +59,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(population::population, m)?)?;
+    m.add_function(wrap_pyfunction!(population::population_summary, m)?)?;
     m.add_function(wrap_pyfunction!(frames::read_log_columns, m)?)?;
     m.add_function(wrap_pyfunction!(frames::read_trial_columns, m)?)?;
     m.add_function(wrap_pyfunction!(frames::read_trial_record, m)?)?;

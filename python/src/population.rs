@@ -10,8 +10,8 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use tandem_core::params::ParamsPatch;
-use tandem_core::sim::population::{PopulationError, PopulationSpec, expand};
-use tandem_core::sim::population_table::{Column, summarize, table};
+use tandem_core::sim::population::{PopulationError, PopulationSpec, expand_range};
+use tandem_core::sim::population_table::{Column, summarize, summarize_columns, table};
 
 use crate::batch::{default_workers, run_all};
 use crate::errors::Invalid;
@@ -48,7 +48,8 @@ fn read<T: serde::de::DeserializeOwned>(
     })
 }
 
-/// `_native.population(spec, n, params, bap, workers)`: `(columns,
+/// `_native.population(spec, n, params, bap, workers, first)`: people
+/// `first .. first + n` as `(columns,
 /// summary)`, the columns a list of `(name, array)` (float64, int64 or
 /// bool) in the table's order, the summary as `json.loads` reads its JSON.
 ///
@@ -57,7 +58,7 @@ fn read<T: serde::de::DeserializeOwned>(
 /// `params.k1`); `TypeError` for a spec that is not a dict; `ValueError`
 /// for `workers` < 1; `RuntimeError` if a thread could not start.
 #[pyfunction]
-#[pyo3(signature = (spec, n, params = None, bap = None, workers = None))]
+#[pyo3(signature = (spec, n, params = None, bap = None, workers = None, first = 0))]
 pub fn population<'py>(
     py: Python<'py>,
     spec: &Bound<'py, PyAny>,
@@ -65,6 +66,7 @@ pub fn population<'py>(
     params: Option<&Bound<'py, PyAny>>,
     bap: Option<bool>,
     workers: Option<usize>,
+    first: usize,
 ) -> PyResult<Bound<'py, PyTuple>> {
     if !spec.is_instance_of::<PyDict>() {
         return Err(not_a_dict("a population spec", spec));
@@ -74,7 +76,8 @@ pub fn population<'py>(
         Some(p) if !p.is_none() => read(py, p, "params")?,
         _ => ParamsPatch::default(),
     };
-    let people = expand(&spec, n, &params, bap).map_err(|e| Invalid::from(e).into_err(py))?;
+    let people =
+        expand_range(&spec, first, n, &params, bap).map_err(|e| Invalid::from(e).into_err(py))?;
     let inputs: Vec<Inputs> = people
         .iter()
         .map(|p| p.spec.resolve())
@@ -111,4 +114,22 @@ pub fn population<'py>(
     }
     let summary = summarize(&metrics).ok_or_else(|| PyValueError::new_err("no people"))?;
     PyTuple::new(py, [columns.into_any(), json_to_py(py, &summary)?])
+}
+
+/// `_native.population_summary(detached, energy_j, peak_force_n)`: the
+/// summary of a table's columns (a table put together from chunks), by
+/// the function `tandem population` summarises with.
+///
+/// # Errors
+/// `ValueError` for empty columns or columns of unequal lengths.
+#[pyfunction]
+pub fn population_summary<'py>(
+    py: Python<'py>,
+    detached: Vec<bool>,
+    energy_j: Vec<f64>,
+    peak_force_n: Vec<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let summary = summarize_columns(&detached, &energy_j, &peak_force_n)
+        .ok_or_else(|| PyValueError::new_err("the columns must be non-empty and of one length"))?;
+    json_to_py(py, &summary)
 }

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from ._frames import EVENT_COLUMNS, TRIAL_COLUMNS, events_frame, read_log, read_trial, trial_paths
 from ._native import Controller, ValidationError, default_params, default_scenario
-from ._population import population
+from ._population import population, summarize
 from ._runs import LOG_COLUMNS, Run, batch, sim
 
 try:
@@ -53,5 +53,6 @@ __all__ = [
     "read_log",
     "read_trial",
     "sim",
+    "summarize",
     "trial_paths",
 ]

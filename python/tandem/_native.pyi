@@ -83,8 +83,15 @@ def population(
     params: Optional[Mapping[str, Any]] = None,
     bap: Optional[bool] = None,
     workers: Optional[int] = None,
+    first: int = 0,
 ) -> Tuple[List[Tuple[str, np.ndarray]], Dict[str, Any]]:
-    """A population's table, (name, array) in order, and its summary."""
+    """People first .. first + n: the table, (name, array) in order, and its summary."""
+    ...
+
+def population_summary(
+    detached: Sequence[bool], energy_j: Sequence[float], peak_force_n: Sequence[float]
+) -> Dict[str, Any]:
+    """The summary of a population table's columns."""
     ...
 
 def read_log_columns(path: str) -> Tuple[List[str], List[np.ndarray]]:

@@ -34,6 +34,7 @@ def population(
     params: Optional[Mapping[str, Any]] = None,
     bap: Optional[bool] = None,
     workers: Optional[int] = None,
+    first: int = 0,
 ) -> "pd.DataFrame":
     """Simulates `n` people drawn from `spec` (a dict, or a path to its JSON).
 
@@ -47,6 +48,9 @@ def population(
             (`--params`).
         bap: The barrier on or off (`--bap`); wins over `params["bap"]`.
         workers: Threads (default: one per core).
+        first: The index of the first person: people `first .. first + n`
+            are the same as those rows of a larger population, so chunks
+            run apart (`tandem.cluster`) concatenate to it bit for bit.
 
     Returns:
         One row per person: `person`, the 8 drawable values, then the
@@ -62,7 +66,18 @@ def population(
     """
     import pandas as pd
 
-    columns, summary = _native.population(_read_spec(spec), n, params, bap, workers)
+    columns, summary = _native.population(_read_spec(spec), n, params, bap, workers, first)
     frame = pd.DataFrame({name: values for name, values in columns})
     frame.attrs["summary"] = summary
     return frame
+
+
+def summarize(table: "pd.DataFrame") -> dict:
+    """The summary of a population table (the `detached`, `energy_j` and
+    `effort.peak_force_n` columns, people in order), by tandem-core's
+    function: a table concatenated from chunks gets the whole one's."""
+    return _native.population_summary(
+        [bool(x) for x in table["detached"]],
+        [float(x) for x in table["energy_j"]],
+        [float(x) for x in table["effort.peak_force_n"]],
+    )

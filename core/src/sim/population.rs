@@ -370,9 +370,29 @@ pub fn expand(
     params: &ParamsPatch,
     bap: Option<bool>,
 ) -> Result<Vec<Person>, PopulationError> {
+    expand_range(spec, 0, n, params, bap)
+}
+
+/// People `first .. first + n` of `spec`: the same people as those of
+/// [`expand`] with that many more (person k does not depend on n), so a
+/// population can be cut into chunks run apart (Python's Ray path) and
+/// put back together bit for bit.
+///
+/// # Errors
+/// As [`expand`]; `first` + `n` beyond [`MAX_PEOPLE`] is named `first`.
+pub fn expand_range(
+    spec: &PopulationSpec,
+    first: usize,
+    n: usize,
+    params: &ParamsPatch,
+    bap: Option<bool>,
+) -> Result<Vec<Person>, PopulationError> {
     validate_spec(spec, n)?;
+    if first.checked_add(n).is_none_or(|end| end > MAX_PEOPLE) {
+        return Err(invalid("first", "first + n must be at most 1000000"));
+    }
     let fields = spec.draws.fields();
-    (0..n)
+    (first..first + n)
         .map(|person| {
             let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
             rng.set_stream(person as u64);

@@ -235,16 +235,33 @@ pub fn wilson_ci95(k: usize, n: usize) -> [f64; 2] {
 /// The summary of `metrics`, one per person; `None` when empty.
 #[must_use]
 pub fn summarize(metrics: &[Metrics]) -> Option<PopulationSummary> {
-    let n = metrics.len();
-    let detached = metrics.iter().filter(|m| m.detached).count();
+    let detached: Vec<bool> = metrics.iter().map(|m| m.detached).collect();
     let energy: Vec<f64> = metrics.iter().map(|m| m.energy_j).collect();
     let peak: Vec<f64> = metrics.iter().map(|m| m.effort.peak_force_n).collect();
+    summarize_columns(&detached, &energy, &peak)
+}
+
+/// [`summarize`] from the table's `detached`, `energy_j` and
+/// `effort.peak_force_n` columns (people in order; a table put together
+/// from chunks gets the very summary of the whole); `None` when empty or
+/// of unequal lengths.
+#[must_use]
+pub fn summarize_columns(
+    detached: &[bool],
+    energy_j: &[f64],
+    peak_force_n: &[f64],
+) -> Option<PopulationSummary> {
+    let n = detached.len();
+    if energy_j.len() != n || peak_force_n.len() != n {
+        return None;
+    }
+    let k = detached.iter().filter(|d| **d).count();
     Some(PopulationSummary {
         n,
-        detached,
-        detachment_rate: detached as f64 / n as f64,
-        detachment_ci95: wilson_ci95(detached, n),
-        energy_j: Spread::of(&energy)?,
-        peak_force_n: Spread::of(&peak)?,
+        detached: k,
+        detachment_rate: k as f64 / n as f64,
+        detachment_ci95: wilson_ci95(k, n),
+        energy_j: Spread::of(energy_j)?,
+        peak_force_n: Spread::of(peak_force_n)?,
     })
 }
