@@ -37,14 +37,15 @@ fi
 # scripts/python-requirements.txt (the official `mcap` reader, pandas) for
 # the e2e tests that read recordings and examples/trial_to_pandas.py, and
 # maturin, numpy and pytest to build and test the package in python/
-# (scripts/check.sh installs it there).
+# (scripts/check.sh installs it there), Optuna, Ray and matplotlib for
+# examples/tune.py and tandem.cluster.
 # Kept while it imports and was made from the current requirements (a copy
 # of them in the venv says which); made again otherwise.
 root="$(cd "$(dirname "$0")/.." && pwd)"
 pyenv="$root/target/pyenv"
 requirements="$root/scripts/python-requirements.txt"
 if ! { cmp -s "$requirements" "$pyenv/requirements.txt" &&
-  "$pyenv/bin/python" -c 'import mcap.reader, pandas, numpy, pytest, maturin' >/dev/null 2>&1; }; then
+  "$pyenv/bin/python" -c 'import mcap.reader, pandas, numpy, pytest, maturin, optuna, ray, matplotlib' >/dev/null 2>&1; }; then
   echo "making the Python venv $pyenv"
   mkdir -p "$root/target"
   python3 -m venv "$pyenv"
