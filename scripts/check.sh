@@ -50,7 +50,10 @@ cargo test --workspace --locked
 # above used (and the same compiler wrapper), so only pyo3, rebuilt as an
 # extension module, and the crate itself compile: seconds, not a release
 # build of the core's dependencies (minutes). A user's `pip install
-# ./python` builds release.
+# ./python` builds release. The suite includes the populations
+# (test_population.py, the CLI's table bit for bit) and the Ray path
+# (test_cluster.py: one local Ray of 2 CPUs for its three tests, the tiny
+# tuning run of examples/tune.py among them; Ray's start-up is most of it).
 step "pip install ./python (target/pyenv), pytest python/tests"
 MATURIN_PEP517_ARGS="--profile dev" CARGO_TARGET_DIR="$PWD/target" \
   PATH="$PWD/target/pyenv/bin:$PATH" \
