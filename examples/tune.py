@@ -118,7 +118,9 @@ def chosen(study: optuna.Study) -> optuna.trial.FrozenTrial:
     return min(done, key=lambda t: (t.values[0] > 0, t.values[0], t.values[1]))
 
 
-def plot(path: Path, study: optuna.Study, best: int) -> bool:
+def plot(path: Path, report: Dict[str, Any]) -> bool:
+    """The trials of `report` (detachment rate against mean energy, coloured
+    by mean peak force), the Pareto front outlined; False without matplotlib."""
     try:
         import matplotlib
 
@@ -126,27 +128,29 @@ def plot(path: Path, study: optuna.Study, best: int) -> bool:
         import matplotlib.pyplot as plt
     except ImportError:
         return False
-    done = [t for t in study.trials if t.values is not None]
-    front = {t.number for t in study.best_trials}
+    done = [t for t in report["trials"] if t["values"] is not None]
+    front = {t["trial"] for t in report["pareto_front"]}
     fig, ax = plt.subplots(figsize=(7, 4.5))
     pts = ax.scatter(
-        [100 * t.values[0] for t in done],
-        [t.values[1] for t in done],
-        c=[t.values[2] for t in done],
-        s=[36 if t.number in front else 10 for t in done],
+        [100 * t["values"][0] for t in done],
+        [t["values"][1] for t in done],
+        c=[t["values"][2] for t in done],
+        s=[36 if t["trial"] in front else 10 for t in done],
         cmap="viridis",
-        edgecolors=["k" if t.number in front else "none" for t in done],
+        edgecolors=["k" if t["trial"] in front else "none" for t in done],
     )
     fig.colorbar(pts, label="mean peak hand force (N)")
-    paper = study.trials[0]
-    ax.scatter([100 * paper.values[0]], [paper.values[1]], marker="x", c="red", s=80,
-               label="paper's gains")
-    tuned = study.trials[best]
-    ax.scatter([100 * tuned.values[0]], [tuned.values[1]], marker="*", c="orange", s=160,
-               edgecolors="k", label="tuned (0 detachments, least energy)")
+    paper = report["trials"][0]["values"]
+    ax.scatter([100 * paper[0]], [paper[1]], marker="x", c="red", s=80, label="paper's gains")
+    tuned = report["trials"][report["tuned"]["trial"]]["values"]
+    label = "tuned: 0 detachments, least energy" if tuned[0] == 0 else (
+        "tuned: fewest detachments (none reached 0)")
+    ax.scatter([100 * tuned[0]], [tuned[1]], marker="*", c="orange", s=160, edgecolors="k",
+               label=label)
     ax.set_xlabel("detachment rate, training population (%)")
     ax.set_ylabel("mean energy E (J)")
-    ax.set_title("Gain search: every trial; the Pareto front outlined")
+    ax.set_title(f"Gain search, {len(done)} trials on {report['args']['n']} people; "
+                 "Pareto front outlined", fontsize=10)
     ax.legend(loc="upper right")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -216,7 +220,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict[str, Any]:
     if args.output:
         args.output.mkdir(parents=True, exist_ok=True)
         (args.output / "tuning.json").write_text(json.dumps(report, indent=1))
-        report["plot"] = plot(args.output / "pareto.png", study, best.number)
+        report["plot"] = plot(args.output / "pareto.png", report)
     for hz, r in held_out.items():
         for who in ("paper", "tuned"):
             s = r[who]
