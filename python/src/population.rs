@@ -123,6 +123,8 @@ pub fn population<'py>(
 /// # Errors
 /// `ValueError` for empty columns or columns of unequal lengths.
 #[pyfunction]
+// PyO3 extracts a Python list into an owned Vec; a slice cannot be extracted.
+#[allow(clippy::needless_pass_by_value)]
 pub fn population_summary<'py>(
     py: Python<'py>,
     detached: Vec<bool>,
