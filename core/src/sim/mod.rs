@@ -34,6 +34,7 @@ pub mod metrics;
 pub mod passivity;
 pub mod person;
 pub mod population;
+mod population_dist;
 pub mod population_table;
 pub mod robot;
 pub mod run;
