@@ -3,7 +3,7 @@ Rust crate python/src/). The public API is re-exported by `tandem`."""
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -75,6 +75,23 @@ def run_batch(
     specs: Sequence[Dict[str, Any]], workers: Optional[int] = None, keep_log: bool = True
 ) -> List[RawRun]:
     """The runs of `specs` on `workers` threads, the GIL released, in order."""
+    ...
+
+def population(
+    spec: Mapping[str, Any],
+    n: int,
+    params: Optional[Mapping[str, Any]] = None,
+    bap: Optional[bool] = None,
+    workers: Optional[int] = None,
+    first: int = 0,
+) -> Tuple[List[Tuple[str, np.ndarray]], Dict[str, Any]]:
+    """People first .. first + n: the table, (name, array) in order, and its summary."""
+    ...
+
+def population_summary(
+    detached: Sequence[bool], energy_j: Sequence[float], peak_force_n: Sequence[float]
+) -> Dict[str, Any]:
+    """The summary of a population table's columns."""
     ...
 
 def read_log_columns(path: str) -> Tuple[List[str], List[np.ndarray]]:
