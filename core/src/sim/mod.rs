@@ -48,3 +48,6 @@ pub use world::{SimSample, SimWorld};
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod paper_golden_tests;
