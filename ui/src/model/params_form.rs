@@ -222,11 +222,7 @@ mod tests {
             form.field(hi).local_error.as_deref(),
             Some("`zeta_high`: not a number")
         );
-        assert_eq!(
-            NUMERIC_PARAMS.len(),
-            19,
-            "every numeric parameter has a row"
-        );
+        assert_eq!(NUMERIC_PARAMS.len(), 16);
     }
 
     #[test]
