@@ -30,7 +30,6 @@
 //! ```
 
 pub mod cup;
-pub mod damped_end;
 pub mod metrics;
 pub mod passivity;
 pub mod person;
@@ -42,11 +41,10 @@ pub mod run;
 pub mod run_log;
 pub mod run_spec;
 pub mod scenario;
-pub mod sensor_channel;
 pub mod world;
 
 pub use metrics::Metrics;
-pub use person::{HandInput, PersonMode, PersonModel};
+pub use person::{HandInput, PersonMode};
 pub use run::{SimError, run_scenario, run_scenario_rows, tick_count};
 pub use run_log::{RunLogError, write_run_log};
 pub use run_spec::{RunSpec, RunSpecError};
@@ -55,6 +53,3 @@ pub use world::{SimSample, SimWorld};
 
 #[cfg(test)]
 mod tests;
-
-#[cfg(test)]
-mod paper_golden_tests;
