@@ -18,9 +18,20 @@ use tandem_core::sim::SimError;
 
 use crate::run::{Inputs, Output, execute, resolve, to_python};
 
-/// Worker threads when none is asked for: one per core.
-pub fn default_workers() -> usize {
-    std::thread::available_parallelism().map_or(1, NonZeroUsize::get)
+/// The worker threads for `runs` runs when `asked` for (`workers=`): at
+/// least 1 (`ValueError` for 0, naming the argument), one per core when not
+/// asked, and never more than there are runs.
+pub fn worker_count(asked: Option<usize>, runs: usize) -> PyResult<usize> {
+    let workers = match asked {
+        Some(0) => {
+            return Err(PyValueError::new_err(
+                "invalid `workers`: must be at least 1",
+            ));
+        }
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, NonZeroUsize::get),
+    };
+    Ok(workers.min(runs.max(1)))
 }
 
 /// Runs every input on `workers` threads; results in input order.
@@ -85,16 +96,7 @@ pub fn run_batch<'py>(
         let spec = spec?;
         inputs.push(resolve(&spec)?.map_err(|e| e.in_run(k).into_err(py))?);
     }
-    let workers = match workers {
-        Some(0) => {
-            return Err(PyValueError::new_err(
-                "invalid `workers`: must be at least 1",
-            ));
-        }
-        Some(n) => n,
-        None => default_workers(),
-    }
-    .min(inputs.len().max(1));
+    let workers = worker_count(workers, inputs.len())?;
     let outputs = py
         .detach(|| run_all(&inputs, workers, keep_log))
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;

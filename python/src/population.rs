@@ -13,7 +13,7 @@ use tandem_core::params::ParamsPatch;
 use tandem_core::sim::population::{PopulationError, PopulationSpec, expand_range};
 use tandem_core::sim::population_table::{Column, summarize, summarize_columns, table};
 
-use crate::batch::{default_workers, run_all};
+use crate::batch::{run_all, worker_count};
 use crate::errors::Invalid;
 use crate::pyde::{from_py, not_a_dict};
 use crate::run::Inputs;
@@ -83,16 +83,7 @@ pub fn population<'py>(
         .map(|p| p.spec.resolve())
         .collect::<Result<_, _>>()
         .map_err(|e| Invalid::from(e).into_err(py))?;
-    let workers = match workers {
-        Some(0) => {
-            return Err(PyValueError::new_err(
-                "invalid `workers`: must be at least 1",
-            ));
-        }
-        Some(w) => w,
-        None => default_workers(),
-    }
-    .min(inputs.len().max(1));
+    let workers = worker_count(workers, inputs.len())?;
     let outputs = py
         .detach(|| run_all(&inputs, workers, false))
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;

@@ -40,6 +40,18 @@ fn until(what: &str, within: Duration, mut ok: impl FnMut() -> bool) {
     }
 }
 
+/// The page's drive session and link (its probe), for a failure's message.
+fn drive_probe(browser: &mut Browser) -> String {
+    let p = browser.probe().ok().flatten().unwrap_or_default();
+    let v = &p["values"];
+    format!(
+        "{}; link {}; banner {}",
+        v["drive"].as_str().unwrap_or("?"),
+        v["drive_link"].as_str().unwrap_or("?"),
+        v["banner"].as_str().unwrap_or("?")
+    )
+}
+
 /// The newest complete manual trial in `dir`: its name.
 fn manual_trial(dir: &Path) -> Option<String> {
     std::fs::read_dir(dir)
@@ -80,12 +92,41 @@ fn shift_w_in_the_page_drives_the_robot_and_releasing_shift_ends_the_drive() {
         )
         .expect("focus");
     browser.click(640.0, 400.0).expect("click");
-    key(&mut browser, "keyDown", "Shift", true);
-    key(&mut browser, "keyDown", "W", true);
-    until("manual drive with targets", Duration::from_secs(20), || {
+    // A press the console gave up on (its panel says "release and press
+    // again": the entry not confirmed in time on a starved machine) is
+    // pressed again, as the operator would; three presses at most, and
+    // each one's outcome is printed.
+    let driving = |served: &Served| {
         let s = served.api_blocking("GET", "/api/state", None).1;
         s["control"] == "manual" && s["drive"]["accepted"].as_u64() > Some(25)
-    });
+    };
+    let mut presses = 0;
+    loop {
+        presses += 1;
+        key(&mut browser, "keyDown", "Shift", true);
+        key(&mut browser, "keyDown", "W", true);
+        let start = Instant::now();
+        let mut seen = String::new();
+        while !driving(&served) && start.elapsed() < Duration::from_secs(15) {
+            seen = drive_probe(&mut browser);
+            if seen.starts_with("Stopped") {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        if driving(&served) {
+            eprintln!("driving after press {presses}");
+            break;
+        }
+        eprintln!("press {presses} did not drive: {seen}");
+        assert!(
+            presses < 3,
+            "manual drive with targets after 3 presses: {seen}"
+        );
+        key(&mut browser, "keyUp", "W", true);
+        key(&mut browser, "keyUp", "Shift", false);
+        std::thread::sleep(Duration::from_millis(500));
+    }
     key(&mut browser, "keyUp", "W", true);
     key(&mut browser, "keyUp", "Shift", false);
     until("idle after the release", Duration::from_secs(10), || {

@@ -22,7 +22,7 @@ use crate::model::telemetry::TickRecord;
 
 /// A press that has not brought the server into manual drive within this
 /// long (s) after the request is given up (lost or refused).
-pub const ENTRY_TIMEOUT_S: f64 = 1.0;
+pub const ENTRY_TIMEOUT_S: f64 = 2.0;
 /// A press whose drive socket has not opened within this long (s) is
 /// given up.
 pub const CONNECT_TIMEOUT_S: f64 = 3.0;
