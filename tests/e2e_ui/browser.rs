@@ -142,6 +142,7 @@ fn the_page_is_served_with_its_bundle() {
 
 #[test]
 fn chromium_renders_the_dashboard_and_a_click_toggles_bap() {
+    let _turn = crate::one_at_a_time();
     let exe = find_chromium();
     if !required("chromium (headless browser test)", exe.is_some()) {
         return;

@@ -67,6 +67,7 @@ fn manual_trial(dir: &Path) -> Option<String> {
 
 #[test]
 fn shift_w_in_the_page_drives_the_robot_and_releasing_shift_ends_the_drive() {
+    let _turn = crate::one_at_a_time();
     let exe = find_chromium();
     if !required("chromium (headless browser test)", exe.is_some()) {
         return;
@@ -93,9 +94,9 @@ fn shift_w_in_the_page_drives_the_robot_and_releasing_shift_ends_the_drive() {
         .expect("focus");
     browser.click(640.0, 400.0).expect("click");
     // A press the console gave up on (its panel says "release and press
-    // again": the entry not confirmed in time on a starved machine) is
-    // pressed again, as the operator would; three presses at most, and
-    // each one's outcome is printed.
+    // again": on a starved machine the page's state can fall stale, or the
+    // entry not show in time) is pressed again, as the operator would;
+    // three presses at most, and each one's outcome is printed.
     let driving = |served: &Served| {
         let s = served.api_blocking("GET", "/api/state", None).1;
         s["control"] == "manual" && s["drive"]["accepted"].as_u64() > Some(25)
@@ -103,6 +104,19 @@ fn shift_w_in_the_page_drives_the_robot_and_releasing_shift_ends_the_drive() {
     let mut presses = 0;
     loop {
         presses += 1;
+        // As an operator would: press only while the banner says the
+        // state is live and idle (a starved page can fall STALE).
+        until(
+            "the IDLE banner before a press",
+            Duration::from_secs(60),
+            || {
+                browser
+                    .probe()
+                    .ok()
+                    .flatten()
+                    .is_some_and(|p| p["values"]["banner"] == "IDLE")
+            },
+        );
         key(&mut browser, "keyDown", "Shift", true);
         key(&mut browser, "keyDown", "W", true);
         let start = Instant::now();

@@ -90,6 +90,7 @@ fn record_a_trial(served: &Served, dir: &Path) -> String {
 
 #[test]
 fn a_trial_opens_from_its_url_after_a_restart_and_a_dead_server_disables_the_controls() {
+    let _turn = crate::one_at_a_time();
     let exe = find_chromium();
     if !required("chromium (headless browser test)", exe.is_some()) {
         return;
@@ -171,6 +172,7 @@ fn a_trial_opens_from_its_url_after_a_restart_and_a_dead_server_disables_the_con
 
 #[test]
 fn a_page_without_its_token_says_how_to_get_one() {
+    let _turn = crate::one_at_a_time();
     let exe = find_chromium();
     if !required("chromium (headless browser test)", exe.is_some()) {
         return;

@@ -73,6 +73,7 @@ impl Drop for Killed {
 
 #[test]
 fn the_native_console_renders_under_xvfb() {
+    let _turn = crate::one_at_a_time();
     if !required(
         "Xvfb and ImageMagick (native screenshot test)",
         on_path("Xvfb") && on_path("import"),
