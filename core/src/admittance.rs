@@ -4,8 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::barrier;
+use crate::barrier_predictive::{BapPredictor, PredictorGains, PredictorInput};
 use crate::damping;
-use crate::params::{ParamError, Params};
+use crate::params::{BapMode, ParamError, Params};
 
 /// The controller's whole state: it serialises, so a run can be resumed or
 /// replayed bit for bit.
@@ -61,6 +62,11 @@ pub struct TickOutput {
     pub pose: [f64; 3],
     /// f_m ≤ 0.
     pub barrier_violated: bool,
+    /// f̂ (N): the chamber forces the predictive BAP predicts (issue 18);
+    /// computed in either `bap_mode`, used by the barrier in `predictive`.
+    pub f_hat: [f64; 4],
+    /// f̂_m = h(f̂) − f_min (N): the margin of the predicted forces.
+    pub f_hat_m: f64,
     /// The input held a non-finite value or dt was not finite and > 0: the
     /// tick was refused, the state was stopped (v = 0) and nothing else moved.
     pub input_rejected: bool,
@@ -91,6 +97,9 @@ pub fn zoh_port_work(v: f64, u: f64, c: f64, m: f64, dt: f64) -> f64 {
 pub struct Controller {
     params: Params,
     state: ControllerState,
+    /// The predictive BAP's lag model and last sample (issue 18); it runs in
+    /// either `bap_mode`, so a live switch to `predictive` finds it warm.
+    predictor: BapPredictor,
 }
 
 impl Controller {
@@ -103,6 +112,7 @@ impl Controller {
         Ok(Self {
             params,
             state: ControllerState::default(),
+            predictor: BapPredictor::default(),
         })
     }
 
@@ -129,9 +139,25 @@ impl Controller {
         Ok(())
     }
 
-    /// Back to rest: v = 0, E = 0, pose = 0.
+    /// The predictive BAP's state.
+    #[must_use]
+    pub fn predictor(&self) -> &BapPredictor {
+        &self.predictor
+    }
+
+    /// Back to rest: v = 0, E = 0, pose = 0, the predictor cleared.
     pub fn reset(&mut self) {
         self.state = ControllerState::default();
+        self.predictor = BapPredictor::default();
+    }
+
+    /// Keeps the predictor's lag model on a command sent outside the
+    /// admittance law (a stop ramp, manual drive): `v_z` over `dt_s`.
+    pub fn follow_command(&mut self, v_z: f64, dt_s: f64) {
+        if v_z.is_finite() && dt_s.is_finite() && dt_s > 0.0 {
+            self.predictor
+                .follow_command(v_z, dt_s, &predictor_gains(&self.params));
+        }
     }
 
     /// Zeroes the admittance state (a commanded stop) keeping E and pose.
@@ -161,10 +187,31 @@ impl Controller {
         let power_w: f64 = v_k.iter().zip(input.u_h).map(|(v, u)| v * u).sum();
         // 2. Damping factor.
         let zeta = damping::zeta(power_w, p);
-        // 3. Barrier.
+        // 3. Barrier, on the held f (paper) or the predicted f̂ (issue 18);
+        // f_m and the violation flag are always the held sample's.
+        let gains = predictor_gains(p);
+        let pred = self.predictor.step(
+            &PredictorInput {
+                f: input.f,
+                theta_k: s.pose[2],
+                v_z: v_k[2],
+            },
+            &gains,
+        );
         let bar = barrier::evaluate(&input.f, p);
+        let (bar_used, f_hat_m) = match p.bap_mode {
+            BapMode::Paper => (bar, barrier::smooth_min(&pred.f_hat).0 - p.f_min),
+            BapMode::Predictive => {
+                let hat = barrier::evaluate(&pred.f_hat, p);
+                (hat, hat.f_m)
+            }
+        };
         // 4. Total input.
-        let u = [input.u_h[0], input.u_h[1], input.u_h[2] + bar.torque_nm];
+        let u = [
+            input.u_h[0],
+            input.u_h[1],
+            input.u_h[2] + bar_used.torque_nm,
+        ];
         // 5. Exact ZOH per axis, then clamp the state (no wind-up).
         let (m, d, lim) = (p.inertia(), p.damping(), p.velocity_limits());
         let mut v = [0.0; 3];
@@ -172,6 +219,8 @@ impl Controller {
             let next = zoh_step(v_k[j], u[j], zeta * d[j], m[j], input.dt_s);
             v[j] = next.clamp(-lim[j], lim[j]);
         }
+        // The predictor's lag model follows the new command (issue 18).
+        self.predictor.follow_command(v[2], input.dt_s, &gains);
         // 6. Energy and pose (rotation by the old heading θ_k).
         s.energy_j += power_w * input.dt_s;
         let (sin, cos) = s.pose[2].sin_cos();
@@ -187,12 +236,14 @@ impl Controller {
             zeta,
             f: input.f,
             f_m: bar.f_m,
-            w: bar.w,
-            dw_dfm: bar.dw_dfm,
-            f_v: bar.torque_nm,
+            w: bar_used.w,
+            dw_dfm: bar_used.dw_dfm,
+            f_v: bar_used.torque_nm,
             energy_j: s.energy_j,
             pose: s.pose,
             barrier_violated: bar.violated,
+            f_hat: pred.f_hat,
+            f_hat_m,
             input_rejected: false,
             dt_s: input.dt_s,
         }
@@ -217,6 +268,19 @@ impl Controller {
     }
 }
 
+/// ŝ, b̂, τ̂ of `p` for the predictor.
+fn predictor_gains(p: &Params) -> PredictorGains {
+    PredictorGains {
+        s_hat: p.s_hat,
+        b_hat: p.b_hat,
+        tau_hat: p.tau_hat,
+    }
+}
+
 #[cfg(test)]
 #[path = "admittance_tests.rs"]
 mod tests;
+
+#[cfg(test)]
+#[path = "admittance_predictive_tests.rs"]
+mod predictive_tests;

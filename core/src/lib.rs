@@ -28,7 +28,9 @@
 
 pub mod admittance;
 pub mod barrier;
+pub mod barrier_predictive;
 pub mod calibration;
+pub mod calibration_bap;
 pub mod channels;
 pub mod control;
 pub mod damping;

@@ -33,14 +33,20 @@ pub const AUTHORS_COLUMNS: [&str; 18] = [
 ];
 
 /// Tandem's columns after the authors' (DESIGN §6, then the tick's dt and
-/// the barrier flag).
-pub const TANDEM_COLUMNS: [&str; 6] = [
+/// the barrier flag, then the predictive BAP's f̂ and f̂_m of issue 18,
+/// logged in either `bap_mode`).
+pub const TANDEM_COLUMNS: [&str; 11] = [
     "W(J)",
     "dW_dfm",
     "E(J)",
     "detached",
     "dt(sec)",
     "barrier_violated",
+    "f_hat_1(N)",
+    "f_hat_2(N)",
+    "f_hat_3(N)",
+    "f_hat_4(N)",
+    "f_hat_m(N)",
 ];
 
 /// Nanoseconds in a second.
@@ -105,7 +111,7 @@ pub struct LogRow {
 impl LogRow {
     /// The row's values in column order (authors' then Tandem's).
     #[must_use]
-    pub fn values(&self) -> [f64; 24] {
+    pub fn values(&self) -> [f64; 29] {
         let t = &self.tick;
         [
             self.time_s,
@@ -132,6 +138,11 @@ impl LogRow {
             f64::from(u8::from(self.detached)),
             t.dt_s,
             f64::from(u8::from(t.barrier_violated)),
+            t.f_hat[0],
+            t.f_hat[1],
+            t.f_hat[2],
+            t.f_hat[3],
+            t.f_hat_m,
         ]
     }
 }
@@ -300,7 +311,7 @@ pub fn read_columns<R: Read>(input: R, wanted: &[&str]) -> Result<LogTable, LogR
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogColumns {
     /// The columns read, in the log's order: the authors' 18, then each of
-    /// Tandem's 6 the header has.
+    /// Tandem's 11 the header has.
     pub names: Vec<&'static str>,
     /// One vector of values per name, a value per data row.
     pub columns: Vec<Vec<f64>>,
@@ -308,8 +319,8 @@ pub struct LogColumns {
 
 /// Reads the DESIGN §6 columns of a log CSV with [`read_columns`] (so with
 /// its rules and its errors): the authors' 18, which must be there, then
-/// each of Tandem's 6 ([`TANDEM_COLUMNS`]) the header has. A sim or replay
-/// log gives all 24; the authors' own logs give 18; a live trial's own
+/// each of Tandem's 11 ([`TANDEM_COLUMNS`]) the header has. A sim or replay
+/// log gives all 29; the authors' own logs give 18; a live trial's own
 /// columns after them are left out (they are not all numbers).
 ///
 /// # Errors

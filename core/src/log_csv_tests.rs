@@ -20,6 +20,8 @@ fn row(t: f64) -> LogRow {
             energy_j: 9.0,
             pose: [1.0, 2.0, -0.5],
             barrier_violated: true,
+            f_hat: [0.5, -2.5, 3.25, -47.0],
+            f_hat_m: -1.5,
             input_rejected: false,
             dt_s: 0.002,
         },
@@ -271,7 +273,7 @@ fn log_columns_are_the_design_columns_the_log_has_in_order() {
         .copied()
         .collect();
     assert_eq!(log.names, all);
-    assert_eq!(log.columns.len(), 24);
+    assert_eq!(log.columns.len(), 29);
     for (k, column) in log.columns.iter().enumerate() {
         let bits: Vec<u64> = column.iter().map(|x| x.to_bits()).collect();
         let want = [

@@ -99,6 +99,8 @@ pub fn log_row(r: &TelemetryRecord, t0_s: f64) -> LogRow {
             energy_j: r.energy,
             pose: r.pose,
             barrier_violated: r.barrier_violated,
+            f_hat: r.f_hat,
+            f_hat_m: r.f_hat_m,
             input_rejected: false,
             dt_s: r.dt,
         },

@@ -101,6 +101,12 @@ pub struct TelemetryRecord {
     /// keeps the forces above (paper Fig. 7 draws it beside f_1..f_4).
     #[serde(default)]
     pub f_min: f64,
+    /// f̂ (N): the predictive BAP's predicted chamber forces (issue 18).
+    #[serde(default)]
+    pub f_hat: [f64; 4],
+    /// f̂_m (N): their margin h(f̂) − f_min.
+    #[serde(default)]
+    pub f_hat_m: f64,
 }
 
 /// What a backend reports beside the sensor sample, for the record.
@@ -169,6 +175,8 @@ impl TelemetryRecord {
             skipped: ctx.skipped,
             cup_detached: ctx.cup_detached,
             f_min: params.f_min,
+            f_hat: t.f_hat,
+            f_hat_m: t.f_hat_m,
         }
     }
 }

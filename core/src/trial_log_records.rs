@@ -4,7 +4,7 @@
 //!
 //! The authors' 18 columns of DESIGN §6 are required; Tandem's columns and
 //! the live trial's ([`crate::trial_log::TRIAL_COLUMNS`]) are read when
-//! present, so a `tandem sim` log (24 columns) opens as well as a live
+//! present, so a `tandem sim` log (29 columns) opens as well as a live
 //! trial's (34). What a log does not hold comes back as the record's
 //! default, except:
 //! - `t` is the log's `time(sec)`, the trial's own time from 0;
@@ -25,8 +25,8 @@ use crate::trial_log::{TRIAL_COLUMNS, parse_enum, verdict_of};
 struct Columns {
     /// The authors' 18, all required.
     authors: [usize; 18],
-    /// Tandem's 6, each if present.
-    tandem: [Option<usize>; 6],
+    /// Tandem's 11, each if present.
+    tandem: [Option<usize>; 11],
     /// The live trial's 10, each if present.
     trial: [Option<usize>; 10],
 }
@@ -129,6 +129,14 @@ fn record_of(row: &Row<'_>, c: &Columns) -> Result<TelemetryRecord, LogReadError
     }
     if let Some((i, n)) = tandem(5) {
         r.barrier_violated = row.flag(i, n)?;
+    }
+    for k in 0..4 {
+        if let Some((i, n)) = tandem(6 + k) {
+            r.f_hat[k] = row.num(i, n)?;
+        }
+    }
+    if let Some((i, n)) = tandem(10) {
+        r.f_hat_m = row.num(i, n)?;
     }
     let trial = |j: usize| c.trial[j].map(|i| (i, TRIAL_COLUMNS[j]));
     if let Some((i, n)) = trial(0) {
@@ -276,7 +284,7 @@ mod tests {
         }
     }
 
-    /// A `tandem sim` log (the 24 columns of DESIGN §6) opens too.
+    /// A `tandem sim` log (the 29 columns of DESIGN §6) opens too.
     #[test]
     fn an_authors_and_tandem_log_opens_running() {
         let mut bytes = Vec::new();

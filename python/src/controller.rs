@@ -56,6 +56,8 @@ fn tick_dict<'py>(py: Python<'py>, t: &TickOutput) -> PyResult<Bound<'py, PyDict
         energy_j,
         pose,
         barrier_violated,
+        f_hat,
+        f_hat_m,
         input_rejected,
         dt_s,
     } = *t;
@@ -73,6 +75,8 @@ fn tick_dict<'py>(py: Python<'py>, t: &TickOutput) -> PyResult<Bound<'py, PyDict
     d.set_item("energy_j", energy_j)?;
     d.set_item("pose", tuple(py, pose)?)?;
     d.set_item("barrier_violated", barrier_violated)?;
+    d.set_item("f_hat", tuple(py, f_hat)?)?;
+    d.set_item("f_hat_m", f_hat_m)?;
     d.set_item("input_rejected", input_rejected)?;
     d.set_item("dt_s", dt_s)?;
     Ok(d)

@@ -18,12 +18,15 @@ AUTHORS_18 = [
     "tau_z(Nm)", "p_x(m)", "p_y(m)", "theta_z(rad)", "Power(Watt)", "d_factor",
     "f_1(N)", "f_2(N)", "f_3(N)", "f_4(N)", "f_m(N)", "-f_v",
 ]  # fmt: skip
-TANDEM_6 = ["W(J)", "dW_dfm", "E(J)", "detached", "dt(sec)", "barrier_violated"]
+TANDEM_11 = [
+    "W(J)", "dW_dfm", "E(J)", "detached", "dt(sec)", "barrier_violated",
+    "f_hat_1(N)", "f_hat_2(N)", "f_hat_3(N)", "f_hat_4(N)", "f_hat_m(N)",
+]
 
 
 def test_the_frame_has_the_logs_columns_and_floats_stay_floats() -> None:
     df = tandem.sim("arc", bap=False, duration_s=6).to_pandas()
-    assert list(df.columns) == AUTHORS_18 + TANDEM_6 == tandem.LOG_COLUMNS
+    assert list(df.columns) == AUTHORS_18 + TANDEM_11 == tandem.LOG_COLUMNS
     assert all(dtype == np.float64 for dtype in df.dtypes), df.dtypes
     assert len(df) == 3000
     assert df["detached"].isin([0.0, 1.0]).all() and df["detached"].iloc[-1] == 1.0

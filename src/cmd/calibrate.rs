@@ -1,5 +1,6 @@
 //! `tandem calibrate bias|scale`: the MIGHTY calibration fits of DESIGN §4
-//! (paper Remark 2) from recorded raw pressures, written as calibration JSON.
+//! (paper Remark 2) from recorded raw pressures, written as calibration JSON;
+//! `tandem calibrate bap`: the predictive BAP's constants (issue 18).
 
 use std::fs::File;
 use std::io::BufReader;
@@ -26,6 +27,8 @@ pub enum CalibrateStep {
     Bias(BiasArgs),
     /// Fit the scale c from samples with a known mass on the cup.
     Scale(ScaleArgs),
+    /// Fit the predictive BAP's s_hat, b_hat, tau_hat from a recorded trial.
+    Bap(super::calibrate_bap::BapArgs),
 }
 
 /// `tandem calibrate bias`.
@@ -69,6 +72,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
     match &args.step {
         CalibrateStep::Bias(a) => bias(a),
         CalibrateStep::Scale(a) => scale(a),
+        CalibrateStep::Bap(a) => super::calibrate_bap::run(a),
     }
 }
 

@@ -6,6 +6,7 @@ pub mod bench_flood;
 pub mod bench_udp;
 pub mod bench_ui;
 pub mod calibrate;
+pub mod calibrate_bap;
 pub mod controller_args;
 pub mod export;
 pub mod fake_go1;

@@ -96,13 +96,14 @@ pub(super) fn scrub_non_finite(tick: &mut TickOutput) -> bool {
     for x in t.v.iter_mut().chain(&mut t.u_h).chain(&mut t.u) {
         clean(x);
     }
-    for x in t.f.iter_mut().chain(&mut t.pose) {
+    for x in t.f.iter_mut().chain(&mut t.pose).chain(&mut t.f_hat) {
         clean(x);
     }
     for x in [
         &mut t.power_w,
         &mut t.zeta,
         &mut t.f_m,
+        &mut t.f_hat_m,
         &mut t.w,
         &mut t.dw_dfm,
         &mut t.f_v,

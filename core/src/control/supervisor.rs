@@ -465,6 +465,7 @@ impl Supervisor {
         s.pose[2] += v[2] * dt_s;
         s.v = v;
         self.controller.set_state(s);
+        self.controller.follow_command(v[2], dt_s);
         TickOutput {
             v,
             u_h,
@@ -479,6 +480,8 @@ impl Supervisor {
             energy_j: s.energy_j,
             pose: s.pose,
             barrier_violated: bar.violated,
+            f_hat: f,
+            f_hat_m: bar.f_m,
             input_rejected: false,
             dt_s,
         }

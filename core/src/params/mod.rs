@@ -2,11 +2,13 @@
 //! (DESIGN §3), validation that names the field and the rule, and partial
 //! updates ("patches") that either apply whole or not at all.
 
+mod bap_mode;
 mod numeric;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+pub use bap_mode::BapMode;
 pub use numeric::{FINITE_RULE, NUMERIC_PARAMS, NumericParam, Sign};
 
 /// The longest coast time M/(ζ_low·D) (s) allowed on any axis: with the
@@ -110,6 +112,15 @@ pub struct Params {
     pub bap: bool,
     /// How ζ is chosen.
     pub damping_mode: DampingMode,
+    /// Which forces the barrier sees: the held sample (`paper`) or the
+    /// predicted f̂ (`predictive`, issue 18).
+    pub bap_mode: BapMode,
+    /// ŝ (N/rad): the predictive BAP's chamber sensitivity to heading error.
+    pub s_hat: f64,
+    /// b̂ (N·s/rad): the predictive BAP's chamber sensitivity to yaw-rate error.
+    pub b_hat: f64,
+    /// τ̂ (s): the predictive BAP's model of the robot's velocity lag.
+    pub tau_hat: f64,
 }
 
 impl Default for Params {
@@ -134,13 +145,20 @@ impl Default for Params {
             omega_max: 3.52,
             bap: true,
             damping_mode: DampingMode::Variable,
+            bap_mode: BapMode::Paper,
+            // The stiff cup of issue 18 (≈ 1.5 kN/rad), its yaw-rate term,
+            // and the simulated Go1's 0.1 s lag (DESIGN §7). Calibrate them
+            // (`tandem calibrate bap`) before trusting `predictive`.
+            s_hat: 1500.0,
+            b_hat: 100.0,
+            tau_hat: 0.1,
         }
     }
 }
 
 /// Every parameter name of DESIGN §6, in its order (the JSON keys of
 /// [`Params`]).
-pub const PARAM_NAMES: [&str; 18] = [
+pub const PARAM_NAMES: [&str; 22] = [
     "mass_xy",
     "inertia_theta",
     "damping_xy",
@@ -159,6 +177,10 @@ pub const PARAM_NAMES: [&str; 18] = [
     "omega_max",
     "bap",
     "damping_mode",
+    "bap_mode",
+    "s_hat",
+    "b_hat",
+    "tau_hat",
 ];
 
 impl Params {
@@ -245,6 +267,9 @@ impl Params {
         }
         if let Some(mode) = patch.damping_mode {
             p.damping_mode = mode;
+        }
+        if let Some(mode) = patch.bap_mode {
+            p.bap_mode = mode;
         }
         p
     }
@@ -395,6 +420,30 @@ pub struct ParamsPatch {
         skip_serializing_if = "Option::is_none"
     )]
     pub damping_mode: Option<DampingMode>,
+    #[serde(
+        default,
+        deserialize_with = "bap_mode::bap_mode_not_null",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub bap_mode: Option<BapMode>,
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub s_hat: Option<f64>,
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub b_hat: Option<f64>,
+    #[serde(
+        default,
+        deserialize_with = "null_is_nan",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub tau_hat: Option<f64>,
 }
 
 /// `deserialize_with` for the numeric fields of [`ParamsPatch`]: a number

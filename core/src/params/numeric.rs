@@ -1,4 +1,4 @@
-//! The sixteen numeric parameters of DESIGN §6 as one table: name, the
+//! The nineteen numeric parameters of DESIGN §6 as one table: name, the
 //! paper's symbol, unit, sign rule, envelope (lower and upper bound, both
 //! inclusive, each with its physical reason) and accessors. Validation,
 //! patching, the dashboard's editor and the tests all walk this table, so a
@@ -225,6 +225,15 @@ numeric_params! {
     omega_max: "ω_max", "rad/s", Positive,
         min 0.01: "slower, the robot cannot be turned; stop halts it",
         max 4.0: "the Go1's yaw trot limit, DESIGN §5";
+    s_hat: "ŝ", "N/rad", Positive,
+        min 1.0: "less, the person's yaw-rate estimate (Δδ)/(ŝ·T) of the predictive BAP divides by almost nothing, issue 18",
+        max 100000.0: "a chamber moving 100 kN per radian would tear the seal at a 0.05° wobble";
+    b_hat: "b̂", "N·s/rad", Positive,
+        min 0.01: "less is no yaw-rate term at all (issue 18's b̂·Δω)",
+        max 10000.0: "a chamber moving 10 kN per rad/s would tear the seal at 0.01 rad/s";
+    tau_hat: "τ̂", "s", Positive,
+        min 0.002: "shorter than one 2 ms tick the lag model ω_ℓ += (v_z − ω_ℓ)·dt/τ̂ overshoots, issue 18",
+        max 2.0: "a robot that lags its command by seconds cannot be led";
 }
 
 #[cfg(test)]
@@ -238,7 +247,7 @@ mod tests {
         let numeric: Vec<&str> = PARAM_NAMES
             .iter()
             .copied()
-            .filter(|n| !matches!(*n, "bap" | "damping_mode"))
+            .filter(|n| !matches!(*n, "bap" | "damping_mode" | "bap_mode"))
             .collect();
         assert_eq!(names, numeric);
     }

@@ -30,6 +30,7 @@
 //! ```
 
 pub mod cup;
+pub mod damped_end;
 pub mod metrics;
 pub mod passivity;
 pub mod person;
@@ -41,10 +42,11 @@ pub mod run;
 pub mod run_log;
 pub mod run_spec;
 pub mod scenario;
+pub mod sensor_channel;
 pub mod world;
 
 pub use metrics::Metrics;
-pub use person::{HandInput, PersonMode};
+pub use person::{HandInput, PersonMode, PersonModel};
 pub use run::{SimError, run_scenario, run_scenario_rows, tick_count};
 pub use run_log::{RunLogError, write_run_log};
 pub use run_spec::{RunSpec, RunSpecError};
@@ -53,3 +55,6 @@ pub use world::{SimSample, SimWorld};
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod paper_golden_tests;

@@ -17,6 +17,22 @@ pub enum PersonMode {
     External,
 }
 
+/// How the scripted person and the object load the cup (issue 18).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum PersonModel {
+    /// DESIGN §7: the object on the robot's x axis, an arm impedance on the
+    /// error to the hand reference ([`arm_force`]).
+    #[default]
+    Arm,
+    /// Issue 18's second model: the person damps the object end's absolute
+    /// velocity, the bar turns on a cup stiff in yaw
+    /// ([`super::damped_end`]).
+    DampedEnd,
+}
+
 /// A force set by an operator, in {B}, applied at the object's far end.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use super::person::PersonModel;
 use crate::go1::{VX_MAX_M_PER_S, VX_MIN_M_PER_S, VY_MAX_M_PER_S, YAW_SPEED_MAX_RAD_PER_S};
 
 /// Which scripted experiment the person performs (paper §V).
@@ -121,6 +122,29 @@ pub struct Scenario {
     /// Dead-zone (N) of each chamber force: readings within ±this are 0
     /// (the firmware's ±5 pressure units are ±2.09 N with c = 0.4172).
     pub sensor_dead_zone_n: f64,
+    /// Which person-and-cup model (issue 18): `"arm"` (DESIGN §7, the
+    /// default) or `"damped_end"`.
+    #[serde(default)]
+    pub person_model: PersonModel,
+    /// `damped_end` only: chamber force (N) per radian between the bar and
+    /// the robot's heading (issue 18's stiff cup, ~1.5 kN/rad).
+    #[serde(default = "default_cup_yaw_stiffness")]
+    pub cup_yaw_stiffness_n_per_rad: f64,
+    /// σ (N) of noise added to each chamber of each sample (issue 18's
+    /// robustness study; 0: none).
+    #[serde(default)]
+    pub sensor_noise_n: f64,
+    /// Delay (s) from a sample's instant to its delivery to the controller,
+    /// unknown to it (issue 18's robustness study; 0: none).
+    #[serde(default)]
+    pub sensor_latency_s: f64,
+}
+
+/// Issue 18's stiff cup: the chambers move ~1.5 kN per radian of heading.
+pub const DEFAULT_CUP_YAW_STIFFNESS_N_PER_RAD: f64 = 1500.0;
+
+fn default_cup_yaw_stiffness() -> f64 {
+    DEFAULT_CUP_YAW_STIFFNESS_N_PER_RAD
 }
 
 impl Scenario {
@@ -156,6 +180,10 @@ impl Scenario {
             robot_yaw_accel_max_rad_per_s2: 12.0,
             sensor_hz: 10.0,
             sensor_dead_zone_n: 0.0,
+            person_model: PersonModel::Arm,
+            cup_yaw_stiffness_n_per_rad: DEFAULT_CUP_YAW_STIFFNESS_N_PER_RAD,
+            sensor_noise_n: 0.0,
+            sensor_latency_s: 0.0,
         }
     }
 
@@ -202,6 +230,10 @@ impl Scenario {
                 self.robot_yaw_accel_max_rad_per_s2,
             ),
             ("sensor_hz", self.sensor_hz),
+            (
+                "cup_yaw_stiffness_n_per_rad",
+                self.cup_yaw_stiffness_n_per_rad,
+            ),
         ];
         for (field, value) in positive {
             if !(value.is_finite() && value > 0.0) {
@@ -217,6 +249,8 @@ impl Scenario {
             ("cup_offset_m", self.cup_offset_m),
             ("robot_lag_s", self.robot_lag_s),
             ("sensor_dead_zone_n", self.sensor_dead_zone_n),
+            ("sensor_noise_n", self.sensor_noise_n),
+            ("sensor_latency_s", self.sensor_latency_s),
         ];
         for (field, value) in non_negative {
             if !(value.is_finite() && value >= 0.0) {
@@ -230,6 +264,20 @@ impl Scenario {
             return Err(ScenarioError {
                 field: "detach_force_n",
                 rule: "must be finite and < 0",
+            });
+        }
+        if self.person_model == PersonModel::DampedEnd && self.person_damping_ns_per_m <= 0.0 {
+            return Err(ScenarioError {
+                field: "person_damping_ns_per_m",
+                rule: "must be > 0 with person_model \"damped_end\" (the damping sets the end's velocity)",
+            });
+        }
+        #[allow(clippy::cast_precision_loss)] // 32
+        let in_flight = super::sensor_channel::MAX_IN_FLIGHT as f64 - 1.0;
+        if self.sensor_latency_s * self.sensor_hz >= in_flight {
+            return Err(ScenarioError {
+                field: "sensor_latency_s",
+                rule: "with sensor_hz, sensor_latency_s·sensor_hz must be < 31 (samples in flight)",
             });
         }
         if self.duration_s > MAX_DURATION_S {
@@ -274,7 +322,11 @@ impl Scenario {
             robot_accel_max_m_per_s2,
             robot_yaw_accel_max_rad_per_s2,
             sensor_hz,
-            sensor_dead_zone_n
+            sensor_dead_zone_n,
+            person_model,
+            cup_yaw_stiffness_n_per_rad,
+            sensor_noise_n,
+            sensor_latency_s
         );
         s
     }
@@ -352,6 +404,14 @@ pub struct ScenarioPatch {
     pub sensor_hz: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sensor_dead_zone_n: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub person_model: Option<PersonModel>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cup_yaw_stiffness_n_per_rad: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor_noise_n: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor_latency_s: Option<f64>,
 }
 
 #[cfg(test)]
@@ -443,6 +503,19 @@ mod tests {
             (
                 r#"{"robot_accel_max_m_per_s2": 0}"#,
                 "robot_accel_max_m_per_s2",
+            ),
+            (
+                r#"{"person_model": "damped_end", "person_damping_ns_per_m": 0}"#,
+                "person_damping_ns_per_m",
+            ),
+            (
+                r#"{"cup_yaw_stiffness_n_per_rad": 0}"#,
+                "cup_yaw_stiffness_n_per_rad",
+            ),
+            (r#"{"sensor_noise_n": -1}"#, "sensor_noise_n"),
+            (
+                r#"{"sensor_hz": 500, "sensor_latency_s": 0.07}"#,
+                "sensor_latency_s",
             ),
         ];
         for (json, field) in cases {

@@ -6,9 +6,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::cup::{Sensor, chamber_forces, lets_go, load_at_cup};
-use super::person::{HandInput, PersonMode, arm_force, hand_reference};
+use super::damped_end::{CupMotion, DampedEnd};
+use super::person::{HandInput, PersonMode, PersonModel, arm_force, hand_reference};
 use super::robot::{RobotModel, RobotState};
 use super::scenario::{Scenario, ScenarioError};
+use super::sensor_channel::SensorChannel;
 use crate::log_csv::add_time_s;
 use crate::mighty::WrenchMap;
 
@@ -71,6 +73,14 @@ pub struct SimWorld {
     /// controller is idle). A fresh world starts its script at t = 0.
     #[serde(default = "script_from_zero")]
     script_origin_s: Option<f64>,
+    /// ψ (rad, world): the bar's angle in the `damped_end` person model
+    /// (issue 18); unused by the default `arm` model.
+    #[serde(default)]
+    object_angle_rad: f64,
+    /// Noise and latency between the sensor and the controller (issue 18);
+    /// bypassed when both are 0.
+    #[serde(default)]
+    channel: SensorChannel,
     #[serde(skip)]
     wrench_map: WrenchMap,
 }
@@ -93,6 +103,8 @@ impl SimWorld {
             sensor: Sensor::new(scenario.sensor_hz, scenario.sensor_dead_zone_n),
             last: SimSample::default(),
             script_origin_s: script_from_zero(),
+            object_angle_rad: 0.0,
+            channel: SensorChannel::new(scenario.sensor_noise_n, scenario.sensor_latency_s),
             wrench_map: WrenchMap::default(),
         };
         world.reset();
@@ -107,6 +119,9 @@ impl SimWorld {
         self.script_origin_s = script_from_zero();
         self.sensor = Sensor::new(self.scenario.sensor_hz, self.scenario.sensor_dead_zone_n);
         self.last = SimSample::default();
+        self.object_angle_rad = self.robot.pose_world[2];
+        self.channel =
+            SensorChannel::new(self.scenario.sensor_noise_n, self.scenario.sensor_latency_s);
         self.settle(0.0, true);
     }
 
@@ -206,7 +221,30 @@ impl SimWorld {
         let end_x = s.end_radius_m();
         let (end_m, end_v) = self.robot.point_on_x_axis(end_x);
         let (sin, cos) = self.robot.pose_world[2].sin_cos();
+        let dt_s = t_s - self.last.time_s;
+        // The bar's own moment on the cup, in the `damped_end` model only.
+        let (mut tau_cup, mut end_override) = (None, None);
         let (hand_m, force_body, tau_hand) = match self.person {
+            PersonMode::Scripted if s.person_model == PersonModel::DampedEnd => {
+                let hand = hand_reference(s, self.script_origin_s.map_or(0.0, |o| t_s - o));
+                let (cup_m, cup_v) = self.robot.point_on_x_axis(s.cup_offset_m);
+                let model = DampedEnd {
+                    stiffness_n_per_m: s.person_stiffness_n_per_m,
+                    damping_ns_per_m: s.person_damping_ns_per_m,
+                    lever_m: s.lever_m,
+                    cup_yaw_stiffness_n_per_rad: s.cup_yaw_stiffness_n_per_rad,
+                };
+                let cup = CupMotion {
+                    position_m: cup_m,
+                    velocity_m_per_s: cup_v,
+                    heading_rad: self.robot.pose_world[2],
+                };
+                let step_s = if self.last.detached { 0.0 } else { dt_s };
+                let load = model.step(&hand, &cup, &mut self.object_angle_rad, step_s);
+                tau_cup = Some(load.tau_cup_nm);
+                end_override = Some(load.end_m);
+                (hand.position_m, load.force_body_n, 0.0)
+            }
             PersonMode::Scripted => {
                 // Held: the script's first pose (t = 0 of the script).
                 let hand = hand_reference(s, self.script_origin_s.map_or(0.0, |o| t_s - o));
@@ -233,9 +271,10 @@ impl SimWorld {
         };
         if !was_detached {
             let (fx, tau) = load_at_cup(force_body, tau_hand, s.lever_m);
+            let tau = tau_cup.unwrap_or(tau);
             let f = chamber_forces(fx, tau, s.cup_pitch_moment_nm);
             next.true_f_n = f;
-            next.object_end_m = end_m;
+            next.object_end_m = end_override.unwrap_or(end_m);
             next.person_force_body_n = force_body;
             next.person_tau_cup_nm = tau;
             // The tick that breaks the seal still shows the breaking forces;
@@ -247,6 +286,13 @@ impl SimWorld {
         }
         next.new_sample = sample && self.sensor.update(t_s, &next.true_f_n);
         next.f_n = self.sensor.held_n;
+        if !self.channel.is_transparent() {
+            if next.new_sample {
+                self.channel.push(t_s, &self.sensor.held_n);
+            }
+            next.new_sample = self.channel.deliver(t_s);
+            next.f_n = self.channel.held_n;
+        }
         next.u_h = self.wrench_map.apply(&next.f_n);
         self.last = next;
     }

@@ -1,0 +1,327 @@
+//! Issue 18's sweep: BAP off, the paper's law and the predictive BAP on
+//! the arc, for both person models (`arm`, `damped_end`), at 10, 50 and
+//! 500 Hz and robot lags 0, 0.05, 0.1, 0.2 s; the issue's criterion
+//! checked case by case; ŝ, b̂ mis-set ×0.5 and ×2; sensor noise and an
+//! unknown 30 ms latency; the issue's 135-person population. Prints the
+//! Markdown of docs/experiments.md "The predictive BAP".
+//!
+//! `cargo run --release -p tandem-core --example bap_sweep`
+
+use tandem_core::calibration_bap::{BapTick, fit_at};
+use tandem_core::params::{BapMode, Params};
+use tandem_core::sim::{Metrics, PersonModel, Scenario, ScenarioKind, run_scenario};
+
+const RATES: [f64; 3] = [10.0, 50.0, 500.0];
+const LAGS: [f64; 4] = [0.0, 0.05, 0.1, 0.2];
+const ARC_TIMES: [f64; 12] = [1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0];
+/// The issue's tolerance: predictive may drop at most this much earlier.
+const EARLIER_S: f64 = 0.05;
+
+#[derive(Clone, Copy, PartialEq)]
+enum Mode {
+    Off,
+    Paper,
+    Predictive,
+}
+
+const MODES: [Mode; 3] = [Mode::Off, Mode::Paper, Mode::Predictive];
+
+impl Mode {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Off => "BAP off",
+            Self::Paper => "paper",
+            Self::Predictive => "predictive",
+        }
+    }
+}
+
+/// A person model's arc and its predictor constants.
+#[derive(Clone, Copy)]
+struct Model {
+    name: &'static str,
+    base: Scenario,
+    s_hat: f64,
+    b_hat: f64,
+}
+
+fn arc(base: &Scenario, move_time_s: f64, sensor_hz: f64, lag: f64) -> Scenario {
+    Scenario {
+        move_time_s,
+        sensor_hz,
+        robot_lag_s: lag,
+        duration_s: base.start_delay_s + move_time_s + 3.0,
+        ..*base
+    }
+}
+
+fn params(mode: Mode, m: &Model, lag: f64, scale_s: f64, scale_b: f64) -> Params {
+    Params {
+        bap: mode != Mode::Off,
+        bap_mode: if mode == Mode::Predictive {
+            BapMode::Predictive
+        } else {
+            BapMode::Paper
+        },
+        s_hat: m.s_hat * scale_s,
+        b_hat: m.b_hat * scale_b,
+        tau_hat: lag.max(0.002),
+        ..Params::default()
+    }
+}
+
+fn run(s: &Scenario, p: Params) -> Metrics {
+    run_scenario(s, p, |_, _| {}).expect("valid scenario and parameters")
+}
+
+/// ŝ, b̂ fitted (issue 18's regression, at the true lag) to a BAP-off run
+/// of a 4 s arc at 50 Hz with 0.1 s lag: what `tandem calibrate bap`
+/// would give from a recorded trial of this person.
+fn calibrate(base: &Scenario) -> (f64, f64) {
+    let s = arc(base, 4.0, 50.0, 0.1);
+    let mut ticks = Vec::new();
+    let p = Params {
+        bap: false,
+        ..Params::default()
+    };
+    run_scenario(&s, p, |row, _| {
+        ticks.push(BapTick {
+            dt_s: row.tick.dt_s,
+            omega_cmd: row.tick.v[2],
+            f: row.tick.f,
+        });
+    })
+    .expect("valid");
+    let fit = fit_at(&ticks, 0.1).expect("the arc turns the robot");
+    (fit.s_hat.max(1.0), fit.b_hat.max(0.01))
+}
+
+fn models() -> [Model; 2] {
+    let arm = Scenario::new(ScenarioKind::Arc);
+    let damped = Scenario {
+        person_model: PersonModel::DampedEnd,
+        person_stiffness_n_per_m: 150.0,
+        person_damping_ns_per_m: 30.0,
+        ..arm
+    };
+    let (sa, ba) = calibrate(&arm);
+    let (sd, bd) = calibrate(&damped);
+    [
+        Model {
+            name: "arm",
+            base: arm,
+            s_hat: sa,
+            b_hat: ba,
+        },
+        Model {
+            name: "damped_end",
+            base: damped,
+            s_hat: sd,
+            b_hat: bd,
+        },
+    ]
+}
+
+/// Outcome of one case: `None` held, `Some(t)` dropped t s into the walk.
+type Drop = Option<f64>;
+
+fn drop_of(s: &Scenario, m: &Metrics) -> Drop {
+    m.detached_at_s.map(|t| t - s.start_delay_s)
+}
+
+fn cell(d: Drop) -> String {
+    d.map_or_else(|| "held".to_owned(), |t| format!("**{t:.2}**"))
+}
+
+fn main() {
+    let models = models();
+    let mut out = String::new();
+    out.push_str("Predictor constants (fitted to a BAP-off 4 s arc, 50 Hz, lag 0.1 s):\n\n");
+    out.push_str("| person model | ŝ (N/rad) | b̂ (N·s/rad) |\n|---|---|---|\n");
+    for m in &models {
+        out.push_str(&format!(
+            "| {} | {:.0} | {:.1} |\n",
+            m.name, m.s_hat, m.b_hat
+        ));
+    }
+    let mut violations = Vec::new();
+    let total_cases = ARC_TIMES.len();
+    for m in &models {
+        out.push_str(&format!(
+            "\n### {} — arcs held of {total_cases} (1–8 s), by lag\n\n",
+            m.name
+        ));
+        out.push_str("| sensor | law | lag 0 s | lag 0.05 s | lag 0.1 s | lag 0.2 s |\n");
+        out.push_str("|---|---|---|---|---|---|\n");
+        let mut detail = String::new();
+        for hz in RATES {
+            let mut rows = [[0usize; 4]; 3];
+            // li == 2: lag 0.1 s, the case-by-case table.
+            for (li, lag) in LAGS.into_iter().enumerate() {
+                for mt in ARC_TIMES {
+                    let s = arc(&m.base, mt, hz, lag);
+                    let d: Vec<Drop> = MODES
+                        .iter()
+                        .map(|mode| drop_of(&s, &run(&s, params(*mode, m, lag, 1.0, 1.0))))
+                        .collect();
+                    for (mi, di) in d.iter().enumerate() {
+                        rows[mi][li] += usize::from(di.is_none());
+                    }
+                    let (off, paper, pred) = (d[0], d[1], d[2]);
+                    let worse_than_off = match (off, pred) {
+                        (None, Some(_)) => true,
+                        (Some(a), Some(b)) => b < a - EARLIER_S,
+                        _ => false,
+                    };
+                    let lost_paper = paper.is_none() && pred.is_some();
+                    if worse_than_off || lost_paper {
+                        violations.push(format!(
+                            "| {} | {hz} Hz | {lag} s | {mt} s | {} | {} | {} |",
+                            m.name,
+                            cell(off),
+                            cell(paper),
+                            cell(pred)
+                        ));
+                    }
+                    if li == 2 {
+                        detail.push_str(&format!(
+                            "| {hz} Hz | {mt} s | {} | {} | {} |\n",
+                            cell(off),
+                            cell(paper),
+                            cell(pred)
+                        ));
+                    }
+                }
+            }
+            for (mi, mode) in MODES.iter().enumerate() {
+                let r = rows[mi];
+                out.push_str(&format!(
+                    "| {hz} Hz | {} | {} | {} | {} | {} |\n",
+                    mode.name(),
+                    r[0],
+                    r[1],
+                    r[2],
+                    r[3]
+                ));
+            }
+        }
+        out.push_str(&format!(
+            "\n{} at lag 0.1 s, case by case (drop time into the walk, s, in bold):\n\n",
+            m.name
+        ));
+        out.push_str(
+            "| sensor | arc time | BAP off | paper | predictive |\n|---|---|---|---|---|\n",
+        );
+        out.push_str(&detail);
+    }
+    out.push_str(&format!(
+        "\n### The criterion, case by case\n\n{} of {} cases break it (predictive drops where BAP off holds, drops more than 50 ms earlier than BAP off, or drops where the paper's law holds):\n\n",
+        violations.len(),
+        models.len() * RATES.len() * LAGS.len() * ARC_TIMES.len()
+    ));
+    if !violations.is_empty() {
+        out.push_str("| model | sensor | lag | arc time | BAP off | paper | predictive |\n");
+        out.push_str("|---|---|---|---|---|---|---|\n");
+        for v in &violations {
+            out.push_str(v);
+            out.push('\n');
+        }
+    }
+    out.push_str(&robustness(&models));
+    out.push_str(&population());
+    println!("{out}");
+}
+
+/// Held counts over the arc times at lag 0.1 s: ŝ, b̂ mis-set, noise and
+/// latency, per model and sensor rate.
+fn robustness(models: &[Model; 2]) -> String {
+    let mut out =
+        String::from("\n### Mis-set constants, noise and latency (lag 0.1 s, arcs held of 12)\n\n");
+    out.push_str("| model | sensor | variant | BAP off | paper | predictive |\n");
+    out.push_str("|---|---|---|---|---|---|\n");
+    let variants: [(&str, f64, f64, f64, f64); 9] = [
+        ("as fitted", 1.0, 1.0, 0.0, 0.0),
+        ("ŝ ×0.5", 0.5, 1.0, 0.0, 0.0),
+        ("ŝ ×2", 2.0, 1.0, 0.0, 0.0),
+        ("b̂ ×0.5", 1.0, 0.5, 0.0, 0.0),
+        ("b̂ ×2", 1.0, 2.0, 0.0, 0.0),
+        ("noise σ 1 N", 1.0, 1.0, 1.0, 0.0),
+        ("noise σ 2 N", 1.0, 1.0, 2.0, 0.0),
+        ("latency 30 ms", 1.0, 1.0, 0.0, 0.03),
+        ("noise 2 N + latency 30 ms", 1.0, 1.0, 2.0, 0.03),
+    ];
+    for m in models {
+        for hz in [10.0, 50.0] {
+            for (name, ks, kb, noise, latency) in variants {
+                let mut held = [0usize; 3];
+                for mt in ARC_TIMES {
+                    let s = Scenario {
+                        sensor_noise_n: noise,
+                        sensor_latency_s: latency,
+                        ..arc(&m.base, mt, hz, 0.1)
+                    };
+                    for (mi, mode) in MODES.iter().enumerate() {
+                        let p = params(*mode, m, 0.1, ks, kb);
+                        held[mi] += usize::from(!run(&s, p).detached);
+                    }
+                }
+                out.push_str(&format!(
+                    "| {} | {hz} Hz | {name} | {} | {} | {} |\n",
+                    m.name, held[0], held[1], held[2]
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// The issue's population in the `damped_end` model: arm stiffness 100–250
+/// N/m, damping 15–60 N·s/m, lever 0.4–0.8 m, arc times 3–8 s (3×3×3×5 =
+/// 135 persons on a grid), lag 0.12 s, 10 Hz. ŝ, b̂ fitted per person.
+fn population() -> String {
+    let (mut held, mut earlier) = ([0usize; 3], [0usize; 3]);
+    let mut n = 0;
+    for k in [100.0, 175.0, 250.0] {
+        for d in [15.0, 37.5, 60.0] {
+            for lever in [0.4, 0.6, 0.8] {
+                let base = Scenario {
+                    person_model: PersonModel::DampedEnd,
+                    person_stiffness_n_per_m: k,
+                    person_damping_ns_per_m: d,
+                    lever_m: lever,
+                    ..Scenario::new(ScenarioKind::Arc)
+                };
+                let (s_hat, b_hat) = calibrate(&base);
+                let m = Model {
+                    name: "damped_end",
+                    base,
+                    s_hat,
+                    b_hat,
+                };
+                for mt in [3.0, 4.25, 5.5, 6.75, 8.0] {
+                    n += 1;
+                    let s = arc(&base, mt, 10.0, 0.12);
+                    let d: Vec<Drop> = MODES
+                        .iter()
+                        .map(|mode| drop_of(&s, &run(&s, params(*mode, &m, 0.12, 1.0, 1.0))))
+                        .collect();
+                    for mi in 0..3 {
+                        held[mi] += usize::from(d[mi].is_none());
+                        let worse = match (d[0], d[mi]) {
+                            (None, Some(_)) => true,
+                            (Some(a), Some(b)) => b < a - EARLIER_S,
+                            _ => false,
+                        };
+                        earlier[mi] += usize::from(worse);
+                    }
+                }
+            }
+        }
+    }
+    format!(
+        "\n### Issue 18's population (`damped_end`, 10 Hz, lag 0.12 s)\n\n\
+         | law | held of {n} | dropped where BAP off held, or > 50 ms earlier |\n|---|---|---|\n\
+         | BAP off | {} | — |\n| paper | {} | {} |\n| predictive | {} | {} |\n",
+        held[0], held[1], earlier[1], held[2], earlier[2]
+    )
+}

@@ -1,0 +1,80 @@
+//! Which chamber forces the barrier is evaluated on (issue 18): the held
+//! sample, as the paper writes it, or forces predicted at every tick from
+//! the robot's own commanded motion (the predictive BAP,
+//! [`crate::barrier_predictive`], `docs/controller.md` "The predictive BAP").
+
+use serde::{Deserialize, Serialize};
+
+use super::ParamError;
+
+/// How the barrier of DESIGN §3 step 3 sees the chamber forces.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum BapMode {
+    /// The paper's law: the barrier on the held sample f (DESIGN §3).
+    #[default]
+    Paper,
+    /// The barrier on f̂ = f^j + d·(ŝ·Δe + b̂·Δω), the forces predicted for
+    /// the moment the command takes effect (issue 18).
+    Predictive,
+}
+
+impl BapMode {
+    /// The wire name ("paper" | "predictive").
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Predictive => "predictive",
+        }
+    }
+}
+
+impl std::str::FromStr for BapMode {
+    type Err = ParamError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "paper" => Ok(Self::Paper),
+            "predictive" => Ok(Self::Predictive),
+            _ => Err(ParamError {
+                field: "bap_mode",
+                rule: "must be one of \"paper\", \"predictive\"",
+            }),
+        }
+    }
+}
+
+/// `deserialize_with` for [`super::ParamsPatch::bap_mode`]: `null` is an
+/// error naming the field (there is no invalid mode for validation to refuse).
+pub(super) fn bap_mode_not_null<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<BapMode>, D::Error> {
+    Option::<BapMode>::deserialize(d)?.map(Some).ok_or_else(|| {
+        serde::de::Error::custom(
+            "`bap_mode`: null is not one of \"paper\", \"predictive\" (leave the key out to keep it)",
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_roundtrip_and_unknown_is_refused_by_field() {
+        for m in [BapMode::Paper, BapMode::Predictive] {
+            assert_eq!(m.as_str().parse::<BapMode>(), Ok(m));
+            assert_eq!(
+                serde_json::to_string(&m).expect("ser"),
+                format!("\"{}\"", m.as_str())
+            );
+        }
+        assert_eq!(BapMode::default(), BapMode::Paper);
+        assert_eq!(
+            "Paper".parse::<BapMode>().map_err(|e| e.field),
+            Err("bap_mode")
+        );
+    }
+}

@@ -1,0 +1,86 @@
+//! `tandem calibrate bap --trial DIR/NAME`: ŝ, b̂, τ̂ of the predictive BAP
+//! (issue 18) fitted to a recorded trial's log CSV
+//! ([`tandem_core::calibration_bap`]), printed and optionally written as a
+//! parameter patch for `PATCH /api/params` or `--params`.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use clap::Args;
+use tandem_core::calibration_bap::{BapTick, fit_bap};
+use tandem_core::log_csv::read_columns;
+
+/// `tandem calibrate bap`.
+#[derive(Debug, Args)]
+pub struct BapArgs {
+    /// The trial: `DIR/NAME` (its `NAME.csv` is read), or any log CSV of
+    /// DESIGN §6 with `dt(sec)` (a `tandem sim` log).
+    #[arg(long, value_name = "DIR/NAME")]
+    pub trial: PathBuf,
+    /// Where to write `{"s_hat": …, "b_hat": …, "tau_hat": …}`.
+    #[arg(long, value_name = "params.json")]
+    pub output: Option<PathBuf>,
+}
+
+/// `DIR/NAME` → `DIR/NAME.csv`; a path ending in `.csv` as it is.
+fn csv_path(trial: &Path) -> PathBuf {
+    let text = trial.to_string_lossy();
+    let stem = text.strip_suffix(".trial.json").unwrap_or(&text);
+    if Path::new(stem).extension().is_some_and(|e| e == "csv") {
+        PathBuf::from(stem)
+    } else {
+        PathBuf::from(format!("{stem}.csv"))
+    }
+}
+
+/// Runs the fit and prints it.
+///
+/// # Errors
+/// An unreadable log, a missing column, or a run the fit cannot use.
+pub fn run(args: &BapArgs) -> anyhow::Result<()> {
+    let path = csv_path(&args.trial);
+    let file = File::open(&path).with_context(|| format!("opening {}", path.display()))?;
+    let columns = [
+        "dt(sec)",
+        "omega_z(rad/s)",
+        "f_1(N)",
+        "f_2(N)",
+        "f_3(N)",
+        "f_4(N)",
+    ];
+    let table = read_columns(file, &columns).with_context(|| format!("{}", path.display()))?;
+    let ticks: Vec<BapTick> = table
+        .rows
+        .iter()
+        .map(|r| BapTick {
+            dt_s: r[0],
+            omega_cmd: r[1],
+            f: [r[2], r[3], r[4], r[5]],
+        })
+        .collect();
+    let fit = fit_bap(&ticks).with_context(|| format!("BAP fit of {}", path.display()))?;
+    println!(
+        "predictive BAP fit over {} samples ({} ticks): s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, tau_hat = {:.2} s, R² = {:.4}",
+        fit.samples,
+        ticks.len(),
+        fit.s_hat,
+        fit.b_hat,
+        fit.tau_hat,
+        fit.r_squared
+    );
+    if fit.s_hat <= 0.0 || fit.b_hat < 0.0 {
+        println!("warning: a non-physical sign; the run may not excite the heading enough");
+    }
+    if let Some(out) = &args.output {
+        let patch = serde_json::json!({
+            "s_hat": fit.s_hat.clamp(1.0, 100_000.0),
+            "b_hat": fit.b_hat.clamp(0.01, 10_000.0),
+            "tau_hat": fit.tau_hat,
+        });
+        std::fs::write(out, format!("{patch:#}\n"))
+            .with_context(|| format!("writing {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
