@@ -222,7 +222,11 @@ mod tests {
             form.field(hi).local_error.as_deref(),
             Some("`zeta_high`: not a number")
         );
-        assert_eq!(NUMERIC_PARAMS.len(), 16);
+        assert_eq!(
+            NUMERIC_PARAMS.len(),
+            19,
+            "every numeric parameter has a row"
+        );
     }
 
     #[test]
