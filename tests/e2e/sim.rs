@@ -43,7 +43,7 @@ fn arc_without_bap_drops_the_object_and_logs_it() {
     assert_eq!(m["detached"], true);
     let t = m["detached_at_s"].as_f64().expect("a time");
     let log = Csv::read(&csv);
-    assert_eq!(log.header.len(), 24);
+    assert_eq!(log.header.len(), 29, "the authors' 18, Tandem's 11");
     assert_eq!(log.header[0], "time(sec)");
     assert_eq!(log.header[21], "detached");
     assert_eq!(log.rows.len(), 6000, "12 s at 2 ms");

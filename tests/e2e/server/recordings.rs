@@ -140,8 +140,8 @@ async fn a_recording_survives_sigkill() {
         .filter(|l| l.ends_with('\n'))
         .collect();
     assert!(
-        whole.lines().skip(1).all(|l| l.split(',').count() == 34),
-        "every whole line has 34 fields (24 of DESIGN §6, 10 of the trial's own)"
+        whole.lines().skip(1).all(|l| l.split(',').count() == 39),
+        "every whole line has 39 fields (18 of DESIGN §6, 11 of Tandem's, 10 of the trial's own)"
     );
     let path = scratch.path("whole.csv");
     std::fs::write(&path, whole).expect("write");
