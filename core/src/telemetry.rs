@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::{ControlMode, EstopPress, Fault, LinkStatus, SupervisorOutput};
-use crate::params::{DampingMode, Params};
+use crate::params::{BapMode, DampingMode, Params};
 use crate::plausibility::Verdict;
 
 /// Version of the WebSocket message schema (`hello.schema_version`).
@@ -107,6 +107,10 @@ pub struct TelemetryRecord {
     /// f̂_m (N): their margin h(f̂) − f_min.
     #[serde(default)]
     pub f_hat_m: f64,
+    /// Which forces the barrier read this tick (issue 18): the held sample
+    /// (`paper`) or f̂ (`predictive`); in force like `bap`.
+    #[serde(default)]
+    pub bap_mode: BapMode,
 }
 
 /// What a backend reports beside the sensor sample, for the record.
@@ -177,6 +181,7 @@ impl TelemetryRecord {
             f_min: params.f_min,
             f_hat: t.f_hat,
             f_hat_m: t.f_hat_m,
+            bap_mode: params.bap_mode,
         }
     }
 }

@@ -280,13 +280,18 @@ impl App {
                 }
                 (Request::PatchParams(patch), Err(e)) => {
                     match e.field.as_deref().or(patched_field(&patch)) {
-                        Some(name) if patch.bap.is_none() && patch.damping_mode.is_none() => {
+                        Some(name)
+                            if patch.bap.is_none()
+                                && patch.damping_mode.is_none()
+                                && patch.bap_mode.is_none() =>
+                        {
                             s.form.refused(name, &e.message);
                         }
                         _ => s.last_error = Some(format!("change refused: {e}")),
                     }
                     s.pending_bap = None;
                     s.pending_damping = None;
+                    s.pending_bap_mode = None;
                 }
                 (Request::Control(a), Err(e)) => {
                     if a == ControlAction::Manual {
@@ -354,6 +359,9 @@ fn set_params(s: &mut Dashboard, p: Params) {
     }
     if s.pending_damping == Some(p.damping_mode) {
         s.pending_damping = None;
+    }
+    if s.pending_bap_mode == Some(p.bap_mode) {
+        s.pending_bap_mode = None;
     }
     s.params = p;
     s.params_known = true;

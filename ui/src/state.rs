@@ -3,7 +3,7 @@
 //! [`Dashboard::outbox`]; the app sends them after the frame.
 
 use tandem_core::control::{ControlMode, EstopPress};
-use tandem_core::params::{DampingMode, Params};
+use tandem_core::params::{BapMode, DampingMode, Params};
 
 use crate::api::{ControlAction, HandForce, Request, ScenarioKind};
 use crate::model::feed::FeedStatus;
@@ -104,6 +104,8 @@ pub struct Dashboard {
     pub pending_bap: Option<bool>,
     /// Damping mode requested and not yet confirmed.
     pub pending_damping: Option<DampingMode>,
+    /// A BAP mode sent and not yet confirmed by the server.
+    pub pending_bap_mode: Option<BapMode>,
     /// The last failed command, shown in the top bar.
     pub last_error: Option<String>,
     /// Plot window.
@@ -162,6 +164,7 @@ impl Dashboard {
             form: ParamsForm::default(),
             pending_bap: None,
             pending_damping: None,
+            pending_bap_mode: None,
             last_error: None,
             window: PlotWindow::default(),
             scenario: ScenarioForm::default(),

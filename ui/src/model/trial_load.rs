@@ -114,26 +114,29 @@ pub fn trial_from_csv(
     Ok(trial)
 }
 
-/// Sets each record's BAP and damping mode (not columns of the log) from
-/// the trial file: the parameters it started with, then each `param`
-/// event of `bap` or `damping_mode` from its tick on.
+/// Sets each record's BAP, BAP mode and damping mode (not columns of the
+/// log) from the trial file: the parameters it started with, then each
+/// `param` event of `bap`, `bap_mode` or `damping_mode` from its tick on.
 fn apply_toggles(records: &mut [TickRecord], trial: &TrialRecord) {
-    let (mut bap, mut damping) = (trial.params.bap, trial.params.damping_mode);
+    let p = &trial.params;
+    let (mut bap, mut bap_mode, mut damping) = (p.bap, p.bap_mode, p.damping_mode);
     let mut changes = trial
         .events
         .iter()
-        .filter(|e| e.kind == "param" && (e.field == "bap" || e.field == "damping_mode"))
+        .filter(|e| {
+            e.kind == "param" && matches!(e.field.as_str(), "bap" | "bap_mode" | "damping_mode")
+        })
         .peekable();
     for r in records {
         while let Some(e) = changes.next_if(|e| e.t <= r.t) {
-            if e.field == "bap" {
-                bap = e.to == "true";
-            } else if let Ok(mode) = serde_json::from_value(serde_json::Value::String(e.to.clone()))
-            {
-                damping = mode;
+            match e.field.as_str() {
+                "bap" => bap = e.to == "true",
+                "bap_mode" => bap_mode = e.to.parse().unwrap_or(bap_mode),
+                _ => damping = e.to.parse().unwrap_or(damping),
             }
         }
         r.bap = bap;
+        r.bap_mode = bap_mode;
         r.damping_mode = damping;
     }
 }
@@ -215,8 +218,8 @@ mod tests {
     }
 
     #[test]
-    fn bap_and_damping_follow_the_trial_files_events() {
-        use tandem_core::params::DampingMode;
+    fn bap_bap_mode_and_damping_follow_the_trial_files_events() {
+        use tandem_core::params::{BapMode, DampingMode};
         let mut records: Vec<TickRecord> = (0..4)
             .map(|k| TickRecord {
                 t: f64::from(k),
@@ -237,19 +240,22 @@ mod tests {
                 "records_lost": 0, "max_dt_s": 0.002, "long_ticks": 0},
             "metrics": null, "complete": true,
             "events": [event(1.0, "param", "bap", "true", "false"),
-                event(2.0, "param", "damping_mode", "variable", "low")],
+                event(2.0, "param", "damping_mode", "variable", "low"),
+                event(3.0, "param", "bap_mode", "paper", "predictive")],
         }))
         .expect("a trial file");
         apply_toggles(&mut records, &trial);
-        let got: Vec<(bool, DampingMode)> =
-            records.iter().map(|r| (r.bap, r.damping_mode)).collect();
+        let got: Vec<(bool, DampingMode, BapMode)> = records
+            .iter()
+            .map(|r| (r.bap, r.damping_mode, r.bap_mode))
+            .collect();
         assert_eq!(
             got,
             [
-                (true, DampingMode::Variable),
-                (false, DampingMode::Variable),
-                (false, DampingMode::Low),
-                (false, DampingMode::Low),
+                (true, DampingMode::Variable, BapMode::Paper),
+                (false, DampingMode::Variable, BapMode::Paper),
+                (false, DampingMode::Low, BapMode::Paper),
+                (false, DampingMode::Low, BapMode::Predictive),
             ]
         );
     }

@@ -3,7 +3,7 @@
 //! window (live or paused).
 
 use egui::{Color32, RichText, Ui};
-use tandem_core::params::{DampingMode, ParamsPatch};
+use tandem_core::params::{BapMode, DampingMode, ParamsPatch};
 
 use crate::api::{ControlAction, Request};
 use crate::model::banner::availability;
@@ -54,6 +54,7 @@ pub fn top_bar_ui(ui: &mut Ui, s: &mut Dashboard) {
         ui.separator();
         ui.add_enabled_ui(live, |ui| {
             bap_ui(ui, s);
+            bap_mode_ui(ui, s);
             ui.separator();
             damping_ui(ui, s);
         });
@@ -163,6 +164,47 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
     if s.pending_bap.is_some() {
         egui::Spinner::new().size(14.0).paint_at(ui, rect);
     }
+}
+
+/// Which forces the barrier reads (issue 18): the held sample (the
+/// paper's law) or the predicted ones. Shown dimmed while BAP is off,
+/// when neither acts; it can still be chosen for the next BAP on.
+fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
+    let current = s.pending_bap_mode.unwrap_or(s.params.bap_mode);
+    let on = s.pending_bap.unwrap_or(s.params.bap);
+    for (mode, hover) in [
+        (
+            BapMode::Paper,
+            "The paper's barrier, on the held sensor sample",
+        ),
+        (
+            BapMode::Predictive,
+            "The predictive barrier (issue 18): on chamber forces predicted \
+             through the robot's lag, for slow sensing and a lagging robot",
+        ),
+    ] {
+        let text = RichText::new(mode.as_str());
+        let text = if on { text } else { text.weak() };
+        let r = ui
+            .selectable_label(current == mode, text)
+            .on_hover_text(hover);
+        s.probe.rect(
+            match mode {
+                BapMode::Paper => "bap_mode_paper",
+                BapMode::Predictive => "bap_mode_predictive",
+            },
+            r.rect,
+        );
+        if r.clicked() && current != mode {
+            s.pending_bap_mode = Some(mode);
+            s.outbox.push(Request::PatchParams(ParamsPatch {
+                bap_mode: Some(mode),
+                ..ParamsPatch::default()
+            }));
+        }
+    }
+    s.probe
+        .value("bap_mode", s.params.bap_mode.as_str().to_owned());
 }
 
 fn damping_ui(ui: &mut Ui, s: &mut Dashboard) {

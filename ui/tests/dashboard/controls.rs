@@ -1,8 +1,8 @@
-//! BAP toggle, damping selector, E-STOP (click and Space), start/stop.
+//! BAP toggle, BAP mode (issue 18), damping selector, E-STOP (click and Space), start/stop.
 
 use egui_kittest::kittest::Queryable;
 use tandem_core::control::{ControlMode, EstopPress, EstopSource};
-use tandem_core::params::{DampingMode, ParamsPatch};
+use tandem_core::params::{BapMode, DampingMode, ParamsPatch};
 use tandem_ui::api::fake::synthetic_ticks;
 use tandem_ui::api::{ControlAction, Request};
 
@@ -30,6 +30,36 @@ fn bap_toggle_sends_one_patch_and_follows_the_server() {
     rig.harness.get_by_label("BAP").click();
     rig.harness.run();
     assert!(rig.server.params().bap);
+}
+
+#[test]
+fn bap_mode_selector_sends_the_mode_and_follows_the_server() {
+    let mut rig = live_rig();
+    assert_eq!(rig.server.params().bap_mode, BapMode::Paper, "the default");
+    rig.server.clear_sent();
+    rig.harness.get_by_label("predictive").click();
+    rig.harness.run();
+    assert_eq!(
+        rig.server.commands(),
+        vec![Request::PatchParams(ParamsPatch {
+            bap_mode: Some(BapMode::Predictive),
+            ..ParamsPatch::default()
+        })]
+    );
+    assert_eq!(rig.server.params().bap_mode, BapMode::Predictive);
+    assert_eq!(
+        rig.harness.state().state.params.bap_mode,
+        BapMode::Predictive,
+        "the app shows the server's value"
+    );
+    // The mode in force again sends nothing; the other goes back.
+    rig.server.clear_sent();
+    rig.harness.get_by_label("predictive").click();
+    rig.harness.run();
+    assert!(rig.server.commands().is_empty());
+    rig.harness.get_by_label("paper").click();
+    rig.harness.run();
+    assert_eq!(rig.server.params().bap_mode, BapMode::Paper);
 }
 
 #[test]
