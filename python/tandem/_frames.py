@@ -35,8 +35,9 @@ def _frame(names: List[str], columns: List[Any]) -> "pd.DataFrame":
 def read_log(path: PathLike) -> "pd.DataFrame":
     """A log CSV (`tandem sim --output`, `tandem replay`, a trial's CSV, the
     authors' logs) as a DataFrame of its DESIGN §6 columns, float64, in the
-    log's order: the authors' 18, then each of Tandem's 6 the file has
-    (`W(J)`, `dW_dfm`, `E(J)`, `detached`, `dt(sec)`, `barrier_violated`).
+    log's order: the authors' 18, then each of Tandem's 11 the file has
+    (`W(J)`, `dW_dfm`, `E(J)`, `detached`, `dt(sec)`, `barrier_violated`,
+    `f_hat_1(N)`...`f_hat_4(N)`, `f_hat_m(N)`).
     A live trial's own columns are left out: `read_trial` reads them.
 
     Raises:

@@ -74,7 +74,8 @@ def test_step_returns_every_signal_of_the_tick() -> None:
     out = c.step([10.0, 0.0, 1.0], [-5.0, -4.0, -6.0, -5.0], DT)
     assert list(out) == [
         "v", "u_h", "u", "power_w", "zeta", "f", "f_m", "w", "dw_dfm", "f_v",
-        "energy_j", "pose", "barrier_violated", "input_rejected", "dt_s",
+        "energy_j", "pose", "barrier_violated", "f_hat", "f_hat_m", "input_rejected",
+        "dt_s",
     ]  # fmt: skip
     assert out["u_h"] == (10.0, 0.0, 1.0) and out["dt_s"] == DT
     assert out["v"][0] > 0 and c.state["v"] == list(out["v"])
