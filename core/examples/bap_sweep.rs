@@ -22,9 +22,10 @@ enum Mode {
     Off,
     Paper,
     Predictive,
+    Adaptive,
 }
 
-const MODES: [Mode; 3] = [Mode::Off, Mode::Paper, Mode::Predictive];
+const MODES: [Mode; 4] = [Mode::Off, Mode::Paper, Mode::Predictive, Mode::Adaptive];
 
 impl Mode {
     fn name(self) -> &'static str {
@@ -32,6 +33,7 @@ impl Mode {
             Self::Off => "BAP off",
             Self::Paper => "paper",
             Self::Predictive => "predictive",
+            Self::Adaptive => "adaptive",
         }
     }
 }
@@ -58,10 +60,10 @@ fn arc(base: &Scenario, move_time_s: f64, sensor_hz: f64, lag: f64) -> Scenario 
 fn params(mode: Mode, m: &Model, lag: f64, scale_s: f64, scale_b: f64) -> Params {
     Params {
         bap: mode != Mode::Off,
-        bap_mode: if mode == Mode::Predictive {
-            BapMode::Predictive
-        } else {
-            BapMode::Paper
+        bap_mode: match mode {
+            Mode::Predictive => BapMode::Predictive,
+            Mode::Adaptive => BapMode::Adaptive,
+            Mode::Off | Mode::Paper => BapMode::Paper,
         },
         s_hat: m.s_hat * scale_s,
         b_hat: m.b_hat * scale_b,
@@ -125,6 +127,18 @@ fn models() -> [Model; 2] {
 /// Outcome of one case: `None` held, `Some(t)` dropped t s into the walk.
 type Drop = Option<f64>;
 
+/// Issue 18's criterion broken by a law with outcome `law`: it drops where
+/// BAP off holds, more than 50 ms before BAP off, or where the paper's law
+/// holds.
+fn breaks_criterion(off: Drop, paper: Drop, law: Drop) -> bool {
+    let worse_than_off = match (off, law) {
+        (None, Some(_)) => true,
+        (Some(a), Some(b)) => b < a - EARLIER_S,
+        _ => false,
+    };
+    worse_than_off || (paper.is_none() && law.is_some())
+}
+
 fn drop_of(s: &Scenario, m: &Metrics) -> Drop {
     m.detached_at_s.map(|t| t - s.start_delay_s)
 }
@@ -145,6 +159,7 @@ fn main() {
         ));
     }
     let mut violations = Vec::new();
+    let mut adaptive_violations = 0;
     let total_cases = ARC_TIMES.len();
     for m in &models {
         out.push_str(&format!(
@@ -155,7 +170,7 @@ fn main() {
         out.push_str("|---|---|---|---|---|---|\n");
         let mut detail = String::new();
         for hz in RATES {
-            let mut rows = [[0usize; 4]; 3];
+            let mut rows = [[0usize; 4]; 4];
             // li == 2: lag 0.1 s, the case-by-case table.
             for (li, lag) in LAGS.into_iter().enumerate() {
                 for mt in ARC_TIMES {
@@ -167,28 +182,27 @@ fn main() {
                     for (mi, di) in d.iter().enumerate() {
                         rows[mi][li] += usize::from(di.is_none());
                     }
-                    let (off, paper, pred) = (d[0], d[1], d[2]);
-                    let worse_than_off = match (off, pred) {
-                        (None, Some(_)) => true,
-                        (Some(a), Some(b)) => b < a - EARLIER_S,
-                        _ => false,
-                    };
-                    let lost_paper = paper.is_none() && pred.is_some();
-                    if worse_than_off || lost_paper {
+                    let (off, paper, pred, adapt) = (d[0], d[1], d[2], d[3]);
+                    if breaks_criterion(off, paper, pred) {
                         violations.push(format!(
-                            "| {} | {hz} Hz | {lag} s | {mt} s | {} | {} | {} |",
+                            "| {} | {hz} Hz | {lag} s | {mt} s | {} | {} | {} | {} |",
                             m.name,
                             cell(off),
                             cell(paper),
-                            cell(pred)
+                            cell(pred),
+                            cell(adapt)
                         ));
+                    }
+                    if breaks_criterion(off, paper, adapt) {
+                        adaptive_violations += 1;
                     }
                     if li == 2 {
                         detail.push_str(&format!(
-                            "| {hz} Hz | {mt} s | {} | {} | {} |\n",
+                            "| {hz} Hz | {mt} s | {} | {} | {} | {} |\n",
                             cell(off),
                             cell(paper),
-                            cell(pred)
+                            cell(pred),
+                            cell(adapt)
                         ));
                     }
                 }
@@ -210,7 +224,7 @@ fn main() {
             m.name
         ));
         out.push_str(
-            "| sensor | arc time | BAP off | paper | predictive |\n|---|---|---|---|---|\n",
+            "| sensor | arc time | BAP off | paper | predictive | adaptive |\n|---|---|---|---|---|---|\n",
         );
         out.push_str(&detail);
     }
@@ -220,13 +234,18 @@ fn main() {
         models.len() * RATES.len() * LAGS.len() * ARC_TIMES.len()
     ));
     if !violations.is_empty() {
-        out.push_str("| model | sensor | lag | arc time | BAP off | paper | predictive |\n");
-        out.push_str("|---|---|---|---|---|---|---|\n");
+        out.push_str(
+            "| model | sensor | lag | arc time | BAP off | paper | predictive | adaptive |\n",
+        );
+        out.push_str("|---|---|---|---|---|---|---|---|\n");
         for v in &violations {
             out.push_str(v);
             out.push('\n');
         }
     }
+    out.push_str(&format!(
+        "\n`adaptive` (ŝ, b̂ learnt online) breaks it in {adaptive_violations} of the same 288 cases (the paper's law wherever its estimate has not converged).\n"
+    ));
     out.push_str(&robustness(&models));
     out.push_str(&population());
     println!("{out}");
@@ -237,8 +256,8 @@ fn main() {
 fn robustness(models: &[Model; 2]) -> String {
     let mut out =
         String::from("\n### Mis-set constants, noise and latency (lag 0.1 s, arcs held of 12)\n\n");
-    out.push_str("| model | sensor | variant | BAP off | paper | predictive |\n");
-    out.push_str("|---|---|---|---|---|---|\n");
+    out.push_str("| model | sensor | variant | BAP off | paper | predictive | adaptive |\n");
+    out.push_str("|---|---|---|---|---|---|---|\n");
     let variants: [(&str, f64, f64, f64, f64); 9] = [
         ("as fitted", 1.0, 1.0, 0.0, 0.0),
         ("ŝ ×0.5", 0.5, 1.0, 0.0, 0.0),
@@ -253,7 +272,7 @@ fn robustness(models: &[Model; 2]) -> String {
     for m in models {
         for hz in [10.0, 50.0] {
             for (name, ks, kb, noise, latency) in variants {
-                let mut held = [0usize; 3];
+                let mut held = [0usize; 4];
                 for mt in ARC_TIMES {
                     let s = Scenario {
                         sensor_noise_n: noise,
@@ -266,8 +285,8 @@ fn robustness(models: &[Model; 2]) -> String {
                     }
                 }
                 out.push_str(&format!(
-                    "| {} | {hz} Hz | {name} | {} | {} | {} |\n",
-                    m.name, held[0], held[1], held[2]
+                    "| {} | {hz} Hz | {name} | {} | {} | {} | {} |\n",
+                    m.name, held[0], held[1], held[2], held[3]
                 ));
             }
         }
@@ -279,7 +298,7 @@ fn robustness(models: &[Model; 2]) -> String {
 /// N/m, damping 15–60 N·s/m, lever 0.4–0.8 m, arc times 3–8 s (3×3×3×5 =
 /// 135 persons on a grid), lag 0.12 s, 10 Hz. ŝ, b̂ fitted per person.
 fn population() -> String {
-    let (mut held, mut earlier) = ([0usize; 3], [0usize; 3]);
+    let (mut held, mut earlier) = ([0usize; 4], [0usize; 4]);
     let mut n = 0;
     for k in [100.0, 175.0, 250.0] {
         for d in [15.0, 37.5, 60.0] {
@@ -305,7 +324,7 @@ fn population() -> String {
                         .iter()
                         .map(|mode| drop_of(&s, &run(&s, params(*mode, &m, 0.12, 1.0, 1.0))))
                         .collect();
-                    for mi in 0..3 {
+                    for mi in 0..4 {
                         held[mi] += usize::from(d[mi].is_none());
                         let worse = match (d[0], d[mi]) {
                             (None, Some(_)) => true,
@@ -321,7 +340,7 @@ fn population() -> String {
     format!(
         "\n### Issue 18's population (`damped_end`, 10 Hz, lag 0.12 s)\n\n\
          | law | held of {n} | dropped where BAP off held, or > 50 ms earlier |\n|---|---|---|\n\
-         | BAP off | {} | — |\n| paper | {} | {} |\n| predictive | {} | {} |\n",
-        held[0], held[1], earlier[1], held[2], earlier[2]
+         | BAP off | {} | — |\n| paper | {} | {} |\n| predictive | {} | {} |\n| adaptive | {} | {} |\n",
+        held[0], held[1], earlier[1], held[2], earlier[2], held[3], earlier[3]
     )
 }

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::barrier;
 use crate::barrier_predictive::{BapPredictor, PredictorGains, PredictorInput};
+use crate::barrier_rls::BapRls;
 use crate::damping;
 use crate::params::{BapMode, ParamError, Params};
 
@@ -100,6 +101,9 @@ pub struct Controller {
     /// The predictive BAP's lag model and last sample (issue 18); it runs in
     /// either `bap_mode`, so a live switch to `predictive` finds it warm.
     predictor: BapPredictor,
+    /// The online estimate of ŝ, b̂ (`bap_mode = "adaptive"`); it learns in
+    /// every mode for the same reason.
+    rls: BapRls,
 }
 
 impl Controller {
@@ -113,6 +117,7 @@ impl Controller {
             params,
             state: ControllerState::default(),
             predictor: BapPredictor::default(),
+            rls: BapRls::default(),
         })
     }
 
@@ -149,6 +154,13 @@ impl Controller {
     pub fn reset(&mut self) {
         self.state = ControllerState::default();
         self.predictor = BapPredictor::default();
+        self.rls = BapRls::default();
+    }
+
+    /// The online estimate of ŝ, b̂ (issue 18).
+    #[must_use]
+    pub fn rls(&self) -> &BapRls {
+        &self.rls
     }
 
     /// Keeps the predictor's lag model on a command sent outside the
@@ -189,7 +201,13 @@ impl Controller {
         let zeta = damping::zeta(power_w, p);
         // 3. Barrier, on the held f (paper) or the predicted f̂ (issue 18);
         // f_m and the violation flag are always the held sample's.
-        let gains = predictor_gains(p);
+        // `adaptive` predicts with the online ŝ, b̂ once they have converged
+        // and is the paper's law until then (docs/controller.md).
+        let online = self.rls.gains(p.tau_hat);
+        let gains = match (p.bap_mode, online) {
+            (BapMode::Adaptive, Some(g)) => g,
+            _ => predictor_gains(p),
+        };
         let pred = self.predictor.step(
             &PredictorInput {
                 f: input.f,
@@ -198,13 +216,18 @@ impl Controller {
             },
             &gains,
         );
+        if pred.new_sample {
+            let q = &self.predictor;
+            self.rls
+                .sample(q.delta_sample, q.theta_lag_sample, q.omega_lag_sample);
+        }
         let bar = barrier::evaluate(&input.f, p);
-        let (bar_used, f_hat_m) = match p.bap_mode {
-            BapMode::Paper => (bar, barrier::smooth_min(&pred.f_hat).0 - p.f_min),
-            BapMode::Predictive => {
+        let (bar_used, f_hat_m) = match (p.bap_mode, online) {
+            (BapMode::Predictive, _) | (BapMode::Adaptive, Some(_)) => {
                 let hat = barrier::evaluate(&pred.f_hat, p);
                 (hat, hat.f_m)
             }
+            _ => (bar, barrier::smooth_min(&pred.f_hat).0 - p.f_min),
         };
         // 4. Total input.
         let u = [

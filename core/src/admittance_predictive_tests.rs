@@ -130,3 +130,61 @@ fn the_patch_takes_the_mode_and_refuses_null_by_name() {
         .expect_err("below one tick");
     assert!(e.to_string().contains("tau_hat"), "{e}");
 }
+
+/// `adaptive`: the paper's law bit for bit until the online estimate has
+/// converged, then the barrier on f̂ with the estimate's safe-side gains.
+/// The chambers follow the estimator's own model (ŝ 200 N/rad, b̂ 20
+/// N·s/rad, 10 Hz) of the controller's own lag model, and the person's
+/// moment wobbles the heading to excite it.
+#[test]
+fn adaptive_is_the_paper_law_until_the_online_estimate_converges() {
+    let adaptive = Params {
+        bap_mode: BapMode::Adaptive,
+        ..Params::default()
+    };
+    let mut c = Controller::new(adaptive).expect("valid");
+    let mut twin = Controller::new(Params::default()).expect("valid");
+    let mut f = near_boundary(0.0);
+    let (mut paper_ticks, mut adaptive_ticks) = (0, 0);
+    for k in 0..10_000u32 {
+        let t = f64::from(k) * DT;
+        if k % 50 == 0 {
+            let q = c.predictor();
+            f = near_boundary(200.0 * q.theta_lag + 20.0 * q.omega_lag);
+        }
+        let i = ControllerInput {
+            u_h: [0.0, 0.0, (2.1 * t).sin() + 0.5 * (5.3 * t).cos()],
+            f,
+            dt_s: DT,
+        };
+        let online = c.rls().gains(adaptive.tau_hat);
+        let out = c.step(&i);
+        match online {
+            None => {
+                let want = twin.step(&i);
+                assert_eq!(out.v, want.v, "tick {k}: not the paper's law");
+                assert_eq!(out.f_v.to_bits(), want.f_v.to_bits());
+                paper_ticks += 1;
+            }
+            Some(g) => {
+                assert!(g.s_hat <= c.rls().estimate[0] && g.b_hat >= c.rls().estimate[1]);
+                let hat = barrier::evaluate(&out.f_hat, &adaptive);
+                assert_eq!(out.f_v.to_bits(), hat.torque_nm.to_bits(), "tick {k}");
+                adaptive_ticks += 1;
+            }
+        }
+    }
+    let [s, b] = c.rls().estimate;
+    assert!(
+        (s - 200.0).abs() < 10.0 && (b - 20.0).abs() < 2.0,
+        "{:?}",
+        c.rls()
+    );
+    assert!(
+        paper_ticks > 0 && adaptive_ticks > 5_000,
+        "{paper_ticks} / {adaptive_ticks}"
+    );
+    // A reset forgets the estimate: the paper's law again.
+    c.reset();
+    assert_eq!(c.rls().gains(adaptive.tau_hat), None);
+}

@@ -29,6 +29,7 @@
 pub mod admittance;
 pub mod barrier;
 pub mod barrier_predictive;
+pub mod barrier_rls;
 pub mod calibration;
 pub mod calibration_bap;
 pub mod channels;

@@ -19,15 +19,20 @@ pub enum BapMode {
     /// The barrier on f̂ = f^j + d·(ŝ·Δe + b̂·Δω), the forces predicted for
     /// the moment the command takes effect (issue 18).
     Predictive,
+    /// The predictive barrier with ŝ, b̂ estimated online (recursive least
+    /// squares, [`crate::barrier_rls`]), biased to the safe side; the
+    /// paper's law until the estimate has converged.
+    Adaptive,
 }
 
 impl BapMode {
-    /// The wire name ("paper" | "predictive").
+    /// The wire name ("paper" | "predictive" | "adaptive").
     #[must_use]
     pub fn as_str(self) -> &'static str {
         match self {
             Self::Paper => "paper",
             Self::Predictive => "predictive",
+            Self::Adaptive => "adaptive",
         }
     }
 }
@@ -38,9 +43,10 @@ impl std::str::FromStr for BapMode {
         match s {
             "paper" => Ok(Self::Paper),
             "predictive" => Ok(Self::Predictive),
+            "adaptive" => Ok(Self::Adaptive),
             _ => Err(ParamError {
                 field: "bap_mode",
-                rule: "must be one of \"paper\", \"predictive\"",
+                rule: "must be one of \"paper\", \"predictive\", \"adaptive\"",
             }),
         }
     }
@@ -53,7 +59,7 @@ pub(super) fn bap_mode_not_null<'de, D: serde::Deserializer<'de>>(
 ) -> Result<Option<BapMode>, D::Error> {
     Option::<BapMode>::deserialize(d)?.map(Some).ok_or_else(|| {
         serde::de::Error::custom(
-            "`bap_mode`: null is not one of \"paper\", \"predictive\" (leave the key out to keep it)",
+            "`bap_mode`: null is not one of \"paper\", \"predictive\", \"adaptive\" (leave the key out to keep it)",
         )
     })
 }
@@ -64,7 +70,7 @@ mod tests {
 
     #[test]
     fn names_roundtrip_and_unknown_is_refused_by_field() {
-        for m in [BapMode::Paper, BapMode::Predictive] {
+        for m in [BapMode::Paper, BapMode::Predictive, BapMode::Adaptive] {
             assert_eq!(m.as_str().parse::<BapMode>(), Ok(m));
             assert_eq!(
                 serde_json::to_string(&m).expect("ser"),

@@ -161,3 +161,37 @@ async fn null_is_refused_naming_the_field() {
     ])
     .await;
 }
+
+/// Issue 18's predictive BAP: its constants have envelopes and `bap_mode`
+/// is one of three names; each refusal names its field and changes
+/// nothing while the robot follows a pull.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn predictive_bap_constants_and_an_unknown_bap_mode_are_refused() {
+    refused_and_the_command_stays_bounded(&[
+        Refused {
+            body: json!({"bap_mode": "predictive", "s_hat": 0.5}),
+            status: 422,
+            field: "s_hat",
+            rule: "must be at least 1.0 N/rad",
+        },
+        Refused {
+            body: json!({"tau_hat": 0.001}),
+            status: 422,
+            field: "tau_hat",
+            rule: "must be at least 0.002 s",
+        },
+        Refused {
+            body: json!({"bap_mode": "Paper"}),
+            status: 400,
+            field: "bap_mode",
+            rule: "",
+        },
+        Refused {
+            body: json!({"bap_mode": null}),
+            status: 400,
+            field: "bap_mode",
+            rule: "",
+        },
+    ])
+    .await;
+}

@@ -177,7 +177,7 @@ async fn telemetry_delivers_every_tick_on_the_2ms_grid() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn patch_of_bap_or_damping_mode_is_in_telemetry_within_20ms() {
+async fn patch_of_bap_bap_mode_or_damping_mode_is_in_telemetry_within_20ms() {
     let served = Served::start();
     let (mut ws, _) = served.telemetry("").await;
     let bap = |on: bool| (json!({ "bap": on }), move |r: &Value| r["bap"] == on);
@@ -189,10 +189,18 @@ async fn patch_of_bap_or_damping_mode_is_in_telemetry_within_20ms() {
     let d_bap = best_patch_delay(&served, &mut ws, bap(false), bap(true)).await;
     let d_mode = best_patch_delay(&served, &mut ws, mode("high"), mode("variable")).await;
     let d_back = best_patch_delay(&served, &mut ws, bap(true), bap(false)).await;
+    let bap_mode = |m: &'static str| {
+        (json!({ "bap_mode": m }), move |r: &Value| {
+            r["bap_mode"] == m
+        })
+    };
+    let d_bap_mode =
+        best_patch_delay(&served, &mut ws, bap_mode("adaptive"), bap_mode("paper")).await;
     for (what, tries) in [
         ("bap off", d_bap),
         ("damping high", d_mode),
         ("bap on", d_back),
+        ("bap_mode adaptive", d_bap_mode),
     ] {
         let seen: Vec<String> = tries
             .iter()

@@ -167,7 +167,7 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
 }
 
 /// Which forces the barrier reads (issue 18): the held sample (the
-/// paper's law) or the predicted ones. Shown dimmed while BAP is off,
+/// paper's law) or the predicted ones, with ŝ, b̂ set or learnt online. Shown dimmed while BAP is off,
 /// when neither acts; it can still be chosen for the next BAP on.
 fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
     let current = s.pending_bap_mode.unwrap_or(s.params.bap_mode);
@@ -182,6 +182,11 @@ fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
             "The predictive barrier (issue 18): on chamber forces predicted \
              through the robot's lag, for slow sensing and a lagging robot",
         ),
+        (
+            BapMode::Adaptive,
+            "The predictive barrier with ŝ, b̂ learnt online (safe side); \
+             the paper's law until the estimate has converged",
+        ),
     ] {
         let text = RichText::new(mode.as_str());
         let text = if on { text } else { text.weak() };
@@ -192,6 +197,7 @@ fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
             match mode {
                 BapMode::Paper => "bap_mode_paper",
                 BapMode::Predictive => "bap_mode_predictive",
+                BapMode::Adaptive => "bap_mode_adaptive",
             },
             r.rect,
         );
