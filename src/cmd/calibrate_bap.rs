@@ -11,6 +11,9 @@ use clap::Args;
 use tandem_core::calibration_bap::{BapTick, fit_bap};
 use tandem_core::log_csv::read_columns;
 
+/// The least share of Δ²δ's variance a usable fit explains.
+const MIN_R_SQUARED: f64 = 0.5;
+
 /// `tandem calibrate bap`.
 #[derive(Debug, Args)]
 pub struct BapArgs {
@@ -48,11 +51,15 @@ pub fn run(args: &BapArgs) -> anyhow::Result<()> {
         "f_2(N)",
         "f_3(N)",
         "f_4(N)",
+        "detached",
     ];
     let table = read_columns(file, &columns).with_context(|| format!("{}", path.display()))?;
+    // Once the object has left the cup the chambers say nothing of the
+    // heading: the fit stops at the first detached tick.
     let ticks: Vec<BapTick> = table
         .rows
         .iter()
+        .take_while(|r| r[6] == 0.0)
         .map(|r| BapTick {
             dt_s: r[0],
             omega_cmd: r[1],
@@ -69,13 +76,25 @@ pub fn run(args: &BapArgs) -> anyhow::Result<()> {
         fit.tau_hat,
         fit.r_squared
     );
-    if fit.s_hat <= 0.0 || fit.b_hat < 0.0 {
-        println!("warning: a non-physical sign; the run may not excite the heading enough");
+    // A fit outside the parameters' envelopes, of the wrong sign, or that
+    // explains little is no model of this cup: refused, nothing written,
+    // rather than clamped into a patch that would drive the barrier.
+    let physical = (1.0..=100_000.0).contains(&fit.s_hat) && (0.01..=10_000.0).contains(&fit.b_hat);
+    if !physical || fit.r_squared < MIN_R_SQUARED {
+        anyhow::bail!(
+            "BAP fit of {}: s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, R² = {:.3} is not a model of the cup \
+             (s_hat must be in [1, 1e5], b_hat in [0.01, 1e4], R² at least {MIN_R_SQUARED}); \
+             record a trial in which the robot turns back and forth while the object stays on; nothing written",
+            path.display(),
+            fit.s_hat,
+            fit.b_hat,
+            fit.r_squared
+        );
     }
     if let Some(out) = &args.output {
         let patch = serde_json::json!({
-            "s_hat": fit.s_hat.clamp(1.0, 100_000.0),
-            "b_hat": fit.b_hat.clamp(0.01, 10_000.0),
+            "s_hat": fit.s_hat,
+            "b_hat": fit.b_hat,
             "tau_hat": fit.tau_hat,
         });
         std::fs::write(out, format!("{patch:#}\n"))

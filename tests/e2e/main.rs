@@ -3,6 +3,7 @@
 //! tests that drive Chromium and Xvfb are a binary of their own, `e2e_ui`.
 
 mod calibrate;
+mod calibrate_bap;
 mod export;
 mod hardware;
 mod pandas_example;
