@@ -45,6 +45,8 @@ struct Model {
     base: Scenario,
     s_hat: f64,
     b_hat: f64,
+    /// The fit's R² (`tandem calibrate bap` refuses below 0.5).
+    r_squared: f64,
 }
 
 fn arc(base: &Scenario, move_time_s: f64, sensor_hz: f64, lag: f64) -> Scenario {
@@ -79,7 +81,7 @@ fn run(s: &Scenario, p: Params) -> Metrics {
 /// ŝ, b̂ fitted (issue 18's regression, at the true lag) to a BAP-off run
 /// of a 4 s arc at 50 Hz with 0.1 s lag: what `tandem calibrate bap`
 /// would give from a recorded trial of this person.
-fn calibrate(base: &Scenario) -> (f64, f64) {
+fn calibrate(base: &Scenario) -> (f64, f64, f64) {
     let s = arc(base, 4.0, 50.0, 0.1);
     let mut ticks = Vec::new();
     let p = Params {
@@ -95,7 +97,7 @@ fn calibrate(base: &Scenario) -> (f64, f64) {
     })
     .expect("valid");
     let fit = fit_at(&ticks, 0.1).expect("the arc turns the robot");
-    (fit.s_hat.max(1.0), fit.b_hat.max(0.01))
+    (fit.s_hat.max(1.0), fit.b_hat.max(0.01), fit.r_squared)
 }
 
 fn models() -> [Model; 2] {
@@ -106,20 +108,22 @@ fn models() -> [Model; 2] {
         person_damping_ns_per_m: 30.0,
         ..arm
     };
-    let (sa, ba) = calibrate(&arm);
-    let (sd, bd) = calibrate(&damped);
+    let (sa, ba, ra) = calibrate(&arm);
+    let (sd, bd, rd) = calibrate(&damped);
     [
         Model {
             name: "arm",
             base: arm,
             s_hat: sa,
             b_hat: ba,
+            r_squared: ra,
         },
         Model {
             name: "damped_end",
             base: damped,
             s_hat: sd,
             b_hat: bd,
+            r_squared: rd,
         },
     ]
 }
@@ -151,11 +155,11 @@ fn main() {
     let models = models();
     let mut out = String::new();
     out.push_str("Predictor constants (fitted to a BAP-off 4 s arc, 50 Hz, lag 0.1 s):\n\n");
-    out.push_str("| person model | ŝ (N/rad) | b̂ (N·s/rad) |\n|---|---|---|\n");
+    out.push_str("| person model | ŝ (N/rad) | b̂ (N·s/rad) | R² |\n|---|---|---|---|\n");
     for m in &models {
         out.push_str(&format!(
-            "| {} | {:.0} | {:.1} |\n",
-            m.name, m.s_hat, m.b_hat
+            "| {} | {:.0} | {:.1} | {:.2} |\n",
+            m.name, m.s_hat, m.b_hat, m.r_squared
         ));
     }
     let mut violations = Vec::new();
@@ -310,12 +314,13 @@ fn population() -> String {
                     lever_m: lever,
                     ..Scenario::new(ScenarioKind::Arc)
                 };
-                let (s_hat, b_hat) = calibrate(&base);
+                let (s_hat, b_hat, r_squared) = calibrate(&base);
                 let m = Model {
                     name: "damped_end",
                     base,
                     s_hat,
                     b_hat,
+                    r_squared,
                 };
                 for mt in [3.0, 4.25, 5.5, 6.75, 8.0] {
                     n += 1;
