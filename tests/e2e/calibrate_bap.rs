@@ -3,13 +3,16 @@
 //! it cannot use (no dt column, or one that does not excite the fit)
 //! refused, nothing written.
 
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
 use serde_json::Value;
 
 use crate::support::{Scratch, run, tandem};
 
 /// A BAP-off arc with the robot lagging its command by 0.1 s, sampled at
 /// 50 Hz: the log `tandem calibrate bap` reads.
-fn lagging_arc(scratch: &Scratch) -> std::path::PathBuf {
+fn lagging_arc(scratch: &Scratch) -> PathBuf {
     let scenario = scratch.path("lag.json");
     std::fs::write(&scenario, r#"{"robot_lag_s": 0.1}"#).expect("write");
     let csv = scratch.path("arc.csv");
@@ -35,11 +38,23 @@ fn lagging_arc(scratch: &Scratch) -> std::path::PathBuf {
     csv
 }
 
+/// `tandem calibrate bap --trial LOG --output bap.json`: its output and
+/// the patch's path.
+fn calibrate(scratch: &Scratch, log: &Path) -> (Output, PathBuf) {
+    let patch_path = scratch.path("bap.json");
+    let out = run(tandem()
+        .args(["calibrate", "bap", "--trial"])
+        .arg(log)
+        .arg("--output")
+        .arg(&patch_path));
+    (out, patch_path)
+}
+
 /// A log of a robot lagging its command by `tau` (the lag model of
 /// docs/controller.md) while the command turns it back and forth, and a
 /// cup whose chambers follow δ = 800·(θ_ℓ − θ_h) + 60·(ω_ℓ − ω_h) for a
 /// person turning at 0.3 rad/s, sampled at 50 Hz: the columns the fit reads.
-fn turning_log(path: &std::path::Path, tau: f64) {
+fn turning_log(path: &Path, tau: f64) {
     use tandem_core::barrier_predictive::{BapPredictor, HEADING_DIRECTION, PredictorGains};
     let g = PredictorGains {
         s_hat: 1.0,
@@ -70,12 +85,7 @@ fn a_turning_log_gives_its_constants_and_a_patch_the_server_takes() {
     let scratch = Scratch::new("calibrate-bap");
     let csv = scratch.path("turning.csv");
     turning_log(&csv, 0.12);
-    let patch_path = scratch.path("bap.json");
-    let out = run(tandem()
-        .args(["calibrate", "bap", "--trial"])
-        .arg(&csv)
-        .arg("--output")
-        .arg(&patch_path));
+    let (out, patch_path) = calibrate(&scratch, &csv);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
@@ -108,12 +118,7 @@ fn a_turning_log_gives_its_constants_and_a_patch_the_server_takes() {
 fn an_arc_that_does_not_excite_the_fit_is_refused_and_nothing_is_written() {
     let scratch = Scratch::new("calibrate-bap-arc");
     let csv = lagging_arc(&scratch);
-    let patch_path = scratch.path("bap.json");
-    let out = run(tandem()
-        .args(["calibrate", "bap", "--trial"])
-        .arg(&csv)
-        .arg("--output")
-        .arg(&patch_path));
+    let (out, patch_path) = calibrate(&scratch, &csv);
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("is not a model of the cup"), "{stderr}");
@@ -133,12 +138,7 @@ fn a_log_without_the_ticks_dt_is_refused_naming_the_column() {
         .collect();
     let authors = scratch.path("authors.csv");
     std::fs::write(&authors, short).expect("write");
-    let patch_path = scratch.path("bap.json");
-    let out = run(tandem()
-        .args(["calibrate", "bap", "--trial"])
-        .arg(&authors)
-        .arg("--output")
-        .arg(&patch_path));
+    let (out, patch_path) = calibrate(&scratch, &authors);
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("dt(sec)"), "{stderr}");
