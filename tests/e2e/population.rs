@@ -159,3 +159,51 @@ fn a_bad_spec_names_the_field_and_the_rule() {
         "{err}"
     );
 }
+
+/// docs/experiments.md's issue 18 population spec (`damped_end`, 10 Hz,
+/// lag 0.12 s) runs as the docs say, with the predictive BAP's constants:
+/// its people at 10 Hz and 0.12 s of lag, their draws in the issue's ranges.
+#[test]
+fn the_issue_18_population_of_the_docs_runs_with_the_predictive_bap() {
+    let scratch = Scratch::new("population-issue18");
+    let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("docs")
+        .join("data")
+        .join("issue18_population.json");
+    let params = scratch.path("pred.json");
+    std::fs::write(
+        &params,
+        r#"{"bap_mode": "predictive", "s_hat": 553, "b_hat": 550.7, "tau_hat": 0.12}"#,
+    )
+    .expect("write");
+    let table = scratch.path("t.csv");
+    let out = run(tandem()
+        .args(["population", "--n", "6", "--bap", "on", "--json", "--spec"])
+        .arg(&spec)
+        .arg("--params")
+        .arg(&params)
+        .arg("--output")
+        .arg(&table));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: Value = serde_json::from_slice(&out.stdout).expect("summary JSON");
+    assert_eq!(summary["n"], 6, "{summary}");
+    let csv = std::fs::read_to_string(&table).expect("table");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    for line in lines {
+        let r: Vec<&str> = line.split(',').collect();
+        let num = |name: &str| r[col(name)].parse::<f64>().expect(name);
+        assert_eq!(num("sensor_hz").to_bits(), 10.0_f64.to_bits(), "{line}");
+        assert_eq!(num("robot_lag_s").to_bits(), 0.12_f64.to_bits(), "{line}");
+        assert!(
+            (100.0..=250.0).contains(&num("person_stiffness_n_per_m")),
+            "{line}"
+        );
+        assert!((3.0..=8.0).contains(&num("move_time_s")), "{line}");
+    }
+}
