@@ -9,6 +9,7 @@
 
 use tandem_core::calibration_bap::{BapTick, fit_at};
 use tandem_core::params::{BapMode, Params};
+use tandem_core::sim::cup::CHAMBER_SPACING_M;
 use tandem_core::sim::{Metrics, PersonModel, Scenario, ScenarioKind, run_scenario};
 
 const RATES: [f64; 3] = [10.0, 50.0, 500.0];
@@ -34,6 +35,43 @@ impl Mode {
             Self::Paper => "paper",
             Self::Predictive => "predictive",
             Self::Adaptive => "adaptive",
+        }
+    }
+}
+
+/// Where the predictor's ŝ, b̂ come from.
+#[derive(Clone, Copy, PartialEq)]
+enum Constants {
+    /// The person model's own: [`model_constants`].
+    Model,
+    /// Fitted to one BAP-off arc of that person ([`calibrate`]).
+    Fitted,
+}
+
+/// ŝ, b̂ of the person model of `s`, from its equations: a moment τ on
+/// the cup moves the heading component δ by τ/(2b) (2b = twice the
+/// chamber spacing, `sim::cup`), the person's damping D on the end's
+/// velocity L·θ̇ is a moment D·L²·θ̇, so b̂ = D·L²/(2b) in both models;
+/// ŝ is the cup's own s_c in `damped_end` (its bar follows the robot
+/// through the stiff cup) and the arm's spring K·L²/(2b) in `arm`.
+fn model_constants(s: &Scenario) -> (f64, f64) {
+    let two_b = 2.0 * CHAMBER_SPACING_M;
+    let l2 = s.lever_m * s.lever_m;
+    let b_hat = s.person_damping_ns_per_m * l2 / two_b;
+    let s_hat = match s.person_model {
+        PersonModel::DampedEnd => s.cup_yaw_stiffness_n_per_rad,
+        PersonModel::Arm => s.person_stiffness_n_per_m * l2 / two_b,
+    };
+    (s_hat, b_hat)
+}
+
+/// ŝ, b̂ and the fit's R² (NaN for the model's own constants).
+fn constants(base: &Scenario, which: Constants) -> (f64, f64, f64) {
+    match which {
+        Constants::Fitted => calibrate(base),
+        Constants::Model => {
+            let (s, b) = model_constants(base);
+            (s, b, f64::NAN)
         }
     }
 }
@@ -100,7 +138,7 @@ fn calibrate(base: &Scenario) -> (f64, f64, f64) {
     (fit.s_hat.max(1.0), fit.b_hat.max(0.01), fit.r_squared)
 }
 
-fn models() -> [Model; 2] {
+fn models(which: Constants) -> [Model; 2] {
     let arm = Scenario::new(ScenarioKind::Arc);
     let damped = Scenario {
         person_model: PersonModel::DampedEnd,
@@ -108,8 +146,8 @@ fn models() -> [Model; 2] {
         person_damping_ns_per_m: 30.0,
         ..arm
     };
-    let (sa, ba, ra) = calibrate(&arm);
-    let (sd, bd, rd) = calibrate(&damped);
+    let (sa, ba, ra) = constants(&arm, which);
+    let (sd, bd, rd) = constants(&damped, which);
     [
         Model {
             name: "arm",
@@ -152,14 +190,37 @@ fn cell(d: Drop) -> String {
 }
 
 fn main() {
-    let models = models();
     let mut out = String::new();
-    out.push_str("Predictor constants (fitted to a BAP-off 4 s arc, 50 Hz, lag 0.1 s):\n\n");
-    out.push_str("| person model | ŝ (N/rad) | b̂ (N·s/rad) | R² |\n|---|---|---|---|\n");
+    for (which, title) in [
+        (
+            Constants::Model,
+            "ŝ, b̂ the person models' own (`model_constants`)",
+        ),
+        (
+            Constants::Fitted,
+            "ŝ, b̂ fitted to one BAP-off 4 s arc (50 Hz, lag 0.1 s)",
+        ),
+    ] {
+        out.push_str(&format!("\n### {title}\n\n"));
+        out.push_str(&report(which));
+    }
+    println!("{out}");
+}
+
+/// Every table of one choice of constants.
+fn report(which: Constants) -> String {
+    let models = models(which);
+    let mut out = String::new();
+    out.push_str("| person model | ŝ (N/rad) | b̂ (N·s/rad) | fit R² |\n|---|---|---|---|\n");
     for m in &models {
+        let r2 = if m.r_squared.is_nan() {
+            "—".to_owned()
+        } else {
+            format!("{:.2}", m.r_squared)
+        };
         out.push_str(&format!(
-            "| {} | {:.0} | {:.1} | {:.2} |\n",
-            m.name, m.s_hat, m.b_hat, m.r_squared
+            "| {} | {:.0} | {:.1} | {r2} |\n",
+            m.name, m.s_hat, m.b_hat
         ));
     }
     let mut violations = Vec::new();
@@ -167,7 +228,7 @@ fn main() {
     let total_cases = ARC_TIMES.len();
     for m in &models {
         out.push_str(&format!(
-            "\n### {} — arcs held of {total_cases} (1–8 s), by lag\n\n",
+            "\n#### {} — arcs held of {total_cases} (1–8 s), by lag\n\n",
             m.name
         ));
         out.push_str("| sensor | law | lag 0 s | lag 0.05 s | lag 0.1 s | lag 0.2 s |\n");
@@ -233,7 +294,7 @@ fn main() {
         out.push_str(&detail);
     }
     out.push_str(&format!(
-        "\n### The criterion, case by case\n\n{} of {} cases break it (predictive drops where BAP off holds, drops more than 50 ms earlier than BAP off, or drops where the paper's law holds):\n\n",
+        "\n#### The criterion, case by case\n\n{} of {} cases break it (predictive drops where BAP off holds, drops more than 50 ms earlier than BAP off, or drops where the paper's law holds):\n\n",
         violations.len(),
         models.len() * RATES.len() * LAGS.len() * ARC_TIMES.len()
     ));
@@ -251,19 +312,20 @@ fn main() {
         "\n`adaptive` (ŝ, b̂ learnt online) breaks it in {adaptive_violations} of the same 288 cases (the paper's law wherever its estimate has not converged).\n"
     ));
     out.push_str(&robustness(&models));
-    out.push_str(&population());
-    println!("{out}");
+    out.push_str(&population(which));
+    out
 }
 
 /// Held counts over the arc times at lag 0.1 s: ŝ, b̂ mis-set, noise and
 /// latency, per model and sensor rate.
 fn robustness(models: &[Model; 2]) -> String {
-    let mut out =
-        String::from("\n### Mis-set constants, noise and latency (lag 0.1 s, arcs held of 12)\n\n");
+    let mut out = String::from(
+        "\n#### Mis-set constants, noise and latency (lag 0.1 s, arcs held of 12)\n\n",
+    );
     out.push_str("| model | sensor | variant | BAP off | paper | predictive | adaptive |\n");
     out.push_str("|---|---|---|---|---|---|---|\n");
     let variants: [(&str, f64, f64, f64, f64); 9] = [
-        ("as fitted", 1.0, 1.0, 0.0, 0.0),
+        ("as set", 1.0, 1.0, 0.0, 0.0),
         ("ŝ ×0.5", 0.5, 1.0, 0.0, 0.0),
         ("ŝ ×2", 2.0, 1.0, 0.0, 0.0),
         ("b̂ ×0.5", 1.0, 0.5, 0.0, 0.0),
@@ -300,8 +362,9 @@ fn robustness(models: &[Model; 2]) -> String {
 
 /// The issue's population in the `damped_end` model: arm stiffness 100–250
 /// N/m, damping 15–60 N·s/m, lever 0.4–0.8 m, arc times 3–8 s (3×3×3×5 =
-/// 135 persons on a grid), lag 0.12 s, 10 Hz. ŝ, b̂ fitted per person.
-fn population() -> String {
+/// 135 persons on a grid), lag 0.12 s, 10 Hz. ŝ, b̂ per person (fitted, or
+/// the model's own).
+fn population(which: Constants) -> String {
     let (mut held, mut earlier) = ([0usize; 4], [0usize; 4]);
     let mut n = 0;
     for k in [100.0, 175.0, 250.0] {
@@ -314,7 +377,7 @@ fn population() -> String {
                     lever_m: lever,
                     ..Scenario::new(ScenarioKind::Arc)
                 };
-                let (s_hat, b_hat, r_squared) = calibrate(&base);
+                let (s_hat, b_hat, r_squared) = constants(&base, which);
                 let m = Model {
                     name: "damped_end",
                     base,
@@ -343,7 +406,7 @@ fn population() -> String {
         }
     }
     format!(
-        "\n### Issue 18's population (`damped_end`, 10 Hz, lag 0.12 s)\n\n\
+        "\n#### Issue 18's population (`damped_end`, 10 Hz, lag 0.12 s)\n\n\
          | law | held of {n} | dropped where BAP off held, or > 50 ms earlier |\n|---|---|---|\n\
          | BAP off | {} | — |\n| paper | {} | {} |\n| predictive | {} | {} |\n| adaptive | {} | {} |\n",
         held[0], held[1], earlier[1], held[2], earlier[2], held[3], earlier[3]
