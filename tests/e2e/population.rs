@@ -40,22 +40,31 @@ fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
 fn population(scratch: &Scratch, name: &str, args: &[&str]) -> (Value, String) {
     let spec = scratch.path("pop.json");
     std::fs::write(&spec, SPEC).expect("write spec");
-    let table = scratch.path(name);
+    population_of(&spec, &scratch.path(name), args)
+}
+
+/// `tandem population --spec SPEC ARGS --json --output TABLE`: the summary
+/// and the table.
+fn population_of(
+    spec: &std::path::Path,
+    table: &std::path::Path,
+    args: &[&str],
+) -> (Value, String) {
     let out = run(tandem()
         .arg("population")
         .arg("--spec")
-        .arg(&spec)
+        .arg(spec)
         .args(args)
         .arg("--json")
         .arg("--output")
-        .arg(&table));
+        .arg(table));
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
     let summary = serde_json::from_slice(&out.stdout).expect("summary JSON");
-    (summary, std::fs::read_to_string(&table).expect("table"))
+    (summary, std::fs::read_to_string(table).expect("table"))
 }
 
 #[test]
@@ -176,22 +185,13 @@ fn the_issue_18_population_of_the_docs_runs_with_the_predictive_bap() {
         r#"{"bap_mode": "predictive", "s_hat": 553, "b_hat": 550.7, "tau_hat": 0.12}"#,
     )
     .expect("write");
-    let table = scratch.path("t.csv");
-    let out = run(tandem()
-        .args(["population", "--n", "6", "--bap", "on", "--json", "--spec"])
-        .arg(&spec)
-        .arg("--params")
-        .arg(&params)
-        .arg("--output")
-        .arg(&table));
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let params = params.to_str().expect("utf-8");
+    let (summary, csv) = population_of(
+        &spec,
+        &scratch.path("t.csv"),
+        &["--n", "6", "--bap", "on", "--params", params],
     );
-    let summary: Value = serde_json::from_slice(&out.stdout).expect("summary JSON");
     assert_eq!(summary["n"], 6, "{summary}");
-    let csv = std::fs::read_to_string(&table).expect("table");
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
