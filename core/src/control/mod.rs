@@ -26,6 +26,7 @@
 mod drive;
 mod estop;
 mod fault;
+mod link;
 mod mode;
 mod schedule;
 mod stop_ramp;
@@ -34,10 +35,11 @@ mod supervisor;
 pub use drive::{DriveIntent, DriveLimits};
 pub use estop::{EstopPress, EstopSource, reset_admissible};
 pub use fault::{Fault, FaultAction, fault_policy};
+pub use link::LinkStatus;
 pub use mode::{ControlMode, ControlRequest, Refusal, TransitionRefused, transition};
 pub use schedule::{TickPlan, TickSchedule};
 pub use stop_ramp::StopRamp;
 pub use supervisor::{
-    DriveMode, LinkStatus, RobotCommand, Supervisor, SupervisorConfig, SupervisorInput,
-    SupervisorOutput, SupervisorSnapshot,
+    DriveMode, RobotCommand, Supervisor, SupervisorConfig, SupervisorInput, SupervisorOutput,
+    SupervisorSnapshot,
 };

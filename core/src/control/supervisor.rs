@@ -6,52 +6,13 @@ use serde::{Deserialize, Serialize};
 use super::drive::{DriveIntent, DriveLimits};
 use super::estop::EstopPress;
 use super::fault::{Fault, FaultAction, fault_policy, scrub_non_finite};
+use super::link::LinkStatus;
 use super::mode::{ControlMode, ControlRequest, TransitionRefused, transition};
 use super::stop_ramp::StopRamp;
 use crate::admittance::{Controller, ControllerInput, ControllerState, TickOutput};
 use crate::params::{ParamError, Params};
 use crate::plausibility::Verdict;
 use crate::{barrier, damping};
-
-/// Health of one link as the loop sees it.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
-#[serde(rename_all = "lowercase")]
-pub enum LinkStatus {
-    /// Samples (or acknowledgements) arrive as expected.
-    #[default]
-    Ok,
-    /// Connected, but nothing new for longer than the stale limit.
-    Stale,
-    /// Not connected.
-    Down,
-}
-
-impl LinkStatus {
-    /// Classifies a link from whether it is connected and the age of its
-    /// newest sample against the stale limit.
-    #[must_use]
-    pub fn classify(connected: bool, age_s: f64, stale_after_s: f64) -> Self {
-        if !connected {
-            Self::Down
-        } else if age_s.is_finite() && age_s <= stale_after_s {
-            Self::Ok
-        } else {
-            Self::Stale
-        }
-    }
-
-    /// The wire name.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Ok => "ok",
-            Self::Stale => "stale",
-            Self::Down => "down",
-        }
-    }
-}
 
 /// What the robot link is told to do with the velocity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
