@@ -33,9 +33,10 @@ pub const CONVERGED_REL_SE: f64 = 0.25;
 pub const SAFE_SIDE_SE: f64 = 2.0;
 /// The initial covariance (a flat prior on ŝ, b̂).
 const P0: f64 = 1e8;
-/// ŝ's envelope (N/rad), as the parameter's (`core/src/params/numeric.rs`).
+/// ŝ's envelope (N/rad): the parameter's (`core/src/params/numeric.rs`;
+/// a test holds them equal). A constant, not a lookup, on the control path.
 const S_RANGE: (f64, f64) = (1.0, 100_000.0);
-/// b̂'s envelope (N·s/rad), as the parameter's.
+/// b̂'s envelope (N·s/rad): the parameter's, likewise.
 const B_RANGE: (f64, f64) = (0.01, 10_000.0);
 
 /// The recursive least squares on Δ²δ = ŝ·Δ²θ_ℓ + b̂·Δ²ω_ℓ.

@@ -99,3 +99,15 @@ fn an_estimate_outside_the_envelope_is_not_used() {
     assert!(rls.estimate[0] < 0.0, "{rls:?}");
     assert_eq!(rls.gains(0.1), None);
 }
+
+#[test]
+fn its_envelopes_are_the_parameters_own() {
+    for (name, (lo, hi)) in [("s_hat", S_RANGE), ("b_hat", B_RANGE)] {
+        let row = crate::params::numeric_param(name).expect(name);
+        assert_eq!(
+            (row.min.to_bits(), row.max.to_bits()),
+            (lo.to_bits(), hi.to_bits()),
+            "{name}"
+        );
+    }
+}

@@ -10,6 +10,7 @@ use anyhow::Context;
 use clap::Args;
 use tandem_core::calibration_bap::{BapTick, fit_bap};
 use tandem_core::log_csv::read_columns;
+use tandem_core::params::numeric_param;
 
 /// The least share of Δ²δ's variance a usable fit explains.
 const MIN_R_SQUARED: f64 = 0.5;
@@ -76,15 +77,23 @@ pub fn run(args: &BapArgs) -> anyhow::Result<()> {
         fit.tau_hat,
         fit.r_squared
     );
-    // A fit outside the parameters' envelopes, of the wrong sign, or that
-    // explains little is no model of this cup: refused, nothing written,
-    // rather than clamped into a patch that would drive the barrier.
-    let physical = (1.0..=100_000.0).contains(&fit.s_hat) && (0.01..=10_000.0).contains(&fit.b_hat);
-    if !physical || fit.r_squared < MIN_R_SQUARED {
+    // A fit outside the parameters' envelopes (their own rules, the ones
+    // PATCH /api/params applies), of the wrong sign, or that explains
+    // little is no model of this cup: refused, nothing written, rather than
+    // clamped into a patch that would drive the barrier.
+    let broken = [("s_hat", fit.s_hat), ("b_hat", fit.b_hat)]
+        .into_iter()
+        .find_map(|(name, value)| {
+            let rule = numeric_param(name)?.check(value).err()?;
+            Some(format!("`{name}` {rule}"))
+        })
+        .or_else(|| {
+            (fit.r_squared < MIN_R_SQUARED).then(|| format!("R² must be at least {MIN_R_SQUARED}"))
+        });
+    if let Some(why) = broken {
         anyhow::bail!(
             "BAP fit of {}: s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, R² = {:.3} is not a model of the cup \
-             (s_hat must be in [1, 1e5], b_hat in [0.01, 1e4], R² at least {MIN_R_SQUARED}); \
-             record a trial in which the robot turns back and forth while the object stays on; nothing written",
+             ({why}); record a trial in which the robot turns back and forth while the object stays on; nothing written",
             path.display(),
             fit.s_hat,
             fit.b_hat,

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 pub use bap_mode::BapMode;
-pub use numeric::{FINITE_RULE, NUMERIC_PARAMS, NumericParam, Sign};
+pub use numeric::{FINITE_RULE, NUMERIC_PARAMS, NumericParam, Sign, numeric_param};
 
 /// The longest coast time M/(ζ_low·D) (s) allowed on any axis: with the
 /// paper's values it is 6.5 s (x, y) and 3 s (yaw); beyond a minute the

@@ -123,6 +123,12 @@ impl NumericParam {
     }
 }
 
+/// The row of [`NUMERIC_PARAMS`] named `name` (a DESIGN §6 name).
+#[must_use]
+pub fn numeric_param(name: &str) -> Option<&'static NumericParam> {
+    NUMERIC_PARAMS.iter().find(|p| p.name == name)
+}
+
 /// A bound's rule text: "must be at least 1.0 kg (why)", no unit for a pure
 /// number. The unit comes as a token tree so `""` can be matched.
 macro_rules! bound_rule {
