@@ -167,47 +167,41 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
 }
 
 /// Which forces the barrier reads (issue 18): the held sample (the
-/// paper's law) or the predicted ones, with ŝ, b̂ set or learnt online. Shown dimmed while BAP is off,
-/// when neither acts; it can still be chosen for the next BAP on.
+/// paper's law) or the predicted ones, with ŝ, b̂ set or learnt online.
+/// Shown dimmed while BAP is off, when neither acts; it can still be
+/// chosen for the next BAP on.
 fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
     let current = s.pending_bap_mode.unwrap_or(s.params.bap_mode);
     let on = s.pending_bap.unwrap_or(s.params.bap);
-    for (mode, hover) in [
-        (
-            BapMode::Paper,
-            "The paper's barrier, on the held sensor sample",
-        ),
-        (
-            BapMode::Predictive,
-            "The predictive barrier (issue 18): on chamber forces predicted \
-             through the robot's lag, for slow sensing and a lagging robot",
-        ),
-        (
-            BapMode::Adaptive,
-            "The predictive barrier with ŝ, b̂ learnt online (safe side); \
-             the paper's law until the estimate has converged",
-        ),
-    ] {
-        let text = RichText::new(mode.as_str());
-        let text = if on { text } else { text.weak() };
-        let r = ui
-            .selectable_label(current == mode, text)
-            .on_hover_text(hover);
-        s.probe.rect(
-            match mode {
-                BapMode::Paper => "bap_mode_paper",
-                BapMode::Predictive => "bap_mode_predictive",
-                BapMode::Adaptive => "bap_mode_adaptive",
-            },
-            r.rect,
-        );
-        if r.clicked() && current != mode {
-            s.pending_bap_mode = Some(mode);
-            s.outbox.push(Request::PatchParams(ParamsPatch {
-                bap_mode: Some(mode),
-                ..ParamsPatch::default()
-            }));
-        }
+    let options = [
+        Choice {
+            value: BapMode::Paper,
+            probe: "bap_mode_paper",
+            hover: Some("The paper's barrier, on the held sensor sample"),
+        },
+        Choice {
+            value: BapMode::Predictive,
+            probe: "bap_mode_predictive",
+            hover: Some(
+                "The predictive barrier (issue 18): on chamber forces predicted \
+                 through the robot's lag, for slow sensing and a lagging robot",
+            ),
+        },
+        Choice {
+            value: BapMode::Adaptive,
+            probe: "bap_mode_adaptive",
+            hover: Some(
+                "The predictive barrier with ŝ, b̂ learnt online (safe side); \
+                 the paper's law until the estimate has converged",
+            ),
+        },
+    ];
+    if let Some(mode) = choose(ui, s, current, &options, BapMode::as_str, !on) {
+        s.pending_bap_mode = Some(mode);
+        s.outbox.push(Request::PatchParams(ParamsPatch {
+            bap_mode: Some(mode),
+            ..ParamsPatch::default()
+        }));
     }
     s.probe
         .value("bap_mode", s.params.bap_mode.as_str().to_owned());
@@ -216,24 +210,57 @@ fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
 fn damping_ui(ui: &mut Ui, s: &mut Dashboard) {
     ui.label("Damping:");
     let current = s.pending_damping.unwrap_or(s.params.damping_mode);
-    for mode in [DampingMode::Variable, DampingMode::Low, DampingMode::High] {
-        let r = ui.selectable_label(current == mode, mode.as_str());
-        s.probe.rect(
-            match mode {
-                DampingMode::Variable => "damping_variable",
-                DampingMode::Low => "damping_low",
-                DampingMode::High => "damping_high",
-            },
-            r.rect,
-        );
-        if r.clicked() && current != mode {
-            s.pending_damping = Some(mode);
-            s.outbox.push(Request::PatchParams(ParamsPatch {
-                damping_mode: Some(mode),
-                ..ParamsPatch::default()
-            }));
+    let choice = |value, probe| Choice {
+        value,
+        probe,
+        hover: None,
+    };
+    let options = [
+        choice(DampingMode::Variable, "damping_variable"),
+        choice(DampingMode::Low, "damping_low"),
+        choice(DampingMode::High, "damping_high"),
+    ];
+    if let Some(mode) = choose(ui, s, current, &options, DampingMode::as_str, false) {
+        s.pending_damping = Some(mode);
+        s.outbox.push(Request::PatchParams(ParamsPatch {
+            damping_mode: Some(mode),
+            ..ParamsPatch::default()
+        }));
+    }
+}
+
+/// One option of a mode selector: its value, its probe name, its hover.
+struct Choice<T> {
+    value: T,
+    probe: &'static str,
+    hover: Option<&'static str>,
+}
+
+/// A row of selectable labels, `current` selected, each named by `name`
+/// (dimmed if `dim`); returns the option clicked when it is not the mode
+/// already in force (clicking that one sends nothing).
+fn choose<T: Copy + PartialEq>(
+    ui: &mut Ui,
+    s: &mut Dashboard,
+    current: T,
+    options: &[Choice<T>],
+    name: fn(T) -> &'static str,
+    dim: bool,
+) -> Option<T> {
+    let mut chosen = None;
+    for o in options {
+        let text = RichText::new(name(o.value));
+        let text = if dim { text.weak() } else { text };
+        let mut r = ui.selectable_label(current == o.value, text);
+        if let Some(hover) = o.hover {
+            r = r.on_hover_text(hover);
+        }
+        s.probe.rect(o.probe, r.rect);
+        if r.clicked() && current != o.value {
+            chosen = Some(o.value);
         }
     }
+    chosen
 }
 
 fn window_ui(ui: &mut Ui, s: &mut Dashboard) {
