@@ -17,6 +17,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::barrier_predictive::PredictorGains;
+use crate::calibration_bap::second_differences;
 
 /// Forgetting factor λ per sample: memory of about 1/(1−λ) = 50 samples
 /// (5 s at 10 Hz, 1 s at 50 Hz).
@@ -85,9 +86,7 @@ impl BapRls {
         if self.filled < 3 {
             return;
         }
-        let h = &self.history;
-        let d2 = |i: usize| h[2][i] - 2.0 * h[1][i] + h[0][i];
-        let (z, x) = (d2(0), [d2(1), d2(2)]);
+        let (x, z) = second_differences(self.history);
         if x[0].abs() + x[1].abs() < MIN_EXCITATION {
             return;
         }

@@ -81,6 +81,16 @@ pub fn fit_bap(ticks: &[BapTick]) -> Result<BapFit, BapFitError> {
     best.ok_or(last_err)
 }
 
+/// The regression's row from three consecutive samples' [δ, θ_ℓ, ω_ℓ],
+/// oldest first: the regressors [Δ²θ_ℓ, Δ²ω_ℓ] and the target Δ²δ of
+/// Δ²δ = ŝ·Δ²θ_ℓ + b̂·Δ²ω_ℓ (the fit here and the online estimate of
+/// [`crate::barrier_rls`] regress the same model).
+#[must_use]
+pub fn second_differences(w: [[f64; 3]; 3]) -> ([f64; 2], f64) {
+    let d2 = |i: usize| w[2][i] - 2.0 * w[1][i] + w[0][i];
+    ([d2(1), d2(2)], d2(0))
+}
+
 /// The least-squares ŝ, b̂ at a given τ̂.
 ///
 /// # Errors
@@ -108,10 +118,9 @@ pub fn fit_at(ticks: &[BapTick], tau_hat: f64) -> Result<BapFit, BapFitError> {
             samples: samples.len(),
         });
     }
-    let d2 = |w: &[[f64; 3]], i: usize| w[2][i] - 2.0 * w[1][i] + w[0][i];
     let (mut sxx, mut sxy, mut syy, mut sxz, mut syz, mut szz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for w in samples.windows(3) {
-        let (z, x, y) = (d2(w, 0), d2(w, 1), d2(w, 2));
+        let ([x, y], z) = second_differences([w[0], w[1], w[2]]);
         sxx += x * x;
         sxy += x * y;
         syy += y * y;
