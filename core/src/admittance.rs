@@ -203,7 +203,10 @@ impl Controller {
         // f_m and the violation flag are always the held sample's.
         // `adaptive` predicts with the online ŝ, b̂ once they have converged
         // and is the paper's law until then (docs/controller.md).
-        let online = self.rls.gains(p.tau_hat);
+        let online = match p.bap_mode {
+            BapMode::Adaptive => self.rls.gains(p.tau_hat),
+            BapMode::Paper | BapMode::Predictive => None,
+        };
         let gains = match (p.bap_mode, online) {
             (BapMode::Adaptive, Some(g)) => g,
             _ => predictor_gains(p),
