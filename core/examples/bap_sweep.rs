@@ -9,6 +9,7 @@
 
 use tandem_core::calibration_bap::{BapTick, fit_at};
 use tandem_core::params::{BapMode, Params};
+use tandem_core::sim::calibration_trial::{YawChirp, run_calibration_trial};
 use tandem_core::sim::cup::CHAMBER_SPACING_M;
 use tandem_core::sim::{Metrics, PersonModel, Scenario, ScenarioKind, run_scenario};
 
@@ -46,6 +47,9 @@ enum Constants {
     Model,
     /// Fitted to one BAP-off arc of that person ([`calibrate`]).
     Fitted,
+    /// Fitted to the calibration trial of that person, robot and sensor
+    /// ([`calibration_trial`]): what a lab would set.
+    Trial,
 }
 
 /// ŝ, b̂ of the person model of `s`, from its equations: a moment τ on
@@ -65,10 +69,12 @@ fn model_constants(s: &Scenario) -> (f64, f64) {
     (s_hat, b_hat)
 }
 
-/// ŝ, b̂ and the fit's R² (NaN for the model's own constants).
+/// ŝ, b̂ and the fit's R² (NaN for the model's own constants) for the
+/// person, robot and sensor of `base`.
 fn constants(base: &Scenario, which: Constants) -> (f64, f64, f64) {
     match which {
         Constants::Fitted => calibrate(base),
+        Constants::Trial => calibration_trial(base),
         Constants::Model => {
             let (s, b) = model_constants(base);
             (s, b, f64::NAN)
@@ -81,10 +87,41 @@ fn constants(base: &Scenario, which: Constants) -> (f64, f64, f64) {
 struct Model {
     name: &'static str,
     base: Scenario,
+    which: Constants,
     s_hat: f64,
     b_hat: f64,
     /// The fit's R² (`tandem calibrate bap` refuses below 0.5).
     r_squared: f64,
+}
+
+impl Model {
+    /// The constants for the robot and sensor of `s` (this person): the
+    /// calibration trial is run again on them; the others do not depend
+    /// on them.
+    fn at(&self, s: &Scenario) -> Self {
+        if self.which != Constants::Trial {
+            return *self;
+        }
+        let (s_hat, b_hat, r_squared) = calibration_trial(s);
+        Self {
+            s_hat,
+            b_hat,
+            r_squared,
+            ..*self
+        }
+    }
+}
+
+/// ŝ, b̂ fitted to the calibration trial (`sim::calibration_trial`: the
+/// person holds still, the robot turns ±1° in a 0.2–2 Hz chirp for 20 s)
+/// of the person, robot lag, sensor rate, noise and latency of `s`, at
+/// τ̂ = the robot's lag (a lab reads it off the robot's own response; the
+/// chambers cannot tell it from the person's dynamics, see
+/// docs/experiments.md).
+fn calibration_trial(s: &Scenario) -> (f64, f64, f64) {
+    let ticks = run_calibration_trial(s, &YawChirp::default(), |_, _| {}).expect("valid");
+    let fit = fit_at(&ticks, s.robot_lag_s.max(0.002)).expect("the trial turns the robot");
+    (fit.s_hat.max(1.0), fit.b_hat.max(0.01), fit.r_squared)
 }
 
 fn arc(base: &Scenario, move_time_s: f64, sensor_hz: f64, lag: f64) -> Scenario {
@@ -152,6 +189,7 @@ fn models(which: Constants) -> [Model; 2] {
         Model {
             name: "arm",
             base: arm,
+            which,
             s_hat: sa,
             b_hat: ba,
             r_squared: ra,
@@ -159,6 +197,7 @@ fn models(which: Constants) -> [Model; 2] {
         Model {
             name: "damped_end",
             base: damped,
+            which,
             s_hat: sd,
             b_hat: bd,
             r_squared: rd,
@@ -200,6 +239,10 @@ fn main() {
             Constants::Fitted,
             "ŝ, b̂ fitted to one BAP-off 4 s arc (50 Hz, lag 0.1 s)",
         ),
+        (
+            Constants::Trial,
+            "ŝ, b̂ fitted to each case's calibration trial",
+        ),
     ] {
         out.push_str(&format!("\n### {title}\n\n"));
         out.push_str(&report(which));
@@ -240,9 +283,10 @@ fn report(which: Constants) -> String {
             for (li, lag) in LAGS.into_iter().enumerate() {
                 for mt in ARC_TIMES {
                     let s = arc(&m.base, mt, hz, lag);
+                    let mc = m.at(&s);
                     let d: Vec<Drop> = MODES
                         .iter()
-                        .map(|mode| drop_of(&s, &run(&s, params(*mode, m, lag, 1.0, 1.0))))
+                        .map(|mode| drop_of(&s, &run(&s, params(*mode, &mc, lag, 1.0, 1.0))))
                         .collect();
                     for (mi, di) in d.iter().enumerate() {
                         rows[mi][li] += usize::from(di.is_none());
@@ -345,8 +389,9 @@ fn robustness(models: &[Model; 2]) -> String {
                         sensor_latency_s: latency,
                         ..arc(&m.base, mt, hz, 0.1)
                     };
+                    let mc = m.at(&s);
                     for (mi, mode) in MODES.iter().enumerate() {
-                        let p = params(*mode, m, 0.1, ks, kb);
+                        let p = params(*mode, &mc, 0.1, ks, kb);
                         held[mi] += usize::from(!run(&s, p).detached);
                     }
                 }
@@ -381,6 +426,7 @@ fn population(which: Constants) -> String {
                 let m = Model {
                     name: "damped_end",
                     base,
+                    which,
                     s_hat,
                     b_hat,
                     r_squared,
@@ -388,9 +434,10 @@ fn population(which: Constants) -> String {
                 for mt in [3.0, 4.25, 5.5, 6.75, 8.0] {
                     n += 1;
                     let s = arc(&base, mt, 10.0, 0.12);
+                    let mc = m.at(&s);
                     let d: Vec<Drop> = MODES
                         .iter()
-                        .map(|mode| drop_of(&s, &run(&s, params(*mode, &m, 0.12, 1.0, 1.0))))
+                        .map(|mode| drop_of(&s, &run(&s, params(*mode, &mc, 0.12, 1.0, 1.0))))
                         .collect();
                     for mi in 0..4 {
                         held[mi] += usize::from(d[mi].is_none());

@@ -57,8 +57,11 @@ pub enum BapFitError {
     NotExcited,
 }
 
-/// τ̂ grid (s): 0.01 … 0.4 in 0.01 steps.
-const TAU_GRID: std::ops::RangeInclusive<u32> = 1..=40;
+/// τ̂ grid (s): one tick (0.002, the parameter's least, for a robot that
+/// follows at once), then 0.01 … 0.4 in 0.01 steps.
+fn tau_grid() -> impl Iterator<Item = f64> {
+    std::iter::once(0.002).chain((1..=40).map(|step| f64::from(step) * 0.01))
+}
 
 /// Fits ŝ, b̂, τ̂ to `ticks` (see the module docs).
 ///
@@ -67,8 +70,7 @@ const TAU_GRID: std::ops::RangeInclusive<u32> = 1..=40;
 pub fn fit_bap(ticks: &[BapTick]) -> Result<BapFit, BapFitError> {
     let mut best: Option<BapFit> = None;
     let mut last_err = BapFitError::NotExcited;
-    for step in TAU_GRID {
-        let tau_hat = f64::from(step) * 0.01;
+    for tau_hat in tau_grid() {
         match fit_at(ticks, tau_hat) {
             Ok(fit) => {
                 if best.is_none_or(|b| fit.r_squared > b.r_squared) {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::Args;
-use tandem_core::calibration_bap::{BapTick, fit_bap};
+use tandem_core::calibration_bap::{BapTick, fit_at, fit_bap};
 use tandem_core::log_csv::read_columns;
 use tandem_core::params::numeric_param;
 
@@ -25,6 +25,13 @@ pub struct BapArgs {
     /// Where to write `{"s_hat": …, "b_hat": …, "tau_hat": …}`.
     #[arg(long, value_name = "params.json")]
     pub output: Option<PathBuf>,
+    /// The robot's lag τ̂ (s), when known from its own response to a
+    /// command: ŝ, b̂ are fitted at it. Without it τ̂ is the one of
+    /// 0.002 s, 0.01 … 0.4 s that explains the chambers best, which a
+    /// person whose hold has dynamics of its own can mislead
+    /// (docs/experiments.md).
+    #[arg(long, value_name = "S")]
+    pub tau_hat: Option<f64>,
 }
 
 /// `DIR/NAME` → `DIR/NAME.csv`; a path ending in `.csv` as it is.
@@ -43,6 +50,11 @@ fn csv_path(trial: &Path) -> PathBuf {
 /// # Errors
 /// An unreadable log, a missing column, or a run the fit cannot use.
 pub fn run(args: &BapArgs) -> anyhow::Result<()> {
+    if let Some(tau) = args.tau_hat
+        && let Some(Err(rule)) = numeric_param("tau_hat").map(|p| p.check(tau))
+    {
+        anyhow::bail!("--tau-hat {tau}: `tau_hat` {rule}; nothing fitted");
+    }
     let path = csv_path(&args.trial);
     let file = File::open(&path).with_context(|| format!("opening {}", path.display()))?;
     let columns = [
@@ -67,7 +79,11 @@ pub fn run(args: &BapArgs) -> anyhow::Result<()> {
             f: [r[2], r[3], r[4], r[5]],
         })
         .collect();
-    let fit = fit_bap(&ticks).with_context(|| format!("BAP fit of {}", path.display()))?;
+    let fit = match args.tau_hat {
+        Some(tau) => fit_at(&ticks, tau),
+        None => fit_bap(&ticks),
+    }
+    .with_context(|| format!("BAP fit of {}", path.display()))?;
     println!(
         "predictive BAP fit over {} samples ({} ticks): s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, tau_hat = {:.2} s, R² = {:.4}",
         fit.samples,
@@ -93,7 +109,8 @@ pub fn run(args: &BapArgs) -> anyhow::Result<()> {
     if let Some(why) = broken {
         anyhow::bail!(
             "BAP fit of {}: s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, R² = {:.3} is not a model of the cup \
-             ({why}); record a trial in which the robot turns back and forth while the object stays on; nothing written",
+             ({why}); record a trial in which the robot turns back and forth while the person holds still \
+             (docs/experiments.md, the calibration trial), and give --tau-hat if the robot's lag is known; nothing written",
             path.display(),
             fit.s_hat,
             fit.b_hat,

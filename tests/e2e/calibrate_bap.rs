@@ -144,3 +144,42 @@ fn a_log_without_the_ticks_dt_is_refused_naming_the_column() {
     assert!(stderr.contains("dt(sec)"), "{stderr}");
     assert!(!patch_path.exists(), "nothing written");
 }
+
+/// `--tau-hat` outside the parameter's own envelope is refused naming the
+/// field and its rule, before any fit; nothing is written.
+#[test]
+fn a_tau_hat_outside_its_envelope_is_refused_naming_the_field() {
+    let scratch = Scratch::new("calibrate-bap-tau");
+    let csv = scratch.path("turning.csv");
+    turning_log(&csv, 0.12);
+    let patch_path = scratch.path("bap.json");
+    for bad in ["0.001", "NaN", "5"] {
+        let out = run(tandem()
+            .args(["calibrate", "bap", "--tau-hat", bad, "--trial"])
+            .arg(&csv)
+            .arg("--output")
+            .arg(&patch_path));
+        assert!(!out.status.success(), "{bad}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("`tau_hat`"), "{bad}: {stderr}");
+        assert!(stderr.contains("nothing fitted"), "{bad}: {stderr}");
+        assert!(!patch_path.exists(), "{bad}: nothing written");
+    }
+    // At the log's own lag the fit is made there and written.
+    let out = run(tandem()
+        .args(["calibrate", "bap", "--tau-hat", "0.12", "--trial"])
+        .arg(&csv)
+        .arg("--output")
+        .arg(&patch_path));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let patch: Value =
+        serde_json::from_str(&std::fs::read_to_string(&patch_path).expect("the patch"))
+            .expect("JSON");
+    assert_eq!(patch["tau_hat"].as_f64(), Some(0.12), "{patch}");
+    let s_hat = patch["s_hat"].as_f64().expect("s_hat");
+    assert!((s_hat - 800.0).abs() < 20.0, "{patch}");
+}

@@ -29,6 +29,7 @@
 //! assert!(off.detached, "without the barrier the quick arc tears the object off");
 //! ```
 
+pub mod calibration_trial;
 pub mod cup;
 pub mod damped_end;
 pub mod metrics;

@@ -3,6 +3,7 @@
 //! `crate::support`). The tests are in the submodules.
 
 mod api;
+mod calibration_trial;
 mod drive;
 #[cfg(feature = "ui")]
 mod drive_console;

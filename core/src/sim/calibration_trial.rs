@@ -1,0 +1,175 @@
+//! The calibration trial of the predictive BAP (issue 18): the person
+//! holds the object's end where it is while the robot turns back and forth
+//! on the spot under a scripted yaw command, so that the chambers' heading
+//! component moves with the robot's own heading and yaw rate and not with
+//! the person's: the run that makes `tandem calibrate bap`'s regression
+//! Δ²δ = ŝ·Δ²θ_ℓ + b̂·Δ²ω_ℓ identifiable. (One arc turns the robot one way
+//! only; there the person's own motion dominates Δ²δ and the fit explains
+//! little, R² 0.07–0.40 in docs/experiments.md.)
+//!
+//! The command is a linear chirp of the heading, θ_c(t) = A·sin φ(t) with
+//! φ̇ = 2π·f(t) sweeping `start_hz` → `end_hz`, commanded as its rate
+//! ω(t) = A·φ̇·cos φ: small in angle (a lab's ±1°), rich in frequency. A
+//! lab drives the same through the drive console (issue 16) or `/ws/drive`
+//! with the deadman held; in the simulator the scripted person's script is
+//! held at its first pose, which is what a person asked to "hold still"
+//! does.
+
+use serde::{Deserialize, Serialize};
+
+use super::person::PersonMode;
+use super::scenario::{Scenario, ScenarioError};
+use super::world::{SimSample, SimWorld};
+use crate::calibration_bap::BapTick;
+use crate::replay::CONTROL_PERIOD_S;
+
+/// The heading chirp of a calibration trial.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct YawChirp {
+    /// A (rad): the heading's amplitude about where the trial began.
+    pub amplitude_rad: f64,
+    /// The chirp's first frequency (Hz).
+    pub start_hz: f64,
+    /// Its last frequency (Hz).
+    pub end_hz: f64,
+    /// Length of the trial (s).
+    pub duration_s: f64,
+}
+
+impl Default for YawChirp {
+    /// ±1° swept from 0.2 to 2 Hz over 20 s: up to 0.22 rad/s, inside the
+    /// drive console's 0.6 rad/s.
+    fn default() -> Self {
+        Self {
+            amplitude_rad: 1f64.to_radians(),
+            start_hz: 0.2,
+            end_hz: 2.0,
+            duration_s: 20.0,
+        }
+    }
+}
+
+impl YawChirp {
+    /// The commanded yaw rate ω (rad/s) at `t_s` into the trial.
+    #[must_use]
+    pub fn omega_at(&self, t_s: f64) -> f64 {
+        let t = t_s.clamp(0.0, self.duration_s);
+        let sweep = (self.end_hz - self.start_hz) / self.duration_s;
+        let phase = std::f64::consts::TAU * (self.start_hz * t + 0.5 * sweep * t * t);
+        let rate = std::f64::consts::TAU * (self.start_hz + sweep * t);
+        self.amplitude_rad * rate * phase.cos()
+    }
+}
+
+/// Runs the calibration trial of `scenario`'s person, cup, robot and
+/// sensor (its script held at the first pose), and returns what the fit
+/// reads of each tick, up to the object's release if it lets go; `sink`
+/// sees each tick's sample too.
+///
+/// # Errors
+/// A scenario value that breaks its rule.
+pub fn run_calibration_trial(
+    scenario: &Scenario,
+    chirp: &YawChirp,
+    mut sink: impl FnMut(&BapTick, &SimSample),
+) -> Result<Vec<BapTick>, ScenarioError> {
+    let mut world = SimWorld::new(*scenario, PersonMode::Scripted)?;
+    world.hold_script();
+    let dt_s = CONTROL_PERIOD_S;
+    let n = (chirp.duration_s / dt_s).round().max(0.0) as usize;
+    let mut ticks = Vec::with_capacity(n);
+    let mut sample = world.observe();
+    for k in 0..n {
+        #[allow(clippy::cast_precision_loss)] // k < 2^52
+        let omega = chirp.omega_at((k + 1) as f64 * dt_s);
+        let tick = BapTick {
+            dt_s,
+            omega_cmd: omega,
+            f: sample.f_n,
+        };
+        if sample.detached {
+            break;
+        }
+        sink(&tick, &sample);
+        ticks.push(tick);
+        sample = world.step([0.0, 0.0, omega], dt_s);
+    }
+    Ok(ticks)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration_bap::fit_at;
+    use crate::sim::ScenarioKind;
+    use crate::sim::cup::CHAMBER_SPACING_M;
+
+    #[test]
+    fn the_chirp_turns_the_heading_within_its_amplitude_and_back() {
+        let chirp = YawChirp::default();
+        let dt = CONTROL_PERIOD_S;
+        let (mut theta, mut peak) = (0.0f64, 0.0f64);
+        let n = (chirp.duration_s / dt).round() as u32;
+        for k in 0..n {
+            theta += chirp.omega_at(f64::from(k) * dt) * dt;
+            peak = peak.max(theta.abs());
+        }
+        let a = chirp.amplitude_rad;
+        assert!(peak <= a * 1.02 && peak >= a * 0.9, "{peak} against {a}");
+        // ω = A·2π·f: the fastest turn is at the last frequency.
+        let fastest = a * std::f64::consts::TAU * chirp.end_hz;
+        assert!((chirp.omega_at(chirp.duration_s).abs() - fastest).abs() < fastest * 0.5);
+        assert!(chirp.omega_at(0.0) > 0.0);
+    }
+
+    /// The arm's spring and damper on the object's end, which the robot's
+    /// turn about its centre moves by R = lever + cup offset per radian,
+    /// are a moment of lever·R·(K, D) on the cup, so the chambers' heading
+    /// component moves by lever·R·(K, D)/(2b): what the trial recovers.
+    #[test]
+    fn the_trial_recovers_the_arms_constants_at_the_robots_lag() {
+        let s = Scenario {
+            sensor_hz: 50.0,
+            ..Scenario::new(ScenarioKind::Arc)
+        };
+        let mut seen = 0;
+        let ticks = run_calibration_trial(&s, &YawChirp::default(), |_, sample| {
+            seen += 1;
+            assert!(!sample.detached);
+        })
+        .expect("valid");
+        assert_eq!(ticks.len(), 10_000);
+        assert_eq!(seen, ticks.len());
+        let fit = fit_at(&ticks, s.robot_lag_s).expect("excited");
+        let per = s.lever_m * s.end_radius_m() / (2.0 * CHAMBER_SPACING_M);
+        let (k, d) = (s.person_stiffness_n_per_m, s.person_damping_ns_per_m);
+        assert!(fit.r_squared > 0.99, "{fit:?}");
+        assert!((fit.s_hat / (k * per) - 1.0).abs() < 0.05, "{fit:?}");
+        assert!((fit.b_hat / (d * per) - 1.0).abs() < 0.05, "{fit:?}");
+    }
+
+    #[test]
+    fn the_trial_ends_where_the_object_lets_go() {
+        let s = Scenario::new(ScenarioKind::Translate);
+        let violent = YawChirp {
+            amplitude_rad: 20f64.to_radians(),
+            ..YawChirp::default()
+        };
+        let ticks = run_calibration_trial(&s, &violent, |_, sample| {
+            assert!(!sample.detached, "no tick after the release");
+        })
+        .expect("valid");
+        assert!(ticks.len() < 10_000, "a 20° turn tears the object off");
+        assert!(ticks.len() > 10, "not at once");
+    }
+
+    #[test]
+    fn a_broken_scenario_is_refused() {
+        let s = Scenario {
+            sensor_hz: f64::NAN,
+            ..Scenario::default()
+        };
+        let e = run_calibration_trial(&s, &YawChirp::default(), |_, _| {}).expect_err("NaN");
+        assert_eq!(e.field, "sensor_hz");
+    }
+}
