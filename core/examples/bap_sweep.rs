@@ -1,9 +1,11 @@
 //! Issue 18's sweep: BAP off, the paper's law and the predictive BAP on
 //! the arc, for both person models (`arm`, `damped_end`), at 10, 50 and
 //! 500 Hz and robot lags 0, 0.05, 0.1, 0.2 s; the issue's criterion
-//! checked case by case; ŝ, b̂ mis-set ×0.5 and ×2; sensor noise and an
-//! unknown 30 ms latency; the issue's 135-person population. Prints the
-//! Markdown of docs/experiments.md "The predictive BAP".
+//! checked case by case; ŝ, b̂, τ̂ mis-set ×0.5 and ×2; sensor noise and
+//! an unknown 30 ms latency; the issue's 135-person population; each with
+//! ŝ, b̂ from the calibration trial, from the person models' equations
+//! and from one arc. Prints the Markdown of docs/experiments.md "The
+//! predictive BAP".
 //!
 //! `cargo run --release -p tandem-core --example bap_sweep`
 
@@ -54,19 +56,28 @@ enum Constants {
 
 /// ŝ, b̂ of the person model of `s`, from its equations: a moment τ on
 /// the cup moves the heading component δ by τ/(2b) (2b = twice the
-/// chamber spacing, `sim::cup`), the person's damping D on the end's
-/// velocity L·θ̇ is a moment D·L²·θ̇, so b̂ = D·L²/(2b) in both models;
-/// ŝ is the cup's own s_c in `damped_end` (its bar follows the robot
-/// through the stiff cup) and the arm's spring K·L²/(2b) in `arm`.
+/// chamber spacing, `sim::cup`). In `arm` the robot's turn about its
+/// centre moves the object's end by R = lever + cup offset per radian, so
+/// the arm's spring and damper put lever·R·(K, D) on the cup: ŝ, b̂ =
+/// K·L·R/(2b), D·L·R/(2b) (what its calibration trial recovers). In
+/// `damped_end` (issue 18's reading) ŝ is the cup's own s_c (its bar
+/// follows the robot through the stiff cup) and b̂ = D·L²/(2b).
 fn model_constants(s: &Scenario) -> (f64, f64) {
     let two_b = 2.0 * CHAMBER_SPACING_M;
-    let l2 = s.lever_m * s.lever_m;
-    let b_hat = s.person_damping_ns_per_m * l2 / two_b;
-    let s_hat = match s.person_model {
-        PersonModel::DampedEnd => s.cup_yaw_stiffness_n_per_rad,
-        PersonModel::Arm => s.person_stiffness_n_per_m * l2 / two_b,
-    };
-    (s_hat, b_hat)
+    let l = s.lever_m;
+    match s.person_model {
+        PersonModel::DampedEnd => (
+            s.cup_yaw_stiffness_n_per_rad,
+            s.person_damping_ns_per_m * l * l / two_b,
+        ),
+        PersonModel::Arm => {
+            let lr = l * s.end_radius_m() / two_b;
+            (
+                s.person_stiffness_n_per_m * lr,
+                s.person_damping_ns_per_m * lr,
+            )
+        }
+    }
 }
 
 /// ŝ, b̂ and the fit's R² (NaN for the model's own constants) for the
@@ -74,7 +85,7 @@ fn model_constants(s: &Scenario) -> (f64, f64) {
 fn constants(base: &Scenario, which: Constants) -> (f64, f64, f64) {
     match which {
         Constants::Fitted => calibrate(base),
-        Constants::Trial => calibration_trial(base),
+        Constants::Trial => calibration_trial(base, base.robot_lag_s),
         Constants::Model => {
             let (s, b) = model_constants(base);
             (s, b, f64::NAN)
@@ -95,14 +106,14 @@ struct Model {
 }
 
 impl Model {
-    /// The constants for the robot and sensor of `s` (this person): the
-    /// calibration trial is run again on them; the others do not depend
-    /// on them.
-    fn at(&self, s: &Scenario) -> Self {
+    /// The constants for the robot and sensor of `s` (this person) and
+    /// the τ̂ the lab sets: the calibration trial is run again on them and
+    /// fitted at that τ̂; the other constants do not depend on them.
+    fn at(&self, s: &Scenario, tau_hat: f64) -> Self {
         if self.which != Constants::Trial {
             return *self;
         }
-        let (s_hat, b_hat, r_squared) = calibration_trial(s);
+        let (s_hat, b_hat, r_squared) = calibration_trial(s, tau_hat);
         Self {
             s_hat,
             b_hat,
@@ -115,12 +126,12 @@ impl Model {
 /// ŝ, b̂ fitted to the calibration trial (`sim::calibration_trial`: the
 /// person holds still, the robot turns ±1° in a 0.2–2 Hz chirp for 20 s)
 /// of the person, robot lag, sensor rate, noise and latency of `s`, at
-/// τ̂ = the robot's lag (a lab reads it off the robot's own response; the
-/// chambers cannot tell it from the person's dynamics, see
-/// docs/experiments.md).
-fn calibration_trial(s: &Scenario) -> (f64, f64, f64) {
+/// `tau_hat` (`tandem calibrate bap --tau-hat`: a lab reads the lag off
+/// the robot's own response; the chambers cannot tell it from the
+/// person's dynamics, see docs/experiments.md).
+fn calibration_trial(s: &Scenario, tau_hat: f64) -> (f64, f64, f64) {
     let ticks = run_calibration_trial(s, &YawChirp::default(), |_, _| {}).expect("valid");
-    let fit = fit_at(&ticks, s.robot_lag_s.max(0.002)).expect("the trial turns the robot");
+    let fit = fit_at(&ticks, tau_hat).expect("the trial turns the robot");
     (fit.s_hat.max(1.0), fit.b_hat.max(0.01), fit.r_squared)
 }
 
@@ -134,7 +145,9 @@ fn arc(base: &Scenario, move_time_s: f64, sensor_hz: f64, lag: f64) -> Scenario 
     }
 }
 
-fn params(mode: Mode, m: &Model, lag: f64, scale_s: f64, scale_b: f64) -> Params {
+/// The law `mode` with `m`'s constants scaled by `scale_s`, `scale_b`, and
+/// τ̂ = `tau_hat`.
+fn params(mode: Mode, m: &Model, tau_hat: f64, scale_s: f64, scale_b: f64) -> Params {
     Params {
         bap: mode != Mode::Off,
         bap_mode: match mode {
@@ -144,7 +157,7 @@ fn params(mode: Mode, m: &Model, lag: f64, scale_s: f64, scale_b: f64) -> Params
         },
         s_hat: m.s_hat * scale_s,
         b_hat: m.b_hat * scale_b,
-        tau_hat: lag.max(0.002),
+        tau_hat,
         ..Params::default()
     }
 }
@@ -232,16 +245,16 @@ fn main() {
     let mut out = String::new();
     for (which, title) in [
         (
+            Constants::Trial,
+            "ŝ, b̂ fitted to each case's calibration trial (what a lab sets)",
+        ),
+        (
             Constants::Model,
             "ŝ, b̂ the person models' own (`model_constants`)",
         ),
         (
             Constants::Fitted,
             "ŝ, b̂ fitted to one BAP-off 4 s arc (50 Hz, lag 0.1 s)",
-        ),
-        (
-            Constants::Trial,
-            "ŝ, b̂ fitted to each case's calibration trial",
         ),
     ] {
         out.push_str(&format!("\n### {title}\n\n"));
@@ -283,10 +296,11 @@ fn report(which: Constants) -> String {
             for (li, lag) in LAGS.into_iter().enumerate() {
                 for mt in ARC_TIMES {
                     let s = arc(&m.base, mt, hz, lag);
-                    let mc = m.at(&s);
+                    let tau = lag.max(0.002);
+                    let mc = m.at(&s, tau);
                     let d: Vec<Drop> = MODES
                         .iter()
-                        .map(|mode| drop_of(&s, &run(&s, params(*mode, &mc, lag, 1.0, 1.0))))
+                        .map(|mode| drop_of(&s, &run(&s, params(*mode, &mc, tau, 1.0, 1.0))))
                         .collect();
                     for (mi, di) in d.iter().enumerate() {
                         rows[mi][li] += usize::from(di.is_none());
@@ -368,20 +382,24 @@ fn robustness(models: &[Model; 2]) -> String {
     );
     out.push_str("| model | sensor | variant | BAP off | paper | predictive | adaptive |\n");
     out.push_str("|---|---|---|---|---|---|---|\n");
-    let variants: [(&str, f64, f64, f64, f64); 9] = [
-        ("as set", 1.0, 1.0, 0.0, 0.0),
-        ("ŝ ×0.5", 0.5, 1.0, 0.0, 0.0),
-        ("ŝ ×2", 2.0, 1.0, 0.0, 0.0),
-        ("b̂ ×0.5", 1.0, 0.5, 0.0, 0.0),
-        ("b̂ ×2", 1.0, 2.0, 0.0, 0.0),
-        ("noise σ 1 N", 1.0, 1.0, 1.0, 0.0),
-        ("noise σ 2 N", 1.0, 1.0, 2.0, 0.0),
-        ("latency 30 ms", 1.0, 1.0, 0.0, 0.03),
-        ("noise 2 N + latency 30 ms", 1.0, 1.0, 2.0, 0.03),
+    // (name, ŝ ×, b̂ ×, noise σ, latency, τ̂ ×): a mis-set τ̂ is the lab's
+    // own, so the calibration trial is fitted at it too.
+    let variants: [(&str, f64, f64, f64, f64, f64); 11] = [
+        ("as set", 1.0, 1.0, 0.0, 0.0, 1.0),
+        ("ŝ ×0.5", 0.5, 1.0, 0.0, 0.0, 1.0),
+        ("ŝ ×2", 2.0, 1.0, 0.0, 0.0, 1.0),
+        ("b̂ ×0.5", 1.0, 0.5, 0.0, 0.0, 1.0),
+        ("b̂ ×2", 1.0, 2.0, 0.0, 0.0, 1.0),
+        ("τ̂ ×0.5", 1.0, 1.0, 0.0, 0.0, 0.5),
+        ("τ̂ ×2", 1.0, 1.0, 0.0, 0.0, 2.0),
+        ("noise σ 1 N", 1.0, 1.0, 1.0, 0.0, 1.0),
+        ("noise σ 2 N", 1.0, 1.0, 2.0, 0.0, 1.0),
+        ("latency 30 ms", 1.0, 1.0, 0.0, 0.03, 1.0),
+        ("noise 2 N + latency 30 ms", 1.0, 1.0, 2.0, 0.03, 1.0),
     ];
     for m in models {
         for hz in [10.0, 50.0] {
-            for (name, ks, kb, noise, latency) in variants {
+            for (name, ks, kb, noise, latency, kt) in variants {
                 let mut held = [0usize; 4];
                 for mt in ARC_TIMES {
                     let s = Scenario {
@@ -389,9 +407,9 @@ fn robustness(models: &[Model; 2]) -> String {
                         sensor_latency_s: latency,
                         ..arc(&m.base, mt, hz, 0.1)
                     };
-                    let mc = m.at(&s);
+                    let mc = m.at(&s, 0.1 * kt);
                     for (mi, mode) in MODES.iter().enumerate() {
-                        let p = params(*mode, &mc, 0.1, ks, kb);
+                        let p = params(*mode, &mc, 0.1 * kt, ks, kb);
                         held[mi] += usize::from(!run(&s, p).detached);
                     }
                 }
@@ -434,7 +452,7 @@ fn population(which: Constants) -> String {
                 for mt in [3.0, 4.25, 5.5, 6.75, 8.0] {
                     n += 1;
                     let s = arc(&base, mt, 10.0, 0.12);
-                    let mc = m.at(&s);
+                    let mc = m.at(&s, 0.12);
                     let d: Vec<Drop> = MODES
                         .iter()
                         .map(|mode| drop_of(&s, &run(&s, params(*mode, &mc, 0.12, 1.0, 1.0))))
