@@ -163,6 +163,47 @@ mod tests {
         assert!(ticks.len() > 10, "not at once");
     }
 
+    /// Issue 18's stiff-cup person on a 4 s arc at 10 Hz behind a robot
+    /// lagging 0.1 s: without the barrier and with the paper's the object
+    /// drops; the predictive BAP with ŝ, b̂ from this person's calibration
+    /// trial (fitted at the robot's lag) holds it (docs/experiments.md).
+    #[test]
+    fn the_predictive_bap_calibrated_on_the_trial_holds_where_the_others_drop() {
+        use crate::params::{BapMode, Params};
+        use crate::sim::{PersonModel, run_scenario};
+        let person = Scenario {
+            person_model: PersonModel::DampedEnd,
+            person_stiffness_n_per_m: 150.0,
+            person_damping_ns_per_m: 30.0,
+            sensor_hz: 10.0,
+            robot_lag_s: 0.1,
+            ..Scenario::new(ScenarioKind::Arc)
+        };
+        let trial = run_calibration_trial(&person, &YawChirp::default(), |_, _| {}).expect("ok");
+        let fit = fit_at(&trial, 0.1).expect("excited");
+        assert!(fit.r_squared > 0.98, "{fit:?}");
+        let arc = Scenario {
+            move_time_s: 4.0,
+            duration_s: person.start_delay_s + 7.0,
+            ..person
+        };
+        let run = |p: Params| run_scenario(&arc, p, |_, _| {}).expect("valid");
+        let off = run(Params {
+            bap: false,
+            ..Params::default()
+        });
+        let paper = run(Params::default());
+        let predictive = run(Params {
+            bap_mode: BapMode::Predictive,
+            s_hat: fit.s_hat,
+            b_hat: fit.b_hat,
+            tau_hat: 0.1,
+            ..Params::default()
+        });
+        assert!(off.detached && paper.detached, "{off:?} {paper:?}");
+        assert!(!predictive.detached, "{fit:?}: {predictive:?}");
+    }
+
     #[test]
     fn a_broken_scenario_is_refused() {
         let s = Scenario {
