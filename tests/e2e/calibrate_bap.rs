@@ -38,16 +38,22 @@ fn lagging_arc(scratch: &Scratch) -> PathBuf {
     csv
 }
 
-/// `tandem calibrate bap --trial LOG --output bap.json`: its output and
-/// the patch's path.
-fn calibrate(scratch: &Scratch, log: &Path) -> (Output, PathBuf) {
+/// `tandem calibrate bap [extra] --trial LOG --output bap.json`: its
+/// output and the patch's path.
+fn calibrate_with(scratch: &Scratch, extra: &[&str], log: &Path) -> (Output, PathBuf) {
     let patch_path = scratch.path("bap.json");
     let out = run(tandem()
-        .args(["calibrate", "bap", "--trial"])
+        .args(["calibrate", "bap"])
+        .args(extra)
+        .arg("--trial")
         .arg(log)
         .arg("--output")
         .arg(&patch_path));
     (out, patch_path)
+}
+
+fn calibrate(scratch: &Scratch, log: &Path) -> (Output, PathBuf) {
+    calibrate_with(scratch, &[], log)
 }
 
 /// A log of a robot lagging its command by `tau` (the lag model of
@@ -152,13 +158,8 @@ fn a_tau_hat_outside_its_envelope_is_refused_naming_the_field() {
     let scratch = Scratch::new("calibrate-bap-tau");
     let csv = scratch.path("turning.csv");
     turning_log(&csv, 0.12);
-    let patch_path = scratch.path("bap.json");
     for bad in ["0.001", "NaN", "5"] {
-        let out = run(tandem()
-            .args(["calibrate", "bap", "--tau-hat", bad, "--trial"])
-            .arg(&csv)
-            .arg("--output")
-            .arg(&patch_path));
+        let (out, patch_path) = calibrate_with(&scratch, &["--tau-hat", bad], &csv);
         assert!(!out.status.success(), "{bad}");
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.contains("`tau_hat`"), "{bad}: {stderr}");
@@ -166,11 +167,7 @@ fn a_tau_hat_outside_its_envelope_is_refused_naming_the_field() {
         assert!(!patch_path.exists(), "{bad}: nothing written");
     }
     // At the log's own lag the fit is made there and written.
-    let out = run(tandem()
-        .args(["calibrate", "bap", "--tau-hat", "0.12", "--trial"])
-        .arg(&csv)
-        .arg("--output")
-        .arg(&patch_path));
+    let (out, patch_path) = calibrate_with(&scratch, &["--tau-hat", "0.12"], &csv);
     assert!(
         out.status.success(),
         "{}",
