@@ -384,7 +384,7 @@ fn robustness(models: &[Model; 2]) -> String {
     out.push_str("|---|---|---|---|---|---|---|\n");
     // (name, ŝ ×, b̂ ×, noise σ, latency, τ̂ ×): a mis-set τ̂ is the lab's
     // own, so the calibration trial is fitted at it too.
-    let variants: [(&str, f64, f64, f64, f64, f64); 11] = [
+    let variants: [(&str, f64, f64, f64, f64, f64); 12] = [
         ("as set", 1.0, 1.0, 0.0, 0.0, 1.0),
         ("ŝ ×0.5", 0.5, 1.0, 0.0, 0.0, 1.0),
         ("ŝ ×2", 2.0, 1.0, 0.0, 0.0, 1.0),
@@ -396,6 +396,8 @@ fn robustness(models: &[Model; 2]) -> String {
         ("noise σ 2 N", 1.0, 1.0, 2.0, 0.0, 1.0),
         ("latency 30 ms", 1.0, 1.0, 0.0, 0.03, 1.0),
         ("noise 2 N + latency 30 ms", 1.0, 1.0, 2.0, 0.03, 1.0),
+        // The latency known after all, and folded into τ̂ (0.13 s).
+        ("latency 30 ms, τ̂ = lag + 30 ms", 1.0, 1.0, 0.0, 0.03, 1.3),
     ];
     for m in models {
         for hz in [10.0, 50.0] {
