@@ -85,7 +85,7 @@ pub fn run(args: &BapArgs) -> anyhow::Result<()> {
     }
     .with_context(|| format!("BAP fit of {}", path.display()))?;
     println!(
-        "predictive BAP fit over {} samples ({} ticks): s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, tau_hat = {:.2} s, R² = {:.4}",
+        "predictive BAP fit over {} samples ({} ticks): s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, tau_hat = {:.3} s, R² = {:.4}",
         fit.samples,
         ticks.len(),
         fit.s_hat,

@@ -18,7 +18,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::person::PersonMode;
-use super::scenario::{Scenario, ScenarioError};
+use super::scenario::{MAX_DURATION_S, Scenario, ScenarioError};
 use super::world::{SimSample, SimWorld};
 use crate::calibration_bap::BapTick;
 use crate::replay::CONTROL_PERIOD_S;
@@ -76,7 +76,8 @@ pub fn run_calibration_trial(
     let mut world = SimWorld::new(*scenario, PersonMode::Scripted)?;
     world.hold_script();
     let dt_s = CONTROL_PERIOD_S;
-    let n = (chirp.duration_s / dt_s).round().max(0.0) as usize;
+    // A trial is no longer than a scenario may be (NaN: no ticks).
+    let n = (chirp.duration_s.clamp(0.0, MAX_DURATION_S) / dt_s).round() as usize;
     let mut ticks = Vec::with_capacity(n);
     let mut sample = world.observe();
     for k in 0..n {
