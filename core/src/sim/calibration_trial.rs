@@ -62,35 +62,50 @@ impl YawChirp {
 }
 
 /// Runs the calibration trial of `scenario`'s person, cup, robot and
-/// sensor (its script held at the first pose), and returns what the fit
-/// reads of each tick, up to the object's release if it lets go; `sink`
-/// sees each tick's sample too.
+/// sensor (its script held at the first pose) under `chirp`, and returns
+/// what the fit reads of each tick, up to the object's release if it lets
+/// go; `sink` sees each tick's sample too.
 ///
 /// # Errors
 /// A scenario value that breaks its rule.
 pub fn run_calibration_trial(
     scenario: &Scenario,
     chirp: &YawChirp,
+    sink: impl FnMut(&BapTick, &SimSample),
+) -> Result<Vec<BapTick>, ScenarioError> {
+    run_yaw_trial(scenario, chirp.duration_s, |t| chirp.omega_at(t), sink)
+}
+
+/// [`run_calibration_trial`] with any yaw-rate command `omega_at(t)` (rad/s
+/// at `t` s into the trial) for `duration_s`: the chirp, or the square
+/// wave an operator's Q/E taps make through the drive's ramp.
+///
+/// # Errors
+/// A scenario value that breaks its rule.
+pub fn run_yaw_trial(
+    scenario: &Scenario,
+    duration_s: f64,
+    mut omega_at: impl FnMut(f64) -> f64,
     mut sink: impl FnMut(&BapTick, &SimSample),
 ) -> Result<Vec<BapTick>, ScenarioError> {
     let mut world = SimWorld::new(*scenario, PersonMode::Scripted)?;
     world.hold_script();
     let dt_s = CONTROL_PERIOD_S;
     // A trial is no longer than a scenario may be (NaN: no ticks).
-    let n = (chirp.duration_s.clamp(0.0, MAX_DURATION_S) / dt_s).round() as usize;
+    let n = (duration_s.clamp(0.0, MAX_DURATION_S) / dt_s).round() as usize;
     let mut ticks = Vec::with_capacity(n);
     let mut sample = world.observe();
     for k in 0..n {
+        if sample.detached {
+            break;
+        }
         #[allow(clippy::cast_precision_loss)] // k < 2^52
-        let omega = chirp.omega_at((k + 1) as f64 * dt_s);
+        let omega = omega_at((k + 1) as f64 * dt_s);
         let tick = BapTick {
             dt_s,
             omega_cmd: omega,
             f: sample.f_n,
         };
-        if sample.detached {
-            break;
-        }
         sink(&tick, &sample);
         ticks.push(tick);
         sample = world.step([0.0, 0.0, omega], dt_s);
@@ -147,6 +162,38 @@ mod tests {
         assert!(fit.r_squared > 0.99, "{fit:?}");
         assert!((fit.s_hat / (k * per) - 1.0).abs() < 0.05, "{fit:?}");
         assert!((fit.b_hat / (d * per) - 1.0).abs() < 0.05, "{fit:?}");
+    }
+
+    /// What a lab gets by hand: Shift+Q and Shift+E tapped in turn every
+    /// 0.25 s at 20 % of the drive's 0.6 rad/s, each step ramped at its
+    /// 2 rad/s² (`control::drive`). The fit needs no chirp.
+    #[test]
+    fn key_taps_through_the_drives_ramp_calibrate_as_well_as_the_chirp() {
+        let s = Scenario {
+            sensor_hz: 10.0,
+            ..Scenario::new(ScenarioKind::Arc)
+        };
+        let (target, accel, half_period) = (0.2 * 0.6, 2.0, 0.25);
+        let mut omega = 0.0f64;
+        let keys = |t: f64| {
+            let sign = if (t / half_period) as u64 % 2 == 0 {
+                1.0
+            } else {
+                -1.0
+            };
+            let step = accel * CONTROL_PERIOD_S;
+            omega += (sign * target - omega).clamp(-step, step);
+            omega
+        };
+        let ticks =
+            run_yaw_trial(&s, 20.0, keys, |_, sample| assert!(!sample.detached)).expect("valid");
+        let fit = fit_at(&ticks, s.robot_lag_s).expect("excited");
+        let per = s.lever_m * s.end_radius_m() / (2.0 * CHAMBER_SPACING_M);
+        assert!(fit.r_squared > 0.95, "{fit:?}");
+        let s_model = s.person_stiffness_n_per_m * per;
+        let b_model = s.person_damping_ns_per_m * per;
+        assert!((fit.s_hat / s_model - 1.0).abs() < 0.1, "{fit:?} {s_model}");
+        assert!((fit.b_hat / b_model - 1.0).abs() < 0.1, "{fit:?} {b_model}");
     }
 
     #[test]
