@@ -32,6 +32,7 @@ pub mod barrier_predictive;
 pub mod barrier_rls;
 pub mod calibration;
 pub mod calibration_bap;
+pub mod calibration_bap_log;
 pub mod channels;
 pub mod control;
 pub mod damping;

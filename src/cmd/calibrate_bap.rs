@@ -8,12 +8,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::Args;
-use tandem_core::calibration_bap::{BapTick, fit_at, fit_bap};
-use tandem_core::log_csv::read_columns;
-use tandem_core::params::numeric_param;
-
-/// The least share of Δ²δ's variance a usable fit explains.
-const MIN_R_SQUARED: f64 = 0.5;
+use tandem_core::calibration_bap_log::{LogFit, LogFitError, fit_log};
 
 /// `tandem calibrate bap`.
 #[derive(Debug, Args)]
@@ -50,73 +45,30 @@ fn csv_path(trial: &Path) -> PathBuf {
 /// # Errors
 /// An unreadable log, a missing column, or a run the fit cannot use.
 pub fn run(args: &BapArgs) -> anyhow::Result<()> {
-    if let Some(tau) = args.tau_hat
-        && let Some(Err(rule)) = numeric_param("tau_hat").map(|p| p.check(tau))
-    {
-        anyhow::bail!("--tau-hat {tau}: `tau_hat` {rule}; nothing fitted");
-    }
     let path = csv_path(&args.trial);
     let file = File::open(&path).with_context(|| format!("opening {}", path.display()))?;
-    let columns = [
-        "dt(sec)",
-        "omega_z(rad/s)",
-        "f_1(N)",
-        "f_2(N)",
-        "f_3(N)",
-        "f_4(N)",
-        "detached",
-    ];
-    let table = read_columns(file, &columns).with_context(|| format!("{}", path.display()))?;
-    // Once the object has left the cup the chambers say nothing of the
-    // heading: the fit stops at the first detached tick.
-    let ticks: Vec<BapTick> = table
-        .rows
-        .iter()
-        .take_while(|r| r[6] == 0.0)
-        .map(|r| BapTick {
-            dt_s: r[0],
-            omega_cmd: r[1],
-            f: [r[2], r[3], r[4], r[5]],
-        })
-        .collect();
-    let fit = match args.tau_hat {
-        Some(tau) => fit_at(&ticks, tau),
-        None => fit_bap(&ticks),
-    }
-    .with_context(|| format!("BAP fit of {}", path.display()))?;
-    println!(
-        "predictive BAP fit over {} samples ({} ticks): s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, tau_hat = {:.3} s, R² = {:.4}",
-        fit.samples,
-        ticks.len(),
-        fit.s_hat,
-        fit.b_hat,
-        fit.tau_hat,
-        fit.r_squared
-    );
     // A fit outside the parameters' envelopes (their own rules, the ones
     // PATCH /api/params applies), of the wrong sign, or that explains
     // little is no model of this cup: refused, nothing written, rather than
     // clamped into a patch that would drive the barrier.
-    let broken = [("s_hat", fit.s_hat), ("b_hat", fit.b_hat)]
-        .into_iter()
-        .find_map(|(name, value)| {
-            let rule = numeric_param(name)?.check(value).err()?;
-            Some(format!("`{name}` {rule}"))
-        })
-        .or_else(|| {
-            (fit.r_squared < MIN_R_SQUARED).then(|| format!("R² must be at least {MIN_R_SQUARED}"))
-        });
-    if let Some(why) = broken {
-        anyhow::bail!(
-            "BAP fit of {}: s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, R² = {:.3} is not a model of the cup \
-             ({why}); record a trial in which the robot turns back and forth while the person holds still \
-             (docs/experiments.md, the calibration trial), and give --tau-hat if the robot's lag is known; nothing written",
-            path.display(),
-            fit.s_hat,
-            fit.b_hat,
-            fit.r_squared
-        );
-    }
+    let LogFit { fit, ticks } = match fit_log(file, args.tau_hat) {
+        Ok(fit) => fit,
+        Err(LogFitError::TauHat(rule)) => {
+            anyhow::bail!(
+                "--tau-hat {}: `tau_hat` {rule}; nothing fitted",
+                args.tau_hat.unwrap_or(f64::NAN)
+            )
+        }
+        Err(e @ LogFitError::Refused { .. }) => anyhow::bail!(
+            "BAP fit of {} is not a model of the cup: {e}; give --tau-hat if the robot's lag is known; nothing written",
+            path.display()
+        ),
+        Err(e) => return Err(e).with_context(|| format!("BAP fit of {}", path.display())),
+    };
+    println!(
+        "predictive BAP fit over {} samples ({ticks} ticks): s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, tau_hat = {:.3} s, R² = {:.4}",
+        fit.samples, fit.s_hat, fit.b_hat, fit.tau_hat, fit.r_squared
+    );
     if let Some(out) = &args.output {
         let patch = serde_json::json!({
             "s_hat": fit.s_hat,

@@ -1,6 +1,7 @@
 //! `GET /api/recordings` (the trials the recorder wrote) and the body of
 //! `POST /api/calibration/record` (a raw-pressure recording for
-//! `tandem calibrate`, answered as CSV).
+//! `tandem calibrate`, answered as CSV), and those of `POST
+//! /api/calibration/bap` (the predictive BAP fitted to a recorded trial).
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -44,4 +45,46 @@ pub struct RecordingInfo {
 pub struct RecordRequest {
     /// How long to record (s), 0 < duration_s ≤ 600.
     pub duration_s: f64,
+}
+
+/// The body of `POST /api/calibration/bap`: fit the predictive BAP's ŝ, b̂
+/// (issue 18) to a recorded trial's log, as `tandem calibrate bap` does.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BapFitRequest {
+    /// The trial's name (`GET /api/recordings`): its `NAME.csv` is read.
+    pub trial: String,
+    /// The robot's lag τ̂ (s) to fit at, when known from its own response;
+    /// absent: the τ̂ of 0.002 s, 0.01 … 0.4 s that fits best.
+    #[serde(default)]
+    pub tau_hat: Option<f64>,
+}
+
+/// The reply of `POST /api/calibration/bap`: a fit every rule takes. The
+/// patch is not applied: `PATCH /api/params` with it (and `"bap_mode":
+/// "predictive"`) is the operator's own step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct BapFitReply {
+    /// The trial fitted.
+    pub trial: String,
+    /// Distinct sensor samples used.
+    pub samples: usize,
+    /// Ticks read, up to the first detached one.
+    pub ticks: usize,
+    /// R² of the regression Δ²δ = ŝ·Δ²θ_ℓ + b̂·Δ²ω_ℓ.
+    pub r_squared: f64,
+    /// `{"s_hat", "b_hat", "tau_hat"}` for `PATCH /api/params`.
+    pub patch: BapPatch,
+}
+
+/// The predictive BAP's constants as a parameter patch.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BapPatch {
+    /// ŝ (N/rad).
+    pub s_hat: f64,
+    /// b̂ (N·s/rad).
+    pub b_hat: f64,
+    /// τ̂ (s).
+    pub tau_hat: f64,
 }

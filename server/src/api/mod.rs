@@ -7,6 +7,7 @@
 pub mod actions;
 mod auth;
 mod calibration;
+mod calibration_bap;
 mod control;
 mod download;
 mod drive;
@@ -130,6 +131,7 @@ pub const ROUTES: &[(Method, &str)] = &[
     (Method::POST, "/api/sim/hand"),
     (Method::POST, "/api/sim/scenario"),
     (Method::POST, "/api/calibration/record"),
+    (Method::POST, "/api/calibration/bap"),
     (Method::POST, "/api/experiments"),
     (Method::GET, "/api/experiments/{id}"),
     (Method::DELETE, "/api/experiments/{id}"),
@@ -158,6 +160,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/sim/hand", post(sim::hand))
         .route("/api/sim/scenario", post(sim::scenario))
         .route("/api/calibration/record", post(calibration::record))
+        .route("/api/calibration/bap", post(calibration_bap::fit))
         .route("/api/experiments", post(experiments::submit))
         .route(
             "/api/experiments/{id}",

@@ -211,6 +211,27 @@ pub(super) const OPS: &[Op] = &[
     },
     Op {
         method: "post",
+        path: "/api/calibration/bap",
+        id: "calibrationBap",
+        summary: "Fit the predictive BAP's s_hat, b_hat (at tau_hat, or the best of its grid) to a recorded trial, as `tandem calibrate bap` does; the reply's patch is not applied",
+        secured: true,
+        parameters: &[],
+        body: Some(schema::<recordings::BapFitRequest>),
+        ok: Success::Json(200, "The fit", schema::<recordings::BapFitReply>),
+        errors: &[
+            (400, None),
+            (401, None),
+            (403, None),
+            (409, Some("Recording is off")),
+            (415, None),
+            (
+                422,
+                Some("The trial, tau_hat, or the fit (s_hat, b_hat, r_squared) breaks a rule"),
+            ),
+        ],
+    },
+    Op {
+        method: "post",
         path: "/api/experiments",
         id: "submitExperiment",
         summary: "Queue a batch of simulated runs",

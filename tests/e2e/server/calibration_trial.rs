@@ -130,6 +130,36 @@ async fn a_drive_that_turns_the_robot_back_and_forth_calibrates_the_predictive_b
         num("b_hat")
     );
     assert_eq!(num("tau_hat").to_bits(), 0.1f64.to_bits());
+    // The server's own fit of the same trial (a script's path) is the
+    // CLI's, bit for bit, and applies nothing.
+    let (_, before) = served.api("GET", "/api/params", None).await;
+    let (status, reply) = served
+        .api(
+            "POST",
+            "/api/calibration/bap",
+            Some(json!({"trial": name, "tau_hat": 0.1})),
+        )
+        .await;
+    assert_eq!(status, 200, "{reply}");
+    for k in ["s_hat", "b_hat", "tau_hat"] {
+        assert_eq!(
+            reply["patch"][k].as_f64().map(f64::to_bits),
+            Some(num(k).to_bits()),
+            "{k}: {reply} against {patch}"
+        );
+    }
+    assert!(reply["r_squared"].as_f64() > Some(0.99), "{reply}");
+    let (_, after) = served.api("GET", "/api/params", None).await;
+    assert_eq!(before, after, "a fit applies nothing");
+    // Without τ̂ the arm's lag is found from the chambers, to the grid's
+    // 10 ms.
+    let (status, reply) = served
+        .api("POST", "/api/calibration/bap", Some(json!({"trial": name})))
+        .await;
+    assert_eq!(status, 200, "{reply}");
+    let tau = reply["patch"]["tau_hat"].as_f64().expect("tau_hat");
+    assert!((tau - 0.1).abs() < 0.011, "{reply}");
+    refusals(&served, &name, &dir).await;
     // The running server takes the patch with the predictive law on.
     let mut body = patch.clone();
     body["bap_mode"] = "predictive".into();
@@ -138,4 +168,82 @@ async fn a_drive_that_turns_the_robot_back_and_forth_calibrates_the_predictive_b
     let (_, params) = served.api("GET", "/api/params", None).await;
     assert_eq!(params["bap_mode"], "predictive", "{params}");
     assert_eq!(params["s_hat"].as_f64(), Some(num("s_hat")), "{params}");
+}
+
+/// Bad requests and unusable fits: each a clear error naming its field,
+/// nothing changed.
+async fn refusals(served: &Served, name: &str, dir: &std::path::Path) {
+    // A log in which the robot stands still, and a BAP-off arc (one way
+    // only): nothing to fit, and a fit that is no model of the cup.
+    let still = (0..2000)
+        .map(|k| format!("0.002,0,{0},{0},{0},{0},0\n", k / 25))
+        .collect::<String>();
+    let header = "dt(sec),omega_z(rad/s),f_1(N),f_2(N),f_3(N),f_4(N),detached\n";
+    std::fs::write(dir.join("still.csv"), format!("{header}{still}")).expect("write");
+    let arc = run(tandem()
+        .args([
+            "sim",
+            "--scenario",
+            "arc",
+            "--bap",
+            "off",
+            "--sensor-hz",
+            "50",
+        ])
+        .arg("--output")
+        .arg(dir.join("arc.csv")));
+    assert!(
+        arc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&arc.stderr)
+    );
+    let (_, before) = served.api("GET", "/api/params", None).await;
+    for (body, field) in [
+        (json!({"trial": "no-such-trial"}), "trial"),
+        (json!({"trial": "../../etc/passwd"}), "trial"),
+        (json!({"trial": name, "tau_hat": 0.001}), "tau_hat"),
+        (json!({"trial": name, "tau_hat": 5.0}), "tau_hat"),
+        (json!({"trial": "still"}), "trial"),
+    ] {
+        let (status, reply) = served
+            .api("POST", "/api/calibration/bap", Some(body.clone()))
+            .await;
+        assert_eq!(
+            (status, reply["field"].clone()),
+            (422, json!(field)),
+            "{body}: {reply}"
+        );
+        assert!(
+            reply["rule"].as_str().is_some_and(|r| !r.is_empty()),
+            "{reply}"
+        );
+    }
+    let (status, reply) = served
+        .api(
+            "POST",
+            "/api/calibration/bap",
+            Some(json!({"trial": "arc"})),
+        )
+        .await;
+    assert_eq!(status, 422, "{reply}");
+    assert!(
+        ["s_hat", "b_hat", "r_squared"].contains(&reply["field"].as_str().unwrap_or("")),
+        "{reply}"
+    );
+    assert!(
+        reply["rule"]
+            .as_str()
+            .is_some_and(|r| r.contains("nothing to apply")),
+        "{reply}"
+    );
+    let (status, reply) = served
+        .api(
+            "POST",
+            "/api/calibration/bap",
+            Some(json!({"trial": name, "s_hat": 1})),
+        )
+        .await;
+    assert_eq!(status, 400, "an unknown field: {reply}");
+    let (_, after) = served.api("GET", "/api/params", None).await;
+    assert_eq!(before, after, "a refusal changes nothing");
 }

@@ -1,0 +1,192 @@
+//! The predictive BAP's fit of a recorded log (issue 18), as both
+//! `tandem calibrate bap` and `POST /api/calibration/bap` make it: the
+//! columns read, the ticks up to a detachment, the fit (at a given τ̂ or
+//! the best of the grid), and the rules a fit must meet before it may
+//! become a parameter patch. One place, so the CLI and the server refuse
+//! the same fits with the same words.
+
+use std::io::Read;
+
+use thiserror::Error;
+
+use crate::calibration_bap::{BapFit, BapFitError, BapTick, fit_at, fit_bap};
+use crate::log_csv::{LogReadError, read_columns};
+use crate::params::numeric_param;
+
+/// The log columns the fit reads (DESIGN §6), in this order.
+pub const FIT_COLUMNS: [&str; 7] = [
+    "dt(sec)",
+    "omega_z(rad/s)",
+    "f_1(N)",
+    "f_2(N)",
+    "f_3(N)",
+    "f_4(N)",
+    "detached",
+];
+
+/// The least share of Δ²δ's variance a usable fit explains.
+pub const MIN_R_SQUARED: f64 = 0.5;
+
+/// The rule of [`MIN_R_SQUARED`], in words.
+pub const R_SQUARED_RULE: &str = "must be at least 0.5: record a trial in which the robot turns back and \
+     forth while the person holds still (the calibration trial, docs/experiments.md)";
+
+/// A fit that is no model of the cup: the value and the rule it breaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[error("`{field}` {rule}")]
+pub struct FitRefusal {
+    /// `s_hat`, `b_hat` or `r_squared`.
+    pub field: &'static str,
+    /// The rule it broke (the parameter's own, for ŝ and b̂).
+    pub rule: &'static str,
+}
+
+/// Why a log gave no usable fit.
+#[derive(Debug, Error)]
+pub enum LogFitError {
+    /// `tau_hat` breaks the parameter's rule.
+    #[error("`tau_hat` {0}")]
+    TauHat(&'static str),
+    /// The log could not be read (a missing column, a bad cell).
+    #[error(transparent)]
+    Read(#[from] LogReadError),
+    /// Too few samples, or no turning to fit.
+    #[error(transparent)]
+    Fit(#[from] BapFitError),
+    /// A fit was made but breaks a rule: it must not become a patch.
+    #[error("{refusal} (s_hat = {s_hat:.1} N/rad, b_hat = {b_hat:.2} N·s/rad, R² = {r_squared:.3})", s_hat = .fit.s_hat, b_hat = .fit.b_hat, r_squared = .fit.r_squared)]
+    Refused {
+        /// The fit.
+        fit: BapFit,
+        /// The rule it broke.
+        refusal: FitRefusal,
+    },
+}
+
+/// The fit and how much of the log it read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogFit {
+    /// ŝ, b̂, τ̂ and R².
+    pub fit: BapFit,
+    /// Ticks read, up to the first detached one.
+    pub ticks: usize,
+}
+
+/// The rows of [`FIT_COLUMNS`] as ticks, up to the first detached one:
+/// once the object has left the cup the chambers say nothing of heading.
+#[must_use]
+pub fn ticks_of(rows: &[Vec<f64>]) -> Vec<BapTick> {
+    rows.iter()
+        .take_while(|r| r.get(6) == Some(&0.0))
+        .map(|r| BapTick {
+            dt_s: r[0],
+            omega_cmd: r[1],
+            f: [r[2], r[3], r[4], r[5]],
+        })
+        .collect()
+}
+
+/// A fit the parameters' own rules (those `PATCH /api/params` applies)
+/// take, of the right sign, explaining at least [`MIN_R_SQUARED`].
+///
+/// # Errors
+/// The first rule broken.
+pub fn check_usable(fit: &BapFit) -> Result<(), FitRefusal> {
+    for (field, value) in [("s_hat", fit.s_hat), ("b_hat", fit.b_hat)] {
+        if let Some(Err(rule)) = numeric_param(field).map(|p| p.check(value)) {
+            return Err(FitRefusal { field, rule });
+        }
+    }
+    if fit.r_squared.is_finite() && fit.r_squared >= MIN_R_SQUARED {
+        Ok(())
+    } else {
+        Err(FitRefusal {
+            field: "r_squared",
+            rule: R_SQUARED_RULE,
+        })
+    }
+}
+
+/// Reads a log CSV, fits ŝ, b̂ at `tau_hat` (or the grid's best τ̂ when
+/// `None`) and checks the fit.
+///
+/// # Errors
+/// A `tau_hat` out of its envelope (before anything is read), an
+/// unreadable log, no fit, or a fit that breaks a rule.
+pub fn fit_log(log: impl Read, tau_hat: Option<f64>) -> Result<LogFit, LogFitError> {
+    if let Some(tau) = tau_hat
+        && let Some(Err(rule)) = numeric_param("tau_hat").map(|p| p.check(tau))
+    {
+        return Err(LogFitError::TauHat(rule));
+    }
+    let table = read_columns(log, &FIT_COLUMNS)?;
+    let ticks = ticks_of(&table.rows);
+    let fit = match tau_hat {
+        Some(tau) => fit_at(&ticks, tau),
+        None => fit_bap(&ticks),
+    }?;
+    check_usable(&fit).map_err(|refusal| LogFitError::Refused { fit, refusal })?;
+    Ok(LogFit {
+        fit,
+        ticks: ticks.len(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fit(s_hat: f64, b_hat: f64, r_squared: f64) -> BapFit {
+        BapFit {
+            s_hat,
+            b_hat,
+            tau_hat: 0.1,
+            samples: 100,
+            r_squared,
+        }
+    }
+
+    #[test]
+    fn a_fit_is_usable_only_inside_the_envelopes_and_explaining_enough() {
+        assert_eq!(check_usable(&fit(1500.0, 60.0, 0.99)), Ok(()));
+        assert_eq!(
+            check_usable(&fit(-5.0, 60.0, 0.99)).map_err(|r| r.field),
+            Err("s_hat")
+        );
+        assert_eq!(
+            check_usable(&fit(2e5, 60.0, 0.99)).map_err(|r| r.field),
+            Err("s_hat")
+        );
+        assert_eq!(
+            check_usable(&fit(1500.0, -19.5, 0.99)).map_err(|r| r.field),
+            Err("b_hat")
+        );
+        assert_eq!(
+            check_usable(&fit(1500.0, 60.0, 0.4)).map_err(|r| r.field),
+            Err("r_squared")
+        );
+        assert_eq!(
+            check_usable(&fit(1500.0, 60.0, f64::NAN)).map_err(|r| r.field),
+            Err("r_squared")
+        );
+    }
+
+    #[test]
+    fn the_ticks_end_at_the_first_detached_row() {
+        let row = |detached: f64| vec![0.002, 0.1, 1.0, 2.0, 3.0, 4.0, detached];
+        let rows = [row(0.0), row(0.0), row(1.0), row(0.0)];
+        let ticks = ticks_of(&rows);
+        assert_eq!(ticks.len(), 2);
+        assert_eq!(ticks[0].f, [1.0, 2.0, 3.0, 4.0]);
+    }
+
+    #[test]
+    fn a_tau_hat_out_of_its_envelope_is_refused_before_reading() {
+        // The log is never read: garbage is fine.
+        let e = fit_log(&b"not a csv"[..], Some(0.001)).expect_err("tau");
+        assert!(matches!(e, LogFitError::TauHat(_)), "{e}");
+        assert!(e.to_string().contains("`tau_hat`"), "{e}");
+        let e = fit_log(&b"dt(sec)\n0.002\n"[..], Some(0.1)).expect_err("columns");
+        assert!(e.to_string().contains("omega_z(rad/s)"), "{e}");
+    }
+}

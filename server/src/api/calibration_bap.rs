@@ -1,0 +1,85 @@
+//! `POST /api/calibration/bap`: the predictive BAP's ŝ, b̂ (issue 18)
+//! fitted to a recorded trial's log by the same code and rules as `tandem
+//! calibrate bap` ([`tandem_core::calibration_bap_log`]), so a script can
+//! calibrate without a shell on the server. It reads a file and answers;
+//! it changes no parameter: applying the patch is a `PATCH /api/params`.
+
+use axum::Json;
+use axum::body::Bytes;
+use axum::extract::State;
+use tandem_core::calibration_bap::BapFitError;
+use tandem_core::calibration_bap_log::{LogFitError, fit_log};
+use tandem_core::log_csv::LogReadError;
+use tandem_core::protocol::recordings::{BapFitReply, BapFitRequest, BapPatch};
+
+use super::AppState;
+use super::error::ApiError;
+use crate::recorder::is_recording_file;
+
+/// The rule of `trial`.
+const TRIAL_RULE: &str = "must name a recorded trial (`GET /api/recordings`)";
+
+fn refused(e: &LogFitError) -> ApiError {
+    match e {
+        LogFitError::TauHat(rule) => ApiError::invalid("tau_hat", rule),
+        LogFitError::Read(LogReadError::MissingColumn { column }) => {
+            ApiError::invalid("trial", &format!("its log must have the column `{column}`"))
+        }
+        LogFitError::Read(other) => {
+            ApiError::invalid("trial", &format!("its log could not be read: {other}"))
+        }
+        LogFitError::Fit(fit @ (BapFitError::TooFewSamples { .. } | BapFitError::NotExcited)) => {
+            ApiError::invalid("trial", &fit.to_string())
+        }
+        LogFitError::Refused { fit, refusal } => ApiError::invalid(
+            refusal.field,
+            &format!(
+                "{} (the fit: s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, R² = {:.3}; nothing to apply)",
+                refusal.rule, fit.s_hat, fit.b_hat, fit.r_squared
+            ),
+        ),
+    }
+}
+
+/// Fits the trial named in the body; 200 with [`BapFitReply`], or 422
+/// naming `trial`, `tau_hat`, `s_hat`, `b_hat` or `r_squared` and the rule
+/// the request or the fit broke.
+pub async fn fit(
+    State(state): State<AppState>,
+    body: Bytes,
+) -> Result<Json<BapFitReply>, ApiError> {
+    let req: BapFitRequest = serde_json::from_slice(&body).map_err(|e| ApiError::bad_json(&e))?;
+    let dir = state
+        .recordings_dir
+        .clone()
+        .ok_or_else(|| ApiError::Conflict {
+            message: "recording is off: there is no trial to fit".to_owned(),
+            rule: "start the server with --recordings DIR".to_owned(),
+        })?;
+    let file = format!("{}.csv", req.trial);
+    if !is_recording_file(&file) {
+        return Err(ApiError::invalid("trial", TRIAL_RULE));
+    }
+    let path = dir.join(file);
+    let tau_hat = req.tau_hat;
+    let fitted = tokio::task::spawn_blocking(move || {
+        let log = std::fs::File::open(path).ok()?;
+        Some(fit_log(std::io::BufReader::new(log), tau_hat))
+    })
+    .await
+    .ok()
+    .flatten()
+    .ok_or_else(|| ApiError::invalid("trial", TRIAL_RULE))?;
+    let done = fitted.map_err(|e| refused(&e))?;
+    Ok(Json(BapFitReply {
+        trial: req.trial,
+        samples: done.fit.samples,
+        ticks: done.ticks,
+        r_squared: done.fit.r_squared,
+        patch: BapPatch {
+            s_hat: done.fit.s_hat,
+            b_hat: done.fit.b_hat,
+            tau_hat: done.fit.tau_hat,
+        },
+    }))
+}
