@@ -176,7 +176,7 @@ mod tests {
         let (target, accel, half_period) = (0.2 * 0.6, 2.0, 0.25);
         let mut omega = 0.0f64;
         let keys = |t: f64| {
-            let sign = if (t / half_period) as u64 % 2 == 0 {
+            let sign = if ((t / half_period) as u64).is_multiple_of(2) {
                 1.0
             } else {
                 -1.0
