@@ -13,9 +13,16 @@ use crate::support::{Scratch, run, tandem};
 /// A BAP-off arc with the robot lagging its command by 0.1 s, sampled at
 /// 50 Hz: the log `tandem calibrate bap` reads.
 fn lagging_arc(scratch: &Scratch) -> PathBuf {
+    let csv = scratch.path("arc.csv");
+    lagging_arc_at(scratch, &csv);
+    csv
+}
+
+/// [`lagging_arc`] written to `csv` (the server's test puts it among its
+/// recordings).
+pub(crate) fn lagging_arc_at(scratch: &Scratch, csv: &Path) {
     let scenario = scratch.path("lag.json");
     std::fs::write(&scenario, r#"{"robot_lag_s": 0.1}"#).expect("write");
-    let csv = scratch.path("arc.csv");
     let out = run(tandem()
         .args([
             "sim",
@@ -29,13 +36,12 @@ fn lagging_arc(scratch: &Scratch) -> PathBuf {
         .arg("--scenario-file")
         .arg(&scenario)
         .arg("--output")
-        .arg(&csv));
+        .arg(csv));
     assert!(
         out.status.success(),
         "tandem sim: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    csv
 }
 
 /// `tandem calibrate bap [extra] --trial LOG --output bap.json`: its

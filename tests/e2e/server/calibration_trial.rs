@@ -159,7 +159,7 @@ async fn a_drive_that_turns_the_robot_back_and_forth_calibrates_the_predictive_b
     assert_eq!(status, 200, "{reply}");
     let tau = reply["patch"]["tau_hat"].as_f64().expect("tau_hat");
     assert!((tau - 0.1).abs() < 0.011, "{reply}");
-    refusals(&served, &name, &dir).await;
+    refusals(&served, &scratch, &name, &dir).await;
     // The running server takes the patch with the predictive law on.
     let mut body = patch.clone();
     body["bap_mode"] = "predictive".into();
@@ -172,7 +172,7 @@ async fn a_drive_that_turns_the_robot_back_and_forth_calibrates_the_predictive_b
 
 /// Bad requests and unusable fits: each a clear error naming its field,
 /// nothing changed.
-async fn refusals(served: &Served, name: &str, dir: &std::path::Path) {
+async fn refusals(served: &Served, scratch: &Scratch, name: &str, dir: &std::path::Path) {
     // A log in which the robot stands still, and a BAP-off arc (one way
     // only): nothing to fit, and a fit that is no model of the cup.
     let still = (0..2000)
@@ -180,23 +180,7 @@ async fn refusals(served: &Served, name: &str, dir: &std::path::Path) {
         .collect::<String>();
     let header = "dt(sec),omega_z(rad/s),f_1(N),f_2(N),f_3(N),f_4(N),detached\n";
     std::fs::write(dir.join("still.csv"), format!("{header}{still}")).expect("write");
-    let arc = run(tandem()
-        .args([
-            "sim",
-            "--scenario",
-            "arc",
-            "--bap",
-            "off",
-            "--sensor-hz",
-            "50",
-        ])
-        .arg("--output")
-        .arg(dir.join("arc.csv")));
-    assert!(
-        arc.status.success(),
-        "{}",
-        String::from_utf8_lossy(&arc.stderr)
-    );
+    crate::calibrate_bap::lagging_arc_at(scratch, &dir.join("arc.csv"));
     let (_, before) = served.api("GET", "/api/params", None).await;
     for (body, field) in [
         (json!({"trial": "no-such-trial"}), "trial"),
