@@ -16,6 +16,7 @@
 //! stays held: the operator lets go and presses again.
 
 use tandem_core::control::{ControlMode, ControlRequest, DriveLimits, transition};
+use tandem_core::sim::calibration_trial::YawChirp;
 
 use crate::api::{ControlAction, DriveLink, Request};
 use crate::model::telemetry::TickRecord;
@@ -30,6 +31,17 @@ pub const CONNECT_TIMEOUT_S: f64 = 3.0;
 const MEASURE_SPAN_S: f64 = 0.1;
 /// The speed slider's range, as a fraction of the drive's limits.
 pub const SPEED_RANGE: (f64, f64) = (0.1, 1.0);
+
+/// The predictive BAP's calibration trial as the console plays it (issue
+/// 18, docs/experiments.md): ±1° of heading swept from 0.2 to 1.5 Hz over
+/// 20 s, at most 0.16 rad/s and 1.6 rad/s², inside the drive's default
+/// 0.6 rad/s and 2 rad/s², so its ramp passes it unchanged.
+pub const CONSOLE_CHIRP: YawChirp = YawChirp {
+    amplitude_rad: 0.017_453_292_519_943_295,
+    start_hz: 0.2,
+    end_hz: 1.5,
+    duration_s: 20.0,
+};
 
 /// One frame's reading of a deadman and its axes.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -104,6 +116,11 @@ pub struct DriveState {
     pub measured: Option<[f64; 3]>,
     /// The gamepad in use, by name.
     pub gamepad: Option<String>,
+    /// The calibration trial is armed: while the deadman is held the
+    /// target is [`CONSOLE_CHIRP`]'s turn on the spot, not the axes.
+    pub calibration: bool,
+    /// When the chirp of this press began to be driven (the app's clock).
+    chirp_from: Option<f64>,
     /// The deadman as last seen (with focus).
     held: bool,
     /// The pose the measured velocity is taken from: (t, pose).
@@ -118,6 +135,8 @@ impl Default for DriveState {
             target: None,
             measured: None,
             gamepad: None,
+            calibration: false,
+            chirp_from: None,
             held: false,
             anchor: None,
         }
@@ -197,7 +216,22 @@ impl DriveState {
             }
         }
         self.held = deadman;
+        if self.session != Session::Driving {
+            // Each press plays the trial from its start.
+            self.chirp_from = None;
+        }
         self.target = match self.session {
+            Session::Entering { .. } if self.calibration => Some([0.0; 3]),
+            Session::Driving if self.calibration => {
+                let t = now_s - *self.chirp_from.get_or_insert(now_s);
+                let w = limits.1;
+                let omega = if t < CONSOLE_CHIRP.duration_s {
+                    CONSOLE_CHIRP.omega_at(t).clamp(-w, w)
+                } else {
+                    0.0
+                };
+                Some([0.0, 0.0, omega])
+            }
             Session::Entering { .. } | Session::Driving => {
                 let (v, w) = limits;
                 let k = self.speed.clamp(SPEED_RANGE.0, SPEED_RANGE.1);
@@ -215,6 +249,15 @@ impl DriveState {
             self.session = Session::Stopped(format!("manual drive refused: {why}"));
             self.target = None;
         }
+    }
+
+    /// How far the calibration trial of this press has played (s), while
+    /// it is driven; past [`CONSOLE_CHIRP`]'s length it holds still.
+    #[must_use]
+    pub fn calibration_s(&self, now_s: f64) -> Option<f64> {
+        self.chirp_from
+            .filter(|_| self.calibration && self.session == Session::Driving)
+            .map(|from| now_s - from)
     }
 
     /// Whether the deadman is held (with focus).

@@ -295,3 +295,67 @@ fn a_drive_without_live_telemetry_stops_until_pressed_again() {
     d.frame(forward(), true, true, Some(&manual), true, LIMITS, 1.8);
     assert!(d.target.is_some(), "a new press drives");
 }
+
+/// Armed, a held deadman plays the calibration chirp as a turn on the
+/// spot whatever the axes say: still while entering, then ω(t) of the
+/// chirp from the first driven frame, within the limits; past its length
+/// it holds still; a release lets go and the next press starts it again.
+#[test]
+fn the_calibration_trial_turns_on_the_spot_while_the_deadman_is_held() {
+    let mut d = DriveState {
+        calibration: true,
+        ..DriveState::default()
+    };
+    let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
+    let manual = record(ControlMode::Manual, 0.1, [0.0; 3]);
+    let req = d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.0);
+    assert_eq!(req, Some(Request::Control(ControlAction::Manual)));
+    assert_eq!(d.target, Some([0.0; 3]), "still while entering");
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 1.0);
+    assert_eq!(d.target, Some([0.0, 0.0, CONSOLE_CHIRP.omega_at(0.0)]));
+    assert_eq!(d.calibration_s(1.0), Some(0.0));
+    let mut peak = 0.0f64;
+    for k in 1..=200 {
+        let t = f64::from(k) * 0.1;
+        d.frame(forward(), true, true, Some(&manual), true, LIMITS, 1.0 + t);
+        let [vx, vy, w] = d.target.expect("driving");
+        assert_eq!((vx, vy), (0.0, 0.0), "the keys do not drive");
+        peak = peak.max(w.abs());
+        if t < CONSOLE_CHIRP.duration_s {
+            // t as the clock gives it: (1 + t) − 1.
+            assert!((w - CONSOLE_CHIRP.omega_at(t)).abs() < 1e-12, "{t}: {w}");
+        }
+    }
+    assert!(peak > 0.1 && peak <= LIMITS.1, "{peak}");
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 30.0);
+    assert_eq!(d.target, Some([0.0; 3]), "done: still");
+    // A release lets go; the next press plays it from the start.
+    d.frame(
+        DriveInput::default(),
+        true,
+        true,
+        Some(&manual),
+        true,
+        LIMITS,
+        31.0,
+    );
+    assert_eq!(d.target, None);
+    assert_eq!(d.calibration_s(31.0), None);
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 40.0);
+    assert_eq!(d.target, Some([0.0, 0.0, CONSOLE_CHIRP.omega_at(0.0)]));
+    // Disarmed, the keys drive again.
+    d.calibration = false;
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 41.0);
+    assert_eq!(d.target, Some([0.15, 0.0, 0.0]));
+}
+
+#[test]
+fn the_console_chirp_is_the_trials_within_the_drives_defaults() {
+    let d = DriveLimits::default();
+    let a = CONSOLE_CHIRP.amplitude_rad;
+    assert!((a - 1f64.to_radians()).abs() < 1e-15);
+    let peak_rate = a * std::f64::consts::TAU * CONSOLE_CHIRP.end_hz;
+    let peak_accel = peak_rate * std::f64::consts::TAU * CONSOLE_CHIRP.end_hz;
+    assert!(peak_rate < d.omega_max, "{peak_rate}");
+    assert!(peak_accel < d.accel_yaw, "{peak_accel}");
+}

@@ -7,7 +7,7 @@ use egui::{Color32, RichText, Ui};
 use tandem_core::control::ControlMode;
 
 use crate::api::DriveSocket;
-use crate::model::drive::{SPEED_RANGE, Session};
+use crate::model::drive::{CONSOLE_CHIRP, SPEED_RANGE, Session};
 use crate::state::Dashboard;
 
 /// Draws the panel.
@@ -40,6 +40,7 @@ fn body(ui: &mut Ui, s: &mut Dashboard) {
         ),
     };
     ui.label(RichText::new(word).color(colour).strong());
+    calibration_ui(ui, s);
     ui.horizontal(|ui| {
         ui.label("speed");
         ui.add(
@@ -98,5 +99,28 @@ fn body(ui: &mut Ui, s: &mut Dashboard) {
     }
     for line in [&link.refusal, &link.closed].into_iter().flatten() {
         ui.small(RichText::new(line).color(Color32::from_rgb(255, 190, 90)));
+    }
+}
+
+/// The predictive BAP's calibration trial (issue 18): armed, the held
+/// deadman turns the robot on the spot in [`CONSOLE_CHIRP`] instead of
+/// following the keys; the person holds the object still meanwhile.
+fn calibration_ui(ui: &mut Ui, s: &mut Dashboard) {
+    ui.checkbox(&mut s.drive.calibration, "calibration trial (predictive BAP)")
+        .on_hover_text(format!(
+            "while Shift is held the robot turns ±1° on the spot, {}–{} Hz over {:.0} s, and the keys do nothing; \
+             the person holds the object still. Then fit the trial: tandem calibrate bap or POST /api/calibration/bap",
+            CONSOLE_CHIRP.start_hz, CONSOLE_CHIRP.end_hz, CONSOLE_CHIRP.duration_s
+        ));
+    if let Some(t) = s.drive.calibration_s(s.now_s) {
+        let line = if t < CONSOLE_CHIRP.duration_s {
+            format!(
+                "calibration trial: {t:.1} of {:.0} s, keep holding",
+                CONSOLE_CHIRP.duration_s
+            )
+        } else {
+            "calibration trial done: release Shift, then fit it (tandem calibrate bap)".to_owned()
+        };
+        ui.small(RichText::new(line).color(Color32::from_rgb(90, 160, 255)));
     }
 }

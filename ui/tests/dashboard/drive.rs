@@ -248,3 +248,44 @@ fn stale_telemetry_stops_the_drive() {
         "still held: no drive"
     );
 }
+
+/// The calibration trial (issue 18): armed by its checkbox, the held
+/// deadman turns the robot on the spot in the console's chirp and W
+/// moves nothing; the panel shows how far it has played; releasing Shift
+/// lets go.
+#[test]
+fn the_armed_calibration_trial_turns_on_the_spot_and_the_keys_do_nothing() {
+    let mut rig = live_rig();
+    rig.harness
+        .get_by_label("calibration trial (predictive BAP)")
+        .click();
+    rig.harness.step();
+    assert!(rig.harness.state().state.drive.calibration, "armed");
+    rig.server.clear_sent();
+    shift(&mut rig, true);
+    key(&rig, Key::W, true);
+    rig.harness.step();
+    rig.harness.step();
+    assert_eq!(
+        rig.server.commands(),
+        vec![Request::Control(ControlAction::Manual)]
+    );
+    telemetry(&mut rig, ControlMode::Manual, [0.0; 3]);
+    for _ in 0..6 {
+        rig.harness.step();
+    }
+    let sent = targets(&rig);
+    assert!(
+        sent.iter()
+            .all(|v| v[0] == 0.0 && v[1] == 0.0 && v[2].abs() <= 0.2),
+        "{sent:?}"
+    );
+    assert!(sent.iter().any(|v| v[2] > 0.0), "it turns: {sent:?}");
+    rig.harness.get_by_label_contains("calibration trial: ");
+    shift(&mut rig, false);
+    rig.harness.step();
+    rig.harness.step();
+    assert_eq!(rig.server.drive_sent().last(), Some(&Due::Release));
+    assert_eq!(rig.harness.state().state.drive.target, None);
+    key(&rig, Key::W, false);
+}
