@@ -12,6 +12,19 @@ use tandem_core::params::NUMERIC_PARAMS;
 
 const ERROR: Color32 = Color32::from_rgb(230, 80, 60);
 
+/// A symbol as egui can draw it: its text layout does not combine marks,
+/// so b̂ and τ̂ (b, τ + U+0302, with no precomposed letter) read as b and τ,
+/// τ beside τ_v,max; they are shown as `b_hat`, `τ_hat` (ŝ is one letter
+/// and stays).
+fn shown(symbol: &str) -> std::borrow::Cow<'_, str> {
+    const HAT: char = '\u{302}';
+    if symbol.contains(HAT) {
+        format!("{}_hat", symbol.replace(HAT, "")).into()
+    } else {
+        symbol.into()
+    }
+}
+
 /// Draws the editor.
 pub fn params_ui(ui: &mut Ui, s: &mut Dashboard) {
     ui.heading("Parameters");
@@ -23,7 +36,7 @@ pub fn params_ui(ui: &mut Ui, s: &mut Dashboard) {
         let hover = hover_text(field);
         ui.horizontal(|ui| {
             let label = ui
-                .add_sized([64.0, 18.0], egui::Label::new(field.symbol))
+                .add_sized([64.0, 18.0], egui::Label::new(shown(field.symbol)))
                 .on_hover_text(&hover);
             let state = s.form.field(i);
             let invalid = state.local_error.is_some() || state.server_error.is_some();
@@ -54,5 +67,18 @@ pub fn params_ui(ui: &mut Ui, s: &mut Dashboard) {
         if let Some(msg) = state.server_error.as_ref().or(state.local_error.as_ref()) {
             ui.label(RichText::new(msg).color(ERROR).small());
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shown;
+
+    #[test]
+    fn a_combining_hat_is_spelt_out_and_other_symbols_stay() {
+        assert_eq!(shown("b\u{302}"), "b_hat");
+        assert_eq!(shown("τ\u{302}"), "τ_hat");
+        assert_eq!(shown("ŝ"), "ŝ");
+        assert_eq!(shown("τ_v,max"), "τ_v,max");
     }
 }
