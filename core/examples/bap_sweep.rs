@@ -181,6 +181,7 @@ fn calibrate(base: &Scenario) -> (f64, f64, f64) {
             dt_s: row.tick.dt_s,
             omega_cmd: row.tick.v[2],
             f: row.tick.f,
+            gap: false,
         });
     })
     .expect("valid");

@@ -20,8 +20,14 @@ use crate::barrier_predictive::{BapPredictor, PredictorGains, heading_component}
 /// One tick of a recorded run, as the fit needs it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct BapTick {
-    /// The dt (s) the tick integrated over.
+    /// The dt (s) the tick integrated over; after a gap, the time since
+    /// the last tick kept.
     pub dt_s: f64,
+    /// Rows are missing before this one (a recorder that dropped records
+    /// on a starved machine): the lag model is carried over the gap on
+    /// `dt_s` with the last command, and no second difference is taken
+    /// until it has settled again ([`SETTLE_TAUS`] τ̂ later).
+    pub gap: bool,
     /// The command's yaw rate v_{k+1,z} (rad/s).
     pub omega_cmd: f64,
     /// The held chamber forces (N).
@@ -56,6 +62,11 @@ pub enum BapFitError {
     #[error("the robot did not turn enough to fit ŝ and b̂ (Σ(Δ²θ_ℓ)² too small)")]
     NotExcited,
 }
+
+/// After a gap, samples are left out of the regression for this many τ̂:
+/// the lag model's ω_ℓ is off by what the missing commands would have
+/// moved it, and that decays as e^(−t/τ̂) (θ_ℓ's offset cancels in Δ²).
+pub const SETTLE_TAUS: f64 = 3.0;
 
 /// τ̂ grid (s): one tick (0.002, the parameter's least, for a robot that
 /// follows at once), then 0.01 … 0.4 in 0.01 steps.
@@ -105,15 +116,31 @@ pub fn fit_at(ticks: &[BapTick], tau_hat: f64) -> Result<BapFit, BapFitError> {
     };
     let mut lag = BapPredictor::default();
     // (δ, θ_ℓ, ω_ℓ) at each sample, before the tick's lag update (as the
-    // controller takes them).
-    let mut samples: Vec<[f64; 3]> = Vec::new();
+    // controller takes them), with the stretch between gaps it lies in
+    // and whether the lag model had settled there.
+    let mut samples: Vec<([f64; 3], u32, bool)> = Vec::new();
     let mut last_f: Option<[f64; 4]> = None;
+    let (mut stretch, mut since_gap_s) = (0u32, f64::INFINITY);
+    let mut last_cmd = 0.0;
     for t in ticks {
+        if t.gap {
+            stretch += 1;
+            since_gap_s = 0.0;
+        }
         if last_f != Some(t.f) {
-            samples.push([heading_component(&t.f), lag.theta_lag, lag.omega_lag]);
+            let settled = since_gap_s >= SETTLE_TAUS * tau_hat;
+            samples.push((
+                [heading_component(&t.f), lag.theta_lag, lag.omega_lag],
+                stretch,
+                settled,
+            ));
             last_f = Some(t.f);
         }
-        lag.follow_command(t.omega_cmd, t.dt_s, &g);
+        // Across a gap the last command known is held.
+        let cmd = if t.gap { last_cmd } else { t.omega_cmd };
+        lag.follow_command(cmd, t.dt_s, &g);
+        last_cmd = t.omega_cmd;
+        since_gap_s += t.dt_s;
     }
     if samples.len() < 8 {
         return Err(BapFitError::TooFewSamples {
@@ -121,8 +148,11 @@ pub fn fit_at(ticks: &[BapTick], tau_hat: f64) -> Result<BapFit, BapFitError> {
         });
     }
     let (mut sxx, mut sxy, mut syy, mut sxz, mut syz, mut szz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for w in samples.windows(3) {
-        let ([x, y], z) = second_differences([w[0], w[1], w[2]]);
+    let usable = samples
+        .windows(3)
+        .filter(|w| w[0].1 == w[2].1 && w.iter().all(|s| s.2));
+    for w in usable {
+        let ([x, y], z) = second_differences([w[0].0, w[1].0, w[2].0]);
         sxx += x * x;
         sxy += x * y;
         syy += y * y;
@@ -185,6 +215,7 @@ mod tests {
                 dt_s: 0.002,
                 omega_cmd,
                 f: held,
+                gap: false,
             });
             robot.follow_command(omega_cmd, 0.002, &g);
         }
@@ -203,6 +234,38 @@ mod tests {
         assert!((noisy.s_hat - 800.0).abs() < 80.0, "{noisy:?}");
     }
 
+    /// Rows dropped in bursts (a recorder on a starved machine): the gap
+    /// is carried on the time between the rows kept, and the fit still
+    /// finds the constants; without marking the gaps it does not.
+    #[test]
+    fn a_log_with_gaps_still_gives_its_constants() {
+        let all = synthetic(0.12, false);
+        let mut kept: Vec<BapTick> = Vec::new();
+        let mut missing_s = 0.0;
+        for (i, t) in all.iter().enumerate() {
+            if (300..360).contains(&(i % 1000)) {
+                missing_s += t.dt_s;
+                continue;
+            }
+            kept.push(BapTick {
+                dt_s: t.dt_s + missing_s,
+                gap: missing_s > 0.0,
+                ..*t
+            });
+            missing_s = 0.0;
+        }
+        let fit = fit_at(&kept, 0.12).expect("fit");
+        assert!((fit.s_hat - 800.0).abs() < 40.0, "{fit:?}");
+        assert!((fit.b_hat - 60.0).abs() < 15.0, "{fit:?}");
+        assert!(fit.r_squared > 0.98, "{fit:?}");
+        let unmarked: Vec<BapTick> = kept.iter().map(|t| BapTick { gap: false, ..*t }).collect();
+        let naive = fit_at(&unmarked, 0.12).expect("fit");
+        assert!(
+            naive.r_squared < fit.r_squared - 0.05,
+            "{naive:?} against {fit:?}"
+        );
+    }
+
     #[test]
     fn a_still_robot_or_a_short_run_is_refused() {
         let still: Vec<BapTick> = (0..3000)
@@ -210,6 +273,7 @@ mod tests {
                 dt_s: 0.002,
                 omega_cmd: 0.0,
                 f: [f64::from(k / 50); 4],
+                gap: false,
             })
             .collect();
         assert_eq!(fit_bap(&still), Err(BapFitError::NotExcited));

@@ -14,7 +14,8 @@ use crate::log_csv::{LogReadError, read_columns};
 use crate::params::numeric_param;
 
 /// The log columns the fit reads (DESIGN §6), in this order.
-pub const FIT_COLUMNS: [&str; 7] = [
+pub const FIT_COLUMNS: [&str; 8] = [
+    "time(sec)",
     "dt(sec)",
     "omega_z(rad/s)",
     "f_1(N)",
@@ -72,16 +73,31 @@ pub struct LogFit {
     pub ticks: usize,
 }
 
+/// More time than a row's own dt (s) between two rows means rows are
+/// missing (the loop's grid is 2 ms; a late tick's dt covers its lateness).
+const GAP_S: f64 = 0.001;
+
 /// The rows of [`FIT_COLUMNS`] as ticks, up to the first detached one:
 /// once the object has left the cup the chambers say nothing of heading.
+/// Where `time(sec)` moves on by more than the row's own `dt(sec)`, rows
+/// are missing (a recorder that dropped records): the tick carries the
+/// whole time since the last row and is marked a gap.
 #[must_use]
 pub fn ticks_of(rows: &[Vec<f64>]) -> Vec<BapTick> {
+    let mut last_t: Option<f64> = None;
     rows.iter()
-        .take_while(|r| r.get(6) == Some(&0.0))
-        .map(|r| BapTick {
-            dt_s: r[0],
-            omega_cmd: r[1],
-            f: [r[2], r[3], r[4], r[5]],
+        .take_while(|r| r.get(7) == Some(&0.0))
+        .map(|r| {
+            let (t, dt) = (r[0], r[1]);
+            let since = last_t.map_or(dt, |l| t - l);
+            last_t = Some(t);
+            let gap = since - dt > GAP_S;
+            BapTick {
+                dt_s: if gap { since } else { dt },
+                omega_cmd: r[2],
+                f: [r[3], r[4], r[5], r[6]],
+                gap,
+            }
         })
         .collect()
 }
@@ -172,12 +188,27 @@ mod tests {
     }
 
     #[test]
-    fn the_ticks_end_at_the_first_detached_row() {
-        let row = |detached: f64| vec![0.002, 0.1, 1.0, 2.0, 3.0, 4.0, detached];
-        let rows = [row(0.0), row(0.0), row(1.0), row(0.0)];
+    fn the_ticks_end_at_the_first_detached_row_and_mark_missing_rows() {
+        let row = |t: f64, dt: f64, detached: f64| vec![t, dt, 0.1, 1.0, 2.0, 3.0, 4.0, detached];
+        let rows = [
+            row(0.0, 0.002, 0.0),
+            row(0.002, 0.002, 0.0),
+            // A late tick: its dt covers the 6 ms.
+            row(0.008, 0.006, 0.0),
+            // Two rows missing: 6 ms since the last, dt 2 ms.
+            row(0.014, 0.002, 0.0),
+            row(0.016, 0.002, 1.0),
+            row(0.018, 0.002, 0.0),
+        ];
         let ticks = ticks_of(&rows);
-        assert_eq!(ticks.len(), 2);
+        assert_eq!(ticks.len(), 4);
         assert_eq!(ticks[0].f, [1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(
+            ticks.iter().map(|t| t.gap).collect::<Vec<_>>(),
+            [false, false, false, true]
+        );
+        assert!((ticks[2].dt_s - 0.006).abs() < 1e-12);
+        assert!((ticks[3].dt_s - 0.006).abs() < 1e-12, "{:?}", ticks[3]);
     }
 
     #[test]
@@ -186,7 +217,7 @@ mod tests {
         let e = fit_log(&b"not a csv"[..], Some(0.001)).expect_err("tau");
         assert!(matches!(e, LogFitError::TauHat(_)), "{e}");
         assert!(e.to_string().contains("`tau_hat`"), "{e}");
-        let e = fit_log(&b"dt(sec)\n0.002\n"[..], Some(0.1)).expect_err("columns");
+        let e = fit_log(&b"time(sec),dt(sec)\n0,0.002\n"[..], Some(0.1)).expect_err("columns");
         assert!(e.to_string().contains("omega_z(rad/s)"), "{e}");
     }
 }

@@ -74,7 +74,8 @@ fn turning_log(path: &Path, tau: f64) {
         tau_hat: tau,
     };
     let mut robot = BapPredictor::default();
-    let mut text = String::from("dt(sec),omega_z(rad/s),f_1(N),f_2(N),f_3(N),f_4(N),detached\n");
+    let mut text =
+        String::from("time(sec),dt(sec),omega_z(rad/s),f_1(N),f_2(N),f_3(N),f_4(N),detached\n");
     let mut held = [0.0; 4];
     for k in 0..5000u32 {
         let t = f64::from(k) * 0.002;
@@ -84,7 +85,7 @@ fn turning_log(path: &Path, tau: f64) {
         }
         let omega = 0.3 + 0.6 * (2.1 * t).sin() + 0.3 * (5.3 * t).cos();
         text.push_str(&format!(
-            "0.002,{omega},{},{},{},{},0\n",
+            "{t},0.002,{omega},{},{},{},{},0\n",
             held[0], held[1], held[2], held[3]
         ));
         robot.follow_command(omega, 0.002, &g);

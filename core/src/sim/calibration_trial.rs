@@ -105,6 +105,7 @@ pub fn run_yaw_trial(
             dt_s,
             omega_cmd: omega,
             f: sample.f_n,
+            gap: false,
         };
         sink(&tick, &sample);
         ticks.push(tick);

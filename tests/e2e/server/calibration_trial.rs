@@ -69,7 +69,11 @@ fn recorded_trial(dir: &std::path::Path) -> String {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+// The heavy tests' turn is held for the whole test; no task of this
+// test takes it, so waiting on it across awaits cannot deadlock.
+#[allow(clippy::await_holding_lock)]
 async fn a_drive_that_turns_the_robot_back_and_forth_calibrates_the_predictive_bap() {
+    let _turn = crate::support::heavy();
     let scratch = Scratch::new("calibration-trial");
     let dir = scratch.path("rec");
     let served = Served::start_args(&["--recordings", dir.to_str().expect("utf-8")]);
@@ -96,6 +100,10 @@ async fn a_drive_that_turns_the_robot_back_and_forth_calibrates_the_predictive_b
     };
     turn_back_and_forth(&served, &chirp).await;
     let name = recorded_trial(&dir);
+    // Records the recorder had to drop on a starved machine (the fit
+    // carries such gaps; said here for a failure's reader).
+    let (_, list) = served.api("GET", "/api/recordings", None).await;
+    eprintln!("recorder dropped {} records", list["dropped"]);
     let patch_path = scratch.path("bap.json");
     let out = run(tandem()
         .args(["calibrate", "bap", "--tau-hat", "0.1", "--trial"])
@@ -176,9 +184,15 @@ async fn refusals(served: &Served, scratch: &Scratch, name: &str, dir: &std::pat
     // A log in which the robot stands still, and a BAP-off arc (one way
     // only): nothing to fit, and a fit that is no model of the cup.
     let still = (0..2000)
-        .map(|k| format!("0.002,0,{0},{0},{0},{0},0\n", k / 25))
+        .map(|k| {
+            format!(
+                "{},0.002,0,{1},{1},{1},{1},0\n",
+                f64::from(k) * 0.002,
+                k / 25
+            )
+        })
         .collect::<String>();
-    let header = "dt(sec),omega_z(rad/s),f_1(N),f_2(N),f_3(N),f_4(N),detached\n";
+    let header = "time(sec),dt(sec),omega_z(rad/s),f_1(N),f_2(N),f_3(N),f_4(N),detached\n";
     std::fs::write(dir.join("still.csv"), format!("{header}{still}")).expect("write");
     crate::calibrate_bap::lagging_arc_at(scratch, &dir.join("arc.csv"));
     let (_, before) = served.api("GET", "/api/params", None).await;

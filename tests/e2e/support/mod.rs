@@ -8,6 +8,19 @@ pub mod ws;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::{Mutex, MutexGuard};
+
+/// Taken by the tests that load the machine for many seconds or measure
+/// rates and lateness (the Foxglove load and rate tests, the 10 s
+/// calibration drive), so that on 2 cores they do not overlap one another:
+/// a CI run once had the 10 s drive and the 40-client load test together,
+/// and both missed their figures.
+pub fn heavy() -> MutexGuard<'static, ()> {
+    static HEAVY: Mutex<()> = Mutex::new(());
+    HEAVY
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
 
 /// The binary under test: this build's, or the one `TANDEM_E2E_BIN` names
 /// (to run the suite against another build, e.g. to show that a

@@ -36,7 +36,11 @@ async fn foxglove_reader(url: String, stop: tokio::sync::watch::Receiver<bool>) 
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+// The heavy tests' turn is held for the whole test; no task of this
+// test takes it, so waiting on it across awaits cannot deadlock.
+#[allow(clippy::await_holding_lock)]
 async fn twenty_foxglove_and_twenty_dashboard_clients_leave_the_loop_within_its_goals() {
+    let _turn = crate::support::heavy();
     let served = Served::start_args(&["--foxglove", "127.0.0.1:0"]);
     let fox = served.foxglove.clone().expect("port");
     let (stop_tx, stop) = tokio::sync::watch::channel(false);

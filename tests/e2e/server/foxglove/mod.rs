@@ -75,6 +75,7 @@ fn the_reference_client_streams_sets_and_estops_over_each_subprotocol() {
     let Some(dir) = foxglove_client() else {
         return;
     };
+    let _turn = crate::support::heavy();
     let scratch = Scratch::new("foxglove-control");
     let dir_arg = scratch.path("rec");
     let served = Served::start_args(&[
