@@ -7,7 +7,6 @@
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::State;
-use tandem_core::calibration_bap::BapFitError;
 use tandem_core::calibration_bap_log::{LogFitError, fit_log};
 use tandem_core::log_csv::LogReadError;
 use tandem_core::protocol::recordings::{BapFitReply, BapFitRequest, BapPatch};
@@ -28,9 +27,7 @@ fn refused(e: &LogFitError) -> ApiError {
         LogFitError::Read(other) => {
             ApiError::invalid("trial", &format!("its log could not be read: {other}"))
         }
-        LogFitError::Fit(fit @ (BapFitError::TooFewSamples { .. } | BapFitError::NotExcited)) => {
-            ApiError::invalid("trial", &fit.to_string())
-        }
+        LogFitError::Fit(fit) => ApiError::invalid("trial", &fit.to_string()),
         LogFitError::Refused { fit, refusal } => ApiError::invalid(
             refusal.field,
             &format!(
