@@ -12,6 +12,16 @@ step() { printf '\n==> [%dm%02ds] %s\n' $(((SECONDS - started) / 60)) $(((SECOND
 step "prerequisites"
 scripts/prerequisites.sh
 
+# No system development package in the build: every cargo step below (and
+# the nested wasm build and maturin's, which inherit the environment) runs
+# with PKG_CONFIG set to a stand-in that refuses, so a crate whose build
+# script needs a system library's .pc file (libudev-sys, say) fails here
+# rather than on a fresh machine. The workspace build covers the default
+# binary: its crates are a subset of the workspace's. Crates that only ask
+# pkg-config and carry on without it (x11-dl's library path) still build.
+PKG_CONFIG="$PWD/scripts/no-pkg-config"
+export PKG_CONFIG
+
 step "cargo fetch (every target's crates, the wasm bundle's included)"
 # The web bundle's nested wasm build (web/build.rs) then finds its crates in
 # the cache instead of downloading them while the outer build runs.

@@ -34,11 +34,37 @@ pub struct UiArgs {
     pub probe_file: Option<std::path::PathBuf>,
 }
 
+/// The console's log on stderr: its own lines (the gamepad found, or why
+/// there is none) from info up; other crates' stay silent, as they were
+/// before the console logged.
+#[derive(Debug)]
+struct StderrLog;
+
+impl log::Log for StderrLog {
+    fn enabled(&self, meta: &log::Metadata<'_>) -> bool {
+        meta.level() <= log::Level::Info && meta.target().starts_with("tandem")
+    }
+
+    fn log(&self, record: &log::Record<'_>) {
+        if self.enabled(record.metadata()) {
+            eprintln!("{} {}: {}", record.level(), record.target(), record.args());
+        }
+    }
+
+    fn flush(&self) {}
+}
+
+static LOG: StderrLog = StderrLog;
+
 /// Opens the window and runs until it is closed.
 ///
 /// # Errors
 /// The window or the renderer could not be created.
 pub fn run(args: &UiArgs) -> eframe::Result {
+    // A logger the embedding program set already is kept.
+    if log::set_logger(&LOG).is_ok() {
+        log::set_max_level(log::LevelFilter::Info);
+    }
     let endpoint = Endpoint::new(&args.server, &args.token);
     let history_secs = args.history_secs.max(1.0);
     let trial = args.trial.clone();
@@ -64,9 +90,9 @@ pub fn run(args: &UiArgs) -> eframe::Result {
             let api = NativeApi::start(&endpoint, move || wake_api.request_repaint())?;
             let feed = NativeFeed::start(&endpoint, move || wake_feed.request_repaint())?;
             let mut app = App::new(Box::new(api), Box::new(feed), history_secs);
-            if let Some(pads) = crate::gamepad::Gilrs::open() {
-                app.set_gamepad(Box::new(pads));
-            }
+            // Always set: a pad plugged in later is found by its rescan.
+            #[cfg(target_os = "linux")]
+            app.set_gamepad(Box::new(crate::gamepad::EvdevGamepads::open()));
             if let Some(path) = &probe_file {
                 app.write_probe_to(path.clone());
             }

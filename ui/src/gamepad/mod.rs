@@ -1,9 +1,10 @@
-//! A gamepad as the manual drive's deadman (issue 16): the native console
-//! reads one with gilrs, the page with the browser's Gamepad API; both
-//! report the standard layout, which [`standard`] maps to a
-//! [`DriveInput`]. A shoulder button (LB, RB) or a trigger (LT, RT)
-//! pressed past half is the deadman; the left stick drives (up forward,
-//! left left), the right stick turns (left counter-clockwise).
+//! A gamepad as the manual drive's deadman: the native console reads one
+//! through Linux's evdev (`/dev/input/event*`, module `evdev`), the page with
+//! the browser's Gamepad API; both report the standard layout, which
+//! [`standard`] maps to a [`DriveInput`]. A shoulder button (LB, RB) or a
+//! trigger (LT, RT) pressed past half is the deadman; the left stick
+//! drives (up forward, left left), the right stick turns (left
+//! counter-clockwise).
 
 use crate::model::drive::DriveInput;
 
@@ -55,60 +56,10 @@ pub fn standard(
     }
 }
 
-#[cfg(not(target_arch = "wasm32"))]
-pub use native::Gilrs;
-
-#[cfg(not(target_arch = "wasm32"))]
-mod native {
-    use super::{Gamepad, GamepadSource, standard};
-    use gilrs::{Axis, Button};
-
-    /// The native console's gamepads.
-    pub struct Gilrs(gilrs::Gilrs);
-
-    impl std::fmt::Debug for Gilrs {
-        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-            f.debug_struct("Gilrs").finish_non_exhaustive()
-        }
-    }
-
-    impl Gilrs {
-        /// Opens the system's gamepads; `None` where there is no way to
-        /// (no udev, no permission): the keyboard still drives.
-        #[must_use]
-        pub fn open() -> Option<Self> {
-            gilrs::Gilrs::new().ok().map(Self)
-        }
-    }
-
-    impl GamepadSource for Gilrs {
-        fn poll(&mut self) -> Option<Gamepad> {
-            // Events update gilrs' cached state; the state is what counts.
-            while self.0.next_event().is_some() {}
-            let (_, pad) = self.0.gamepads().find(|(_, p)| p.is_connected())?;
-            let trigger = |b| pad.button_data(b).map_or(0.0, |d| f64::from(d.value()));
-            let input = standard(
-                [
-                    pad.is_pressed(Button::LeftTrigger),
-                    pad.is_pressed(Button::RightTrigger),
-                ],
-                [
-                    trigger(Button::LeftTrigger2),
-                    trigger(Button::RightTrigger2),
-                ],
-                [
-                    f64::from(pad.value(Axis::LeftStickX)),
-                    f64::from(pad.value(Axis::LeftStickY)),
-                ],
-                f64::from(pad.value(Axis::RightStickX)),
-            );
-            Some(Gamepad {
-                name: pad.name().to_owned(),
-                input,
-            })
-        }
-    }
-}
+#[cfg(target_os = "linux")]
+pub mod evdev;
+#[cfg(target_os = "linux")]
+pub use self::evdev::EvdevGamepads;
 
 #[cfg(target_arch = "wasm32")]
 pub use web::BrowserGamepads;
