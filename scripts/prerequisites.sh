@@ -1,18 +1,22 @@
 #!/usr/bin/env bash
-# Installs what the build and tests need on a fresh Debian machine, and
-# nothing when it is already there. Runs as root (CI, the lab machines) or
-# through sudo.
+# Installs what scripts/check.sh needs on a fresh Debian machine with
+# rustup, and nothing when it is already there. Runs as root (CI, the lab
+# machines) or through sudo. The build itself needs only a C compiler and
+# linker (gcc) beside rustup: no system development package and no
+# pkg-config (check.sh makes sure). python3-dev below is for
+# tandem-python's plain cargo build, which links libpython; the rest is
+# for the tests.
 set -euo pipefail
 
 need_apt=()
 command -v python3 >/dev/null || need_apt+=(python3)
 # `python3 -m venv` needs ensurepip, which Debian ships apart.
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need_apt+=(python3-venv)
+# Some crates compile C, and rustc links with cc.
 command -v cc >/dev/null || need_apt+=(gcc)
 # The Foxglove e2e test runs the protocol's reference client in Node.js.
 command -v node >/dev/null || need_apt+=(nodejs)
 command -v npm >/dev/null || need_apt+=(npm)
-command -v pkg-config >/dev/null || need_apt+=(pkg-config)
 # A plain cargo build of tandem-python (python/, the Python package's
 # crate: its lint and test build) links libpython, as pyo3 does outside
 # maturin; the headers and the library come with python3-dev.
@@ -21,7 +25,7 @@ dpkg-query -W -f='${Status}' python3-dev 2>/dev/null | grep -q "ok installed" ||
 # software Vulkan/GL (lavapipe, llvmpipe) for the native window and the
 # snapshot renderer, ImageMagick's `import` for the X screenshot.
 for pkg in chromium xvfb xauth mesa-vulkan-drivers libgl1-mesa-dri libegl1 \
-    libegl-mesa0 libxkbcommon-x11-0 libvulkan1 imagemagick libudev-dev; do
+    libegl-mesa0 libxkbcommon-x11-0 libvulkan1 imagemagick; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "ok installed" || need_apt+=("$pkg")
 done
 
@@ -45,7 +49,7 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 pyenv="$root/target/pyenv"
 requirements="$root/scripts/python-requirements.txt"
 if ! { cmp -s "$requirements" "$pyenv/requirements.txt" &&
-  "$pyenv/bin/python" -c 'import mcap.reader, pandas, numpy, pytest, maturin, optuna, ray, matplotlib' >/dev/null 2>&1; }; then
+  "$pyenv/bin/python" -c 'import mcap.reader, pandas, numpy, pytest, maturin, optuna, ray, matplotlib, unitree_legged_sdk.robot_interface' >/dev/null 2>&1; }; then
   echo "making the Python venv $pyenv"
   mkdir -p "$root/target"
   python3 -m venv "$pyenv"

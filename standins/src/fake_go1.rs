@@ -1,9 +1,11 @@
 //! The stand-in Go1: a UDP peer around [`FakeGo1`] on a named thread
-//! `fake-go1`. It answers every good HighCmd with a HighState (plain or
-//! encrypted CRC), integrates the commanded velocity with a lag, stands
-//! after a second of silence, and serves one client address at a time, like
-//! the real robot (DESIGN §5). Tests can make it send corrupted packets, go
-//! mute, and read back every command it got.
+//! `fake-go1`. It answers every good HighCmd with a HighState, integrates
+//! the commanded velocity with a lag, stands after a second of silence, and
+//! serves one client address at a time, like the real robot (DESIGN §5).
+//! Its CRC is the encrypted form by default: the only one Unitree's SDK
+//! client accepts in its default mode (plain CRC only in its developer
+//! mode). Tests can make it send corrupted packets, go mute, and read back
+//! every command it got and every state it sent.
 
 use std::collections::VecDeque;
 use std::net::{SocketAddr, UdpSocket};
@@ -12,7 +14,7 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use tandem_core::go1::{CrcForm, FakeGo1, HIGH_CMD_LEN, HIGH_STATE_LEN, HighCmd};
+use tandem_core::go1::{CrcForm, FakeGo1, HIGH_CMD_LEN, HIGH_STATE_LEN, HighCmd, HighState};
 
 /// How the stand-in behaves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,7 +25,9 @@ pub struct FakeGo1Config {
     pub time_constant_s: f64,
     /// Silence after which it stands, s (also how long a client holds it).
     pub silence_timeout_s: f64,
-    /// CRC form of the HighStates it sends.
+    /// CRC form of the HighStates it sends: [`CrcForm::Encrypted`] by
+    /// default, what the SDK's client accepts in every mode;
+    /// [`CrcForm::Plain`] only reaches a client in developer mode.
     pub crc_form: CrcForm,
     /// Corrupt every n-th HighState's CRC (0: never).
     pub corrupt_every: u64,
@@ -37,7 +41,7 @@ impl Default for FakeGo1Config {
             listen: SocketAddr::from(([127, 0, 0, 1], 0)),
             time_constant_s: 0.1,
             silence_timeout_s: 1.0,
-            crc_form: CrcForm::Plain,
+            crc_form: CrcForm::Encrypted,
             corrupt_every: 0,
             history_len: 4096,
         }
@@ -64,6 +68,19 @@ pub struct ReceivedCmd {
     pub from: SocketAddr,
     /// The decoded command.
     pub cmd: HighCmd,
+}
+
+/// A state as the stand-in sent it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SentState {
+    /// Seconds since the peer started.
+    pub at_s: f64,
+    /// The client it went to.
+    pub to: SocketAddr,
+    /// What the packet encodes (before any corruption).
+    pub state: HighState,
+    /// How it was spoiled, if it was.
+    pub corruption: Option<Corruption>,
 }
 
 /// Counters of the stand-in.
@@ -104,6 +121,28 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 /// them with it).
 pub type CommandSink = Box<dyn FnMut(&ReceivedCmd) + Send>;
 
+/// A callback that sees every state the stand-in sends, so a test can
+/// match what a client decoded against what was on the wire.
+pub type StateSink = Box<dyn FnMut(&SentState) + Send>;
+
+/// The callbacks of [`FakeGo1Peer::spawn_with_sinks`]; both optional.
+#[derive(Default)]
+pub struct Sinks {
+    /// Every command taken.
+    pub commands: Option<CommandSink>,
+    /// Every state sent.
+    pub states: Option<StateSink>,
+}
+
+impl std::fmt::Debug for Sinks {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sinks")
+            .field("commands", &self.commands.is_some())
+            .field("states", &self.states.is_some())
+            .finish()
+    }
+}
+
 /// The running stand-in; dropping it stops the thread.
 #[derive(Debug)]
 pub struct FakeGo1Peer {
@@ -133,6 +172,23 @@ impl FakeGo1Peer {
         sink: Option<CommandSink>,
         setup: impl FnOnce() + Send + 'static,
     ) -> std::io::Result<Self> {
+        let sinks = Sinks {
+            commands: sink,
+            states: None,
+        };
+        Self::spawn_with_sinks(config, sinks, setup)
+    }
+
+    /// [`Self::spawn_with_setup`] with a callback for the states sent too
+    /// (the CLI's `--record-states`).
+    ///
+    /// # Errors
+    /// The bind, socket option or thread error.
+    pub fn spawn_with_sinks(
+        config: FakeGo1Config,
+        sinks: Sinks,
+        setup: impl FnOnce() + Send + 'static,
+    ) -> std::io::Result<Self> {
         let socket = UdpSocket::bind(config.listen)?;
         socket.set_read_timeout(Some(Duration::from_millis(5)))?;
         let local_addr = socket.local_addr()?;
@@ -144,7 +200,7 @@ impl FakeGo1Peer {
             config,
             robot,
             shared: Arc::clone(&shared),
-            sink,
+            sinks,
             client: None,
             epoch: Instant::now(),
         };
@@ -219,7 +275,7 @@ struct Server {
     config: FakeGo1Config,
     robot: FakeGo1,
     shared: Arc<Shared>,
-    sink: Option<CommandSink>,
+    sinks: Sinks,
     /// The client served and when it last sent, s.
     client: Option<(SocketAddr, f64)>,
     epoch: Instant,
@@ -271,7 +327,7 @@ impl Server {
             }
             history.push_back(received);
         }
-        if let Some(sink) = self.sink.as_mut() {
+        if let Some(sink) = self.sinks.commands.as_mut() {
             sink(&received);
         }
         self.robot.on_cmd(&cmd, now_s);
@@ -295,6 +351,14 @@ impl Server {
         };
         // A send error (client gone) is the client's problem, as on the robot.
         let _ = self.socket.send_to(&packet[..len], from);
+        if let Some(sink) = self.sinks.states.as_mut() {
+            sink(&SentState {
+                at_s: now_s,
+                to: from,
+                state,
+                corruption,
+            });
+        }
     }
 }
 
@@ -317,3 +381,67 @@ fn corrupt(packet: &mut [u8; HIGH_STATE_LEN], kind: Corruption, form: CrcForm) -
 
 // A HighCmd fits the receive buffer with room to spare.
 const _: () = assert!(HIGH_CMD_LEN < 2048);
+
+#[cfg(test)]
+mod tests {
+    use std::sync::mpsc;
+
+    use tandem_core::go1::{HIGH_LEVEL_FLAG, HighState};
+
+    use super::*;
+
+    /// A client socket on loopback, its timeout long enough for a busy machine.
+    fn client() -> UdpSocket {
+        let socket = UdpSocket::bind("127.0.0.1:0").expect("bind");
+        socket
+            .set_read_timeout(Some(Duration::from_secs(2)))
+            .expect("timeout");
+        socket
+    }
+
+    #[test]
+    fn the_default_crc_is_the_one_the_sdk_client_accepts() {
+        assert_eq!(FakeGo1Config::default().crc_form, CrcForm::Encrypted);
+        let peer = FakeGo1Peer::spawn(FakeGo1Config::default(), None).expect("peer");
+        let socket = client();
+        let cmd = HighCmd::stand(HIGH_LEVEL_FLAG).encode();
+        socket.send_to(&cmd, peer.local_addr()).expect("send");
+        let mut buf = [0u8; 2048];
+        let (len, _) = socket.recv_from(&mut buf).expect("a state");
+        let (_, form) = HighState::decode_with_crc_form(&buf[..len]).expect("decodes");
+        assert_eq!(form, CrcForm::Encrypted);
+    }
+
+    #[test]
+    fn the_state_sink_sees_what_went_on_the_wire() {
+        let (tx, rx) = mpsc::sync_channel(16);
+        let sinks = Sinks {
+            commands: None,
+            states: Some(Box::new(move |sent: &SentState| {
+                let _ = tx.try_send(*sent);
+            })),
+        };
+        let config = FakeGo1Config {
+            crc_form: CrcForm::Plain,
+            ..FakeGo1Config::default()
+        };
+        let peer = FakeGo1Peer::spawn_with_sinks(config, sinks, || {}).expect("peer");
+        peer.inject(Corruption::Truncated);
+        let socket = client();
+        let mut buf = [0u8; 2048];
+        for (k, corruption) in [Some(Corruption::Truncated), None, None].iter().enumerate() {
+            let cmd = HighCmd::walk(0.1 * k as f32, 0.0, 0.0, HIGH_LEVEL_FLAG).encode();
+            socket.send_to(&cmd, peer.local_addr()).expect("send");
+            let (len, _) = socket.recv_from(&mut buf).expect("a reply");
+            let sent = rx.recv_timeout(Duration::from_secs(2)).expect("recorded");
+            assert_eq!(sent.corruption, *corruption);
+            assert_eq!(sent.to, socket.local_addr().expect("addr"));
+            if corruption.is_none() {
+                assert_eq!(HighState::decode(&buf[..len]), Ok(sent.state));
+            } else {
+                assert_eq!(len, 100);
+            }
+        }
+        assert_eq!(peer.stats().states_sent, 3);
+    }
+}

@@ -5,6 +5,7 @@
 mod calibrate;
 mod calibrate_bap;
 mod export;
+mod go1_sdk;
 mod hardware;
 mod pandas_example;
 mod population;

@@ -2,9 +2,14 @@
 //!
 //! It tracks the commanded body velocity with a first-order lag, integrates
 //! its pose in the world frame, and, like the real robot (DESIGN.md §5),
-//! keeps the last command for a while and stands once commands stop. Its
-//! accelerometer is noisy like a real IMU, so no two states it sends are
-//! byte-identical (the link's freshness rule, [`super::Freshness`]).
+//! keeps the last command for a while and stands once commands stop. In
+//! force stand (mode 1) the body leans and rises to the commanded `euler`
+//! and `bodyHeight` with the same lag. Joints, feet and battery read as a
+//! standing Go1's ([`body`]), so an SDK program sees plausible numbers in
+//! every field it is likely to print. Its accelerometer is noisy like a
+//! real IMU, so no two states it sends are byte-identical (the link's
+//! freshness rule, [`super::Freshness`]). Time is passed in; a step
+//! allocates nothing.
 
 use serde::{Deserialize, Serialize};
 
@@ -12,6 +17,8 @@ use super::high_cmd::{
     VX_MAX_M_PER_S, VX_MIN_M_PER_S, VY_MAX_M_PER_S, YAW_SPEED_MAX_RAD_PER_S, clamp_finite,
 };
 use super::{Gait, HIGH_LEVEL_FLAG, HighCmd, HighState, Mode};
+
+mod body;
 
 /// Default velocity-tracking time constant, s.
 const DEFAULT_TIME_CONSTANT_S: f64 = 0.1;
@@ -21,8 +28,19 @@ const DEFAULT_SILENCE_TIMEOUT_S: f64 = 1.0;
 const MAX_SUBSTEP_S: f64 = 0.001;
 /// Most sub-steps per `step`, bounding its cost after a long gap.
 const MAX_SUBSTEPS: u32 = 10_000;
-/// Standing body height the fake reports, m.
-const STANDING_BODY_HEIGHT_M: f32 = 0.28;
+/// Standing body height the fake reports, m (comm.h's HighState default).
+const STANDING_BODY_HEIGHT_M: f64 = 0.28;
+/// Foot raise height while walking, m (comm.h's HighState default).
+const FOOT_RAISE_HEIGHT_M: f32 = 0.08;
+/// Force-stand limits of comm.h (go1 3.8.x, HighCmd): roll, pitch, yaw of
+/// the body, rad, each ±; a command beyond them is held at the limit.
+const EULER_MAX_RAD: [f32; 3] = [0.75, 0.75, 0.6];
+/// comm.h's `bodyHeight` delta range, m.
+const BODY_HEIGHT_DELTA_M: (f32, f32) = (-0.13, 0.03);
+/// comm.h's `footRaiseHeight` delta range, m.
+const FOOT_RAISE_DELTA_M: (f32, f32) = (-0.06, 0.03);
+/// IMU temperature, °C.
+const IMU_TEMPERATURE_C: i8 = 34;
 /// Amplitude of the accelerometer's noise, m/s² (a Go1's IMU shows a few
 /// hundredths at rest).
 const ACCEL_NOISE_M_PER_S2: f64 = 0.02;
@@ -37,6 +55,19 @@ pub struct FakeGo1 {
     pub silence_timeout_s: f64,
     /// The robot's current mode.
     mode: Mode,
+    /// The gait it walks in: the commanded one in walk, idle otherwise.
+    #[serde(default)]
+    gait: Gait,
+    /// Foot raise height delta of the walk command, m.
+    #[serde(default)]
+    foot_raise_delta_m: f32,
+    /// Target body pose (roll rad, pitch rad, yaw rad from the heading,
+    /// height m from the standing height): the force-stand command's.
+    #[serde(default)]
+    target_pose_body: [f64; 4],
+    /// Actual body pose, lagging the target like the velocity.
+    #[serde(default)]
+    pose_body: [f64; 4],
     /// Target (vx m/s, vy m/s, yaw rate rad/s), body frame.
     target_velocity_body: [f64; 3],
     /// Actual (vx m/s, vy m/s, yaw rate rad/s), body frame.
@@ -68,6 +99,10 @@ impl FakeGo1 {
             time_constant_s,
             silence_timeout_s: DEFAULT_SILENCE_TIMEOUT_S,
             mode: Mode::IDLE,
+            gait: Gait::IDLE,
+            foot_raise_delta_m: 0.0,
+            target_pose_body: [0.0; 4],
+            pose_body: [0.0; 4],
             target_velocity_body: [0.0; 3],
             velocity_body: [0.0; 3],
             pose_world: [0.0; 3],
@@ -79,23 +114,38 @@ impl FakeGo1 {
     }
 
     /// Takes a command received at `now_s`. Walk (mode 2) sets the target
-    /// velocity, clamped to the trot limits (non-finite: 0); every other
-    /// mode targets zero velocity.
+    /// velocity, clamped to its gait's limits (non-finite: 0), and reports
+    /// that gait; force stand (mode 1) sets the target body pose from
+    /// `euler` and `bodyHeight`, clamped to comm.h's ranges; every other
+    /// mode targets zero velocity and the standing pose.
     pub fn on_cmd(&mut self, cmd: &HighCmd, now_s: f64) {
         self.last_cmd_s = Some(now_s);
         self.level_flag = cmd.level_flag;
         self.mode = cmd.mode;
-        self.target_velocity_body = if cmd.mode == Mode::WALK {
+        self.target_velocity_body = [0.0; 3];
+        self.target_pose_body = [0.0; 4];
+        self.gait = Gait::IDLE;
+        self.foot_raise_delta_m = 0.0;
+        if cmd.mode == Mode::WALK {
+            self.gait = walking_gait(cmd.gait);
+            let limits = GaitLimits::of(self.gait);
             let [vx, vy] = cmd.velocity_m_per_s;
-            let yaw_limit = YAW_SPEED_MAX_RAD_PER_S;
-            [
-                f64::from(clamp_finite(vx, VX_MIN_M_PER_S, VX_MAX_M_PER_S)),
-                f64::from(clamp_finite(vy, -VY_MAX_M_PER_S, VY_MAX_M_PER_S)),
+            let yaw_limit = limits.yaw_speed_rad_per_s;
+            self.target_velocity_body = [
+                f64::from(clamp_finite(vx, limits.vx_m_per_s.0, limits.vx_m_per_s.1)),
+                f64::from(clamp_finite(vy, -limits.vy_m_per_s, limits.vy_m_per_s)),
                 f64::from(clamp_finite(cmd.yaw_speed_rad_per_s, -yaw_limit, yaw_limit)),
-            ]
-        } else {
-            [0.0; 3]
-        };
+            ];
+            let (low, high) = FOOT_RAISE_DELTA_M;
+            self.foot_raise_delta_m = clamp_finite(cmd.foot_raise_height_m, low, high);
+        } else if cmd.mode == Mode::FORCE_STAND {
+            let [roll, pitch, yaw] = std::array::from_fn(|i| {
+                clamp_finite(cmd.euler_rad[i], -EULER_MAX_RAD[i], EULER_MAX_RAD[i])
+            });
+            let (low, high) = BODY_HEIGHT_DELTA_M;
+            let height = clamp_finite(cmd.body_height_m, low, high);
+            self.target_pose_body = [roll, pitch, yaw, height].map(f64::from);
+        }
     }
 
     /// Advances the model to `now_s` and returns the state the robot would
@@ -136,6 +186,13 @@ impl FakeGo1 {
         self.pose_world
     }
 
+    /// Body pose over the feet (roll rad, pitch rad, yaw rad from the
+    /// heading, height m from the standing height): what force stand moves.
+    #[must_use]
+    pub fn pose_body(&self) -> [f64; 4] {
+        self.pose_body
+    }
+
     /// Stands (target 0, mode 0) once no command came for the timeout.
     fn check_silence(&mut self, now_s: f64) {
         let silent = self
@@ -143,7 +200,9 @@ impl FakeGo1 {
             .is_none_or(|t_s| now_s - t_s > self.silence_timeout_s);
         if silent {
             self.mode = Mode::IDLE;
+            self.gait = Gait::IDLE;
             self.target_velocity_body = [0.0; 3];
+            self.target_pose_body = [0.0; 4];
         }
     }
 
@@ -158,8 +217,8 @@ impl FakeGo1 {
     }
 
     /// One sub-step of `h_s` ending at `t_s`: the exact zero-order-hold
-    /// solution of the first-order lag for the velocity, then the pose at
-    /// the mid-step heading.
+    /// solution of the first-order lag for the velocity and the body pose,
+    /// then the world pose at the mid-step heading.
     fn substep(&mut self, h_s: f64, t_s: f64) {
         self.check_silence(t_s);
         let alpha = if self.time_constant_s > 0.0 {
@@ -169,6 +228,9 @@ impl FakeGo1 {
         };
         for (v, target) in self.velocity_body.iter_mut().zip(self.target_velocity_body) {
             *v += alpha * (target - *v);
+        }
+        for (p, target) in self.pose_body.iter_mut().zip(self.target_pose_body) {
+            *p += alpha * (target - *p);
         }
         let [vx, vy, wz] = self.velocity_body;
         let [x, y, yaw] = self.pose_world;
@@ -183,38 +245,123 @@ impl FakeGo1 {
     /// The HighState contents for the current model state (f64 model,
     /// narrowed to the f32 wire).
     fn state(&self) -> HighState {
-        let [x, y, yaw] = self.pose_world;
+        let [x, y, heading] = self.pose_world;
         let [vx, vy, wz] = self.velocity_body;
+        let [roll, pitch, yaw_offset, height_delta] = self.pose_body;
+        // How fast the body pose moves: the lag's own derivative.
+        let rate = |i: usize| {
+            if self.time_constant_s > 0.0 {
+                (self.target_pose_body[i] - self.pose_body[i]) / self.time_constant_s
+            } else {
+                0.0
+            }
+        };
+        let walking = self.mode == Mode::WALK;
+        let body_height_m = STANDING_BODY_HEIGHT_M + height_delta;
         let mut state = HighState {
             level_flag: self.level_flag,
             mode: self.mode,
-            gait: if self.mode == Mode::WALK {
-                Gait::TROT
-            } else {
-                Gait::IDLE
-            },
+            gait: self.gait,
+            foot_raise_height_m: FOOT_RAISE_HEIGHT_M + self.foot_raise_delta_m,
             position_m: [x as f32, y as f32, 0.0],
-            body_height_m: STANDING_BODY_HEIGHT_M,
+            body_height_m: body_height_m as f32,
             velocity_m_per_s: [vx as f32, vy as f32, 0.0],
             yaw_speed_rad_per_s: wz as f32,
             ..HighState::default()
         };
-        let half_yaw = 0.5 * yaw;
-        state.imu.quaternion_wxyz = [half_yaw.cos() as f32, 0.0, 0.0, half_yaw.sin() as f32];
+        let yaw = heading + yaw_offset;
+        state.imu.quaternion_wxyz = quaternion_zyx(roll, pitch, yaw).map(|q| q as f32);
         // The IMU reports yaw wrapped to (−π, π]; the model's stays continuous.
-        state.imu.rpy_rad = [0.0, 0.0, yaw.sin().atan2(yaw.cos()) as f32];
-        state.imu.gyroscope_rad_per_s = [0.0, 0.0, wz as f32];
-        let noise = accel_noise(self.readings);
-        state.imu.accelerometer_m_per_s2 = [noise[0], noise[1], 9.81 + noise[2]].map(|a| a as f32);
-        state.bms.soc_percent = 100;
+        state.imu.rpy_rad = [roll, pitch, yaw.sin().atan2(yaw.cos())].map(|a| a as f32);
+        // Euler rates for the body's angular velocity: the pose stays
+        // within ±0.75 rad, where the difference is second order.
+        state.imu.gyroscope_rad_per_s = [rate(0), rate(1), wz + rate(2)].map(|w| w as f32);
+        // Standing still, the accelerometer reads gravity in the body frame.
+        let g = body::GRAVITY_M_PER_S2;
+        let gravity = [
+            -g * pitch.sin(),
+            g * roll.sin() * pitch.cos(),
+            g * roll.cos() * pitch.cos(),
+        ];
+        let noise = unit_noise::<3>(self.readings, 0);
+        state.imu.accelerometer_m_per_s2 =
+            std::array::from_fn(|i| (gravity[i] + ACCEL_NOISE_M_PER_S2 * noise[i]) as f32);
+        state.imu.temperature_c = IMU_TEMPERATURE_C;
+        body::write(
+            &mut state,
+            body_height_m,
+            rate(3),
+            self.mode == Mode::DAMPING,
+            walking,
+            unit_noise::<4>(self.readings, 1),
+        );
         state
     }
 }
 
-/// Uniform noise in ±[`ACCEL_NOISE_M_PER_S2`] per axis for reading `n`
-/// (splitmix64: deterministic, so runs repeat bit for bit).
-fn accel_noise(n: u64) -> [f64; 3] {
-    let mut x = n;
+/// The gait a walk command walks in: the commanded one when comm.h names
+/// it (1 trot … 4 trot obstacle), else trot. Gait 0 is "idle", no gait to
+/// walk at a velocity with; what a Go1 does with it is not documented, and
+/// reporting a robot that walks in gait 0 would be no truer, so the
+/// stand-in walks in the Go1's default gait, the one Tandem sends.
+fn walking_gait(commanded: Gait) -> Gait {
+    if (Gait::TROT.0..=Gait::TROT_OBSTACLE.0).contains(&commanded.0) {
+        commanded
+    } else {
+        Gait::TROT
+    }
+}
+
+/// Velocity limits of a gait (comm.h, go1 3.8.x, HighCmd).
+struct GaitLimits {
+    vx_m_per_s: (f32, f32),
+    vy_m_per_s: f32,
+    yaw_speed_rad_per_s: f32,
+}
+
+impl GaitLimits {
+    /// Running and stairs have their own ranges; trot and trot obstacle
+    /// (for which comm.h gives none) the trot's.
+    fn of(gait: Gait) -> Self {
+        match gait {
+            Gait::TROT_RUNNING => Self {
+                vx_m_per_s: (-2.5, 3.5),
+                vy_m_per_s: 1.0,
+                yaw_speed_rad_per_s: 4.0,
+            },
+            Gait::CLIMB_STAIR => Self {
+                vx_m_per_s: (-0.2, 0.25),
+                vy_m_per_s: 0.15,
+                yaw_speed_rad_per_s: 0.7,
+            },
+            _ => Self {
+                vx_m_per_s: (VX_MIN_M_PER_S, VX_MAX_M_PER_S),
+                vy_m_per_s: VY_MAX_M_PER_S,
+                yaw_speed_rad_per_s: YAW_SPEED_MAX_RAD_PER_S,
+            },
+        }
+    }
+}
+
+/// The unit quaternion (w, x, y, z) of body roll, pitch, yaw (Z-Y-X, the
+/// IMU's `rpy`).
+fn quaternion_zyx(roll: f64, pitch: f64, yaw: f64) -> [f64; 4] {
+    let (sr, cr) = (0.5 * roll).sin_cos();
+    let (sp, cp) = (0.5 * pitch).sin_cos();
+    let (sy, cy) = (0.5 * yaw).sin_cos();
+    [
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    ]
+}
+
+/// `N` uniform numbers in [−1, 1] for reading `n` of sensor `stream`
+/// (splitmix64: deterministic, so runs repeat bit for bit; the streams
+/// differ so two sensors do not move together).
+fn unit_noise<const N: usize>(n: u64, stream: u64) -> [f64; N] {
+    let mut x = n ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03);
     std::array::from_fn(|_| {
         x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = x;
@@ -223,9 +370,12 @@ fn accel_noise(n: u64) -> [f64; 3] {
         z ^= z >> 31;
         // 53 bits of a uniform u64
         let unit = (z >> 11) as f64 / (1u64 << 53) as f64;
-        (2.0 * unit - 1.0) * ACCEL_NOISE_M_PER_S2
+        2.0 * unit - 1.0
     })
 }
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod stand_tests;

@@ -32,6 +32,19 @@ const _: () = assert!(offset::BMS == offset::MOTOR_STATE + MOTOR_COUNT * MOTOR_S
 const _: () = assert!(offset::FOOT_FORCE == offset::BMS + BMS_STATE_LEN);
 const _: () = assert!(offset::CRC + 4 == HIGH_STATE_LEN);
 
+/// A foot whose `footForce` reads above this (the sensor's raw units) is
+/// taken to be on the ground. The SDK gives no threshold and the raw
+/// reading of a foot in the air is a few units, of a loaded one a hundred
+/// or more; check it on your robot (docs/hardware.md).
+pub const FOOT_CONTACT_MIN_RAW: i16 = 20;
+
+/// Which feet (FR, FL, RR, RL, the SDK's order) are on the ground, by
+/// [`FOOT_CONTACT_MIN_RAW`].
+#[must_use]
+pub fn foot_contact(foot_force: [i16; 4]) -> [bool; 4] {
+    foot_force.map(|f| f > FOOT_CONTACT_MIN_RAW)
+}
+
 /// High-level state (SDK comm.h `HighState`, go1 3.8.x), field by field.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HighState {

@@ -10,6 +10,7 @@ use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
 use std::time::Duration;
 
 use serde::Serialize;
+use tandem_core::go1::CrcForm;
 use tandem_core::protocol::schemars::{self, JsonSchema};
 
 use crate::links::go1_udp::{Go1Health, RobotState};
@@ -30,6 +31,7 @@ pub struct HardwareStatus {
     last_good_age_ns: AtomicU64,
     robot_mode: AtomicU8,
     robot_velocity_bits: [AtomicU64; 3],
+    robot_body: RobotBodyBoard,
     sample_age_ns: AtomicU64,
     sample_seq: AtomicU64,
     vacuum_lost: AtomicBool,
@@ -50,6 +52,118 @@ pub struct RobotLinkReport {
     pub mode: Option<u8>,
     /// Its body velocity [forward m/s, sideways m/s, yaw rate rad/s].
     pub velocity: Option<[f64; 3]>,
+    /// Its pose [x m, y m, yaw rad]: the odometry's position (world
+    /// frame, drifts) and the IMU's yaw.
+    pub pose: Option<[f64; 3]>,
+    /// The IMU's roll, pitch, yaw, rad.
+    pub rpy: Option<[f64; 3]>,
+    /// Body height, m.
+    pub body_height_m: Option<f64>,
+    /// The gait byte it reports (`gaitType`: 0 idle, 1 trot, …).
+    pub gait: Option<u8>,
+    /// Battery state of charge, percent.
+    pub battery_percent: Option<u8>,
+    /// Foot forces FR, FL, RR, RL, the sensors' raw units.
+    pub foot_force: Option<[i16; 4]>,
+    /// Which feet are on the ground (a raw force above
+    /// `tandem_core::go1::FOOT_CONTACT_MIN_RAW`).
+    pub foot_contact: Option<[bool; 4]>,
+    /// The CRC form of its last good state.
+    pub crc_form: Option<CrcReport>,
+}
+
+/// The CRC form a state carried (DESIGN §5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, JsonSchema)]
+#[schemars(crate = "schemars")]
+#[serde(rename_all = "lowercase")]
+pub enum CrcReport {
+    /// The CRC as computed.
+    Plain,
+    /// `ror32(crc ^ 0xEDCAB9DE, 8)`, what a Go1's firmware sends.
+    Encrypted,
+}
+
+/// The body side of the last good state, as the API reads it.
+#[derive(Debug, Clone, Copy)]
+struct RobotBody {
+    pose: [f64; 3],
+    rpy: [f64; 3],
+    body_height_m: f64,
+    gait: u8,
+    battery_percent: u8,
+    foot_force: [i16; 4],
+    crc_form: CrcReport,
+}
+
+/// The body side of the last good HighState, in relaxed atomics: the
+/// control thread writes it each tick without a lock, the API reads it.
+#[derive(Debug)]
+struct RobotBodyBoard {
+    /// x, y, yaw, roll, pitch, body height: f64 bits.
+    float_bits: [AtomicU64; 6],
+    gait: AtomicU8,
+    battery_percent: AtomicU8,
+    /// The four raw foot forces, 16 bits each.
+    foot_force: AtomicU64,
+    crc_encrypted: AtomicBool,
+}
+
+impl RobotBodyBoard {
+    fn new() -> Self {
+        Self {
+            float_bits: std::array::from_fn(|_| AtomicU64::new(0)),
+            gait: AtomicU8::new(0),
+            battery_percent: AtomicU8::new(0),
+            foot_force: AtomicU64::new(0),
+            crc_encrypted: AtomicBool::new(false),
+        }
+    }
+
+    fn store(&self, r: &RobotState) {
+        let [roll, pitch, yaw] = r.imu_rpy_rad;
+        let floats = [
+            r.position_m[0],
+            r.position_m[1],
+            yaw,
+            roll,
+            pitch,
+            r.body_height_m,
+        ];
+        for (slot, x) in self.float_bits.iter().zip(floats) {
+            slot.store(f64::from(x).to_bits(), Ordering::Relaxed);
+        }
+        self.gait.store(r.gait.0, Ordering::Relaxed);
+        self.battery_percent
+            .store(r.battery_percent, Ordering::Relaxed);
+        let packed = r.foot_force.iter().enumerate().fold(0u64, |acc, (i, &f)| {
+            acc | (u64::from(f.cast_unsigned()) << (16 * i))
+        });
+        self.foot_force.store(packed, Ordering::Relaxed);
+        self.crc_encrypted
+            .store(r.crc_form == CrcForm::Encrypted, Ordering::Relaxed);
+    }
+
+    fn load(&self) -> RobotBody {
+        let x: [f64; 6] =
+            std::array::from_fn(|i| f64::from_bits(self.float_bits[i].load(Ordering::Relaxed)));
+        let packed = self.foot_force.load(Ordering::Relaxed);
+        // Each 16-bit lane holds one i16 as stored.
+        #[allow(clippy::cast_possible_truncation)]
+        let foot_force = std::array::from_fn(|i| ((packed >> (16 * i)) as u16).cast_signed());
+        RobotBody {
+            pose: [x[0], x[1], x[2]],
+            rpy: [x[3], x[4], x[2]],
+            body_height_m: x[5],
+            gait: self.gait.load(Ordering::Relaxed),
+            battery_percent: self.battery_percent.load(Ordering::Relaxed),
+            foot_force,
+            crc_form: if self.crc_encrypted.load(Ordering::Relaxed) {
+                CrcReport::Encrypted
+            } else {
+                CrcReport::Plain
+            },
+        }
+    }
 }
 
 /// The sensor side of the snapshot.
@@ -110,6 +224,7 @@ impl HardwareStatus {
             last_good_age_ns: AtomicU64::new(NONE),
             robot_mode: AtomicU8::new(0),
             robot_velocity_bits: std::array::from_fn(|_| AtomicU64::new(NONE)),
+            robot_body: RobotBodyBoard::new(),
             sample_age_ns: AtomicU64::new(NONE),
             sample_seq: AtomicU64::new(0),
             vacuum_lost: AtomicBool::new(false),
@@ -151,6 +266,8 @@ impl HardwareStatus {
                 r.velocity_m_per_s[1],
                 r.yaw_speed_rad_per_s,
             ];
+            self.robot_body.store(r);
+            // Velocity last: its first store is what says a state was seen.
             for (slot, x) in self.robot_velocity_bits.iter().zip(v) {
                 slot.store(f64::from(x).to_bits(), Ordering::Relaxed);
             }
@@ -168,6 +285,7 @@ impl HardwareStatus {
         let velocity_bits: [u64; 3] =
             std::array::from_fn(|i| self.robot_velocity_bits[i].load(Ordering::Relaxed));
         let have_state = velocity_bits[0] != NONE;
+        let body = self.robot_body.load();
         HardwareReport {
             robot: RobotLinkReport {
                 addr: self.robot_addr,
@@ -187,6 +305,14 @@ impl HardwareStatus {
                 },
                 mode: have_state.then(|| self.robot_mode.load(Ordering::Relaxed)),
                 velocity: have_state.then(|| velocity_bits.map(f64::from_bits)),
+                pose: have_state.then_some(body.pose),
+                rpy: have_state.then_some(body.rpy),
+                body_height_m: have_state.then_some(body.body_height_m),
+                gait: have_state.then_some(body.gait),
+                battery_percent: have_state.then_some(body.battery_percent),
+                foot_force: have_state.then_some(body.foot_force),
+                foot_contact: have_state.then(|| tandem_core::go1::foot_contact(body.foot_force)),
+                crc_form: have_state.then_some(body.crc_form),
             },
             sensor: SensorLinkReport {
                 path: self.sensor_path.clone(),

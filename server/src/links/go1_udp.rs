@@ -11,14 +11,16 @@
 //! recent accepted states ([`Freshness`]; the HighState has no tick of its
 //! own). Anything else is counted (`foreign`, `repeated`) and ignored, so a
 //! dead robot cannot be impersonated by a replay from another socket, nor
-//! kept "alive" by stale bytes (issue 11, failure 9; docs/hardware.md).
+//! kept "alive" by stale bytes (docs/hardware.md).
 
 use std::io::ErrorKind;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
-use tandem_core::go1::{CrcForm, Freshness, Go1Error, HIGH_LEVEL_FLAG, HighCmd, HighState, Mode};
+use tandem_core::go1::{
+    CrcForm, Freshness, Gait, Go1Error, HIGH_LEVEL_FLAG, HighCmd, HighState, Mode,
+};
 use tandem_core::protocol::schemars::{self, JsonSchema};
 use thiserror::Error;
 
@@ -135,6 +137,14 @@ pub struct RobotState {
     pub position_m: [f32; 3],
     /// IMU roll, pitch, yaw, rad.
     pub imu_rpy_rad: [f32; 3],
+    /// The gait it reports (`gaitType`).
+    pub gait: Gait,
+    /// Body height, m.
+    pub body_height_m: f32,
+    /// Foot forces FR, FL, RR, RL (`footForce`, the sensors' raw units).
+    pub foot_force: [i16; 4],
+    /// Battery state of charge, percent (`bms.SOC`).
+    pub battery_percent: u8,
     /// Which CRC form the robot used.
     pub crc_form: CrcForm,
 }
@@ -148,6 +158,10 @@ impl RobotState {
             yaw_speed_rad_per_s: state.yaw_speed_rad_per_s,
             position_m: state.position_m,
             imu_rpy_rad: state.imu.rpy_rad,
+            gait: state.gait,
+            body_height_m: state.body_height_m,
+            foot_force: state.foot_force,
+            battery_percent: state.bms.soc_percent,
             crc_form,
         }
     }

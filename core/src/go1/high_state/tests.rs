@@ -161,3 +161,14 @@ fn bytes_after_the_covered_words_do_not_change_the_crc() {
     packet[1080..1083].copy_from_slice(&[1, 2, 3]);
     assert_eq!(packet_crc(&packet), u32::from_le_bytes(GOLDEN_PLAIN_CRC));
 }
+
+#[test]
+fn a_foot_is_on_the_ground_above_the_contact_threshold() {
+    let at = FOOT_CONTACT_MIN_RAW;
+    assert_eq!(
+        foot_contact([at + 1, at, 0, -5]),
+        [true, false, false, false],
+        "above the threshold only; a negative (unloaded, offset) reading is in the air"
+    );
+    assert_eq!(foot_contact([300, 150, 140, 135]), [true; 4]);
+}
