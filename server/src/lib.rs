@@ -62,7 +62,7 @@ pub struct Listeners {
 /// Start-up failures (backend, threads, sockets).
 pub async fn run(
     listeners: Listeners,
-    config: ServerConfig,
+    mut config: ServerConfig,
     page: Option<api::PageFiles>,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> Result<(), ServerError> {
@@ -71,6 +71,11 @@ pub async fn run(
         Some(t) => t.clone(),
         None => random_token()?,
     };
+    let script_token = match &config.script_token {
+        Some(t) => t.clone(),
+        None => random_token()?,
+    };
+    config.script_token = Some(script_token.clone());
     listeners
         .http
         .set_nonblocking(true)
@@ -120,6 +125,7 @@ pub async fn run(
         };
         let _ = writeln!(out, "Tandem Foxglove: ws://{at} ({mode})");
     }
+    let _ = writeln!(out, "Tandem automation token (scripts): {script_token}");
     let _ = out.flush();
     drop(out);
     tracing::info!(backend = config.backend.as_str(), %addr, "serving");

@@ -170,8 +170,20 @@ impl Server {
             },
         )
         .map_err(ServerError::io("starting the telemetry pump"))?;
+        let script_token = match &config.script_token {
+            Some(t) => t.clone(),
+            None => random_token()?,
+        };
+        if script_token == token {
+            return Err(ServerError::Config(crate::config::ConfigError::Invalid {
+                field: "server.script_token".to_owned(),
+                rule: "must differ from the operator's token (the roles would be one)",
+            }));
+        }
         let state = Arc::new(Shared {
             token,
+            script_token,
+            automation: crate::control::automation::AutomationBoard::default(),
             backend: kind,
             patch_lock: tokio::sync::Mutex::new(()),
             inbox,

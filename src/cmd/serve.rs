@@ -12,8 +12,8 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use tandem_server::api::PageFile;
 use tandem_server::backend::BackendKind;
-use tandem_server::config::check_token;
 use tandem_server::config::go1::{Go1Settings, parse_level_flag};
+use tandem_server::config::{check_token, check_tokens_differ};
 use tandem_server::links::go1_udp::StandCommand;
 use tandem_server::{ConfigFile, Listeners, ServerConfig};
 
@@ -38,9 +38,16 @@ pub struct ServeArgs {
     /// Listen address (default 127.0.0.1:8080; port 0 picks a free one).
     #[arg(long, value_name = "ADDR")]
     pub listen: Option<String>,
-    /// API token (default: TANDEM_TOKEN, the file's, else random).
+    /// The operator's token: the dashboard's URL, the native console
+    /// (default: TANDEM_TOKEN, the file's, else random).
     #[arg(long, value_name = "T")]
     pub token: Option<String>,
+    /// The automation token, for scripts: it may not reset an e-stop a
+    /// person pressed, drive by hand, or start the robot unless the
+    /// operator armed automation (default: TANDEM_SCRIPT_TOKEN, `[server]
+    /// script_token`, else random; printed at start).
+    #[arg(long, value_name = "T")]
+    pub script_token: Option<String>,
     /// Record every start … stop as a trial (log CSV + MCAP) in this
     /// directory (default `recordings/`, or `[recordings] dir`).
     #[arg(long, value_name = "DIR")]
@@ -165,6 +172,17 @@ pub fn resolve(args: &ServeArgs) -> anyhow::Result<ServerConfig> {
     if let Some(token) = args.token.clone().or(from_env) {
         check_token(&token).map_err(|rule| anyhow::anyhow!("token {rule}"))?;
         config.token = Some(token);
+    }
+    let from_env = std::env::var("TANDEM_SCRIPT_TOKEN")
+        .ok()
+        .filter(|t| !t.is_empty());
+    if let Some(token) = args.script_token.clone().or(from_env) {
+        check_token(&token).map_err(|rule| anyhow::anyhow!("script token {rule}"))?;
+        config.script_token = Some(token);
+    }
+    if let Some(script) = &config.script_token {
+        check_tokens_differ(config.token.as_deref(), script)
+            .map_err(|rule| anyhow::anyhow!("--script-token {rule}"))?;
     }
     Ok(config)
 }

@@ -299,9 +299,13 @@ impl App {
                     }
                     s.last_error = Some(format!("{} failed: {e}", a.as_str()));
                 }
-                (Request::Control(_), Ok(_)) => {
+                (Request::Control(_) | Request::Automation(_), Ok(_)) => {
                     s.last_error = None;
                     s.outbox.push(Request::GetState);
+                }
+                (Request::Automation(arm), Err(e)) => {
+                    let what = if arm { "arming" } else { "disarming" };
+                    s.last_error = Some(format!("{what} automation failed: {e}"));
                 }
                 (Request::SimHand(_) | Request::Scenario(_), Err(e)) => {
                     s.last_error = Some(format!("sim: {e}"));

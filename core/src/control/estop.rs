@@ -25,11 +25,20 @@ pub enum EstopSource {
     Foxglove,
     /// The process itself: SIGINT/SIGTERM, or a panic of the control path.
     Signal,
+    /// A script, by the automation token (whatever source its body names):
+    /// the one source the automation token may reset ([`super::Role`]).
+    Script,
 }
 
 impl EstopSource {
     /// Every source, in code order.
-    pub const ALL: [Self; 4] = [Self::Rest, Self::Dashboard, Self::Foxglove, Self::Signal];
+    pub const ALL: [Self; 5] = [
+        Self::Rest,
+        Self::Dashboard,
+        Self::Foxglove,
+        Self::Signal,
+        Self::Script,
+    ];
 
     /// The wire name.
     #[must_use]
@@ -39,6 +48,7 @@ impl EstopSource {
             Self::Dashboard => "dashboard",
             Self::Foxglove => "foxglove",
             Self::Signal => "signal",
+            Self::Script => "script",
         }
     }
 
@@ -48,6 +58,7 @@ impl EstopSource {
             Self::Dashboard => 1,
             Self::Foxglove => 2,
             Self::Signal => 3,
+            Self::Script => 4,
         }
     }
 
@@ -56,6 +67,7 @@ impl EstopSource {
             1 => Self::Dashboard,
             2 => Self::Foxglove,
             3 => Self::Signal,
+            4 => Self::Script,
             _ => Self::Rest,
         }
     }

@@ -23,6 +23,7 @@
 //! assert_eq!(sup.mode(), ControlMode::Idle);
 //! ```
 
+mod authority;
 mod drive;
 mod estop;
 mod fault;
@@ -32,6 +33,7 @@ mod schedule;
 mod stop_ramp;
 mod supervisor;
 
+pub use authority::{AuthorityRefusal, AutomationArm, Role, may_reset, may_start, operator_only};
 pub use drive::{DriveIntent, DriveLimits};
 pub use estop::{EstopPress, EstopSource, reset_admissible};
 pub use fault::{Fault, FaultAction, fault_policy};

@@ -30,6 +30,18 @@ impl From<&TelemetryRecord> for ControlReply {
     }
 }
 
+/// Automation's arming (`POST /api/automation/arm|disarm`, and
+/// `GET /api/state`'s `automation`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct AutomationReply {
+    /// The automation token may start the controller on the robot now:
+    /// the operator armed it and no e-stop has been pressed since.
+    pub armed: bool,
+    /// This backend needs the arming (the robot: `go1`); on the simulator
+    /// a script starts unarmed.
+    pub required: bool,
+}
+
 /// The body of `POST /api/control/reset` (optional unless e-stopped).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]

@@ -58,6 +58,10 @@ pub struct StateReply<H = HardwareObject> {
     /// The latest e-stop press and whether it still latches; `null`
     /// before the first. A reset names `seq`.
     pub estop: Option<EstopState>,
+    /// Whether the automation token may start the controller on the robot
+    /// (the operator armed it; every e-stop disarms it).
+    #[serde(default)]
+    pub automation: crate::protocol::control::AutomationReply,
     /// Grid time (s) of the newest tick.
     pub t: f64,
     /// Link health.
@@ -78,8 +82,7 @@ pub struct StateReply<H = HardwareObject> {
     /// end and how far the script is.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sim: Option<SimReport>,
-    /// Manual drive (issue 16): the drive connection, its counters and
-    /// limits.
+    /// Manual drive: the drive connection, its counters and limits.
     #[serde(default)]
     pub drive: crate::protocol::drive::DriveReport,
     /// The Foxglove WebSocket port (docs/foxglove.md); absent while off.

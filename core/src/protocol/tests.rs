@@ -39,6 +39,7 @@ pub(super) fn sample_state() -> StateReply {
             source: EstopSource::Dashboard,
             latched: true,
         }),
+        automation: Default::default(),
         t: 1.5,
         links: Links::default(),
         hardware: None,
@@ -159,6 +160,7 @@ fn the_wire_names_are_the_documented_ones() {
     assert_eq!(
         keys,
         [
+            "automation",
             "backend",
             "bap",
             "connections",

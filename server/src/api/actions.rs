@@ -2,11 +2,14 @@
 //! very handlers of `PATCH /api/params` and `POST /api/control/*`, called
 //! with the same bodies, so a request from there takes the same path (the
 //! same validation, acknowledgement and trial event) and gets the same
-//! answer (DESIGN §8: one owner per state, one way in).
+//! answer (DESIGN §8: one owner per state, one way in). The Foxglove
+//! port's control is the operator's: it is open only with
+//! `--foxglove-control`, on loopback, to trusted origins.
 
+use axum::Extension;
 use axum::body::Bytes;
 use axum::extract::State;
-use tandem_core::control::{EstopPress, EstopSource};
+use tandem_core::control::{EstopPress, EstopSource, Role};
 use tandem_core::params::Params;
 use tandem_core::protocol::control::ControlReply;
 
@@ -45,10 +48,11 @@ pub async fn control(
     body: Vec<u8>,
 ) -> Result<ControlReply, ApiError> {
     let (state, body) = (State(state.clone()), Bytes::from(body));
+    let role = Extension(Role::Operator);
     let reply = match action {
-        Action::Start => control::start(state, body).await,
-        Action::Stop => control::stop(state, body).await,
-        Action::Reset => control::reset(state, body).await,
+        Action::Start => control::start(state, role, body).await,
+        Action::Stop => control::stop(state, role, body).await,
+        Action::Reset => control::reset(state, role, body).await,
     };
     reply.map(|j| j.0)
 }

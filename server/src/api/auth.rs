@@ -1,11 +1,16 @@
 //! Bearer-token authentication: `Authorization: Bearer <token>` or, for
 //! browsers and the WebSocket, `?token=<token>`. A bad token is 401 and
-//! reaches no handler.
+//! reaches no handler. Two tokens, two roles
+//! (`tandem_core::control::Role`): the operator's (the dashboard's URL, the
+//! native console) and automation's (`--script-token`: scripts). The role
+//! travels with the request as an extension, for the handlers whose rules
+//! depend on who asks.
 
 use axum::extract::{Request, State};
 use axum::http::header::AUTHORIZATION;
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
+use tandem_core::control::Role;
 
 use super::AppState;
 use super::error::ApiError;
@@ -36,11 +41,29 @@ pub fn authorized(req: &Request, token: &str) -> bool {
     })
 }
 
-/// Middleware on every route but `/api/health` and the page shell.
-pub async fn require_token(State(state): State<AppState>, req: Request, next: Next) -> Response {
-    if authorized(&req, &state.token) {
-        next.run(req).await
+/// The role the request's token gives, if it carries one of the two.
+#[must_use]
+pub fn role_of(req: &Request, state: &AppState) -> Option<Role> {
+    if authorized(req, &state.token) {
+        Some(Role::Operator)
+    } else if authorized(req, &state.script_token) {
+        Some(Role::Automation)
     } else {
-        ApiError::Unauthorized.into_response()
+        None
+    }
+}
+
+/// Middleware on every route but `/api/health` and the page shell.
+pub async fn require_token(
+    State(state): State<AppState>,
+    mut req: Request,
+    next: Next,
+) -> Response {
+    match role_of(&req, &state) {
+        Some(role) => {
+            req.extensions_mut().insert(role);
+            next.run(req).await
+        }
+        None => ApiError::Unauthorized.into_response(),
     }
 }

@@ -10,16 +10,19 @@
 
 use std::time::Duration;
 
-use axum::Json;
 use axum::body::Bytes;
 use axum::extract::State;
 use axum::http::HeaderMap;
 use axum::http::header::CONTENT_TYPE;
+use axum::{Extension, Json};
 use serde::Deserialize;
 use tandem_core::control::{
-    ControlMode, ControlRequest, EstopPress, EstopSource, Refusal, reset_admissible, transition,
+    ControlMode, ControlRequest, EstopPress, EstopSource, Refusal, Role, may_reset, may_start,
+    operator_only, reset_admissible, transition,
 };
-use tandem_core::protocol::control::{ControlReply, EmptyBody, EstopBody, ResetBody};
+use tandem_core::protocol::control::{
+    AutomationReply, ControlReply, EmptyBody, EstopBody, ResetBody,
+};
 use tandem_core::protocol::trial::TrialLabels;
 use tandem_core::telemetry::TelemetryRecord;
 
@@ -27,6 +30,7 @@ use super::error::ApiError;
 use super::guard::is_json;
 use super::trial;
 use super::{ACK_TIMEOUT, AppState};
+use crate::backend::BackendKind;
 use crate::control::{ControlCommand, Outcome, QueuedCommand, estop_signal};
 
 /// How long a handler whose withdrawal lost the race waits for the
@@ -80,14 +84,25 @@ pub(super) async fn confirm(
 
 async fn request(
     state: &AppState,
+    role: Role,
     request: ControlRequest,
 ) -> Result<Json<ControlReply>, ApiError> {
     let latest = state.board.latest();
     let from = latest.map(|r| r.control).unwrap_or_default();
-    // A reset may not name a press that has not happened.
+    // A reset may not name a press that has not happened; one that names
+    // the latest press may clear it only with the authority its presser
+    // leaves (a person's: the operator's token). A later press makes the
+    // loop refuse the reset, so checking the latest one here is exact.
     if let ControlRequest::Reset { estop } = request {
         let word = state.estop.load(std::sync::atomic::Ordering::SeqCst);
         reset_admissible(estop, word).map_err(|r| conflict(&request, from, r))?;
+        let latest = EstopPress::unpack(word).filter(|p| estop == Some(p.seq));
+        may_reset(role, latest)?;
+    }
+    if request == ControlRequest::Start {
+        let word = state.estop.load(std::sync::atomic::Ordering::SeqCst);
+        let on_robot = state.backend == BackendKind::Go1;
+        may_start(role, on_robot, state.automation.is_armed(word))?;
     }
     transition(from, request, latest.and_then(|r| r.estop).map(|p| p.seq))
         .map_err(|e| conflict(&request, from, e.refusal))?;
@@ -146,13 +161,14 @@ fn start_labels(body: &Bytes) -> Result<Option<TrialLabels>, ApiError> {
 /// between). An empty body or `{}` keeps the labels in force.
 pub async fn start(
     State(state): State<AppState>,
+    Extension(role): Extension<Role>,
     body: Bytes,
 ) -> Result<Json<ControlReply>, ApiError> {
     let Some(labels) = start_labels(&body)? else {
-        return request(&state, ControlRequest::Start).await;
+        return request(&state, role, ControlRequest::Start).await;
     };
     let previous = state.labels.swap(labels.clone());
-    let reply = request(&state, ControlRequest::Start).await;
+    let reply = request(&state, role, ControlRequest::Start).await;
     if reply.is_err() {
         // Every refusal of a start leaves the loop as it was: no trial
         // began, so none took these labels.
@@ -162,28 +178,34 @@ pub async fn start(
 }
 
 /// Idle → manual: the operator drives over `/ws/drive` while the deadman
-/// lease holds (issue 16); 409 from running, e-stopped or detached.
+/// lease holds; 409 from running, e-stopped or detached, 403 for the
+/// automation token (a deadman is a person's).
 pub async fn manual(
     State(state): State<AppState>,
+    Extension(role): Extension<Role>,
     body: Bytes,
 ) -> Result<Json<ControlReply>, ApiError> {
+    operator_only(role)?;
     optional_body::<EmptyBody>(&body)?;
-    request(&state, ControlRequest::Manual).await
+    request(&state, role, ControlRequest::Manual).await
 }
 
 /// Ramp to zero, idle.
 pub async fn stop(
     State(state): State<AppState>,
+    Extension(role): Extension<Role>,
     body: Bytes,
 ) -> Result<Json<ControlReply>, ApiError> {
     optional_body::<EmptyBody>(&body)?;
-    request(&state, ControlRequest::Stop).await
+    request(&state, role, ControlRequest::Stop).await
 }
 
 /// Clear a latch and the controller state; `{"estop": N}` names the
-/// e-stop press it clears (required while e-stopped).
+/// e-stop press it clears (required while e-stopped). A press a person
+/// made is cleared by the operator's token only (403 naming `token`).
 pub async fn reset(
     State(state): State<AppState>,
+    Extension(role): Extension<Role>,
     body: Bytes,
 ) -> Result<Json<ControlReply>, ApiError> {
     let body: ResetBody = optional_body(&body)?;
@@ -193,22 +215,27 @@ pub async fn reset(
             "an e-stop number is 1 or more (GET /api/state's estop.seq)",
         ));
     }
-    request(&state, ControlRequest::Reset { estop: body.estop }).await
+    request(&state, role, ControlRequest::Reset { estop: body.estop }).await
 }
 
 /// Zero velocity at the next tick, latched. It bypasses the inbox (a word
 /// the loop reads every tick), so a full inbox cannot delay it, and it is
 /// never refused: a body it cannot read still e-stops (source `rest`).
+/// The automation token's press is a script's (source `script`), whatever
+/// its body says, so its reset rule follows who pressed.
 pub async fn estop(
     State(state): State<AppState>,
+    Extension(role): Extension<Role>,
     headers: HeaderMap,
     body: Bytes,
 ) -> Result<Json<ControlReply>, ApiError> {
-    let source = if is_json(headers.get(CONTENT_TYPE)) {
+    let source = if role == Role::Automation {
+        EstopSource::Script
+    } else if is_json(headers.get(CONTENT_TYPE)) {
         optional_body::<EstopBody>(&body)
             .ok()
             .and_then(|b| b.source)
-            .filter(|s| *s != EstopSource::Signal)
+            .filter(|s| !matches!(s, EstopSource::Signal | EstopSource::Script))
             .unwrap_or_default()
     } else {
         EstopSource::Rest
@@ -264,4 +291,39 @@ pub(crate) async fn confirm_estop(
         t: record.t,
         estop: Some(press),
     })
+}
+
+/// `POST /api/automation/arm`: from a console (the operator's token; 403
+/// for automation's), lets the automation token start the controller on
+/// the robot until the next e-stop press.
+pub async fn arm_automation(
+    State(state): State<AppState>,
+    Extension(role): Extension<Role>,
+    body: Bytes,
+) -> Result<Json<AutomationReply>, ApiError> {
+    operator_only(role)?;
+    optional_body::<EmptyBody>(&body)?;
+    state
+        .automation
+        .arm(state.estop.load(std::sync::atomic::Ordering::SeqCst));
+    Ok(Json(automation_reply(&state)))
+}
+
+/// `POST /api/automation/disarm`: either token.
+pub async fn disarm_automation(
+    State(state): State<AppState>,
+    body: Bytes,
+) -> Result<Json<AutomationReply>, ApiError> {
+    optional_body::<EmptyBody>(&body)?;
+    state.automation.disarm();
+    Ok(Json(automation_reply(&state)))
+}
+
+/// Whether automation is armed now (`/api/state`'s `automation` too).
+pub(super) fn automation_reply(state: &AppState) -> AutomationReply {
+    let word = state.estop.load(std::sync::atomic::Ordering::SeqCst);
+    AutomationReply {
+        armed: state.automation.is_armed(word),
+        required: state.backend == BackendKind::Go1,
+    }
 }

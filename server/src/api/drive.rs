@@ -1,4 +1,4 @@
-//! `GET /ws/drive` (issue 16): the operator's deadman. One connection at
+//! `GET /ws/drive`: the operator's deadman. One connection at
 //! a time holds the drive (a second is closed with 1008 and a reason; the
 //! first keeps control). Each valid target, `{"vx","vy","wz","seq"}`, is
 //! stamped and passed to the control thread, where it renews the lease;
@@ -7,16 +7,18 @@
 //! answered with what was wrong, and renews nothing. `{"released": true}`
 //! or a closed socket ends the drive at the next tick (a ramp to idle).
 //! Upgrades from a foreign `Origin` are refused with 403, as for
-//! telemetry: a page elsewhere cannot drive the robot.
+//! telemetry: a page elsewhere cannot drive the robot; so are upgrades
+//! with the automation token: a deadman is a person's hand.
 
 use std::sync::atomic::Ordering;
 
+use axum::Extension;
 use axum::extract::State;
 use axum::extract::ws::{CloseFrame, Message, WebSocket, WebSocketUpgrade};
 use axum::http::HeaderMap;
 use axum::response::Response;
 use futures_util::StreamExt;
-use tandem_core::control::DriveLimits;
+use tandem_core::control::{DriveLimits, Role, operator_only};
 use tandem_core::protocol::drive::{DriveRelease, DriveReply, DriveTarget};
 
 use super::AppState;
@@ -26,12 +28,14 @@ use super::origin;
 /// A drive message is small: a kilobyte bounds what one costs.
 const MAX_MESSAGE_BYTES: usize = 1024;
 
-/// The upgrade: 403 for a foreign `Origin`.
+/// The upgrade: 403 for a foreign `Origin` or the automation token.
 pub async fn drive(
     State(state): State<AppState>,
+    Extension(role): Extension<Role>,
     headers: HeaderMap,
     upgrade: WebSocketUpgrade,
 ) -> Result<Response, ApiError> {
+    operator_only(role)?;
     if !origin::origin_allowed(&headers, &state.allowed_origins) {
         return Err(ApiError::Forbidden {
             message: "drive upgrade refused: foreign Origin".to_owned(),

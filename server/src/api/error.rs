@@ -46,6 +46,11 @@ pub enum ApiError {
         /// Why.
         message: String,
     },
+    /// 403: the token's role may not do this (the field is `token`).
+    Denied {
+        /// The rule (`tandem_core::control::AuthorityRefusal::rule`).
+        rule: &'static str,
+    },
     /// 415: a body that is not `application/json`.
     UnsupportedMediaType {
         /// The content type sent (or "none").
@@ -119,9 +124,15 @@ impl ApiError {
             Self::Invalid { .. } => StatusCode::UNPROCESSABLE_ENTITY,
             Self::Conflict { .. } => StatusCode::CONFLICT,
             Self::Unavailable { .. } => StatusCode::SERVICE_UNAVAILABLE,
-            Self::Forbidden { .. } => StatusCode::FORBIDDEN,
+            Self::Forbidden { .. } | Self::Denied { .. } => StatusCode::FORBIDDEN,
             Self::UnsupportedMediaType { .. } => StatusCode::UNSUPPORTED_MEDIA_TYPE,
         }
+    }
+}
+
+impl From<tandem_core::control::AuthorityRefusal> for ApiError {
+    fn from(e: tandem_core::control::AuthorityRefusal) -> Self {
+        Self::Denied { rule: e.rule() }
     }
 }
 
@@ -162,6 +173,11 @@ impl ApiError {
             Self::Conflict { message, rule } => body(message, None, Some(rule)),
             Self::Unavailable { message } => body(message, None, None),
             Self::Forbidden { message } => body(message, None, None),
+            Self::Denied { rule } => body(
+                &format!("refused for this token: {rule}"),
+                Some("token"),
+                Some(rule),
+            ),
             Self::UnsupportedMediaType { sent } => body(
                 &format!(
                     "a request body must be JSON: send `Content-Type: application/json` (got {sent})"

@@ -39,7 +39,7 @@ pub use auth::authorized;
 pub use download::MAX_DOWNLOADS;
 pub use error::ApiError;
 pub use openapi::openapi_json;
-pub use origin::normalize_origin;
+pub use origin::{normalize_allowed_origin, normalize_origin, origin_listed};
 pub use web::{PageFile, PageFiles};
 
 use crate::backend::BackendKind;
@@ -55,8 +55,14 @@ pub const ACK_TIMEOUT: Duration = Duration::from_millis(500);
 /// What every handler shares.
 #[derive(Debug)]
 pub struct Shared {
-    /// The API token.
+    /// The operator's token (the dashboard's URL, the native console).
     pub token: String,
+    /// The automation token (scripts): it may not reset a person's e-stop,
+    /// drive by hand, or start the robot unarmed.
+    pub script_token: String,
+    /// Automation's arming (`POST /api/automation/arm`), as the e-stop
+    /// press it was armed after; see [`crate::control::automation`].
+    pub automation: crate::control::automation::AutomationBoard,
     /// Which backend runs.
     pub backend: BackendKind,
     /// Held by a PATCH from reading the applied set until the loop's
@@ -126,6 +132,8 @@ pub const ROUTES: &[(Method, &str)] = &[
     (Method::POST, "/api/control/estop"),
     (Method::POST, "/api/control/reset"),
     (Method::POST, "/api/control/manual"),
+    (Method::POST, "/api/automation/arm"),
+    (Method::POST, "/api/automation/disarm"),
     (Method::GET, "/api/trial"),
     (Method::PUT, "/api/trial"),
     (Method::POST, "/api/sim/hand"),
@@ -156,6 +164,8 @@ pub fn router(state: AppState) -> Router {
         .route("/api/control/estop", post(control::estop))
         .route("/api/control/reset", post(control::reset))
         .route("/api/control/manual", post(control::manual))
+        .route("/api/automation/arm", post(control::arm_automation))
+        .route("/api/automation/disarm", post(control::disarm_automation))
         .route("/api/trial", get(trial::get_trial).put(trial::put_trial))
         .route("/api/sim/hand", post(sim::hand))
         .route("/api/sim/scenario", post(sim::scenario))

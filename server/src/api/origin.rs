@@ -1,12 +1,14 @@
-//! The `Origin` check (issue 11) of WebSocket upgrades (`super::ws`) and
-//! of requests that change something (`super::guard`). Browsers send no
-//! CORS preflight for a WebSocket, so without this check any page the
-//! operator has open could open the telemetry stream with a token it got
-//! hold of (a `?token=` URL in history, a shared link). Allowed: no
-//! `Origin` at all (the native console, scripts: not a browser), the same
-//! origin (the dashboard this server serves: `Origin`'s host and port are
-//! the request's `Host`), or an origin listed in `[server]
-//! allowed_origins`. Everything else is refused with 403.
+//! The `Origin` check of WebSocket upgrades (`super::ws`, `super::drive`,
+//! the Foxglove port) and of requests that change something
+//! (`super::guard`). Browsers send no CORS preflight for a WebSocket, so
+//! without this check any page the operator has open could open a socket
+//! with a token it got hold of (a `?token=` URL in history, a shared link).
+//! Allowed: no `Origin` at all (the native console, scripts: not a
+//! browser), the same origin (the dashboard this server serves: `Origin`'s
+//! host and port are the request's `Host`), or an origin listed in
+//! `[server] allowed_origins`. Everything else is refused with 403:
+//! `null` always (every sandboxed iframe of any page sends it, so it names
+//! no one), and `file://` unless the list names it ([`FILE_ORIGIN`]).
 
 use axum::http::HeaderMap;
 use axum::http::header::{HOST, ORIGIN};
@@ -35,6 +37,34 @@ pub fn normalize_origin(text: &str) -> Option<String> {
     Some(format!("{scheme}://{authority}"))
 }
 
+/// The `[server] allowed_origins` entry that trusts pages loaded from
+/// files, and desktop apps whose pages are files (an Electron app such as
+/// a desktop Foxglove or Lichtblick that sends `Origin: file://`). It
+/// trusts every local HTML file a browser opens too, so it is never a
+/// default.
+pub const FILE_ORIGIN: &str = "file://";
+
+/// An `allowed_origins` entry as it is kept: [`normalize_origin`], or
+/// [`FILE_ORIGIN`] for `file://` (any case, with or without a path's `/`).
+#[must_use]
+pub fn normalize_allowed_origin(text: &str) -> Option<String> {
+    let lower = text.trim().to_ascii_lowercase();
+    if lower.trim_end_matches('/') == "file:" {
+        return Some(FILE_ORIGIN.to_owned());
+    }
+    normalize_origin(text)
+}
+
+/// Whether a browser's `Origin` value is one `allowed` lists: a file page
+/// only where [`FILE_ORIGIN`] is listed, `null` never.
+#[must_use]
+pub fn origin_listed(origin: &str, allowed: &[String]) -> bool {
+    if origin.trim().to_ascii_lowercase().starts_with(FILE_ORIGIN) {
+        return allowed.iter().any(|a| a == FILE_ORIGIN);
+    }
+    normalize_origin(origin).is_some_and(|o| allowed.contains(&o))
+}
+
 /// `authority` without `:port` when that is `default_port`.
 fn strip_port<'a>(authority: &'a str, default_port: &str) -> &'a str {
     match authority.rsplit_once(':') {
@@ -50,12 +80,15 @@ pub fn origin_allowed(headers: &HeaderMap, allowed: &[String]) -> bool {
     let Some(origin) = headers.get(ORIGIN) else {
         return true;
     };
-    let Some(origin) = origin.to_str().ok().and_then(normalize_origin) else {
+    let Ok(text) = origin.to_str() else {
         return false;
     };
-    if allowed.contains(&origin) {
+    if origin_listed(text, allowed) {
         return true;
     }
+    let Some(origin) = normalize_origin(text) else {
+        return false;
+    };
     let host = headers.get(HOST).and_then(|h| h.to_str().ok());
     let same = host.and_then(|host| {
         let scheme = origin.split_once("://")?.0;
@@ -135,11 +168,40 @@ mod tests {
             ("null", Some("127.0.0.1:8080")),
             ("https://dash.lab:9000", Some("127.0.0.1:8080")),
             ("http://127.0.0.1:8080.evil.example", Some("127.0.0.1:8080")),
+            ("file://", Some("127.0.0.1:8080")),
+            ("file:///home/lab/page.html", Some("127.0.0.1:8080")),
         ] {
             assert!(
                 !origin_allowed(&headers(Some(origin), host), &listed),
                 "{origin} {host:?}"
             );
         }
+    }
+
+    #[test]
+    fn file_pages_pass_only_where_listed_and_null_never() {
+        let files = vec![FILE_ORIGIN.to_owned()];
+        let host = Some("127.0.0.1:8080");
+        assert!(origin_allowed(&headers(Some("file://"), host), &files));
+        assert!(origin_allowed(
+            &headers(Some("FILE:///x.html"), host),
+            &files
+        ));
+        assert!(!origin_allowed(&headers(Some("null"), host), &files));
+        assert!(!origin_allowed(
+            &headers(Some("http://evil.example"), host),
+            &files
+        ));
+        for entry in ["file://", "FILE:///", "file:"] {
+            assert_eq!(
+                normalize_allowed_origin(entry).as_deref(),
+                Some(FILE_ORIGIN)
+            );
+        }
+        assert_eq!(normalize_allowed_origin("null"), None);
+        assert_eq!(
+            normalize_allowed_origin("HTTP://Lab:80").as_deref(),
+            Some("http://lab")
+        );
     }
 }

@@ -45,6 +45,7 @@ pub async fn get_state(
             source: p.source,
             latched: record.control == ControlMode::Estopped,
         }),
+        automation: super::control::automation_reply(&state),
         t: record.t,
         links: Links {
             robot: record.robot_link,

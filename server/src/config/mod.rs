@@ -30,7 +30,9 @@ pub use control::{ControlConfig, ControlSection};
 pub use foxglove::{FoxgloveConfig, FoxgloveSection};
 pub use go1::{Go1Section, Go1Settings};
 pub use recordings::{ExperimentsSection, RecordingsSection};
-pub use server::{BackendKind, DEFAULT_LISTEN, HttpConfig, ServerSection, check_token};
+pub use server::{
+    BackendKind, DEFAULT_LISTEN, HttpConfig, ServerSection, check_token, check_tokens_differ,
+};
 pub use sim::{SimConfig, SimSection};
 pub use telemetry::{TelemetryConfig, TelemetrySection};
 
@@ -110,6 +112,9 @@ pub struct ServerConfig {
     pub backend: BackendKind,
     /// The token from the file, if any (flags and env decide the rest).
     pub token: Option<String>,
+    /// The automation token (scripts), if set; without one the server
+    /// makes a random one and prints it.
+    pub script_token: Option<String>,
     /// Origins allowed to open the telemetry WebSocket, normalised.
     pub allowed_origins: Vec<String>,
     /// Control loop.
@@ -189,6 +194,7 @@ impl ConfigFile {
             http: server.http,
             backend: server.backend,
             token: server.token,
+            script_token: server.script_token,
             allowed_origins: server.allowed_origins,
             control,
             telemetry,

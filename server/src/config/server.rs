@@ -44,8 +44,12 @@ pub struct ServerSection {
     pub backend: Option<BackendKind>,
     /// API token (default random; `TANDEM_TOKEN` and `--token` win).
     pub token: Option<String>,
+    /// The automation token, for scripts (default random;
+    /// `TANDEM_SCRIPT_TOKEN` and `--script-token` win).
+    pub script_token: Option<String>,
     /// Origins (`http://host:port`) whose pages may open the telemetry
-    /// WebSocket, besides this server's own (default none).
+    /// WebSocket, besides this server's own (default none); `file://`
+    /// trusts pages loaded from files (desktop apps built on them).
     pub allowed_origins: Vec<String>,
     /// Most connections at once, HTTP and WebSocket (default 1024; never
     /// above the descriptor limit − 64).
@@ -96,6 +100,8 @@ pub struct ServerSettings {
     pub backend: BackendKind,
     /// The token from the file, if any.
     pub token: Option<String>,
+    /// The automation token from the file, if any.
+    pub script_token: Option<String>,
     /// Allowed origins, normalised.
     pub allowed_origins: Vec<String>,
 }
@@ -113,16 +119,21 @@ impl ServerSection {
         if let Some(t) = &self.token {
             check_token(t).map_err(|rule| invalid("server.token", rule))?;
         }
+        if let Some(t) = &self.script_token {
+            check_token(t).map_err(|rule| invalid("server.script_token", rule))?;
+            check_tokens_differ(self.token.as_deref(), t)
+                .map_err(|rule| invalid("server.script_token", rule))?;
+        }
         let http = self.http_config()?;
         let allowed_origins = self
             .allowed_origins
             .iter()
-            .map(|o| crate::api::normalize_origin(o))
+            .map(|o| crate::api::normalize_allowed_origin(o))
             .collect::<Option<Vec<_>>>()
             .ok_or_else(|| {
                 invalid(
                     "server.allowed_origins",
-                    "every entry must be an origin: http(s)://host[:port], no path",
+                    "every entry must be an origin: http(s)://host[:port], no path; or file://",
                 )
             })?;
         Ok(ServerSettings {
@@ -130,6 +141,7 @@ impl ServerSection {
             http,
             backend: self.backend.unwrap_or_default(),
             token: self.token.clone(),
+            script_token: self.script_token.clone(),
             allowed_origins,
         })
     }
@@ -171,6 +183,19 @@ impl ServerSection {
             idle_timeout,
             tcp_keepalive,
         })
+    }
+}
+
+/// The automation token must not be the operator's: the two roles would
+/// be one.
+///
+/// # Errors
+/// The rule, when they are the same.
+pub fn check_tokens_differ(operator: Option<&str>, script: &str) -> Result<(), &'static str> {
+    if operator == Some(script) {
+        Err("must differ from the operator's token (the roles would be one)")
+    } else {
+        Ok(())
     }
 }
 

@@ -2,6 +2,7 @@
 //! e-stop signal and manual drive's ring.
 
 mod applied;
+pub mod automation;
 pub mod drive;
 pub mod estop_signal;
 mod inbox;

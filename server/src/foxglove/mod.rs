@@ -1,4 +1,4 @@
-//! The Foxglove WebSocket port (`tandem serve --foxglove ADDR`, issue 15):
+//! The Foxglove WebSocket port (`tandem serve --foxglove ADDR`):
 //! Foxglove and Lichtblick see the same channels as the MCAP recordings
 //! (`tandem_core::channels`), at the full 500 Hz, edit the parameters
 //! through `PATCH /api/params`'s own path, and call start, stop, e-stop
@@ -35,7 +35,7 @@ use tokio::sync::broadcast;
 
 pub use hub::HubBatch;
 
-use crate::api::{AppState, normalize_origin};
+use crate::api::{AppState, normalize_origin, origin_listed};
 use crate::config::FoxgloveConfig;
 use crate::http::Connections;
 use crate::telemetry::ClientRegistry;
@@ -124,23 +124,25 @@ fn negotiate(headers: &HeaderMap) -> Option<&'static str> {
 }
 
 /// Whether a client with these headers may open a control port: no
-/// `Origin` (a desktop app, a script), `null`/`file://` (an app's page),
-/// Foxglove's web app, or an allowed origin.
+/// `Origin` (a desktop app, a script), Foxglove's web app, or an origin
+/// `[server] allowed_origins` lists (`file://` only where listed). `null`
+/// never: any page can send it from a sandboxed iframe.
 fn origin_may_control(headers: &HeaderMap, allowed: &[String]) -> bool {
-    let Some(origin) = headers.get(ORIGIN).and_then(|o| o.to_str().ok()) else {
-        return headers.get(ORIGIN).is_none();
-    };
-    if origin == "null" || origin.starts_with("file://") {
+    let Some(origin) = headers.get(ORIGIN) else {
         return true;
-    }
-    let Some(normal) = normalize_origin(origin) else {
+    };
+    let Ok(origin) = origin.to_str() else {
         return false;
     };
-    FOXGLOVE_ORIGINS
-        .iter()
-        .filter_map(|o| normalize_origin(o))
-        .chain(allowed.iter().cloned())
-        .any(|o| o == normal)
+    if origin_listed(origin, allowed) {
+        return true;
+    }
+    normalize_origin(origin).is_some_and(|normal| {
+        FOXGLOVE_ORIGINS
+            .iter()
+            .filter_map(|o| normalize_origin(o))
+            .any(|o| o == normal)
+    })
 }
 
 async fn upgrade(

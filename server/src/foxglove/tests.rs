@@ -38,8 +38,9 @@ fn a_control_port_refuses_foreign_web_pages() {
     };
     assert!(may(None), "a desktop app or script sends no Origin");
     assert!(may(Some("https://app.foxglove.dev")));
-    assert!(may(Some("file://")));
-    assert!(may(Some("null")));
+    assert!(!may(Some("file://")), "a local file's page");
+    assert!(!may(Some("file:///home/lab/x.html")));
+    assert!(!may(Some("null")), "any page's sandboxed iframe");
     assert!(may(Some("http://lab.example:9000")));
     assert!(!may(Some("https://evil.example")));
     assert!(
@@ -47,4 +48,8 @@ fn a_control_port_refuses_foreign_web_pages() {
         "not even this server's dashboard page"
     );
     assert!(!may(Some("garbage")));
+    let files = vec![crate::api::normalize_allowed_origin("file://").expect("file")];
+    let h = |o: &str| headers(&[("origin", o)]);
+    assert!(origin_may_control(&h("file://"), &files), "listed: trusted");
+    assert!(!origin_may_control(&h("null"), &files), "null never");
 }

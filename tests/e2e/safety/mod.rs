@@ -1,12 +1,14 @@
-//! Issue 11's regression tests: one per defect the hostile test of
-//! `tandem serve` found, each against the real binary. Every test here
-//! failed on main before the fix (the closing note names the commit).
+//! Regression tests of the attacks hostile tests of `tandem serve` tried,
+//! one per hole they found, each against the real binary: every test here
+//! failed before its fix.
 
 mod estop;
 mod http_surface;
+mod origins;
 mod params;
 mod recordings;
 mod resources;
 mod robot_link;
+mod roles;
 mod sensor;
 mod telemetry_memory;

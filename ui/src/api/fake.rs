@@ -52,6 +52,10 @@ struct ServerInner {
     recordings: Vec<(String, String, Option<TrialRecord>)>,
     /// What the console sent on `/ws/drive`, in order.
     drive: Vec<crate::model::hold::Due<[f64; 3]>>,
+    /// Automation is armed (`POST /api/automation/arm`).
+    automation_armed: bool,
+    /// The backend needs the arming (as the robot does).
+    automation_required: bool,
 }
 
 /// A fake server shared between the test and the [`FakeApi`] it hands out.
@@ -67,6 +71,12 @@ impl FakeServer {
         let server = Self::default();
         server.lock().control = "idle".into();
         server
+    }
+
+    /// Says, as the robot's server does, that a script starts the
+    /// controller only while automation is armed.
+    pub fn require_automation_arming(&self) {
+        self.lock().automation_required = true;
     }
 
     /// A client of this server, to give to the app.
@@ -217,6 +227,13 @@ impl FakeServer {
                     estop: s.estop,
                 }))
             }
+            Request::Automation(arm) => {
+                s.automation_armed = *arm;
+                Ok(json(&tandem_core::protocol::control::AutomationReply {
+                    armed: *arm,
+                    required: s.automation_required,
+                }))
+            }
             Request::SimHand(_) => Ok(json(&SimReply {
                 accepted: true,
                 person: Person::Operator,
@@ -316,6 +333,10 @@ impl ServerInner {
                 source: p.source,
                 latched: self.mode == ControlMode::Estopped,
             }),
+            automation: tandem_core::protocol::control::AutomationReply {
+                armed: self.automation_armed,
+                required: self.automation_required,
+            },
             t: 0.0,
             links: Links::default(),
             hardware: None,

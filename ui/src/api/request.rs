@@ -23,7 +23,7 @@ pub enum ControlAction {
         /// The e-stop press being cleared.
         estop: Option<u64>,
     },
-    /// Enter manual drive (issue 16), from idle only: the robot then moves
+    /// Enter manual drive, from idle only: the robot then moves
     /// only while the deadman's lease on `/ws/drive` holds.
     Manual,
 }
@@ -80,6 +80,10 @@ pub enum Request {
     GetRecording(String),
     /// `GET /api/recordings/NAME.csv`: a trial's whole log CSV.
     GetRecordingCsv(String),
+    /// `POST /api/automation/arm` (true) or `…/disarm` (false): whether
+    /// a script may start the controller on the robot until the next
+    /// e-stop.
+    Automation(bool),
 }
 
 impl Request {
@@ -91,7 +95,7 @@ impl Request {
             Self::ListRecordings | Self::GetRecording(_) | Self::GetRecordingCsv(_) => "GET",
             Self::PatchParams(_) => "PATCH",
             Self::PutTrial(_) => "PUT",
-            Self::Control(_) | Self::SimHand(_) | Self::Scenario(_) => "POST",
+            Self::Control(_) | Self::SimHand(_) | Self::Scenario(_) | Self::Automation(_) => "POST",
         }
     }
 
@@ -108,6 +112,8 @@ impl Request {
             Self::ListRecordings => "/api/recordings".into(),
             Self::GetRecording(name) => format!("/api/recordings/{name}"),
             Self::GetRecordingCsv(name) => format!("/api/recordings/{name}.csv"),
+            Self::Automation(true) => "/api/automation/arm".into(),
+            Self::Automation(false) => "/api/automation/disarm".into(),
         }
     }
 
@@ -124,9 +130,8 @@ impl Request {
             Self::Control(ControlAction::Reset { estop }) => {
                 serde_json::to_string(&ResetBody { estop: *estop })
             }
-            Self::Control(ControlAction::Start | ControlAction::Stop | ControlAction::Manual) => {
-                serde_json::to_string(&EmptyBody {})
-            }
+            Self::Control(ControlAction::Start | ControlAction::Stop | ControlAction::Manual)
+            | Self::Automation(_) => serde_json::to_string(&EmptyBody {}),
             Self::PatchParams(p) => serde_json::to_string(p),
             Self::SimHand(h) => serde_json::to_string(h),
             Self::Scenario(s) => serde_json::to_string(s),
@@ -191,6 +196,12 @@ mod tests {
             r.body().as_deref(),
             Some(r#"{"subject":"S 1","condition":"","notes":""}"#)
         );
+        let arm = Request::Automation(true);
+        assert_eq!(
+            (arm.method(), arm.path().as_str(), arm.body().as_deref()),
+            ("POST", "/api/automation/arm", Some("{}"))
+        );
+        assert_eq!(Request::Automation(false).path(), "/api/automation/disarm");
         assert_eq!(Request::GetTrial.method(), "GET");
         assert_eq!(Request::GetTrial.body(), None);
         let r = Request::GetRecordingCsv("trial-1".into());

@@ -9,6 +9,7 @@
 //! route may still reach the server when the socket does not).
 
 use tandem_core::control::{ControlMode, ControlRequest, EstopPress, EstopSource, transition};
+use tandem_core::protocol::control::AutomationReply;
 use tandem_core::protocol::state::{SimPerson, SimReport};
 
 use crate::api::ControlAction;
@@ -195,6 +196,17 @@ pub fn availability(s: &Dashboard, action: ControlAction) -> Result<(), String> 
         }
         Ok(_) => Ok(()),
     }
+}
+
+/// The banner's line while a script may start the robot: the operator
+/// armed automation and no e-stop has been pressed since. `None` where
+/// nothing needs saying (disarmed, or the simulator, which needs no arming).
+#[must_use]
+pub fn automation_line(automation: Option<&AutomationReply>) -> Option<String> {
+    let a = automation?;
+    (a.armed && a.required).then(|| {
+        "automation: armed — a script may start the robot until the next e-stop".to_owned()
+    })
 }
 
 /// One line on the simulated person: who moves the object's end and how

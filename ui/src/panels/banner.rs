@@ -1,11 +1,11 @@
 //! The state banner under the control bar: the state in one large,
 //! colour-coded word with what it means and what clears it, the simulated
 //! person's line, and a reserved line for the last message, so that a
-//! refusal never moves a button (issue 14).
+//! refusal never moves a button.
 
 use egui::{Color32, RichText, Ui};
 
-use crate::model::banner::{Banner, BannerKind, person_line};
+use crate::model::banner::{Banner, BannerKind, automation_line, person_line};
 use crate::state::Dashboard;
 
 /// Height of the banner (points): fixed, whatever it says.
@@ -62,15 +62,21 @@ pub fn banner_ui(ui: &mut Ui, s: &mut Dashboard) {
         RichText::new(&banner.detail).color(text).strong(),
     );
     let person = person_line(s.server.reply.as_ref().and_then(|r| r.sim.as_ref()));
-    let second = match (&s.last_error, person) {
+    let automation = automation_line(s.server.reply.as_ref().map(|r| &r.automation));
+    let second = match (&s.last_error, automation, person) {
         // The last message, in the banner's own line: it moves nothing.
-        (Some(e), _) if s.message_fresh() => RichText::new(format!("⚠ {e}"))
+        (Some(e), _, _) if s.message_fresh() => RichText::new(format!("⚠ {e}"))
             .color(Color32::from_rgb(255, 235, 120))
             .strong(),
-        (_, Some(p)) => RichText::new(p).color(text),
+        (_, Some(a), _) => RichText::new(a).color(text).strong(),
+        (_, None, Some(p)) => RichText::new(p).color(text),
         _ => RichText::new(""),
     };
     one_line(&mut child, second);
+    s.probe.value(
+        "automation",
+        automation_line(s.server.reply.as_ref().map(|r| &r.automation)).unwrap_or_default(),
+    );
     s.probe.value(
         "person",
         person_line(s.server.reply.as_ref().and_then(|r| r.sim.as_ref())).unwrap_or_default(),

@@ -23,7 +23,7 @@ pub use plots::plots_ui;
 pub use recordings::recordings_ui;
 pub use review::{publish_view, review_ui};
 pub use scenario::scenario_ui;
-pub use status::{status_details_ui, status_line_ui};
+pub use status::{automation_ui, status_details_ui, status_line_ui};
 pub use top_bar::{estop_ui, top_bar_ui};
 pub use topdown::topdown_ui;
 
@@ -64,6 +64,8 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
             topdown_ui(ui, s);
             ui.separator();
             egui::ScrollArea::vertical().show(ui, |ui| {
+                // Who may start the robot is the first thing in sight.
+                automation_ui(ui, s);
                 // Positioning the robot sits beside the view it moves in.
                 ui.add_enabled_ui(live, |ui| drive_ui(ui, s));
                 ui.separator();

@@ -148,6 +148,40 @@ pub fn status_details_ui(ui: &mut Ui, s: &Dashboard) {
         });
 }
 
+/// Automation's arming, where the backend needs it (the robot): a script
+/// (the automation token) starts the controller only while the operator
+/// has armed it here, and every e-stop disarms it.
+pub fn automation_ui(ui: &mut Ui, s: &mut Dashboard) {
+    let Some(a) = s.server.reply.as_ref().map(|r| r.automation) else {
+        return;
+    };
+    if !a.required {
+        return;
+    }
+    ui.horizontal(|ui| {
+        let (word, colour) = if a.armed {
+            ("automation: armed", WARN)
+        } else {
+            ("automation: disarmed", Color32::LIGHT_GRAY)
+        };
+        ui.label(RichText::new(word).color(colour).strong());
+        let label = if a.armed { "Disarm" } else { "Arm" };
+        let tip = if a.armed {
+            "scripts may start the robot until the next e-stop: disarm to stop that"
+        } else {
+            "let scripts (the automation token) start the controller until the next e-stop"
+        };
+        let r = ui
+            .add_enabled(s.is_live(), egui::Button::new(label))
+            .on_hover_text(tip);
+        s.probe.rect("automation", r.rect);
+        if r.clicked() {
+            s.outbox.push(crate::api::Request::Automation(!a.armed));
+        }
+    });
+    ui.separator();
+}
+
 fn link_colour(status: Option<tandem_core::control::LinkStatus>) -> Color32 {
     use tandem_core::control::LinkStatus;
     match status {

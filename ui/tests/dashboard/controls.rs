@@ -244,3 +244,35 @@ fn reset_of_an_estop_asks_first_and_names_its_number() {
         vec![Request::Control(ControlAction::Reset { estop: Some(3) })]
     );
 }
+
+#[test]
+fn the_operator_arms_automation_and_the_banner_says_so() {
+    let mut rig = live_rig();
+    // The robot's server: a script starts only while automation is armed.
+    rig.server.require_automation_arming();
+    // A control's reply makes the app read the state again.
+    rig.harness.get_by_label("Stop").click();
+    rig.harness.run();
+    rig.harness.get_by_label("automation: disarmed");
+    rig.server.clear_sent();
+    rig.harness.get_by_label("Arm").click();
+    rig.harness.run();
+    rig.harness.run();
+    assert_eq!(rig.server.commands(), vec![Request::Automation(true)]);
+    rig.harness.get_by_label("automation: armed");
+    let line = rig
+        .harness
+        .state()
+        .state
+        .probe
+        .value_of("automation")
+        .unwrap_or_default()
+        .to_owned();
+    assert!(line.contains("a script may start the robot"), "{line:?}");
+    rig.harness.get_by_label("Disarm").click();
+    rig.harness.run();
+    assert_eq!(
+        rig.server.commands(),
+        vec![Request::Automation(true), Request::Automation(false)]
+    );
+}
