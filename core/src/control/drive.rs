@@ -130,6 +130,9 @@ impl DriveLimits {
 
     /// The velocity `dt_s` later, moving from `v` toward `target` (clamped
     /// to the speed caps) by at most the acceleration caps on each axis.
+    /// A `v` above a cap (one just lowered mid-drive) is clamped to it at
+    /// once, not ramped down: a lowered limit is a limit from its first
+    /// tick.
     /// A non-finite `v` starts from zero; a non-finite target is zero.
     #[must_use]
     pub fn step(&self, v: [f64; 3], target: [f64; 3], dt_s: f64) -> [f64; 3] {
@@ -137,7 +140,11 @@ impl DriveLimits {
         let accel = [self.accel_xy, self.accel_xy, self.accel_yaw];
         let dt_s = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
         std::array::from_fn(|j| {
-            let from = if v[j].is_finite() { v[j] } else { 0.0 };
+            let from = if v[j].is_finite() {
+                v[j].clamp(-caps[j], caps[j])
+            } else {
+                0.0
+            };
             let to = if target[j].is_finite() {
                 target[j].clamp(-caps[j], caps[j])
             } else {

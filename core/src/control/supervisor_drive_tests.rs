@@ -192,3 +192,29 @@ fn the_drive_is_held_to_lower_admittance_limits_in_force() {
     assert_eq!(out.mode, ControlMode::Manual);
     assert_eq!(out.command.velocity_body[0], 0.2);
 }
+
+#[test]
+fn a_limit_lowered_mid_drive_holds_from_the_next_tick() {
+    // Driving at 0.3 m/s and 0.6 rad/s, the caps are lowered under it (a
+    // PATCH of v_max_xy / omega_max): the very next command is within
+    // them, not a ramp down from above.
+    let mut s = driving();
+    let (cap, omega) = (s.config().drive.v_max_xy, s.config().drive.omega_max);
+    for _ in 0..600 {
+        s.tick(&drive([cap, 0.0, omega], 0.0));
+    }
+    let lowered = Params {
+        v_max_xy: 0.1,
+        omega_max: 0.2,
+        ..Params::default()
+    };
+    s.set_params(lowered).expect("valid");
+    let out = s.tick(&drive([cap, 0.0, omega], 0.0));
+    assert_eq!(out.mode, ControlMode::Manual);
+    let v = out.command.velocity_body;
+    assert!(v[0] <= 0.1 && v[2] <= 0.2, "{v:?} past the lowered caps");
+    assert!(
+        v[0] > 0.09 && v[2] > 0.19,
+        "{v:?}: still driving at the caps"
+    );
+}
