@@ -60,7 +60,7 @@ pub async fn fit(
     let path = dir.join(file);
     let tau_hat = req.tau_hat;
     let fitted = tokio::task::spawn_blocking(move || {
-        let log = std::fs::File::open(path).ok()?;
+        let log = crate::recorder::open_regular(&path).ok()?;
         Some(fit_log(std::io::BufReader::new(log), tau_hat))
     })
     .await

@@ -114,7 +114,7 @@ pub async fn file(
     let path = dir.join(&file);
     let permit = download::permit(&state.downloads)?;
     let (opened, len) = tokio::task::spawn_blocking(move || {
-        let f = std::fs::File::open(path)?;
+        let f = crate::recorder::open_regular(&path)?;
         let len = f.metadata()?.len();
         Ok::<_, std::io::Error>((f, len))
     })
@@ -146,7 +146,7 @@ pub async fn file(
 async fn authors_csv(state: &AppState, path: std::path::PathBuf) -> Result<Response, ApiError> {
     let permit = download::permit(&state.downloads)?;
     let opened = tokio::task::spawn_blocking(move || {
-        let f = std::fs::File::open(path)?;
+        let f = crate::recorder::open_regular(&path)?;
         let len = f.metadata()?.len();
         Ok::<_, std::io::Error>(AuthorsExport::new(BufReader::with_capacity(
             download::CHUNK_BYTES,

@@ -52,14 +52,12 @@ pub fn list_recordings(dir: &Path) -> std::io::Result<Vec<RecordingInfo>> {
         let Some(stem) = file.strip_suffix(".csv") else {
             continue;
         };
-        if !is_recording_file(&file) {
+        if !is_recording_file(&file) || super::regular_len(&entry.path()).is_none() {
             continue;
         }
-        let size = |ext: &str| {
-            std::fs::metadata(dir.join(format!("{stem}.{ext}")))
-                .map(|m| m.len())
-                .ok()
-        };
+        // Regular files only: a link or a FIFO named like a trial's file
+        // is not one of its files.
+        let size = |ext: &str| super::regular_len(&dir.join(format!("{stem}.{ext}")));
         let files = EXTENSIONS
             .iter()
             .filter(|ext| size(ext).is_some())

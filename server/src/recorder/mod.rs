@@ -6,6 +6,7 @@
 
 mod files;
 mod mcap_out;
+mod open;
 mod session;
 mod trial;
 mod trial_json;
@@ -21,6 +22,7 @@ use tandem_core::telemetry::TelemetryRecord;
 use tandem_core::trial_record::TimedCommand;
 
 pub use files::{RecordingInfo, is_recording_file, list_recordings, utc_stamp};
+pub use open::{open_regular, regular_len};
 pub use session::{RecorderSetup, Session};
 pub use trial::{FLUSH_EVERY, Trial, TrialError, TrialMeta};
 pub use trial_json::{read as read_trial_json, software};

@@ -48,6 +48,11 @@ pub fn write_atomically(path: &Path, record: &TrialRecord) -> std::io::Result<()
 /// # Errors
 /// I/O, or JSON that is not a [`TrialRecord`] (the error names where).
 pub fn read(path: &Path) -> Result<TrialRecord, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    // A file of the recordings directory: a regular one, not followed
+    // through a link, never a FIFO's wait.
+    let mut text = String::new();
+    super::open_regular(path)
+        .and_then(|mut f| std::io::Read::read_to_string(&mut f, &mut text))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
 }

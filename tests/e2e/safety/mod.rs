@@ -6,6 +6,7 @@ mod estop;
 mod http_surface;
 mod origins;
 mod params;
+mod recording_files;
 mod recordings;
 mod resources;
 mod robot_link;
