@@ -23,6 +23,12 @@ pub struct DriveLimits {
     pub accel_yaw: f64,
     /// No valid message for this long ends the drive (ms).
     pub lease_ms: u64,
+    /// No valid message for this long frees the drive's one connection
+    /// for another console (ms): a console that holds the socket and
+    /// sends nothing locks every other console out for no longer. Longer
+    /// than the dashboard's own close after 3 s without a hold, so a
+    /// console between two holds is never cut off.
+    pub slot_idle_ms: u64,
 }
 
 impl Default for DriveLimits {
@@ -35,6 +41,7 @@ impl Default for DriveLimits {
             accel_xy: 1.0,
             accel_yaw: 2.0,
             lease_ms: 150,
+            slot_idle_ms: 5000,
         }
     }
 }
@@ -53,6 +60,9 @@ pub const ACCEL_XY_RANGE: (f64, f64) = (0.05, 2.0);
 pub const ACCEL_YAW_RANGE: (f64, f64) = (0.05, 7.0);
 /// See [`V_MAX_XY_RANGE`].
 pub const LEASE_MS_RANGE: (u64, u64) = (40, 1000);
+/// The slot's idle limit: from one lease (it cannot end sooner than the
+/// drive it holds) to a minute.
+pub const SLOT_IDLE_MS_RANGE: (u64, u64) = (40, 60_000);
 
 impl DriveLimits {
     /// Checks every limit against its envelope.
@@ -95,6 +105,14 @@ impl DriveLimits {
             return Err(ParamError {
                 field: "drive.lease_ms",
                 rule: "must be within 40..=1000 ms",
+            });
+        }
+        if !(SLOT_IDLE_MS_RANGE.0..=SLOT_IDLE_MS_RANGE.1).contains(&self.slot_idle_ms)
+            || self.slot_idle_ms < self.lease_ms
+        {
+            return Err(ParamError {
+                field: "drive.slot_idle_ms",
+                rule: "must be within 40..=60000 ms and at least drive.lease_ms",
             });
         }
         Ok(())
@@ -210,6 +228,20 @@ mod tests {
                 "drive.accel_yaw",
             ),
             (DriveLimits { lease_ms: 10, ..d }, "drive.lease_ms"),
+            (
+                DriveLimits {
+                    slot_idle_ms: 100,
+                    ..d
+                },
+                "drive.slot_idle_ms",
+            ),
+            (
+                DriveLimits {
+                    slot_idle_ms: 120_000,
+                    ..d
+                },
+                "drive.slot_idle_ms",
+            ),
             (
                 DriveLimits {
                     lease_ms: 5000,

@@ -62,6 +62,9 @@ pub struct DriveReport {
     pub refused: u64,
     /// Second drive connections refused, since start.
     pub refused_connections: u64,
+    /// Holders closed for sending nothing valid for `drive.slot_idle_ms`,
+    /// since start.
+    pub slot_timeouts: u64,
     /// The limits: |vx|, |vy| (m/s).
     pub v_max_xy: f64,
     /// |wz| (rad/s).

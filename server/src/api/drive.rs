@@ -6,6 +6,8 @@
 //! that does not increase or does not parse is dropped, counted and
 //! answered with what was wrong, and renews nothing. `{"released": true}`
 //! or a closed socket ends the drive at the next tick (a ramp to idle).
+//! A holder that sends nothing valid for `drive.slot_idle_ms` is closed
+//! (1008) and the drive is free for another console.
 //! Upgrades from a foreign `Origin` are refused with 403, as for
 //! telemetry: a page elsewhere cannot drive the robot; so are upgrades
 //! with the automation token: a deadman is a person's hand.
@@ -27,6 +29,8 @@ use super::origin;
 
 /// A drive message is small: a kilobyte bounds what one costs.
 const MAX_MESSAGE_BYTES: usize = 1024;
+/// How long the close of an idle holder may take to send.
+const CLOSE_WAIT: std::time::Duration = std::time::Duration::from_millis(500);
 
 /// The upgrade: 403 for a foreign `Origin` or the automation token.
 pub async fn drive(
@@ -138,7 +142,28 @@ async fn session(mut socket: WebSocket, state: AppState) {
         return;
     }
     let mut last_seq = None;
-    while let Some(Ok(msg)) = socket.next().await {
+    // A holder that sends nothing valid for the slot's idle limit loses
+    // it: the lease stopped the robot long before; this frees the drive
+    // for another console.
+    let idle = std::time::Duration::from_millis(limits.slot_idle_ms);
+    let mut deadline = tokio::time::Instant::now() + idle;
+    loop {
+        let msg = match tokio::time::timeout_at(deadline, socket.next()).await {
+            Ok(Some(Ok(msg))) => msg,
+            Ok(_) => break,
+            Err(_) => {
+                drop(lease);
+                state.drive.slot_timeouts.fetch_add(1, Ordering::Relaxed);
+                let bye = CloseFrame {
+                    code: 1008,
+                    reason: "no valid drive message for drive.slot_idle_ms: the drive is free for another console".into(),
+                };
+                // A holder that does not read cannot hold this task either.
+                let _ =
+                    tokio::time::timeout(CLOSE_WAIT, socket.send(Message::Close(Some(bye)))).await;
+                return;
+            }
+        };
         let text = match msg {
             Message::Text(t) => t,
             Message::Close(_) => break,
@@ -159,8 +184,12 @@ async fn session(mut socket: WebSocket, state: AppState) {
             Read::Target(v, seq) => {
                 last_seq = Some(seq);
                 lease.send(v);
+                deadline = tokio::time::Instant::now() + idle;
             }
-            Read::Release => lease.release(),
+            Read::Release => {
+                lease.release();
+                deadline = tokio::time::Instant::now() + idle;
+            }
             Read::Refused(why) => {
                 state.drive.refused.fetch_add(1, Ordering::Relaxed);
                 if socket.send(reply(&why)).await.is_err() {

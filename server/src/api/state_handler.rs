@@ -74,6 +74,7 @@ pub async fn get_state(
                 accepted: d.accepted.load(Ordering::Relaxed),
                 refused: d.refused.load(Ordering::Relaxed),
                 refused_connections: d.refused_connections.load(Ordering::Relaxed),
+                slot_timeouts: d.slot_timeouts.load(Ordering::Relaxed),
                 v_max_xy: state.drive_limits.v_max_xy,
                 omega_max: state.drive_limits.omega_max,
                 lease_ms: state.drive_limits.lease_ms,

@@ -84,6 +84,8 @@ pub struct DriveHandle {
     pub refused: AtomicU64,
     /// Second drive connections refused.
     pub refused_connections: AtomicU64,
+    /// Holders closed for sending nothing valid for `drive.slot_idle_ms`.
+    pub slot_timeouts: AtomicU64,
 }
 
 /// The pair: the API's handle and the control thread's reader.
@@ -97,6 +99,7 @@ pub fn drive_channel() -> (DriveHandle, DriveReader) {
             accepted: AtomicU64::new(0),
             refused: AtomicU64::new(0),
             refused_connections: AtomicU64::new(0),
+            slot_timeouts: AtomicU64::new(0),
         },
         DriveReader {
             ring: rx,

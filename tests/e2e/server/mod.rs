@@ -7,6 +7,7 @@ mod calibration_trial;
 mod drive;
 #[cfg(feature = "ui")]
 mod drive_console;
+mod drive_slot;
 mod experiments;
 mod experiments_population;
 mod foxglove;
