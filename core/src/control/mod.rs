@@ -30,6 +30,7 @@ mod fault;
 mod link;
 mod mode;
 mod schedule;
+mod start_guard;
 mod stop_ramp;
 mod supervisor;
 
@@ -40,6 +41,7 @@ pub use fault::{Fault, FaultAction, fault_policy};
 pub use link::LinkStatus;
 pub use mode::{ControlMode, ControlRequest, Refusal, TransitionRefused, transition};
 pub use schedule::{TickPlan, TickSchedule};
+pub use start_guard::StartGuard;
 pub use stop_ramp::StopRamp;
 pub use supervisor::{
     DriveMode, RobotCommand, Supervisor, SupervisorConfig, SupervisorInput, SupervisorOutput,

@@ -115,11 +115,13 @@ pub enum Refusal {
     ManualDriveOn,
     /// Reset asked for while the operator drives.
     ResetWhileDriving,
+    /// Start asked for while the measured wrench exceeds the start guard.
+    Preloaded,
 }
 
 impl Refusal {
     /// Every rule, in code order.
-    pub const ALL: [Self; 8] = [
+    pub const ALL: [Self; 9] = [
         Self::ResetWhileRunning,
         Self::EstopLatched,
         Self::DetachedLatched,
@@ -128,6 +130,7 @@ impl Refusal {
         Self::ManualFromIdleOnly,
         Self::ManualDriveOn,
         Self::ResetWhileDriving,
+        Self::Preloaded,
     ];
 
     /// The rule, in words.
@@ -149,6 +152,9 @@ impl Refusal {
             Self::ManualDriveOn => "the operator drives the robot: stop the manual drive first",
             Self::ResetWhileDriving => {
                 "stop the manual drive first: a reset is not allowed while it drives"
+            }
+            Self::Preloaded => {
+                "the object is already pulled or turned: start only while the measured force is at most control.start_max_force_n and the torque at most control.start_max_torque_nm (started into a preload, the robot leaps)"
             }
         }
     }

@@ -8,6 +8,7 @@ use super::estop::EstopPress;
 use super::fault::{Fault, FaultAction, fault_policy, scrub_non_finite};
 use super::link::LinkStatus;
 use super::mode::{ControlMode, ControlRequest, TransitionRefused, transition};
+use super::start_guard::StartGuard;
 use super::stop_ramp::StopRamp;
 use crate::admittance::{Controller, ControllerInput, ControllerState, TickOutput};
 use crate::params::{ParamError, Params};
@@ -100,6 +101,12 @@ pub struct SupervisorConfig {
     /// issue 16: the defaults).
     #[serde(default)]
     pub drive: DriveLimits,
+    /// The wrench a start may begin under; `None` starts under any (the
+    /// default here, and so in trial files written before the guard: a
+    /// replay takes the decisions the trial took). The server sets it from
+    /// `[control]`.
+    #[serde(default)]
+    pub start_guard: Option<StartGuard>,
 }
 
 /// One tick's result.
@@ -128,6 +135,8 @@ pub struct Supervisor {
     /// The latest e-stop press applied (DESIGN §8): a latch is cleared
     /// only by a reset that names it.
     latest_estop: Option<EstopPress>,
+    /// The last tick's u_h: what a start is judged on.
+    held_u_h: [f64; 3],
 }
 
 impl Supervisor {
@@ -142,6 +151,7 @@ impl Supervisor {
             config,
             detached: false,
             latest_estop: None,
+            held_u_h: [0.0; 3],
         })
     }
 
@@ -194,6 +204,19 @@ impl Supervisor {
     /// [`TransitionRefused`]; nothing changes then.
     pub fn request(&mut self, request: ControlRequest) -> Result<ControlMode, TransitionRefused> {
         let next = transition(self.mode, request, self.latest_estop.map(|p| p.seq))?;
+        if request == ControlRequest::Start
+            && next == ControlMode::Running
+            && self
+                .config
+                .start_guard
+                .is_some_and(|g| !g.admits(self.held_u_h))
+        {
+            return Err(TransitionRefused {
+                from: self.mode,
+                request,
+                refusal: super::Refusal::Preloaded,
+            });
+        }
         match request {
             ControlRequest::Reset { .. } => {
                 self.controller.reset();
@@ -240,6 +263,7 @@ impl Supervisor {
     /// fault; a barrier violation, then an overrun, only when there is no
     /// worse one.
     pub fn tick(&mut self, input: &SupervisorInput) -> SupervisorOutput {
+        self.held_u_h = input.u_h;
         let worst = self.react_to_faults(input);
         let mut fault = worst.map(|(_, f)| f);
         let hold = worst.is_some_and(|(a, _)| a == FaultAction::Hold);
@@ -460,3 +484,7 @@ mod tests;
 #[cfg(test)]
 #[path = "supervisor_drive_tests.rs"]
 mod drive_tests;
+
+#[cfg(test)]
+#[path = "supervisor_start_tests.rs"]
+mod start_tests;

@@ -22,6 +22,10 @@ pub struct SupervisorSnapshot {
     pub latest_estop: Option<EstopPress>,
     /// The controller's v, E and pose.
     pub controller: ControllerState,
+    /// The last tick's u_h, which a start is judged on (zero in
+    /// snapshots written before the start guard).
+    #[serde(default)]
+    pub held_u_h: [f64; 3],
 }
 
 impl Supervisor {
@@ -44,6 +48,7 @@ impl Supervisor {
             config,
             detached: snapshot.detached,
             latest_estop: snapshot.latest_estop,
+            held_u_h: snapshot.held_u_h,
         })
     }
 
@@ -55,6 +60,7 @@ impl Supervisor {
             detached: self.detached,
             latest_estop: self.latest_estop,
             controller: *self.controller.state(),
+            held_u_h: self.held_u_h,
         }
     }
 }

@@ -124,8 +124,22 @@ async fn request(
         }
         Ok(record) => Ok(Json(ControlReply::from(&record))),
         Err(Outcome::Refused(refusal)) => {
-            let now = state.board.latest().map(|r| r.control).unwrap_or(from);
-            Err(conflict(&request, now, refusal))
+            let latest = state.board.latest();
+            let now = latest.map(|r| r.control).unwrap_or(from);
+            let mut refused = conflict(&request, now, refusal);
+            // The loop judged the wrench it held; the latest record's is
+            // the one to name (a tick apart at most).
+            if let (Refusal::Preloaded, ApiError::Conflict { message, .. }, Some(r)) =
+                (refusal, &mut refused, latest)
+            {
+                let [fx, fy, tau] = r.u_h;
+                message.push_str(&format!(
+                    ": the measured force is {:.1} N and the torque {:.2} N·m",
+                    fx.hypot(fy),
+                    tau
+                ));
+            }
+            Err(refused)
         }
         Err(Outcome::Withdrawn) => Err(ApiError::Unavailable {
             message: "the control loop did not take the request in time; it was withdrawn and changed nothing",

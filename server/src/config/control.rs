@@ -1,9 +1,9 @@
 //! `[control]`: the control thread's period, spin, real-time set-up, dt
-//! cap and the stop ramp (DESIGN §5, §8), validated into
+//! cap, the stop ramp and the start guard (DESIGN §5, §8), validated into
 //! [`ControlConfig`], which the control thread takes whole.
 
 use serde::Deserialize;
-use tandem_core::control::{StopRamp, SupervisorConfig};
+use tandem_core::control::{StartGuard, StopRamp, SupervisorConfig};
 
 use super::{ConfigError, invalid};
 
@@ -25,11 +25,17 @@ pub struct ControlSection {
     pub stop_decel_xy_m_per_s2: f64,
     /// Stop ramp deceleration in yaw (rad/s²).
     pub stop_decel_yaw_rad_per_s2: f64,
+    /// A start is refused while |(f_x, f_y)| of the measured wrench
+    /// exceeds this (N).
+    pub start_max_force_n: f64,
+    /// ... or |τ_z| exceeds this (N·m).
+    pub start_max_torque_nm: f64,
 }
 
 impl Default for ControlSection {
     fn default() -> Self {
         let ramp = StopRamp::default();
+        let guard = StartGuard::default();
         Self {
             period_us: 2000,
             spin_us: 200,
@@ -38,6 +44,8 @@ impl Default for ControlSection {
             max_dt_ms: 50.0,
             stop_decel_xy_m_per_s2: ramp.decel_xy_m_per_s2,
             stop_decel_yaw_rad_per_s2: ramp.decel_yaw_rad_per_s2,
+            start_max_force_n: guard.max_force_n,
+            start_max_torque_nm: guard.max_torque_nm,
         }
     }
 }
@@ -99,6 +107,13 @@ impl ControlSection {
                 return Err(invalid(field, "must be finite and > 0"));
             }
         }
+        let start_guard = StartGuard {
+            max_force_n: self.start_max_force_n,
+            max_torque_nm: self.start_max_torque_nm,
+        };
+        start_guard
+            .validate()
+            .map_err(|e| invalid(e.field, e.rule))?;
         Ok(ControlConfig {
             period_ns: self.period_us * 1000,
             spin_ns: self.spin_us * 1000,
@@ -112,6 +127,7 @@ impl ControlSection {
                 },
                 // `[drive]`, laid over by `ConfigFile::validate`.
                 drive: tandem_core::control::DriveLimits::default(),
+                start_guard: Some(start_guard),
             },
         })
     }

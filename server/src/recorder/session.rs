@@ -129,6 +129,9 @@ fn snapshot_of(r: &TelemetryRecord) -> SupervisorSnapshot {
             energy_j: r.energy,
             pose: r.pose,
         },
+        // The record's u_h is its tick's input: what the next start is
+        // judged on.
+        held_u_h: r.u_h,
     }
 }
 

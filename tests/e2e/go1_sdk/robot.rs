@@ -236,7 +236,7 @@ async fn drive_the_sdk_robot(crc: &str, developer: bool, level_flag: u8) {
 
     // The controller, the cup pushed: it walks; a stop ramps to zero and
     // only zeros follow.
-    assert!(cup.apply(&CupCommand::Pull(20.0)));
+    assert!(cup.apply(&CupCommand::Pull(10.0)));
     start_running(&served).await;
     tokio::time::sleep(Duration::from_millis(600)).await;
     let (status, reply) = served.api("POST", "/api/control/stop", None).await;

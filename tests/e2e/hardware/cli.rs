@@ -57,7 +57,7 @@ async fn fake_go1_fake_mighty_and_serve_run_the_whole_path() {
         .to_owned();
     let mut cup = Killed(
         tandem()
-            .args(["fake-mighty", "--pty", "--pull-n", "20"])
+            .args(["fake-mighty", "--pty", "--pull-n", "10"])
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())

@@ -16,7 +16,7 @@ use tandem_standins::simulated_cup::{CupInput, SimulatedCup};
 use super::rig::{Rig, f, records_for, records_until, start_running, v_of, walk_velocity};
 
 const PULL: CupInput = CupInput {
-    pull_n: 20.0,
+    pull_n: 10.0,
     turn_nm: 0.1,
     chamber_forces_n: None,
     vacuum_lost: false,
@@ -60,7 +60,8 @@ async fn high_cmd_velocities_equal_the_controller_output_for_the_lines_sent() {
             assert!((f(&r["u_h"][i]) - u_h[i]).abs() < 1e-9, "{r}");
         }
     }
-    assert!(u_h[0] > 19.9 && u_h[2] > 0.09, "{u_h:?}");
+    // A pull under the start guard (13 N), as a start needs.
+    assert!(u_h[0] > 8.0 && u_h[2] > 0.09, "{u_h:?}");
 
     // (2) The server's commands are an independent controller's output.
     let params = Params {

@@ -19,7 +19,7 @@ fn pulling_rig() -> Rig {
         FakeGo1Config::default(),
         FakeMightyConfig {
             initial: CupInput {
-                pull_n: 20.0,
+                pull_n: 10.0,
                 ..CupInput::default()
             },
             ..FakeMightyConfig::default()

@@ -12,4 +12,5 @@ mod resources;
 mod robot_link;
 mod roles;
 mod sensor;
+mod start_preload;
 mod telemetry_memory;

@@ -180,7 +180,7 @@ async fn server_udp(served: &Served) -> SocketAddr {
     SocketAddr::from(([127, 0, 0, 1], local.port()))
 }
 
-/// Runs the go1 backend walking on a 20 N pull through the relay, kills the
+/// Runs the go1 backend walking on a 10 N pull through the relay, kills the
 /// robot, and lets `replay` send the recorded state until the link is
 /// judged. Returns the server's state once the link went stale, with the
 /// commands the server sent from 50 ms after the stale tick on.
@@ -193,7 +193,7 @@ async fn dead_robot_replayed(
     let relay = Relay::start(robot.local_addr());
     let cup = FakeMighty::start(FakeMightyConfig {
         initial: CupInput {
-            pull_n: 20.0,
+            pull_n: 10.0,
             ..CupInput::default()
         },
         ..FakeMightyConfig::default()

@@ -211,9 +211,11 @@ pub fn automation_line(automation: Option<&AutomationReply>) -> Option<String> {
 
 /// One line on the simulated person: who moves the object's end and how
 /// far the script is (sim only; `None` on the robot or before the first
-/// state reply).
+/// state reply). A scripted person who is already moving while the robot
+/// is not running (launched before Start) is said plainly: the load grows
+/// while the robot stands, and a start into it is refused.
 #[must_use]
-pub fn person_line(sim: Option<&SimReport>) -> Option<String> {
+pub fn person_line(sim: Option<&SimReport>, control: Option<ControlMode>) -> Option<String> {
     let p = sim?;
     Some(match p.person {
         SimPerson::Operator if p.hand_held => {
@@ -233,6 +235,12 @@ pub fn person_line(sim: Option<&SimReport>) -> Option<String> {
             match p.script_s {
                 None => format!("person: scripted {what}, waiting for Start"),
                 Some(t) if t >= total => format!("person: scripted {what}, done, holding"),
+                Some(t) if t >= p.start_delay_s && control != Some(ControlMode::Running) => {
+                    format!(
+                        "person: scripted {what}, moving now while the robot stands \
+                         ({t:.1} / {total:.1} s): a start into their pull is refused"
+                    )
+                }
                 Some(t) => format!(
                     "person: scripted {what}, {t:.1} / {total:.1} s ({:.0}%)",
                     100.0 * t / total

@@ -61,7 +61,10 @@ pub fn banner_ui(ui: &mut Ui, s: &mut Dashboard) {
         &mut child,
         RichText::new(&banner.detail).color(text).strong(),
     );
-    let person = person_line(s.server.reply.as_ref().and_then(|r| r.sim.as_ref()));
+    let person = person_line(
+        s.server.reply.as_ref().and_then(|r| r.sim.as_ref()),
+        s.server.reply.as_ref().map(|r| r.control),
+    );
     let automation = automation_line(s.server.reply.as_ref().map(|r| &r.automation));
     let second = match (&s.last_error, automation, person) {
         // The last message, in the banner's own line: it moves nothing.
@@ -79,7 +82,11 @@ pub fn banner_ui(ui: &mut Ui, s: &mut Dashboard) {
     );
     s.probe.value(
         "person",
-        person_line(s.server.reply.as_ref().and_then(|r| r.sim.as_ref())).unwrap_or_default(),
+        person_line(
+            s.server.reply.as_ref().and_then(|r| r.sim.as_ref()),
+            s.server.reply.as_ref().map(|r| r.control),
+        )
+        .unwrap_or_default(),
     );
 }
 

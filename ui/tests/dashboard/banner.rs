@@ -202,6 +202,21 @@ fn the_person_line_tells_who_moves_the_object() {
         line(&mut rig, report),
         "person: scripted arc 90°, waiting for Start"
     );
+    // Launched before Start: walking while the robot stands.
+    report.script_s = Some(2.0);
+    assert_eq!(
+        line(&mut rig, report),
+        "person: scripted arc 90°, moving now while the robot stands (2.0 / 4.0 s): \
+         a start into their pull is refused"
+    );
+    // In its wait before the move it says how far along it is.
+    report.script_s = Some(0.6);
+    assert_eq!(
+        line(&mut rig, report),
+        "person: scripted arc 90°, 0.6 / 4.0 s (15%)"
+    );
+    rig.harness.get_by_label("Start").click();
+    rig.harness.run();
     report.script_s = Some(2.0);
     assert_eq!(
         line(&mut rig, report),
