@@ -22,7 +22,8 @@ pub async fn get_params(State(state): State<AppState>) -> Json<Params> {
 /// change reaches the loop at its next tick, the admittance state kept;
 /// the answer comes once a record shows it applied, with the set the loop
 /// published as applied. If the loop does not take it in time it is
-/// withdrawn (503) and never applied later. PATCHes are serialised, so
+/// withdrawn (503) and never applied later. A PATCH that changes nothing
+/// is answered with the set in force and not sent. PATCHes are serialised, so
 /// each builds on the set the loop applied last. The recorder hears of
 /// the change from the telemetry pump, in the loop's order.
 pub async fn patch_params(
@@ -31,9 +32,16 @@ pub async fn patch_params(
 ) -> Result<Json<Params>, ApiError> {
     let patch: ParamsPatch = ApiError::parse_json(&body)?;
     let _one_at_a_time = state.patch_lock.lock().await;
-    let next = state.board.applied_params().params.patched(&patch);
+    let current = state.board.applied_params().params;
+    let next = current.patched(&patch);
     next.validate()
         .map_err(|e| ApiError::invalid(e.field, e.rule))?;
+    // A change to nothing is answered, not sent: the loop would apply it
+    // and the trial file record it, so a script re-sending its set grew
+    // trial.json with every PATCH.
+    if next == current {
+        return Ok(Json(current));
+    }
     let mut cmd = state
         .inbox
         .send(|seq| ControlCommand::Params { seq, params: next })?;

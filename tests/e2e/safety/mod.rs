@@ -14,3 +14,4 @@ mod roles;
 mod sensor;
 mod start_preload;
 mod telemetry_memory;
+mod trial_file;
