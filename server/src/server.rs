@@ -141,6 +141,9 @@ impl Server {
                         supervisor: config.control.supervisor,
                         labels: labels.clone(),
                         calibration: calibration_in_force(kind, &config.go1.calibration),
+                        health: Arc::new(crate::recorder::RecorderHealth::new(
+                            config.recordings_on_failure,
+                        )),
                     },
                     handles.sim_starts.take(),
                 )
@@ -205,6 +208,7 @@ impl Server {
             experiments,
             recorder: recorder.as_ref().map(Recorder::handle),
             recordings_dir: recorder.as_ref().map(|r| r.dir().to_path_buf()),
+            min_free_minutes: config.recordings_min_free_minutes,
             downloads: Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_DOWNLOADS)),
             labels,
             drive: Arc::new(drive),
@@ -214,6 +218,27 @@ impl Server {
                 Duration::from_millis(config.telemetry.evict_after_ms),
             )),
         });
+        // A recorder that cannot write stops the trial as the operator's
+        // stop does: a ramped stop through the inbox, applied and recorded
+        // like any other command.
+        if let Some(recorder) = &state.recorder {
+            let shared = Arc::downgrade(&state);
+            recorder.health().set_stop(Box::new(move || {
+                let Some(state) = shared.upgrade() else {
+                    return;
+                };
+                let sent = state
+                    .inbox
+                    .send(|seq| crate::control::ControlCommand::Request {
+                        seq,
+                        request: tandem_core::control::ControlRequest::Stop,
+                    });
+                if let Ok(mut queued) = sent {
+                    // Nobody waits on it: it is not withdrawn on drop.
+                    queued.settle();
+                }
+            }));
+        }
         Ok(Self {
             state,
             control: thread.join,

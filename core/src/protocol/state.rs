@@ -62,6 +62,12 @@ pub struct StateReply<H = HardwareObject> {
     /// (the operator armed it; every e-stop disarms it).
     #[serde(default)]
     pub automation: crate::protocol::control::AutomationReply,
+    /// Why the recorder cannot write, while it cannot (`null` when it
+    /// can or recording is off): the trial was stopped (or runs on
+    /// unrecorded with `[recordings] on_failure = "continue"`) and a start
+    /// is refused until a write succeeds again.
+    #[serde(default)]
+    pub recording_failed: Option<String>,
     /// Grid time (s) of the newest tick.
     pub t: f64,
     /// Link health.

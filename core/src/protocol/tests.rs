@@ -40,6 +40,7 @@ pub(super) fn sample_state() -> StateReply {
             latched: true,
         }),
         automation: Default::default(),
+        recording_failed: None,
         t: 1.5,
         links: Links::default(),
         hardware: None,
@@ -173,6 +174,7 @@ fn the_wire_names_are_the_documented_ones() {
             "links",
             "loop",
             "params",
+            "recording_failed",
             "sim",
             "t",
             "telemetry"

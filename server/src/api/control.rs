@@ -106,6 +106,9 @@ async fn request(
     }
     transition(from, request, latest.and_then(|r| r.estop).map(|p| p.seq))
         .map_err(|e| conflict(&request, from, e.refusal))?;
+    if request == ControlRequest::Start {
+        recorder_admits(state).await?;
+    }
     let mut cmd = state
         .inbox
         .send(|seq| ControlCommand::Request { seq, request })?;
@@ -148,6 +151,27 @@ async fn request(
             message: "the control loop did not confirm the request in time",
         }),
     }
+}
+
+/// A trial is recorded whole or not started: 409 while the recorder cannot
+/// write (a test write clears an old failure) or the free space would not
+/// hold `[recordings] min_free_minutes` of trial.
+async fn recorder_admits(state: &AppState) -> Result<(), ApiError> {
+    let (Some(recorder), Some(dir)) = (&state.recorder, &state.recordings_dir) else {
+        return Ok(());
+    };
+    let (health, dir, minutes) = (
+        recorder.health().clone(),
+        dir.clone(),
+        state.min_free_minutes,
+    );
+    let verdict = tokio::task::spawn_blocking(move || health.admit_start(&dir, minutes))
+        .await
+        .unwrap_or_else(|e| Err(format!("the recorder's check failed: {e}")));
+    verdict.map_err(|rule| ApiError::Conflict {
+        message: "cannot start: the trial could not be recorded".to_owned(),
+        rule,
+    })
 }
 
 /// The labels a start carries: none for an empty body or `{}` (the

@@ -102,6 +102,8 @@ pub struct Shared {
     pub recorder: Option<crate::recorder::RecorderHandle>,
     /// Where recordings are written (absent when recording is off).
     pub recordings_dir: Option<std::path::PathBuf>,
+    /// A start needs free space for this much trial (min).
+    pub min_free_minutes: f64,
     /// Downloads (recordings, run logs) streaming now: at most
     /// `MAX_DOWNLOADS` permits.
     pub downloads: Arc<tokio::sync::Semaphore>,

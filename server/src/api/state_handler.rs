@@ -46,6 +46,7 @@ pub async fn get_state(
             latched: record.control == ControlMode::Estopped,
         }),
         automation: super::control::automation_reply(&state),
+        recording_failed: state.recorder.as_ref().and_then(|r| r.health().failure()),
         t: record.t,
         links: Links {
             robot: record.robot_link,

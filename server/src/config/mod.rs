@@ -129,6 +129,10 @@ pub struct ServerConfig {
     pub go1: Go1Settings,
     /// Where trials are recorded (`None`: recording off).
     pub recordings_dir: Option<std::path::PathBuf>,
+    /// `[recordings] on_failure`.
+    pub recordings_on_failure: crate::recorder::OnFailure,
+    /// `[recordings] min_free_minutes`, checked.
+    pub recordings_min_free_minutes: f64,
     /// Experiment worker threads.
     pub experiment_workers: usize,
     /// Parameters at start.
@@ -202,6 +206,8 @@ impl ConfigFile {
             sim_world: self.sim.world,
             go1,
             recordings_dir: self.recordings.dir(),
+            recordings_on_failure: self.recordings.on_failure,
+            recordings_min_free_minutes: self.recordings.min_free_minutes()?,
             experiment_workers: self.experiments.validate()?,
             params,
             foxglove: self.foxglove.validate()?,

@@ -13,6 +13,12 @@ pub struct RecordingsSection {
     pub enabled: bool,
     /// The directory (created if missing).
     pub dir: std::path::PathBuf,
+    /// A recorder that cannot write stops the trial (`stop`) or lets it
+    /// run on unrecorded (`continue`).
+    pub on_failure: crate::recorder::OnFailure,
+    /// A start is refused while the free space holds less trial than this
+    /// at the measured byte rate (min).
+    pub min_free_minutes: f64,
 }
 
 impl Default for RecordingsSection {
@@ -20,6 +26,8 @@ impl Default for RecordingsSection {
         Self {
             enabled: true,
             dir: "recordings".into(),
+            on_failure: crate::recorder::OnFailure::Stop,
+            min_free_minutes: 10.0,
         }
     }
 }
@@ -34,6 +42,22 @@ pub struct ExperimentsSection {
 }
 
 impl RecordingsSection {
+    /// The free-space rule's minutes, checked.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] outside 0..=1440.
+    pub fn min_free_minutes(&self) -> Result<f64, ConfigError> {
+        let m = self.min_free_minutes;
+        if m.is_finite() && (0.0..=1440.0).contains(&m) {
+            Ok(m)
+        } else {
+            Err(invalid(
+                "recordings.min_free_minutes",
+                "must be within 0..=1440 minutes",
+            ))
+        }
+    }
+
     /// Where trials are recorded; `None` when recording is off.
     #[must_use]
     pub fn dir(&self) -> Option<std::path::PathBuf> {

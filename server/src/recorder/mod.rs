@@ -5,6 +5,7 @@
 //! recordings directory ([`session`] keeps the books).
 
 mod files;
+mod health;
 mod mcap_out;
 mod open;
 mod session;
@@ -22,6 +23,7 @@ use tandem_core::telemetry::TelemetryRecord;
 use tandem_core::trial_record::TimedCommand;
 
 pub use files::{RecordingInfo, is_recording_file, list_recordings, utc_stamp};
+pub use health::{OnFailure, RecorderHealth};
 pub use open::{open_regular, regular_len};
 pub use session::{RecorderSetup, Session};
 pub use trial::{FLUSH_EVERY, Trial, TrialError, TrialMeta};
@@ -49,6 +51,7 @@ pub enum RecorderInput {
 pub struct RecorderHandle {
     tx: SyncSender<RecorderInput>,
     dropped: Arc<AtomicU64>,
+    health: Arc<RecorderHealth>,
 }
 
 impl RecorderHandle {
@@ -74,6 +77,12 @@ impl RecorderHandle {
     /// Tells the recorder the simulated person's scenario.
     pub fn scenario(&self, scenario: serde_json::Value) {
         self.send(RecorderInput::Scenario(scenario));
+    }
+
+    /// Whether the recorder can write.
+    #[must_use]
+    pub fn health(&self) -> &Arc<RecorderHealth> {
+        &self.health
     }
 
     /// Messages lost because the recorder fell behind.
@@ -102,15 +111,17 @@ impl Recorder {
     ) -> std::io::Result<Self> {
         std::fs::create_dir_all(&setup.dir)?;
         let (tx, rx) = sync_channel(CHANNEL_BATCHES);
+        let health = setup.health.clone();
         let handle = RecorderHandle {
             tx,
             dropped: Arc::new(AtomicU64::new(0)),
+            health: health.clone(),
         };
         let dir = setup.dir.clone();
         let session = Session::new(setup, sim_starts);
         let join = std::thread::Builder::new()
             .name("tandem-recorder".into())
-            .spawn(move || record(&rx, session))?;
+            .spawn(move || record(&rx, session, &health))?;
         Ok(Self { handle, join, dir })
     }
 
@@ -134,29 +145,42 @@ impl Recorder {
     }
 }
 
-fn report(result: Result<(), TrialError>) {
+/// A write that failed is a fault of the recorder ([`RecorderHealth`]).
+fn report(health: &RecorderHealth, result: Result<(), TrialError>) {
     if let Err(e) = result {
-        tracing::error!("{e}");
+        // With its causes: the MCAP writer's own words hide the OS's
+        // ("No space left on device"), which is what the operator needs.
+        let mut why = e.to_string();
+        let mut cause = std::error::Error::source(&e);
+        while let Some(c) = cause {
+            let text = c.to_string();
+            if !why.contains(&text) {
+                why.push_str(": ");
+                why.push_str(&text);
+            }
+            cause = c.source();
+        }
+        health.fail(&why);
     }
 }
 
 /// The recorder's loop: the session cuts the stream into trials and
 /// writes them.
-fn record(rx: &Receiver<RecorderInput>, mut session: Session) {
+fn record(rx: &Receiver<RecorderInput>, mut session: Session, health: &RecorderHealth) {
     loop {
         match rx.recv_timeout(Duration::from_millis(200)) {
             Ok(RecorderInput::Records(batch)) => {
                 for r in batch.iter() {
-                    report(session.record(r));
+                    report(health, session.record(r));
                 }
             }
             Ok(RecorderInput::Command(c)) => session.command(c),
             Ok(RecorderInput::Scenario(s)) => session.scenario(s),
             Ok(RecorderInput::Close) | Err(RecvTimeoutError::Disconnected) => {
-                report(session.finish());
+                report(health, session.finish());
                 return;
             }
-            Err(RecvTimeoutError::Timeout) => report(session.flush()),
+            Err(RecvTimeoutError::Timeout) => report(health, session.flush()),
         }
     }
 }

@@ -47,6 +47,8 @@ pub struct RecorderSetup {
     pub labels: Arc<LabelStore>,
     /// The calibration in force (go1), as JSON.
     pub calibration: Option<serde_json::Value>,
+    /// Whether the recorder can write (shared with the API).
+    pub health: Arc<super::RecorderHealth>,
 }
 
 /// The state as of the last record seen: what a trial that begins with
@@ -390,7 +392,17 @@ impl Session {
         let json = self.write_json(true);
         if let Some(t) = self.trial.take() {
             tracing::info!(name = t.files.name(), "trial recorded");
+            let name = t.files.name().to_owned();
+            let ticks = t.prev.seq.saturating_sub(t.record.first_seq) + 1;
             t.files.finish()?;
+            // The trial's own byte rate: what the next start's free space
+            // is judged on.
+            let bytes: u64 = ["csv", "mcap", "events.jsonl", "trial.json"]
+                .iter()
+                .filter_map(|ext| super::regular_len(&self.setup.dir.join(format!("{name}.{ext}"))))
+                .sum();
+            let seconds = ticks as f64 * self.setup.period_ns as f64 * 1e-9;
+            self.setup.health.measured(bytes, seconds);
         }
         json
     }

@@ -30,6 +30,7 @@ fn setup(dir: &Path) -> RecorderSetup {
         supervisor: tandem_core::control::SupervisorConfig::default(),
         labels: Arc::default(),
         calibration: None,
+        health: Arc::new(super::RecorderHealth::new(super::OnFailure::Stop)),
     }
 }
 

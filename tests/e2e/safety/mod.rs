@@ -3,6 +3,7 @@
 //! failed before its fix.
 
 mod estop;
+mod full_disk;
 mod http_surface;
 mod origins;
 mod params;

@@ -56,6 +56,8 @@ struct ServerInner {
     automation_armed: bool,
     /// The backend needs the arming (as the robot does).
     automation_required: bool,
+    /// Why the recorder cannot write, as `/api/state` says.
+    recording_failed: Option<String>,
 }
 
 /// A fake server shared between the test and the [`FakeApi`] it hands out.
@@ -77,6 +79,11 @@ impl FakeServer {
     /// controller only while automation is armed.
     pub fn require_automation_arming(&self) {
         self.lock().automation_required = true;
+    }
+
+    /// Says the recorder cannot write, and why (`None`: it can).
+    pub fn set_recording_failed(&self, why: Option<&str>) {
+        self.lock().recording_failed = why.map(str::to_owned);
     }
 
     /// A client of this server, to give to the app.
@@ -337,6 +344,7 @@ impl ServerInner {
                 armed: self.automation_armed,
                 required: self.automation_required,
             },
+            recording_failed: self.recording_failed.clone(),
             t: 0.0,
             links: Links::default(),
             hardware: None,

@@ -66,11 +66,27 @@ pub fn banner_ui(ui: &mut Ui, s: &mut Dashboard) {
         s.server.reply.as_ref().map(|r| r.control),
     );
     let automation = automation_line(s.server.reply.as_ref().map(|r| &r.automation));
+    let recording = s
+        .server
+        .reply
+        .as_ref()
+        .and_then(|r| r.recording_failed.as_ref());
+    s.probe.value(
+        "recording",
+        recording.map_or(String::new(), |why| format!("recording failed: {why}")),
+    );
     let second = match (&s.last_error, automation, person) {
         // The last message, in the banner's own line: it moves nothing.
         (Some(e), _, _) if s.message_fresh() => RichText::new(format!("⚠ {e}"))
             .color(Color32::from_rgb(255, 235, 120))
             .strong(),
+        // A recorder that cannot write: the trial stopped, starts refused.
+        _ if recording.is_some() => RichText::new(format!(
+            "recording failed: {}; starts are refused until it writes again",
+            recording.map_or("", String::as_str)
+        ))
+        .color(Color32::from_rgb(255, 235, 120))
+        .strong(),
         (_, Some(a), _) => RichText::new(a).color(text).strong(),
         (_, None, Some(p)) => RichText::new(p).color(text),
         _ => RichText::new(""),

@@ -225,3 +225,25 @@ fn the_person_line_tells_who_moves_the_object() {
     report.person = SimPerson::Operator;
     assert!(line(&mut rig, report).starts_with("person: operator, hands off"));
 }
+
+#[test]
+fn a_recorder_that_cannot_write_is_said_in_the_banner() {
+    let mut rig = live_rig();
+    rig.server
+        .set_recording_failed(Some("recording trial-1: No space left on device"));
+    // A control's reply makes the app read the state again.
+    rig.harness.get_by_label("Stop").click();
+    for _ in 0..6 {
+        rig.harness.step();
+    }
+    assert_eq!(
+        probe(&rig, "recording"),
+        "recording failed: recording trial-1: No space left on device"
+    );
+    rig.server.set_recording_failed(None);
+    rig.harness.get_by_label("Stop").click();
+    for _ in 0..6 {
+        rig.harness.step();
+    }
+    assert_eq!(probe(&rig, "recording"), "");
+}
