@@ -210,6 +210,7 @@ impl Server {
             recordings_dir: recorder.as_ref().map(|r| r.dir().to_path_buf()),
             min_free_minutes: config.recordings_min_free_minutes,
             downloads: Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_DOWNLOADS)),
+            fits: Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_FITS)),
             labels,
             drive: Arc::new(drive),
             drive_limits: config.control.supervisor.drive,

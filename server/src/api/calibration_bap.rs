@@ -18,6 +18,11 @@ use crate::recorder::is_recording_file;
 /// The rule of `trial`.
 const TRIAL_RULE: &str = "must name a recorded trial (`GET /api/recordings`)";
 
+/// Fits at once, at most: a fit holds its whole log (an hour of trial is
+/// 1.8 M rows, about 300 MB in memory), and eight at once took the server
+/// from 42 MB to 2.7 GB. A request beyond them is a 503, never a queue.
+pub const MAX_FITS: usize = 2;
+
 fn refused(e: &LogFitError) -> ApiError {
     match e {
         LogFitError::TauHat(rule) => ApiError::invalid("tau_hat", rule),
@@ -59,7 +64,13 @@ pub async fn fit(
     }
     let path = dir.join(file);
     let tau_hat = req.tau_hat;
+    let permit = std::sync::Arc::clone(&state.fits)
+        .try_acquire_owned()
+        .map_err(|_| ApiError::Unavailable {
+            message: "two BAP fits run now (each holds its whole log in memory): try again when one has answered",
+        })?;
     let fitted = tokio::task::spawn_blocking(move || {
+        let _permit = permit;
         let log = crate::recorder::open_regular(&path).ok()?;
         Some(fit_log(std::io::BufReader::new(log), tau_hat))
     })

@@ -36,6 +36,7 @@ use axum::routing::{get, post};
 use tokio::sync::broadcast;
 
 pub use auth::authorized;
+pub use calibration_bap::MAX_FITS;
 pub use download::MAX_DOWNLOADS;
 pub use error::ApiError;
 pub use openapi::openapi_json;
@@ -107,6 +108,8 @@ pub struct Shared {
     /// Downloads (recordings, run logs) streaming now: at most
     /// `MAX_DOWNLOADS` permits.
     pub downloads: Arc<tokio::sync::Semaphore>,
+    /// BAP fits running now: at most `calibration_bap::MAX_FITS` permits.
+    pub fits: Arc<tokio::sync::Semaphore>,
     /// Manual drive's way into the loop: the one drive connection's
     /// ring and the counters (issue 16).
     pub drive: Arc<crate::control::drive::DriveHandle>,

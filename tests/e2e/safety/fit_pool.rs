@@ -1,0 +1,59 @@
+//! BAP fits are bounded: each holds its whole log, and eight at once of a
+//! 1 h log took the server from 42 MB to 2.7 GB. Now at most two run; a
+//! fit asked for beyond them is a 503 at once, never a queue.
+
+use serde_json::{Value, json};
+
+use crate::support::served::Served;
+use crate::support::{Scratch, tandem};
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn eight_fits_at_once_run_two_and_the_rest_are_told_to_retry() {
+    let scratch = Scratch::new("fit-pool");
+    let dir = scratch.path("recordings");
+    std::fs::create_dir_all(&dir).expect("recordings");
+    let name = "trial-20260101-000000-001";
+    // Two minutes of a simulated arc: 60,000 rows, a fit of about half a
+    // second on this build.
+    let made = tandem()
+        .args(["sim", "--scenario", "arc", "--duration", "120", "--output"])
+        .arg(dir.join(format!("{name}.csv")))
+        .output()
+        .expect("tandem sim");
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let served = Served::start_args(&["--recordings", dir.to_str().expect("utf-8")]);
+
+    let body = json!({"trial": name});
+    let fits = (0..8).map(|_| served.api("POST", "/api/calibration/bap", Some(body.clone())));
+    let answers: Vec<(u16, Value)> = futures_util::future::join_all(fits).await;
+    let busy: Vec<&Value> = answers
+        .iter()
+        .filter(|(s, _)| *s == 503)
+        .map(|(_, b)| b)
+        .collect();
+    let fitted: Vec<&(u16, Value)> = answers.iter().filter(|(s, _)| *s != 503).collect();
+    eprintln!(
+        "8 fits at once: {} ran, {} answered 503",
+        fitted.len(),
+        busy.len()
+    );
+    // All eight arrive within milliseconds of each other, well inside a
+    // fit: the pool's two run, the others are refused.
+    assert_eq!(fitted.len(), 2, "the pool runs two: {answers:?}");
+    assert_eq!(busy.len(), 6, "the rest are refused: {answers:?}");
+    for b in &busy {
+        let why = b["error"].as_str().unwrap_or_default();
+        assert!(why.contains("try again"), "{b}");
+    }
+    // Every fit that ran gave the same answer.
+    assert!(fitted.windows(2).all(|w| w[0] == w[1]), "{fitted:?}");
+    // Once they have answered the pool is free again.
+    let (status, again) = served
+        .api("POST", "/api/calibration/bap", Some(body.clone()))
+        .await;
+    assert_eq!((status, &again), (fitted[0].0, &fitted[0].1));
+}
