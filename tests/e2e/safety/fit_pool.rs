@@ -8,7 +8,11 @@ use crate::support::served::Served;
 use crate::support::{Scratch, tandem};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+// The heavy tests' turn is held for the whole test (two fits take both
+// cores); no task of this runtime waits for it.
+#[allow(clippy::await_holding_lock)]
 async fn eight_fits_at_once_run_two_and_the_rest_are_told_to_retry() {
+    let _turn = crate::support::heavy();
     let scratch = Scratch::new("fit-pool");
     let dir = scratch.path("recordings");
     std::fs::create_dir_all(&dir).expect("recordings");

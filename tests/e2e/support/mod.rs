@@ -12,7 +12,8 @@ use std::sync::{Mutex, MutexGuard};
 
 /// Taken by the tests that load the machine for many seconds or measure
 /// rates and lateness (the Foxglove load and rate tests, the 10 s
-/// calibration drive), so that on 2 cores they do not overlap one another:
+/// calibration drive, the concurrent BAP fits), so that on 2 cores they do
+/// not overlap one another:
 /// a CI run once had the 10 s drive and the 40-client load test together,
 /// and both missed their figures.
 pub fn heavy() -> MutexGuard<'static, ()> {
