@@ -136,19 +136,6 @@ async fn robot_report(served: &Served) -> Value {
     state["hardware"]["robot"].clone()
 }
 
-/// Polls `/api/state` until `pred` holds for it (panics after `within`).
-async fn state_until(served: &Served, within: Duration, pred: impl Fn(&Value) -> bool) -> Value {
-    let start = Instant::now();
-    loop {
-        let (_, s) = served.api("GET", "/api/state", None).await;
-        if pred(&s) {
-            return s;
-        }
-        assert!(start.elapsed() < within, "not within {within:?}: {s}");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
-}
-
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() < 1e-6
 }
@@ -183,12 +170,13 @@ async fn drive_the_sdk_robot(crc: &str, developer: bool, level_flag: u8) {
     ));
 
     // Standing: the SDK's states are good and decode to what it wrote.
-    let s = state_until(&served, Duration::from_secs(10), |s| {
-        s["links"]["robot"] == "ok"
-            && s["links"]["sensor"] == "ok"
-            && s["hardware"]["robot"]["good"].as_u64() > Some(50)
-    })
-    .await;
+    let s = served
+        .state_until(Duration::from_secs(10), |s| {
+            s["links"]["robot"] == "ok"
+                && s["links"]["sensor"] == "ok"
+                && s["hardware"]["robot"]["good"].as_u64() > Some(50)
+        })
+        .await;
     let r = &s["hardware"]["robot"];
     for counter in ["crc_errors", "bad_length", "bad_head", "foreign"] {
         assert_eq!(r[counter], 0, "{counter}: {r}");
@@ -230,7 +218,9 @@ async fn drive_the_sdk_robot(crc: &str, developer: bool, level_flag: u8) {
         "it moved: {walking}"
     );
     drop(drive);
-    state_until(&served, Duration::from_secs(3), |s| s["control"] == "idle").await;
+    served
+        .state_until(Duration::from_secs(3), |s| s["control"] == "idle")
+        .await;
 
     robot.mark("driven");
 
@@ -241,7 +231,9 @@ async fn drive_the_sdk_robot(crc: &str, developer: bool, level_flag: u8) {
     tokio::time::sleep(Duration::from_millis(600)).await;
     let (status, reply) = served.api("POST", "/api/control/stop", None).await;
     assert_eq!(status, 200, "{reply}");
-    state_until(&served, Duration::from_secs(3), |s| s["control"] == "idle").await;
+    served
+        .state_until(Duration::from_secs(3), |s| s["control"] == "idle")
+        .await;
     // The stop ramp (2 m/s², from at most 1 m/s) is over within 0.5 s.
     tokio::time::sleep(Duration::from_millis(700)).await;
     robot.mark("rest");
@@ -275,16 +267,14 @@ async fn drive_the_sdk_robot(crc: &str, developer: bool, level_flag: u8) {
     // A silent robot: the link goes stale (100 ms, docs/hardware.md).
     robot.say("mute");
     let muted = Instant::now();
-    state_until(&served, Duration::from_secs(2), |s| {
-        s["links"]["robot"] == "stale"
-    })
-    .await;
+    served
+        .state_until(Duration::from_secs(2), |s| s["links"]["robot"] == "stale")
+        .await;
     eprintln!("SDK robot muted: link stale after {:?}", muted.elapsed());
     robot.say("unmute");
-    state_until(&served, Duration::from_secs(3), |s| {
-        s["links"]["robot"] == "ok"
-    })
-    .await;
+    served
+        .state_until(Duration::from_secs(3), |s| s["links"]["robot"] == "ok")
+        .await;
 
     // SIGTERM: the server's last packets are zero commands.
     served.sigterm();

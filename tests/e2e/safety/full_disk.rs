@@ -9,9 +9,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::{Duration, Instant};
-
-use serde_json::Value;
+use std::time::Duration;
 
 use crate::support::Scratch;
 use crate::support::served::{Served, serve_command};
@@ -47,18 +45,6 @@ impl Drop for SmallDisk {
     }
 }
 
-async fn state_until(served: &Served, within: Duration, pred: impl Fn(&Value) -> bool) -> Value {
-    let start = Instant::now();
-    loop {
-        let (_, s) = served.api("GET", "/api/state", None).await;
-        if pred(&s) {
-            return s;
-        }
-        assert!(start.elapsed() < within, "not within {within:?}: {s}");
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_full_disk_stops_the_trial_and_refuses_the_next_start() {
     let scratch = Scratch::new("full-disk");
@@ -79,13 +65,16 @@ async fn a_full_disk_stops_the_trial_and_refuses_the_next_start() {
     assert_eq!(status, 200, "{body}");
     // About 0.7 MB/s of trial: 1 MiB is full within two seconds, and
     // the stop follows the failure.
-    let failed = state_until(&served, Duration::from_secs(30), |s| {
-        s["recording_failed"].is_string()
-    })
-    .await;
+    let failed = served
+        .state_until(Duration::from_secs(30), |s| {
+            s["recording_failed"].is_string()
+        })
+        .await;
     let why = failed["recording_failed"].as_str().expect("why");
     assert!(why.contains("No space left"), "{why}");
-    state_until(&served, Duration::from_secs(3), |s| s["control"] == "idle").await;
+    served
+        .state_until(Duration::from_secs(3), |s| s["control"] == "idle")
+        .await;
 
     // Still full: the next start is refused, naming the recorder.
     let (status, err) = served.api("POST", "/api/control/start", None).await;

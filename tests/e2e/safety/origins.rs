@@ -6,33 +6,10 @@
 //! now refuses both unless `[server] allowed_origins` names `file://`,
 //! and `null` always; clients that send no `Origin` still pass.
 
-use std::time::Duration;
-
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
-
 use crate::support::Scratch;
 use crate::support::http::request;
 use crate::support::served::{Served, TOKEN};
-
-/// The status line of a WebSocket upgrade of `path` with these headers.
-pub(super) async fn upgrade_status(addr: &str, path: &str, extra: &str) -> String {
-    let mut tcp = tokio::net::TcpStream::connect(addr).await.expect("connect");
-    let request = format!(
-        "GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n\
-         Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n{extra}\r\n"
-    );
-    tcp.write_all(request.as_bytes()).await.expect("write");
-    let mut buf = vec![0; 512];
-    let n = tokio::time::timeout(Duration::from_secs(5), tcp.read(&mut buf))
-        .await
-        .expect("an answer")
-        .expect("read");
-    String::from_utf8_lossy(&buf[..n])
-        .lines()
-        .next()
-        .unwrap_or_default()
-        .to_owned()
-}
+use crate::support::ws::upgrade_status;
 
 fn foxglove_addr(served: &Served) -> String {
     served

@@ -13,9 +13,9 @@ use serde_json::{Value, json};
 use tandem_standins::fake_go1::FakeGo1Config;
 use tandem_standins::fake_mighty::FakeMightyConfig;
 
-use super::origins::upgrade_status;
 use crate::hardware::rig::Rig;
 use crate::support::served::Served;
+use crate::support::ws::upgrade_status;
 
 /// The automation token every test server here runs with.
 const SCRIPT: &str = "e2e-script-token-9876543210";

@@ -116,6 +116,20 @@ impl Served {
         ws::connect(&self.ws_url(query)).await
     }
 
+    /// Polls `GET /api/state` until `pred` holds for it; panics with the
+    /// last state after `within`.
+    pub async fn state_until(&self, within: Duration, pred: impl Fn(&Value) -> bool) -> Value {
+        let start = Instant::now();
+        loop {
+            let (_, s) = self.api("GET", "/api/state", None).await;
+            if pred(&s) {
+                return s;
+            }
+            assert!(start.elapsed() < within, "not within {within:?}: {s}");
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+
     /// An authorised request: (status, JSON body or `Null`).
     pub async fn api(&self, method: &str, path: &str, body: Option<Value>) -> (u16, Value) {
         let r = request_async(&self.addr, method, path, Some(TOKEN), body).await;

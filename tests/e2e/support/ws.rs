@@ -4,6 +4,7 @@ use std::time::{Duration, Instant};
 
 use futures_util::StreamExt;
 use serde_json::Value;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio_tungstenite::tungstenite::Message;
 
 /// A client socket.
@@ -92,4 +93,25 @@ pub fn trailing_zero_velocity(records: &[Value]) -> usize {
         .rev()
         .take_while(|r| r["v"] == serde_json::json!([0.0, 0.0, 0.0]))
         .count()
+}
+
+/// The status line of a raw WebSocket upgrade request of `path` with these
+/// extra headers (each ending in `\r\n`), for the handshake's own checks.
+pub async fn upgrade_status(addr: &str, path: &str, extra: &str) -> String {
+    let mut tcp = tokio::net::TcpStream::connect(addr).await.expect("connect");
+    let request = format!(
+        "GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n\
+         Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n{extra}\r\n"
+    );
+    tcp.write_all(request.as_bytes()).await.expect("write");
+    let mut buf = vec![0; 512];
+    let n = tokio::time::timeout(Duration::from_secs(5), tcp.read(&mut buf))
+        .await
+        .expect("an answer")
+        .expect("read");
+    String::from_utf8_lossy(&buf[..n])
+        .lines()
+        .next()
+        .unwrap_or_default()
+        .to_owned()
 }

@@ -2,8 +2,8 @@
 //! [`FakeServer`] that answers REST calls at once (validating parameter
 //! patches with tandem-core, as the real server does) and records them, and
 //! a [`FakeFeed`] the test pushes telemetry into. Every reply and message
-//! is built from the `tandem_core::protocol` types the real server writes
-//! (issue 12), so the fake can only send what the server sends; a test
+//! is built from the `tandem_core::protocol` types the real server writes,
+//! so the fake can only send what the server sends; a test
 //! holds each reply to the type's schema. The feed's side is in
 //! [`fake_feed`](super::fake_feed), re-exported here.
 
@@ -426,91 +426,4 @@ impl Api for FakeApi {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::api::{FeedEvent, TelemetryFeed};
-    use crate::api::{ScenarioKind, ScenarioPatch, ScenarioRequest};
-    use crate::model::telemetry::ServerMessage;
-    use serde_json::Value;
-    use tandem_core::params::ParamsPatch;
-    use tandem_core::protocol::conformance::check;
-    use tandem_core::protocol::reply_schema_for;
-
-    /// The contract test of issue 12 on the dashboard's side: every reply
-    /// the fake gives holds strictly to the schema of the type the real
-    /// server writes, so a field only the fake sends (the old `loop.missed`
-    /// and `late_p99_us`) fails here.
-    #[test]
-    fn every_reply_holds_to_the_servers_schema() {
-        let server = FakeServer::new();
-        let mut api = server.api();
-        let requests = [
-            (Request::GetState, reply_schema_for::<StateReply>()),
-            (Request::GetParams, reply_schema_for::<Params>()),
-            (
-                Request::PatchParams(ParamsPatch {
-                    k1: Some(11.0),
-                    ..ParamsPatch::default()
-                }),
-                reply_schema_for::<Params>(),
-            ),
-            (
-                Request::Control(ControlAction::Estop),
-                reply_schema_for::<ControlReply>(),
-            ),
-            (Request::GetState, reply_schema_for::<StateReply>()),
-            (
-                Request::Control(ControlAction::Reset { estop: Some(1) }),
-                reply_schema_for::<ControlReply>(),
-            ),
-            (
-                Request::SimHand(crate::api::HandForce::default()),
-                reply_schema_for::<SimReply>(),
-            ),
-            (
-                Request::Scenario(ScenarioRequest {
-                    scenario: ScenarioKind::Arc,
-                    keys: ScenarioPatch::default(),
-                }),
-                reply_schema_for::<SimReply>(),
-            ),
-            (Request::GetTrial, reply_schema_for::<TrialLabels>()),
-            (Request::ListRecordings, reply_schema_for::<RecordingList>()),
-            (
-                Request::PutTrial(TrialLabels {
-                    subject: "S1".into(),
-                    ..TrialLabels::default()
-                }),
-                reply_schema_for::<TrialLabels>(),
-            ),
-        ];
-        for (request, schema) in requests {
-            api.send(request.clone());
-            let mut out = Vec::new();
-            api.poll(&mut out);
-            let body = match out.pop().map(|r| r.outcome) {
-                Some(Ok(body)) => body,
-                other => panic!("{request:?}: {other:?}"),
-            };
-            let value: Value = serde_json::from_str(&body).expect("json");
-            check(&schema, &value).unwrap_or_else(|e| panic!("{request:?}: {e}\n{value}"));
-        }
-        // A refusal carries the server's error body.
-        let refused = invalid_body("k1", "must be finite and > 0");
-        let value: Value = serde_json::from_str(&refused).expect("json");
-        check(&reply_schema_for::<ErrorBody>(), &value).expect("the error body");
-        // The feed's hello is the server's hello.
-        let mut feed = FakeFeed::connected();
-        let mut events = Vec::new();
-        feed.poll(&mut events);
-        let hello = events
-            .iter()
-            .find_map(|e| match e {
-                FeedEvent::Message(m @ ServerMessage::Hello(_)) => Some(m.clone()),
-                _ => None,
-            })
-            .expect("a hello");
-        let value = serde_json::to_value(&hello).expect("json");
-        check(&reply_schema_for::<ServerMessage>(), &value).expect("the hello");
-    }
-}
+mod tests;

@@ -5,30 +5,10 @@
 use std::time::Instant;
 
 use futures_util::{SinkExt, StreamExt};
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio_tungstenite::tungstenite::Message;
 
 use super::*;
-
-/// The status line of a raw upgrade request with these extra headers.
-async fn handshake_status(addr: &str, extra: &str) -> String {
-    let mut tcp = tokio::net::TcpStream::connect(addr).await.expect("connect");
-    let request = format!(
-        "GET / HTTP/1.1\r\nHost: {addr}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n\
-         Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n{extra}\r\n"
-    );
-    tcp.write_all(request.as_bytes()).await.expect("write");
-    let mut buf = vec![0; 512];
-    let n = tokio::time::timeout(Duration::from_secs(5), tcp.read(&mut buf))
-        .await
-        .expect("an answer")
-        .expect("read");
-    String::from_utf8_lossy(&buf[..n])
-        .lines()
-        .next()
-        .unwrap_or_default()
-        .to_owned()
-}
+use crate::support::ws::upgrade_status;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_handshake_needs_a_foxglove_subprotocol_and_a_control_port_a_trusted_origin() {
@@ -41,26 +21,30 @@ async fn the_handshake_needs_a_foxglove_subprotocol_and_a_control_port_a_trusted
         .to_owned();
     let proto = "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n";
     assert!(
-        handshake_status(&addr, "").await.contains(" 400 "),
+        upgrade_status(&addr, "/", "").await.contains(" 400 "),
         "no subprotocol"
     );
     assert!(
-        handshake_status(&addr, "Sec-WebSocket-Protocol: foxglove.websocket.v2\r\n")
-            .await
-            .contains(" 400 ")
+        upgrade_status(
+            &addr,
+            "/",
+            "Sec-WebSocket-Protocol: foxglove.websocket.v2\r\n"
+        )
+        .await
+        .contains(" 400 ")
     );
     assert!(
-        handshake_status(&addr, proto).await.contains(" 101 "),
+        upgrade_status(&addr, "/", proto).await.contains(" 101 "),
         "a desktop client"
     );
     let foreign = format!("{proto}Origin: https://evil.example\r\n");
     assert!(
-        handshake_status(&addr, &foreign).await.contains(" 403 "),
+        upgrade_status(&addr, "/", &foreign).await.contains(" 403 "),
         "a foreign page on a control port"
     );
     let app = format!("{proto}Origin: https://app.foxglove.dev\r\n");
     assert!(
-        handshake_status(&addr, &app).await.contains(" 101 "),
+        upgrade_status(&addr, "/", &app).await.contains(" 101 "),
         "Foxglove's web app"
     );
     // A read-only port takes any page: it can watch and e-stop, nothing more.
@@ -71,7 +55,7 @@ async fn the_handshake_needs_a_foxglove_subprotocol_and_a_control_port_a_trusted
         .expect("port")
         .trim_start_matches("ws://")
         .to_owned();
-    assert!(handshake_status(&addr, &foreign).await.contains(" 101 "));
+    assert!(upgrade_status(&addr, "/", &foreign).await.contains(" 101 "));
     // A remote address is refused unless allowed, naming the rule.
     let out = crate::support::tandem()
         .args([
