@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Tunes the barrier and damping gains over a population of people (issue 17).
+"""Tunes the barrier and damping gains over a population of people.
 
 The paper's gains were tuned by hand for one person. This searches f0, β,
 κ, k1, k2, ζ_low, ζ_high, λ and τ_v,max with Optuna's multi-objective TPE

@@ -1,5 +1,5 @@
 //! The git commit the server is built from, for the trial files' `software`
-//! (issue 13): `TANDEM_GIT_COMMIT` when the workspace is a git checkout and
+//!: `TANDEM_GIT_COMMIT` when the workspace is a git checkout and
 //! `git` runs; nothing otherwise (a build from a source archive). Cargo
 //! reruns this when HEAD or the branch it names moves.
 

@@ -39,7 +39,7 @@ enum Command {
     /// Run one of the paper's experiments in the simulator (DESIGN §7):
     /// log CSV to --output, metrics as JSON on stdout.
     Sim(cmd::sim::SimArgs),
-    /// Simulate a seeded population of people (issue 17): the per-person
+    /// Simulate a seeded population of people: the per-person
     /// table as CSV to --output, the summary on stdout.
     Population(cmd::population::PopulationArgs),
     /// Open the dashboard as a native window on a running server.

@@ -1,4 +1,4 @@
-//! Issue 18's sweep: BAP off, the paper's law and the predictive BAP on
+//! The predictive BAP's sweep: BAP off, the paper's law and the predictive BAP on
 //! the arc, for both person models (`arm`, `damped_end`), at 10, 50 and
 //! 500 Hz and robot lags 0, 0.05, 0.1, 0.2 s; the issue's criterion
 //! checked case by case; ŝ, b̂, τ̂ mis-set ×0.5 and ×2; sensor noise and
@@ -60,7 +60,7 @@ enum Constants {
 /// centre moves the object's end by R = lever + cup offset per radian, so
 /// the arm's spring and damper put lever·R·(K, D) on the cup: ŝ, b̂ =
 /// K·L·R/(2b), D·L·R/(2b) (what its calibration trial recovers). In
-/// `damped_end` (issue 18's reading) ŝ is the cup's own s_c (its bar
+/// `damped_end` (the predictive BAP's reading) ŝ is the cup's own s_c (its bar
 /// follows the robot through the stiff cup) and b̂ = D·L²/(2b).
 fn model_constants(s: &Scenario) -> (f64, f64) {
     let two_b = 2.0 * CHAMBER_SPACING_M;
@@ -166,7 +166,7 @@ fn run(s: &Scenario, p: Params) -> Metrics {
     run_scenario(s, p, |_, _| {}).expect("valid scenario and parameters")
 }
 
-/// ŝ, b̂ fitted (issue 18's regression, at the true lag) to a BAP-off run
+/// ŝ, b̂ fitted (the calibration's regression, at the true lag) to a BAP-off run
 /// of a 4 s arc at 50 Hz with 0.1 s lag: what `tandem calibrate bap`
 /// would give from a recorded trial of this person.
 fn calibrate(base: &Scenario) -> (f64, f64, f64) {
@@ -222,7 +222,7 @@ fn models(which: Constants) -> [Model; 2] {
 /// Outcome of one case: `None` held, `Some(t)` dropped t s into the walk.
 type Drop = Option<f64>;
 
-/// Issue 18's criterion broken by a law with outcome `law`: it drops where
+/// The predictive BAP's criterion broken by a law with outcome `law`: it drops where
 /// BAP off holds, more than 50 ms before BAP off, or where the paper's law
 /// holds.
 fn breaks_criterion(off: Drop, paper: Drop, law: Drop) -> bool {

@@ -63,7 +63,7 @@ pub struct TickOutput {
     pub pose: [f64; 3],
     /// f_m ≤ 0.
     pub barrier_violated: bool,
-    /// f̂ (N): the chamber forces the predictive BAP predicts (issue 18);
+    /// f̂ (N): the chamber forces the predictive BAP predicts;
     /// computed in either `bap_mode`, used by the barrier in `predictive`.
     pub f_hat: [f64; 4],
     /// f̂_m = h(f̂) − f_min (N): the margin of the predicted forces.
@@ -98,7 +98,7 @@ pub fn zoh_port_work(v: f64, u: f64, c: f64, m: f64, dt: f64) -> f64 {
 pub struct Controller {
     params: Params,
     state: ControllerState,
-    /// The predictive BAP's lag model and last sample (issue 18); it runs in
+    /// The predictive BAP's lag model and last sample; it runs in
     /// either `bap_mode`, so a live switch to `predictive` finds it warm.
     predictor: BapPredictor,
     /// The online estimate of ŝ, b̂ (`bap_mode = "adaptive"`); it learns in
@@ -157,7 +157,7 @@ impl Controller {
         self.rls = BapRls::default();
     }
 
-    /// The online estimate of ŝ, b̂ (issue 18).
+    /// The online estimate of ŝ, b̂.
     #[must_use]
     pub fn rls(&self) -> &BapRls {
         &self.rls
@@ -199,7 +199,7 @@ impl Controller {
         let power_w: f64 = v_k.iter().zip(input.u_h).map(|(v, u)| v * u).sum();
         // 2. Damping factor.
         let zeta = damping::zeta(power_w, p);
-        // 3. Barrier, on the held f (paper) or the predicted f̂ (issue 18);
+        // 3. Barrier, on the held f (paper) or the predicted f̂;
         // f_m and the violation flag are always the held sample's.
         // `adaptive` predicts with the online ŝ, b̂ once they have converged
         // and is the paper's law until then (docs/controller.md).
@@ -245,7 +245,7 @@ impl Controller {
             let next = zoh_step(v_k[j], u[j], zeta * d[j], m[j], input.dt_s);
             v[j] = next.clamp(-lim[j], lim[j]);
         }
-        // The predictor's lag model follows the new command (issue 18).
+        // The predictor's lag model follows the new command.
         self.predictor.follow_command(v[2], input.dt_s, &gains);
         // 6. Energy and pose (rotation by the old heading θ_k).
         s.energy_j += power_w * input.dt_s;

@@ -1,4 +1,4 @@
-//! The controller with `bap_mode` (issue 18): the barrier sees f̂ in
+//! The controller with `bap_mode`: the barrier sees f̂ in
 //! `predictive`, f in `paper`, f_m stays the held sample's, and the mode
 //! switches live at a tick boundary without touching the state.
 

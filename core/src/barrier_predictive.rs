@@ -1,4 +1,4 @@
-//! The predictive BAP's force prediction (issue 18; `docs/controller.md`,
+//! The predictive BAP's force prediction (`docs/controller.md`,
 //! "The predictive BAP"). The paper's barrier (DESIGN §3 step 3) reads the
 //! held sample f, which at 10 Hz is up to 100 ms old and, through the
 //! robot's ~0.1 s lag, says nothing of where the command being sent now will
@@ -26,11 +26,11 @@
 
 use serde::{Deserialize, Serialize};
 
-/// d of issue 18: the direction in which a heading error moves the
+/// d of the prediction: the direction in which a heading error moves the
 /// chambers (P1, P4 left; P2, P3 right; DESIGN §7 property (iii)).
 pub const HEADING_DIRECTION: [f64; 4] = [-1.0, 1.0, 1.0, -1.0];
 
-/// The model constants of the prediction (ŝ, b̂, τ̂ of issue 18).
+/// The model constants of the prediction (ŝ, b̂, τ̂).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PredictorGains {
     /// ŝ (N/rad), > 0.

@@ -1,5 +1,5 @@
 //! Calibration of the predictive BAP's ŝ, b̂, τ̂ from a recorded run
-//! (issue 18, `tandem calibrate bap`). The predictor's model says the
+//! (`tandem calibrate bap`). The predictor's model says the
 //! heading part of the chambers, δ = ¼·d·f, moves with the robot's lagged
 //! heading and yaw rate against the person's, up to a constant:
 //! δ = ŝ(θ_ℓ − θ_h) + b̂(ω_ℓ − ω_h). Second differences over consecutive samples cancel a person

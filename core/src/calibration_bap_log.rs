@@ -1,4 +1,4 @@
-//! The predictive BAP's fit of a recorded log (issue 18), as both
+//! The predictive BAP's fit of a recorded log, as both
 //! `tandem calibrate bap` and `POST /api/calibration/bap` make it: the
 //! columns read, the ticks up to a detachment, the fit (at a given τ̂ or
 //! the best of the grid), and the rules a fit must meet before it may

@@ -1,4 +1,4 @@
-//! Human-effort metrics (issue 13): what a trial asked of the person, from
+//! Human-effort metrics: what a trial asked of the person, from
 //! its log rows alone, accumulated tick by tick without storing the trial.
 //! One accumulator for every source of rows: `tandem sim` runs and
 //! experiment batches (inside [`crate::sim::Metrics`] as `effort`) and live

@@ -1,4 +1,4 @@
-//! Column projections of a log CSV (issue 13): the authors' 18 columns of
+//! Column projections of a log CSV: the authors' 18 columns of
 //! DESIGN §6 out of any log (a live trial's has 34, some of them text),
 //! cell text unchanged, one bounded line at a time, for `tandem export`
 //! and `GET /api/recordings/NAME.csv?columns=authors`.

@@ -8,7 +8,7 @@
 //!
 //! Why a jump limit, and why this one: a digit dropped, doubled or changed
 //! in one field of a line yields a *parseable* line whose values may all be
-//! in range (issue 11: `116.31` for `1116.31` gave 417 N and then 1 m/s).
+//! in range (`116.31` for `1116.31` gave 417 N and then 1 m/s).
 //! With the paper's M_d = 13 kg a force error ΔF held for one 0.1 s sample
 //! (10 Hz) moves the admittance state by Δv ≈ ΔF · 0.1 / 13 whatever ζ is
 //! (the time constant M/(ζD) is ≥ 0.65 s); Δv ≤ 0.05 m/s needs ΔF ≤ 6.5 N,

@@ -111,7 +111,7 @@ pub fn log_row(r: &TelemetryRecord, t0_s: f64) -> LogRow {
 /// One event of a trial: a parameter change or toggle, an operator
 /// request the loop applied (start, stop, reset, e-stop), a mode change, a
 /// fault raised, the detachment. Flat and typed throughout (every property
-/// one JSON type), so every MCAP tool can show `/events` (issue 13).
+/// one JSON type), so every MCAP tool can show `/events`.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct TrialEvent {
     /// Grid index of the tick it belongs to: a command or parameter set

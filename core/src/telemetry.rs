@@ -101,13 +101,13 @@ pub struct TelemetryRecord {
     /// keeps the forces above (paper Fig. 7 draws it beside f_1..f_4).
     #[serde(default)]
     pub f_min: f64,
-    /// f̂ (N): the predictive BAP's predicted chamber forces (issue 18).
+    /// f̂ (N): the predictive BAP's predicted chamber forces.
     #[serde(default)]
     pub f_hat: [f64; 4],
     /// f̂_m (N): their margin h(f̂) − f_min.
     #[serde(default)]
     pub f_hat_m: f64,
-    /// Which forces the barrier read this tick (issue 18): the held sample
+    /// Which forces the barrier read this tick: the held sample
     /// (`paper`) or f̂ (`predictive`); in force like `bap`.
     #[serde(default)]
     pub bap_mode: BapMode,

@@ -1,4 +1,4 @@
-//! The closed-loop what-if of a simulated trial (issue 13): the embedded
+//! The closed-loop what-if of a simulated trial: the embedded
 //! world (robot, cup, the scripted person) resumed from its state before
 //! the trial's first tick, stepped with the recorded `dt`s under the
 //! commands the replayed controller gives, exactly as the sim backend

@@ -1,4 +1,4 @@
-//! The log CSV of a live trial (issue 13): the columns of DESIGN §6 (the
+//! The log CSV of a live trial: the columns of DESIGN §6 (the
 //! authors' 18, then Tandem's), then what the supervisor saw and decided
 //! at each tick — its grid index, mode, fault, the parameter set, the
 //! sample's freshness and verdict, the skipped periods, the links and the

@@ -1,5 +1,5 @@
 //! A trial's log CSV read back as the telemetry records it was written
-//! from (issue 14: the dashboard reviews a recorded trial with the same
+//! from (the dashboard reviews a recorded trial with the same
 //! plots and top-down view it draws live, so it needs records, not rows).
 //!
 //! The authors' 18 columns of DESIGN §6 are required; Tandem's columns and

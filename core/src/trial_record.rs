@@ -1,4 +1,4 @@
-//! What a live trial is, besides its rows: `NAME.trial.json` (issue 13).
+//! What a live trial is, besides its rows: `NAME.trial.json`.
 //! Its labels, where it ran, the parameters and the supervisor's whole
 //! state before its first tick, every command the loop applied during it
 //! with the tick that applied it, its events, the loop's statistics and
@@ -88,7 +88,7 @@ pub enum TrialKind {
     /// A start … stop of the admittance law: a trial of the controller.
     #[default]
     Admittance,
-    /// A manual drive (issue 16): the operator positioning the robot,
+    /// A manual drive: the operator positioning the robot,
     /// kept on file; there is no controller to replay.
     Manual,
 }

@@ -1,4 +1,4 @@
-//! Exact replay of a live trial (issue 13): the supervisor resumed from
+//! Exact replay of a live trial: the supervisor resumed from
 //! the state the trial's file recorded before its first tick, every
 //! applied command re-applied before the tick that applied it live, and
 //! each tick fed what the live tick saw (held sample, dt, verdict, links,

@@ -9,7 +9,7 @@
 //!
 //! Asserted after every tick: (1) a press sent during a tick leaves that
 //! tick e-stopped, whatever was queued with it; (2) after any press the
-//! mode is running (or manual drive, issue 16) only after a reset that
+//! mode is running (or manual drive) only after a reset that
 //! named the latest press was applied and a start (a manual request) was
 //! applied after it.
 

@@ -1,4 +1,4 @@
-"""Populations on Ray (issue 17): the same people as `tandem.population`,
+"""Populations on Ray: the same people as `tandem.population`,
 cut into chunks of consecutive people, each chunk a Ray task that calls
 `tandem.population(..., first=a)` on one core, the chunks put back in
 order and summarised by tandem-core's function. Person k does not depend

@@ -5,7 +5,7 @@
 //! everything it touches exists — the backend, supervisor, statistics and
 //! rings are built before the thread starts and moved into it, and its
 //! stack is pre-faulted here first — so every page the loop needs is
-//! resident and stays so. No `MCL_FUTURE` (issue 11): that would lock every
+//! resident and stays so. No `MCL_FUTURE`: that would lock every
 //! later allocation of the whole process, so a request handler's heap
 //! growth (a large download, a burst of WebSocket clients) would be pinned
 //! in RAM for good, and an allocation beyond `RLIMIT_MEMLOCK` would fail
@@ -23,7 +23,7 @@ use thread_priority::{
 };
 
 /// What the control thread got: a wire type (`GET /api/state`'s
-/// `loop.realtime`), so it lives in the one contract (issue 12).
+/// `loop.realtime`), so it lives in the one contract.
 pub use tandem_core::protocol::state::RealtimeReport;
 
 /// Bytes of stack the thread touches up front so its first ticks take no

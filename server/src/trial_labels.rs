@@ -1,4 +1,4 @@
-//! The labels of the next trials (issue 13): set by `PUT /api/trial` or a
+//! The labels of the next trials: set by `PUT /api/trial` or a
 //! start that carries them, read by the API and by the recorder thread at
 //! each trial's start. The control thread never touches it, so a plain
 //! mutex is enough (held only to clone or swap a few short strings).

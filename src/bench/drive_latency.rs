@@ -1,5 +1,5 @@
 //! `tandem bench drive`: key press → HighCmd latency of manual drive
-//! (issue 16), from the page in headless Chromium or from the native
+//!, from the page in headless Chromium or from the native
 //! console under Xvfb, measured as the robot sees it. The server runs the
 //! go1 backend against the stand-in Go1 and MIGHTY (tandem-standins, in
 //! this process); the stand-in Go1 stamps each HighCmd on arrival

@@ -1,5 +1,5 @@
 //! `tandem bench drive [--rounds 20] [--native] [--bin PATH] [--chromium
-//! PATH] [--json]`: manual drive's key press → HighCmd latency (issue 16),
+//! PATH] [--json]`: manual drive's key press → HighCmd latency,
 //! from the page in headless Chromium or, with `--native`, from the native
 //! console under Xvfb (needs `xdotool`). See `bench::drive_latency`.
 

@@ -1,7 +1,7 @@
 //! `tandem bench flood [--idle 2000] [--websockets 256] [--slow 0]
 //! [--tries 200] [--target ADDR --token T] [--config tandem.toml] [--json]`:
 //! the REST e-stop's answer time with the server flooded by idle, slow and
-//! non-reading WebSocket clients (issue 11). Without `--target` it floods
+//! non-reading WebSocket clients. Without `--target` it floods
 //! the real server started in-process on a loopback port.
 
 use std::net::SocketAddr;

@@ -2,7 +2,7 @@
 //! [--target ADDR --token T] [--size 1280x720] [--chromium PATH]
 //! [--profile DIR] [--json]`: the dashboard's frames per second, how old
 //! the newest drawn tick is, and the telemetry lost, in headless Chromium
-//! under SwiftShader (issue 14). Without `--bin` or `--target` it serves
+//! under SwiftShader. Without `--bin` or `--target` it serves
 //! with this binary. Several `--bin`s with `--rounds 2` time them A, B, A,
 //! B in one invocation, so a busy machine weighs on both alike.
 

@@ -1,6 +1,6 @@
 //! `tandem calibrate bias|scale`: the MIGHTY calibration fits of DESIGN §4
 //! (paper Remark 2) from recorded raw pressures, written as calibration JSON;
-//! `tandem calibrate bap`: the predictive BAP's constants (issue 18).
+//! `tandem calibrate bap`: the predictive BAP's constants.
 
 use std::fs::File;
 use std::io::BufReader;

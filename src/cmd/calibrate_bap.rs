@@ -1,5 +1,5 @@
 //! `tandem calibrate bap --trial DIR/NAME`: ŝ, b̂, τ̂ of the predictive BAP
-//! (issue 18) fitted to a recorded trial's log CSV
+//! fitted to a recorded trial's log CSV
 //! ([`tandem_core::calibration_bap`]), printed and optionally written as a
 //! parameter patch for `PATCH /api/params` or `--params`.
 

@@ -1,4 +1,4 @@
-//! `tandem calibrate bap` (issue 18): ŝ, b̂, τ̂ of the predictive BAP fitted
+//! `tandem calibrate bap`: ŝ, b̂, τ̂ of the predictive BAP fitted
 //! to a log, the patch it writes accepted by the server's rules, and a log
 //! it cannot use (no dt column, or one that does not excite the fit)
 //! refused, nothing written.

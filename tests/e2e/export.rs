@@ -1,4 +1,4 @@
-//! The authors' columns of a recorded trial (issue 13): `tandem export
+//! The authors' columns of a recorded trial: `tandem export
 //! --trial DIR/NAME --columns authors|all` and `GET
 //! /api/recordings/NAME.csv?columns=authors` give exactly the 18 columns of
 //! DESIGN §6 (the authors' MATLAB script names 18 variables and fails on

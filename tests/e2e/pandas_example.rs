@@ -1,4 +1,4 @@
-//! `examples/trial_to_pandas.py` (issue 13): a synthetic trial (a log CSV
+//! `examples/trial_to_pandas.py`: a synthetic trial (a log CSV
 //! with a live trial's extra text columns, and its `NAME.trial.json`) loads
 //! into a DataFrame with its labels and events, and the command prints its
 //! summary. It runs with the project's Python, `target/pyenv` (made by

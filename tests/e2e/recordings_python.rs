@@ -1,4 +1,4 @@
-//! A live trial's MCAP in the official Python reader (issue 13, "open in
+//! A live trial's MCAP in the official Python reader ("open in
 //! every tool"): the `mcap` package (`mcap.reader.make_reader`), as
 //! Lichtblick and Foxglove's own tools read it. A sim trial with a
 //! parameter change is recorded by the real binary; the reader must decode

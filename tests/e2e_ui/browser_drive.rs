@@ -1,4 +1,4 @@
-//! Manual drive from the page in headless Chromium (issue 16), keys in
+//! Manual drive from the page in headless Chromium, keys in
 //! as a user's: Shift+W through the DevTools protocol drives the
 //! simulated robot (the drive is recorded as a trial of kind `manual`
 //! whose log has the robot going forward), and releasing Shift ends the

@@ -1,4 +1,4 @@
-//! The dashboard as a study runs it, in headless Chromium (issue 14): a
+//! The dashboard as a study runs it, in headless Chromium: a
 //! trial recorded before a server restart opens directly from
 //! `/?token=T&trial=NAME` and is drawn; a page without its token says how
 //! to get one; a killed server turns the banner to DISCONNECTED with every

@@ -39,7 +39,7 @@ pub struct App {
     /// The native console's `--probe-file`, if asked.
     #[cfg(not(target_arch = "wasm32"))]
     probe_file: Option<crate::probe_file::ProbeFile>,
-    /// Where a gamepad is read (issue 16), if the platform has one.
+    /// Where a gamepad is read, if the platform has one.
     gamepad: Option<Box<dyn GamepadSource>>,
 }
 
@@ -116,7 +116,7 @@ impl App {
         );
     }
 
-    /// The manual drive's frame (issue 16): reads the keyboard (unless a
+    /// The manual drive's frame: reads the keyboard (unless a
     /// text box has it) and the gamepad, with the window's focus, into the
     /// drive's state, queues the press's request and renews the hold.
     /// Returns whether the deadman is held.

@@ -141,7 +141,7 @@ pub struct Dashboard {
     /// The plots' choices: extra plots, hidden series, fixed ranges, the
     /// cursor readout and exports.
     pub plots: PlotState,
-    /// The manual drive (issue 16).
+    /// The manual drive.
     pub drive: crate::model::drive::DriveState,
     /// What the transport knows of the drive connection, this frame.
     pub drive_link: crate::api::DriveLink,

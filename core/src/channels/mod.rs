@@ -1,5 +1,5 @@
 //! The channels Tandem publishes, defined once for the MCAP recordings and
-//! the Foxglove WebSocket (issue 15): each a topic, a schema name, a JSON
+//! the Foxglove WebSocket: each a topic, a schema name, a JSON
 //! Schema generated from its message type (in the subset every MCAP tool
 //! reads, [`plain_schema`]) and JSON messages.
 //!

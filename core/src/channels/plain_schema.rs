@@ -1,7 +1,7 @@
-//! JSON Schemas in the subset every MCAP tool reads (issue 13): schemars'
+//! JSON Schemas in the subset every MCAP tool reads: schemars'
 //! output with its `$ref`s inlined and its string enums typed.
 
-/// A generated schema made plain for MCAP tools (issue 13). Lichtblick and
+/// A generated schema made plain for MCAP tools. Lichtblick and
 /// Foxglove read a `jsonschema` channel property by property from its
 /// literal `type`: they follow no `$ref` and take a `oneOf` only of number
 /// constants, and drop the whole channel otherwise. So every `$ref` is

@@ -1,6 +1,6 @@
 //! The Tandem signal channels: one JSON message per signal group and tick,
 //! the same on the Foxglove WebSocket and in the MCAP recordings
-//! (issue 15: one definition for both), and read back by the dashboard's
+//! (one definition for both), and read back by the dashboard's
 //! trial review. The messages carry the record's own typed fields, so a
 //! schema generated from them cannot drift from what is written.
 

@@ -1,4 +1,4 @@
-//! Manual drive (issue 16): the operator positions the robot between
+//! Manual drive: the operator positions the robot between
 //! trials while a deadman lease holds. The limits are the drive's own,
 //! below the admittance limits: a speed cap per axis, and an acceleration
 //! cap, so a key press is never a step in velocity. The lease is the
@@ -46,7 +46,7 @@ impl Default for DriveLimits {
     }
 }
 
-/// The envelope of each limit (issue 16: validated like every parameter).
+/// The envelope of each limit (validated like every parameter).
 /// The speeds stay below the Go1's (1.0 m/s lateral, 3.52 rad/s, DESIGN
 /// §5) and the admittance defaults; the accelerations below the stop
 /// ramp's; the lease between one tick's worth of messages at 50 Hz and a

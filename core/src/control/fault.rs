@@ -66,7 +66,7 @@ pub const fn fault_policy(fault: Fault) -> FaultAction {
         Fault::InputRejected => FaultAction::Hold,
         // Without fresh forces the admittance law follows a force nobody
         // applies any more, and without the robot's state nobody knows
-        // what it does: zero at once (issue 6: zero-velocity HighCmds
+        // what it does: zero at once (zero-velocity HighCmds
         // within 3 ticks of the 300 ms sensor limit; the robot's own
         // velocity loop, ~0.1 s, smooths the step).
         // The same for a sensor whose samples keep failing the gate, and for

@@ -1,5 +1,5 @@
 //! The control state machine: five states, five requests, one table
-//! (DESIGN §8; `manual`, the operator's drive with a deadman, issue 16). An e-stop wins from every state; a latch is left only by a
+//! (DESIGN §8; `manual`, the operator's drive with a deadman). An e-stop wins from every state; a latch is left only by a
 //! reset, and an e-stop latch only by a reset that names the latest press
 //! ([`super::estop`]); a reset never restarts: running again is a separate
 //! start (ISO 13850).
@@ -199,7 +199,7 @@ impl TransitionRefused {
 /// `latest_estop`; a reset is refused while running (stop first, so the
 /// robot is never brought to zero by surprise or its odometry cleared in
 /// motion); no request but start leads to running. Manual drive
-/// (issue 16) is entered from idle only (asking again while driving keeps
+/// is entered from idle only (asking again while driving keeps
 /// it), is never entered from running or a latch, refuses start and
 /// reset, and is left by stop or an e-stop; a lost deadman lease ends it
 /// in the supervisor, not here.

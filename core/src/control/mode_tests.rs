@@ -44,7 +44,7 @@ fn the_table() {
     no(Running, reset(latest), Refusal::ResetWhileRunning);
     no(Estopped, Start, Refusal::EstopLatched);
     no(Detached, Start, Refusal::DetachedLatched);
-    // Manual drive (issue 16): from idle only, left by stop or e-stop.
+    // Manual drive: from idle only, left by stop or e-stop.
     let manual = ControlRequest::Manual;
     ok(Idle, manual, Manual);
     ok(Manual, manual, Manual);

@@ -66,7 +66,7 @@ pub struct SupervisorInput {
     /// [`Fault::Overrun`] when the tick has no worse fault.
     pub skipped_periods: u64,
     /// The operator's newest valid drive message and its age on the tick
-    /// clock (manual drive, issue 16); `None` when there is none since
+    /// clock (manual drive); `None` when there is none since
     /// the drive began.
     pub drive: Option<DriveIntent>,
 }
@@ -76,7 +76,7 @@ impl SupervisorInput {
     /// when the sample or `dt` is not a number the controller takes (the
     /// supervisor treats both alike, [`Fault::InputRejected`]). A record
     /// carries this one, so a replay from the record's cleaned numbers
-    /// takes the same decisions (issue 13).
+    /// takes the same decisions.
     #[must_use]
     pub fn verdict_in_effect(&self) -> Verdict {
         let finite = self.u_h.iter().chain(&self.f).all(|x| x.is_finite());

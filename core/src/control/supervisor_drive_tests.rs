@@ -1,4 +1,4 @@
-//! Manual drive inside the supervisor (issue 16): the lease, the ramp,
+//! Manual drive inside the supervisor: the lease, the ramp,
 //! the limits, the fault rules and the e-stop.
 
 use super::*;

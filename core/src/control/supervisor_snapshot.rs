@@ -1,5 +1,5 @@
 //! The supervisor's whole state between ticks, and a supervisor resumed
-//! from it: what a trial's replay starts from (issue 13).
+//! from it: what a trial's replay starts from.
 
 use serde::{Deserialize, Serialize};
 
@@ -10,7 +10,7 @@ use crate::params::{ParamError, Params};
 
 /// The supervisor's whole state between ticks, without its parameters and
 /// settings: a trial's replay resumes from the one before its first tick
-/// (issue 13). With the parameters and the [`SupervisorConfig`] it is all
+///. With the parameters and the [`SupervisorConfig`] it is all
 /// a tick depends on besides its input.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SupervisorSnapshot {

@@ -1,4 +1,4 @@
-//! Freshness of received HighStates (issue 11, failure 9).
+//! Freshness of received HighStates (failure 9).
 //!
 //! The SDK 3.8 `HighState` carries no tick or sequence number (only the
 //! low-level `LowState` has `tick`), so "the state's own tick must advance"

@@ -1,4 +1,4 @@
-//! Which chamber forces the barrier is evaluated on (issue 18): the held
+//! Which chamber forces the barrier is evaluated on: the held
 //! sample, as the paper writes it, or forces predicted at every tick from
 //! the robot's own commanded motion (the predictive BAP,
 //! [`crate::barrier_predictive`], `docs/controller.md` "The predictive BAP").
@@ -17,7 +17,7 @@ pub enum BapMode {
     #[default]
     Paper,
     /// The barrier on f̂ = f^j + d·(ŝ·Δe + b̂·Δω), the forces predicted for
-    /// the moment the command takes effect (issue 18).
+    /// the moment the command takes effect.
     Predictive,
     /// The predictive barrier with ŝ, b̂ estimated online (recursive least
     /// squares, [`crate::barrier_rls`]), biased to the safe side; the

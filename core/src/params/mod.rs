@@ -113,7 +113,7 @@ pub struct Params {
     /// How ζ is chosen.
     pub damping_mode: DampingMode,
     /// Which forces the barrier sees: the held sample (`paper`) or the
-    /// predicted f̂ (`predictive`, issue 18).
+    /// predicted f̂ (`predictive`).
     pub bap_mode: BapMode,
     /// ŝ (N/rad): the predictive BAP's chamber sensitivity to heading error.
     pub s_hat: f64,

@@ -1,4 +1,4 @@
-//! `/ws/drive` (issue 16): the operator's console sends a target at
+//! `/ws/drive`: the operator's console sends a target at
 //! 20–50 Hz while the deadman is held, or a release; the server answers
 //! with its limits on connect and names what it refused.
 

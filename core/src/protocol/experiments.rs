@@ -1,4 +1,4 @@
-//! `/api/experiments` (issue 7): a batch of simulated runs, its progress
+//! `/api/experiments`: a batch of simulated runs, its progress
 //! and metrics, and the 422 body that names the run and the field.
 
 use schemars::JsonSchema;
@@ -10,7 +10,7 @@ pub use crate::sim::population_table::PopulationSummary;
 pub use crate::sim::{Metrics, RunSpec};
 
 /// The body of `POST /api/experiments`: either `runs`, or a `population`
-/// with `n` (issue 17), expanded by `sim::population::expand` into one run
+/// with `n`, expanded by `sim::population::expand` into one run
 /// per person (as `tandem population` expands it), with `params` and `bap`
 /// for every person.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]

@@ -1,4 +1,4 @@
-//! The wire contract, written once (issue 12): every REST request and
+//! The wire contract, written once: every REST request and
 //! reply body, every WebSocket message and the error body, as serde types.
 //! The server's handlers build their replies from these types and parse
 //! their requests into them; the dashboard sends and reads the same types,

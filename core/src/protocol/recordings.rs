@@ -48,7 +48,7 @@ pub struct RecordRequest {
 }
 
 /// The body of `POST /api/calibration/bap`: fit the predictive BAP's ŝ, b̂
-/// (issue 18) to a recorded trial's log, as `tandem calibrate bap` does.
+/// to a recorded trial's log, as `tandem calibrate bap` does.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BapFitRequest {

@@ -199,7 +199,7 @@ pub struct TelemetryReply {
     pub clients: usize,
     /// Messages lagging clients lost, all together.
     pub lost_messages: u64,
-    /// Clients evicted for not reading (issue 11), since start.
+    /// Clients evicted for not reading, since start.
     pub evicted: u64,
 }
 

@@ -1,4 +1,4 @@
-//! `GET|PUT /api/trial`: the labels of the next trials (issue 13), and
+//! `GET|PUT /api/trial`: the labels of the next trials, and
 //! the body `POST /api/control/start` may carry to set them as it starts.
 //!
 //! A PUT sets the whole object: a key left out becomes `""`. Each value is

@@ -1,4 +1,4 @@
-//! The calibration trial of the predictive BAP (issue 18): the person
+//! The calibration trial of the predictive BAP: the person
 //! holds the object's end where it is while the robot turns back and forth
 //! on the spot under a scripted yaw command, so that the chambers' heading
 //! component moves with the robot's own heading and yaw rate and not with
@@ -10,7 +10,7 @@
 //! The command is a linear chirp of the heading, θ_c(t) = A·sin φ(t) with
 //! φ̇ = 2π·f(t) sweeping `start_hz` → `end_hz`, commanded as its rate
 //! ω(t) = A·φ̇·cos φ: small in angle (a lab's ±1°), rich in frequency. A
-//! lab drives the same through the drive console (issue 16) or `/ws/drive`
+//! lab drives the same through the drive console or `/ws/drive`
 //! with the deadman held; in the simulator the scripted person's script is
 //! held at its first pose, which is what a person asked to "hold still"
 //! does.

@@ -1,6 +1,6 @@
 //! Per-run metrics (DESIGN §7), accumulated tick by tick without storing
 //! the run, and their JSON form (the keys of DESIGN §7, plus `effort`: the
-//! human-effort metrics of [`crate::effort`], issue 13).
+//! human-effort metrics of [`crate::effort`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -42,7 +42,7 @@ pub struct Metrics {
     /// Largest |v_xy| (m/s) of the robot's actual velocity.
     pub peak_speed: f64,
     /// The person's effort over the run, from the log rows
-    /// ([`crate::effort`], issue 13): the same function as a live trial's.
+    /// ([`crate::effort`]): the same function as a live trial's.
     pub effort: EffortMetrics,
 }
 

@@ -16,7 +16,7 @@
 //!   `tandem sim`, and of Python's `tandem.sim`).
 //! - [`run_log`]: [`write_run_log`], a run written as its log CSV.
 //! - [`population`], [`population_table`]: seeded populations of people
-//!   expanded to runs, their table and summary (issue 17).
+//!   expanded to runs, their table and summary.
 //! - [`metrics`], [`passivity`]: what a run measured.
 //!
 //! ```

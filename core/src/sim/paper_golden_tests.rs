@@ -1,4 +1,4 @@
-//! `bap_mode = "paper"` is today's law bit for bit (issue 18): runs of both
+//! `bap_mode = "paper"` is today's law bit for bit: runs of both
 //! scripted experiments at three sensor rates and three lags, BAP on and
 //! off, fingerprinted over the first 24 log columns (every column the log
 //! had before issue 18) and compared with the fingerprint the same runs gave

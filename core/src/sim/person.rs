@@ -17,7 +17,7 @@ pub enum PersonMode {
     External,
 }
 
-/// How the scripted person and the object load the cup (issue 18).
+/// How the scripted person and the object load the cup.
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
 )]

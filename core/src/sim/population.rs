@@ -1,4 +1,4 @@
-//! Simulated populations (issue 17): a spec of distributions over the
+//! Simulated populations: a spec of distributions over the
 //! person's arm, their script, the robot's lag and the sensor's rate,
 //! expanded with a seed into one [`RunSpec`] per person. The expansion is
 //! deterministic and pure, so `tandem population`, `POST /api/experiments

@@ -1,4 +1,4 @@
-//! The distributions of a population spec (issue 17): their rules, checked
+//! The distributions of a population spec: their rules, checked
 //! against the envelope of the field they draw (its `Scenario::validate`
 //! rule, so a drawn run is never refused), and their draws from a person's
 //! ChaCha8 stream. Draws use only the stream and IEEE arithmetic (`ln`,

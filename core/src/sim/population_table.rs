@@ -1,4 +1,4 @@
-//! A population's result (issue 17): one row per person (their index and
+//! A population's result: one row per person (their index and
 //! drawn values, then the `tandem sim` metrics flattened: `effort.energy_j`,
 //! `final_pose.0`), written as CSV by `tandem population --output` and
 //! handed to Python column by column, and its summary: the detachment rate

@@ -122,7 +122,7 @@ pub struct Scenario {
     /// Dead-zone (N) of each chamber force: readings within ±this are 0
     /// (the firmware's ±5 pressure units are ±2.09 N with c = 0.4172).
     pub sensor_dead_zone_n: f64,
-    /// Which person-and-cup model (issue 18): `"arm"` (DESIGN §7, the
+    /// Which person-and-cup model: `"arm"` (DESIGN §7, the
     /// default) or `"damped_end"`.
     #[serde(default)]
     pub person_model: PersonModel,

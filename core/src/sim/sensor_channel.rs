@@ -1,5 +1,5 @@
 //! What lies between the cup's sampled forces and the controller in the
-//! simulator's robustness studies (issue 18): additive chamber noise and a
+//! simulator's robustness studies: additive chamber noise and a
 //! delivery latency the controller does not know. Both default to 0, and
 //! then the channel is bypassed entirely, so every earlier result stays
 //! bit for bit.

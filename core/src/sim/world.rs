@@ -74,10 +74,10 @@ pub struct SimWorld {
     #[serde(default = "script_from_zero")]
     script_origin_s: Option<f64>,
     /// ψ (rad, world): the bar's angle in the `damped_end` person model
-    /// (issue 18); unused by the default `arm` model.
+    ///; unused by the default `arm` model.
     #[serde(default)]
     object_angle_rad: f64,
-    /// Noise and latency between the sensor and the controller (issue 18);
+    /// Noise and latency between the sensor and the controller;
     /// bypassed when both are 0.
     #[serde(default)]
     channel: SensorChannel,

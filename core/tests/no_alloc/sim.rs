@@ -7,7 +7,7 @@ use tandem_core::sim::{HandInput, PersonMode, PersonModel, Scenario, ScenarioKin
 
 use crate::allocations;
 
-/// Every `bap_mode` (issue 18: the predictor and the online estimate run
+/// Every `bap_mode` (the predictor and the online estimate run
 /// on the control thread) and both person models.
 #[test]
 fn world_and_controller_steps_do_not_allocate() {

@@ -1,4 +1,4 @@
-//! `POST /api/calibration/bap`: the predictive BAP's ŝ, b̂ (issue 18)
+//! `POST /api/calibration/bap`: the predictive BAP's ŝ, b̂
 //! fitted to a recorded trial's log by the same code and rules as `tandem
 //! calibrate bap` ([`tandem_core::calibration_bap_log`]), so a script can
 //! calibrate without a shell on the server. It reads a file and answers;

@@ -1,4 +1,4 @@
-//! The contract (issue 12): the OpenAPI document lists exactly the routes,
+//! The contract: the OpenAPI document lists exactly the routes,
 //! is self-contained, and every real reply holds to its generated schema.
 
 use super::*;

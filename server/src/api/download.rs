@@ -1,4 +1,4 @@
-//! Streamed downloads (issue 11): a recording file or a regenerated run log
+//! Streamed downloads: a recording file or a regenerated run log
 //! is produced on a blocking thread into 64 KiB chunks that travel through
 //! a channel of four to the response body, so a download holds at most
 //! ~320 KiB however large the file — a 3600 s run's CSV (~0.7 GB) used to

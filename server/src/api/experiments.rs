@@ -1,7 +1,7 @@
-//! `/api/experiments`: scripted batches of simulated runs (issue 7). A batch
+//! `/api/experiments`: scripted batches of simulated runs. A batch
 //! is validated whole (422 names the run index and the field), answered 202
 //! at once, and executed by the experiment workers, never the control thread.
-//! A batch may also be a `population` with `n` (issue 17): expanded here by
+//! A batch may also be a `population` with `n`: expanded here by
 //! tandem-core into one run per person, its report then carries the people
 //! and the summary.
 

@@ -111,7 +111,7 @@ pub struct Shared {
     /// BAP fits running now: at most `calibration_bap::MAX_FITS` permits.
     pub fits: Arc<tokio::sync::Semaphore>,
     /// Manual drive's way into the loop: the one drive connection's
-    /// ring and the counters (issue 16).
+    /// ring and the counters.
     pub drive: Arc<crate::control::drive::DriveHandle>,
     /// Manual drive's limits (`[drive]`), which `/ws/drive` checks each
     /// message against before it reaches the loop.

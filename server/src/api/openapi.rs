@@ -1,5 +1,5 @@
 //! `GET /api/openapi.json`: the OpenAPI 3.1 document, built from the wire
-//! types of `tandem_core::protocol` (issue 12) — every request and reply
+//! types of `tandem_core::protocol` — every request and reply
 //! schema under `components/schemas` is generated from the type the
 //! handler reads or writes, so the document cannot drift from the server.
 //! What the types cannot say (summaries, status codes, path parameters)

@@ -402,7 +402,7 @@ pub(super) const OPS: &[Op] = &[
         method: "get",
         path: "/ws/drive",
         id: "drive",
-        summary: "WebSocket: the operator's deadman (issue 16). One connection at a time (a second is closed with 1008); send {vx, vy, wz, seq} at 20–50 Hz while the deadman is held, or {released: true}; the server sends its limits, and names each message it refused",
+        summary: "WebSocket: the operator's deadman. One connection at a time (a second is closed with 1008); send {vx, vy, wz, seq} at 20–50 Hz while the deadman is held, or {released: true}; the server sends its limits, and names each message it refused",
         secured: true,
         parameters: &[],
         body: None,

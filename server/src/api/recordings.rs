@@ -1,5 +1,5 @@
 //! `/api/recordings`: the trials the recorder wrote, and their files,
-//! streamed from disk (issue 11: never read whole into memory; an hour's
+//! streamed from disk (never read whole into memory; an hour's
 //! MCAP is hundreds of MB).
 
 use std::io::{BufReader, Read};

@@ -115,7 +115,7 @@ pub async fn scenario(
     let handle = sim(&state)?;
     let scenario = parse_scenario(&body, &state.sim_world)?;
     send(handle, SimCommand::Scenario(scenario))?;
-    // The next trials record the scenario their person follows (issue 13).
+    // The next trials record the scenario their person follows.
     if let (Some(recorder), Ok(value)) = (&state.recorder, serde_json::to_value(scenario)) {
         recorder.scenario(value);
     }

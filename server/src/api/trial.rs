@@ -1,4 +1,4 @@
-//! `GET|PUT /api/trial`: the labels of the next trials (issue 13). A PUT
+//! `GET|PUT /api/trial`: the labels of the next trials. A PUT
 //! sets the whole object (a key left out becomes `""`): 400 for malformed
 //! JSON or an unknown key (named), 422 naming the label and the rule it
 //! breaks, and then nothing changes. The labels hold until changed; a

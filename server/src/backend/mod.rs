@@ -64,7 +64,7 @@ pub struct BackendHandles {
     /// The hardware links' status and recorder.
     pub hardware: Option<go1::HardwareHandle>,
     /// Sim: the world's state at each start, for the recorder (the
-    /// closed-loop what-if of a trial, issue 13).
+    /// closed-loop what-if of a trial).
     pub sim_starts: Option<rtrb::Consumer<tandem_core::trial_closed_loop::SimStart>>,
 }
 

@@ -242,7 +242,7 @@ impl Backend for SimBackend {
         self.world.reset();
         // A scripted person waits at the script's start until the next
         // start: a reset never sets someone walking while the controller
-        // is idle (issue 14).
+        // is idle.
         self.world.hold_script();
         self.world.set_hand_input(None);
         self.hand_since_s = None;

@@ -97,7 +97,7 @@ pub struct ConfigFile {
     pub params: ParamsPatch,
     /// `[foxglove]`: the Foxglove WebSocket port.
     pub foxglove: FoxgloveSection,
-    /// `[drive]`: manual drive's limits and lease (issue 16).
+    /// `[drive]`: manual drive's limits and lease.
     pub drive: tandem_core::control::DriveLimits,
 }
 

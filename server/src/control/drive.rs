@@ -1,4 +1,4 @@
-//! Manual drive's way into the control thread (issue 16): the one drive
+//! Manual drive's way into the control thread: the one drive
 //! connection (`/ws/drive`) pushes each valid message, stamped with its
 //! arrival on CLOCK_MONOTONIC, into a lock-free SPSC ring; the control
 //! thread takes the newest at each tick and hands the supervisor its

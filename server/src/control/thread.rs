@@ -242,7 +242,7 @@ fn run_loop<B: Backend>(
             robot_link: reading.robot_link,
             sensor_verdict: reading.sensor_verdict,
             skipped_periods: plan.skipped,
-            // The lease is judged on the tick clock (issue 16).
+            // The lease is judged on the tick clock.
             drive: links.drive.intent(wake_ns),
         };
         let out = supervisor.tick(&input);

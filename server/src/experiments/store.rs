@@ -42,7 +42,7 @@ pub enum BatchError {
 }
 
 /// The wire types of a batch report (`GET /api/experiments/{id}`) live in
-/// the one contract (issue 12).
+/// the one contract.
 pub use tandem_core::protocol::experiments::{BatchReport, BatchStatus, RunFailure, RunResult};
 
 /// One batch: its resolved runs, what is claimed, what is done.

@@ -3,7 +3,7 @@
 //! it until it closes, is evicted for the cap, times out, or the server
 //! shuts down.
 //!
-//! Timeouts (issue 11): hyper's own header timeout starts when it waits
+//! Timeouts: hyper's own header timeout starts when it waits
 //! for a head, which on a keep-alive connection is the whole idle time, so
 //! the two clocks are kept here instead, from the connection's phase: a
 //! connection waiting for a request (fresh or keep-alive) is closed after

@@ -157,7 +157,7 @@ pub fn choose_victim(slots: impl IntoIterator<Item = (u64, Phase, Instant)>) -> 
 }
 
 /// The counters of `GET /api/state`'s `connections`: a wire type, so it
-/// lives in the one contract (issue 12).
+/// lives in the one contract.
 pub use tandem_core::protocol::state::ConnectionReport;
 
 #[derive(Debug, Default)]

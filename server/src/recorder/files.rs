@@ -4,7 +4,7 @@
 //! A trial's files are claimed, never overwritten: every file is created
 //! with `O_CREAT | O_EXCL` ([`create_trial_files`]), so two servers on one
 //! directory, or a crash and restart within the same second, cannot
-//! truncate each other's trials (issue 11, failure 7). The stem is
+//! truncate each other's trials (failure 7). The stem is
 //! `trial-YYYYMMDD-HHMMSS-NNN` (UTC start second, then the trial's number
 //! in this process); a stem already taken by any of the four files moves
 //! on to the next free `NNN` for all four together.
@@ -14,7 +14,7 @@ use std::io::ErrorKind;
 use std::path::Path;
 
 /// One trial in the listing: a wire type (`GET /api/recordings`), so it
-/// lives in the one contract (issue 12).
+/// lives in the one contract.
 pub use tandem_core::protocol::recordings::RecordingInfo;
 
 /// A trial's files; the CSV first, as [`create_trial_files`] claims a stem

@@ -4,7 +4,7 @@
 //! parameters and the trial's facts as MCAP metadata (plain string
 //! values).
 //!
-//! Every chunk holds at least one message (issue 13): Lichtblick and
+//! Every chunk holds at least one message: Lichtblick and
 //! Foxglove take the smallest chunk start time as the file's start, and a
 //! chunk of only schemas and channels starts at 0 (a timeline of 57
 //! years). So the metadata is written first (a metadata record ends the

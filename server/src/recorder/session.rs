@@ -2,7 +2,7 @@
 //! the records into trials, the commands the loop applied (each goes to
 //! the trial whose tick it preceded), the supervisor's state before each
 //! trial's first tick, the events, the loop statistics and the effort
-//! metrics of the trial, and `NAME.trial.json` (issue 13).
+//! metrics of the trial, and `NAME.trial.json`.
 //!
 //! The pump hands over commands and records in the loop's order: every
 //! command applied before tick k arrives before record k. So the commands

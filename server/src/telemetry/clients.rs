@@ -1,4 +1,4 @@
-//! The telemetry clients' slots (DESIGN §4, issue 11): a bounded set, a
+//! The telemetry clients' slots (DESIGN §4): a bounded set, a
 //! client evicted once one send to it has waited longer than the stall
 //! bound, and — when every slot is taken — the client stalled longest
 //! making room for a new one, so a dashboard can always connect while any

@@ -1,4 +1,4 @@
-//! Manual drive on the go1 backend against the stand-in Go1 (issue 16):
+//! Manual drive on the go1 backend against the stand-in Go1:
 //! while the console holds the deadman the robot gets walk HighCmds at the
 //! drive's velocity, reached as a ramp; when the console falls silent the
 //! lease runs out, the stop ramp brings the walk command to zero and only

@@ -1,4 +1,4 @@
-//! The hardware path end to end (issue 6): the real `tandem serve --backend
+//! The hardware path end to end: the real `tandem serve --backend
 //! go1` against a stand-in Go1 over loopback UDP and a stand-in MIGHTY cup
 //! on a real pseudo-terminal. `rig` holds the harness; `control_path`
 //! checks what reaches the robot, `safety` the stop rules, `cli` the three

@@ -1,4 +1,4 @@
-//! A go1-backend trial replays cell for cell (issue 13): the real server
+//! A go1-backend trial replays cell for cell: the real server
 //! against the stand-in robot and cup, a mid-trial PATCH, the person's pull
 //! and turn changing, then the vacuum lost (a detachment ends the trial);
 //! `tandem replay --trial` reproduces every cell of its CSV.

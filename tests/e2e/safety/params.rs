@@ -1,4 +1,4 @@
-//! Regression tests (issue 11, failure 3): parameters without an envelope.
+//! Regression tests (failure 3): parameters without an envelope.
 //! On main before the fix `{"v_max_xy": 100, "omega_max": 100}` was taken
 //! (the Go1 got its trot maximum), ζ = D = 1e-200 made every command NaN,
 //! and `{"f0": null}` answered 200 and changed nothing. Now each is refused

@@ -1,4 +1,4 @@
-//! Regression tests (issue 11): no data lost, nothing unbounded written.
+//! Regression tests: no data lost, nothing unbounded written.
 //!
 //! Failure 7: two servers on one recordings directory (or a crash and a
 //! restart within a second) named their trials alike and `File::create`

@@ -1,4 +1,4 @@
-//! Regression tests (issue 11): the robot link and the stand-ins.
+//! Regression tests: the robot link and the stand-ins.
 //!
 //! Failure 9: with the robot dead, a replayed HighState kept the link `ok`
 //! (the link filtered by IP only and had no freshness check). Here the real

@@ -1,4 +1,4 @@
-//! Regression tests (issue 11): sensor.
+//! Regression tests: sensor.
 //!
 //! Failure 2: on the go1 backend with the cup at rest, one parseable line
 //! with a digit dropped (`116.31` for `1116.31`) gave 417 N for 86 ms and

@@ -1,4 +1,4 @@
-//! Regression tests (issue 11, failures 5, 6 and part of 10): WebSocket
+//! Regression tests (failures 5, 6 and part of 10): WebSocket
 //! clients that never read are evicted and counted, and cannot lock the
 //! operator's dashboard out; a long run's CSV download does not grow the
 //! server's memory; an upgrade from a foreign `Origin` is refused.

@@ -123,7 +123,7 @@ fn the_go1_backend_refuses_to_start_without_its_serial_port() {
     );
 }
 
-/// The loop owns the parameters in force (issue 12): every record names
+/// The loop owns the parameters in force: every record names
 /// the set it ran with (`params_seq`), a PATCH's reply and `GET
 /// /api/params` are that set, and records switch to it at one tick.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -1,4 +1,4 @@
-//! The predictive BAP's calibration trial as a lab runs it (issue 18):
+//! The predictive BAP's calibration trial as a lab runs it:
 //! the person holds the object still, an operator turns the robot back and
 //! forth through the manual drive (`/ws/drive`, the deadman held), the
 //! drive is recorded as a `manual` trial, and `tandem calibrate bap` fits

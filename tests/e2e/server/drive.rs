@@ -1,4 +1,4 @@
-//! Manual drive end to end on the sim backend (issue 16): `POST
+//! Manual drive end to end on the sim backend: `POST
 //! /api/control/manual`, a console on `/ws/drive`, the commanded velocity
 //! in telemetry. The lease's exact tick is the supervisor's (core tests);
 //! here the wiring: a console that stops sending or closes its socket

@@ -1,4 +1,4 @@
-//! `POST /api/experiments {"population": …, "n": …}` (issue 17): the batch
+//! `POST /api/experiments {"population": …, "n": …}`: the batch
 //! is the people `tandem population` draws, its metrics and summary equal
 //! the CLI's bit for bit, and a bad population is refused naming the field.
 

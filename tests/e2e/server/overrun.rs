@@ -1,4 +1,4 @@
-//! The overrun alarm (issue 12; docs/server.md, "Faults"): a tick that woke
+//! The overrun alarm (docs/server.md, "Faults"): a tick that woke
 //! whole periods late reports `fault: "overrun"`. The server is stopped
 //! (SIGSTOP) for 100 ms, so its control thread's next wake-up skips about
 //! 50 periods; on the old code that tick's fault was `null`.

@@ -1,4 +1,4 @@
-//! Trial labels (issue 13) against the real binary: `PUT|GET /api/trial`,
+//! Trial labels against the real binary: `PUT|GET /api/trial`,
 //! the 422 that names the label and changes nothing, the 400 for an
 //! unknown key, and a start that carries labels.
 

@@ -1,4 +1,4 @@
-//! Trials a lab can trust (issue 13): a labelled live sim trial with a
+//! Trials a lab can trust: a labelled live sim trial with a
 //! mid-trial PATCH, a BAP toggle, skipped periods (the server stopped
 //! 100 ms with SIGSTOP) and an e-stop is described by its NAME.trial.json
 //! and `tandem replay --trial` reproduces every cell of its CSV; with

@@ -1,4 +1,4 @@
-//! The console's side of `/ws/drive` (issue 16), shared by the native and
+//! The console's side of `/ws/drive`, shared by the native and
 //! the browser transports: the messages it sends and what it knows of the
 //! connection, for the Drive panel.
 //!

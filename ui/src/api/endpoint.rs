@@ -68,7 +68,7 @@ impl Endpoint {
         self.ws_url("/ws/telemetry")
     }
 
-    /// The manual drive's WebSocket URL (issue 16), token in the query.
+    /// The manual drive's WebSocket URL, token in the query.
     #[must_use]
     pub fn drive_url(&self) -> String {
         self.ws_url("/ws/drive")

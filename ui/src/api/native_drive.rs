@@ -1,4 +1,4 @@
-//! The drive's transport on native (issue 16): a named thread asks the
+//! The drive's transport on native: a named thread asks the
 //! shared drive [`Hold`] every 5 ms what is due and sends it on
 //! `/ws/drive` with tungstenite, so the targets keep their rate however
 //! slowly the window draws. It opens the socket on the first hold, keeps

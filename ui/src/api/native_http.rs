@@ -11,7 +11,7 @@ use super::{Api, ApiFailure, Endpoint, Reply, Request};
 const QUEUE: usize = 64;
 
 /// Largest answer read (bytes): ureq's default of 10 MB, except a whole
-/// trial's CSV (issue 14: about 128 KB per second of trial).
+/// trial's CSV (about 128 KB per second of trial).
 const BODY_LIMIT: u64 = 10 << 20;
 /// Largest trial CSV read (bytes): a little over an hour of trial.
 const CSV_LIMIT: u64 = 1 << 30;

@@ -216,7 +216,7 @@ mod tests {
     }
 
     /// Every body the dashboard sends holds to the schema of the type the
-    /// server parses (issue 12), strictly.
+    /// server parses, strictly.
     #[test]
     fn every_body_holds_to_the_servers_request_schema() {
         use tandem_core::protocol::conformance::check;

@@ -1,4 +1,4 @@
-//! The drive's transport in the browser (issue 16): a Web Worker
+//! The drive's transport in the browser: a Web Worker
 //! (`js/drive_worker.js`) owns `/ws/drive` and sends the held target at
 //! 25 Hz on a thread of its own, since the page's main thread blocks for a
 //! whole frame (~0.1–0.3 s under software WebGL), longer than the

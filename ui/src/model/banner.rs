@@ -1,4 +1,4 @@
-//! The state banner (issue 14): one large, colour-coded word for where the
+//! The state banner: one large, colour-coded word for where the
 //! controller stands, what clears a latch, and which controls the
 //! transition table allows now. Pure: it reads the [`Dashboard`] and draws
 //! nothing, so every state is tested without a window.
@@ -37,7 +37,7 @@ pub enum BannerKind {
     Stopping,
     /// The admittance law drives the robot.
     Running,
-    /// The operator drives the robot with the deadman (issue 16).
+    /// The operator drives the robot with the deadman.
     Manual,
     /// Idle, standing still.
     Idle,

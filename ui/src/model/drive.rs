@@ -1,4 +1,4 @@
-//! The Drive panel's model (issue 16): the operator positions the robot
+//! The Drive panel's model: the operator positions the robot
 //! between trials while holding a deadman. Each frame the app reads the
 //! keyboard (Shift the deadman; W/S, A/D, Q/E the axes) or a gamepad (a
 //! shoulder or trigger button the deadman; the sticks the axes) into a

@@ -1,5 +1,5 @@
 //! A value held by the operator and sent at a fixed rate whatever the
-//! frame rate (issues 14 and 16): the app renews the hold every frame; a
+//! frame rate: the app renews the hold every frame; a
 //! timer of the transport (a thread natively, an interval in the browser)
 //! asks [`Hold::due`] every few milliseconds and sends what it returns.
 //!

@@ -1,4 +1,4 @@
-//! The trial-labels form (issue 13): the server's labels as last read
+//! The trial-labels form: the server's labels as last read
 //! (`GET /api/trial`), the operator's edits, and tandem-core's rules
 //! checked as they type (`TrialLabels::validate`, the server's own).
 

@@ -1,4 +1,4 @@
-//! What the reader chose about the plots (issue 14): which plots are shown
+//! What the reader chose about the plots: which plots are shown
 //! beside the seven of the paper, which series are hidden, which plots keep
 //! a fixed y range, and where the cursor was. Kept in the
 //! [`Dashboard`](crate::state::Dashboard) so it lasts across frames and

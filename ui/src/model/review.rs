@@ -1,4 +1,4 @@
-//! Review of a recorded trial (issue 14): what the plots and the top-down
+//! Review of a recorded trial: what the plots and the top-down
 //! view draw when they show a trial instead of the live stream.
 //!
 //! This file holds the contract between the review model (loading a trial,

@@ -1,5 +1,5 @@
 //! The messages of `/ws/telemetry` as the dashboard reads them: the
-//! protocol's own types (`tandem_core::protocol::ws`, issue 12), the very
+//! protocol's own types (`tandem_core::protocol::ws`), the very
 //! ones the server writes — a `hello` first, then `telemetry` batches of
 //! consecutive tick records, and `lagged` when this client fell behind and
 //! lost messages. A frame that is none of them is skipped.

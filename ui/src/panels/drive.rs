@@ -1,4 +1,4 @@
-//! The Drive panel (issue 16): how to drive, the deadman and the drive's
+//! The Drive panel: how to drive, the deadman and the drive's
 //! state, the target against the commanded and the measured velocity, the
 //! connection and its lease, and the speed. The keys themselves are read
 //! by the app every frame (`App::drive`), folded or not.
@@ -102,7 +102,7 @@ fn body(ui: &mut Ui, s: &mut Dashboard) {
     }
 }
 
-/// The predictive BAP's calibration trial (issue 18): armed, the held
+/// The predictive BAP's calibration trial: armed, the held
 /// deadman turns the robot on the spot in [`CONSOLE_CHIRP`] instead of
 /// following the keys; the person holds the object still meanwhile.
 fn calibration_ui(ui: &mut Ui, s: &mut Dashboard) {

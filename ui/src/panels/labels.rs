@@ -1,4 +1,4 @@
-//! The trial labels (issue 13): subject, condition and notes of the next
+//! The trial labels: subject, condition and notes of the next
 //! trials, in a section closed by default. It shows the server's labels
 //! (`GET /api/trial`); "Set labels" PUTs the boxes, checked with
 //! tandem-core's rules first. The boxes are open for typing only while

@@ -1,4 +1,4 @@
-//! The recordings browser (issue 14): the trials the server recorded,
+//! The recordings browser: the trials the server recorded,
 //! newest first, each with its date, labels, metrics and whether it is
 //! complete, and "Open" (review it) or "Compare as B" (overlay it on the
 //! trial under review). Closed by default; opening it reads the listing

@@ -1,4 +1,4 @@
-//! The review bar (issue 14), above the plots while a recorded trial is
+//! The review bar, above the plots while a recorded trial is
 //! shown: its name, "Back to live", play/pause, the speed, a scrub slider
 //! over the whole trial and the playhead time; with a trial B overlaid,
 //! its name, where the two are aligned (their starts or an event of A and

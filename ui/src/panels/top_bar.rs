@@ -166,7 +166,7 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
     }
 }
 
-/// Which forces the barrier reads (issue 18): the held sample (the
+/// Which forces the barrier reads: the held sample (the
 /// paper's law) or the predicted ones, with ŝ, b̂ set or learnt online.
 /// Shown dimmed while BAP is off, when neither acts; it can still be
 /// chosen for the next BAP on.
@@ -183,7 +183,7 @@ fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
             value: BapMode::Predictive,
             probe: "bap_mode_predictive",
             hover: Some(
-                "The predictive barrier (issue 18): on chamber forces predicted \
+                "The predictive barrier: on chamber forces predicted \
                  through the robot's lag, for slow sensing and a lagging robot",
             ),
         },

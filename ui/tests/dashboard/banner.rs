@@ -1,4 +1,4 @@
-//! The state banner (issue 14): its word in every state, what clears a
+//! The state banner: its word in every state, what clears a
 //! latch, the controls the transition table refuses (off, with the rule
 //! as the reason), and everything but E-STOP off when the state is not
 //! fresh.

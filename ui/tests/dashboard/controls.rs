@@ -1,4 +1,4 @@
-//! BAP toggle, BAP mode (issue 18), damping selector, E-STOP (click and Space), start/stop.
+//! BAP toggle, BAP mode, damping selector, E-STOP (click and Space), start/stop.
 
 use egui_kittest::kittest::Queryable;
 use tandem_core::control::{ControlMode, EstopPress, EstopSource};
@@ -195,7 +195,7 @@ fn dragging_the_objects_end_pulls_through_the_sim_hand_api() {
         .collect();
     assert!(hands.len() >= 2, "{hands:?}");
     let pull = hands[hands.len() - 2];
-    // A gentle spring: 0.1 N per point of drag (issue 14: it used to be
+    // A gentle spring: 0.1 N per point of drag (it used to be
     // 1.7 N per pixel against a cup that lets go at about 4 N sideways).
     let points = 0.25 * f64::from(px_per_m);
     assert!(

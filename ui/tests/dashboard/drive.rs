@@ -1,4 +1,4 @@
-//! The Drive panel (issue 16): holding Shift+W drives, releasing Shift
+//! The Drive panel: holding Shift+W drives, releasing Shift
 //! stops, losing the window's focus stops, Space is the E-STOP while
 //! driving, stale telemetry stops it, and a gamepad's deadman drives as
 //! the keyboard does.
@@ -249,7 +249,7 @@ fn stale_telemetry_stops_the_drive() {
     );
 }
 
-/// The calibration trial (issue 18): armed by its checkbox, the held
+/// The calibration trial: armed by its checkbox, the held
 /// deadman turns the robot on the spot in the console's chirp and W
 /// moves nothing; the panel shows how far it has played; releasing Shift
 /// lets go.

@@ -1,4 +1,4 @@
-//! The trial-labels form (issue 13): what is typed is PUT as exactly that
+//! The trial-labels form: what is typed is PUT as exactly that
 //! `TrialLabels`, tandem-core's rules are checked first, the server's
 //! labels are shown, and Space types a space there only while the robot
 //! stands still.

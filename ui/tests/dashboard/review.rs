@@ -1,4 +1,4 @@
-//! Review and compare (issue 14): a recorded trial opened from the
+//! Review and compare: a recorded trial opened from the
 //! server's listing or from a file shows over its whole length with its
 //! event markers, plays at the chosen speed, scrubs, overlays a trial B
 //! aligned at a chosen event, and "Back to live" restores the live view.

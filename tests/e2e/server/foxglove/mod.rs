@@ -1,4 +1,4 @@
-//! The Foxglove port end to end (issue 15), driven by the protocol's
+//! The Foxglove port end to end, driven by the protocol's
 //! reference client: `@foxglove/ws-protocol`'s `FoxgloveClient` in Node.js
 //! (tests/foxglove/client.cjs), once offering each subprotocol. It
 //! subscribes to every channel, checks every message against its

@@ -1,4 +1,4 @@
-// The manual drive's sender in the browser (issue 16), a Web Worker: the
+// The manual drive's sender in the browser, a Web Worker: the
 // page's main thread blocks for a whole frame (~0.1-0.3 s under software
 // WebGL), longer than the server's 150 ms lease, so the timer that sends
 // the held target at 25 Hz runs here, on a thread of its own, as the
