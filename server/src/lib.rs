@@ -33,6 +33,7 @@ pub mod panic_hook;
 pub mod realtime;
 pub mod recorder;
 mod server;
+pub mod streaming;
 pub mod telemetry;
 pub mod trial_labels;
 

@@ -183,6 +183,10 @@ impl Server {
                 rule: "must differ from the operator's token (the roles would be one)",
             }));
         }
+        let streaming = Arc::new(
+            crate::streaming::StreamingRuntime::start()
+                .map_err(ServerError::io("starting the streaming workers"))?,
+        );
         let state = Arc::new(Shared {
             token,
             script_token,
@@ -218,6 +222,7 @@ impl Server {
                 config.foxglove,
                 Duration::from_millis(config.telemetry.evict_after_ms),
             )),
+            streaming,
         });
         // A recorder that cannot write stops the trial as the operator's
         // stop does: a ramped stop through the inbox, applied and recorded

@@ -21,10 +21,13 @@
 //! - [`drive_latency`]: `tandem bench drive`, manual drive's key press →
 //!   HighCmd latency from the page or the native console, against the
 //!   stand-ins.
+//! - [`estop_load`]: `tandem bench estop`, the e-stop's round trip through
+//!   REST and Foxglove, idle and under streaming load.
 
 pub mod cdp;
 pub mod control_loop;
 pub mod drive_latency;
+pub mod estop_load;
 pub mod flood;
 mod flood_clients;
 mod foxglove_clients;

@@ -1,8 +1,7 @@
 //! `tandem bench loop --seconds S --clients N[,M…]`: the control loop's
 //! lateness and overruns and the tick-to-client latency, per client count;
-//! `tandem bench udp`, `tandem bench flood`, `tandem bench ui` and
-//! `tandem bench drive` in their
-//! own files.
+//! `tandem bench udp`, `tandem bench flood`, `tandem bench ui`,
+//! `tandem bench drive` and `tandem bench estop` in their own files.
 
 use crate::bench::control_loop::{BenchConfig, bench_loop, format_table};
 use clap::{Args, Subcommand};
@@ -28,6 +27,8 @@ enum BenchCommand {
     Ui(super::bench_ui::UiBenchArgs),
     /// Manual drive: key press → HighCmd latency from a console.
     Drive(super::bench_drive::DriveBenchArgs),
+    /// The e-stop's round trip, idle and under streaming load.
+    Estop(super::bench_estop::EstopBenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -67,6 +68,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchCommand::Flood(f) => return super::bench_flood::run(f),
         BenchCommand::Ui(u) => return super::bench_ui::run(u),
         BenchCommand::Drive(d) => return super::bench_drive::run(d),
+        BenchCommand::Estop(e) => return super::bench_estop::run(e),
     };
     if !(a.seconds.is_finite() && a.seconds > 0.0) {
         anyhow::bail!("--seconds must be finite and > 0");

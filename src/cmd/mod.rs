@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod bench_drive;
+pub mod bench_estop;
 pub mod bench_flood;
 pub mod bench_udp;
 pub mod bench_ui;

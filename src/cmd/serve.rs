@@ -198,8 +198,10 @@ pub fn init_logging() {
         .try_init();
 }
 
-/// The async runtime: two workers (the control thread is separate),
-/// under SCHED_FIFO at `fanout_priority` if it is > 0.
+/// The request runtime: two workers that accept connections and answer
+/// requests (the control thread is separate, and the streams run on the
+/// server's own streaming workers, `tandem_server::streaming`), under
+/// SCHED_FIFO at `fanout_priority` if it is > 0.
 ///
 /// # Errors
 /// The OS refused the threads.

@@ -121,6 +121,9 @@ pub struct Shared {
     /// The labels of the next trials (`GET|PUT /api/trial`, a labelled
     /// start); the recorder reads the same store at each trial's start.
     pub labels: Arc<crate::trial_labels::LabelStore>,
+    /// The workers every long-lived stream runs on, apart from the
+    /// workers that answer requests (see [`crate::streaming`]).
+    pub streaming: Arc<crate::streaming::StreamingRuntime>,
 }
 
 /// Handler state: cheap to clone.

@@ -102,7 +102,14 @@ pub async fn telemetry(
             message: "too many telemetry clients, all of them reading",
         })?;
     let how = Delivery { decimator, gather };
-    Ok(upgrade.on_upgrade(move |socket| client(socket, rx, how, hello.into(), slot, state)))
+    // The stream runs on the streaming workers, so no number of readers
+    // delays a request (an e-stop) on the workers that answer them.
+    let streaming = state.streaming.clone();
+    Ok(upgrade.on_upgrade(move |socket| async move {
+        let _ = streaming
+            .spawn(client(socket, rx, how, hello.into(), slot, state))
+            .await;
+    }))
 }
 
 /// What a client asked of its stream.

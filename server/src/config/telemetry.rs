@@ -20,7 +20,9 @@ pub struct TelemetrySection {
     pub max_clients: usize,
     /// A client one send to which waits this long (ms) is evicted.
     pub evict_after_ms: u64,
-    /// SCHED_FIFO priority of the pump and the async workers (0: normal).
+    /// SCHED_FIFO priority of the pump and the request workers (0:
+    /// normal); never the streaming workers, which would take the CPU the
+    /// e-stop's path needs.
     pub fanout_priority: u8,
 }
 

@@ -15,6 +15,7 @@
 //! happens to have open cannot drive the robot through a loopback port.
 
 mod hub;
+mod requests;
 mod services;
 mod session;
 

@@ -3,6 +3,7 @@
 //! failed before its fix.
 
 mod estop;
+mod estop_load;
 mod fit_pool;
 mod full_disk;
 mod http_surface;
