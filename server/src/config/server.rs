@@ -76,6 +76,11 @@ pub struct HttpConfig {
     pub idle_timeout: Duration,
     /// TCP keepalive: first probe after this long without traffic.
     pub tcp_keepalive: Duration,
+    /// `SO_SNDBUF` of each accepted socket (the kernel doubles it); `None`
+    /// leaves the kernel's autotuning. A port that only streams sets it,
+    /// so a peer that stops reading fills its queue within about a second
+    /// instead of the seconds of stream an autotuned buffer holds.
+    pub send_buffer: Option<usize>,
 }
 
 impl Default for HttpConfig {
@@ -85,6 +90,7 @@ impl Default for HttpConfig {
             header_timeout: Duration::from_secs(5),
             idle_timeout: Duration::from_secs(30),
             tcp_keepalive: Duration::from_secs(30),
+            send_buffer: None,
         }
     }
 }
@@ -182,6 +188,7 @@ impl ServerSection {
             header_timeout,
             idle_timeout,
             tcp_keepalive,
+            send_buffer: None,
         })
     }
 }

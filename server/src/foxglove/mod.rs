@@ -49,6 +49,16 @@ pub const BACKLOG_BATCHES: usize = 2048;
 /// about a kilobyte).
 pub const MAX_REQUEST_BYTES: usize = 1 << 20;
 
+/// `SO_SNDBUF` of the port's sockets (the kernel doubles it): with every
+/// channel subscribed a session streams about 330 kB/s, so a client that
+/// stops reading fills its queue (this and its own receive window) within
+/// about a second; it is then stuck in a send, and a new client takes its
+/// slot (see [`crate::telemetry::ClientRegistry`]). Autotuned, the buffer
+/// grew to megabytes on loopback: a non-reader looked healthy for 10–15 s
+/// and every slot held so was a client locked out. A reading client over
+/// a 100 ms link still has 1.3 MB/s of room.
+pub const SEND_BUFFER_BYTES: usize = 64 * 1024;
+
 /// Web origins allowed to open a control port besides `[server]
 /// allowed_origins`: Foxglove's web app.
 pub const FOXGLOVE_ORIGINS: [&str; 2] = ["https://app.foxglove.dev", "https://studio.foxglove.dev"];
@@ -212,6 +222,10 @@ pub fn spawn(
     let router = Router::new().fallback(upgrade).with_state(fs);
     // Two connections a client (a reconnect overlaps its predecessor).
     let connections = Arc::new(Connections::new(config.max_clients * 2 + 4, u64::MAX));
+    let http = crate::config::HttpConfig {
+        send_buffer: Some(SEND_BUFFER_BYTES),
+        ..http
+    };
     tokio::spawn(crate::http::serve(
         listener,
         router,

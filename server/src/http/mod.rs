@@ -121,6 +121,11 @@ pub async fn serve(
             Admission::Refused => continue,
         };
         limits::tune_socket(&tcp, config.tcp_keepalive);
+        if let Some(bytes) = config.send_buffer
+            && let Err(e) = socket2::SockRef::from(&tcp).set_send_buffer_size(bytes)
+        {
+            tracing::debug!("SO_SNDBUF refused: {e}");
+        }
         tokio::spawn(conn::serve_connection(
             tcp,
             guard,

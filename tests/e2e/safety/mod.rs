@@ -5,6 +5,7 @@
 mod estop;
 mod estop_load;
 mod fit_pool;
+mod foxglove_deaf;
 mod full_disk;
 mod http_surface;
 mod origins;
