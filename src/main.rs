@@ -28,13 +28,16 @@ enum Command {
     /// Export a recorded trial's CSV: the authors' 18 columns
     /// (`--columns authors`, for their MATLAB script) or all of them.
     Export(cmd::export::ExportArgs),
+    /// Recorded trials: finish the MCAP of trials whose server died
+    /// (`tandem trials repair`).
+    Trials(cmd::trials::TrialsArgs),
     /// Fit the MIGHTY calibration from recorded pressures (DESIGN §4).
     Calibrate(cmd::calibrate::CalibrateArgs),
     /// A stand-in Go1 on a UDP port (DESIGN §5).
     FakeGo1(cmd::fake_go1::FakeGo1Args),
     /// A stand-in MIGHTY cup on a pseudo-terminal (DESIGN §4).
     FakeMighty(cmd::fake_mighty::FakeMightyArgs),
-    /// Measure the server (`tandem bench loop`, `tandem bench flood`), the Go1 link (`tandem bench udp`) or the dashboard in a browser (`tandem bench ui`).
+    /// Measure the server (`tandem bench loop`, `tandem bench flood`, `tandem bench estop`), the Go1 link (`tandem bench udp`) or the dashboard in a browser (`tandem bench ui`).
     Bench(cmd::bench::BenchArgs),
     /// Run one of the paper's experiments in the simulator (DESIGN §7):
     /// log CSV to --output, metrics as JSON on stdout.
@@ -55,6 +58,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Replay(args)) => cmd::replay::run(&args),
         Some(Command::Export(args)) => cmd::export::run(&args),
         Some(Command::Bench(args)) => cmd::bench::run(&args),
+        Some(Command::Trials(args)) => cmd::trials::run(&args),
         Some(Command::Calibrate(args)) => cmd::calibrate::run(&args),
         Some(Command::FakeGo1(args)) => cmd::fake_go1::run(&args),
         Some(Command::FakeMighty(args)) => cmd::fake_mighty::run(&args),

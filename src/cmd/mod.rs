@@ -17,5 +17,6 @@ pub mod replay;
 pub mod replay_trial;
 pub mod serve;
 pub mod sim;
+pub mod trials;
 #[cfg(feature = "ui")]
 pub mod ui;

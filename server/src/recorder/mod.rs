@@ -8,6 +8,7 @@ mod files;
 mod health;
 mod mcap_out;
 mod open;
+pub mod repair;
 mod session;
 mod trial;
 mod trial_json;
@@ -92,6 +93,34 @@ impl RecorderHandle {
     }
 }
 
+/// Finishes, on a thread of its own, the MCAP of every trial in `dir` a
+/// dead server left unfinished, so starting is not held up by a long
+/// file; new trials have new names and lock their own files, so they
+/// never meet a repair.
+fn spawn_repair(dir: PathBuf) -> std::io::Result<()> {
+    std::thread::Builder::new()
+        .name("tandem-repair".into())
+        .spawn(move || match repair::repair_dir(&dir) {
+            Err(e) => tracing::warn!("{}: looking for unfinished trials: {e}", dir.display()),
+            Ok(outcomes) => {
+                for (path, outcome) in outcomes {
+                    match outcome {
+                        Ok(repair::RepairOutcome::Repaired(r)) => tracing::info!(
+                            "{}: an unfinished trial, finished: {} messages ({} from the chunk open at the end), {} trailing bytes dropped",
+                            path.display(),
+                            r.messages,
+                            r.from_open_chunk,
+                            r.dropped_bytes
+                        ),
+                        Ok(_) => {}
+                        Err(e) => tracing::warn!("unfinished trial not repaired: {e}"),
+                    }
+                }
+            }
+        })
+        .map(drop)
+}
+
 /// The recorder thread.
 #[derive(Debug)]
 pub struct Recorder {
@@ -110,6 +139,7 @@ impl Recorder {
         sim_starts: Option<rtrb::Consumer<tandem_core::trial_closed_loop::SimStart>>,
     ) -> std::io::Result<Self> {
         std::fs::create_dir_all(&setup.dir)?;
+        spawn_repair(setup.dir.clone())?;
         let (tx, rx) = sync_channel(CHANNEL_BATCHES);
         let health = setup.health.clone();
         let handle = RecorderHandle {

@@ -77,6 +77,9 @@ pub struct Trial {
     period_ns: u64,
     last_t_s: f64,
     last_flush: Instant,
+    /// Held while the trial is written: a repair of unfinished files
+    /// (`super::repair`) leaves a locked MCAP alone.
+    _mcap_lock: Option<nix::fcntl::Flock<File>>,
 }
 
 impl std::fmt::Debug for Trial {
@@ -115,6 +118,15 @@ impl Trial {
         let csv = TrialLogWriter::new(BufWriter::new(files.csv), meta.first_seq, meta.period_ns)
             .map_err(io)?;
         let events = BufWriter::new(files.events);
+        // Before the first byte, so a repair never takes it for a file a
+        // dead server left.
+        let mcap_lock = super::repair::lock_open_trial(&files.mcap)
+            .inspect_err(|e| {
+                tracing::warn!(
+                    "{name}.mcap: not locked ({e}); a repair run now could take it for unfinished"
+                )
+            })
+            .ok();
         let mcap = McapOut::create(files.mcap, &name, meta).map_err(mc)?;
         Ok((
             Self {
@@ -126,6 +138,7 @@ impl Trial {
                 period_ns: meta.period_ns,
                 last_t_s: 0.0,
                 last_flush: Instant::now(),
+                _mcap_lock: mcap_lock,
             },
             files.trial_json,
         ))

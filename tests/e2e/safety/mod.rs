@@ -8,6 +8,7 @@ mod fit_pool;
 mod foxglove_deaf;
 mod full_disk;
 mod http_surface;
+mod killed_trial;
 mod origins;
 mod params;
 mod recording_files;
