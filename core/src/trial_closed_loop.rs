@@ -73,6 +73,7 @@ pub fn replay_closed_loop(
             robot_link: LinkStatus::Ok,
             sensor_verdict: verdict,
             skipped_periods: row.skipped,
+            recording_failed: row.fault == Some(crate::control::Fault::RecordingFailed),
             // Trials are start … stop of the admittance law: no drive.
             drive: None,
         };

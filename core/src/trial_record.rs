@@ -123,8 +123,8 @@ pub struct TrialRecord {
     pub version: u32,
     /// The trial's file stem.
     pub name: String,
-    /// A trial of the controller, or a manual drive (absent before issue
-    /// 16: `admittance`).
+    /// A trial of the controller, or a manual drive (absent in files of
+    /// versions that had no manual drive: `admittance`).
     #[serde(default)]
     pub kind: TrialKind,
     /// Subject, condition and notes in force when it started.
@@ -171,6 +171,22 @@ pub struct TrialRecord {
     /// The trial has ended and this file is final; `false` while it runs
     /// (the file is rewritten every few seconds) or after a crash.
     pub complete: bool,
+    /// The recorder stopped writing this trial (a full disk, a lost
+    /// mount): why, and up to when its files hold every tick.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recording_failed: Option<RecordingFailure>,
+}
+
+/// Why and when a trial's recording ended before the trial did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct RecordingFailure {
+    /// The error, as the OS gave it (`No space left on device`).
+    pub reason: String,
+    /// Trial time (s) of the tick whose write failed.
+    pub failed_at_s: f64,
+    /// Trial time (s) up to which the files hold every tick: the last
+    /// flush that succeeded (rows after it may be partly there).
+    pub whole_until_s: f64,
 }
 
 impl TrialRecord {

@@ -193,6 +193,9 @@ pub fn input_of(row: &TrialInputRow) -> SupervisorInput {
         robot_link: row.robot_link,
         sensor_verdict: row.verdict,
         skipped_periods: row.skipped,
+        // Recorded as the tick's fault; hidden only by a worse one, which
+        // the replay raises again anyway.
+        recording_failed: row.fault == Some(crate::control::Fault::RecordingFailed),
         // Trials are start … stop of the admittance law: no drive.
         drive: None,
     }

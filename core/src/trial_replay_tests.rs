@@ -176,6 +176,7 @@ fn eventful_trial() -> (TrialRecord, Vec<TelemetryRecord>) {
         loop_stats: TrialLoopStats::default(),
         metrics: None,
         complete: true,
+        recording_failed: None,
     };
     let records = l.records.split_off(50);
     (trial, records)

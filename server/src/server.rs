@@ -107,6 +107,10 @@ impl Server {
         let shutdown = Arc::new(AtomicBool::new(false));
         let estop = Arc::new(AtomicU64::new(0));
         let (drive, drive_reader) = control::drive::drive_channel();
+        // Shared with the loop, which shows a failure in every tick's record.
+        let recorder_health = Arc::new(crate::recorder::RecorderHealth::new(
+            config.recordings_on_failure,
+        ));
         let thread = control::spawn(
             backend,
             ControlThreadConfig {
@@ -121,6 +125,7 @@ impl Server {
                 shutdown: shutdown.clone(),
                 estop: estop.clone(),
                 drive: drive_reader,
+                recorder: recorder_health.clone(),
             },
         )
         .map_err(ServerError::io("starting the control thread"))?;
@@ -141,9 +146,7 @@ impl Server {
                         supervisor: config.control.supervisor,
                         labels: labels.clone(),
                         calibration: calibration_in_force(kind, &config.go1.calibration),
-                        health: Arc::new(crate::recorder::RecorderHealth::new(
-                            config.recordings_on_failure,
-                        )),
+                        health: recorder_health.clone(),
                     },
                     handles.sim_starts.take(),
                 )

@@ -15,6 +15,11 @@ pub enum Fault {
     Overrun,
     /// f_m ≤ 0: the holding margin is gone but the object is still held.
     BarrierViolated,
+    /// The recorder cannot write the trial (a full disk, a lost mount):
+    /// what happens now is not recorded. The stop it causes (or not, with
+    /// `[recordings] on_failure = "continue"`) is the server's, sent like
+    /// the operator's; the loop only shows the alarm.
+    RecordingFailed,
     /// The sensor sample was refused: the plausibility gate rejected it
     /// (`tandem_core::plausibility`, DESIGN §8) or it held a non-finite
     /// value (the controller refused it). The loop holds zero meanwhile.
@@ -60,7 +65,9 @@ pub const fn fault_policy(fault: Fault) -> FaultAction {
     match fault {
         // Late ticks integrate the real dt (exact ZOH); the margin is the
         // barrier's own job.
-        Fault::Overrun | Fault::BarrierViolated => FaultAction::Continue,
+        // A recorder that cannot write does not change what the robot
+        // should do; the server stops the trial as the operator would.
+        Fault::Overrun | Fault::BarrierViolated | Fault::RecordingFailed => FaultAction::Continue,
         // One bad sample: zero while it is the latest (the admittance state
         // is zeroed); the next good sample goes on.
         Fault::InputRejected => FaultAction::Hold,

@@ -65,6 +65,9 @@ pub struct SupervisorInput {
     /// periods late; `TickPlan::skipped`): more than 0 raises
     /// [`Fault::Overrun`] when the tick has no worse fault.
     pub skipped_periods: u64,
+    /// The recorder cannot write the trial: raises
+    /// [`Fault::RecordingFailed`] when the tick has no worse fault.
+    pub recording_failed: bool,
     /// The operator's newest valid drive message and its age on the tick
     /// clock (manual drive); `None` when there is none since
     /// the drive began.
@@ -310,6 +313,9 @@ impl Supervisor {
         };
         if fault.is_none() && tick.barrier_violated {
             fault = Some(Fault::BarrierViolated);
+        }
+        if fault.is_none() && input.recording_failed {
+            fault = Some(Fault::RecordingFailed);
         }
         if fault.is_none() && input.skipped_periods > 0 {
             fault = Some(Fault::Overrun);

@@ -68,6 +68,9 @@ pub struct ControlLinks {
     pub estop: Arc<AtomicU64>,
     /// Manual drive's messages in ([`super::drive`]).
     pub drive: super::drive::DriveReader,
+    /// Whether the recorder can write: read each tick (one atomic load)
+    /// into the record's fault, so every client sees a failed recorder.
+    pub recorder: Arc<crate::recorder::RecorderHealth>,
 }
 
 /// What the loop hands back when it ends.
@@ -242,6 +245,7 @@ fn run_loop<B: Backend>(
             robot_link: reading.robot_link,
             sensor_verdict: reading.sensor_verdict,
             skipped_periods: plan.skipped,
+            recording_failed: links.recorder.is_failed(),
             // The lease is judged on the tick clock.
             drive: links.drive.intent(wake_ns),
         };

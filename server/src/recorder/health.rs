@@ -83,6 +83,13 @@ impl RecorderHealth {
         }
     }
 
+    /// Whether the recorder cannot write now (one atomic load: the
+    /// control thread asks every tick).
+    #[must_use]
+    pub fn is_failed(&self) -> bool {
+        self.failed.load(Ordering::Acquire)
+    }
+
     /// Why the recorder cannot write, while it cannot.
     #[must_use]
     pub fn failure(&self) -> Option<String> {

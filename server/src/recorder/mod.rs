@@ -9,6 +9,7 @@ mod health;
 mod mcap_out;
 mod open;
 pub mod repair;
+mod reserve;
 mod session;
 mod trial;
 mod trial_json;

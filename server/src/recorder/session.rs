@@ -21,8 +21,8 @@ use tandem_core::telemetry::TelemetryRecord;
 use tandem_core::trial_closed_loop::SimStart;
 use tandem_core::trial_log::{grid_time_s, trial_log_row};
 use tandem_core::trial_record::{
-    AppliedCommand, TRIAL_FORMAT, TRIAL_VERSION, TimedCommand, TrialKind, TrialLoopStats,
-    TrialRecord,
+    AppliedCommand, RecordingFailure, TRIAL_FORMAT, TRIAL_VERSION, TimedCommand, TrialKind,
+    TrialLoopStats, TrialRecord,
 };
 
 use super::files::utc_stamp;
@@ -82,6 +82,8 @@ pub struct Session {
     trial: Option<OpenTrial>,
     count: u32,
     sim_starts: Option<rtrb::Consumer<SimStart>>,
+    /// Space held back for a failure note.
+    reserve: super::reserve::SpaceReserve,
 }
 
 impl std::fmt::Debug for Session {
@@ -157,6 +159,7 @@ impl Session {
             trial: None,
             count: 0,
             sim_starts,
+            reserve: super::reserve::SpaceReserve::of(&setup.dir),
             setup,
         }
     }
@@ -216,10 +219,41 @@ impl Session {
         if step == TrialStep::End {
             self.finish()?;
         }
-        if result.is_err() {
-            self.trial = None;
+        if let Err(e) = &result {
+            self.abandon(r.seq, e);
         }
         result
+    }
+
+    /// A write of the open trial failed: the trial file says why and up
+    /// to when the files hold (written into the space held back for it),
+    /// and the trial is closed; nothing more is written to it.
+    fn abandon(&mut self, seq: u64, e: &TrialError) {
+        let Some(t) = self.trial.as_mut() else {
+            return;
+        };
+        let period_s = self.setup.period_ns as f64 * 1e-9;
+        // The OS's own words are at the end of the chain (an MCAP error
+        // wraps the I/O error that caused it).
+        let mut reason = e.to_string();
+        let mut source = std::error::Error::source(e);
+        while let Some(s) = source {
+            let text = s.to_string();
+            if !reason.contains(&text) {
+                reason = format!("{reason}: {text}");
+            }
+            source = s.source();
+        }
+        t.record.recording_failed = Some(RecordingFailure {
+            reason,
+            failed_at_s: seq.saturating_sub(t.record.first_seq) as f64 * period_s,
+            whole_until_s: t.files.whole_until_s(),
+        });
+        self.reserve.release();
+        if let Err(e) = self.write_json(false) {
+            tracing::warn!("the failure note could not be written either: {e}");
+        }
+        self.trial = None;
     }
 
     fn begin(&mut self, r: &TelemetryRecord) -> Result<(), TrialError> {
@@ -236,6 +270,7 @@ impl Session {
             first_seq: r.seq,
             period_ns: self.setup.period_ns,
         };
+        self.reserve.hold();
         let (files, json_path) = Trial::create(&self.setup.dir, &meta)?;
         tracing::info!(name = files.name(), "recording a trial");
         let record = TrialRecord {
@@ -261,6 +296,7 @@ impl Session {
             loop_stats: TrialLoopStats::default(),
             metrics: None,
             complete: false,
+            recording_failed: None,
         };
         // A record lost just before the trial leaves its start unknown.
         let lost_before = self
@@ -370,7 +406,11 @@ impl Session {
     pub fn flush(&mut self) -> Result<(), TrialError> {
         let due = match self.trial.as_mut() {
             Some(t) => {
-                t.files.flush()?;
+                if let Err(e) = t.files.flush() {
+                    let seq = t.prev.seq;
+                    self.abandon(seq, &e);
+                    return Err(e);
+                }
                 t.json_written.elapsed() >= JSON_EVERY
             }
             None => false,

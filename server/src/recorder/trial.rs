@@ -77,6 +77,7 @@ pub struct Trial {
     period_ns: u64,
     last_t_s: f64,
     last_flush: Instant,
+    whole_until_s: f64,
     /// Held while the trial is written: a repair of unfinished files
     /// (`super::repair`) leaves a locked MCAP alone.
     _mcap_lock: Option<nix::fcntl::Flock<File>>,
@@ -124,7 +125,7 @@ impl Trial {
             .inspect_err(|e| {
                 tracing::warn!(
                     "{name}.mcap: not locked ({e}); a repair run now could take it for unfinished"
-                )
+                );
             })
             .ok();
         let mcap = McapOut::create(files.mcap, &name, meta).map_err(mc)?;
@@ -138,6 +139,7 @@ impl Trial {
                 period_ns: meta.period_ns,
                 last_t_s: 0.0,
                 last_flush: Instant::now(),
+                whole_until_s: 0.0,
                 _mcap_lock: mcap_lock,
             },
             files.trial_json,
@@ -148,6 +150,13 @@ impl Trial {
     #[must_use]
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// Trial time (s) up to which the files hold every record: the newest
+    /// record at the last flush that succeeded.
+    #[must_use]
+    pub fn whole_until_s(&self) -> f64 {
+        self.whole_until_s
     }
 
     /// Trial time (s) of the newest record written.
@@ -205,6 +214,7 @@ impl Trial {
         self.events.flush().map_err(self.io())?;
         self.mcap.flush().map_err(self.mc())?;
         self.last_flush = Instant::now();
+        self.whole_until_s = self.last_t_s;
         Ok(())
     }
 

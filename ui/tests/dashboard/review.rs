@@ -124,6 +124,7 @@ fn recorded(
             ..EffortMetrics::default()
         }),
         complete: true,
+        recording_failed: None,
     };
     (String::from_utf8(csv).expect("utf8"), record)
 }
