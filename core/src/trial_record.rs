@@ -77,6 +77,14 @@ pub struct TrialLoopStats {
     /// Ticks whose dt exceeded the nominal period (late ticks, capped or
     /// not).
     pub long_ticks: u64,
+    /// Commands past the file's bound (`[recordings] max_trial_commands`):
+    /// counted, not listed. A trial with any is not replayable.
+    #[serde(default)]
+    pub commands_dropped: u64,
+    /// Events past the file's bound: counted, not listed (the MCAP's
+    /// `/events` and `NAME.events.jsonl` hold them all).
+    #[serde(default)]
+    pub events_dropped: u64,
 }
 
 /// What a recording is of.
@@ -206,6 +214,12 @@ impl TrialRecord {
             return Err(format!(
                 "`loop.records_lost` = {}: records are missing from the log, so its ticks cannot be replayed",
                 self.loop_stats.records_lost
+            ));
+        }
+        if self.loop_stats.commands_dropped > 0 {
+            return Err(format!(
+                "`loop.commands_dropped` = {}: the trial had more commands than its file lists ([recordings] max_trial_commands), so its parameter changes cannot all be replayed; the MCAP's /events has every one",
+                self.loop_stats.commands_dropped
             ));
         }
         if self.period_ns == 0 {

@@ -147,6 +147,7 @@ impl Server {
                         labels: labels.clone(),
                         calibration: calibration_in_force(kind, &config.go1.calibration),
                         health: recorder_health.clone(),
+                        max_commands: config.recordings_max_trial_commands,
                     },
                     handles.sim_starts.take(),
                 )

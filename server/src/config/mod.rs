@@ -29,7 +29,7 @@ use thiserror::Error;
 pub use control::{ControlConfig, ControlSection};
 pub use foxglove::{FoxgloveConfig, FoxgloveSection};
 pub use go1::{Go1Section, Go1Settings};
-pub use recordings::{ExperimentsSection, RecordingsSection};
+pub use recordings::{DEFAULT_MAX_TRIAL_COMMANDS, ExperimentsSection, RecordingsSection};
 pub use server::{
     BackendKind, DEFAULT_LISTEN, HttpConfig, ServerSection, check_token, check_tokens_differ,
 };
@@ -133,6 +133,8 @@ pub struct ServerConfig {
     pub recordings_on_failure: crate::recorder::OnFailure,
     /// `[recordings] min_free_minutes`, checked.
     pub recordings_min_free_minutes: f64,
+    /// `[recordings] max_trial_commands`, checked.
+    pub recordings_max_trial_commands: usize,
     /// Experiment worker threads.
     pub experiment_workers: usize,
     /// Parameters at start.
@@ -208,6 +210,7 @@ impl ConfigFile {
             recordings_dir: self.recordings.dir(),
             recordings_on_failure: self.recordings.on_failure,
             recordings_min_free_minutes: self.recordings.min_free_minutes()?,
+            recordings_max_trial_commands: self.recordings.max_trial_commands()?,
             experiment_workers: self.experiments.validate()?,
             params,
             foxglove: self.foxglove.validate()?,

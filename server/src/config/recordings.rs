@@ -5,6 +5,11 @@ use serde::Deserialize;
 
 use super::{ConfigError, invalid};
 
+/// A trial file lists at most this many commands: at ~0.6 kB each about
+/// 2.5 MB, rewritten every 2 s. A script changing a parameter 400 times a
+/// second grew an unbounded file by 16 MB a minute.
+pub const DEFAULT_MAX_TRIAL_COMMANDS: usize = 4096;
+
 /// `[recordings]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -19,6 +24,10 @@ pub struct RecordingsSection {
     /// A start is refused while the free space holds less trial than this
     /// at the measured byte rate (min).
     pub min_free_minutes: f64,
+    /// Most commands (parameter changes, requests) a trial file lists;
+    /// more are counted, not listed (the MCAP's `/events` and
+    /// `NAME.events.jsonl`, written once each, still hold every change).
+    pub max_trial_commands: usize,
 }
 
 impl Default for RecordingsSection {
@@ -28,6 +37,7 @@ impl Default for RecordingsSection {
             dir: "recordings".into(),
             on_failure: crate::recorder::OnFailure::Stop,
             min_free_minutes: 10.0,
+            max_trial_commands: DEFAULT_MAX_TRIAL_COMMANDS,
         }
     }
 }
@@ -54,6 +64,21 @@ impl RecordingsSection {
             Err(invalid(
                 "recordings.min_free_minutes",
                 "must be within 0..=1440 minutes",
+            ))
+        }
+    }
+
+    /// The trial file's command bound, checked.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] outside 16..=1000000.
+    pub fn max_trial_commands(&self) -> Result<usize, ConfigError> {
+        if (16..=1_000_000).contains(&self.max_trial_commands) {
+            Ok(self.max_trial_commands)
+        } else {
+            Err(invalid(
+                "recordings.max_trial_commands",
+                "must be within 16..=1000000",
             ))
         }
     }

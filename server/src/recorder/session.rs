@@ -49,6 +49,9 @@ pub struct RecorderSetup {
     pub calibration: Option<serde_json::Value>,
     /// Whether the recorder can write (shared with the API).
     pub health: Arc<super::RecorderHealth>,
+    /// Most commands a trial file lists (`[recordings] max_trial_commands`);
+    /// events, several a command, at most [`EVENTS_PER_COMMAND`] times that.
+    pub max_commands: usize,
 }
 
 /// The state as of the last record seen: what a trial that begins with
@@ -69,6 +72,10 @@ struct OpenTrial {
     prev: TelemetryRecord,
     json_written: Instant,
 }
+
+/// A trial file lists at most this many events per command of its bound
+/// (a parameter set changes several fields, one event each).
+pub const EVENTS_PER_COMMAND: usize = 4;
 
 /// The recorder thread's state.
 pub struct Session {
@@ -362,13 +369,20 @@ impl Session {
                     events.push(request_event(r.seq, time, request));
                 }
             }
-            t.record.commands.push(*c);
+            if t.record.commands.len() < self.setup.max_commands {
+                t.record.commands.push(*c);
+            } else {
+                t.record.loop_stats.commands_dropped += 1;
+            }
         }
         record_events(&t.prev, r, time, &mut events);
         for e in &events {
             t.files.event(e)?;
         }
-        t.record.events.extend(events);
+        let room =
+            (self.setup.max_commands * EVENTS_PER_COMMAND).saturating_sub(t.record.events.len());
+        t.record.loop_stats.events_dropped += events.len().saturating_sub(room) as u64;
+        t.record.events.extend(events.into_iter().take(room));
         let stats = &mut t.record.loop_stats;
         stats.ticks += 1;
         stats.skipped_periods += r.skipped;
