@@ -79,19 +79,72 @@ fn tau_grid() -> impl Iterator<Item = f64> {
 /// # Errors
 /// Too few samples, or a run without enough turning.
 pub fn fit_bap(ticks: &[BapTick]) -> Result<BapFit, BapFitError> {
-    let mut best: Option<BapFit> = None;
-    let mut last_err = BapFitError::NotExcited;
-    for tau_hat in tau_grid() {
-        match fit_at(ticks, tau_hat) {
-            Ok(fit) => {
-                if best.is_none_or(|b| fit.r_squared > b.r_squared) {
-                    best = Some(fit);
-                }
-            }
-            Err(e) => last_err = e,
+    let mut fitter = BapFitter::grid();
+    ticks.iter().for_each(|t| fitter.push(t));
+    fitter.finish()
+}
+
+/// The least-squares ŝ, b̂ at a given τ̂.
+///
+/// # Errors
+/// Too few samples, or a run without enough turning.
+pub fn fit_at(ticks: &[BapTick], tau_hat: f64) -> Result<BapFit, BapFitError> {
+    let mut fitter = BapFitter::at(tau_hat);
+    ticks.iter().for_each(|t| fitter.push(t));
+    fitter.finish()
+}
+
+/// The fit in one pass over the ticks, holding no more than each τ̂'s
+/// last three samples and its sums: an hour of trial (1.8 M rows) costs
+/// what a second does. One [`TauFit`] per τ̂ of the grid, or one τ̂.
+#[derive(Debug, Clone)]
+pub struct BapFitter {
+    fits: Vec<TauFit>,
+}
+
+impl BapFitter {
+    /// Every τ̂ of the grid; [`Self::finish`] takes the best R².
+    #[must_use]
+    pub fn grid() -> Self {
+        Self {
+            fits: tau_grid().map(TauFit::new).collect(),
         }
     }
-    best.ok_or(last_err)
+
+    /// The one τ̂ given.
+    #[must_use]
+    pub fn at(tau_hat: f64) -> Self {
+        Self {
+            fits: vec![TauFit::new(tau_hat)],
+        }
+    }
+
+    /// The next tick.
+    pub fn push(&mut self, t: &BapTick) {
+        for f in &mut self.fits {
+            f.push(t);
+        }
+    }
+
+    /// The fit with the best R².
+    ///
+    /// # Errors
+    /// Too few samples, or a run without enough turning (at every τ̂).
+    pub fn finish(&self) -> Result<BapFit, BapFitError> {
+        let mut best: Option<BapFit> = None;
+        let mut last_err = BapFitError::NotExcited;
+        for f in &self.fits {
+            match f.finish() {
+                Ok(fit) => {
+                    if best.is_none_or(|b| fit.r_squared > b.r_squared) {
+                        best = Some(fit);
+                    }
+                }
+                Err(e) => last_err = e,
+            }
+        }
+        best.ok_or(last_err)
+    }
 }
 
 /// The regression's row from three consecutive samples' [δ, θ_ℓ, ω_ℓ],
@@ -104,77 +157,117 @@ pub fn second_differences(w: [[f64; 3]; 3]) -> ([f64; 2], f64) {
     ([d2(1), d2(2)], d2(0))
 }
 
-/// The least-squares ŝ, b̂ at a given τ̂.
-///
-/// # Errors
-/// Too few samples, or a run without enough turning.
-pub fn fit_at(ticks: &[BapTick], tau_hat: f64) -> Result<BapFit, BapFitError> {
-    let g = PredictorGains {
-        s_hat: 1.0,
-        b_hat: 0.0,
-        tau_hat,
-    };
-    let mut lag = BapPredictor::default();
-    // (δ, θ_ℓ, ω_ℓ) at each sample, before the tick's lag update (as the
-    // controller takes them), with the stretch between gaps it lies in
-    // and whether the lag model had settled there.
-    let mut samples: Vec<([f64; 3], u32, bool)> = Vec::new();
-    let mut last_f: Option<[f64; 4]> = None;
-    let (mut stretch, mut since_gap_s) = (0u32, f64::INFINITY);
-    let mut last_cmd = 0.0;
-    for t in ticks {
-        if t.gap {
-            stretch += 1;
-            since_gap_s = 0.0;
+/// A sample: (δ, θ_ℓ, ω_ℓ) before the tick's lag update (as the
+/// controller takes them), the stretch between gaps it lies in, and
+/// whether the lag model had settled there.
+type Sample = ([f64; 3], u32, bool);
+
+/// The regression at one τ̂, fed tick by tick.
+#[derive(Debug, Clone)]
+pub struct TauFit {
+    gains: PredictorGains,
+    lag: BapPredictor,
+    last_f: Option<[f64; 4]>,
+    stretch: u32,
+    since_gap_s: f64,
+    last_cmd: f64,
+    /// The last three samples, oldest first.
+    window: [Sample; 3],
+    samples: usize,
+    /// Σx², Σxy, Σy², Σxz, Σyz, Σz² of x = Δ²θ_ℓ, y = Δ²ω_ℓ, z = Δ²δ.
+    sums: [f64; 6],
+}
+
+impl TauFit {
+    /// Nothing seen yet, at `tau_hat`.
+    #[must_use]
+    pub fn new(tau_hat: f64) -> Self {
+        Self {
+            gains: PredictorGains {
+                s_hat: 1.0,
+                b_hat: 0.0,
+                tau_hat,
+            },
+            lag: BapPredictor::default(),
+            last_f: None,
+            stretch: 0,
+            since_gap_s: f64::INFINITY,
+            last_cmd: 0.0,
+            window: [([0.0; 3], 0, false); 3],
+            samples: 0,
+            sums: [0.0; 6],
         }
-        if last_f != Some(t.f) {
-            let settled = since_gap_s >= SETTLE_TAUS * tau_hat;
-            samples.push((
-                [heading_component(&t.f), lag.theta_lag, lag.omega_lag],
-                stretch,
+    }
+
+    /// The next tick: a new sample (forces that differ from the last)
+    /// adds its second difference when its window lies in one stretch,
+    /// settled; then the lag model follows the command.
+    pub fn push(&mut self, t: &BapTick) {
+        let tau_hat = self.gains.tau_hat;
+        if t.gap {
+            self.stretch += 1;
+            self.since_gap_s = 0.0;
+        }
+        if self.last_f != Some(t.f) {
+            let settled = self.since_gap_s >= SETTLE_TAUS * tau_hat;
+            let sample = (
+                [
+                    heading_component(&t.f),
+                    self.lag.theta_lag,
+                    self.lag.omega_lag,
+                ],
+                self.stretch,
                 settled,
-            ));
-            last_f = Some(t.f);
+            );
+            self.window = [self.window[1], self.window[2], sample];
+            self.samples += 1;
+            let w = &self.window;
+            if self.samples >= 3 && w[0].1 == w[2].1 && w.iter().all(|s| s.2) {
+                let ([x, y], z) = second_differences([w[0].0, w[1].0, w[2].0]);
+                for (sum, term) in
+                    self.sums
+                        .iter_mut()
+                        .zip([x * x, x * y, y * y, x * z, y * z, z * z])
+                {
+                    *sum += term;
+                }
+            }
+            self.last_f = Some(t.f);
         }
         // Across a gap the last command known is held.
-        let cmd = if t.gap { last_cmd } else { t.omega_cmd };
-        lag.follow_command(cmd, t.dt_s, &g);
-        last_cmd = t.omega_cmd;
-        since_gap_s += t.dt_s;
+        let cmd = if t.gap { self.last_cmd } else { t.omega_cmd };
+        self.lag.follow_command(cmd, t.dt_s, &self.gains);
+        self.last_cmd = t.omega_cmd;
+        self.since_gap_s += t.dt_s;
     }
-    if samples.len() < 8 {
-        return Err(BapFitError::TooFewSamples {
-            samples: samples.len(),
-        });
+
+    /// The least-squares ŝ, b̂ of what was pushed.
+    ///
+    /// # Errors
+    /// Too few samples, or a run without enough turning.
+    pub fn finish(&self) -> Result<BapFit, BapFitError> {
+        if self.samples < 8 {
+            return Err(BapFitError::TooFewSamples {
+                samples: self.samples,
+            });
+        }
+        let [sxx, sxy, syy, sxz, syz, szz] = self.sums;
+        let det = sxx * syy - sxy * sxy;
+        if sxx < 1e-12 || det.abs() < 1e-30 {
+            return Err(BapFitError::NotExcited);
+        }
+        let s_hat = (sxz * syy - syz * sxy) / det;
+        let b_hat = (syz * sxx - sxz * sxy) / det;
+        let explained = s_hat * sxz + b_hat * syz;
+        let r_squared = if szz > 0.0 { explained / szz } else { 0.0 };
+        Ok(BapFit {
+            s_hat,
+            b_hat,
+            tau_hat: self.gains.tau_hat,
+            samples: self.samples,
+            r_squared,
+        })
     }
-    let (mut sxx, mut sxy, mut syy, mut sxz, mut syz, mut szz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let usable = samples
-        .windows(3)
-        .filter(|w| w[0].1 == w[2].1 && w.iter().all(|s| s.2));
-    for w in usable {
-        let ([x, y], z) = second_differences([w[0].0, w[1].0, w[2].0]);
-        sxx += x * x;
-        sxy += x * y;
-        syy += y * y;
-        sxz += x * z;
-        syz += y * z;
-        szz += z * z;
-    }
-    let det = sxx * syy - sxy * sxy;
-    if sxx < 1e-12 || det.abs() < 1e-30 {
-        return Err(BapFitError::NotExcited);
-    }
-    let s_hat = (sxz * syy - syz * sxy) / det;
-    let b_hat = (syz * sxx - sxz * sxy) / det;
-    let explained = s_hat * sxz + b_hat * syz;
-    let r_squared = if szz > 0.0 { explained / szz } else { 0.0 };
-    Ok(BapFit {
-        s_hat,
-        b_hat,
-        tau_hat,
-        samples: samples.len(),
-        r_squared,
-    })
 }
 
 #[cfg(test)]

@@ -9,8 +9,8 @@ use std::io::Read;
 
 use thiserror::Error;
 
-use crate::calibration_bap::{BapFit, BapFitError, BapTick, fit_at, fit_bap};
-use crate::log_csv::{LogReadError, read_columns};
+use crate::calibration_bap::{BapFit, BapFitError, BapFitter, BapTick};
+use crate::log_csv::{LogReadError, stream_columns};
 use crate::params::numeric_param;
 
 /// The log columns the fit reads (DESIGN §6), in this order.
@@ -84,22 +84,34 @@ const GAP_S: f64 = 0.001;
 /// whole time since the last row and is marked a gap.
 #[must_use]
 pub fn ticks_of(rows: &[Vec<f64>]) -> Vec<BapTick> {
-    let mut last_t: Option<f64> = None;
-    rows.iter()
-        .take_while(|r| r.get(7) == Some(&0.0))
-        .map(|r| {
-            let (t, dt) = (r[0], r[1]);
-            let since = last_t.map_or(dt, |l| t - l);
-            last_t = Some(t);
-            let gap = since - dt > GAP_S;
-            BapTick {
-                dt_s: if gap { since } else { dt },
-                omega_cmd: r[2],
-                f: [r[3], r[4], r[5], r[6]],
-                gap,
-            }
+    let mut ticks = TickReader::default();
+    rows.iter().map_while(|r| ticks.next(r)).collect()
+}
+
+/// [`ticks_of`] one row at a time.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TickReader {
+    last_t: Option<f64>,
+}
+
+impl TickReader {
+    /// The tick of a row of [`FIT_COLUMNS`]; `None` from the first
+    /// detached row on.
+    pub fn next(&mut self, r: &[f64]) -> Option<BapTick> {
+        if r.get(7) != Some(&0.0) || r.len() < 8 {
+            return None;
+        }
+        let (t, dt) = (r[0], r[1]);
+        let since = self.last_t.map_or(dt, |l| t - l);
+        self.last_t = Some(t);
+        let gap = since - dt > GAP_S;
+        Some(BapTick {
+            dt_s: if gap { since } else { dt },
+            omega_cmd: r[2],
+            f: [r[3], r[4], r[5], r[6]],
+            gap,
         })
-        .collect()
+    }
 }
 
 /// A fit the parameters' own rules (those `PATCH /api/params` applies)
@@ -135,17 +147,22 @@ pub fn fit_log(log: impl Read, tau_hat: Option<f64>) -> Result<LogFit, LogFitErr
     {
         return Err(LogFitError::TauHat(rule));
     }
-    let table = read_columns(log, &FIT_COLUMNS)?;
-    let ticks = ticks_of(&table.rows);
-    let fit = match tau_hat {
-        Some(tau) => fit_at(&ticks, tau),
-        None => fit_bap(&ticks),
-    }?;
+    // One pass, one row held: a fit of an hour's log needs no more
+    // memory than one of a minute's.
+    let mut fitter = tau_hat.map_or_else(BapFitter::grid, BapFitter::at);
+    let mut reader = TickReader::default();
+    let mut ticks = 0;
+    stream_columns(log, &FIT_COLUMNS, |row| match reader.next(row) {
+        Some(tick) => {
+            fitter.push(&tick);
+            ticks += 1;
+            true
+        }
+        None => false,
+    })?;
+    let fit = fitter.finish()?;
     check_usable(&fit).map_err(|refusal| LogFitError::Refused { fit, refusal })?;
-    Ok(LogFit {
-        fit,
-        ticks: ticks.len(),
-    })
+    Ok(LogFit { fit, ticks })
 }
 
 #[cfg(test)]

@@ -267,6 +267,25 @@ pub struct LogTable {
 /// # Errors
 /// [`LogReadError`] naming the missing column or the bad row and column.
 pub fn read_columns<R: Read>(input: R, wanted: &[&str]) -> Result<LogTable, LogReadError> {
+    let mut rows = Vec::new();
+    let headers = stream_columns(input, wanted, |row| {
+        rows.push(row.to_vec());
+        true
+    })?;
+    Ok(LogTable { headers, rows })
+}
+
+/// [`read_columns`] one row at a time, holding one row: `row` gets each
+/// row's wanted cells, in the order asked for, and returns false to stop
+/// reading. The log's header is returned.
+///
+/// # Errors
+/// As [`read_columns`], for the rows read.
+pub fn stream_columns<R: Read>(
+    input: R,
+    wanted: &[&str],
+    mut row: impl FnMut(&[f64]) -> bool,
+) -> Result<Vec<String>, LogReadError> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .flexible(false)
@@ -283,27 +302,29 @@ pub fn read_columns<R: Read>(input: R, wanted: &[&str]) -> Result<LogTable, LogR
                 })
         })
         .collect::<Result<_, _>>()?;
-    let mut rows = Vec::new();
-    for (k, record) in reader.records().enumerate() {
-        let record = record?;
-        let row = index
-            .iter()
-            .zip(wanted)
-            .map(|(&i, name)| {
-                let cell = record.get(i).unwrap_or("");
-                match cell.parse::<f64>() {
-                    Ok(x) if x.is_finite() => Ok(x),
-                    _ => Err(LogReadError::NotANumber {
-                        row: k + 1,
+    let mut record = csv::StringRecord::new();
+    let mut cells = vec![0.0; wanted.len()];
+    let mut k = 0;
+    while reader.read_record(&mut record)? {
+        k += 1;
+        for ((&i, name), cell_out) in index.iter().zip(wanted).zip(cells.iter_mut()) {
+            let cell = record.get(i).unwrap_or("");
+            *cell_out = match cell.parse::<f64>() {
+                Ok(x) if x.is_finite() => x,
+                _ => {
+                    return Err(LogReadError::NotANumber {
+                        row: k,
                         column: (*name).to_owned(),
                         value: cell.to_owned(),
-                    }),
+                    });
                 }
-            })
-            .collect::<Result<Vec<f64>, _>>()?;
-        rows.push(row);
+            };
+        }
+        if !row(&cells) {
+            break;
+        }
     }
-    Ok(LogTable { headers, rows })
+    Ok(headers)
 }
 
 /// The DESIGN §6 columns of a log, column by column: what a data frame

@@ -18,9 +18,10 @@ use crate::recorder::is_recording_file;
 /// The rule of `trial`.
 const TRIAL_RULE: &str = "must name a recorded trial (`GET /api/recordings`)";
 
-/// Fits at once, at most: a fit holds its whole log (an hour of trial is
-/// 1.8 M rows, about 300 MB in memory), and eight at once took the server
-/// from 42 MB to 2.7 GB. A request beyond them is a 503, never a queue.
+/// Fits at once, at most. A fit reads its log in one pass holding one row
+/// (eight at once of an hour's log, held whole, took the server from
+/// 42 MB to 2.7 GB), but each takes a core for seconds: a request beyond
+/// them is a 503, never a queue.
 pub const MAX_FITS: usize = 2;
 
 fn refused(e: &LogFitError) -> ApiError {
