@@ -1,8 +1,8 @@
 //! The predictive BAP's sweep: BAP off, the paper's law and the predictive BAP on
 //! the arc, for both person models (`arm`, `damped_end`), at 10, 50 and
-//! 500 Hz and robot lags 0, 0.05, 0.1, 0.2 s; the issue's criterion
+//! 500 Hz and robot lags 0, 0.05, 0.1, 0.2 s; the acceptance criterion
 //! checked case by case; ŝ, b̂, τ̂ mis-set ×0.5 and ×2; sensor noise and
-//! an unknown 30 ms latency; the issue's 135-person population; each with
+//! an unknown 30 ms latency; the 135-person grid population; each with
 //! ŝ, b̂ from the calibration trial, from the person models' equations
 //! and from one arc. Prints the Markdown of docs/experiments.md "The
 //! predictive BAP".
@@ -18,7 +18,7 @@ use tandem_core::sim::{Metrics, PersonModel, Scenario, ScenarioKind, run_scenari
 const RATES: [f64; 3] = [10.0, 50.0, 500.0];
 const LAGS: [f64; 4] = [0.0, 0.05, 0.1, 0.2];
 const ARC_TIMES: [f64; 12] = [1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0];
-/// The issue's tolerance: predictive may drop at most this much earlier.
+/// The tolerance: predictive may drop at most this much earlier.
 const EARLIER_S: f64 = 0.05;
 
 #[derive(Clone, Copy, PartialEq)]
@@ -426,7 +426,7 @@ fn robustness(models: &[Model; 2]) -> String {
     out
 }
 
-/// The issue's population in the `damped_end` model: arm stiffness 100–250
+/// The grid population in the `damped_end` model: arm stiffness 100–250
 /// N/m, damping 15–60 N·s/m, lever 0.4–0.8 m, arc times 3–8 s (3×3×3×5 =
 /// 135 persons on a grid), lag 0.12 s, 10 Hz. ŝ, b̂ per person (fitted, or
 /// the model's own).
@@ -474,7 +474,7 @@ fn population(which: Constants) -> String {
         }
     }
     format!(
-        "\n#### Issue 18's population (`damped_end`, 10 Hz, lag 0.12 s)\n\n\
+        "\n#### The stiff-cup population (`damped_end`, 10 Hz, lag 0.12 s)\n\n\
          | law | held of {n} | dropped where BAP off held, or > 50 ms earlier |\n|---|---|---|\n\
          | BAP off | {} | — |\n| paper | {} | {} |\n| predictive | {} | {} |\n| adaptive | {} | {} |\n",
         held[0], held[1], earlier[1], held[2], earlier[2], held[3], earlier[3]

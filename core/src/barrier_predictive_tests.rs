@@ -1,4 +1,4 @@
-//! The predictor of issue 18 on hand-computed cases, and on a linear world
+//! The predictive barrier's predictor on hand-computed cases, and on a linear world
 //! where its model is exact.
 
 use super::*;

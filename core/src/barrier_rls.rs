@@ -1,4 +1,4 @@
-//! The online estimate of the predictive BAP's ŝ and b̂ (issue 18,
+//! The online estimate of the predictive BAP's ŝ and b̂ (
 //! `bap_mode = "adaptive"`; `docs/controller.md`, "The online estimate").
 //!
 //! Between sensor samples j−2, j−1, j the chamber heading component
@@ -8,7 +8,7 @@
 //! steady). This is that regression as recursive least squares with
 //! exponential forgetting, one update per new sample, allocation-free.
 //!
-//! What it hands the barrier is biased to the safe side the issue names:
+//! What it hands the barrier is biased to the safe side:
 //! ŝ two standard errors low, b̂ two standard errors high. Until the
 //! estimate has converged (enough excited samples, ŝ known to within
 //! [`CONVERGED_REL_SE`], both inside their parameter envelopes) it hands

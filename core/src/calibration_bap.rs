@@ -3,7 +3,7 @@
 //! heading part of the chambers, δ = ¼·d·f, moves with the robot's lagged
 //! heading and yaw rate against the person's, up to a constant:
 //! δ = ŝ(θ_ℓ − θ_h) + b̂(ω_ℓ − ω_h). Second differences over consecutive samples cancel a person
-//! turning at a steady rate, leaving the regression of the issue,
+//! turning at a steady rate, leaving the regression
 //!
 //!   Δ²δ = ŝ·Δ²θ_ℓ + b̂·Δ²ω_ℓ,
 //!

@@ -33,7 +33,7 @@ pub const AUTHORS_COLUMNS: [&str; 18] = [
 ];
 
 /// Tandem's columns after the authors' (DESIGN §6, then the tick's dt and
-/// the barrier flag, then the predictive BAP's f̂ and f̂_m of issue 18,
+/// the barrier flag, then the predictive BAP's f̂ and f̂_m,
 /// logged in either `bap_mode`).
 pub const TANDEM_COLUMNS: [&str; 11] = [
     "W(J)",

@@ -134,7 +134,7 @@ fn non_finite_values_are_rejected_naming_the_field() {
 #[test]
 fn pressures_outside_the_range_are_rejected() {
     let mut g = gate();
-    // The line: `116.31` for `1116.31` in p3.
+    // The hostile test's line: `116.31` for `1116.31` in p3.
     let p = parse_line("116.31,1120.29,300.00,1111.81,1115.44").expect("parses");
     let cal = Calibration::default();
     let f = cal.chamber_forces(&p);

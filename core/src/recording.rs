@@ -29,7 +29,7 @@ pub enum TrialStep {
 }
 
 /// Cuts the stream into trials: a trial begins with the first `running`
-/// (or `manual`, issue 16: a manual drive is recorded the same way) record
+/// (or `manual`: a manual drive is recorded the same way) record
 /// and ends once the loop has left that mode and the command is zero (the
 /// stop ramp recorded too), or [`RAMP_GRACE_S`] after it left.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

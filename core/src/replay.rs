@@ -1,7 +1,7 @@
 //! Offline replay (DESIGN §6): the controller alone, fed by logged sensor
 //! samples held between rows, ticking on the 2 ms grid.
 //!
-//! A replay is bounded before it starts (failure 8): `dt` must lie
+//! A replay is bounded before it starts: `dt` must lie
 //! in [`MIN_DT_S`] … [`MAX_DT_S`], and the ticks the input's time span needs
 //! at that `dt` must not exceed a limit (by default [`MAX_REPLAY_TICKS`],
 //! 24 h of 2 ms ticks). [`plan`] says so from the samples alone, so a caller

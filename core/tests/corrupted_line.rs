@@ -1,4 +1,4 @@
-//! Issue 11, failure 2: no single corrupted MIGHTY line — one character
+//! No single corrupted MIGHTY line — one character
 //! dropped, duplicated or changed anywhere — commands more than 0.05 m/s or
 //! 0.05 rad/s with the cup at rest (DESIGN §8). The whole pure path runs:
 //! `parse_line` → `Calibration::chamber_forces` → `WrenchMap` → the
@@ -19,7 +19,7 @@ const TICKS_PER_SAMPLE: usize = 50;
 /// The velocity goal (m/s and rad/s).
 const BOUND: f64 = 0.05;
 
-/// The resting line: every chamber on its bias at p_v = 300 (the issue's
+/// The resting line: every chamber on its bias at p_v = 300 (the hostile test's
 /// `1116.31,1120.29,300.00,1111.81,1115.44`).
 fn resting_line() -> String {
     let cal = Calibration::default();

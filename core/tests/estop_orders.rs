@@ -1,4 +1,4 @@
-//! The e-stop race of issue 11, exhaustively (DESIGN §8): every order of
+//! The e-stop race, exhaustively (DESIGN §8): every order of
 //! up to four requests (estop, reset, start, stop, manual) spread over
 //! three ticks,
 //! from every starting state, with every number a reset could name. The

@@ -1,5 +1,5 @@
 //! `tandem bench flood`: how fast the REST e-stop answers with the server
-//! flooded (failure 4). It floods a server — the real one
+//! flooded. It floods a server — the real one
 //! in-process (sim backend, loopback), or a running one given by address
 //! and token — with idle TCP connections, WebSocket telemetry clients
 //! that never read and, optionally, slow clients trickling a request head;

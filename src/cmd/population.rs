@@ -1,4 +1,4 @@
-//! `tandem population`: a seeded population of simulated people (issue 17,
+//! `tandem population`: a seeded population of simulated people (
 //! `tandem_core::sim::population`), each run as `tandem sim` runs it, on
 //! `--workers` threads; the per-person table as CSV to `--output`, the
 //! summary (detachment rate with its 95 % Wilson interval, energy and peak

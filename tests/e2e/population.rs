@@ -169,16 +169,16 @@ fn a_bad_spec_names_the_field_and_the_rule() {
     );
 }
 
-/// docs/experiments.md's issue 18 population spec (`damped_end`, 10 Hz,
+/// docs/experiments.md's stiff-cup population spec (`damped_end`, 10 Hz,
 /// lag 0.12 s) runs as the docs say, with the predictive BAP's constants:
-/// its people at 10 Hz and 0.12 s of lag, their draws in the issue's ranges.
+/// its people at 10 Hz and 0.12 s of lag, their draws in the grid population's ranges.
 #[test]
 fn the_issue_18_population_of_the_docs_runs_with_the_predictive_bap() {
-    let scratch = Scratch::new("population-issue18");
+    let scratch = Scratch::new("population-stiff-cup");
     let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("docs")
         .join("data")
-        .join("issue18_population.json");
+        .join("stiff_cup_population.json");
     let params = scratch.path("pred.json");
     std::fs::write(
         &params,

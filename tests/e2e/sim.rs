@@ -33,7 +33,7 @@ fn arc_without_bap_drops_the_object_and_logs_it() {
         "overshoot_m",
         "final_pose",
         "peak_speed",
-        // issue 13: the human-effort metrics, a new key beside DESIGN §7's
+        // the human-effort metrics, a new key beside DESIGN §7's
         "effort",
     ];
     for key in keys {

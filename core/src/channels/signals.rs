@@ -18,7 +18,7 @@ pub struct Command {
     pub t: f64,
     /// The tick's grid index k: consecutive ticks differ by one plus the
     /// periods skipped, so a reader can tell a lost message from a late
-    /// tick. Absent (0) in recordings before issue 15.
+    /// tick. Absent (0) in recordings made before the channel had it.
     #[serde(default)]
     pub seq: u64,
     /// Grid periods the loop skipped before this tick (it woke late).
@@ -72,7 +72,7 @@ pub struct Barrier {
     /// The object has left the cup.
     pub detached: bool,
     /// f_min (N) in force this tick: the line the chamber forces must
-    /// stay above (paper Fig. 7). Absent in recordings before issue 15.
+    /// stay above (paper Fig. 7). Absent in recordings made before the channel had it.
     #[serde(default)]
     pub f_min: f64,
 }

@@ -100,8 +100,8 @@ impl SupervisorInput {
 pub struct SupervisorConfig {
     /// The stop ramp's deceleration limits.
     pub stop_ramp: StopRamp,
-    /// Manual drive's limits and lease (absent in trial files before
-    /// issue 16: the defaults).
+    /// Manual drive's limits and lease (absent in trial files written
+    /// before manual drive: the defaults).
     #[serde(default)]
     pub drive: DriveLimits,
     /// The wrench a start may begin under; `None` starts under any (the
@@ -254,8 +254,8 @@ impl Supervisor {
 
     /// One tick. Running: the admittance law (DESIGN §3). Idle: the command
     /// ramps to zero. Manual: toward the operator's target within the
-    /// drive's limits while its lease holds, else a ramp to idle (issue
-    /// 16). E-stopped or detached: zero. In every state the
+    /// drive's limits while its lease holds, else a ramp to idle.
+    /// E-stopped or detached: zero. In every state the
     /// barrier and ζ are evaluated for telemetry, and E and the pose
     /// integrate the command actually sent. The fault policy
     /// ([`fault_policy`]) is carried out first (`react_to_faults`):

@@ -311,7 +311,7 @@ fn a_non_finite_output_is_a_fault_that_commands_zero_and_halts() {
 
 /// A tick whose output has a non-finite part (here E) sends zero on every
 /// axis, not a velocity scrubbed value by value (the tick zeroes the
-/// whole command explicitly since issue 13; before, only the clamping of
+/// whole command explicitly; once, only the clamping of
 /// v kept the finite axes from being sent while idle walks its ramp).
 #[test]
 fn an_output_non_finite_anywhere_sends_zero_on_every_axis() {

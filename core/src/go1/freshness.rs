@@ -1,4 +1,5 @@
-//! Freshness of received HighStates (failure 9).
+//! Freshness of received HighStates: a replayed or stale state never
+//! keeps the link `ok`.
 //!
 //! The SDK 3.8 `HighState` carries no tick or sequence number (only the
 //! low-level `LowState` has `tick`), so "the state's own tick must advance"

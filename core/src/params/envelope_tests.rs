@@ -1,6 +1,6 @@
 //! The envelope of every parameter (DESIGN §8): each bound refused just
 //! outside and accepted on it, `null` refused by name, the combined rules,
-//! the issue 11 repro bodies, every preset the project ships, and the
+//! the bodies of the hostile tests, every preset the project ships, and the
 //! property that any parameter set that validates keeps the controller's
 //! command finite and within its limits for any physical input and dt.
 

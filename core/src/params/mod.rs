@@ -146,7 +146,7 @@ impl Default for Params {
             bap: true,
             damping_mode: DampingMode::Variable,
             bap_mode: BapMode::Paper,
-            // The stiff cup of issue 18 (≈ 1.5 kN/rad), its yaw-rate term,
+            // The stiff cup (≈ 1.5 kN/rad), its yaw-rate term,
             // and the simulated Go1's 0.1 s lag (DESIGN §7). Calibrate them
             // (`tandem calibrate bap`) before trusting `predictive`.
             s_hat: 1500.0,

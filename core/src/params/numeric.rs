@@ -232,13 +232,13 @@ numeric_params! {
         min 0.01: "slower, the robot cannot be turned; stop halts it",
         max 4.0: "the Go1's yaw trot limit, DESIGN §5";
     s_hat: "ŝ", "N/rad", Positive,
-        min 1.0: "less, the person's yaw-rate estimate (Δδ)/(ŝ·T) of the predictive BAP divides by almost nothing, issue 18",
+        min 1.0: "less, the person's yaw-rate estimate (Δδ)/(ŝ·T) of the predictive BAP divides by almost nothing",
         max 100000.0: "a chamber moving 100 kN per radian would tear the seal at a 0.05° wobble";
     b_hat: "b̂", "N·s/rad", Positive,
-        min 0.01: "less is no yaw-rate term at all (issue 18's b̂·Δω)",
+        min 0.01: "less is no yaw-rate term at all (the predictor's b̂·Δω)",
         max 10000.0: "a chamber moving 10 kN per rad/s would tear the seal at 0.01 rad/s";
     tau_hat: "τ̂", "s", Positive,
-        min 0.002: "shorter than one 2 ms tick the lag model ω_ℓ += (v_z − ω_ℓ)·dt/τ̂ overshoots, issue 18",
+        min 0.002: "shorter than one 2 ms tick the lag model ω_ℓ += (v_z − ω_ℓ)·dt/τ̂ overshoots",
         max 2.0: "a robot that lags its command by seconds cannot be led";
 }
 

@@ -2,7 +2,7 @@
 //! only the properties its schema declares (`additionalProperties: false`
 //! whether or not the schema says so), every required one must be there,
 //! and every value must have its declared type. This is the contract test
-//! of issue 12: a field one side writes and the type does not declare — or
+//! of the contract: a field one side writes and the type does not declare — or
 //! a declared field one side leaves out — fails it, naming the path.
 //!
 //! It covers the subset of JSON Schema 2020-12 that schemars generates for

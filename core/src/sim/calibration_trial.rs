@@ -212,7 +212,7 @@ mod tests {
         assert!(ticks.len() > 10, "not at once");
     }
 
-    /// Issue 18's stiff-cup person on a 4 s arc at 10 Hz behind a robot
+    /// The stiff-cup person on a 4 s arc at 10 Hz behind a robot
     /// lagging 0.1 s: without the barrier and with the paper's the object
     /// drops; the predictive BAP with ŝ, b̂ from this person's calibration
     /// trial (fitted at the robot's lag) holds it (docs/experiments.md).

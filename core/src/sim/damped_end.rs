@@ -1,4 +1,4 @@
-//! The second person-and-cup model of issue 18 (`person_model:
+//! The second person-and-cup model (`person_model:
 //! "damped_end"`): a person who damps the *absolute* velocity of the
 //! object's end, holding a rigid bar on a cup that is stiff in yaw.
 //!

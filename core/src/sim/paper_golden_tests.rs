@@ -1,7 +1,7 @@
 //! `bap_mode = "paper"` is today's law bit for bit: runs of both
 //! scripted experiments at three sensor rates and three lags, BAP on and
 //! off, fingerprinted over the first 24 log columns (every column the log
-//! had before issue 18) and compared with the fingerprint the same runs gave
+//! had before the predictive barrier) and compared with the fingerprint the same runs gave
 //! on main before the predictive BAP was added (computed there with this
 //! very function, commit 1b4ec02).
 
@@ -9,7 +9,7 @@ use super::{Scenario, ScenarioKind, run_scenario_rows};
 use crate::params::{BapMode, Params};
 
 /// [`fingerprint`] of the paper's defaults on main at 1b4ec02, before
-/// issue 18 (`print_fingerprint` there).
+/// before the predictive barrier (`print_fingerprint` there).
 const MAIN_FINGERPRINT: u64 = 0xd570_22ba_8d7d_40dd;
 
 /// FNV-1a over the bits of the first 24 values of every row of every run.

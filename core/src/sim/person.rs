@@ -27,7 +27,7 @@ pub enum PersonModel {
     /// error to the hand reference ([`arm_force`]).
     #[default]
     Arm,
-    /// Issue 18's second model: the person damps the object end's absolute
+    /// The second model: the person damps the object end's absolute
     /// velocity, the bar turns on a cup stiff in yaw
     /// ([`super::damped_end`]).
     DampedEnd,

@@ -127,20 +127,20 @@ pub struct Scenario {
     #[serde(default)]
     pub person_model: PersonModel,
     /// `damped_end` only: chamber force (N) per radian between the bar and
-    /// the robot's heading (issue 18's stiff cup, ~1.5 kN/rad).
+    /// the robot's heading (the stiff cup, ~1.5 kN/rad).
     #[serde(default = "default_cup_yaw_stiffness")]
     pub cup_yaw_stiffness_n_per_rad: f64,
-    /// σ (N) of noise added to each chamber of each sample (issue 18's
-    /// robustness study; 0: none).
+    /// σ (N) of noise added to each chamber of each sample (the
+    /// predictive barrier's robustness study; 0: none).
     #[serde(default)]
     pub sensor_noise_n: f64,
     /// Delay (s) from a sample's instant to its delivery to the controller,
-    /// unknown to it (issue 18's robustness study; 0: none).
+    /// unknown to it (the predictive barrier's robustness study; 0: none).
     #[serde(default)]
     pub sensor_latency_s: f64,
 }
 
-/// Issue 18's stiff cup: the chambers move ~1.5 kN per radian of heading.
+/// The stiff cup: the chambers move ~1.5 kN per radian of heading.
 pub const DEFAULT_CUP_YAW_STIFFNESS_N_PER_RAD: f64 = 1500.0;
 
 fn default_cup_yaw_stiffness() -> f64 {

@@ -1,4 +1,4 @@
-//! The properties issue 3 asks the simulator to show, on runs kept as
+//! The properties the simulator must show (DESIGN §7), on runs kept as
 //! short as the property allows (the suite runs in debug builds).
 
 use super::passivity::PassivityAudit;

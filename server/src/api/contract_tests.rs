@@ -40,7 +40,7 @@ fn documented_schema(doc: &Value, method: &str, path: &str, status: StatusCode) 
         .clone()
 }
 
-/// The contract test of issue 12: every reply the real handlers give —
+/// The contract test: every reply the real handlers give —
 /// successes and refusals — holds to the schema the OpenAPI document
 /// generates from `tandem_core::protocol`, strictly: a field the handler
 /// writes that the type does not declare, or one the type requires that

@@ -363,7 +363,7 @@ mod tests {
         assert_eq!((r.u_h, r.f), (expected.u_h, expected.f_n));
     }
 
-    /// Issue 14: after a reset the scripted person waits for the next
+    /// After a reset the scripted person waits for the next
     /// start, however long the controller stays idle; the state reply says
     /// so, and says how far the script is once it plays.
     #[test]

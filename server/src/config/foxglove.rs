@@ -38,7 +38,7 @@ pub struct FoxgloveConfig {
     pub max_clients: usize,
 }
 
-/// Clients at once by default: the 20 and room.
+/// Clients at once by default: the 20 a load test asks for, and room.
 pub const DEFAULT_MAX_CLIENTS: usize = 32;
 
 impl Default for FoxgloveConfig {

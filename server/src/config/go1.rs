@@ -60,9 +60,9 @@ pub struct Go1Settings {
     pub plausibility: PlausibilityConfig,
 }
 
-/// DESIGN §5 / issue 6: no HighState for 100 ms → stop.
+/// DESIGN §5: no HighState for 100 ms → stop.
 pub const DEFAULT_ROBOT_TIMEOUT_MS: u64 = 100;
-/// Issue 6: no sample for 300 ms (three periods at the paper's 10 Hz) → stop.
+/// DESIGN §8: no sample for 300 ms (three periods at the paper's 10 Hz) → stop.
 pub const DEFAULT_SENSOR_TIMEOUT_MS: u64 = 300;
 
 impl Default for Go1Settings {

@@ -2,7 +2,7 @@
 //! ([`HttpConfig`], from `crate::config`), the
 //! descriptor limit (raised to the hard limit at start) and the cap on
 //! connections derived from it, and the TCP options set on every accepted
-//! socket (failure 4).
+//! socket (an e-stop must always get in).
 
 use std::time::Duration;
 

@@ -1,4 +1,4 @@
-//! Serving the HTTP API with bounded resources (failure 4; the
+//! Serving the HTTP API with bounded resources (the
 //! e-stop of DESIGN §8 must always get in).
 //!
 //! `axum::serve` has no cap on connections, no header or idle timeout,

@@ -1,6 +1,6 @@
 //! Every open HTTP connection, its phase, and who gives way at the cap.
 //!
-//! Issue 11, failure 4: 1,100 idle connections used up the descriptors and
+//! Found by a hostile test: 1,100 idle connections used up the descriptors and
 //! the REST e-stop could not get in. The registry holds at most `max`
 //! connections (a cap below the descriptor limit). A newcomer is never
 //! made to wait: at the cap the oldest connection that has no request in

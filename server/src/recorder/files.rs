@@ -4,7 +4,7 @@
 //! A trial's files are claimed, never overwritten: every file is created
 //! with `O_CREAT | O_EXCL` ([`create_trial_files`]), so two servers on one
 //! directory, or a crash and restart within the same second, cannot
-//! truncate each other's trials (failure 7). The stem is
+//! truncate each other's trials. The stem is
 //! `trial-YYYYMMDD-HHMMSS-NNN` (UTC start second, then the trial's number
 //! in this process); a stem already taken by any of the four files moves
 //! on to the next free `NNN` for all four together.

@@ -1,4 +1,4 @@
-//! Regression tests (failure 1 and the status-code half of 10):
+//! Regression tests (the e-stop race, and refused requests answered as such):
 //! an e-stop is never undone by a request already in flight, every press
 //! has a number and a source, a reset must name the latest press and does
 //! not restart, and a refused request is answered as refused.

@@ -1,4 +1,4 @@
-//! Regression tests (the browser-facing half of failure 10 and
+//! Regression tests (the browser-facing half of the HTTP surface and
 //! the REST fuzz): a cross-site `text/plain` POST or a foreign `Origin`
 //! cannot drive the robot, every error is the JSON error body, and no
 //! REST body — garbage, truncated, mistyped, `null`, huge — crashes the

@@ -1,4 +1,4 @@
-//! Regression tests (failure 3): parameters without an envelope.
+//! Regression tests: parameters without an envelope.
 //! On main before the fix `{"v_max_xy": 100, "omega_max": 100}` was taken
 //! (the Go1 got its trot maximum), ζ = D = 1e-200 made every command NaN,
 //! and `{"f0": null}` answered 200 and changed nothing. Now each is refused
@@ -162,7 +162,7 @@ async fn null_is_refused_naming_the_field() {
     .await;
 }
 
-/// Issue 18's predictive BAP: its constants have envelopes and `bap_mode`
+/// The predictive BAP: its constants have envelopes and `bap_mode`
 /// is one of three names; each refusal names its field and changes
 /// nothing while the robot follows a pull.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -1,8 +1,8 @@
 //! Regression tests: no data lost, nothing unbounded written.
 //!
-//! Failure 7: two servers on one recordings directory (or a crash and a
+//! Two servers on one recordings directory (or a crash and a
 //! restart within a second) named their trials alike and `File::create`
-//! truncated the earlier one. Failure 8: `tandem replay` over a log spanning
+//! truncated the earlier one. And `tandem replay` over a log spanning
 //! 0 … 1e300 s, or with `--dt 1e-12`, never ended (a u32 tick counter
 //! wrapped) and filled the disk.
 

@@ -1,4 +1,4 @@
-//! Regression tests (failure 4): under a common 1024-descriptor
+//! Regression tests: under a common 1024-descriptor
 //! limit, 1,100 idle connections without a token made
 //! `POST /api/control/estop` time out (`accept error: Too many open
 //! files`), and a connection that never finished its request head was

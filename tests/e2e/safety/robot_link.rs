@@ -1,6 +1,6 @@
 //! Regression tests: the robot link and the stand-ins.
 //!
-//! Failure 9: with the robot dead, a replayed HighState kept the link `ok`
+//! With the robot dead, a replayed HighState kept the link `ok`
 //! (the link filtered by IP only and had no freshness check). Here the real
 //! `tandem serve --backend go1` talks to the stand-in robot through a relay
 //! that records the last HighState it passed on; the robot is then killed
@@ -8,7 +8,7 @@
 //! same IP, or from the robot's own address and port. Either way the link
 //! must go stale within its 100 ms limit and the loop must command zero.
 //!
-//! Failure 10 (part): `fake-mighty --rate-hz 1e-300` panicked; the stand-ins'
+//! And `fake-mighty --rate-hz 1e-300` panicked; the stand-ins'
 //! flags now answer out-of-range values with a clap error.
 
 // Commands are compared bit for bit on purpose.

@@ -1,6 +1,6 @@
 //! Regression tests: sensor.
 //!
-//! Failure 2: on the go1 backend with the cup at rest, one parseable line
+//! On the go1 backend with the cup at rest, one parseable line
 //! with a digit dropped (`116.31` for `1116.31`) gave 417 N for 86 ms and
 //! then 1 m/s and 1.4 rad/s. Here the real `tandem serve --backend go1`
 //! runs against the stand-in robot (loopback UDP) and the stand-in cup (a
@@ -17,7 +17,7 @@ use tandem_standins::fake_mighty::FakeMightyConfig;
 
 use crate::hardware::rig::{Rig, f, records_for, start_running, v_of, walk_velocity};
 
-/// The line: the resting `1116.31,1120.29,300.00,1111.81,1115.44`
+/// The hostile test's line: the resting `1116.31,1120.29,300.00,1111.81,1115.44`
 /// with the first field's leading digit dropped.
 const CORRUPTED: &[u8] = b"116.31,1120.29,300.00,1111.81,1115.44\r\n";
 /// The velocity goal (m/s and rad/s).

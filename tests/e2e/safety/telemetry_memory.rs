@@ -1,4 +1,4 @@
-//! Regression tests (failures 5, 6 and part of 10): WebSocket
+//! Regression tests: WebSocket
 //! clients that never read are evicted and counted, and cannot lock the
 //! operator's dashboard out; a long run's CSV download does not grow the
 //! server's memory; an upgrade from a foreign `Origin` is refused.
@@ -206,7 +206,7 @@ fn download_lines(addr: &str, path: &str) -> (u16, usize) {
 }
 
 /// Long enough that its CSV (~395 B a row, 500 rows a simulated second:
-/// 158 MB) held whole, as main did before issue 11, is well over the bound.
+/// 158 MB) held whole, as the server once did, is well over the bound.
 const LONG_RUN_S: f64 = 800.0;
 const RSS_BOUND: u64 = 64 * 1024 * 1024;
 

@@ -1,5 +1,5 @@
-//! The native console's drive transport against the real server (issue
-//! 16): tandem-ui's `NativeApi` (its drive thread and tungstenite) holds
+//! The native console's drive transport against the real server:
+//! tandem-ui's `NativeApi` (its drive thread and tungstenite) holds
 //! a target on `/ws/drive`, enters manual drive once its socket is open,
 //! and the robot is commanded forward; letting go returns the server to
 //! idle; and a console that stops renewing its hold (a frozen window) is

@@ -97,7 +97,7 @@ async fn a_trial_is_listed_with_csv_mcap_and_its_events() {
         .filter(|m| m.channel.topic == "/events")
         .map(|m| serde_json::from_slice(&m.data).expect("event json"))
         .collect();
-    // Since issue 13 /events carries every request and mode change too.
+    // /events carries every request and mode change too.
     let fields: Vec<&str> = events
         .iter()
         .filter(|e| e["kind"] == "param")

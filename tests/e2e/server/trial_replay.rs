@@ -204,7 +204,7 @@ async fn a_labelled_live_trial_replays_cell_for_cell() {
     );
 }
 
-/// The what-if: a held arc trial (the barrier on, the object
+/// The what-if: a held arc trial (the barrier on, the object
 /// stays on the cup) replayed with `--bap off` detaches, closed loop
 /// against the scripted person; `--bap on` changes nothing.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -152,7 +152,7 @@ mod tests {
         assert_eq!(s.authorization(), None);
     }
 
-    /// Issue 14: `tandem ui --server <the URL serve prints>` used to fail
+    /// `tandem ui --server <the URL serve prints>` used to fail
     /// with "handshake failed: 200 OK" (the page's URL, query and all,
     /// became the WebSocket's base).
     #[test]

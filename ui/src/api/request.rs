@@ -1,5 +1,5 @@
 //! The REST requests the dashboard makes, each mapped to its method, path
-//! and JSON body (the server issue's routes under `/api`). Every body is a
+//! and JSON body (the server's routes under `/api`). Every body is a
 //! `tandem_core::protocol` request type, the one the server parses.
 
 use tandem_core::control::EstopSource;

@@ -32,8 +32,8 @@ const MEASURE_SPAN_S: f64 = 0.1;
 /// The speed slider's range, as a fraction of the drive's limits.
 pub const SPEED_RANGE: (f64, f64) = (0.1, 1.0);
 
-/// The predictive BAP's calibration trial as the console plays it (issue
-/// 18, docs/experiments.md): ±1° of heading swept from 0.2 to 1.5 Hz over
+/// The predictive BAP's calibration trial as the console plays it
+/// (docs/experiments.md): ±1° of heading swept from 0.2 to 1.5 Hz over
 /// 20 s, at most 0.16 rad/s and 1.6 rad/s², inside the drive's default
 /// 0.6 rad/s and 2 rad/s², so its ramp passes it unchanged.
 pub const CONSOLE_CHIRP: YawChirp = YawChirp {

@@ -40,7 +40,7 @@ impl Due<HandForce> {
 pub const HAND_PERIOD_S: f64 = 0.05;
 /// A hand the app has not renewed for this long (s) is released.
 pub const HAND_RENEW_TIMEOUT_S: f64 = 1.0;
-/// The drive's send period (s): 25 Hz, within the 20–50 Hz and
+/// The drive's send period (s): 25 Hz, within 20–50 Hz and
 /// three messages inside the default 150 ms lease.
 pub const DRIVE_PERIOD_S: f64 = 0.04;
 /// A drive the app has not renewed for this long (s) is released: two

@@ -1,5 +1,5 @@
 //! What `GET /api/state` says: the protocol's typed reply
-//! ([`StateReply`], the type the server writes — issue 12: no key is
+//! ([`StateReply`], the type the server writes — no key is
 //! guessed), and the lines the status panel shows from it. Fields a later
 //! server adds are ignored until the contract names them.
 

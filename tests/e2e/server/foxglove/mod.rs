@@ -101,7 +101,7 @@ fn the_reference_client_streams_sets_and_estops_over_each_subprotocol() {
         }
         assert_eq!(
             report["parameters"], 22,
-            "DESIGN §6's 16 numbers, bap and damping_mode; issue 18's s_hat, b_hat, tau_hat and bap_mode"
+            "DESIGN §6's 16 numbers, bap and damping_mode; the predictive barrier's s_hat, b_hat, tau_hat and bap_mode"
         );
         assert!(
             report["refusal"]
