@@ -177,9 +177,32 @@ impl Controller {
         self.state.v = [0.0; 3];
     }
 
-    /// Restores a saved state (replay, resume).
-    pub fn set_state(&mut self, state: ControllerState) {
+    /// Sets v, E and pose within a tick (a stop ramp, a halt): the
+    /// estimators go on from where they are. Not for restoring a saved
+    /// state: that is [`Self::restore`], which takes them too.
+    pub(crate) fn set_state(&mut self, state: ControllerState) {
         self.state = state;
+    }
+
+    /// Everything carried between ticks (see
+    /// [`crate::control::ControllerWhole`]).
+    #[must_use]
+    pub fn whole(&self) -> crate::control::ControllerWhole {
+        (
+            self.state,
+            crate::control::Estimators {
+                predictor: self.predictor,
+                rls: self.rls,
+            },
+        )
+    }
+
+    /// Restores a saved [`Self::whole`] (replay, resume): the state and
+    /// its estimators together.
+    pub fn restore(&mut self, whole: &crate::control::ControllerWhole) {
+        self.state = whole.0;
+        self.predictor = whole.1.predictor;
+        self.rls = whole.1.rls;
     }
 
     /// One control tick, DESIGN §3 steps 1–6 in order. Allocation-free.

@@ -63,7 +63,7 @@ pub struct Prediction {
 }
 
 /// The predictor's state; it serialises with the controller's.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct BapPredictor {
     /// ω_ℓ (rad/s): the lag model's yaw rate.
     pub omega_lag: f64,

@@ -41,7 +41,7 @@ const S_RANGE: (f64, f64) = (1.0, 100_000.0);
 const B_RANGE: (f64, f64) = (0.01, 10_000.0);
 
 /// The recursive least squares on Δ²δ = ŝ·Δ²θ_ℓ + b̂·Δ²ω_ℓ.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct BapRls {
     /// [ŝ, b̂]: the unbiased estimate.
     pub estimate: [f64; 2],

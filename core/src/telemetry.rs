@@ -111,6 +111,12 @@ pub struct TelemetryRecord {
     /// (`paper`) or f̂ (`predictive`); in force like `bap`.
     #[serde(default)]
     pub bap_mode: BapMode,
+    /// The controller's estimators after the tick (the predictor and the
+    /// online estimate): carried to the recorder, which puts the last
+    /// ones before a trial into its start snapshot. Not on the wire.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub estimators: crate::control::Estimators,
 }
 
 /// What a backend reports beside the sensor sample, for the record.
@@ -182,6 +188,7 @@ impl TelemetryRecord {
             f_hat: t.f_hat,
             f_hat_m: t.f_hat_m,
             bap_mode: params.bap_mode,
+            estimators: out.estimators,
         }
     }
 }

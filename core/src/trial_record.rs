@@ -16,8 +16,15 @@ use crate::recording::TrialEvent;
 /// `format` of every trial file.
 pub const TRIAL_FORMAT: &str = "tandem-trial";
 
-/// `version` of the trial file this build writes.
-pub const TRIAL_VERSION: u32 = 1;
+/// `version` of the trial file this build writes: 2 carries the
+/// controller's estimators in `initial` (the predictor and the online
+/// estimate), so a trial started without a reset replays exactly.
+pub const TRIAL_VERSION: u32 = 2;
+
+/// The oldest version this build replays: a version-1 file lacks the
+/// estimators, so only its trials that started at rest (after a reset)
+/// replay, and the others are refused by name.
+pub const OLDEST_REPLAYABLE_VERSION: u32 = 1;
 
 /// A command the loop applied at a tick boundary, before the tick ran.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -204,10 +211,20 @@ impl TrialRecord {
     /// # Errors
     /// Why not, in words.
     pub fn replayable(&self) -> Result<(), String> {
-        if self.format != TRIAL_FORMAT || self.version != TRIAL_VERSION {
+        if self.format != TRIAL_FORMAT
+            || !(OLDEST_REPLAYABLE_VERSION..=TRIAL_VERSION).contains(&self.version)
+        {
             return Err(format!(
-                "`format` {:?} version {}: this build replays {TRIAL_FORMAT:?} version {TRIAL_VERSION}",
+                "`format` {:?} version {}: this build replays {TRIAL_FORMAT:?} versions {OLDEST_REPLAYABLE_VERSION}..={TRIAL_VERSION}",
                 self.format, self.version
+            ));
+        }
+        if self.version < TRIAL_VERSION
+            && self.initial.controller != crate::admittance::ControllerState::default()
+        {
+            return Err(format!(
+                "`version` {}: the trial started without a reset (`initial.controller` not at rest), and files of that version do not carry the predictor and the online estimate it started with, so its ticks cannot be replayed",
+                self.version
             ));
         }
         if self.loop_stats.records_lost > 0 {

@@ -119,7 +119,8 @@ pub fn run(trial: &Path, output: Option<&Path>, args: &ControllerArgs) -> anyhow
             csv.display(),
             output.display()
         ),
-        Some(first) => eprintln!(
+        // A script that trusts the exit status must be told.
+        Some(first) => anyhow::bail!(
             "replayed {} ticks of {} into {}: {} rows differ from the recording, the first at data row {first}",
             rows.len(),
             csv.display(),

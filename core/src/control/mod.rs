@@ -44,6 +44,6 @@ pub use schedule::{TickPlan, TickSchedule};
 pub use start_guard::StartGuard;
 pub use stop_ramp::StopRamp;
 pub use supervisor::{
-    DriveMode, RobotCommand, Supervisor, SupervisorConfig, SupervisorInput, SupervisorOutput,
-    SupervisorSnapshot,
+    ControllerWhole, DriveMode, Estimators, RobotCommand, Supervisor, SupervisorConfig,
+    SupervisorInput, SupervisorOutput, SupervisorSnapshot,
 };

@@ -125,6 +125,9 @@ pub struct SupervisorOutput {
     pub detached: bool,
     /// The most severe fault of the tick, if any.
     pub fault: Option<Fault>,
+    /// The controller's estimators after the tick: with v, E and pose
+    /// (in `tick`) the whole state a trial's start snapshot carries.
+    pub estimators: Estimators,
 }
 
 /// The controller inside the state machine. Its state serialises through
@@ -348,6 +351,7 @@ impl Supervisor {
             mode: self.mode,
             detached: self.detached,
             fault,
+            estimators: self.controller.whole().1,
         }
     }
 
@@ -481,7 +485,7 @@ impl Supervisor {
 
 #[path = "supervisor_snapshot.rs"]
 mod snapshot;
-pub use snapshot::SupervisorSnapshot;
+pub use snapshot::{ControllerWhole, Estimators, SupervisorSnapshot};
 
 #[cfg(test)]
 #[path = "supervisor_tests.rs"]

@@ -26,7 +26,30 @@ pub struct SupervisorSnapshot {
     /// snapshots written before the start guard).
     #[serde(default)]
     pub held_u_h: [f64; 3],
+    /// The rest of what a tick reads: the predictive barrier's predictor
+    /// and the adaptive mode's estimator ([`ControllerWhole`]). Absent in
+    /// files written before they were carried: at rest, which such a
+    /// trial's start only had after a reset (the replay says so).
+    #[serde(default)]
+    pub estimators: Estimators,
 }
+
+/// The predictive barrier's predictor (lag model, held sample, the
+/// person's yaw-rate estimate) and the adaptive mode's online estimate of
+/// ŝ, b̂. Both run in every mode (a live switch finds them warm), so both
+/// are part of every tick's state.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct Estimators {
+    /// The predictor.
+    pub predictor: crate::barrier_predictive::BapPredictor,
+    /// The online estimate.
+    pub rls: crate::barrier_rls::BapRls,
+}
+
+/// Everything a controller carries between ticks: its v, E and pose and
+/// its estimators, only ever saved and restored together, so a
+/// predictor that disagrees with the pose it resumes from cannot be made.
+pub type ControllerWhole = (ControllerState, Estimators);
 
 impl Supervisor {
     /// A supervisor resumed from `snapshot` (taken with
@@ -41,7 +64,7 @@ impl Supervisor {
         snapshot: &SupervisorSnapshot,
     ) -> Result<Self, ParamError> {
         let mut controller = Controller::new(params)?;
-        controller.set_state(snapshot.controller);
+        controller.restore(&(snapshot.controller, snapshot.estimators));
         Ok(Self {
             controller,
             mode: snapshot.mode,
@@ -61,6 +84,7 @@ impl Supervisor {
             latest_estop: self.latest_estop,
             controller: *self.controller.state(),
             held_u_h: self.held_u_h,
+            estimators: self.controller.whole().1,
         }
     }
 }

@@ -143,6 +143,7 @@ fn snapshot_of(r: &TelemetryRecord) -> SupervisorSnapshot {
         // The record's u_h is its tick's input: what the next start is
         // judged on.
         held_u_h: r.u_h,
+        estimators: r.estimators,
     }
 }
 

@@ -17,6 +17,7 @@ mod safety;
 mod telemetry;
 mod trial_labels;
 pub(crate) mod trial_replay;
+mod trial_replay_warm;
 
 use std::time::Duration;
 
