@@ -48,6 +48,14 @@ if cargo tree -p tandem-core --edges normal --prefix none --locked \
   exit 1
 fi
 
+# Code and docs speak of the product, not of its history: users have no
+# tickets to look up, so no "issue N" (or "issue #N") in the tree.
+step "no ticket numbers in code, tests, docs or user-facing text"
+if git grep -n -I -i -E '\bissues? ?#?[0-9]+' -- . ':!Cargo.lock' ':!scripts/check.sh'; then
+  echo "say what the code does and why, not which issue asked for it" >&2
+  exit 1
+fi
+
 step "build every target, native and wasm32, linted by clippy -D warnings"
 cargo test --workspace --all-targets --locked --no-run
 
