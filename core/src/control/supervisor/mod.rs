@@ -483,18 +483,14 @@ impl Supervisor {
     }
 }
 
-#[path = "supervisor_snapshot.rs"]
 mod snapshot;
 pub use snapshot::{ControllerWhole, Estimators, SupervisorSnapshot};
 
 #[cfg(test)]
-#[path = "supervisor_tests.rs"]
 mod tests;
 
 #[cfg(test)]
-#[path = "supervisor_drive_tests.rs"]
 mod drive_tests;
 
 #[cfg(test)]
-#[path = "supervisor_start_tests.rs"]
 mod start_tests;

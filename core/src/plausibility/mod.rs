@@ -29,9 +29,7 @@
 
 use crate::mighty::Pressures;
 
-#[path = "plausibility_config.rs"]
 mod config;
-#[path = "plausibility_verdict.rs"]
 mod verdict;
 
 pub use config::{PlausibilityConfig, PlausibilityConfigError};
@@ -274,5 +272,4 @@ impl PlausibilityGate {
 }
 
 #[cfg(test)]
-#[path = "plausibility_tests.rs"]
 mod tests;

@@ -78,7 +78,6 @@ fn default_words(status: u16) -> &'static str {
 }
 
 // The table of operations, one entry per route.
-#[path = "openapi_ops.rs"]
 mod ops;
 use ops::OPS;
 
