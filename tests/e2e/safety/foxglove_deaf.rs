@@ -57,7 +57,11 @@ async fn deaf(url: &str) -> Ws {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+// 32 sessions streaming everything until their buffers fill take both
+// cores for a second: the heavy tests' turn, held for the whole test.
+#[allow(clippy::await_holding_lock)]
 async fn foxglove_clients_that_never_read_give_way_to_a_new_one_within_a_few_seconds() {
+    let _turn = crate::support::heavy();
     let served = Served::start_args(&["--foxglove", "127.0.0.1:0"]);
     let url = served.foxglove.clone().expect("a Foxglove port");
     let mut held = Vec::with_capacity(MAX_CLIENTS);

@@ -116,7 +116,13 @@ fn admittance_trials(dir: &Path) -> Vec<(String, Value)> {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+// Twelve live trials and their debug-build replays take both cores: the
+// heavy tests' turn is held for the whole test (no task of this test
+// takes it, so waiting on it across awaits cannot deadlock), so a
+// timing-sensitive test does not run beside it.
+#[allow(clippy::await_holding_lock)]
 async fn trials_replay_exactly_cold_warm_switched_and_after_manual_drive_in_every_mode() {
+    let _turn = crate::support::heavy();
     let scratch = Scratch::new("trial-replay-warm");
     let dir = scratch.path("rec");
     let served = Served::start_args(&["--recordings", dir.to_str().expect("utf8")]);
