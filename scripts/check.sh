@@ -51,7 +51,7 @@ fi
 # Code and docs speak of the product, not of its history: users have no
 # tickets to look up, so no "issue N" (or "issue #N") in the tree.
 step "no ticket numbers in code, tests, docs or user-facing text"
-if git grep -n -I -i -E '\bissues? ?#?[0-9]+' -- . ':!Cargo.lock' ':!scripts/check.sh'; then
+if git grep -n -I -i -E '(^|[^a-z])issues?[ _#]?#?[0-9]+' -- . ':!Cargo.lock' ':!scripts/check.sh'; then
   echo "say what the code does and why, not which issue asked for it" >&2
   exit 1
 fi

@@ -123,7 +123,7 @@ fn assert_bounded(corrupted: &str) -> [f64; 3] {
 }
 
 #[test]
-fn the_issues_line_holds_zero() {
+fn the_hostile_tests_line_holds_zero() {
     assert_eq!(resting_line(), "1116.31,1120.29,300.00,1111.81,1115.44");
     let (peak, verdicts) = run(&around("116.31,1120.29,300.00,1111.81,1115.44"));
     assert!(

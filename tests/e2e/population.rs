@@ -173,7 +173,7 @@ fn a_bad_spec_names_the_field_and_the_rule() {
 /// lag 0.12 s) runs as the docs say, with the predictive BAP's constants:
 /// its people at 10 Hz and 0.12 s of lag, their draws in the grid population's ranges.
 #[test]
-fn the_issue_18_population_of_the_docs_runs_with_the_predictive_bap() {
+fn the_stiff_cup_population_of_the_docs_runs_with_the_predictive_bap() {
     let scratch = Scratch::new("population-stiff-cup");
     let spec = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("docs")

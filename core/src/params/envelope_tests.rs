@@ -75,7 +75,7 @@ fn every_bound_is_refused_just_outside_and_accepted_on_it() {
 }
 
 #[test]
-fn the_issue_11_repro_bodies_are_refused_naming_the_field_and_the_bound() {
+fn the_hostile_tests_bodies_are_refused_naming_the_field_and_the_bound() {
     let p = Params::default();
     let e = refusal(&p, r#"{"v_max_xy": 100, "omega_max": 100}"#);
     assert_eq!(e.field, "v_max_xy");
