@@ -30,11 +30,10 @@ use serde::Serialize;
 use tandem_core::protocol::ws::ServerMessage;
 use tokio::sync::watch;
 use tokio_tungstenite::tungstenite::Message;
-use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 
 use super::flood::AnswerMs;
 use super::flood_clients::{exchange, timed_estop};
-use super::foxglove_clients;
+use super::foxglove_clients::{self, Ws};
 use super::ui_server::BenchServer;
 
 /// The load of one phase.
@@ -255,9 +254,6 @@ async fn start_load(
 /// How long the load's clients may take to get in.
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(20);
 
-type Ws =
-    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
-
 /// A reader: every message, counted and, if `parse`, parsed.
 async fn read_all(
     mut ws: Ws,
@@ -371,11 +367,7 @@ const FOXGLOVE_TIMEOUT: Duration = Duration::from_secs(5);
 
 impl FoxgloveEstop {
     async fn open(addr: SocketAddr) -> anyhow::Result<Self> {
-        let mut request = format!("ws://{addr}/").into_client_request()?;
-        request
-            .headers_mut()
-            .insert("sec-websocket-protocol", "foxglove.sdk.v1".parse()?);
-        let (mut ws, _) = tokio_tungstenite::connect_async(request)
+        let mut ws = foxglove_clients::connect(&format!("ws://{addr}/"))
             .await
             .context("opening the Foxglove port")?;
         let service = tokio::time::timeout(FOXGLOVE_TIMEOUT, async {

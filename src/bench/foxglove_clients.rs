@@ -31,6 +31,23 @@ fn seq_of(payload: &[u8]) -> Option<u64> {
     rest[..end].parse().ok()
 }
 
+/// A client socket.
+pub type Ws =
+    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
+
+/// A session on the Foxglove port `url`, offering `foxglove.sdk.v1`.
+///
+/// # Errors
+/// The URL, or the connection or upgrade failed.
+pub async fn connect(url: &str) -> Result<Ws, tokio_tungstenite::tungstenite::Error> {
+    let mut request = url.into_client_request()?;
+    request.headers_mut().insert(
+        "sec-websocket-protocol",
+        tokio_tungstenite::tungstenite::http::HeaderValue::from_static("foxglove.sdk.v1"),
+    );
+    Ok(tokio_tungstenite::connect_async(request).await?.0)
+}
+
 /// One client until `stop`.
 pub async fn client(
     url: String,
@@ -38,11 +55,7 @@ pub async fn client(
     period_ns: u64,
     mut stop: watch::Receiver<bool>,
 ) -> Option<FoxgloveResult> {
-    let mut request = url.into_client_request().ok()?;
-    request
-        .headers_mut()
-        .insert("sec-websocket-protocol", "foxglove.sdk.v1".parse().ok()?);
-    let (mut ws, _) = tokio_tungstenite::connect_async(request).await.ok()?;
+    let mut ws = connect(&url).await.ok()?;
     let mut out = FoxgloveResult {
         latency: Box::default(),
         lag_notes: 0,

@@ -106,9 +106,7 @@ pub async fn telemetry(
     // delays a request (an e-stop) on the workers that answer them.
     let streaming = state.streaming.clone();
     Ok(upgrade.on_upgrade(move |socket| async move {
-        let _ = streaming
-            .spawn(client(socket, rx, how, hello.into(), slot, state))
-            .await;
+        streaming.spawn(client(socket, rx, how, hello.into(), slot, state));
     }))
 }
 

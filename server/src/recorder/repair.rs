@@ -88,15 +88,19 @@ pub fn lock_open_trial(file: &File) -> std::io::Result<Flock<File>> {
 /// # Errors
 /// It could not be read.
 pub fn is_finished(path: &Path) -> std::io::Result<bool> {
-    use std::io::{Seek, SeekFrom};
-    let mut f = File::open(path)?;
+    ends_with_magic(&File::open(path)?)
+}
+
+/// Whether `f` ends with the closing magic; read in place, so the file's
+/// own offset is left where it was.
+fn ends_with_magic(f: &File) -> std::io::Result<bool> {
+    use std::os::unix::fs::FileExt;
     let len = f.metadata()?.len();
     if len < 2 * MAGIC.len() as u64 {
         return Ok(false);
     }
-    f.seek(SeekFrom::End(-(MAGIC.len() as i64)))?;
     let mut tail = [0u8; 8];
-    f.read_exact(&mut tail)?;
+    f.read_exact_at(&mut tail, len - MAGIC.len() as u64)?;
     Ok(&tail == MAGIC)
 }
 
@@ -132,12 +136,12 @@ pub fn repair(path: &Path) -> Result<RepairOutcome, RepairError> {
         source,
     };
     let file = crate::recorder::open::open_regular(path).map_err(io)?;
-    let _lock = match Flock::lock(file, FlockArg::LockExclusiveNonblock) {
+    let input = match Flock::lock(file, FlockArg::LockExclusiveNonblock) {
         Ok(lock) => lock,
         Err((_, nix::errno::Errno::EWOULDBLOCK)) => return Ok(RepairOutcome::InUse),
         Err((_, e)) => return Err(io(e.into())),
     };
-    if is_finished(path).map_err(io)? {
+    if ends_with_magic(&input).map_err(io)? {
         return Ok(RepairOutcome::Complete);
     }
     let tmp = path.with_extension("mcap.repairing");
@@ -151,9 +155,8 @@ pub fn repair(path: &Path) -> Result<RepairOutcome, RepairError> {
             path: tmp.clone(),
             source: e,
         })?;
-    let input = crate::recorder::open::open_regular(path).map_err(io)?;
     let len_before = input.metadata().map_err(io)?.len();
-    let written = rewrite(BufReader::new(input), out.try_clone().map_err(io)?).and_then(|r| {
+    let written = rewrite(BufReader::new(&*input), out.try_clone().map_err(io)?).and_then(|r| {
         out.sync_all()
             .map_err(|e| RewriteError::Io(e, "syncing"))
             .map(|()| r)

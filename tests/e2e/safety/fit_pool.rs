@@ -9,20 +9,20 @@ use serde_json::{Value, json};
 use crate::support::served::Served;
 use crate::support::{Scratch, tandem};
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-// The heavy tests' turn is held for the whole test (two fits take both
-// cores); no task of this runtime waits for it.
-#[allow(clippy::await_holding_lock)]
-async fn eight_fits_at_once_run_two_and_the_rest_are_told_to_retry() {
-    let _turn = crate::support::heavy();
-    let scratch = Scratch::new("fit-pool");
+/// A recordings folder in `scratch` holding `name`, a simulated arc of
+/// `seconds` (500 rows a second), and a server on it.
+fn served_with_log(scratch: &Scratch, name: &str, seconds: u32) -> Served {
     let dir = scratch.path("recordings");
     std::fs::create_dir_all(&dir).expect("recordings");
-    let name = "trial-20260101-000000-001";
-    // Two minutes of a simulated arc: 60,000 rows, a fit of about half a
-    // second on this build.
     let made = tandem()
-        .args(["sim", "--scenario", "arc", "--duration", "120", "--output"])
+        .args([
+            "sim",
+            "--scenario",
+            "arc",
+            "--duration",
+            &seconds.to_string(),
+            "--output",
+        ])
         .arg(dir.join(format!("{name}.csv")))
         .output()
         .expect("tandem sim");
@@ -31,7 +31,20 @@ async fn eight_fits_at_once_run_two_and_the_rest_are_told_to_retry() {
         "{}",
         String::from_utf8_lossy(&made.stderr)
     );
-    let served = Served::start_args(&["--recordings", dir.to_str().expect("utf-8")]);
+    Served::start_args(&["--recordings", dir.to_str().expect("utf-8")])
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+// The heavy tests' turn is held for the whole test (two fits take both
+// cores); no task of this runtime waits for it.
+#[allow(clippy::await_holding_lock)]
+async fn eight_fits_at_once_run_two_and_the_rest_are_told_to_retry() {
+    let _turn = crate::support::heavy();
+    let scratch = Scratch::new("fit-pool");
+    let name = "trial-20260101-000000-001";
+    // Two minutes of a simulated arc: 60,000 rows, a fit of about half a
+    // second on this build.
+    let served = served_with_log(&scratch, name, 120);
 
     let body = json!({"trial": name});
     let fits = (0..8).map(|_| served.api("POST", "/api/calibration/bap", Some(body.clone())));
@@ -80,22 +93,10 @@ fn peak_rss_kb(pid: u32) -> u64 {
 async fn two_fits_of_a_long_log_hold_no_log_in_memory() {
     let _turn = crate::support::heavy();
     let scratch = Scratch::new("fit-memory");
-    let dir = scratch.path("recordings");
-    std::fs::create_dir_all(&dir).expect("recordings");
     let name = "trial-20260101-000000-002";
     // Ten minutes of a simulated arc: 300,000 rows. Held whole, as before,
     // a fit took about 50 MB of it.
-    let made = tandem()
-        .args(["sim", "--scenario", "arc", "--duration", "600", "--output"])
-        .arg(dir.join(format!("{name}.csv")))
-        .output()
-        .expect("tandem sim");
-    assert!(
-        made.status.success(),
-        "{}",
-        String::from_utf8_lossy(&made.stderr)
-    );
-    let served = Served::start_args(&["--recordings", dir.to_str().expect("utf-8")]);
+    let served = served_with_log(&scratch, name, 600);
     // Settled first: the peak of start-up is not the fits'.
     let (status, _) = served.api("GET", "/api/state", None).await;
     assert_eq!(status, 200);

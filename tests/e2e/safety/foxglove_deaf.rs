@@ -7,10 +7,9 @@
 
 use std::time::{Duration, Instant};
 
-use futures_util::{SinkExt, StreamExt};
+use futures_util::SinkExt;
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
-use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 
 use crate::support::served::Served;
 use crate::support::ws::Ws;
@@ -20,31 +19,14 @@ const MAX_CLIENTS: usize = 32;
 
 /// Opens a session: `Err` with the HTTP status when the port refuses it.
 async fn open(url: &str) -> Result<Ws, u16> {
-    let mut request = url.into_client_request().expect("request");
-    request.headers_mut().insert(
-        "sec-websocket-protocol",
-        "foxglove.sdk.v1".parse().expect("header"),
-    );
-    match tokio_tungstenite::connect_async(request).await {
-        Ok((ws, _)) => Ok(ws),
-        Err(tokio_tungstenite::tungstenite::Error::Http(r)) => Err(r.status().as_u16()),
-        Err(e) => panic!("Foxglove upgrade: {e}"),
-    }
+    crate::support::ws::foxglove(url, "foxglove.sdk.v1").await
 }
 
 /// A client as Foxglove's app with a layout open, minus the reading:
 /// reads up to the channels, subscribes to all of them, and stops.
 async fn deaf(url: &str) -> Ws {
     let mut ws = open(url).await.expect("a free slot");
-    let channels = loop {
-        let Some(Ok(Message::Text(t))) = ws.next().await else {
-            continue;
-        };
-        let v: Value = serde_json::from_str(t.as_str()).expect("JSON");
-        if v["op"] == "advertise" {
-            break v["channels"].as_array().cloned().expect("channels");
-        }
-    };
+    let channels = crate::support::ws::advertised(&mut ws).await;
     let subs: Vec<Value> = channels
         .iter()
         .map(|c| json!({"id": c["id"], "channelId": c["id"]}))

@@ -16,7 +16,6 @@ use std::time::{Duration, Instant};
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
-use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 
 use crate::support::Scratch;
 use crate::support::served::{Served, serve_command};
@@ -24,28 +23,15 @@ use crate::support::ws::{Ws, records_until};
 
 /// A Foxglove session subscribed to `/events` only.
 async fn events_client(url: &str) -> Ws {
-    let mut request = url.into_client_request().expect("request");
-    request.headers_mut().insert(
-        "sec-websocket-protocol",
-        "foxglove.sdk.v1".parse().expect("header"),
-    );
-    let (mut ws, _) = tokio_tungstenite::connect_async(request)
+    let mut ws = crate::support::ws::foxglove(url, "foxglove.sdk.v1")
         .await
-        .expect("connect");
-    let id = loop {
-        let Some(Ok(Message::Text(t))) = ws.next().await else {
-            continue;
-        };
-        let v: Value = serde_json::from_str(t.as_str()).expect("JSON");
-        if v["op"] == "advertise" {
-            let channels = v["channels"].as_array().cloned().expect("channels");
-            break channels
-                .iter()
-                .find(|c| c["topic"] == "/events")
-                .map(|c| c["id"].clone())
-                .expect("an /events channel");
-        }
-    };
+        .expect("a Foxglove session");
+    let id = crate::support::ws::advertised(&mut ws)
+        .await
+        .iter()
+        .find(|c| c["topic"] == "/events")
+        .map(|c| c["id"].clone())
+        .expect("an /events channel");
     let sub = json!({"op": "subscribe", "subscriptions": [{"id": 1, "channelId": id}]});
     ws.send(Message::Text(sub.to_string().into()))
         .await

@@ -5,34 +5,11 @@
 //! commands however many real changes a script makes (the rest counted,
 //! the trial then refused for exact replay).
 
-use std::time::{Duration, Instant};
-
 use serde_json::{Value, json};
 
+use crate::server::trial_replay::finished_trial;
 use crate::support::served::{Served, serve_command};
 use crate::support::{Scratch, run, tandem};
-
-/// The newest trial's file, once it is written whole.
-async fn finished_trial(served: &Served) -> (String, Value) {
-    let start = Instant::now();
-    loop {
-        let (_, list) = served.api("GET", "/api/recordings", None).await;
-        let name = list["recordings"][0]["name"].as_str().map(str::to_owned);
-        if let Some(name) = name {
-            let (status, t) = served
-                .api("GET", &format!("/api/recordings/{name}"), None)
-                .await;
-            if status == 200 && t["complete"] == true {
-                return (name, t);
-            }
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(10),
-            "no trial: {list}"
-        );
-        tokio::time::sleep(Duration::from_millis(100)).await;
-    }
-}
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_patch_that_changes_nothing_is_not_applied_or_recorded() {
@@ -54,7 +31,7 @@ async fn a_patch_that_changes_nothing_is_not_applied_or_recorded() {
     let (status, body) = served.api("POST", "/api/control/stop", None).await;
     assert_eq!(status, 200, "{body}");
 
-    let (_, trial) = finished_trial(&served).await;
+    let (_, trial) = finished_trial(&dir).await;
     let kinds: Vec<&Value> = trial["commands"]
         .as_array()
         .expect("commands")
@@ -90,7 +67,7 @@ async fn real_changes_past_the_bound_are_counted_not_listed() {
     }
     let (status, body) = served.api("POST", "/api/control/stop", None).await;
     assert_eq!(status, 200, "{body}");
-    let (name, trial) = finished_trial(&served).await;
+    let (name, trial) = finished_trial(&dir).await;
     let listed = trial["commands"].as_array().expect("commands").len();
     assert_eq!(listed, 16, "the file lists its bound");
     let dropped = trial["loop"]["commands_dropped"].as_u64().expect("counted");

@@ -35,6 +35,12 @@ async fn ok(served: &Served, method: &str, path: &str, body: Option<Value>) -> V
     b
 }
 
+/// Applies a patch given as JSON text.
+async fn apply(served: &Served, patch: &str) {
+    let body = serde_json::from_str(patch).expect("patch");
+    ok(served, "PATCH", "/api/params", Some(body)).await;
+}
+
 /// A trial: the operator's hand leads with a pull and a twist for `ms`
 /// (sent every 100 ms: a hand lets go 500 ms after its last input),
 /// `switch` applied half way; then the hand lets go, the operator's stop,
@@ -47,13 +53,7 @@ async fn trial(served: &Served, ms: u64, switch: Option<&str>) {
         if k == ms / 200
             && let Some(patch) = switch
         {
-            ok(
-                served,
-                "PATCH",
-                "/api/params",
-                Some(serde_json::from_str(patch).expect("patch")),
-            )
-            .await;
+            apply(served, patch).await;
         }
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
@@ -130,23 +130,11 @@ async fn trials_replay_exactly_cold_warm_switched_and_after_manual_drive_in_ever
         let next = MODES[(k + 1) % MODES.len()].1;
         // Cold: a reset clears the controller and its estimators.
         ok(&served, "POST", "/api/control/reset", Some(json!({}))).await;
-        ok(
-            &served,
-            "PATCH",
-            "/api/params",
-            Some(serde_json::from_str(patch).expect("patch")),
-        )
-        .await;
+        apply(&served, patch).await;
         trial(&served, 600, None).await;
         // Warm: started again without a reset, switched live.
         trial(&served, 600, Some(next)).await;
-        ok(
-            &served,
-            "PATCH",
-            "/api/params",
-            Some(serde_json::from_str(patch).expect("patch")),
-        )
-        .await;
+        apply(&served, patch).await;
         // After a manual drive that turned the robot.
         turn_by_hand(&served, 400).await;
         trial(&served, 600, None).await;

@@ -21,6 +21,35 @@ pub async fn connect(url: &str) -> (Ws, Value) {
     (ws, hello)
 }
 
+/// A session on the Foxglove port `url`, offering `subprotocol`: `Err`
+/// with the HTTP status when the port refuses the upgrade.
+pub async fn foxglove(url: &str, subprotocol: &str) -> Result<Ws, u16> {
+    use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+    let mut request = url.into_client_request().expect("request");
+    request.headers_mut().insert(
+        "sec-websocket-protocol",
+        subprotocol.parse().expect("header"),
+    );
+    match tokio_tungstenite::connect_async(request).await {
+        Ok((ws, _)) => Ok(ws),
+        Err(tokio_tungstenite::tungstenite::Error::Http(r)) => Err(r.status().as_u16()),
+        Err(e) => panic!("Foxglove upgrade: {e}"),
+    }
+}
+
+/// Reads a Foxglove session up to its `advertise`: the channels.
+pub async fn advertised(ws: &mut Ws) -> Vec<Value> {
+    loop {
+        let Some(Ok(Message::Text(t))) = ws.next().await else {
+            continue;
+        };
+        let v: Value = serde_json::from_str(t.as_str()).expect("JSON");
+        if v["op"] == "advertise" {
+            return v["channels"].as_array().cloned().expect("channels");
+        }
+    }
+}
+
 /// The next text message as JSON; `None` after 5 s of silence, a close or
 /// an error.
 pub async fn next_json(ws: &mut Ws) -> Option<Value> {

@@ -13,22 +13,14 @@ mod load;
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
-use tokio_tungstenite::tungstenite::client::IntoClientRequest;
-
 use super::*;
 use crate::support::foxglove_client;
 
 /// A WebSocket to the Foxglove port `url`, offering `subprotocol`.
 pub(super) async fn connect_foxglove(url: &str, subprotocol: &str) -> crate::support::ws::Ws {
-    let mut request = url.into_client_request().expect("request");
-    request.headers_mut().insert(
-        "sec-websocket-protocol",
-        subprotocol.parse().expect("header"),
-    );
-    tokio_tungstenite::connect_async(request)
+    crate::support::ws::foxglove(url, subprotocol)
         .await
-        .expect("connect")
-        .0
+        .unwrap_or_else(|status| panic!("Foxglove upgrade answered {status}"))
 }
 
 /// Runs the reference client against `served`; its JSON report. Panics
