@@ -12,7 +12,7 @@ use std::time::Duration;
 use rtrb::RingBuffer;
 use tokio::sync::broadcast;
 
-use crate::api::{AppState, PageFiles, Shared, router};
+use crate::api::{AppState, Books, Experiments, PageFiles, Recordings, Sockets, Tokens, router};
 use crate::backend::go1::Go1Backend;
 use crate::backend::sim::SimBackend;
 use crate::backend::{Backend, BackendHandles, BackendKind};
@@ -21,9 +21,11 @@ use crate::control::{self, ControlInbox, ControlLinks, ControlThreadConfig, Loop
 use crate::error::ServerError;
 use crate::experiments::ExperimentStore;
 use crate::http::{self, Connections, HttpConfig};
+use crate::live::Live;
+use crate::operator::{Operator, OperatorParts};
 use crate::panic_hook;
 use crate::recorder::{Recorder, RecorderSetup};
-use crate::telemetry::{ClientRegistry, PumpConfig, StatusBoard, spawn_pump};
+use crate::telemetry::{ClientRegistry, FoxgloveStats, PumpConfig, StatusBoard, spawn_pump};
 use crate::trial_labels::LabelStore;
 
 /// The pump wakes this long after each control deadline.
@@ -191,61 +193,73 @@ impl Server {
             crate::streaming::StreamingRuntime::start()
                 .map_err(ServerError::io("starting the streaming workers"))?,
         );
-        let state = Arc::new(Shared {
-            token,
-            script_token,
-            automation: crate::control::automation::AutomationBoard::default(),
+        let recorder_handle = recorder.as_ref().map(Recorder::handle);
+        let recordings_dir = recorder.as_ref().map(|r| r.dir().to_path_buf());
+        let operator = Arc::new(Operator::new(OperatorParts {
             backend: kind,
-            patch_lock: tokio::sync::Mutex::new(()),
             inbox,
             estop,
-            sim: handles.sim,
-            hardware: handles.hardware,
-            sim_world: config.sim_world,
-            board,
-            telemetry: weak,
-            clients: Arc::new(ClientRegistry::new(
-                config.telemetry.max_clients,
-                Duration::from_millis(config.telemetry.evict_after_ms),
-            )),
-            allowed_origins: config.allowed_origins.clone(),
-            lost_messages: AtomicU64::new(0),
-            period_s: config.control.period_ns as f64 * 1e-9,
-            realtime: thread.realtime.clone(),
-            connections: connections.clone(),
-            experiments,
-            recorder: recorder.as_ref().map(Recorder::handle),
-            recordings_dir: recorder.as_ref().map(|r| r.dir().to_path_buf()),
-            min_free_minutes: config.recordings_min_free_minutes,
-            downloads: Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_DOWNLOADS)),
-            fits: Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_FITS)),
+            board: board.clone(),
             labels,
+            recorder: recorder_handle.clone(),
+            recordings_dir: recordings_dir.clone(),
+            min_free_minutes: config.recordings_min_free_minutes,
+            sim: handles.sim,
+            sim_world: config.sim_world,
             drive: Arc::new(drive),
             drive_limits: config.control.supervisor.drive,
-            foxglove: Arc::new(crate::foxglove::FoxgloveStats::new(
-                config.foxglove,
-                Duration::from_millis(config.telemetry.evict_after_ms),
-            )),
-            streaming,
-        });
+        }));
+        let downloads = Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_DOWNLOADS));
+        let state = AppState {
+            operator: operator.clone(),
+            live: Arc::new(Live {
+                backend: kind,
+                board,
+                telemetry: weak,
+                period_s: config.control.period_ns as f64 * 1e-9,
+                streaming,
+                allowed_origins: config.allowed_origins.clone(),
+            }),
+            tokens: Arc::new(Tokens {
+                operator: token,
+                script: script_token,
+            }),
+            sockets: Arc::new(Sockets {
+                clients: Arc::new(ClientRegistry::new(
+                    config.telemetry.max_clients,
+                    Duration::from_millis(config.telemetry.evict_after_ms),
+                )),
+                lost_messages: AtomicU64::new(0),
+            }),
+            books: Arc::new(Books {
+                realtime: thread.realtime.clone(),
+                connections: connections.clone(),
+                hardware: handles.hardware,
+                foxglove: Arc::new(FoxgloveStats::new(
+                    config.foxglove,
+                    Duration::from_millis(config.telemetry.evict_after_ms),
+                )),
+                recorder: recorder_handle.clone(),
+            }),
+            recordings: Arc::new(Recordings {
+                recorder: recorder_handle.clone(),
+                dir: recordings_dir,
+                downloads: downloads.clone(),
+                fits: Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_FITS)),
+            }),
+            experiments: Arc::new(Experiments {
+                store: experiments,
+                downloads,
+            }),
+        };
         // A recorder that cannot write stops the trial as the operator's
-        // stop does: a ramped stop through the inbox, applied and recorded
-        // like any other command.
-        if let Some(recorder) = &state.recorder {
-            let shared = Arc::downgrade(&state);
+        // stop does: a ramped stop through the operator layer, applied and
+        // recorded like any other command.
+        if let Some(recorder) = &recorder_handle {
+            let operator = Arc::downgrade(&operator);
             recorder.health().set_stop(Box::new(move || {
-                let Some(state) = shared.upgrade() else {
-                    return;
-                };
-                let sent = state
-                    .inbox
-                    .send(|seq| crate::control::ControlCommand::Request {
-                        seq,
-                        request: tandem_core::control::ControlRequest::Stop,
-                    });
-                if let Ok(mut queued) = sent {
-                    // Nobody waits on it: it is not withdrawn on drop.
-                    queued.settle();
+                if let Some(operator) = operator.upgrade() {
+                    operator.stop_unwatched();
                 }
             }));
         }
@@ -280,9 +294,14 @@ impl Server {
         &self,
         listener: tokio::net::TcpListener,
     ) -> Result<SocketAddr, ServerError> {
+        let pieces = crate::foxglove::Pieces {
+            op: self.state.operator.clone(),
+            live: self.state.live.clone(),
+            stats: self.state.books.foxglove.clone(),
+        };
         crate::foxglove::spawn(
             listener,
-            self.state.clone(),
+            pieces,
             self.epoch_ns,
             self.http,
             self.stop_accepting.subscribe(),
@@ -297,6 +316,12 @@ impl Server {
     #[must_use]
     pub fn state(&self) -> AppState {
         self.state.clone()
+    }
+
+    /// The operator layer: every write into the loop, from any door.
+    #[must_use]
+    pub fn operator(&self) -> Arc<Operator> {
+        self.state.operator.clone()
     }
 
     /// CLOCK_MONOTONIC (ns) of t = 0 of the telemetry.
@@ -354,7 +379,9 @@ impl Server {
             let _ = tokio::task::spawn_blocking(move || recorder.close()).await;
         }
         let wait_clients = async {
-            while self.state.clients.count() > 0 || self.state.foxglove.clients.count() > 0 {
+            while self.state.sockets.clients.count() > 0
+                || self.state.books.foxglove.clients.count() > 0
+            {
                 tokio::time::sleep(Duration::from_millis(5)).await;
             }
         };

@@ -175,6 +175,7 @@ async fn phase(config: &BenchConfig, clients: usize) -> Result<PhaseReport, Serv
         .collect();
     tokio::time::sleep(Duration::from_secs_f64(config.seconds)).await;
     let foxglove_lost = state
+        .books
         .foxglove
         .lost_messages
         .load(std::sync::atomic::Ordering::Relaxed);
@@ -203,7 +204,7 @@ async fn phase(config: &BenchConfig, clients: usize) -> Result<PhaseReport, Serv
     Ok(PhaseReport {
         clients,
         seconds: config.seconds,
-        realtime: state.realtime.clone(),
+        realtime: state.books.realtime.clone(),
         fanout_priority: config.server.telemetry.fanout_priority,
         flush_ms: config.server.telemetry.flush_ns as f64 / 1e6,
         loop_stats: report.stats,

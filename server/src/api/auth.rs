@@ -12,8 +12,8 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use tandem_core::control::Role;
 
-use super::AppState;
 use super::error::ApiError;
+use super::state::Tokens;
 
 /// Compares in time independent of where the strings differ.
 fn same(a: &[u8], b: &[u8]) -> bool {
@@ -43,10 +43,10 @@ pub fn authorized(req: &Request, token: &str) -> bool {
 
 /// The role the request's token gives, if it carries one of the two.
 #[must_use]
-pub fn role_of(req: &Request, state: &AppState) -> Option<Role> {
-    if authorized(req, &state.token) {
+pub fn role_of(req: &Request, tokens: &Tokens) -> Option<Role> {
+    if authorized(req, &tokens.operator) {
         Some(Role::Operator)
-    } else if authorized(req, &state.script_token) {
+    } else if authorized(req, &tokens.script) {
         Some(Role::Automation)
     } else {
         None
@@ -55,11 +55,11 @@ pub fn role_of(req: &Request, state: &AppState) -> Option<Role> {
 
 /// Middleware on every route but `/api/health` and the page shell.
 pub async fn require_token(
-    State(state): State<AppState>,
+    State(tokens): State<std::sync::Arc<Tokens>>,
     mut req: Request,
     next: Next,
 ) -> Response {
-    match role_of(&req, &state) {
+    match role_of(&req, &tokens) {
         Some(role) => {
             req.extensions_mut().insert(role);
             next.run(req).await

@@ -11,9 +11,12 @@ use axum::response::{IntoResponse, Response};
 use tandem_core::pressure_csv::PressureCsvWriter;
 use tandem_core::protocol::recordings::RecordRequest;
 
-use super::AppState;
+use std::sync::Arc;
+
 use super::error::ApiError;
+use super::state::Books;
 use crate::links::pressure_recorder::{PressureRecorder, Recording};
+use crate::live::Live;
 
 /// Longest recording one request may ask for (s).
 pub const MAX_RECORD_S: f64 = 600.0;
@@ -41,11 +44,15 @@ fn csv(recording: &Recording) -> Result<Vec<u8>, ApiError> {
 
 /// Records for `duration_s`, then returns the CSV. Headers
 /// `x-tandem-samples` and `x-tandem-dropped` count what it holds.
-pub async fn record(State(state): State<AppState>, body: Bytes) -> Result<Response, ApiError> {
-    let hardware = state.hardware.as_ref().ok_or_else(|| ApiError::Conflict {
+pub async fn record(
+    State(books): State<Arc<Books>>,
+    State(live): State<Arc<Live>>,
+    body: Bytes,
+) -> Result<Response, ApiError> {
+    let hardware = books.hardware.as_ref().ok_or_else(|| ApiError::Conflict {
         message: format!(
             "the {} backend has no pressure sensor to record",
-            state.backend.as_str()
+            live.backend.as_str()
         ),
         rule: "only with --backend go1".to_owned(),
     })?;

@@ -11,8 +11,8 @@ use tandem_core::calibration_bap_log::{LogFitError, fit_log};
 use tandem_core::log_csv::LogReadError;
 use tandem_core::protocol::recordings::{BapFitReply, BapFitRequest, BapPatch};
 
-use super::AppState;
 use super::error::ApiError;
+use super::state::Recordings;
 use crate::recorder::is_recording_file;
 
 /// The rule of `trial`.
@@ -48,24 +48,21 @@ fn refused(e: &LogFitError) -> ApiError {
 /// naming `trial`, `tau_hat`, `s_hat`, `b_hat` or `r_squared` and the rule
 /// the request or the fit broke.
 pub async fn fit(
-    State(state): State<AppState>,
+    State(rec): State<std::sync::Arc<Recordings>>,
     body: Bytes,
 ) -> Result<Json<BapFitReply>, ApiError> {
     let req: BapFitRequest = serde_json::from_slice(&body).map_err(|e| ApiError::bad_json(&e))?;
-    let dir = state
-        .recordings_dir
-        .clone()
-        .ok_or_else(|| ApiError::Conflict {
-            message: "recording is off: there is no trial to fit".to_owned(),
-            rule: "start the server with --recordings DIR".to_owned(),
-        })?;
+    let dir = rec.dir.clone().ok_or_else(|| ApiError::Conflict {
+        message: "recording is off: there is no trial to fit".to_owned(),
+        rule: "start the server with --recordings DIR".to_owned(),
+    })?;
     let file = format!("{}.csv", req.trial);
     if !is_recording_file(&file) {
         return Err(ApiError::invalid("trial", TRIAL_RULE));
     }
     let path = dir.join(file);
     let tau_hat = req.tau_hat;
-    let permit = std::sync::Arc::clone(&state.fits)
+    let permit = std::sync::Arc::clone(&rec.fits)
         .try_acquire_owned()
         .map_err(|_| ApiError::Unavailable {
             message: "two BAP fits run now (each holds its whole log in memory): try again when one has answered",

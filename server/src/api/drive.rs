@@ -12,7 +12,7 @@
 //! telemetry: a page elsewhere cannot drive the robot; so are upgrades
 //! with the automation token: a deadman is a person's hand.
 
-use std::sync::atomic::Ordering;
+use std::sync::Arc;
 
 use axum::Extension;
 use axum::extract::State;
@@ -20,12 +20,13 @@ use axum::extract::ws::{CloseFrame, Message, WebSocket, WebSocketUpgrade};
 use axum::http::HeaderMap;
 use axum::response::Response;
 use futures_util::StreamExt;
-use tandem_core::control::{DriveLimits, Role, operator_only};
+use tandem_core::control::{Role, operator_only};
 use tandem_core::protocol::drive::{DriveRelease, DriveReply, DriveTarget};
 
-use super::AppState;
 use super::error::{ApiError, serde_rule};
-use super::origin;
+use crate::live::Live;
+use crate::operator::{DriveHolder, DriveRefusal, Operator};
+use crate::origin;
 
 /// A drive message is small: a kilobyte bounds what one costs.
 const MAX_MESSAGE_BYTES: usize = 1024;
@@ -34,13 +35,14 @@ const CLOSE_WAIT: std::time::Duration = std::time::Duration::from_millis(500);
 
 /// The upgrade: 403 for a foreign `Origin` or the automation token.
 pub async fn drive(
-    State(state): State<AppState>,
+    State(op): State<Arc<Operator>>,
+    State(live): State<Arc<Live>>,
     Extension(role): Extension<Role>,
     headers: HeaderMap,
     upgrade: WebSocketUpgrade,
 ) -> Result<Response, ApiError> {
     operator_only(role)?;
-    if !origin::origin_allowed(&headers, &state.allowed_origins) {
+    if !origin::origin_allowed(&headers, &live.allowed_origins) {
         return Err(ApiError::Forbidden {
             message: "drive upgrade refused: foreign Origin".to_owned(),
         });
@@ -48,91 +50,75 @@ pub async fn drive(
     Ok(upgrade
         .max_message_size(MAX_MESSAGE_BYTES)
         .max_frame_size(MAX_MESSAGE_BYTES)
-        .on_upgrade(move |socket| session(socket, state)))
+        .on_upgrade(move |socket| session(socket, op)))
 }
 
 fn reply(r: &DriveReply) -> Message {
     Message::Text(serde_json::to_string(r).unwrap_or_default().into())
 }
 
-fn refused(error: impl Into<String>, field: Option<&str>) -> DriveReply {
+fn refused(why: DriveRefusal) -> DriveReply {
     DriveReply::Refused {
-        error: error.into(),
-        field: field.map(str::to_owned),
+        error: why.error,
+        field: why.field.map(str::to_owned),
     }
 }
 
-/// What one text message is: a target to pass on, a release, or why it
-/// is refused.
-enum Read {
-    Target([f64; 3], u64),
-    Release,
-    Refused(DriveReply),
+fn unreadable(error: impl Into<String>, field: Option<&'static str>) -> DriveRefusal {
+    DriveRefusal {
+        error: error.into(),
+        field,
+    }
 }
 
-fn read(text: &str, limits: &DriveLimits, last_seq: Option<u64>) -> Read {
+/// What one text message is: a target, a release, or why it cannot be
+/// read as either.
+enum Read {
+    Target(DriveTarget),
+    Release,
+    Unreadable(DriveRefusal),
+}
+
+fn read(text: &str) -> Read {
     if let Ok(r) = serde_json::from_str::<DriveRelease>(text) {
         return if r.released {
             Read::Release
         } else {
-            Read::Refused(refused(
+            Read::Unreadable(unreadable(
                 "`released` must be true (or send a target)",
                 Some("released"),
             ))
         };
     }
-    let t: DriveTarget = match serde_json::from_str(text) {
-        Ok(t) => t,
-        Err(e) => {
-            let rule = serde_rule(&e);
-            return Read::Refused(refused(
-                format!(
-                    "not a drive message ({rule}): send {{\"vx\", \"vy\", \"wz\", \"seq\"}} or {{\"released\": true}}"
-                ),
-                None,
-            ));
-        }
-    };
-    let caps = [
-        ("vx", t.vx, limits.v_max_xy, "m/s"),
-        ("vy", t.vy, limits.v_max_xy, "m/s"),
-        ("wz", t.wz, limits.omega_max, "rad/s"),
-    ];
-    for (field, x, cap, unit) in caps {
-        if !(x.is_finite() && x.abs() <= cap) {
-            return Read::Refused(refused(
-                format!(
-                    "{field} must be a finite number within ±{cap} {unit} (drive.{})",
-                    if field == "wz" {
-                        "omega_max"
-                    } else {
-                        "v_max_xy"
-                    }
-                ),
-                Some(field),
-            ));
-        }
+    match serde_json::from_str(text) {
+        Ok(t) => Read::Target(t),
+        Err(e) => Read::Unreadable(unreadable(
+            format!(
+                "not a drive message ({}): send {{\"vx\", \"vy\", \"wz\", \"seq\"}} or {{\"released\": true}}",
+                serde_rule(&e)
+            ),
+            None,
+        )),
     }
-    if last_seq.is_some_and(|last| t.seq <= last) {
-        return Read::Refused(refused("seq must increase with every message", Some("seq")));
-    }
-    Read::Target([t.vx, t.vy, t.wz], t.seq)
 }
 
-async fn session(mut socket: WebSocket, state: AppState) {
-    let Some(lease) = state.drive.take() else {
-        state
-            .drive
-            .refused_connections
-            .fetch_add(1, Ordering::Relaxed);
-        let bye = CloseFrame {
-            code: 1008,
-            reason: "another console holds the drive; it keeps control".into(),
-        };
-        let _ = socket.send(Message::Close(Some(bye))).await;
-        return;
+async fn session(mut socket: WebSocket, op: Arc<Operator>) {
+    let mut holder = match op.take_drive() {
+        Ok(holder) => holder,
+        Err(e) => {
+            let reason = match e {
+                crate::operator::OperatorError::Conflict { message, .. } => message,
+                other => other.to_string(),
+            };
+            let bye = CloseFrame {
+                code: 1008,
+                reason: reason.into(),
+            };
+            let _ = socket.send(Message::Close(Some(bye))).await;
+            return;
+        }
     };
-    let limits = state.drive_limits;
+    let limits = holder.limits();
     let hello = DriveReply::Hello {
         v_max_xy: limits.v_max_xy,
         omega_max: limits.omega_max,
@@ -141,7 +127,6 @@ async fn session(mut socket: WebSocket, state: AppState) {
     if socket.send(reply(&hello)).await.is_err() {
         return;
     }
-    let mut last_seq = None;
     // A holder that sends nothing valid for the slot's idle limit loses
     // it: the lease stopped the robot long before; this frees the drive
     // for another console.
@@ -152,8 +137,7 @@ async fn session(mut socket: WebSocket, state: AppState) {
             Ok(Some(Ok(msg))) => msg,
             Ok(_) => break,
             Err(_) => {
-                drop(lease);
-                state.drive.slot_timeouts.fetch_add(1, Ordering::Relaxed);
+                holder.idle_out();
                 let bye = CloseFrame {
                     code: 1008,
                     reason: "no valid drive message for drive.slot_idle_ms: the drive is free for another console".into(),
@@ -164,42 +148,47 @@ async fn session(mut socket: WebSocket, state: AppState) {
                 return;
             }
         };
-        let text = match msg {
-            Message::Text(t) => t,
+        let answer = match msg {
+            Message::Text(text) => answer(&mut holder, text.as_str(), &mut deadline, idle),
             Message::Close(_) => break,
             Message::Binary(_) => {
-                state.drive.refused.fetch_add(1, Ordering::Relaxed);
-                if socket
-                    .send(reply(&refused("drive messages are JSON text", None)))
-                    .await
-                    .is_err()
-                {
-                    break;
-                }
-                continue;
+                Some(holder.refuse(unreadable("drive messages are JSON text", None)))
             }
-            _ => continue,
+            _ => None,
         };
-        match read(text.as_str(), &limits, last_seq) {
-            Read::Target(v, seq) => {
-                last_seq = Some(seq);
-                lease.send(v);
-                deadline = tokio::time::Instant::now() + idle;
-            }
-            Read::Release => {
-                lease.release();
-                deadline = tokio::time::Instant::now() + idle;
-            }
-            Read::Refused(why) => {
-                state.drive.refused.fetch_add(1, Ordering::Relaxed);
-                if socket.send(reply(&why)).await.is_err() {
-                    break;
-                }
-            }
+        if let Some(why) = answer
+            && socket.send(reply(&refused(why))).await.is_err()
+        {
+            break;
         }
     }
-    // Dropping the lease releases the drive: the next tick ramps to idle.
-    drop(lease);
+    // Dropping the holder releases the drive: the next tick ramps to idle.
+    drop(holder);
+}
+
+/// Handles one text message: `None` when it was taken (and the idle
+/// deadline moved on), else why it was refused.
+fn answer(
+    holder: &mut DriveHolder,
+    text: &str,
+    deadline: &mut tokio::time::Instant,
+    idle: std::time::Duration,
+) -> Option<DriveRefusal> {
+    let taken = match read(text) {
+        Read::Target(t) => holder.target(&t),
+        Read::Release => {
+            holder.release();
+            Ok(())
+        }
+        Read::Unreadable(why) => Err(holder.refuse(why)),
+    };
+    match taken {
+        Ok(()) => {
+            *deadline = tokio::time::Instant::now() + idle;
+            None
+        }
+        Err(why) => Some(why),
+    }
 }
 
 #[cfg(test)]
@@ -207,40 +196,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn targets_within_the_limits_pass_and_everything_else_is_named() {
-        let d = DriveLimits::default();
+    fn drive_messages_are_read_or_refused_by_name() {
         assert!(matches!(
-            read(r#"{"vx":0.2,"vy":0,"wz":-0.5,"seq":1}"#, &d, None),
-            Read::Target([0.2, 0.0, -0.5], 1)
+            read(r#"{"vx":0.2,"vy":0,"wz":-0.5,"seq":1}"#),
+            Read::Target(DriveTarget { seq: 1, .. })
         ));
+        assert!(matches!(read(r#"{"released":true}"#), Read::Release));
         assert!(matches!(
-            read(r#"{"released":true}"#, &d, Some(3)),
-            Read::Release
+            read(r#"{"released":false}"#),
+            Read::Unreadable(DriveRefusal {
+                field: Some("released"),
+                ..
+            })
         ));
-        let field_of = |text: &str, last| match read(text, &d, last) {
-            Read::Refused(DriveReply::Refused { field, .. }) => field,
-            _ => panic!("{text} passed"),
-        };
-        assert_eq!(
-            field_of(r#"{"vx":1e9,"vy":0,"wz":0,"seq":1}"#, None).as_deref(),
-            Some("vx")
-        );
-        assert_eq!(
-            field_of(r#"{"vx":0,"vy":0.31,"wz":0,"seq":1}"#, None).as_deref(),
-            Some("vy")
-        );
-        assert_eq!(
-            field_of(r#"{"vx":0,"vy":0,"wz":0.7,"seq":1}"#, None).as_deref(),
-            Some("wz")
-        );
-        assert_eq!(
-            field_of(r#"{"vx":0,"vy":0,"wz":0,"seq":5}"#, Some(5)).as_deref(),
-            Some("seq")
-        );
-        assert_eq!(
-            field_of(r#"{"released":false}"#, None).as_deref(),
-            Some("released")
-        );
         for garbage in [
             r#"{"vx":"NaN","vy":0,"wz":0,"seq":1}"#,
             r#"{"vx":0,"vy":0,"wz":0}"#,
@@ -248,10 +216,7 @@ mod tests {
             "[",
             "null",
         ] {
-            assert!(
-                matches!(read(garbage, &d, None), Read::Refused(_)),
-                "{garbage}"
-            );
+            assert!(matches!(read(garbage), Read::Unreadable(_)), "{garbage}");
         }
     }
 }

@@ -6,7 +6,7 @@ use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use tandem_core::protocol::error::ErrorBody;
 
-use crate::control::InboxError;
+use crate::operator::OperatorError;
 
 /// A refused request. Refusals change nothing and never move the robot.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -58,25 +58,13 @@ pub enum ApiError {
     },
 }
 
-/// What a serde_json error says, without its position ("invalid type:
-/// string \"NaN\", expected f64", not "… at line 1 column 11"): the rule
-/// a field broke, for messages that name the field themselves.
-#[must_use]
-pub(super) fn serde_rule(e: &serde_json::Error) -> String {
-    let what = e.to_string();
-    what.split(" at line ").next().unwrap_or(&what).to_owned()
-}
+pub(super) use crate::operator::body::serde_rule;
 
 impl ApiError {
     /// 400 from a serde_json error, naming an unknown field if there is one.
     #[must_use]
     pub fn bad_json(e: &serde_json::Error) -> Self {
-        let message = format!("malformed request body: {e}");
-        let field = message
-            .split_once("unknown field `")
-            .and_then(|(_, rest)| rest.split_once('`'))
-            .map(|(name, _)| name.to_owned());
-        Self::BadRequest { message, field }
+        crate::operator::body::bad_json(e).into()
     }
 
     /// Reads a JSON body as `T`: 400 for malformed JSON, and for a value of
@@ -86,23 +74,7 @@ impl ApiError {
     /// # Errors
     /// The body is not a `T`.
     pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, Self> {
-        let de = &mut serde_json::Deserializer::from_slice(body);
-        serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner();
-            if inner.is_syntax()
-                || inner.is_eof()
-                || path == "."
-                || inner.to_string().contains("unknown field")
-            {
-                return Self::bad_json(&inner);
-            }
-            let rule = serde_rule(&inner);
-            Self::BadRequest {
-                message: format!("malformed request body: `{path}`: {rule}"),
-                field: Some(path),
-            }
-        })
+        Ok(crate::operator::body::parse(body)?)
     }
 
     /// 422 for `field` breaking `rule`.
@@ -130,20 +102,24 @@ impl ApiError {
     }
 }
 
-impl From<tandem_core::control::AuthorityRefusal> for ApiError {
-    fn from(e: tandem_core::control::AuthorityRefusal) -> Self {
-        Self::Denied { rule: e.rule() }
+/// The operator layer's refusals, as REST answers them: 400 for a body
+/// it could not read, 422 for a broken rule, 409 for the state, 403 for
+/// the token, 503 for a loop that did not take it.
+impl From<OperatorError> for ApiError {
+    fn from(e: OperatorError) -> Self {
+        match e {
+            OperatorError::Malformed { message, field } => Self::BadRequest { message, field },
+            OperatorError::Invalid { field, rule } => Self::Invalid { field, rule },
+            OperatorError::Conflict { message, rule } => Self::Conflict { message, rule },
+            OperatorError::Denied { rule } => Self::Denied { rule },
+            OperatorError::Unavailable { message } => Self::Unavailable { message },
+        }
     }
 }
 
-impl From<InboxError> for ApiError {
-    fn from(e: InboxError) -> Self {
-        Self::Unavailable {
-            message: match e {
-                InboxError::Full => "the control loop is busy: try again",
-                InboxError::Closed => "the control loop has stopped",
-            },
-        }
+impl From<tandem_core::control::AuthorityRefusal> for ApiError {
+    fn from(e: tandem_core::control::AuthorityRefusal) -> Self {
+        Self::Denied { rule: e.rule() }
     }
 }
 

@@ -12,9 +12,11 @@ use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use tandem_core::protocol::experiments::{BatchAccepted, BatchRequest, RunErrorBody};
 
-use super::AppState;
+use std::sync::Arc;
+
 use super::download;
 use super::error::{ApiError, serde_rule};
+use super::state::Experiments;
 use tandem_core::sim::population::expand;
 
 use crate::experiments::{BatchError, BatchReport, MAX_RUNS_PER_BATCH, RunLogError, write_run_log};
@@ -55,7 +57,7 @@ fn split_run_path(path: &str) -> (Option<usize>, String) {
 
 /// `POST /api/experiments`: 202 `{"id": …}`, or 400 for malformed JSON,
 /// 422 naming the run index and field for anything a run gets wrong.
-pub async fn submit(State(state): State<AppState>, body: Bytes) -> Response {
+pub async fn submit(State(ex): State<Arc<Experiments>>, body: Bytes) -> Response {
     let de = &mut serde_json::Deserializer::from_slice(&body);
     let request: BatchRequest = match serde_path_to_error::deserialize(de) {
         Ok(r) => r,
@@ -91,7 +93,7 @@ pub async fn submit(State(state): State<AppState>, body: Bytes) -> Response {
             };
             return invalid_run(None, field, "is only allowed with `population`");
         }
-        None => state.experiments.submit(&request.runs),
+        None => ex.store.submit(&request.runs),
         Some(_) if !request.runs.is_empty() => {
             return invalid_run(None, "runs", "must be absent with `population`");
         }
@@ -117,7 +119,7 @@ pub async fn submit(State(state): State<AppState>, body: Bytes) -> Response {
             };
             let specs: Vec<_> = people.iter().map(|p| p.spec).collect();
             let draws = people.iter().map(|p| p.draws).collect();
-            state.experiments.submit_with_people(&specs, Some(draws))
+            ex.store.submit_with_people(&specs, Some(draws))
         }
     };
     match submitted {
@@ -129,29 +131,21 @@ pub async fn submit(State(state): State<AppState>, body: Bytes) -> Response {
 
 /// `GET /api/experiments/{id}`.
 pub async fn report(
-    State(state): State<AppState>,
+    State(ex): State<Arc<Experiments>>,
     Path(id): Path<String>,
 ) -> Result<Json<BatchReport>, ApiError> {
-    state
-        .experiments
-        .report(&id)
-        .map(Json)
-        .ok_or(ApiError::NotFound)
+    ex.store.report(&id).map(Json).ok_or(ApiError::NotFound)
 }
 
 /// `DELETE /api/experiments/{id}`: no further run starts; the report.
 pub async fn cancel(
-    State(state): State<AppState>,
+    State(ex): State<Arc<Experiments>>,
     Path(id): Path<String>,
 ) -> Result<Json<BatchReport>, ApiError> {
-    if !state.experiments.cancel(&id) {
+    if !ex.store.cancel(&id) {
         return Err(ApiError::NotFound);
     }
-    state
-        .experiments
-        .report(&id)
-        .map(Json)
-        .ok_or(ApiError::NotFound)
+    ex.store.report(&id).map(Json).ok_or(ApiError::NotFound)
 }
 
 /// `GET /api/experiments/{id}/runs/{k}.csv`: the run's log CSV,
@@ -160,18 +154,15 @@ pub async fn cancel(
 /// request holds a few hundred KiB however long the run. 503 when
 /// [`download::MAX_DOWNLOADS`] downloads are already running.
 pub async fn run_csv(
-    State(state): State<AppState>,
+    State(ex): State<Arc<Experiments>>,
     Path((id, file)): Path<(String, String)>,
 ) -> Result<Response, ApiError> {
     let k: usize = file
         .strip_suffix(".csv")
         .and_then(|k| k.parse().ok())
         .ok_or(ApiError::NotFound)?;
-    let (scenario, params) = state
-        .experiments
-        .run_inputs(&id, k)
-        .ok_or(ApiError::NotFound)?;
-    let permit = download::permit(&state.downloads)?;
+    let (scenario, params) = ex.store.run_inputs(&id, k).ok_or(ApiError::NotFound)?;
+    let permit = download::permit(&ex.downloads)?;
     let body = download::blocking_body(permit, move |out| {
         match write_run_log(&scenario, params, out) {
             Ok(_) => Ok(()),

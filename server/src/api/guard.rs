@@ -14,9 +14,9 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use http_body_util::BodyExt;
 
-use super::AppState;
 use super::error::ApiError;
-use super::origin::origin_allowed;
+use crate::live::Live;
+use crate::origin::origin_allowed;
 
 /// The one route that acts on any body: an e-stop is never refused for
 /// its body (DESIGN §8: the e-stop wins).
@@ -50,11 +50,15 @@ pub fn is_json(content_type: Option<&HeaderValue>) -> bool {
 /// 403 for a writing request from a foreign origin; 415 for a request
 /// with a body that is not `application/json`. The e-stop is exempt from
 /// both: stopping the robot is never refused.
-pub async fn browser_rules(State(state): State<AppState>, req: Request, next: Next) -> Response {
+pub async fn browser_rules(
+    State(live): State<std::sync::Arc<Live>>,
+    req: Request,
+    next: Next,
+) -> Response {
     let writes = !matches!(*req.method(), Method::GET | Method::HEAD | Method::OPTIONS);
     if writes
         && req.uri().path() != ESTOP_PATH
-        && !origin_allowed(req.headers(), &state.allowed_origins)
+        && !origin_allowed(req.headers(), &live.allowed_origins)
     {
         return ApiError::Forbidden {
             message: "refused: a request that changes something from a foreign Origin \

@@ -11,15 +11,17 @@ use axum::response::{IntoResponse, Response};
 use tandem_core::log_columns::{AuthorsExport, ColumnSet, ProjectError};
 use tandem_core::protocol::recordings::RecordingList;
 
-use super::AppState;
+use std::sync::Arc;
+
 use super::download;
 use super::error::ApiError;
+use super::state::Recordings;
 use crate::recorder::{is_recording_file, list_recordings};
 
 /// `GET /api/recordings`: [`RecordingList`], `{"dir", "recordings":
 /// [{name, csv_bytes, mcap_bytes, files}], "dropped"}`.
-pub async fn list(State(state): State<AppState>) -> Result<Json<RecordingList>, ApiError> {
-    let Some(dir) = state.recordings_dir.clone() else {
+pub async fn list(State(rec): State<Arc<Recordings>>) -> Result<Json<RecordingList>, ApiError> {
+    let Some(dir) = rec.dir.clone() else {
         return Ok(Json(RecordingList::default()));
     };
     let listing = tokio::task::spawn_blocking(move || list_recordings(&dir).map(|l| (dir, l)))
@@ -29,7 +31,7 @@ pub async fn list(State(state): State<AppState>) -> Result<Json<RecordingList>, 
         .ok_or(ApiError::Unavailable {
             message: "the recordings directory could not be read",
         })?;
-    let dropped = state
+    let dropped = rec
         .recorder
         .as_ref()
         .map_or(0, crate::recorder::RecorderHandle::dropped);
@@ -73,11 +75,11 @@ fn columns_query(query: &[(String, String)]) -> Result<ColumnSet, ApiError> {
 /// line as it streams (chunked, no `Content-Length`); `all` or no
 /// `columns` is the file as it is. Another value is a 422 naming `columns`.
 pub async fn file(
-    State(state): State<AppState>,
+    State(rec): State<Arc<Recordings>>,
     Path(file): Path<String>,
     Query(query): Query<Vec<(String, String)>>,
 ) -> Result<Response, ApiError> {
-    let dir = state.recordings_dir.clone().ok_or(ApiError::NotFound)?;
+    let dir = rec.dir.clone().ok_or(ApiError::NotFound)?;
     // A bare trial name: its NAME.trial.json, parsed (docs/trials.md).
     let trial_json = format!("{file}.trial.json");
     if !file.contains('.') && is_recording_file(&trial_json) {
@@ -100,7 +102,7 @@ pub async fn file(
                 "`authors` applies to a trial's `.csv` only",
             ));
         }
-        return authors_csv(&state, dir.join(&file)).await;
+        return authors_csv(&rec, dir.join(&file)).await;
     }
     let kind = if file.ends_with(".csv") {
         "text/csv; charset=utf-8"
@@ -112,7 +114,7 @@ pub async fn file(
         "application/x-ndjson"
     };
     let path = dir.join(&file);
-    let permit = download::permit(&state.downloads)?;
+    let permit = download::permit(&rec.downloads)?;
     let (opened, len) = tokio::task::spawn_blocking(move || {
         let f = crate::recorder::open_regular(&path)?;
         let len = f.metadata()?.len();
@@ -143,8 +145,8 @@ pub async fn file(
 /// read and checked before the answer (a CSV without them is a 422), then
 /// each line of the file as long as it was when opened is projected on the
 /// download's blocking thread.
-async fn authors_csv(state: &AppState, path: std::path::PathBuf) -> Result<Response, ApiError> {
-    let permit = download::permit(&state.downloads)?;
+async fn authors_csv(rec: &Recordings, path: std::path::PathBuf) -> Result<Response, ApiError> {
+    let permit = download::permit(&rec.downloads)?;
     let opened = tokio::task::spawn_blocking(move || {
         let f = crate::recorder::open_regular(&path)?;
         let len = f.metadata()?.len();

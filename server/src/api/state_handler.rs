@@ -2,6 +2,7 @@
 //! damping mode, the parameters, link health, the loop's statistics and
 //! the telemetry fan-out, as [`StateReply`] (`tandem_core::protocol`).
 
+use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
 use axum::Json;
@@ -11,10 +12,12 @@ use tandem_core::protocol::state::{
     Backend, EstopState, Links, LoopReply, StateReply, TelemetryReply,
 };
 
-use super::AppState;
 use super::error::ApiError;
+use super::state::{Books, Sockets};
 use crate::backend::BackendKind;
 use crate::backend::go1_status::HardwareReport;
+use crate::live::Live;
+use crate::operator::Operator;
 
 /// The wire name of the backend the server runs.
 pub(super) fn wire_backend(kind: BackendKind) -> Backend {
@@ -26,15 +29,18 @@ pub(super) fn wire_backend(kind: BackendKind) -> Backend {
 
 /// The server's state now.
 pub async fn get_state(
-    State(state): State<AppState>,
+    State(op): State<Arc<Operator>>,
+    State(live): State<Arc<Live>>,
+    State(books): State<Arc<Books>>,
+    State(sockets): State<Arc<Sockets>>,
 ) -> Result<Json<StateReply<HardwareReport>>, ApiError> {
     // The set the loop published as applied (it owns the parameters).
-    let params = state.board.applied_params().params;
-    let latest = state.board.latest();
+    let params = live.board.applied_params().params;
+    let latest = live.board.latest();
     let record = latest.unwrap_or_default();
-    let hardware = state.hardware.as_ref().map(|h| h.status.report());
+    let hardware = books.hardware.as_ref().map(|h| h.status.report());
     Ok(Json(StateReply {
-        backend: wire_backend(state.backend),
+        backend: wire_backend(live.backend),
         control: record.control,
         bap: latest.map_or(params.bap, |r| r.bap),
         damping_mode: latest.map_or(params.damping_mode, |r| r.damping_mode),
@@ -45,8 +51,8 @@ pub async fn get_state(
             source: p.source,
             latched: record.control == ControlMode::Estopped,
         }),
-        automation: super::control::automation_reply(&state),
-        recording_failed: state.recorder.as_ref().and_then(|r| r.health().failure()),
+        automation: op.automation(),
+        recording_failed: books.recorder.as_ref().and_then(|r| r.health().failure()),
         t: record.t,
         links: Links {
             robot: record.robot_link,
@@ -54,33 +60,18 @@ pub async fn get_state(
         },
         hardware,
         loop_stats: LoopReply {
-            period_us: state.period_s * 1e6,
-            stats: state.board.stats(),
-            realtime: state.realtime.clone(),
+            period_us: live.period_s * 1e6,
+            stats: live.board.stats(),
+            realtime: books.realtime.clone(),
         },
-        connections: state.connections.report(),
+        connections: books.connections.report(),
         telemetry: TelemetryReply {
-            clients: state.clients.count(),
-            lost_messages: state.lost_messages.load(Ordering::Relaxed),
-            evicted: state.clients.evicted(),
+            clients: sockets.clients.count(),
+            lost_messages: sockets.lost_messages.load(Ordering::Relaxed),
+            evicted: sockets.clients.evicted(),
         },
-        sim: state
-            .sim
-            .as_ref()
-            .map(crate::backend::sim::SimHandle::report),
-        drive: {
-            let d = &state.drive;
-            tandem_core::protocol::drive::DriveReport {
-                held: d.is_held(),
-                accepted: d.accepted.load(Ordering::Relaxed),
-                refused: d.refused.load(Ordering::Relaxed),
-                refused_connections: d.refused_connections.load(Ordering::Relaxed),
-                slot_timeouts: d.slot_timeouts.load(Ordering::Relaxed),
-                v_max_xy: state.drive_limits.v_max_xy,
-                omega_max: state.drive_limits.omega_max,
-                lease_ms: state.drive_limits.lease_ms,
-            }
-        },
-        foxglove: state.foxglove.report(),
+        sim: op.sim_report(),
+        drive: op.drive_report(),
+        foxglove: books.foxglove.report(),
     }))
 }

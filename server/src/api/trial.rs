@@ -5,41 +5,28 @@
 //! trial takes the ones in force when it starts (the recorder reads the
 //! store then), so a PUT during a trial labels the next one.
 
+use std::sync::Arc;
+
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::State;
 use tandem_core::protocol::trial::{TrialLabels, TrialReply};
 
-use super::AppState;
 use super::error::ApiError;
-
-/// Parses and validates a labels body: 400 or 422, never half of it.
-pub(super) fn parse_labels(body: &[u8]) -> Result<TrialLabels, ApiError> {
-    let labels: TrialLabels = serde_json::from_slice(body).map_err(|e| ApiError::bad_json(&e))?;
-    validate(&labels)?;
-    Ok(labels)
-}
-
-/// 422 naming the first label that breaks its rule.
-pub(super) fn validate(labels: &TrialLabels) -> Result<(), ApiError> {
-    labels
-        .validate()
-        .map_err(|e| ApiError::invalid(e.field, e.rule))
-}
+use crate::operator::{Operator, body};
 
 /// The labels now.
-pub async fn get_trial(State(state): State<AppState>) -> Json<TrialReply> {
-    Json(state.labels.get())
+pub async fn get_trial(State(op): State<Arc<Operator>>) -> Json<TrialReply> {
+    Json(op.labels())
 }
 
 /// Sets the labels of the next trials; answers with the labels stored.
 pub async fn put_trial(
-    State(state): State<AppState>,
+    State(op): State<Arc<Operator>>,
     body: Bytes,
 ) -> Result<Json<TrialReply>, ApiError> {
-    let labels = parse_labels(&body)?;
-    state.labels.set(labels.clone());
-    Ok(Json(labels))
+    let labels: TrialLabels = serde_json::from_slice(&body).map_err(|e| body::bad_json(&e))?;
+    Ok(Json(op.set_labels(labels)?))
 }
 
 #[cfg(test)]

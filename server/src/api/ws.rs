@@ -28,10 +28,11 @@ use tandem_core::protocol::ws::{Hello, Lagged, ServerMessage};
 use tandem_core::telemetry::{Decimator, MAX_TICKS_PER_MESSAGE, SCHEMA_VERSION, TelemetryRecord};
 use tokio::sync::broadcast::{self, error::RecvError};
 
-use super::AppState;
 use super::error::ApiError;
-use super::origin;
+use super::state::Sockets;
 use super::state_handler::wire_backend;
+use crate::live::Live;
+use crate::origin;
 use crate::telemetry::{ClientSlot, Eviction, TelemetryBatch};
 
 /// How long an evicted client's close frame may take: the client is not
@@ -54,12 +55,13 @@ pub struct WsQuery {
 /// The upgrade: 403 for a foreign `Origin`, 422 for a bad `rate`, 503 when
 /// every slot is held by a client that still drains.
 pub async fn telemetry(
-    State(state): State<AppState>,
+    State(live): State<Arc<Live>>,
+    State(sockets): State<Arc<Sockets>>,
     Query(query): Query<WsQuery>,
     headers: HeaderMap,
     upgrade: WebSocketUpgrade,
 ) -> Result<Response, ApiError> {
-    if !origin::origin_allowed(&headers, &state.allowed_origins) {
+    if !origin::origin_allowed(&headers, &live.allowed_origins) {
         return Err(ApiError::Forbidden {
             message: "WebSocket upgrade refused: foreign Origin (allowed: none, this \
                       server's own, or [server] allowed_origins)"
@@ -68,7 +70,7 @@ pub async fn telemetry(
     }
     let decimator = match query.rate {
         None => Decimator::FULL,
-        Some(rate) => Decimator::for_rate(rate, state.period_s).ok_or_else(|| {
+        Some(rate) => Decimator::for_rate(rate, live.period_s).ok_or_else(|| {
             ApiError::invalid("rate", "must be finite and > 0 (records per second)")
         })?,
     };
@@ -77,36 +79,37 @@ pub async fn telemetry(
         Some(ms @ 1..=20) => Some(Duration::from_millis(ms)),
         Some(_) => return Err(ApiError::invalid("batch_ms", "must be within 1..=20 (ms)")),
     };
-    let rx = state
+    let rx = live
         .telemetry
         .upgrade()
         .map(|tx| tx.subscribe())
         .ok_or(ApiError::Unavailable {
             message: "the control loop has stopped",
         })?;
-    let params = state.board.applied_params().params;
+    let params = live.board.applied_params().params;
     let hello = ServerMessage::Hello(Hello {
         schema_version: SCHEMA_VERSION,
-        backend: wire_backend(state.backend),
-        period_s: state.period_s,
+        backend: wire_backend(live.backend),
+        period_s: live.period_s,
         max_ticks_per_message: MAX_TICKS_PER_MESSAGE,
         decimate_every: decimator.every(),
         params,
     });
     let hello = serde_json::to_string(&hello).unwrap_or_default();
     // Last: a refused upgrade never costs another client its slot.
-    let slot = state
-        .clients
-        .admit(crate::clock::now_ns())
-        .map_err(|_| ApiError::Unavailable {
-            message: "too many telemetry clients, all of them reading",
-        })?;
+    let slot =
+        sockets
+            .clients
+            .admit(crate::clock::now_ns())
+            .map_err(|_| ApiError::Unavailable {
+                message: "too many telemetry clients, all of them reading",
+            })?;
     let how = Delivery { decimator, gather };
     // The stream runs on the streaming workers, so no number of readers
     // delays a request (an e-stop) on the workers that answer them.
-    let streaming = state.streaming.clone();
+    let streaming = live.streaming.clone();
     Ok(upgrade.on_upgrade(move |socket| async move {
-        streaming.spawn(client(socket, rx, how, hello.into(), slot, state));
+        streaming.spawn(client(socket, rx, how, hello.into(), slot, sockets));
     }))
 }
 
@@ -156,7 +159,7 @@ async fn client(
     how: Delivery,
     hello: Utf8Bytes,
     slot: ClientSlot,
-    state: AppState,
+    sockets: Arc<Sockets>,
 ) {
     let decimator = how.decimator;
     let (mut tx, mut incoming) = socket.split();
@@ -181,7 +184,7 @@ async fn client(
                             Some(e) => match e {
                                 RecvError::Lagged(n) => {
                                     lost_total += n;
-                                    state.lost_messages.fetch_add(n, Ordering::Relaxed);
+                                    sockets.lost_messages.fetch_add(n, Ordering::Relaxed);
                                     let note = ServerMessage::Lagged(Lagged { lost_messages: n, lost_messages_total: lost_total });
                                     serde_json::to_string(&note).unwrap_or_default().into()
                                 }
@@ -201,7 +204,7 @@ async fn client(
                     },
                     Err(RecvError::Lagged(n)) => {
                         lost_total += n;
-                        state.lost_messages.fetch_add(n, Ordering::Relaxed);
+                        sockets.lost_messages.fetch_add(n, Ordering::Relaxed);
                         let note = ServerMessage::Lagged(Lagged { lost_messages: n, lost_messages_total: lost_total });
                         serde_json::to_string(&note).unwrap_or_default().into()
                     }

@@ -134,7 +134,7 @@ impl ServerSection {
         let allowed_origins = self
             .allowed_origins
             .iter()
-            .map(|o| crate::api::normalize_allowed_origin(o))
+            .map(|o| crate::origin::normalize_allowed_origin(o))
             .collect::<Option<Vec<_>>>()
             .ok_or_else(|| {
                 invalid(

@@ -18,7 +18,8 @@ use tandem_core::recording::{TrialEvent, param_changes, record_events, request_e
 use tandem_core::telemetry::TelemetryRecord;
 use tokio::sync::broadcast::{self, error::RecvError};
 
-use crate::api::AppState;
+use crate::live::Live;
+use crate::telemetry::FoxgloveStats;
 use crate::telemetry::TelemetryBatch;
 
 /// One message of a channel: its index in `tandem_core::channels`, its
@@ -60,17 +61,12 @@ impl Encoder {
             .saturating_add((t.max(0.0) * 1e9).round() as u64)
     }
 
-    fn events(
-        &mut self,
-        r: &TelemetryRecord,
-        state: &AppState,
-        out: &mut HubBatch,
-    ) -> Vec<TrialEvent> {
+    fn events(&mut self, r: &TelemetryRecord, live: &Live, out: &mut HubBatch) -> Vec<TrialEvent> {
         let mut events = Vec::new();
         if r.params_seq != self.params_seq {
             // The pump publishes a set before the records carrying its
             // number: the board has it.
-            let applied = state.board.applied_params();
+            let applied = live.board.applied_params();
             if applied.seq == r.params_seq {
                 events.extend(param_changes(&self.params, &applied.params, r.seq, r.t));
                 out.params_changed
@@ -93,22 +89,22 @@ impl Encoder {
 
     /// Keeps up with `records` without encoding them (no session is
     /// listening): the parameters and the last record only.
-    fn follow(&mut self, records: &[TelemetryRecord], state: &AppState) {
+    fn follow(&mut self, records: &[TelemetryRecord], live: &Live) {
         let mut ignored = HubBatch::default();
         for r in records {
-            let _ = self.events(r, state, &mut ignored);
+            let _ = self.events(r, live, &mut ignored);
             self.prev = Some(*r);
         }
     }
 
-    fn batch(&mut self, records: &[TelemetryRecord], state: &AppState) -> HubBatch {
+    fn batch(&mut self, records: &[TelemetryRecord], live: &Live) -> HubBatch {
         let mut out = HubBatch {
             messages: Vec::with_capacity(records.len() * 6),
             ..HubBatch::default()
         };
         for r in records {
             let stamp_ns = self.stamp(r.t);
-            for e in self.events(r, state, &mut out) {
+            for e in self.events(r, live, &mut out) {
                 for (channel, payload) in
                     [(EVENTS, encode_event(&e)), (LOG, encode_log(&e, stamp_ns))]
                 {
@@ -173,16 +169,17 @@ fn unix_of_monotonic(epoch_ns: u64) -> u64 {
 /// # Errors
 /// The loop has stopped already.
 pub fn spawn(
-    state: &AppState,
+    live: &Arc<Live>,
+    stats: &Arc<FoxgloveStats>,
     epoch_ns: u64,
     tx: broadcast::Sender<Arc<HubBatch>>,
 ) -> Result<tokio::task::JoinHandle<()>, &'static str> {
-    let mut rx = state
+    let mut rx = live
         .telemetry
         .upgrade()
         .map(|t| t.subscribe())
         .ok_or("the control loop has stopped")?;
-    let applied = state.board.applied_params();
+    let applied = live.board.applied_params();
     let mut encoder = Encoder {
         scene: SceneEncoder::new(SceneGeometry::default()),
         scratch: Default::default(),
@@ -192,7 +189,7 @@ pub fn spawn(
         params_seq: applied.seq,
         unix_at_t0_ns: unix_of_monotonic(epoch_ns),
     };
-    let state = state.clone();
+    let (live, stats) = (live.clone(), stats.clone());
     Ok(tokio::spawn(async move {
         loop {
             let batch: Arc<TelemetryBatch> = match rx.recv().await {
@@ -201,8 +198,7 @@ pub fn spawn(
                     // The hub itself fell behind the pump: the sessions
                     // hear of the gap as a loss of their own.
                     tracing::warn!("foxglove hub lagged: {n} telemetry batches lost");
-                    state
-                        .foxglove
+                    stats
                         .lost_messages
                         .fetch_add(n, std::sync::atomic::Ordering::Relaxed);
                     continue;
@@ -210,10 +206,10 @@ pub fn spawn(
                 Err(RecvError::Closed) => break,
             };
             if tx.receiver_count() == 0 {
-                encoder.follow(&batch.records, &state);
+                encoder.follow(&batch.records, &live);
                 continue;
             }
-            let out = encoder.batch(&batch.records, &state);
+            let out = encoder.batch(&batch.records, &live);
             // No session: nothing to do (the error only says so).
             let _ = tx.send(Arc::new(out));
         }

@@ -20,9 +20,7 @@ mod services;
 mod session;
 
 use std::net::SocketAddr;
-use std::sync::atomic::AtomicU64;
-use std::sync::{Arc, OnceLock};
-use std::time::Duration;
+use std::sync::Arc;
 
 use axum::Router;
 use axum::extract::State;
@@ -31,15 +29,16 @@ use axum::http::header::{ORIGIN, SEC_WEBSOCKET_PROTOCOL};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use tandem_core::foxglove_ws::SUBPROTOCOLS;
-use tandem_core::protocol::state::FoxgloveReply;
 use tokio::sync::broadcast;
 
 pub use hub::HubBatch;
 
-use crate::api::{AppState, normalize_origin, origin_listed};
 use crate::config::FoxgloveConfig;
 use crate::http::Connections;
-use crate::telemetry::ClientRegistry;
+use crate::live::Live;
+use crate::operator::Operator;
+use crate::origin::{normalize_origin, origin_listed};
+use crate::telemetry::FoxgloveStats;
 
 /// Hub batches a session may fall behind by before it loses the oldest
 /// (a batch is one pump flush, ~2 ms: about 4 s).
@@ -63,52 +62,27 @@ pub const SEND_BUFFER_BYTES: usize = 64 * 1024;
 /// allowed_origins`: Foxglove's web app.
 pub const FOXGLOVE_ORIGINS: [&str; 2] = ["https://app.foxglove.dev", "https://studio.foxglove.dev"];
 
-/// The port's books, shared with `GET /api/state`.
+/// What the port is built on: the operator layer for every write, the
+/// loop as it shows itself, and the port's books.
 #[derive(Debug)]
-pub struct FoxgloveStats {
-    /// The settings.
-    pub config: FoxgloveConfig,
-    /// Where it listens, once bound.
-    pub listening: OnceLock<SocketAddr>,
-    /// Clients' slots: bounded, a stalled client evicted.
-    pub clients: Arc<ClientRegistry>,
-    /// Batches lagging clients lost, all together.
-    pub lost_messages: AtomicU64,
-}
-
-impl FoxgloveStats {
-    /// The books of a port with `config`; `stall_limit` evicts a client
-    /// that stops reading, as on the dashboard's socket.
-    #[must_use]
-    pub fn new(config: FoxgloveConfig, stall_limit: Duration) -> Self {
-        Self {
-            config,
-            listening: OnceLock::new(),
-            clients: Arc::new(ClientRegistry::new(config.max_clients, stall_limit)),
-            lost_messages: AtomicU64::new(0),
-        }
-    }
-
-    /// `GET /api/state`'s `foxglove`; `None` while the port is off.
-    #[must_use]
-    pub fn report(&self) -> Option<FoxgloveReply> {
-        let listen = self.listening.get()?;
-        Some(FoxgloveReply {
-            listen: listen.to_string(),
-            control: self.config.control,
-            clients: self.clients.count(),
-            lost_messages: self
-                .lost_messages
-                .load(std::sync::atomic::Ordering::Relaxed),
-            evicted: self.clients.evicted(),
-        })
-    }
+pub struct Pieces {
+    /// Every write into the loop.
+    pub op: Arc<Operator>,
+    /// What the loop shows.
+    pub live: Arc<Live>,
+    /// The port's books (`GET /api/state` reports them).
+    pub stats: Arc<FoxgloveStats>,
 }
 
 /// The Foxglove router's state.
 #[derive(Debug, Clone)]
 pub struct FoxgloveState {
-    app: AppState,
+    /// Every write into the loop.
+    op: Arc<Operator>,
+    /// What the loop shows.
+    live: Arc<Live>,
+    /// The port's books.
+    stats: Arc<FoxgloveStats>,
     /// Weak: the hub holds the one sender, so its end (the pump's) ends
     /// every session.
     hub: broadcast::WeakSender<Arc<HubBatch>>,
@@ -118,7 +92,7 @@ pub struct FoxgloveState {
 impl FoxgloveState {
     /// The port's settings (kept in `GET /api/state`'s books).
     fn config(&self) -> &FoxgloveConfig {
-        &self.app.foxglove.config
+        &self.stats.config
     }
 }
 
@@ -171,14 +145,14 @@ async fn upgrade(
         )
             .into_response();
     };
-    if fs.config().control && !origin_may_control(&headers, &fs.app.allowed_origins) {
+    if fs.config().control && !origin_may_control(&headers, &fs.live.allowed_origins) {
         return (
             StatusCode::FORBIDDEN,
             "a control port refuses web pages of other origins (allowed: Foxglove's app, [server] allowed_origins)",
         )
             .into_response();
     }
-    let Ok(slot) = fs.app.foxglove.clients.admit(crate::clock::now_ns()) else {
+    let Ok(slot) = fs.stats.clients.admit(crate::clock::now_ns()) else {
         return (
             StatusCode::SERVICE_UNAVAILABLE,
             "too many Foxglove clients, all of them reading",
@@ -200,7 +174,7 @@ async fn upgrade(
 /// The control loop has stopped already.
 pub fn spawn(
     listener: tokio::net::TcpListener,
-    app: AppState,
+    pieces: Pieces,
     epoch_ns: u64,
     http: crate::config::HttpConfig,
     stopped: tokio::sync::watch::Receiver<bool>,
@@ -210,12 +184,15 @@ pub fn spawn(
         .map_err(|_| "the Foxglove listener has no address")?;
     let (tx, _) = broadcast::channel(BACKLOG_BATCHES);
     let weak = tx.downgrade();
-    hub::spawn(&app, epoch_ns, tx)?;
-    let config = app.foxglove.config;
-    let _ = app.foxglove.listening.set(addr);
+    let Pieces { op, live, stats } = pieces;
+    hub::spawn(&live, &stats, epoch_ns, tx)?;
+    let config = stats.config;
+    let _ = stats.listening.set(addr);
     let session_id = format!("{}-{}", std::process::id(), epoch_ns);
     let fs = FoxgloveState {
-        app,
+        op,
+        live,
+        stats,
         hub: weak,
         session_id,
     };

@@ -17,8 +17,8 @@ use tandem_core::foxglove_ws::{
 use tokio::sync::mpsc;
 
 use super::FoxgloveState;
-use super::services::{self, Call, error_text};
-use crate::api::actions;
+use super::services::{self, Call};
+use crate::operator::{Operator, body};
 
 /// Parameter sets and service calls of one client awaiting the loop at
 /// once; more are refused, so a flood of requests cannot pile up tasks.
@@ -90,16 +90,16 @@ pub(super) fn service_call(
             message,
         }))
     };
-    let (state, answers) = (fs.app.clone(), answers.clone());
+    let (op, answers) = (fs.op.clone(), answers.clone());
     match services::resolve(service_id, call.encoding, fs.config().control) {
         Err(why) => fail(why),
         // The e-stop is pressed now, whatever this client has pending;
         // only its confirmation waits (DESIGN §8: never refused).
         Ok(Call::Estop) => {
-            let press = actions::press_estop(&state, EstopSource::Foxglove);
+            let press = op.press_estop(EstopSource::Foxglove);
             let permit = in_flight.clone().try_acquire_owned().ok();
             tokio::spawn(async move {
-                let result = services::confirm_estop(&state, press).await;
+                let result = services::confirm_estop(&op, press).await;
                 let _ = answers.send(answer_of(service_id, call_id, result)).await;
                 drop(permit);
             });
@@ -113,7 +113,7 @@ pub(super) fn service_call(
             };
             let body = call.data.to_vec();
             tokio::spawn(async move {
-                let result = services::run(&state, name, action, body).await;
+                let result = services::run(&op, name, action, &body).await;
                 let _ = answers.send(answer_of(service_id, call_id, result)).await;
                 drop(permit);
             });
@@ -139,7 +139,7 @@ pub(super) fn request(
             )];
         }
     };
-    let current = || parameters_of(&fs.app.board.applied_params().params);
+    let current = || parameters_of(&fs.op.params());
     match msg {
         ClientMessage::Subscribe { subscriptions } => {
             let mut refused = Vec::new();
@@ -236,9 +236,9 @@ fn set_parameters(
     in_flight: &InFlight,
 ) -> Vec<Message> {
     let names: Vec<String> = parameters.iter().map(|p| p.name.clone()).collect();
-    let now = move |state: &crate::api::AppState, id: Option<String>| {
+    let now = move |op: &Operator, id: Option<String>| {
         text(&ServerMessage::ParameterValues {
-            parameters: select(parameters_of(&state.board.applied_params().params), &names),
+            parameters: select(parameters_of(&op.params()), &names),
             id,
         })
     };
@@ -247,7 +247,7 @@ fn set_parameters(
             level::ERROR,
             "setParameters refused: this Foxglove port is read-only (start the server with --foxglove-control); nothing changed",
         );
-        return [Some(refusal), id.map(|id| now(&fs.app, Some(id)))]
+        return [Some(refusal), id.map(|id| now(&fs.op, Some(id)))]
             .into_iter()
             .flatten()
             .collect();
@@ -259,7 +259,7 @@ fn set_parameters(
                 level::ERROR,
                 format!("setParameters refused: {field}: {rule}; nothing changed"),
             );
-            return [Some(refusal), id.map(|id| now(&fs.app, Some(id)))]
+            return [Some(refusal), id.map(|id| now(&fs.op, Some(id)))]
                 .into_iter()
                 .flatten()
                 .collect();
@@ -269,19 +269,22 @@ fn set_parameters(
         Ok(p) => p,
         Err(refusal) => return vec![refusal],
     };
-    let (state, answers) = (fs.app.clone(), answers.clone());
+    let (op, answers) = (fs.op.clone(), answers.clone());
     tokio::spawn(async move {
         let _permit = permit;
-        let result = actions::patch_params(&state, body).await;
+        let result = match body::parse(&body) {
+            Ok(patch) => op.patch_params(&patch).await,
+            Err(e) => Err(e),
+        };
         if let Err(e) = &result {
             let refusal = status(
                 level::ERROR,
-                format!("setParameters refused: {}; nothing changed", error_text(e)),
+                format!("setParameters refused: {e}; nothing changed"),
             );
             let _ = answers.send(refusal).await;
         }
         if let Some(id) = id {
-            let _ = answers.send(now(&state, Some(id))).await;
+            let _ = answers.send(now(&op, Some(id))).await;
         }
     });
     Vec::new()

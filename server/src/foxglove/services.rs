@@ -1,7 +1,7 @@
 //! The Foxglove port's services (the Call Service panel): start, stop,
-//! e-stop and reset, each the API's own action with the same body and the
-//! transition table's answer. On a read-only port every one but the
-//! e-stop is refused before anything is queued.
+//! e-stop and reset, each the operator layer's request with the body REST
+//! takes and the transition table's answer. On a read-only port every one
+//! but the e-stop is refused before anything is queued.
 
 use tandem_core::foxglove_ws::{Service, ServiceSchema};
 use tandem_core::protocol::control::{ControlReply, EmptyBody, ResetBody};
@@ -9,11 +9,22 @@ use tandem_core::protocol::schemars::JsonSchema;
 use tandem_core::protocol::trial::TrialLabels;
 use tandem_core::protocol::{reply_schema_for, schema_for};
 
-use crate::api::ApiError;
-use crate::api::AppState;
-use crate::api::actions::{self, Action};
+use tandem_core::control::{EstopPress, Role};
 
-/// The services, by id (index + 1): the API action each is, `None` for
+use crate::operator::{Operator, OperatorError, body};
+
+/// A request of the transition table a service makes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// Start, with the labels the payload carries (none: those in force).
+    Start,
+    /// Stop.
+    Stop,
+    /// Reset, naming the e-stop press it clears.
+    Reset,
+}
+
+/// The services, by id (index + 1): the request each makes, `None` for
 /// the e-stop (pressed at once by the session, never queued).
 pub const SERVICES: [(&str, Option<Action>); 4] = [
     ("/tandem/start", Some(Action::Start)),
@@ -71,20 +82,6 @@ pub fn advertised() -> Vec<Service> {
         .collect()
 }
 
-/// An API error as one line: what, the field, the rule.
-#[must_use]
-pub fn error_text(e: &ApiError) -> String {
-    let body = e.body();
-    let mut text = body.error;
-    if let Some(field) = body.field.filter(|f| !text.contains(f.as_str())) {
-        text = format!("{field}: {text}");
-    }
-    if let Some(rule) = body.rule.filter(|r| !text.contains(r.as_str())) {
-        text = format!("{text} (rule: {rule})");
-    }
-    text
-}
-
 /// What service `id` with a payload in `encoding` asks for, or why it is
 /// refused before anything is queued: no such service, a payload that is
 /// not JSON, a read-only port (`control` false). The e-stop is never
@@ -116,27 +113,44 @@ pub fn resolve(id: u32, encoding: &str, control: bool) -> Result<Call, String> {
     Ok(Call::Control(name, action))
 }
 
-/// Confirms an e-stop already pressed: the reply's JSON, or why not.
-pub async fn confirm_estop(
-    state: &AppState,
-    press: tandem_core::control::EstopPress,
-) -> Result<Vec<u8>, String> {
-    actions::confirm_estop(state, press)
-        .await
-        .map(|r| serde_json::to_vec(&r).unwrap_or_default())
-        .map_err(|e| format!("/tandem/estop: {}", error_text(&e)))
+fn reply_json(reply: &ControlReply) -> Vec<u8> {
+    serde_json::to_vec(reply).unwrap_or_default()
 }
 
-/// Runs `action` (service `name`) with the JSON `body`: the reply's JSON,
-/// or the API's refusal as one line.
+/// Confirms an e-stop already pressed: the reply's JSON, or why not.
+pub async fn confirm_estop(op: &Operator, press: EstopPress) -> Result<Vec<u8>, String> {
+    op.confirm_estop(press)
+        .await
+        .map(|r| reply_json(&r))
+        .map_err(|e| format!("/tandem/estop: {e}"))
+}
+
+/// Runs `action` (service `name`) with the JSON `payload`: the reply's
+/// JSON, or the operator layer's refusal as one line. The port's control
+/// is the operator's: it is open only with `--foxglove-control`, on
+/// loopback, to trusted origins.
 pub async fn run(
-    state: &AppState,
+    op: &Operator,
     name: &str,
     action: Action,
-    body: Vec<u8>,
+    payload: &[u8],
 ) -> Result<Vec<u8>, String> {
-    actions::control(state, action, body)
-        .await
-        .map(|r| serde_json::to_vec(&r).unwrap_or_default())
-        .map_err(|e| format!("{name}: {}", error_text(&e)))
+    let role = Role::Operator;
+    let reply: Result<ControlReply, OperatorError> = async {
+        match action {
+            Action::Start => op.start(role, body::start_labels(payload)?).await,
+            Action::Stop => {
+                body::optional::<EmptyBody>(payload)?;
+                op.stop(role).await
+            }
+            Action::Reset => {
+                let reset: ResetBody = body::optional(payload)?;
+                op.reset(role, reset.estop).await
+            }
+        }
+    }
+    .await;
+    reply
+        .map(|r| reply_json(&r))
+        .map_err(|e| format!("{name}: {e}"))
 }

@@ -93,10 +93,10 @@ pub async fn run(socket: WebSocket, fs: FoxgloveState, slot: ClientSlot) {
     if !send_all(&tx, &slot, hello(&fs)).await {
         return;
     }
-    let stall = fs.app.foxglove.clients.stall_limit();
+    let stall = fs.stats.clients.stall_limit();
     let mut answerer = tokio::spawn(answer(tx.clone(), answers, wants_rx.clone(), stall));
     let mut writer = fs
-        .app
+        .live
         .streaming
         .spawn(write(tx, hub, wants_rx, slot, fs.clone()));
     let in_flight: InFlight = Arc::new(tokio::sync::Semaphore::new(IN_FLIGHT));
@@ -204,7 +204,7 @@ async fn write(
                 Ok(batch) => frames(&batch, &wants, &mut scratch),
                 Err(RecvError::Lagged(n)) => {
                     lost_total += n;
-                    fs.app.foxglove.lost_messages.fetch_add(n, Ordering::Relaxed);
+                    fs.stats.lost_messages.fetch_add(n, Ordering::Relaxed);
                     vec![status(level::WARNING, format!(
                         "this client fell behind: {n} batches of messages lost ({lost_total} in all); the oldest go first"
                     ))]
@@ -233,7 +233,7 @@ fn hello(fs: &FoxgloveState) -> Vec<Message> {
         capabilities,
         supported_encodings: vec!["json"],
         metadata: [
-            ("backend".to_owned(), fs.app.backend.as_str().to_owned()),
+            ("backend".to_owned(), fs.live.backend.as_str().to_owned()),
             (
                 "control".to_owned(),
                 if control {

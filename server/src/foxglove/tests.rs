@@ -48,7 +48,7 @@ fn a_control_port_refuses_foreign_web_pages() {
         "not even this server's dashboard page"
     );
     assert!(!may(Some("garbage")));
-    let files = vec![crate::api::normalize_allowed_origin("file://").expect("file")];
+    let files = vec![crate::origin::normalize_allowed_origin("file://").expect("file")];
     let h = |o: &str| headers(&[("origin", o)]);
     assert!(origin_may_control(&h("file://"), &files), "listed: trusted");
     assert!(!origin_may_control(&h("null"), &files), "null never");

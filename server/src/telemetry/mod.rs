@@ -4,9 +4,11 @@
 //! WebSocket clients' slots (bounded, stalled clients evicted).
 
 mod clients;
+mod foxglove_stats;
 mod pump;
 mod status;
 
 pub use clients::{ClientRegistry, ClientSlot, Eviction, Full, STALLED_FOR_ADMISSION};
+pub use foxglove_stats::FoxgloveStats;
 pub use pump::{PumpConfig, TelemetryBatch, spawn_pump};
 pub use status::StatusBoard;

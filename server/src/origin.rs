@@ -1,6 +1,6 @@
-//! The `Origin` check of WebSocket upgrades (`super::ws`, `super::drive`,
-//! the Foxglove port) and of requests that change something
-//! (`super::guard`). Browsers send no CORS preflight for a WebSocket, so
+//! The `Origin` check that every door applies: to WebSocket upgrades (the
+//! telemetry and drive sockets, the Foxglove port) and to requests that
+//! change something (the REST guard). Browsers send no CORS preflight for a WebSocket, so
 //! without this check any page the operator has open could open a socket
 //! with a token it got hold of (a `?token=` URL in history, a shared link).
 //! Allowed: no `Origin` at all (the native console, scripts: not a
