@@ -48,6 +48,13 @@ if cargo tree -p tandem-core --edges normal --prefix none --locked \
   exit 1
 fi
 
+# The layers (ARCHITECTURE.md): core names no other Tandem crate, no
+# import circle among server/src's or ui/src's top-level modules, and the
+# server's doors (REST, Foxglove) reach the loop only through the operator
+# layer, none importing another.
+step "layers: core pure, no import circles, every door through the operator layer"
+python3 scripts/layers.py
+
 # Code and docs speak of the product, not of its history: users have no
 # tickets to look up, so no "issue N" (or "issue #N") in the tree.
 step "no ticket numbers in code, tests, docs or user-facing text"

@@ -32,7 +32,6 @@ pub mod links;
 pub mod live;
 pub mod operator;
 pub mod origin;
-pub mod panic_hook;
 pub mod realtime;
 pub mod recorder;
 mod server;
@@ -70,7 +69,7 @@ pub async fn run(
     page: Option<api::PageFiles>,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> Result<(), ServerError> {
-    panic_hook::install();
+    control::panic_hook::install();
     let token = match &config.token {
         Some(t) => t.clone(),
         None => random_token()?,

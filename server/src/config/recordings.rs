@@ -5,10 +5,7 @@ use serde::Deserialize;
 
 use super::{ConfigError, invalid};
 
-/// A trial file lists at most this many commands: at ~0.6 kB each about
-/// 2.5 MB, rewritten every 2 s. A script changing a parameter 400 times a
-/// second grew an unbounded file by 16 MB a minute.
-pub const DEFAULT_MAX_TRIAL_COMMANDS: usize = 4096;
+pub use crate::recorder::DEFAULT_MAX_TRIAL_COMMANDS;
 
 /// `[recordings]`.
 #[derive(Debug, Clone, Deserialize)]

@@ -7,6 +7,7 @@ pub mod drive;
 pub mod estop_signal;
 mod inbox;
 pub mod outcome;
+pub mod panic_hook;
 mod thread;
 
 pub use applied::{APPLIED_RING, AppliedParams};

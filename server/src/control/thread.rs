@@ -22,10 +22,10 @@ use tandem_core::trial_record::{AppliedCommand, TimedCommand};
 
 use super::estop_signal;
 use super::inbox::{ControlCommand, InboxReceiver};
+use super::panic_hook::{self, CONTROL_THREAD_NAME};
 use crate::backend::{Backend, TickTime};
 use crate::clock;
 use crate::config::ControlConfig;
-use crate::panic_hook::{self, CONTROL_THREAD_NAME};
 use crate::realtime::{RealtimeReport, make_current_thread_realtime};
 
 /// Zero-velocity ticks sent on shutdown (SIGINT/SIGTERM) before the loop

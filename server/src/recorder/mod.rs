@@ -27,7 +27,7 @@ use tandem_core::trial_record::TimedCommand;
 pub use files::{RecordingInfo, is_recording_file, list_recordings, utc_stamp};
 pub use health::{OnFailure, RecorderHealth};
 pub use open::{open_regular, regular_len};
-pub use session::{RecorderSetup, Session};
+pub use session::{DEFAULT_MAX_TRIAL_COMMANDS, RecorderSetup, Session};
 pub use trial::{FLUSH_EVERY, Trial, TrialError, TrialMeta};
 pub use trial_json::{read as read_trial_json, software};
 

@@ -30,6 +30,11 @@ use super::trial::{Trial, TrialError, TrialMeta};
 use super::trial_json::{JSON_EVERY, software, write_atomically};
 use crate::trial_labels::LabelStore;
 
+/// A trial file lists at most this many commands: at ~0.6 kB each about
+/// 2.5 MB, rewritten every 2 s. A script changing a parameter 400 times a
+/// second grew an unbounded file by 16 MB a minute.
+pub const DEFAULT_MAX_TRIAL_COMMANDS: usize = 4096;
+
 /// What the recorder knows from the start.
 #[derive(Debug, Clone)]
 pub struct RecorderSetup {

@@ -31,7 +31,7 @@ fn setup(dir: &Path) -> RecorderSetup {
         labels: Arc::default(),
         calibration: None,
         health: Arc::new(super::RecorderHealth::new(super::OnFailure::Stop)),
-        max_commands: crate::config::DEFAULT_MAX_TRIAL_COMMANDS,
+        max_commands: super::DEFAULT_MAX_TRIAL_COMMANDS,
     }
 }
 

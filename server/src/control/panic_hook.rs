@@ -10,8 +10,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Once, RwLock};
 use std::time::{Duration, Instant};
 
+use super::SHUTDOWN_ZERO_TICKS;
 use crate::backend::EmergencyStop;
-use crate::control::SHUTDOWN_ZERO_TICKS;
 
 /// The control thread's name (the hook must not wait for itself).
 pub const CONTROL_THREAD_NAME: &str = "tandem-control";
