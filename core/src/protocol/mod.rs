@@ -24,6 +24,7 @@ pub mod error;
 pub mod experiments;
 pub mod params;
 pub mod recordings;
+pub mod routes;
 pub mod sim;
 pub mod state;
 pub mod trial;

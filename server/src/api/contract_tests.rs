@@ -14,16 +14,23 @@ async fn openapi_document_lists_exactly_the_routes() {
             documented.push((method.to_uppercase(), path.clone()));
         }
     }
-    let mut routed: Vec<(String, String)> = ROUTES
+    let mut routed: Vec<(String, String)> = served_routes()
         .iter()
-        .map(|(m, p)| (m.as_str().to_owned(), (*p).to_owned()))
+        .map(|r| (r.method.as_str().to_owned(), r.path.to_owned()))
         .collect();
     documented.sort();
     routed.sort();
     assert_eq!(documented, routed);
+    // The router serves every declared route, each once.
+    let mut served = served_routes();
+    served.sort();
+    let mut declared = routes::ALL.to_vec();
+    declared.sort();
+    assert_eq!(served, declared);
     // Every listed route exists (answers something other than 404); a
     // templated path names no real batch or file, so it may 404.
-    for (method, path) in ROUTES.iter().filter(|(_, p)| !p.contains('{')) {
+    for route in served_routes().iter().filter(|r| !r.path.contains('{')) {
+        let (method, path) = (route.method, route.path);
         let (s, _) = call(&app, method.as_str(), path, Some(TOKEN), None).await;
         assert_ne!(s, StatusCode::NOT_FOUND, "{method} {path}");
     }

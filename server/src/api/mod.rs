@@ -26,10 +26,10 @@ mod web;
 mod ws;
 
 use axum::Router;
-use axum::http::Method;
 use axum::middleware;
 use axum::response::IntoResponse;
-use axum::routing::{get, post};
+use axum::routing::{MethodFilter, MethodRouter, on};
+use tandem_core::protocol::routes::{self, Route};
 
 pub use auth::authorized;
 pub use calibration_bap::MAX_FITS;
@@ -39,76 +39,80 @@ pub use openapi::openapi_json;
 pub use state::{AppState, Books, Experiments, Recordings, Sockets, Tokens};
 pub use web::{PageFile, PageFiles};
 
-/// Every route: (method, path). The OpenAPI document is checked against it.
-pub const ROUTES: &[(Method, &str)] = &[
-    (Method::GET, "/api/health"),
-    (Method::GET, "/api/state"),
-    (Method::GET, "/api/params"),
-    (Method::PATCH, "/api/params"),
-    (Method::POST, "/api/control/start"),
-    (Method::POST, "/api/control/stop"),
-    (Method::POST, "/api/control/estop"),
-    (Method::POST, "/api/control/reset"),
-    (Method::POST, "/api/control/manual"),
-    (Method::POST, "/api/automation/arm"),
-    (Method::POST, "/api/automation/disarm"),
-    (Method::GET, "/api/trial"),
-    (Method::PUT, "/api/trial"),
-    (Method::POST, "/api/sim/hand"),
-    (Method::POST, "/api/sim/scenario"),
-    (Method::POST, "/api/calibration/record"),
-    (Method::POST, "/api/calibration/bap"),
-    (Method::POST, "/api/experiments"),
-    (Method::GET, "/api/experiments/{id}"),
-    (Method::DELETE, "/api/experiments/{id}"),
-    (Method::GET, "/api/experiments/{id}/runs/{file}"),
-    (Method::GET, "/api/recordings"),
-    (Method::GET, "/api/recordings/{file}"),
-    (Method::GET, "/api/openapi.json"),
-    (Method::GET, "/ws/telemetry"),
-    (Method::GET, "/ws/drive"),
-];
+/// Each route's handler, by the route's one declaration
+/// (`tandem_core::protocol::routes`): the router is built from this
+/// table, and the tests hold it to `routes::ALL` and to the OpenAPI
+/// document.
+macro_rules! handlers {
+    ($($route:path => $handler:expr),* $(,)?) => {
+        vec![$(($route, on(filter($route.method), $handler))),*]
+    };
+}
 
-/// The whole HTTP surface.
+/// axum's filter for a route's method.
+fn filter(method: routes::Method) -> MethodFilter {
+    match method {
+        routes::Method::Get => MethodFilter::GET,
+        routes::Method::Post => MethodFilter::POST,
+        routes::Method::Put => MethodFilter::PUT,
+        routes::Method::Patch => MethodFilter::PATCH,
+        routes::Method::Delete => MethodFilter::DELETE,
+    }
+}
+
+/// Every route and its handler.
+fn table() -> Vec<(Route, MethodRouter<AppState>)> {
+    handlers![
+        routes::HEALTH => health,
+        routes::STATE => state_handler::get_state,
+        routes::GET_PARAMS => params::get_params,
+        routes::PATCH_PARAMS => params::patch_params,
+        routes::START => control::start,
+        routes::STOP => control::stop,
+        routes::ESTOP => control::estop,
+        routes::RESET => control::reset,
+        routes::MANUAL => control::manual,
+        routes::ARM => control::arm_automation,
+        routes::DISARM => control::disarm_automation,
+        routes::GET_TRIAL => trial::get_trial,
+        routes::PUT_TRIAL => trial::put_trial,
+        routes::SIM_HAND => sim::hand,
+        routes::SIM_SCENARIO => sim::scenario,
+        routes::CALIBRATION_RECORD => calibration::record,
+        routes::CALIBRATION_BAP => calibration_bap::fit,
+        routes::SUBMIT_EXPERIMENT => experiments::submit,
+        routes::EXPERIMENT => experiments::report,
+        routes::CANCEL_EXPERIMENT => experiments::cancel,
+        routes::EXPERIMENT_RUN => experiments::run_csv,
+        routes::RECORDINGS => recordings::list,
+        routes::RECORDING => recordings::file,
+        routes::OPENAPI => openapi::document,
+        routes::TELEMETRY_WS => ws::telemetry,
+        routes::DRIVE_WS => drive::drive,
+    ]
+}
+
+/// Every route the router serves.
+#[must_use]
+pub fn served_routes() -> Vec<Route> {
+    table().into_iter().map(|(route, _)| route).collect()
+}
+
+/// The whole HTTP surface: every route behind the token but health.
 pub fn router(state: AppState) -> Router {
-    let protected = Router::new()
-        .route("/api/state", get(state_handler::get_state))
-        .route(
-            "/api/params",
-            get(params::get_params).patch(params::patch_params),
-        )
-        .route("/api/control/start", post(control::start))
-        .route("/api/control/stop", post(control::stop))
-        .route("/api/control/estop", post(control::estop))
-        .route("/api/control/reset", post(control::reset))
-        .route("/api/control/manual", post(control::manual))
-        .route("/api/automation/arm", post(control::arm_automation))
-        .route("/api/automation/disarm", post(control::disarm_automation))
-        .route("/api/trial", get(trial::get_trial).put(trial::put_trial))
-        .route("/api/sim/hand", post(sim::hand))
-        .route("/api/sim/scenario", post(sim::scenario))
-        .route("/api/calibration/record", post(calibration::record))
-        .route("/api/calibration/bap", post(calibration_bap::fit))
-        .route("/api/experiments", post(experiments::submit))
-        .route(
-            "/api/experiments/{id}",
-            get(experiments::report).delete(experiments::cancel),
-        )
-        .route(
-            "/api/experiments/{id}/runs/{file}",
-            get(experiments::run_csv),
-        )
-        .route("/api/recordings", get(recordings::list))
-        .route("/api/recordings/{file}", get(recordings::file))
-        .route("/api/openapi.json", get(openapi::document))
-        .route("/ws/telemetry", get(ws::telemetry))
-        .route("/ws/drive", get(drive::drive))
-        .route_layer(middleware::from_fn_with_state(
-            state.tokens.clone(),
-            auth::require_token,
-        ));
-    Router::new()
-        .route("/api/health", get(health))
+    let (mut public, mut protected) = (Router::new(), Router::new());
+    for (route, handler) in table() {
+        if route == routes::HEALTH {
+            public = public.route(route.path, handler);
+        } else {
+            protected = protected.route(route.path, handler);
+        }
+    }
+    let protected = protected.route_layer(middleware::from_fn_with_state(
+        state.tokens.clone(),
+        auth::require_token,
+    ));
+    public
         .merge(protected)
         .fallback(web::static_file)
         .layer(middleware::from_fn_with_state(

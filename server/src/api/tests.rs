@@ -61,7 +61,8 @@ async fn token_required_everywhere_but_health() {
         call(&app, "GET", "/api/health", None, None).await.0,
         StatusCode::OK
     );
-    for (method, path) in ROUTES.iter().filter(|(_, p)| *p != "/api/health") {
+    for route in served_routes().iter().filter(|r| **r != routes::HEALTH) {
+        let (method, path) = (route.method, route.path);
         let (status, body) = call(&app, method.as_str(), path, None, None).await;
         assert_eq!(status, StatusCode::UNAUTHORIZED, "{method} {path}");
         assert!(body["error"].as_str().is_some_and(|e| e.contains("token")));

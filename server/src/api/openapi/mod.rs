@@ -3,8 +3,9 @@
 //! schema under `components/schemas` is generated from the type the
 //! handler reads or writes, so the document cannot drift from the server.
 //! What the types cannot say (summaries, status codes, path parameters)
-//! is the table in `openapi_ops.rs`; a test checks it lists exactly
-//! [`super::ROUTES`].
+//! is the table in `ops.rs`, each operation naming its route's one
+//! declaration (`tandem_core::protocol::routes`); a test checks it lists
+//! exactly the routes the router serves.
 //! The document is built once, on first request.
 
 use std::sync::OnceLock;
@@ -38,8 +39,8 @@ enum Success {
 
 /// One operation: what the types cannot say.
 struct Op {
-    method: &'static str,
-    path: &'static str,
+    /// The route (its one declaration, `tandem_core::protocol::routes`).
+    route: tandem_core::protocol::routes::Route,
     id: &'static str,
     summary: &'static str,
     /// Needs the token (all but health).
@@ -165,9 +166,9 @@ pub fn build() -> Value {
     let mut paths = Map::new();
     for op in OPS {
         let item = paths
-            .entry(op.path)
+            .entry(op.route.path)
             .or_insert_with(|| Value::Object(Map::new()));
-        item[op.method] = operation(op, &mut g, &error);
+        item[op.route.method.openapi_key()] = operation(op, &mut g, &error);
     }
     json!({
         "openapi": "3.1.0",

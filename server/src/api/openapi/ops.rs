@@ -3,13 +3,13 @@
 //! document from.
 
 use super::*;
+use tandem_core::protocol::routes;
 
 const ID: (&str, &str, &str) = ("id", "path", "string");
 
 pub(super) const OPS: &[Op] = &[
     Op {
-        method: "get",
-        path: "/api/health",
+        route: routes::HEALTH,
         id: "health",
         summary: "Liveness; needs no token",
         secured: false,
@@ -19,8 +19,7 @@ pub(super) const OPS: &[Op] = &[
         errors: &[],
     },
     Op {
-        method: "get",
-        path: "/api/state",
+        route: routes::STATE,
         id: "getState",
         summary: "Backend, control state, BAP, damping mode, parameters, links, loop statistics",
         secured: true,
@@ -34,8 +33,7 @@ pub(super) const OPS: &[Op] = &[
         errors: &[(401, None), (503, None)],
     },
     Op {
-        method: "get",
-        path: "/api/params",
+        route: routes::GET_PARAMS,
         id: "getParams",
         summary: "The parameters in force",
         secured: true,
@@ -45,8 +43,7 @@ pub(super) const OPS: &[Op] = &[
         errors: &[(401, None), (503, None)],
     },
     Op {
-        method: "patch",
-        path: "/api/params",
+        route: routes::PATCH_PARAMS,
         id: "patchParams",
         summary: "Partial update: all or nothing, effective at the next tick, admittance state kept",
         secured: true,
@@ -60,8 +57,7 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
-        method: "post",
-        path: "/api/control/start",
+        route: routes::START,
         id: "start",
         summary: "Idle → running. The body may carry the trial labels (as PUT /api/trial: validated first, 422 and nothing queued if broken; set before the start is queued, put back if it is refused); none or {} keeps the labels in force. On the robot the automation token starts only while the operator has armed automation (403 naming token)",
         secured: true,
@@ -75,8 +71,7 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
-        method: "post",
-        path: "/api/control/stop",
+        route: routes::STOP,
         id: "stop",
         summary: "Ramp the command to zero and go idle",
         secured: true,
@@ -90,8 +85,7 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
-        method: "post",
-        path: "/api/control/estop",
+        route: routes::ESTOP,
         id: "estop",
         summary: "Zero velocity at the next tick, latched until reset (never refused)",
         secured: true,
@@ -105,8 +99,7 @@ pub(super) const OPS: &[Op] = &[
         errors: &[(401, None), (503, None)],
     },
     Op {
-        method: "post",
-        path: "/api/control/reset",
+        route: routes::RESET,
         id: "reset",
         summary: "Clear a latch and the controller state (not while running); an e-stop latch only when the body names the latest press, and one a person pressed only with the operator's token (403 naming token for the automation token). It never restarts.",
         secured: true,
@@ -120,8 +113,7 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
-        method: "post",
-        path: "/api/control/manual",
+        route: routes::MANUAL,
         id: "manual",
         summary: "Idle → manual: the operator drives over /ws/drive while the deadman lease holds (drive.lease_ms); stop, an e-stop or a lost lease ends it. Refused (409) from running, e-stopped or detached; start and reset are refused while it drives. The operator's token only (403 for the automation token)",
         secured: true,
@@ -135,8 +127,7 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
-        method: "post",
-        path: "/api/automation/arm",
+        route: routes::ARM,
         id: "armAutomation",
         summary: "From a console (the operator's token; 403 for the automation token): let the automation token start the controller on the robot until the next e-stop press",
         secured: true,
@@ -150,8 +141,7 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
-        method: "post",
-        path: "/api/automation/disarm",
+        route: routes::DISARM,
         id: "disarmAutomation",
         summary: "Disarm automation (either token)",
         secured: true,
@@ -165,8 +155,7 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
-        method: "get",
-        path: "/api/trial",
+        route: routes::GET_TRIAL,
         id: "getTrial",
         summary: "The labels of the next trials (subject, condition, notes)",
         secured: true,
@@ -176,8 +165,7 @@ pub(super) const OPS: &[Op] = &[
         errors: &[(401, None)],
     },
     Op {
-        method: "put",
-        path: "/api/trial",
+        route: routes::PUT_TRIAL,
         id: "putTrial",
         summary: "Set the labels of the next trials, the whole object (a key left out becomes \"\"): each at most 200 characters, no control characters (notes may hold line breaks and tabs). A trial takes the labels in force when it starts",
         secured: true,
@@ -193,8 +181,7 @@ pub(super) const OPS: &[Op] = &[
         ],
     },
     Op {
-        method: "post",
-        path: "/api/sim/hand",
+        route: routes::SIM_HAND,
         id: "simHand",
         summary: "The operator's force and moment on the object end (falls back to zero after 200 ms)",
         secured: true,
@@ -204,8 +191,7 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
-        method: "post",
-        path: "/api/sim/scenario",
+        route: routes::SIM_SCENARIO,
         id: "simScenario",
         summary: "Start a scripted person now",
         secured: true,
@@ -215,8 +201,7 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
-        method: "post",
-        path: "/api/calibration/record",
+        route: routes::CALIBRATION_RECORD,
         id: "calibrationRecord",
         summary: "Record the MIGHTY's raw pressures for duration_s (go1 backend); the reply is CSV time(sec),p3,p4,p5,p1,p2 for `tandem calibrate`",
         secured: true,
@@ -240,8 +225,7 @@ pub(super) const OPS: &[Op] = &[
         ],
     },
     Op {
-        method: "post",
-        path: "/api/calibration/bap",
+        route: routes::CALIBRATION_BAP,
         id: "calibrationBap",
         summary: "Fit the predictive BAP's s_hat, b_hat (at tau_hat, or the best of its grid) to a recorded trial, as `tandem calibrate bap` does; the reply's patch is not applied",
         secured: true,
@@ -261,8 +245,7 @@ pub(super) const OPS: &[Op] = &[
         ],
     },
     Op {
-        method: "post",
-        path: "/api/experiments",
+        route: routes::SUBMIT_EXPERIMENT,
         id: "submitExperiment",
         summary: "Queue a batch of simulated runs",
         secured: true,
@@ -278,8 +261,7 @@ pub(super) const OPS: &[Op] = &[
         ],
     },
     Op {
-        method: "get",
-        path: "/api/experiments/{id}",
+        route: routes::EXPERIMENT,
         id: "experimentReport",
         summary: "Progress and metrics of a batch",
         secured: true,
@@ -289,8 +271,7 @@ pub(super) const OPS: &[Op] = &[
         errors: &[(401, None), (404, Some("No such batch"))],
     },
     Op {
-        method: "delete",
-        path: "/api/experiments/{id}",
+        route: routes::CANCEL_EXPERIMENT,
         id: "cancelExperiment",
         summary: "Cancel a batch (finished runs keep their results)",
         secured: true,
@@ -304,8 +285,7 @@ pub(super) const OPS: &[Op] = &[
         errors: &[(401, None), (403, None), (404, Some("No such batch"))],
     },
     Op {
-        method: "get",
-        path: "/api/experiments/{id}/runs/{file}",
+        route: routes::EXPERIMENT_RUN,
         id: "experimentRunCsv",
         summary: "A run's log CSV (`{k}.csv`, DESIGN §6)",
         secured: true,
@@ -319,8 +299,7 @@ pub(super) const OPS: &[Op] = &[
         ],
     },
     Op {
-        method: "get",
-        path: "/api/recordings",
+        route: routes::RECORDINGS,
         id: "listRecordings",
         summary: "Recorded trials",
         secured: true,
@@ -330,8 +309,7 @@ pub(super) const OPS: &[Op] = &[
         errors: &[(401, None), (503, None)],
     },
     Op {
-        method: "get",
-        path: "/api/recordings/{file}",
+        route: routes::RECORDING,
         id: "recordingFile",
         summary: "Download `{name}.csv`, `{name}.mcap`, `{name}.events.jsonl` or \
                   `{name}.trial.json`; a bare `{name}` is the trial file as JSON (the \
@@ -364,8 +342,7 @@ pub(super) const OPS: &[Op] = &[
         ],
     },
     Op {
-        method: "get",
-        path: "/api/openapi.json",
+        route: routes::OPENAPI,
         id: "openapi",
         summary: "This document",
         secured: true,
@@ -375,8 +352,7 @@ pub(super) const OPS: &[Op] = &[
         errors: &[(401, None)],
     },
     Op {
-        method: "get",
-        path: "/ws/telemetry",
+        route: routes::TELEMETRY_WS,
         id: "telemetry",
         summary: "WebSocket: hello, then batches of tick records, lagged notes (docs/server.md)",
         secured: true,
@@ -399,8 +375,7 @@ pub(super) const OPS: &[Op] = &[
         ],
     },
     Op {
-        method: "get",
-        path: "/ws/drive",
+        route: routes::DRIVE_WS,
         id: "drive",
         summary: "WebSocket: the operator's deadman. One connection at a time (a second is closed with 1008); send {vx, vy, wz, seq} at 20–50 Hz while the deadman is held, or {released: true}; the server sends its limits, and names each message it refused",
         secured: true,
