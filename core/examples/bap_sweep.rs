@@ -9,7 +9,7 @@
 //!
 //! `cargo run --release -p tandem-core --example bap_sweep`
 
-use tandem_core::calibration_bap::{BapTick, fit_at};
+use tandem_core::barrier::calibration::{BapTick, fit_at};
 use tandem_core::params::{BapMode, Params};
 use tandem_core::sim::calibration_trial::{YawChirp, run_calibration_trial};
 use tandem_core::sim::cup::CHAMBER_SPACING_M;

@@ -7,7 +7,7 @@
 //! ```
 //! use tandem_core::admittance::TickOutput;
 //! use tandem_core::effort::EffortAccumulator;
-//! use tandem_core::log_csv::{LogRow, grid_time_s};
+//! use tandem_core::logs::format::{LogRow, grid_time_s};
 //!
 //! let mut effort = EffortAccumulator::new();
 //! for k in 0..3 {
@@ -21,7 +21,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::log_csv::{LogRow, ns_to_s, whole_ns};
+use crate::logs::format::{LogRow, ns_to_s, whole_ns};
 
 /// What a trial (or a simulated run) asked of the person.
 ///
@@ -221,7 +221,7 @@ pub fn effort_metrics<'a>(rows: impl IntoIterator<Item = &'a LogRow>, f0_n: f64)
 mod tests {
     use super::*;
     use crate::admittance::TickOutput;
-    use crate::log_csv::grid_time_s;
+    use crate::logs::format::grid_time_s;
 
     /// A row at grid tick `k` (2 ms) with velocity `v`, power `p`, f_m.
     fn row(k: u64, v: [f64; 3], p: f64, f_m: f64) -> LogRow {

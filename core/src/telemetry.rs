@@ -6,8 +6,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::{ControlMode, EstopPress, Fault, LinkStatus, SupervisorOutput};
+use crate::mighty::plausibility::Verdict;
 use crate::params::{BapMode, DampingMode, Params};
-use crate::plausibility::Verdict;
 
 /// Version of the WebSocket message schema (`hello.schema_version`).
 pub const SCHEMA_VERSION: u32 = 1;

@@ -9,9 +9,9 @@
 
 use proptest::prelude::*;
 use tandem_core::control::{ControlRequest, Supervisor, SupervisorConfig, SupervisorInput};
+use tandem_core::mighty::plausibility::{PlausibilityConfig, PlausibilityGate, Verdict};
 use tandem_core::mighty::{Calibration, Pressures, WrenchMap, format_line, parse_line};
 use tandem_core::params::Params;
-use tandem_core::plausibility::{PlausibilityConfig, PlausibilityGate, Verdict};
 
 const DT_S: f64 = 0.002;
 /// 10 Hz: a new line every 50 ticks.

@@ -13,10 +13,10 @@ use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
-use tandem_core::log_csv::{LogColumns, read_log_columns as core_read_log_columns};
-use tandem_core::recording::fault_text;
-use tandem_core::trial_log::{TRIAL_COLUMNS, TrialInputRow, read_trial_log, verdict_text};
-use tandem_core::trial_record::TrialRecord;
+use tandem_core::logs::format::{LogColumns, read_log_columns as core_read_log_columns};
+use tandem_core::trial::log::{TRIAL_COLUMNS, TrialInputRow, read_trial_log, verdict_text};
+use tandem_core::trial::record::TrialRecord;
+use tandem_core::trial::recording::fault_text;
 
 use crate::to_py::json_to_py;
 

@@ -53,7 +53,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LOG_COLUMNS", run::log_columns().collect::<Vec<_>>())?;
     m.add(
         "TRIAL_COLUMNS",
-        tandem_core::trial_log::TRIAL_COLUMNS.to_vec(),
+        tandem_core::trial::log::TRIAL_COLUMNS.to_vec(),
     )?;
     m.add_class::<controller::Controller>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;

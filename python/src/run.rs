@@ -8,7 +8,7 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
-use tandem_core::log_csv::{AUTHORS_COLUMNS, LogRow, TANDEM_COLUMNS};
+use tandem_core::logs::format::{AUTHORS_COLUMNS, LogRow, TANDEM_COLUMNS};
 use tandem_core::params::Params;
 use tandem_core::sim::{Metrics, RunSpec, Scenario, SimError, run_scenario, tick_count};
 

@@ -401,7 +401,7 @@ impl FoxgloveEstop {
     /// One call: seconds from send to its response, `None` if none came.
     async fn press(&mut self) -> Option<f64> {
         self.call += 1;
-        let mut frame = vec![tandem_core::foxglove_ws::opcode::SERVICE_CALL_REQUEST];
+        let mut frame = vec![tandem_core::foxglove::ws::opcode::SERVICE_CALL_REQUEST];
         frame.extend_from_slice(&self.service.to_le_bytes());
         frame.extend_from_slice(&self.call.to_le_bytes());
         frame.extend_from_slice(&4u32.to_le_bytes());
@@ -413,7 +413,7 @@ impl FoxgloveEstop {
             while let Some(Ok(msg)) = self.ws.next().await {
                 let Message::Binary(b) = msg else { continue };
                 let is_answer = b.first()
-                    == Some(&tandem_core::foxglove_ws::opcode::SERVICE_CALL_RESPONSE)
+                    == Some(&tandem_core::foxglove::ws::opcode::SERVICE_CALL_RESPONSE)
                     && b.get(5..9) == Some(&call.to_le_bytes()[..]);
                 if is_answer {
                     return Some(t0.elapsed().as_secs_f64());

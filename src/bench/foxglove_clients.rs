@@ -113,7 +113,7 @@ mod tests {
             ..Default::default()
         };
         let mut out: [Vec<u8>; 5] = Default::default();
-        tandem_core::channels::signals::encode_record(&r, 1.0, &mut out);
+        tandem_core::foxglove::channels::signals::encode_record(&r, 1.0, &mut out);
         assert_eq!(seq_of(&out[0]), Some(4711));
         assert_eq!(seq_of(b"{}"), None);
     }

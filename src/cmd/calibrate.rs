@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, Subcommand};
-use tandem_core::calibration::{fit_bias, fit_scale};
+use tandem_core::mighty::calibration::{fit_bias, fit_scale};
+use tandem_core::mighty::pressure_csv::read_pressures;
 use tandem_core::mighty::{Calibration, Pressures};
-use tandem_core::pressure_csv::read_pressures;
 use tandem_server::links::calibration_file;
 
 /// Arguments of `tandem calibrate`.

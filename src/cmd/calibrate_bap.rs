@@ -1,6 +1,6 @@
 //! `tandem calibrate bap --trial DIR/NAME`: ŝ, b̂, τ̂ of the predictive BAP
 //! fitted to a recorded trial's log CSV
-//! ([`tandem_core::calibration_bap`]), printed and optionally written as a
+//! ([`tandem_core::barrier::calibration`]), printed and optionally written as a
 //! parameter patch for `PATCH /api/params` or `--params`.
 
 use std::fs::File;
@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::Args;
-use tandem_core::calibration_bap_log::{LogFit, LogFitError, fit_log};
+use tandem_core::barrier::calibration_log::{LogFit, LogFitError, fit_log};
 
 /// `tandem calibrate bap`.
 #[derive(Debug, Args)]

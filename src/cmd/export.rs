@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use tandem_core::log_columns::{ColumnSet, export_columns};
+use tandem_core::logs::columns::{ColumnSet, export_columns};
 
 /// `--columns authors|all`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

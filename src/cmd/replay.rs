@@ -8,8 +8,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
-use tandem_core::log_csv::LogWriter;
-use tandem_core::replay::{CONTROL_PERIOD_S, MAX_REPLAY_TICKS, plan, read_samples, replay};
+use tandem_core::logs::format::LogWriter;
+use tandem_core::logs::replay::{CONTROL_PERIOD_S, MAX_REPLAY_TICKS, plan, read_samples, replay};
 
 use super::controller_args::ControllerArgs;
 

@@ -1,10 +1,10 @@
 //! `tandem replay --trial DIR/NAME`: a live trial replayed tick for tick
-//! ([`tandem_core::trial_replay`]). Without parameter flags it writes the
+//! ([`tandem_core::trial::replay`]). Without parameter flags it writes the
 //! trial's CSV again and says whether every cell equals the recording's;
 //! with `--params`, `--bap` or `--damping` it is a what-if and prints one
 //! JSON object comparing the recorded and replayed outcomes: closed loop
 //! for a sim trial whose file keeps its world's start
-//! ([`tandem_core::trial_closed_loop`]), open loop otherwise.
+//! ([`tandem_core::trial::closed_loop`]), open loop otherwise.
 
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Write};
@@ -13,10 +13,10 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use tandem_core::params::Params;
 use tandem_core::telemetry::TelemetryRecord;
-use tandem_core::trial_closed_loop::{SimStart, replay_closed_loop};
-use tandem_core::trial_log::{TrialLog, TrialLogWriter, format_line, read_trial_log};
-use tandem_core::trial_record::TrialRecord;
-use tandem_core::trial_replay::{OutcomeAccumulator, WhatIf, replay_trial};
+use tandem_core::trial::closed_loop::{SimStart, replay_closed_loop};
+use tandem_core::trial::log::{TrialLog, TrialLogWriter, format_line, read_trial_log};
+use tandem_core::trial::record::TrialRecord;
+use tandem_core::trial::replay::{OutcomeAccumulator, WhatIf, replay_trial};
 
 use super::controller_args::{ControllerArgs, OnOff};
 

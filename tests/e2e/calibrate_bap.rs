@@ -67,7 +67,7 @@ fn calibrate(scratch: &Scratch, log: &Path) -> (Output, PathBuf) {
 /// cup whose chambers follow δ = 800·(θ_ℓ − θ_h) + 60·(ω_ℓ − ω_h) for a
 /// person turning at 0.3 rad/s, sampled at 50 Hz: the columns the fit reads.
 fn turning_log(path: &Path, tau: f64) {
-    use tandem_core::barrier_predictive::{BapPredictor, HEADING_DIRECTION, PredictorGains};
+    use tandem_core::barrier::predictive::{BapPredictor, HEADING_DIRECTION, PredictorGains};
     let g = PredictorGains {
         s_hat: 1.0,
         b_hat: 0.0,

@@ -21,7 +21,7 @@ pub enum Fault {
     /// the operator's; the loop only shows the alarm.
     RecordingFailed,
     /// The sensor sample was refused: the plausibility gate rejected it
-    /// (`tandem_core::plausibility`, DESIGN §8) or it held a non-finite
+    /// (`tandem_core::mighty::plausibility`, DESIGN §8) or it held a non-finite
     /// value (the controller refused it). The loop holds zero meanwhile.
     InputRejected,
     /// No new sensor sample for longer than the stale limit.

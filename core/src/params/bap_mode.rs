@@ -1,7 +1,7 @@
 //! Which chamber forces the barrier is evaluated on: the held
 //! sample, as the paper writes it, or forces predicted at every tick from
 //! the robot's own commanded motion (the predictive BAP,
-//! [`crate::barrier_predictive`], `docs/controller.md` "The predictive BAP").
+//! [`crate::barrier::predictive`], `docs/controller.md` "The predictive BAP").
 
 use serde::{Deserialize, Serialize};
 
@@ -20,7 +20,7 @@ pub enum BapMode {
     /// the moment the command takes effect.
     Predictive,
     /// The predictive barrier with ŝ, b̂ estimated online (recursive least
-    /// squares, [`crate::barrier_rls`]), biased to the safe side; the
+    /// squares, [`crate::barrier::rls`]), biased to the safe side; the
     /// paper's law until the estimate has converged.
     Adaptive,
 }

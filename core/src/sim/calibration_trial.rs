@@ -20,8 +20,8 @@ use serde::{Deserialize, Serialize};
 use super::person::PersonMode;
 use super::scenario::{MAX_DURATION_S, Scenario, ScenarioError};
 use super::world::{SimSample, SimWorld};
-use crate::calibration_bap::BapTick;
-use crate::replay::CONTROL_PERIOD_S;
+use crate::barrier::calibration::BapTick;
+use crate::logs::replay::CONTROL_PERIOD_S;
 
 /// The heading chirp of a calibration trial.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -117,7 +117,7 @@ pub fn run_yaw_trial(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::calibration_bap::fit_at;
+    use crate::barrier::calibration::fit_at;
     use crate::sim::ScenarioKind;
     use crate::sim::cup::CHAMBER_SPACING_M;
 

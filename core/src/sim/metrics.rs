@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::scenario::{Scenario, ScenarioKind};
 use super::world::SimSample;
 use crate::effort::{EffortAccumulator, EffortMetrics};
-use crate::log_csv::LogRow;
+use crate::logs::format::LogRow;
 use crate::params::Params;
 
 /// Band (m) around the translation target that counts as settled.

@@ -10,9 +10,9 @@ use super::person::PersonMode;
 use super::scenario::{Scenario, ScenarioError};
 use super::world::{SimSample, SimWorld};
 use crate::admittance::{Controller, ControllerInput};
-use crate::log_csv::{LogRow, grid_time_s};
+use crate::logs::format::{LogRow, grid_time_s};
+use crate::logs::replay::{CONTROL_PERIOD_NS, CONTROL_PERIOD_S};
 use crate::params::{ParamError, Params};
-use crate::replay::{CONTROL_PERIOD_NS, CONTROL_PERIOD_S};
 
 /// Why a run could not start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]

@@ -10,7 +10,7 @@ use thiserror::Error;
 use super::metrics::Metrics;
 use super::run::{SimError, run_scenario};
 use super::scenario::Scenario;
-use crate::log_csv::LogWriter;
+use crate::logs::format::LogWriter;
 use crate::params::Params;
 
 /// Why a run's log could not be written.

@@ -243,7 +243,7 @@ fn a_10_s_runs_csv_times_are_exact_grid_times() {
         duration_s: 10.0,
         ..Scenario::new(ScenarioKind::Arc)
     };
-    let mut writer = crate::log_csv::LogWriter::new(Vec::new()).expect("header");
+    let mut writer = crate::logs::format::LogWriter::new(Vec::new()).expect("header");
     let m = run_scenario(&arc, bap(false), |row, _| {
         writer.write_row(row).expect("in memory");
     })

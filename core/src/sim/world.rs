@@ -11,7 +11,7 @@ use super::person::{HandInput, PersonMode, PersonModel, arm_force, hand_referenc
 use super::robot::{RobotModel, RobotState};
 use super::scenario::{Scenario, ScenarioError};
 use super::sensor_channel::SensorChannel;
-use crate::log_csv::add_time_s;
+use crate::logs::format::add_time_s;
 use crate::mighty::WrenchMap;
 
 /// What the world shows after a step: what the controller may use (the

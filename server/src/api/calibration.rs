@@ -8,7 +8,7 @@ use axum::body::Bytes;
 use axum::extract::State;
 use axum::http::header::CONTENT_TYPE;
 use axum::response::{IntoResponse, Response};
-use tandem_core::pressure_csv::PressureCsvWriter;
+use tandem_core::mighty::pressure_csv::PressureCsvWriter;
 use tandem_core::protocol::recordings::RecordRequest;
 
 use std::sync::Arc;

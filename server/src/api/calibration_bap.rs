@@ -1,14 +1,14 @@
 //! `POST /api/calibration/bap`: the predictive BAP's ŝ, b̂
 //! fitted to a recorded trial's log by the same code and rules as `tandem
-//! calibrate bap` ([`tandem_core::calibration_bap_log`]), so a script can
+//! calibrate bap` ([`tandem_core::barrier::calibration_log`]), so a script can
 //! calibrate without a shell on the server. It reads a file and answers;
 //! it changes no parameter: applying the patch is a `PATCH /api/params`.
 
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::State;
-use tandem_core::calibration_bap_log::{LogFitError, fit_log};
-use tandem_core::log_csv::LogReadError;
+use tandem_core::barrier::calibration_log::{LogFitError, fit_log};
+use tandem_core::logs::format::LogReadError;
 use tandem_core::protocol::recordings::{BapFitReply, BapFitRequest, BapPatch};
 
 use super::error::ApiError;

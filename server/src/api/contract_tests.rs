@@ -248,7 +248,7 @@ fn the_generated_document_is_self_contained() {
 fn the_hardware_report_holds_to_the_document() {
     use std::sync::Arc;
 
-    use tandem_core::plausibility::PlausibilityConfig;
+    use tandem_core::mighty::plausibility::PlausibilityConfig;
 
     use crate::backend::go1_status::HardwareStatus;
     use crate::links::sensor_gate::GateBoard;

@@ -8,7 +8,7 @@ use axum::Json;
 use axum::extract::{Path, Query, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
-use tandem_core::log_columns::{AuthorsExport, ColumnSet, ProjectError};
+use tandem_core::logs::columns::{AuthorsExport, ColumnSet, ProjectError};
 use tandem_core::protocol::recordings::RecordingList;
 
 use std::sync::Arc;

@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 
 use tandem_core::control::{DriveMode, LinkStatus, RobotCommand};
 use tandem_core::go1::HighCmd;
-use tandem_core::plausibility::Verdict;
+use tandem_core::mighty::plausibility::Verdict;
 
 use super::go1_status::HardwareStatus;
 use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};

@@ -20,7 +20,7 @@ pub mod sim;
 use std::sync::Arc;
 
 use tandem_core::control::{LinkStatus, RobotCommand};
-use tandem_core::plausibility::Verdict;
+use tandem_core::mighty::plausibility::Verdict;
 
 pub use crate::config::BackendKind;
 
@@ -65,7 +65,7 @@ pub struct BackendHandles {
     pub hardware: Option<go1::HardwareHandle>,
     /// Sim: the world's state at each start, for the recorder (the
     /// closed-loop what-if of a trial).
-    pub sim_starts: Option<rtrb::Consumer<tandem_core::trial_closed_loop::SimStart>>,
+    pub sim_starts: Option<rtrb::Consumer<tandem_core::trial::closed_loop::SimStart>>,
 }
 
 /// Commands zero velocity from any thread, at any time, without locks:

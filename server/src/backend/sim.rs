@@ -13,10 +13,10 @@ use std::sync::{Arc, Mutex};
 
 use rtrb::{Consumer, Producer, RingBuffer};
 use tandem_core::control::{LinkStatus, RobotCommand};
-use tandem_core::plausibility::{PlausibilityGate, Verdict};
+use tandem_core::mighty::plausibility::{PlausibilityGate, Verdict};
 use tandem_core::protocol::state::{SimPerson, SimReport};
 use tandem_core::sim::{HandInput, PersonMode, Scenario, SimWorld};
-use tandem_core::trial_closed_loop::SimStart;
+use tandem_core::trial::closed_loop::SimStart;
 
 use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
 use crate::config::SimConfig;

@@ -7,7 +7,7 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use serde::Deserialize;
-use tandem_core::plausibility::PlausibilityConfig;
+use tandem_core::mighty::plausibility::PlausibilityConfig;
 
 use super::{ConfigError, invalid};
 use crate::links::go1_udp::{DEFAULT_LOCAL_PORT, DEFAULT_ROBOT_ADDR, StandCommand};

@@ -21,7 +21,7 @@ pub struct AppliedParams {
 
 /// Applied commands that fit between two pump flushes: every parameter set
 /// and every accepted request with the tick it preceded
-/// ([`tandem_core::trial_record::TimedCommand`]; the recorder's trial file
+/// ([`tandem_core::trial::record::TimedCommand`]; the recorder's trial file
 /// lists them). PATCHes are serialised and each waits for its
 /// acknowledgement; requests too, per client; 64 is far beyond a flush.
 pub const APPLIED_RING: usize = 64;

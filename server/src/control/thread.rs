@@ -18,7 +18,7 @@ use tandem_core::loop_stats::{LoopStats, LoopStatsSnapshot};
 use tandem_core::params::Params;
 use tandem_core::telemetry::{RecordContext, TelemetryRecord};
 
-use tandem_core::trial_record::{AppliedCommand, TimedCommand};
+use tandem_core::trial::record::{AppliedCommand, TimedCommand};
 
 use super::estop_signal;
 use super::inbox::{ControlCommand, InboxReceiver};

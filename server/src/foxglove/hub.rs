@@ -8,21 +8,21 @@
 use std::sync::Arc;
 
 use axum::body::Bytes;
-use tandem_core::channels::scene::{SceneEncoder, SceneGeometry, SceneMessages};
-use tandem_core::channels::signals::encode_record;
-use tandem_core::channels::{EVENTS, LOG, SCENE, TF, encode_event, encode_log};
 use tandem_core::control::ControlRequest;
-use tandem_core::foxglove_ws::{Parameter, changed};
+use tandem_core::foxglove::channels::scene::{SceneEncoder, SceneGeometry, SceneMessages};
+use tandem_core::foxglove::channels::signals::encode_record;
+use tandem_core::foxglove::channels::{EVENTS, LOG, SCENE, TF, encode_event, encode_log};
+use tandem_core::foxglove::ws::{Parameter, changed};
 use tandem_core::params::Params;
-use tandem_core::recording::{TrialEvent, param_changes, record_events, request_event};
 use tandem_core::telemetry::TelemetryRecord;
+use tandem_core::trial::recording::{TrialEvent, param_changes, record_events, request_event};
 use tokio::sync::broadcast::{self, error::RecvError};
 
 use crate::live::Live;
 use crate::telemetry::FoxgloveStats;
 use crate::telemetry::TelemetryBatch;
 
-/// One message of a channel: its index in `tandem_core::channels`, its
+/// One message of a channel: its index in `tandem_core::foxglove::channels`, its
 /// time (Unix ns) and its JSON.
 #[derive(Debug, Clone)]
 pub struct HubMessage {

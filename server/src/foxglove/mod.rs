@@ -1,6 +1,6 @@
 //! The Foxglove WebSocket port (`tandem serve --foxglove ADDR`):
 //! Foxglove and Lichtblick see the same channels as the MCAP recordings
-//! (`tandem_core::channels`), at the full 500 Hz, edit the parameters
+//! (`tandem_core::foxglove::channels`), at the full 500 Hz, edit the parameters
 //! through `PATCH /api/params`'s own path, and call start, stop, e-stop
 //! and reset. Both subprotocols are served: `foxglove.sdk.v1` (Foxglove
 //! ≥ 2, foxglove_bridge 3, the `foxglove` crate) and
@@ -28,7 +28,7 @@ use axum::extract::ws::WebSocketUpgrade;
 use axum::http::header::{ORIGIN, SEC_WEBSOCKET_PROTOCOL};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
-use tandem_core::foxglove_ws::SUBPROTOCOLS;
+use tandem_core::foxglove::ws::SUBPROTOCOLS;
 use tokio::sync::broadcast;
 
 pub use hub::HubBatch;

@@ -8,9 +8,9 @@
 use std::collections::BTreeSet;
 
 use axum::extract::ws::Message;
-use tandem_core::channels::COUNT;
 use tandem_core::control::EstopSource;
-use tandem_core::foxglove_ws::{
+use tandem_core::foxglove::channels::COUNT;
+use tandem_core::foxglove::ws::{
     ClientMessage, Parameter, ServerMessage, level, parameters_of, parse_service_call, patch_body,
     select, service_response,
 };

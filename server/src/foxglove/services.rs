@@ -3,7 +3,7 @@
 //! takes and the transition table's answer. On a read-only port every one
 //! but the e-stop is refused before anything is queued.
 
-use tandem_core::foxglove_ws::{Service, ServiceSchema};
+use tandem_core::foxglove::ws::{Service, ServiceSchema};
 use tandem_core::protocol::control::{ControlReply, EmptyBody, ResetBody};
 use tandem_core::protocol::schemars::JsonSchema;
 use tandem_core::protocol::trial::TrialLabels;

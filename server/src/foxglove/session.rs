@@ -17,8 +17,8 @@ use axum::body::Bytes;
 use axum::extract::ws::{CloseFrame, Message, WebSocket};
 use futures_util::stream::SplitSink;
 use futures_util::{SinkExt, StreamExt};
-use tandem_core::channels::channels;
-use tandem_core::foxglove_ws::{Advertised, Parameter, ServerMessage, level, message_data};
+use tandem_core::foxglove::channels::channels;
+use tandem_core::foxglove::ws::{Advertised, Parameter, ServerMessage, level, message_data};
 use tokio::sync::broadcast::error::RecvError;
 use tokio::sync::{Mutex, mpsc, watch};
 

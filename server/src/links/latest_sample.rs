@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicU64, Ordering, fence};
 use std::time::{Duration, Instant};
 
 use tandem_core::mighty::Pressures;
-use tandem_core::plausibility::Verdict;
+use tandem_core::mighty::plausibility::Verdict;
 
 use super::sensor_gate::{pack_verdict, unpack_verdict};
 
@@ -197,9 +197,9 @@ mod tests {
             verdict: if k.is_multiple_of(3) {
                 Verdict::Accepted
             } else {
-                Verdict::Rejected(tandem_core::plausibility::Rejection {
-                    reason: tandem_core::plausibility::RejectReason::Jump,
-                    field: tandem_core::plausibility::SampleField::FX,
+                Verdict::Rejected(tandem_core::mighty::plausibility::Rejection {
+                    reason: tandem_core::mighty::plausibility::RejectReason::Jump,
+                    field: tandem_core::mighty::plausibility::SampleField::FX,
                 })
             },
         }

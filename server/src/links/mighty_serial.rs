@@ -15,8 +15,10 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use serialport::{ClearBuffer, DataBits, FlowControl, Parity, SerialPort, StopBits, TTYPort};
+use tandem_core::mighty::plausibility::{
+    PlausibilityConfig, PlausibilityConfigError, PlausibilityGate,
+};
 use tandem_core::mighty::{Calibration, Pressures, WrenchMap, parse_line};
-use tandem_core::plausibility::{PlausibilityConfig, PlausibilityConfigError, PlausibilityGate};
 use thiserror::Error;
 
 use super::latest_sample::{SamplePublisher, SampleReader, SensorSample, latest_sample};

@@ -10,7 +10,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::Serialize;
-use tandem_core::plausibility::{
+use tandem_core::mighty::plausibility::{
     GateCounts, PlausibilityConfig, RejectReason, Rejection, SampleField, Verdict,
 };
 use tandem_core::protocol::schemars::{self, JsonSchema};
@@ -159,8 +159,8 @@ impl GateBoard {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use tandem_core::mighty::plausibility::PlausibilityGate;
     use tandem_core::mighty::{Calibration, Pressures, WrenchMap};
-    use tandem_core::plausibility::PlausibilityGate;
 
     #[test]
     fn the_report_shows_what_the_gate_counted() {

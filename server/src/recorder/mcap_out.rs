@@ -1,4 +1,4 @@
-//! The MCAP file of one trial: the channels of [`tandem_core::channels`]
+//! The MCAP file of one trial: the channels of [`tandem_core::foxglove::channels`]
 //! (one JSON channel per signal group, `/events`, and Foxglove's `/tf`,
 //! `/scene` and `/log`, the same as the live Foxglove stream), the
 //! parameters and the trial's facts as MCAP metadata (plain string
@@ -22,10 +22,10 @@ use mcap::records::{MessageHeader, Metadata};
 use tandem_core::params::Params;
 use tandem_core::telemetry::TelemetryRecord;
 
-use tandem_core::channels::scene::{SceneEncoder, SceneGeometry, SceneMessages};
-use tandem_core::channels::signals::encode_record;
-use tandem_core::channels::{COUNT, EVENTS, LOG, SCENE, TF, channels, encode_log};
-use tandem_core::recording::TrialEvent;
+use tandem_core::foxglove::channels::scene::{SceneEncoder, SceneGeometry, SceneMessages};
+use tandem_core::foxglove::channels::signals::encode_record;
+use tandem_core::foxglove::channels::{COUNT, EVENTS, LOG, SCENE, TF, channels, encode_log};
+use tandem_core::trial::recording::TrialEvent;
 
 use crate::recorder::TrialMeta;
 
@@ -234,7 +234,7 @@ mod tests {
     use tandem_core::control::ControlMode;
 
     use super::*;
-    use tandem_core::channels::encode_event;
+    use tandem_core::foxglove::channels::encode_event;
 
     /// A start that is not a round number, as a live trial's is.
     const START_NS: u64 = 1_765_000_000_123_456_789;
@@ -266,7 +266,7 @@ mod tests {
         for k in 0..300 {
             out.write_record(&rec(k), k as f64 * 0.002).expect("record");
             if k == 10 {
-                let e = tandem_core::recording::TrialEvent::new(k, 0.02, "start");
+                let e = tandem_core::trial::recording::TrialEvent::new(k, 0.02, "start");
                 out.write_event(&e, &encode_event(&e)).expect("event");
             }
             if k % 100 == 99 {

@@ -22,7 +22,7 @@ use std::thread::JoinHandle;
 use std::time::Duration;
 
 use tandem_core::telemetry::TelemetryRecord;
-use tandem_core::trial_record::TimedCommand;
+use tandem_core::trial::record::TimedCommand;
 
 pub use files::{RecordingInfo, is_recording_file, list_recordings, utc_stamp};
 pub use health::{OnFailure, RecorderHealth};
@@ -137,7 +137,7 @@ impl Recorder {
     /// The directory or the thread could not be created.
     pub fn spawn(
         setup: RecorderSetup,
-        sim_starts: Option<rtrb::Consumer<tandem_core::trial_closed_loop::SimStart>>,
+        sim_starts: Option<rtrb::Consumer<tandem_core::trial::closed_loop::SimStart>>,
     ) -> std::io::Result<Self> {
         std::fs::create_dir_all(&setup.dir)?;
         spawn_repair(setup.dir.clone())?;

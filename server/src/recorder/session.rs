@@ -16,13 +16,15 @@ use tandem_core::admittance::ControllerState;
 use tandem_core::control::{SupervisorConfig, SupervisorSnapshot};
 use tandem_core::effort::EffortAccumulator;
 use tandem_core::params::Params;
-use tandem_core::recording::{TrialCutter, TrialStep, param_changes, record_events, request_event};
 use tandem_core::telemetry::TelemetryRecord;
-use tandem_core::trial_closed_loop::SimStart;
-use tandem_core::trial_log::{grid_time_s, trial_log_row};
-use tandem_core::trial_record::{
+use tandem_core::trial::closed_loop::SimStart;
+use tandem_core::trial::log::{grid_time_s, trial_log_row};
+use tandem_core::trial::record::{
     AppliedCommand, RecordingFailure, TRIAL_FORMAT, TRIAL_VERSION, TimedCommand, TrialKind,
     TrialLoopStats, TrialRecord,
+};
+use tandem_core::trial::recording::{
+    TrialCutter, TrialStep, param_changes, record_events, request_event,
 };
 
 use super::files::utc_stamp;

@@ -3,7 +3,7 @@
 use std::time::Duration;
 
 use tandem_core::control::ControlMode;
-use tandem_core::log_csv::read_columns;
+use tandem_core::logs::format::read_columns;
 
 use tandem_core::params::Params;
 
@@ -54,10 +54,10 @@ fn a_trial_is_written_as_csv_mcap_and_events() {
     h.records(&running[..250]);
     std::thread::sleep(Duration::from_millis(50));
     // Applied before tick 255, the first of the next batch.
-    h.command(tandem_core::trial_record::TimedCommand {
+    h.command(tandem_core::trial::record::TimedCommand {
         seq: 255,
         cmd_seq: 1,
-        command: tandem_core::trial_record::AppliedCommand::Params {
+        command: tandem_core::trial::record::AppliedCommand::Params {
             params: Params {
                 k2: 4.0,
                 ..Params::default()
@@ -96,7 +96,10 @@ fn a_trial_is_written_as_csv_mcap_and_events() {
     let summary = mcap::Summary::read(&mcap)
         .expect("summary")
         .expect("finished file has one");
-    assert_eq!(summary.channels.len(), tandem_core::channels::COUNT);
+    assert_eq!(
+        summary.channels.len(),
+        tandem_core::foxglove::channels::COUNT
+    );
     let messages: Vec<_> = mcap::MessageStream::new(&mcap)
         .expect("stream")
         .collect::<Result<_, _>>()
@@ -108,7 +111,7 @@ fn a_trial_is_written_as_csv_mcap_and_events() {
             .count()
     };
     assert_eq!(
-        on(&tandem_core::channels::signals::RECORD_TOPICS),
+        on(&tandem_core::foxglove::channels::signals::RECORD_TOPICS),
         502 * 5,
         "five channels per record"
     );

@@ -11,12 +11,12 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use tandem_core::params::Params;
-use tandem_core::recording::TrialEvent;
 use tandem_core::telemetry::TelemetryRecord;
-use tandem_core::trial_log::{TrialLogWriter, grid_time_s};
+use tandem_core::trial::log::{TrialLogWriter, grid_time_s};
+use tandem_core::trial::recording::TrialEvent;
 
 use super::files::create_trial_files;
-use tandem_core::channels::encode_event;
+use tandem_core::foxglove::channels::encode_event;
 
 use super::mcap_out::McapOut;
 

@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::Path;
 use std::time::Duration;
 
-use tandem_core::trial_record::{Software, TrialRecord};
+use tandem_core::trial::record::{Software, TrialRecord};
 
 /// How often the file is rewritten while the trial runs.
 pub const JSON_EVERY: Duration = Duration::from_secs(2);

@@ -16,7 +16,7 @@ use tokio::sync::broadcast;
 
 use super::status::StatusBoard;
 use crate::clock;
-use tandem_core::trial_record::{AppliedCommand, TimedCommand};
+use tandem_core::trial::record::{AppliedCommand, TimedCommand};
 
 use crate::control::AppliedParams;
 use crate::recorder::RecorderHandle;

@@ -162,7 +162,7 @@ async fn raw_pressures_are_recorded_for_calibration() {
         )
         .await;
     assert_eq!(status, 200, "{csv}");
-    let samples = tandem_core::pressure_csv::read_pressures(csv.as_bytes()).expect("csv");
+    let samples = tandem_core::mighty::pressure_csv::read_pressures(csv.as_bytes()).expect("csv");
     assert!(
         (15..=30).contains(&samples.len()),
         "{} samples",

@@ -88,7 +88,7 @@ async fn a_trial_is_listed_with_csv_mcap_and_its_events() {
         .collect();
     // Every channel of the one channel list (the record channels,
     // `/events`, and Foxglove's `/tf`, `/scene`, `/log`).
-    for t in tandem_core::channels::channels().map(|c| c.topic) {
+    for t in tandem_core::foxglove::channels::channels().map(|c| c.topic) {
         assert!(topics.contains(&t), "{t} in {topics:?}");
     }
     let events: Vec<serde_json::Value> = mcap::MessageStream::new(&mcap_bytes)

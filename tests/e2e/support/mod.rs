@@ -65,7 +65,7 @@ pub fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
 
-/// The live trial CSV's text columns (tandem_core::trial_log): read as NaN.
+/// The live trial CSV's text columns (tandem_core::trial::log): read as NaN.
 const TEXT_COLUMNS: [&str; 5] = ["mode", "fault", "verdict", "sensor_link", "robot_link"];
 
 /// A CSV read as a header and rows of numbers (the text columns of a live

@@ -22,7 +22,7 @@ use tandem_core::protocol::state::{
     TelemetryReply,
 };
 use tandem_core::protocol::trial::TrialLabels;
-use tandem_core::trial_record::TrialRecord;
+use tandem_core::trial::record::TrialRecord;
 
 pub use super::fake_feed::{FakeFeed, synthetic_ticks};
 use super::request::ControlAction;

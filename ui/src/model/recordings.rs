@@ -9,7 +9,7 @@
 //! `--open`) all go through one path.
 
 use tandem_core::protocol::recordings::RecordingList;
-use tandem_core::trial_record::TrialRecord;
+use tandem_core::trial::record::TrialRecord;
 
 use crate::api::{ApiFailure, Request};
 use crate::model::review::{LoadedTrial, Review};

@@ -14,7 +14,7 @@ use crate::model::History;
 use crate::model::path::Path;
 pub use crate::model::review_play::{Align, SPEEDS};
 use crate::model::telemetry::TickRecord;
-use tandem_core::trial_record::TrialRecord;
+use tandem_core::trial::record::TrialRecord;
 
 /// What kind of moment a marker notes, for its colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -3,7 +3,7 @@
 //!
 //! - `NAME.csv`: read back by tandem-core; its `NAME.trial.json` beside it,
 //!   if there is one, gives the events and labels.
-//! - `NAME.mcap`: the record channels (`tandem_core::channels::signals`:
+//! - `NAME.mcap`: the record channels (`tandem_core::foxglove::channels::signals`:
 //!   `/control/command`, `/sensor/chambers`, `/barrier`, `/pose`, `/links`,
 //!   one JSON message each per record, all at the record's log time) joined
 //!   back into records, and `/events` as markers. A file whose recording
@@ -12,9 +12,9 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use tandem_core::channels::signals::{RECORD_TOPICS, decode_into};
-use tandem_core::recording::TrialEvent;
-use tandem_core::trial_record::TrialRecord;
+use tandem_core::foxglove::channels::signals::{RECORD_TOPICS, decode_into};
+use tandem_core::trial::record::TrialRecord;
+use tandem_core::trial::recording::TrialEvent;
 
 use crate::model::review::LoadedTrial;
 use crate::model::telemetry::TickRecord;

@@ -9,11 +9,11 @@ use std::io::Cursor;
 use mcap::records::MessageHeader;
 use serde_json::json;
 use tandem_core::control::{ControlMode, LinkStatus};
-use tandem_core::recording::TrialEvent;
+use tandem_core::trial::recording::TrialEvent;
 
 use super::*;
 use crate::model::review::MarkerKind;
-use tandem_core::channels::signals::RECORD_TOPICS;
+use tandem_core::foxglove::channels::signals::RECORD_TOPICS;
 
 const START_NS: u64 = 1_765_000_000_123_456_789;
 

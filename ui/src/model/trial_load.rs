@@ -8,9 +8,9 @@
 //! [`crate::model::trial_file`].
 
 use tandem_core::control::ControlMode;
-use tandem_core::recording::TrialEvent;
-use tandem_core::trial_log_records::records_from_log_csv;
-use tandem_core::trial_record::TrialRecord;
+use tandem_core::trial::log_records::records_from_log_csv;
+use tandem_core::trial::record::TrialRecord;
+use tandem_core::trial::recording::TrialEvent;
 
 use crate::model::review::{LoadedTrial, Marker, MarkerKind};
 use crate::model::telemetry::TickRecord;

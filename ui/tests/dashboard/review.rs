@@ -16,13 +16,13 @@ use tandem_core::control::{ControlMode, SupervisorConfig, SupervisorSnapshot};
 use tandem_core::effort::EffortMetrics;
 use tandem_core::params::Params;
 use tandem_core::protocol::trial::TrialLabels;
-use tandem_core::recording::TrialEvent;
 use tandem_core::sim::{Scenario, ScenarioKind, run_scenario};
 use tandem_core::telemetry::TelemetryRecord;
-use tandem_core::trial_log::TrialLogWriter;
-use tandem_core::trial_record::{
+use tandem_core::trial::log::TrialLogWriter;
+use tandem_core::trial::record::{
     Software, TRIAL_FORMAT, TRIAL_VERSION, TrialLoopStats, TrialRecord,
 };
+use tandem_core::trial::recording::TrialEvent;
 use tandem_ui::api::fake::synthetic_ticks;
 use tandem_ui::model::review::MarkerKind;
 
@@ -92,7 +92,7 @@ fn recorded(
         format: TRIAL_FORMAT.into(),
         version: TRIAL_VERSION,
         name: name.into(),
-        kind: tandem_core::trial_record::TrialKind::Admittance,
+        kind: tandem_core::trial::record::TrialKind::Admittance,
         labels: TrialLabels {
             subject: "S07".into(),
             condition: "bap on".into(),

@@ -10,10 +10,11 @@ use super::link::LinkStatus;
 use super::mode::{ControlMode, ControlRequest, TransitionRefused, transition};
 use super::start_guard::StartGuard;
 use super::stop_ramp::StopRamp;
+use crate::admittance::damping;
 use crate::admittance::{Controller, ControllerInput, ControllerState, TickOutput};
+use crate::barrier;
+use crate::mighty::plausibility::Verdict;
 use crate::params::{ParamError, Params};
-use crate::plausibility::Verdict;
-use crate::{barrier, damping};
 
 /// What the robot link is told to do with the velocity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -86,9 +87,9 @@ impl SupervisorInput {
         if self.sensor_verdict == Verdict::Accepted
             && !(finite && self.dt_s.is_finite() && self.dt_s > 0.0)
         {
-            return Verdict::Rejected(crate::plausibility::Rejection {
-                reason: crate::plausibility::RejectReason::NonFinite,
-                field: crate::plausibility::SampleField::FX,
+            return Verdict::Rejected(crate::mighty::plausibility::Rejection {
+                reason: crate::mighty::plausibility::RejectReason::NonFinite,
+                field: crate::mighty::plausibility::SampleField::FX,
             });
         }
         self.sensor_verdict

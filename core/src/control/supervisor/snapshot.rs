@@ -41,9 +41,9 @@ pub struct SupervisorSnapshot {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Estimators {
     /// The predictor.
-    pub predictor: crate::barrier_predictive::BapPredictor,
+    pub predictor: crate::barrier::predictive::BapPredictor,
     /// The online estimate.
-    pub rls: crate::barrier_rls::BapRls,
+    pub rls: crate::barrier::rls::BapRls,
 }
 
 /// Everything a controller carries between ticks: its v, E and pose and

@@ -218,20 +218,20 @@ fn link_classification() {
 
 fn with_verdict(
     mut input: SupervisorInput,
-    verdict: crate::plausibility::Verdict,
+    verdict: crate::mighty::plausibility::Verdict,
 ) -> SupervisorInput {
     input.sensor_verdict = verdict;
     input
 }
 
-const JUMP: crate::plausibility::Rejection = crate::plausibility::Rejection {
-    reason: crate::plausibility::RejectReason::Jump,
-    field: crate::plausibility::SampleField::FX,
+const JUMP: crate::mighty::plausibility::Rejection = crate::mighty::plausibility::Rejection {
+    reason: crate::mighty::plausibility::RejectReason::Jump,
+    field: crate::mighty::plausibility::SampleField::FX,
 };
 
 #[test]
 fn a_rejected_sample_holds_zero_while_it_is_held_and_keeps_running() {
-    use crate::plausibility::Verdict;
+    use crate::mighty::plausibility::Verdict;
     let mut s = running();
     let moving = run_ticks(&mut s, &pull(20.0), 200);
     assert!(moving.command.velocity_body[0] > 0.05);
@@ -261,7 +261,7 @@ fn a_rejected_sample_holds_zero_while_it_is_held_and_keeps_running() {
 
 #[test]
 fn an_implausible_sensor_halts_like_a_stale_one() {
-    use crate::plausibility::Verdict;
+    use crate::mighty::plausibility::Verdict;
     let mut s = running();
     assert!(run_ticks(&mut s, &pull(20.0), 300).command.velocity_body[0] > 0.05);
     let out = s.tick(&with_verdict(pull(20.0), Verdict::Implausible(JUMP)));
@@ -357,7 +357,7 @@ fn a_tick_that_skipped_periods_raises_overrun_unless_a_worse_fault_is_there() {
     assert_eq!(s.tick(&pull(20.0)).fault, None, "the next tick on time");
     // A worse fault of the same tick is the one reported.
     let rejected = SupervisorInput {
-        sensor_verdict: crate::plausibility::Verdict::Rejected(JUMP),
+        sensor_verdict: crate::mighty::plausibility::Verdict::Rejected(JUMP),
         ..late
     };
     assert_eq!(s.tick(&rejected).fault, Some(Fault::InputRejected));

@@ -80,7 +80,7 @@ fn the_reference_client_streams_sets_and_estops_over_each_subprotocol() {
     for subprotocol in ["foxglove.sdk.v1", "foxglove.websocket.v1"] {
         let report = reference_client(&dir, &served, subprotocol, "control");
         // Every channel of the recordings, and the well-known scene.
-        for topic in tandem_core::channels::channels().map(|c| c.topic) {
+        for topic in tandem_core::foxglove::channels::channels().map(|c| c.topic) {
             assert!(
                 report["topics"]
                     .as_array()

@@ -8,7 +8,7 @@
 //! The writer puts a `time(sec)` column first, then the wire order.
 //!
 //! ```
-//! use tandem_core::pressure_csv::read_pressures;
+//! use tandem_core::mighty::pressure_csv::read_pressures;
 //!
 //! let csv = "time(sec),p3,p4,p5,p1,p2\n0.0,3,4,5,1,2\n";
 //! let samples = read_pressures(csv.as_bytes()).expect("valid");

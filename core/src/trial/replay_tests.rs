@@ -1,9 +1,9 @@
 use super::*;
 use crate::control::{EstopPress, EstopSource, LinkStatus, SupervisorConfig, SupervisorSnapshot};
-use crate::plausibility::{RejectReason, Rejection, SampleField, Verdict};
+use crate::mighty::plausibility::{RejectReason, Rejection, SampleField, Verdict};
 use crate::protocol::trial::TrialLabels;
-use crate::trial_log::{TrialLogWriter, read_trial_log};
-use crate::trial_record::{Software, TRIAL_FORMAT, TRIAL_VERSION, TimedCommand, TrialLoopStats};
+use crate::trial::log::{TrialLogWriter, read_trial_log};
+use crate::trial::record::{Software, TRIAL_FORMAT, TRIAL_VERSION, TimedCommand, TrialLoopStats};
 
 const PERIOD_NS: u64 = 2_000_000;
 
@@ -157,7 +157,7 @@ fn eventful_trial() -> (TrialRecord, Vec<TelemetryRecord>) {
         format: TRIAL_FORMAT.to_owned(),
         version: TRIAL_VERSION,
         name: "trial-test".to_owned(),
-        kind: crate::trial_record::TrialKind::Admittance,
+        kind: crate::trial::record::TrialKind::Admittance,
         labels: TrialLabels::default(),
         backend: "sim".to_owned(),
         software: Software::default(),
@@ -195,7 +195,7 @@ fn csv_of(records: &[TelemetryRecord], first_seq: u64) -> String {
 #[test]
 fn a_manual_drive_is_on_file_but_not_replayed() {
     let (mut trial, records) = eventful_trial();
-    trial.kind = crate::trial_record::TrialKind::Manual;
+    trial.kind = crate::trial::record::TrialKind::Manual;
     let text = csv_of(&records, trial.first_seq);
     let log = read_trial_log(text.as_bytes()).expect("read");
     let e = replay_trial(&trial, &log, None, |_| {}).expect_err("manual");
@@ -203,8 +203,8 @@ fn a_manual_drive_is_on_file_but_not_replayed() {
     // An older trial file without `kind` is a trial of the controller.
     let mut json = serde_json::to_value(&trial).expect("json");
     json.as_object_mut().expect("object").remove("kind");
-    let old: crate::trial_record::TrialRecord = serde_json::from_value(json).expect("reads");
-    assert_eq!(old.kind, crate::trial_record::TrialKind::Admittance);
+    let old: crate::trial::record::TrialRecord = serde_json::from_value(json).expect("reads");
+    assert_eq!(old.kind, crate::trial::record::TrialKind::Admittance);
 }
 
 #[test]

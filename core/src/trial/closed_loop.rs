@@ -2,7 +2,7 @@
 //! world (robot, cup, the scripted person) resumed from its state before
 //! the trial's first tick, stepped with the recorded `dt`s under the
 //! commands the replayed controller gives, exactly as the sim backend
-//! steps it. Unlike the open-loop replay ([`crate::trial_replay`]) the
+//! steps it. Unlike the open-loop replay ([`crate::trial::replay`]) the
 //! cup's forces answer the robot's motion, so a barrier switched off can
 //! let a held trial detach. The person is a script: it does what it did,
 //! whatever the robot does (a real person would react).
@@ -10,12 +10,12 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::{LinkStatus, RobotCommand, SupervisorInput};
-use crate::plausibility::{PlausibilityGate, Verdict};
+use crate::mighty::plausibility::{PlausibilityGate, Verdict};
 use crate::sim::SimWorld;
 use crate::telemetry::{RecordContext, TelemetryRecord};
-use crate::trial_log::TrialLog;
-use crate::trial_record::TrialRecord;
-use crate::trial_replay::{ParamsOverride, Resumed, TrialReplayError};
+use crate::trial::log::TrialLog;
+use crate::trial::record::TrialRecord;
+use crate::trial::replay::{ParamsOverride, Resumed, TrialReplayError};
 
 /// The sim backend's state before a trial's first tick (its world has not
 /// stepped for that tick yet).
@@ -33,7 +33,7 @@ pub struct SimStart {
 
 /// Replays `trial` closed loop from `start`, handing each tick's record to
 /// `sink`; `what_if` changes every parameter set as in
-/// [`crate::trial_replay::replay_trial`]. With no change it reproduces a
+/// [`crate::trial::replay::replay_trial`]. With no change it reproduces a
 /// trial whose world only the script drove (no hand input, no scenario
 /// set during it) cell for cell.
 ///

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::channels::ChannelDef;
+use crate::foxglove::channels::ChannelDef;
 use crate::params::Params;
 
 /// The subprotocols served, in the server's order of preference.
@@ -40,7 +40,7 @@ pub mod level {
 #[derive(Debug, Clone, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "camelCase")]
 pub struct Advertised {
-    /// Channel id (the index in `tandem_core::channels::channels` plus one).
+    /// Channel id (the index in `tandem_core::foxglove::channels::channels` plus one).
     pub id: u32,
     /// Topic.
     pub topic: &'static str,

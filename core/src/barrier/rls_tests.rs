@@ -1,5 +1,5 @@
 use super::*;
-use crate::barrier_predictive::{BapPredictor, PredictorGains};
+use crate::barrier::predictive::{BapPredictor, PredictorGains};
 
 /// A world of the estimator's own model: a robot lagging its command by
 /// `tau`, a person turning steadily, chamber heading component

@@ -148,5 +148,5 @@ fn same_bits(a: &[f64; 4], b: &[f64; 4]) -> bool {
 }
 
 #[cfg(test)]
-#[path = "barrier_predictive_tests.rs"]
+#[path = "predictive_tests.rs"]
 mod tests;

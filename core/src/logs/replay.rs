@@ -12,7 +12,7 @@ use std::io::Read;
 use thiserror::Error;
 
 use crate::admittance::{Controller, ControllerInput};
-use crate::log_csv::{LogReadError, LogRow, ns_to_s, read_columns, whole_ns};
+use crate::logs::format::{LogReadError, LogRow, ns_to_s, read_columns, whole_ns};
 use crate::params::{ParamError, Params};
 
 /// The columns a replay input must have (any others are ignored).
@@ -34,7 +34,7 @@ pub const TIME_SLACK_S: f64 = 1e-9;
 pub const CONTROL_PERIOD_S: f64 = 0.002;
 
 /// The nominal control period (ns): grid times are k · this, divided once
-/// ([`crate::log_csv::grid_time_s`]).
+/// ([`crate::logs::format::grid_time_s`]).
 pub const CONTROL_PERIOD_NS: u64 = 2_000_000;
 
 /// Default limit on a replay's ticks: 24 h of 2 ms ticks (43.2 M rows, about

@@ -10,12 +10,12 @@
 //! solved by least squares for each τ̂ on a grid; the τ̂ with the smallest
 //! residual wins. θ_ℓ, ω_ℓ are rebuilt from the logged command (the
 //! `omega_z` column is v_{k+1}) with the same lag model the controller runs
-//! ([`crate::barrier_predictive::BapPredictor::follow_command`]); a new
+//! ([`crate::barrier::predictive::BapPredictor::follow_command`]); a new
 //! sample is a tick whose forces differ from the last, as in the controller.
 
 use thiserror::Error;
 
-use crate::barrier_predictive::{BapPredictor, PredictorGains, heading_component};
+use crate::barrier::predictive::{BapPredictor, PredictorGains, heading_component};
 
 /// One tick of a recorded run, as the fit needs it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -150,7 +150,7 @@ impl BapFitter {
 /// The regression's row from three consecutive samples' [δ, θ_ℓ, ω_ℓ],
 /// oldest first: the regressors [Δ²θ_ℓ, Δ²ω_ℓ] and the target Δ²δ of
 /// Δ²δ = ŝ·Δ²θ_ℓ + b̂·Δ²ω_ℓ (the fit here and the online estimate of
-/// [`crate::barrier_rls`] regress the same model).
+/// [`crate::barrier::rls`] regress the same model).
 #[must_use]
 pub fn second_differences(w: [[f64; 3]; 3]) -> ([f64; 2], f64) {
     let d2 = |i: usize| w[2][i] - 2.0 * w[1][i] + w[0][i];
@@ -273,7 +273,7 @@ impl TauFit {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::barrier_predictive::HEADING_DIRECTION;
+    use crate::barrier::predictive::HEADING_DIRECTION;
 
     /// A run in a world of the model's own making: the robot lags its
     /// command with τ = 0.12 s, the person turns at a varying rate, the

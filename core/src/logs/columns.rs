@@ -7,7 +7,7 @@ use std::io::{self, Read, Write};
 
 use thiserror::Error;
 
-use crate::log_csv::AUTHORS_COLUMNS;
+use crate::logs::format::AUTHORS_COLUMNS;
 
 /// Which columns of a log CSV an export gives (`tandem export --columns`,
 /// `GET /api/recordings/NAME.csv?columns=`).

@@ -21,7 +21,7 @@ use std::sync::OnceLock;
 
 use crate::protocol::reply_schema_for;
 use crate::protocol::schemars::JsonSchema;
-use crate::recording::TrialEvent;
+use crate::trial::recording::TrialEvent;
 
 /// A channel: topic, schema name and its JSON Schema text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

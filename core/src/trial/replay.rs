@@ -18,8 +18,8 @@ use thiserror::Error;
 use crate::control::{ControlMode, ControlRequest, Supervisor, SupervisorInput, TransitionRefused};
 use crate::params::{ParamError, Params};
 use crate::telemetry::{RecordContext, TelemetryRecord};
-use crate::trial_log::{TrialInputRow, TrialLog, grid_time_s};
-use crate::trial_record::{AppliedCommand, TrialRecord};
+use crate::trial::log::{TrialInputRow, TrialLog, grid_time_s};
+use crate::trial::record::{AppliedCommand, TrialRecord};
 
 /// Why a trial does not replay.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -84,7 +84,7 @@ pub fn replay_trial(
 
 /// A supervisor resumed from a trial's file, re-applying its commands at
 /// their ticks and ticking as the live loop did: the part the open-loop
-/// replay and the closed-loop what-if ([`crate::trial_closed_loop`])
+/// replay and the closed-loop what-if ([`crate::trial::closed_loop`])
 /// share.
 pub(crate) struct Resumed<'a> {
     sup: Supervisor,
@@ -293,7 +293,7 @@ pub struct WhatIf {
     /// without its world's start state).
     pub open_loop: bool,
     /// A sim trial: the world (robot, cup, scripted person) was stepped
-    /// under the replayed commands ([`crate::trial_closed_loop`]).
+    /// under the replayed commands ([`crate::trial::closed_loop`]).
     pub closed_loop: bool,
     /// Closed loop: whether the unchanged replay reproduced every cell of
     /// the recording (false when the world was driven by more than the
@@ -302,5 +302,5 @@ pub struct WhatIf {
 }
 
 #[cfg(test)]
-#[path = "trial_replay_tests.rs"]
+#[path = "replay_tests.rs"]
 mod tests;

@@ -3,7 +3,7 @@
 //! plots and top-down view it draws live, so it needs records, not rows).
 //!
 //! The authors' 18 columns of DESIGN §6 are required; Tandem's columns and
-//! the live trial's ([`crate::trial_log::TRIAL_COLUMNS`]) are read when
+//! the live trial's ([`crate::trial::log::TRIAL_COLUMNS`]) are read when
 //! present, so a `tandem sim` log (29 columns) opens as well as a live
 //! trial's (34). What a log does not hold comes back as the record's
 //! default, except:
@@ -17,9 +17,9 @@
 use serde::de::DeserializeOwned;
 
 use crate::control::{ControlMode, Fault, LinkStatus};
-use crate::log_csv::{AUTHORS_COLUMNS, LogReadError, TANDEM_COLUMNS};
+use crate::logs::format::{AUTHORS_COLUMNS, LogReadError, TANDEM_COLUMNS};
 use crate::telemetry::TelemetryRecord;
-use crate::trial_log::{TRIAL_COLUMNS, parse_enum, verdict_of};
+use crate::trial::log::{TRIAL_COLUMNS, parse_enum, verdict_of};
 
 /// The column positions of a log's header, by name.
 struct Columns {
@@ -216,8 +216,8 @@ pub fn records_from_log_csv(text: &str) -> Result<Vec<TelemetryRecord>, LogReadE
 mod tests {
     use super::*;
     use crate::control::EstopPress;
-    use crate::log_csv::{LogRow, LogWriter};
-    use crate::trial_log::TrialLogWriter;
+    use crate::logs::format::{LogRow, LogWriter};
+    use crate::trial::log::TrialLogWriter;
 
     fn live(seq: u64) -> TelemetryRecord {
         let k = seq as f64;

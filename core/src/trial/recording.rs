@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::admittance::TickOutput;
 use crate::control::ControlMode;
-use crate::log_csv::LogRow;
+use crate::logs::format::LogRow;
 use crate::params::{PARAM_NAMES, Params};
 use crate::telemetry::TelemetryRecord;
 
@@ -248,7 +248,7 @@ mod tests {
 
     #[test]
     fn a_manual_drive_is_a_trial_of_its_own() {
-        use crate::trial_record::TrialKind;
+        use crate::trial::record::TrialKind;
         let mut c = TrialCutter::default();
         let records = [
             rec(0.000, ControlMode::Manual, 0.0),

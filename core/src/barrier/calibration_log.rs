@@ -9,8 +9,8 @@ use std::io::Read;
 
 use thiserror::Error;
 
-use crate::calibration_bap::{BapFit, BapFitError, BapFitter, BapTick};
-use crate::log_csv::{LogReadError, stream_columns};
+use crate::barrier::calibration::{BapFit, BapFitError, BapFitter, BapTick};
+use crate::logs::format::{LogReadError, stream_columns};
 use crate::params::numeric_param;
 
 /// The log columns the fit reads (DESIGN §6), in this order.

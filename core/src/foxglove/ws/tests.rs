@@ -37,7 +37,7 @@ fn server_messages_have_the_spec_field_names() {
         !values.to_text().contains("\"id\""),
         "no id when the request had none"
     );
-    let c = crate::channels::channels();
+    let c = crate::foxglove::channels::channels();
     let ad: Value = serde_json::to_value(Advertised::of(0, &c[0])).expect("json");
     assert_eq!(
         (

@@ -4,6 +4,11 @@
 //! (eq. Potential_Function_derivative) and the virtual torque F_v
 //! (eqs. virtual_force, chain_rule, partialf_partialtheta).
 
+pub mod calibration;
+pub mod calibration_log;
+pub mod predictive;
+pub mod rls;
+
 use crate::params::Params;
 
 /// Where W and ∂W/∂f_m are evaluated as f_m → 0: at least this fraction of

@@ -30,7 +30,7 @@ fn layout_paths(value: &serde_json::Value, out: &mut Vec<String>) {
 #[test]
 fn the_foxglove_layout_names_only_channels_and_fields_that_exist() {
     let layout: serde_json::Value =
-        serde_json::from_str(include_str!("../../../docs/foxglove-layout.json"))
+        serde_json::from_str(include_str!("../../../../docs/foxglove-layout.json"))
             .expect("the layout is JSON");
     for key in ["configById", "layout"] {
         assert!(layout.get(key).is_some(), "a layout file has {key}");

@@ -3,7 +3,7 @@
 //! switches live at a tick boundary without touching the state.
 
 use super::*;
-use crate::barrier_predictive::HEADING_DIRECTION;
+use crate::barrier::predictive::HEADING_DIRECTION;
 
 const DT: f64 = 0.002;
 
@@ -84,7 +84,7 @@ fn the_mode_switches_live_keeping_state_and_predictor() {
     let out = c.step(&input(f));
     let mut by_hand = predictor;
     let pred = by_hand.step(
-        &crate::barrier_predictive::PredictorInput {
+        &crate::barrier::predictive::PredictorInput {
             f,
             theta_k: state.pose[2],
             v_z: state.v[2],
@@ -110,7 +110,7 @@ fn the_mode_switches_live_keeping_state_and_predictor() {
     c.reset();
     assert_eq!(
         *c.predictor(),
-        crate::barrier_predictive::BapPredictor::default()
+        crate::barrier::predictive::BapPredictor::default()
     );
 }
 

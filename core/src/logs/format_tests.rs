@@ -1,7 +1,7 @@
 //! Tests of the log CSV writer and reader.
 
 use super::*;
-use crate::log_columns::*;
+use crate::logs::columns::*;
 
 fn row(t: f64) -> LogRow {
     LogRow {

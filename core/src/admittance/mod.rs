@@ -1,12 +1,13 @@
 //! The admittance controller of the paper §IV (eq. admittance) with variable
 //! damping and the barrier torque, one tick exactly in the order of DESIGN §3.
 
+pub mod damping;
+
 use serde::{Deserialize, Serialize};
 
 use crate::barrier;
-use crate::barrier_predictive::{BapPredictor, PredictorGains, PredictorInput};
-use crate::barrier_rls::BapRls;
-use crate::damping;
+use crate::barrier::predictive::{BapPredictor, PredictorGains, PredictorInput};
+use crate::barrier::rls::BapRls;
 use crate::params::{BapMode, ParamError, Params};
 
 /// The controller's whole state: it serialises, so a run can be resumed or
@@ -327,9 +328,7 @@ fn predictor_gains(p: &Params) -> PredictorGains {
 }
 
 #[cfg(test)]
-#[path = "admittance_tests.rs"]
 mod tests;
 
 #[cfg(test)]
-#[path = "admittance_predictive_tests.rs"]
 mod predictive_tests;

@@ -373,5 +373,5 @@ pub fn read_log_columns(input: &[u8]) -> Result<LogColumns, LogReadError> {
 }
 
 #[cfg(test)]
-#[path = "log_csv_tests.rs"]
+#[path = "format_tests.rs"]
 mod tests;

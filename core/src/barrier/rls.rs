@@ -16,8 +16,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::barrier_predictive::PredictorGains;
-use crate::calibration_bap::second_differences;
+use crate::barrier::calibration::second_differences;
+use crate::barrier::predictive::PredictorGains;
 
 /// Forgetting factor λ per sample: memory of about 1/(1−λ) = 50 samples
 /// (5 s at 10 Hz, 1 s at 50 Hz).
@@ -179,5 +179,5 @@ impl BapRls {
 }
 
 #[cfg(test)]
-#[path = "barrier_rls_tests.rs"]
+#[path = "rls_tests.rs"]
 mod tests;

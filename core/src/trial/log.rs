@@ -3,7 +3,7 @@
 //! at each tick — its grid index, mode, fault, the parameter set, the
 //! sample's freshness and verdict, the skipped periods, the links and the
 //! backend's detachment signal. With `NAME.trial.json` that is all a tick
-//! depends on, so [`crate::trial_replay`] reproduces every cell.
+//! depends on, so [`crate::trial::replay`] reproduces every cell.
 //!
 //! `time(sec)` is the exact grid time (seq − first_seq) · period, computed
 //! from integer nanoseconds and divided once, so it prints as `4.116`,
@@ -15,10 +15,10 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::control::{ControlMode, Fault, LinkStatus};
-use crate::log_csv::{AUTHORS_COLUMNS, LogReadError, LogRow, TANDEM_COLUMNS};
-use crate::plausibility::{RejectReason, Rejection, SampleField, Verdict};
-use crate::recording::log_row;
+use crate::logs::format::{AUTHORS_COLUMNS, LogReadError, LogRow, TANDEM_COLUMNS};
+use crate::mighty::plausibility::{RejectReason, Rejection, SampleField, Verdict};
 use crate::telemetry::TelemetryRecord;
+use crate::trial::recording::log_row;
 
 /// The columns after Tandem's (DESIGN §6 "then any others").
 pub const TRIAL_COLUMNS: [&str; 10] = [
@@ -50,7 +50,7 @@ pub fn trial_header() -> String {
 /// `first_seq`: integer nanoseconds divided once (correctly rounded).
 #[must_use]
 pub fn grid_time_s(seq: u64, first_seq: u64, period_ns: u64) -> f64 {
-    crate::log_csv::grid_time_s(seq.saturating_sub(first_seq), period_ns)
+    crate::logs::format::grid_time_s(seq.saturating_sub(first_seq), period_ns)
 }
 
 /// A serde enum's wire name (`running`, `sensor_stale`, `ok`).
@@ -83,7 +83,7 @@ pub fn trial_log_row(r: &TelemetryRecord, first_seq: u64, period_ns: u64) -> Log
 }
 
 /// Writes a live trial's CSV: the header, then one line per record, each
-/// in one `write_all` (a crash leaves whole lines, as [`crate::log_csv`]).
+/// in one `write_all` (a crash leaves whole lines, as [`crate::logs::format`]).
 #[derive(Debug)]
 pub struct TrialLogWriter<W: Write> {
     out: W,

@@ -3,6 +3,10 @@
 //! F_s, the sensor-to-body map Γ_bs (eq. gamma), the planar selection Λ and
 //! the sign s, giving the human wrench u_h = s Λ Γ_bs F_s in {B}.
 
+pub mod calibration;
+pub mod plausibility;
+pub mod pressure_csv;
+
 use nalgebra::{Matrix3, Matrix3x4, Matrix6, Vector3, Vector4, Vector6};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -257,5 +261,4 @@ pub fn format_line(p: &Pressures) -> String {
 }
 
 #[cfg(test)]
-#[path = "mighty_tests.rs"]
 mod tests;

@@ -3,7 +3,7 @@
 //! state before its first tick, every command the loop applied during it
 //! with the tick that applied it, its events, the loop's statistics and
 //! the trial's metrics. With the trial's CSV it is everything
-//! [`crate::trial_replay`] needs to reproduce the trial cell for cell.
+//! [`crate::trial::replay`] needs to reproduce the trial cell for cell.
 
 use serde::{Deserialize, Serialize};
 
@@ -11,7 +11,7 @@ use crate::control::{ControlRequest, SupervisorConfig, SupervisorSnapshot};
 use crate::effort::EffortMetrics;
 use crate::params::Params;
 use crate::protocol::trial::TrialLabels;
-use crate::recording::TrialEvent;
+use crate::trial::recording::TrialEvent;
 
 /// `format` of every trial file.
 pub const TRIAL_FORMAT: &str = "tandem-trial";
@@ -172,7 +172,7 @@ pub struct TrialRecord {
     /// The simulated person's scenario, if one was set (sim).
     pub scenario: Option<serde_json::Value>,
     /// Sim: the backend's whole state before the first tick
-    /// ([`crate::trial_closed_loop::SimStart`]), for the closed-loop
+    /// ([`crate::trial::closed_loop::SimStart`]), for the closed-loop
     /// what-if; `null` on the go1 backend.
     #[serde(default)]
     pub sim_start: Option<serde_json::Value>,
@@ -205,7 +205,7 @@ pub struct RecordingFailure {
 }
 
 impl TrialRecord {
-    /// Whether [`crate::trial_replay`] can reproduce the trial: a known
+    /// Whether [`crate::trial::replay`] can reproduce the trial: a known
     /// format and version, and no record lost.
     ///
     /// # Errors
