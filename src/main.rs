@@ -37,7 +37,8 @@ enum Command {
     FakeGo1(cmd::fake_go1::FakeGo1Args),
     /// A stand-in MIGHTY cup on a pseudo-terminal (DESIGN §4).
     FakeMighty(cmd::fake_mighty::FakeMightyArgs),
-    /// Measure the server (`tandem bench loop`, `tandem bench flood`, `tandem bench estop`), the Go1 link (`tandem bench udp`) or the dashboard in a browser (`tandem bench ui`).
+    /// Measure the server (`tandem bench loop`, `tandem bench flood`,
+    /// `tandem bench estop`) or the Go1 link (`tandem bench udp`).
     Bench(cmd::bench::BenchArgs),
     /// Run one of the paper's experiments in the simulator (DESIGN §7):
     /// log CSV to --output, metrics as JSON on stdout.

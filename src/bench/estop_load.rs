@@ -34,7 +34,7 @@ use tokio_tungstenite::tungstenite::Message;
 use super::flood::AnswerMs;
 use super::flood_clients::{exchange, timed_estop};
 use super::foxglove_clients::{self, Ws};
-use super::ui_server::BenchServer;
+use super::serve_child::ServeChild;
 
 /// The load of one phase.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -114,7 +114,7 @@ pub fn bench_estop(
             (load.foxglove + 4).min(256)
         ),
     )?;
-    let server = BenchServer::spawn_with(
+    let server = ServeChild::spawn_with(
         bin,
         scratch,
         &[
@@ -187,7 +187,7 @@ struct Counters {
 /// Opens the load's clients (they run until `stopped`); how many readers
 /// and Foxglove clients got in.
 async fn start_load(
-    server: &BenchServer,
+    server: &ServeChild,
     foxglove: SocketAddr,
     load: Load,
     counters: &Arc<Counters>,

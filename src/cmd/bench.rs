@@ -1,7 +1,8 @@
 //! `tandem bench loop --seconds S --clients N[,M…]`: the control loop's
 //! lateness and overruns and the tick-to-client latency, per client count;
-//! `tandem bench udp`, `tandem bench flood`, `tandem bench ui`,
-//! `tandem bench drive` and `tandem bench estop` in their own files.
+//! `tandem bench udp`, `tandem bench flood` and `tandem bench estop` in
+//! their own files. The dashboard's benches (`bench ui`, `bench drive`) are
+//! `tandem-dev`'s (dev/), a developer tool outside this binary.
 
 use crate::bench::control_loop::{BenchConfig, bench_loop, format_table};
 use clap::{Args, Subcommand};
@@ -23,10 +24,6 @@ enum BenchCommand {
     Udp(super::bench_udp::UdpArgs),
     /// The REST e-stop's answer time under a flood of connections.
     Flood(super::bench_flood::FloodArgs),
-    /// The dashboard in headless Chromium: frames/s, staleness, loss.
-    Ui(super::bench_ui::UiBenchArgs),
-    /// Manual drive: key press → HighCmd latency from a console.
-    Drive(super::bench_drive::DriveBenchArgs),
     /// The e-stop's round trip, idle and under streaming load.
     Estop(super::bench_estop::EstopBenchArgs),
 }
@@ -66,8 +63,6 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchCommand::Loop(a) => a,
         BenchCommand::Udp(u) => return super::bench_udp::run(u),
         BenchCommand::Flood(f) => return super::bench_flood::run(f),
-        BenchCommand::Ui(u) => return super::bench_ui::run(u),
-        BenchCommand::Drive(d) => return super::bench_drive::run(d),
         BenchCommand::Estop(e) => return super::bench_estop::run(e),
     };
     if !(a.seconds.is_finite() && a.seconds > 0.0) {

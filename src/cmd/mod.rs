@@ -1,11 +1,9 @@
 //! One module per subcommand, plus the flags they share.
 
 pub mod bench;
-pub mod bench_drive;
 pub mod bench_estop;
 pub mod bench_flood;
 pub mod bench_udp;
-pub mod bench_ui;
 pub mod calibrate;
 pub mod calibrate_bap;
 pub mod controller_args;

@@ -1,12 +1,8 @@
-//! The browser tests' Chromium: the DevTools client of `tandem bench ui`
-//! (src/bench/cdp.rs, compiled into this test binary too), plus the
-//! picture checks the tests make on its screenshots.
+//! The browser tests' Chromium: the DevTools client of the dashboard's
+//! benches (tandem-dev's `cdp`, a dev-dependency), plus the picture checks
+//! the tests make on its screenshots.
 
-#[allow(dead_code)] // the bench uses more of it than the tests
-#[path = "../../src/bench/cdp.rs"]
-mod client;
-
-pub use client::{Browser, find_chromium};
+pub use tandem_dev::cdp::{Browser, find_chromium};
 
 /// Decodes a PNG to RGBA8 pixels and its size.
 pub fn decode_png(bytes: &[u8]) -> (Vec<u8>, u32, u32) {

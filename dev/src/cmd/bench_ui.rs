@@ -1,10 +1,11 @@
-//! `tandem bench ui [--seconds 20] [--bin PATH]… [--rounds 1]
+//! `tandem-dev bench ui [--seconds 20] [--bin PATH]… [--rounds 1]
 //! [--target ADDR --token T] [--size 1280x720] [--chromium PATH]
-//! [--profile DIR] [--json]`: the dashboard's frames per second, how old
-//! the newest drawn tick is, and the telemetry lost, in headless Chromium
-//! under SwiftShader. Without `--bin` or `--target` it serves
-//! with this binary. Several `--bin`s with `--rounds 2` time them A, B, A,
-//! B in one invocation, so a busy machine weighs on both alike.
+//! [--profile DIR] [--native] [--json]`: the dashboard's frames per second,
+//! how old the newest drawn tick is, and the telemetry lost, in headless
+//! Chromium under SwiftShader. Without `--bin` or `--target` it serves with
+//! the `tandem` beside this executable (`crate::tandem_bin`). Several
+//! `--bin`s with `--rounds 2` time them A, B, A, B in one invocation, so a
+//! busy machine weighs on both alike.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -12,11 +13,13 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Args;
 
-use crate::bench::cdp::find_chromium;
+use tandem_dev::cdp::find_chromium;
+
 use crate::bench::ui::{ServerSource, UiBenchConfig, bench_ui};
 use crate::bench::ui_report::format_report;
+use crate::tandem_bin::tandem_bin;
 
-/// `tandem bench ui`.
+/// `tandem-dev bench ui`.
 #[derive(Debug, Args)]
 pub struct UiBenchArgs {
     /// Seconds of sampling per run.
@@ -25,7 +28,8 @@ pub struct UiBenchArgs {
     /// Seconds between the first telemetry on the page and the sampling.
     #[arg(long, default_value_t = 3.0)]
     pub warmup: f64,
-    /// A `tandem` binary to serve with (repeatable; default: this one).
+    /// A `tandem` binary to serve with (repeatable; default: the `tandem`
+    /// beside this executable, e.g. target/release/tandem).
     #[arg(long = "bin", value_name = "PATH", conflicts_with = "target")]
     pub bins: Vec<PathBuf>,
     /// Runs of each server, interleaved.
@@ -52,7 +56,8 @@ pub struct UiBenchArgs {
     #[arg(long, value_name = "DIR")]
     pub profile: Option<PathBuf>,
     /// Measure the native console (`tandem ui`) under a private Xvfb
-    /// instead of the page (needs Xvfb; each --bin runs its own console).
+    /// instead of the page (needs Xvfb; each --bin runs its own console,
+    /// a --target the one beside this executable).
     #[arg(long, conflicts_with = "profile")]
     pub native: bool,
     /// Print JSON instead of text.
@@ -93,10 +98,12 @@ pub fn run(a: &UiBenchArgs) -> anyhow::Result<()> {
             addr,
             token: token.clone(),
         }],
-        _ if a.bins.is_empty() => vec![ServerSource::Bin(
-            std::env::current_exe().context("this binary's path")?,
-        )],
+        _ if a.bins.is_empty() => vec![ServerSource::Bin(tandem_bin(None)?)],
         _ => a.bins.iter().cloned().map(ServerSource::Bin).collect(),
+    };
+    let console_bin = match a.target {
+        Some(_) if a.native => Some(tandem_bin(None)?),
+        _ => None,
     };
     let config = UiBenchConfig {
         servers,
@@ -109,6 +116,7 @@ pub fn run(a: &UiBenchArgs) -> anyhow::Result<()> {
         profile: a.profile.clone(),
         query: a.query.clone(),
         native: a.native,
+        console_bin,
     };
     let reports = bench_ui(&config)?;
     if a.json {

@@ -1,6 +1,6 @@
-//! `tandem bench drive`: key press → HighCmd latency of manual drive
-//!, from the page in headless Chromium or from the native
-//! console under Xvfb, measured as the robot sees it. The server runs the
+//! `tandem-dev bench drive`: key press → HighCmd latency of manual drive,
+//! from the page in headless Chromium or from the native console under
+//! Xvfb, measured as the robot sees it. The server runs the
 //! go1 backend against the stand-in Go1 and MIGHTY (tandem-standins, in
 //! this process); the stand-in Go1 stamps each HighCmd on arrival
 //! (CLOCK_MONOTONIC, the same clock the key press is stamped on), and a
@@ -30,16 +30,17 @@ use tandem_core::go1::Mode;
 use tandem_standins::fake_go1::{FakeGo1Config, FakeGo1Peer, ReceivedCmd};
 use tandem_standins::fake_mighty::{FakeMighty, FakeMightyConfig};
 
-use super::cdp::Browser;
+use tandem_dev::cdp::Browser;
+
+use super::server::BenchServer;
 use super::ui_native::NativeConsole;
-use super::ui_server::BenchServer;
 
 /// Which console presses the keys.
 #[derive(Debug, Clone)]
 pub enum Console {
     /// The page in headless Chromium at this executable.
     Browser(PathBuf),
-    /// The native console (this `tandem`'s `ui`) under Xvfb.
+    /// The native console (the served `tandem`'s `ui`) under Xvfb.
     Native,
 }
 

@@ -1,4 +1,4 @@
-//! `tandem bench ui --profile`: the heaviest functions of the page's CPU
+//! `tandem-dev bench ui --profile`: the heaviest functions of the page's CPU
 //! profile and the heaviest events of a trace of every Chromium process,
 //! as text (the files themselves open in Chromium's DevTools).
 

@@ -1,8 +1,9 @@
 //! A small Chrome DevTools Protocol client: headless Chromium (Debian's
 //! `chromium`, software WebGL on SwiftShader) started on a fresh profile and
 //! driven over its page WebSocket (evaluate, click, screenshot, profile).
-//! No node, no npm. `tandem bench ui` measures the dashboard with it, and
-//! the browser e2e test (tests/e2e_ui) drives the page with the same code.
+//! No node, no npm. `tandem-dev bench ui` and `bench drive` measure the
+//! dashboard with it, and the browser e2e tests (tests/e2e_ui) drive the
+//! page with the same code.
 
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
@@ -12,7 +13,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, bail};
 use serde_json::{Value, json};
 
-type Socket = tokio_tungstenite::tungstenite::WebSocket<TcpStream>;
+type Socket = tungstenite::WebSocket<TcpStream>;
 
 /// The Chromium executable: `$TANDEM_CHROMIUM`, or the first of the usual
 /// names on `PATH`.
@@ -83,7 +84,7 @@ impl Browser {
             let page = page_socket_url(port)?;
             let stream = TcpStream::connect(("127.0.0.1", port)).context("devtools connect")?;
             stream.set_read_timeout(Some(Duration::from_secs(60)))?;
-            let (socket, _) = tokio_tungstenite::tungstenite::client(page.as_str(), stream)
+            let (socket, _) = tungstenite::client(page.as_str(), stream)
                 .map_err(|e| anyhow::anyhow!("devtools handshake: {e}"))?;
             Ok(socket)
         });
@@ -114,7 +115,7 @@ impl Browser {
             .send(msg.into())
             .with_context(|| format!("sending {method} to devtools"))?;
         loop {
-            let tokio_tungstenite::tungstenite::Message::Text(text) = self
+            let tungstenite::Message::Text(text) = self
                 .socket
                 .read()
                 .with_context(|| format!("reading the answer to {method}"))?
@@ -164,7 +165,6 @@ impl Browser {
     ///
     /// # Errors
     /// As [`Self::call`].
-    #[allow(dead_code)] // the browser e2e test clicks; the bench does not
     pub fn click(&mut self, x: f64, y: f64) -> anyhow::Result<()> {
         self.call(
             "Input.dispatchMouseEvent",
@@ -258,7 +258,7 @@ impl Browser {
     fn event(&mut self, method: &str, within: Duration) -> anyhow::Result<Value> {
         let start = Instant::now();
         while start.elapsed() < within {
-            let tokio_tungstenite::tungstenite::Message::Text(text) = self.socket.read()? else {
+            let tungstenite::Message::Text(text) = self.socket.read()? else {
                 continue;
             };
             let v: Value = serde_json::from_str(text.as_str()).context("devtools JSON")?;

@@ -1,4 +1,4 @@
-//! The figures of `tandem bench ui`: what one sample reads from the page's
+//! The figures of `tandem-dev bench ui`: what one sample reads from the page's
 //! probe and the server's state, one run's summary (frames per second,
 //! staleness quantiles, telemetry lost) and the comparison across servers.
 

@@ -1,4 +1,4 @@
-//! `tandem bench ui --native`: the native console (eframe + wgpu) under a
+//! `tandem-dev bench ui --native`: the native console (eframe + wgpu) under a
 //! private Xvfb display, measured like the page: the same server with the
 //! scripted person walking, the same samples (frames/s, staleness against
 //! `GET /api/state`, telemetry lost), read from the console's
@@ -14,8 +14,8 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, bail};
 use serde_json::Value;
 
+use super::server::BenchServer;
 use super::ui_report::Sample;
-use super::ui_server::BenchServer;
 
 /// A child killed on drop.
 struct Killed(Child);

@@ -1,4 +1,4 @@
-//! `tandem bench ui`: how fast the dashboard draws in headless Chromium
+//! `tandem-dev bench ui`: how fast the dashboard draws in headless Chromium
 //! (software WebGL on SwiftShader) and how far behind the server it runs.
 //! Each run starts a `tandem serve` (from any binary, so an old build and a
 //! new one are timed in one invocation, interleaved) with the scripted
@@ -15,9 +15,10 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, bail};
 use serde_json::Value;
 
-use super::cdp::Browser;
+use tandem_dev::cdp::Browser;
+
+use super::server::BenchServer;
 use super::ui_report::{RunReport, Sample, ServerLoss, summarise};
-use super::ui_server::BenchServer;
 
 /// Where a run's server comes from.
 #[derive(Debug, Clone)]
@@ -57,6 +58,8 @@ pub struct UiBenchConfig {
     pub profile: Option<PathBuf>,
     /// Measure the native console under Xvfb instead of the page.
     pub native: bool,
+    /// The `tandem` whose native console measures a remote server.
+    pub console_bin: Option<PathBuf>,
 }
 
 /// Sampling period.
@@ -203,7 +206,7 @@ fn run_one(
 }
 
 /// [`run_one`] for the native console: the same samples, from its probe
-/// file (a remote server is measured with this binary's console).
+/// file (a remote server is measured with `console_bin`'s console).
 fn run_native(
     config: &UiBenchConfig,
     source: &ServerSource,
@@ -214,7 +217,10 @@ fn run_native(
 ) -> anyhow::Result<RunReport> {
     let bin = match source {
         ServerSource::Bin(bin) => bin.clone(),
-        ServerSource::Remote { .. } => std::env::current_exe()?,
+        ServerSource::Remote { .. } => config
+            .console_bin
+            .clone()
+            .context("no `tandem` for the native console")?,
     };
     let console =
         super::ui_native::NativeConsole::launch(&bin, server, dir, config.width, config.height)?;

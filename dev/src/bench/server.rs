@@ -1,8 +1,10 @@
-//! The server side of `tandem bench ui`: a `tandem serve` child process
-//! (sim backend, loopback, a fixed token, recordings in a scratch folder)
-//! started from any binary, so one invocation can time an old build against
-//! a new one; or a running server given by address and token. Plus the one
-//! small HTTP/1.0 client the bench needs for the API.
+//! The server side of the dashboard's benches: a `tandem serve` child
+//! process (sim backend unless told otherwise, loopback, a fixed token,
+//! recordings in a scratch folder) started from any binary, so one
+//! invocation can time an old build against a new one; or a running server
+//! given by address and token. Plus the one small HTTP/1.0 client the
+//! benches need for the API. (`tandem bench estop` has its own child
+//! server in the binary: this crate is not part of the product.)
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpStream};

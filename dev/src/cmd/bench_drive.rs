@@ -1,17 +1,21 @@
-//! `tandem bench drive [--rounds 20] [--native] [--bin PATH] [--chromium
-//! PATH] [--json]`: manual drive's key press → HighCmd latency,
-//! from the page in headless Chromium or, with `--native`, from the native
-//! console under Xvfb (needs `xdotool`). See `bench::drive_latency`.
+//! `tandem-dev bench drive [--rounds 20] [--native] [--bin PATH]
+//! [--chromium PATH] [--json]`: manual drive's key press → HighCmd
+//! latency, from the page in headless Chromium or, with `--native`, from
+//! the native console under Xvfb (needs `xdotool`). See
+//! `bench::drive_latency`. Without `--bin` it serves with the `tandem`
+//! beside this executable (`crate::tandem_bin`).
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
 
-use crate::bench::cdp::find_chromium;
-use crate::bench::drive_latency::{Console, bench_drive};
+use tandem_dev::cdp::find_chromium;
 
-/// `tandem bench drive`.
+use crate::bench::drive_latency::{Console, bench_drive};
+use crate::tandem_bin::tandem_bin;
+
+/// `tandem-dev bench drive`.
 #[derive(Debug, Args)]
 pub struct DriveBenchArgs {
     /// Rounds: each measures one press of each kind.
@@ -21,7 +25,7 @@ pub struct DriveBenchArgs {
     #[arg(long)]
     pub native: bool,
     /// The `tandem` binary that serves (and draws, with --native);
-    /// default: this one.
+    /// default: the `tandem` beside this executable.
     #[arg(long, value_name = "PATH")]
     pub bin: Option<PathBuf>,
     /// The Chromium executable (default: $TANDEM_CHROMIUM or `chromium` on PATH).
@@ -46,10 +50,8 @@ fn percentile(xs: &[f64], p: f64) -> f64 {
 /// No Chromium (or Xvfb/xdotool with --native), or a failed round.
 pub fn run(args: &DriveBenchArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.rounds > 0, "--rounds must be at least 1");
-    let bin = match &args.bin {
-        Some(b) => b.clone(),
-        None => std::env::current_exe().context("this binary's path")?,
-    };
+    let bin = tandem_bin(args.bin.as_deref())?;
+    eprintln!("serving with {}", bin.display());
     let console = if args.native {
         Console::Native
     } else {
