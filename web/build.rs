@@ -13,7 +13,7 @@
 //! `TANDEM_WEB_BUNDLE=skip` builds a placeholder page instead (for quick
 //! native-only checks); anything else builds the real bundle.
 //! `TANDEM_WEB_NAMES=1` keeps the module's function names (the name
-//! section), so a CPU profile of the page (`tandem bench ui --profile`)
+//! section), so a CPU profile of the page (`tandem-dev bench ui --profile`)
 //! names the Rust functions; the shipped bundle drops them (smaller).
 //! `TANDEM_WEB_CLIPPY=<wrapper>` builds the workspace's crates of the nested
 //! build with that compiler wrapper (scripts/check.sh: clippy-driver with

@@ -1,10 +1,11 @@
 //! tandem-standins: the hardware's local stand-ins, so that the whole
 //! hardware path (the go1 backend, its links and the binary) runs on one
 //! machine with nothing attached. Used by the binary's `tandem fake-go1` and
-//! `tandem fake-mighty`, by `tandem bench udp`, and by the tests of
-//! tandem-server's links and the end-to-end tests. Nothing here is part of
-//! the server: it depends on tandem-core only (its packet codec, the cup's
-//! calibration and the simulator's cup model).
+//! `tandem fake-mighty`, by `tandem bench udp`, by tandem-dev's `bench
+//! drive`, and by the tests of tandem-server's links and the end-to-end
+//! tests. Nothing here is part of the server: it depends on tandem-core
+//! only (its packet codec, the cup's calibration and the simulator's cup
+//! model).
 //!
 //! - [`fake_go1`]: a stand-in Unitree Go1 on a UDP port (DESIGN §5).
 //! - [`fake_mighty`]: a stand-in MIGHTY cup on a pseudo-terminal ([`pty`])

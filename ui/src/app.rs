@@ -190,7 +190,7 @@ impl App {
     }
 
     /// Writes the probe with each frame's figures to `path` (the native
-    /// console's `--probe-file`, for `tandem bench ui --native`).
+    /// console's `--probe-file`, for `tandem-dev bench ui --native`).
     #[cfg(not(target_arch = "wasm32"))]
     pub fn write_probe_to(&mut self, path: std::path::PathBuf) {
         self.probe_file = Some(crate::probe_file::ProbeFile::new(path));

@@ -29,7 +29,7 @@ pub struct UiArgs {
     pub open: Option<std::path::PathBuf>,
     /// Writes the dashboard's probe (frames/s, the newest drawn tick,
     /// losses, the banner) as JSON to this file five times a second, for
-    /// `tandem bench ui --native`.
+    /// `tandem-dev bench ui --native`.
     #[arg(long, value_name = "FILE")]
     pub probe_file: Option<std::path::PathBuf>,
 }

@@ -7,7 +7,7 @@
 //! repaint at once on every socket message (50 a second), the page ran
 //! frame after frame and the socket's messages waited behind them: the
 //! newest record a frame drew was ~300–400 ms old when drawn, and with the
-//! old painter seconds (`tandem bench ui`, docs/dashboard.md). A frame
+//! old painter seconds (`tandem-dev bench ui`, docs/dashboard.md). A frame
 //! capped just below the achievable rate drew records ~40–60 ms old at the
 //! same frame rate.
 //!

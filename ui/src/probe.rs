@@ -52,7 +52,7 @@ impl Probe {
 }
 
 /// Frames per second over the last second, from the times frames were
-/// drawn: the `fps` a browser test or `tandem bench ui` reads.
+/// drawn: the `fps` a browser test or `tandem-dev bench ui` reads.
 #[derive(Debug, Clone, Default)]
 pub struct FrameRate {
     /// Frame times (s), oldest first: those of the last second and the

@@ -1,4 +1,4 @@
-//! The native console's probe, for `tandem bench ui --native`: with
+//! The native console's probe, for `tandem-dev bench ui --native`: with
 //! `--probe-file PATH` the app adds each frame's figures (the same as the
 //! page's: `fps`, `drawn_t`, `dropped`, `records_missing`, `frame`) to its
 //! probe and writes the probe's JSON to PATH five times a second (to a

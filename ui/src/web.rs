@@ -80,7 +80,7 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
         .await
 }
 
-/// How the page paints. Measured with `tandem bench ui` (docs/dashboard.md,
+/// How the page paints. Measured with `tandem-dev bench ui` (docs/dashboard.md,
 /// "Speed in the browser"): under software WebGL (SwiftShader, what
 /// headless Chromium and GPU-less machines get) a frame's time is almost
 /// all fragment work in the GPU process, and egui-wgpu's fragment shader

@@ -1,6 +1,6 @@
 //! Painting the page cheaply where the browser rasterises in software.
 //!
-//! `tandem bench ui` (docs/dashboard.md, "Speed in the browser") showed
+//! `tandem-dev bench ui` (docs/dashboard.md, "Speed in the browser") showed
 //! where a frame goes under SwiftShader, the WebGL that headless Chromium
 //! and machines without a usable GPU get: nearly all of it is the GPU
 //! process rasterising, at roughly a microsecond or more per triangle and
