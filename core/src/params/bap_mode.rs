@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::ParamError;
+use super::{ChoiceValue, ParamError};
 
 /// How the barrier of DESIGN §3 step 3 sees the chamber forces.
 #[derive(
@@ -37,6 +37,13 @@ impl BapMode {
     }
 }
 
+impl ChoiceValue for BapMode {
+    const ALL: &'static [Self] = &[Self::Paper, Self::Predictive, Self::Adaptive];
+    const LABELS: &'static [&'static str] = &["paper", "predictive", "adaptive"];
+    const NULL_RULE: &'static str =
+        "null is not one of \"paper\", \"predictive\", \"adaptive\" (leave the key out to keep it)";
+}
+
 impl std::str::FromStr for BapMode {
     type Err = ParamError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
@@ -50,18 +57,6 @@ impl std::str::FromStr for BapMode {
             }),
         }
     }
-}
-
-/// `deserialize_with` for [`super::ParamsPatch::bap_mode`]: `null` is an
-/// error naming the field (there is no invalid mode for validation to refuse).
-pub(super) fn bap_mode_not_null<'de, D: serde::Deserializer<'de>>(
-    d: D,
-) -> Result<Option<BapMode>, D::Error> {
-    Option::<BapMode>::deserialize(d)?.map(Some).ok_or_else(|| {
-        serde::de::Error::custom(
-            "`bap_mode`: null is not one of \"paper\", \"predictive\", \"adaptive\" (leave the key out to keep it)",
-        )
-    })
 }
 
 #[cfg(test)]

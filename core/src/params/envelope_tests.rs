@@ -301,22 +301,3 @@ proptest! {
         prop_assert_eq!(p, Params::default());
     }
 }
-
-/// docs/controller.md's envelope table says what the table holds.
-#[test]
-fn the_documented_envelope_table_matches_numeric_params() {
-    let doc = include_str!("../../../docs/controller.md");
-    for f in NUMERIC_PARAMS {
-        let head = format!("| `{}` |", f.name);
-        let row = doc
-            .lines()
-            .find(|l| l.starts_with(&head))
-            .unwrap_or_else(|| panic!("docs/controller.md has no row for {}", f.name));
-        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
-        let unit = if f.unit.is_empty() { "—" } else { f.unit };
-        assert_eq!(cells[2], f.symbol, "{row}");
-        assert_eq!(cells[3].parse::<f64>().ok(), Some(f.min), "{row}");
-        assert_eq!(cells[4].parse::<f64>().ok(), Some(f.max), "{row}");
-        assert_eq!(cells[5], unit, "{row}");
-    }
-}

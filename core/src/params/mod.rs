@@ -1,478 +1,167 @@
 //! Controller parameters: the names of DESIGN.md §6, the paper's §V defaults
 //! (DESIGN §3), validation that names the field and the rule, and partial
 //! updates ("patches") that either apply whole or not at all.
+//!
+//! Every parameter is one row of the table below, in DESIGN §6 order: its
+//! name, type, default and doc comment, and either its numeric rules
+//! (symbol, unit, sign, and the envelope of DESIGN §8: each bound with the
+//! reason for it) or `choice` for a flag or a mode. `define_params!`
+//! (`params/define.rs`) makes of it [`Params`] and its [`Default`],
+//! [`PARAM_NAMES`], [`ParamsPatch`] and its serde rules,
+//! [`Params::patched`], [`NUMERIC_PARAMS`] and [`CHOICE_PARAMS`]; from
+//! those come validation (`params/rules.rs`), the JSON schema's
+//! descriptions and bounds, docs/controller.md's envelope table
+//! ([`envelope_markdown`]) and the dashboard's editor. A new parameter is
+//! one row here (and, if it is not a number, a [`ChoiceValue`] type).
 
+#[macro_use]
+mod define;
 mod bap_mode;
+mod choice;
+mod damping_mode;
+mod envelope;
 mod numeric;
-
-use serde::{Deserialize, Serialize};
-use thiserror::Error;
+mod patch_de;
+mod rules;
 
 pub use bap_mode::BapMode;
-pub use numeric::{FINITE_RULE, NUMERIC_PARAMS, NumericParam, Sign, numeric_param};
+pub use choice::{ChoiceParam, ChoiceValue, choice_param};
+pub use damping_mode::DampingMode;
+pub use envelope::envelope_markdown;
+pub use numeric::{FINITE_RULE, NumericParam, Sign, numeric_param};
+pub use rules::{MAX_COAST_TIME_S, ParamError, ParamsParseError};
 
-/// The longest coast time M/(ζ_low·D) (s) allowed on any axis: with the
-/// paper's values it is 6.5 s (x, y) and 3 s (yaw); beyond a minute the
-/// robot walks on by itself long after the person let go.
-pub const MAX_COAST_TIME_S: f64 = 60.0;
-
-const COAST_RULE_XY: &str = "with zeta_low and damping_xy, the coast time mass_xy/(zeta_low·damping_xy) must be at most 60 s (how long the robot keeps walking once the person lets go)";
-const COAST_RULE_THETA: &str = "with zeta_low and damping_theta, the coast time inertia_theta/(zeta_low·damping_theta) must be at most 60 s (how long the robot keeps turning once the person lets go)";
-
-/// How the damping factor ζ is chosen each tick (DESIGN §3 step 2).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
-)]
-#[serde(rename_all = "lowercase")]
-pub enum DampingMode {
-    /// The paper's power-based law, eq. (damping_factor).
-    #[default]
-    Variable,
-    /// ζ fixed at `zeta_low`.
-    Low,
-    /// ζ fixed at `zeta_high`.
-    High,
-}
-
-impl DampingMode {
-    /// The wire name ("variable" | "low" | "high").
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Variable => "variable",
-            Self::Low => "low",
-            Self::High => "high",
-        }
-    }
-}
-
-impl std::str::FromStr for DampingMode {
-    type Err = ParamError;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "variable" => Ok(Self::Variable),
-            "low" => Ok(Self::Low),
-            "high" => Ok(Self::High),
-            _ => Err(ParamError {
-                field: "damping_mode",
-                rule: "must be one of \"variable\", \"low\", \"high\"",
-            }),
-        }
-    }
-}
-
-/// A parameter that broke its rule. Both parts are fixed strings so the error
-/// can be built on the control path without allocating.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
-#[error("invalid parameter `{field}`: {rule}")]
-pub struct ParamError {
-    /// The DESIGN §6 name of the offending parameter.
-    pub field: &'static str,
-    /// The rule it broke, in words.
-    pub rule: &'static str,
-}
-
-/// Every controller parameter, in SI units (DESIGN §3, §6).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields, default)]
-pub struct Params {
+// The reasons: DESIGN §4 gives the MIGHTY's c = 0.4172 N per pressure unit
+// and its ±5-unit dead-zone (≈ ±2 N); the stop ramp decelerates at 2 m/s²
+// and 7.04 rad/s² (`StopRamp`); a person leads with tens of newtons through
+// a ~0.6 m lever (DESIGN §7). Each range holds the paper's §V value and the
+// translation experiment's ζ ∈ [0.4, 1.5] with a wide margin.
+define_params! {
     /// Target translational inertia M_d (kg), the same on x and y.
-    pub mass_xy: f64,
+    mass_xy: f64 = 13.0 => number {
+        "M_d", "kg", Positive,
+        min 1.0: "lighter, one 2 N sensor step (the MIGHTY's dead-zone, DESIGN §4) asks for more than the 2 m/s² of the stop ramp",
+        max 200.0: "heavier, a person's 100 N accelerates it at under 0.5 m/s²: it cannot be led",
+    },
     /// Target rotational inertia m_θ (kg·m²).
-    pub inertia_theta: f64,
+    inertia_theta: f64 = 1.5 => number {
+        "m_θ", "kg·m²", Positive,
+        min 0.1: "lighter, a 1 N·m step asks for more than the 7 rad/s² of the stop ramp",
+        max 20.0: "heavier, a person's 20 N·m turns it at under 1 rad/s²",
+    },
     /// Base translational damping D_1 (N·s/m), the same on x and y.
-    pub damping_xy: f64,
+    damping_xy: f64 = 20.0 => number {
+        "D_1", "N·s/m", Positive,
+        min 1.0: "less, a 1 N push at ζ = 1 asks for 1 m/s: sensor noise would walk the robot; with ζ ≥ 0.01 the ZOH divisor ζ·D stays ≥ 0.01, DESIGN §3 step 5",
+        max 1000.0: "more, at ζ = 1 a person needs over 100 N for 0.1 m/s",
+    },
     /// Base rotational damping d_θ (N·m·s/rad).
-    pub damping_theta: f64,
+    damping_theta: f64 = 5.0 => number {
+        "d_θ", "N·m·s/rad", Positive,
+        min 0.1: "less, a 0.1 N·m moment at ζ = 1 asks for 1 rad/s; with ζ ≥ 0.01 the ZOH divisor ζ·d_θ stays ≥ 0.001, DESIGN §3 step 5",
+        max 200.0: "more, at ζ = 1 a person needs over 20 N·m for 0.1 rad/s",
+    },
     /// Minimum damping factor ζ_low.
-    pub zeta_low: f64,
+    zeta_low: f64 = 0.1 => number {
+        "ζ_low", "", Positive,
+        min 0.01: "ζ·D divides the ZOH step, DESIGN §3 step 5: below, the damping all but vanishes",
+        max 10.0: "ten times the base damping D: raise D instead",
+    },
     /// Maximum damping factor ζ_high.
-    pub zeta_high: f64,
+    zeta_high: f64 = 1.0 => number {
+        "ζ_high", "", Positive,
+        min 0.01: "ζ·D divides the ZOH step, DESIGN §3 step 5: below, the damping all but vanishes",
+        max 10.0: "ten times the base damping D: raise D instead",
+    },
     /// Rate λ (1/W) of the exponential in ζ(P⁺).
-    pub lambda: f64,
+    lambda: f64 = 3.0 => number {
+        "λ", "1/W", Positive,
+        min 0.01: "smaller, ζ falls by 1/e only at 100 W of leading power: use damping_mode \"high\"",
+        max 100.0: "larger, ζ falls by 1/e at 0.01 W, within sensor noise: use damping_mode \"low\"",
+    },
     /// Barrier gain k1 of the non-linear term.
-    pub k1: f64,
+    k1: f64 = 10.0 => number {
+        "k1", "", Positive,
+        min 0.01: "a thousandth of the paper's 10; bap = false turns the barrier off",
+        max 1000.0: "a hundred times the paper's 10; with f0 ≥ 2 N, ∂W/∂f_m stays finite at the 1e-3·f0 floor, DESIGN §3 step 3",
+    },
     /// Barrier gain k2 of the linear term.
-    pub k2: f64,
+    k2: f64 = 1.0 => number {
+        "k2", "", Positive,
+        min 0.01: "a hundredth of the paper's 1; bap = false turns the barrier off",
+        max 100.0: "a hundred times the paper's 1: beyond, the barrier sits at its τ_v,max clamp as soon as it acts",
+    },
     /// Region of effect f0 (N) of the barrier potential.
-    pub f0: f64,
+    f0: f64 = 20.0 => number {
+        "f0", "N", Positive,
+        min 2.0: "a region of effect narrower than the MIGHTY's ±2 N dead-zone cannot be sensed, DESIGN §4",
+        max 450.0: "wider than the deepest allowed f_min, the barrier would act on a cup at rest",
+    },
     /// Chamber distance β (m) from the cup centre along y of {B}.
-    pub beta: f64,
+    beta: f64 = 0.04 => number {
+        "β", "m", Positive,
+        min 0.001: "shorter, the barrier's yaw sensitivity βκ vanishes",
+        max 0.2: "the chambers sit 14 mm off the cup's centre, DESIGN §4, the paper uses 40 mm: 0.2 m is off any suction cup",
+    },
     /// Stiffness κ of the cup's deformable part (N/m as in the paper).
-    pub kappa: f64,
+    kappa: f64 = 20.0 => number {
+        "κ", "N/m", Positive,
+        min 0.1: "softer, the barrier's yaw sensitivity βκ vanishes",
+        max 10000.0: "stiffer than the cup's rubber lip can be",
+    },
     /// Chamber force (N) below which the object detaches; negative.
-    pub f_min: f64,
+    f_min: f64 = -48.0 => number {
+        "f_min", "N", Negative,
+        min -450.0: "the MIGHTY reads no tension below c·b ≈ −487 N at p_i = 0, DESIGN §4: a lower threshold could never be seen",
+        max -5.0: "a cup at rest reads within the ±2 N dead-zone, h(0) = −ln 4: a higher threshold would flag a resting cup",
+    },
     /// Clamp (N·m) on the BAP torque F_v,z.
-    pub tau_v_max: f64,
+    tau_v_max: f64 = 20.0 => number {
+        "τ_v,max", "N·m", Positive,
+        min 0.1: "a smaller clamp cannot turn the robot; bap = false turns the barrier off",
+        max 100.0: "a person's 100 N on the 0.6 m lever is 60 N·m: a larger barrier torque would overpower any person",
+    },
     /// Limit (m/s) on each of v_x, v_y.
-    pub v_max_xy: f64,
+    v_max_xy: f64 = 1.0 => number {
+        "v_max", "m/s", Positive,
+        min 0.01: "slower, the robot cannot be led; stop halts it",
+        max 1.0: "the Go1's lateral trot limit, DESIGN §5",
+    },
     /// Limit (rad/s) on the yaw rate.
-    pub omega_max: f64,
+    omega_max: f64 = 3.52 => number {
+        "ω_max", "rad/s", Positive,
+        min 0.01: "slower, the robot cannot be turned; stop halts it",
+        max 4.0: "the Go1's yaw trot limit, DESIGN §5",
+    },
     /// Whether the barrier torque is applied.
-    pub bap: bool,
+    bap: bool = true => choice,
     /// How ζ is chosen.
-    pub damping_mode: DampingMode,
-    /// Which forces the barrier sees: the held sample (`paper`) or the
-    /// predicted f̂ (`predictive`).
-    pub bap_mode: BapMode,
+    damping_mode: DampingMode = DampingMode::Variable => choice,
+    /// Which forces the barrier sees: the held sample (`paper`), the
+    /// predicted f̂ (`predictive`), or f̂ with ŝ, b̂ estimated online
+    /// (`adaptive`).
+    bap_mode: BapMode = BapMode::Paper => choice,
+    // ŝ, b̂, τ̂ default to the stiff cup (≈ 1.5 kN/rad), its yaw-rate term
+    // and the simulated Go1's 0.1 s lag (DESIGN §7). Calibrate them
+    // (`tandem calibrate bap`) before trusting `predictive`.
     /// ŝ (N/rad): the predictive BAP's chamber sensitivity to heading error.
-    pub s_hat: f64,
+    s_hat: f64 = 1500.0 => number {
+        "ŝ", "N/rad", Positive,
+        min 1.0: "less, the person's yaw-rate estimate (Δδ)/(ŝ·T) of the predictive BAP divides by almost nothing",
+        max 100000.0: "a chamber moving 100 kN per radian would tear the seal at a 0.05° wobble",
+    },
     /// b̂ (N·s/rad): the predictive BAP's chamber sensitivity to yaw-rate error.
-    pub b_hat: f64,
+    b_hat: f64 = 100.0 => number {
+        "b̂", "N·s/rad", Positive,
+        min 0.01: "less is no yaw-rate term at all (the predictor's b̂·Δω)",
+        max 10000.0: "a chamber moving 10 kN per rad/s would tear the seal at 0.01 rad/s",
+    },
     /// τ̂ (s): the predictive BAP's model of the robot's velocity lag.
-    pub tau_hat: f64,
-}
-
-impl Default for Params {
-    /// The paper's §V values (DESIGN §3).
-    fn default() -> Self {
-        Self {
-            mass_xy: 13.0,
-            inertia_theta: 1.5,
-            damping_xy: 20.0,
-            damping_theta: 5.0,
-            zeta_low: 0.1,
-            zeta_high: 1.0,
-            lambda: 3.0,
-            k1: 10.0,
-            k2: 1.0,
-            f0: 20.0,
-            beta: 0.04,
-            kappa: 20.0,
-            f_min: -48.0,
-            tau_v_max: 20.0,
-            v_max_xy: 1.0,
-            omega_max: 3.52,
-            bap: true,
-            damping_mode: DampingMode::Variable,
-            bap_mode: BapMode::Paper,
-            // The stiff cup (≈ 1.5 kN/rad), its yaw-rate term,
-            // and the simulated Go1's 0.1 s lag (DESIGN §7). Calibrate them
-            // (`tandem calibrate bap`) before trusting `predictive`.
-            s_hat: 1500.0,
-            b_hat: 100.0,
-            tau_hat: 0.1,
-        }
-    }
-}
-
-/// Every parameter name of DESIGN §6, in its order (the JSON keys of
-/// [`Params`]).
-pub const PARAM_NAMES: [&str; 22] = [
-    "mass_xy",
-    "inertia_theta",
-    "damping_xy",
-    "damping_theta",
-    "zeta_low",
-    "zeta_high",
-    "lambda",
-    "k1",
-    "k2",
-    "f0",
-    "beta",
-    "kappa",
-    "f_min",
-    "tau_v_max",
-    "v_max_xy",
-    "omega_max",
-    "bap",
-    "damping_mode",
-    "bap_mode",
-    "s_hat",
-    "b_hat",
-    "tau_hat",
-];
-
-impl Params {
-    /// Checks every rule of DESIGN §6 and §8: each numeric parameter's own
-    /// rules in table order ([`NUMERIC_PARAMS`]: finite, its sign, then its
-    /// envelope), then the combined rules: zeta_low ≤ zeta_high, and on each
-    /// axis a coast time M/(ζ_low·D) of at most [`MAX_COAST_TIME_S`].
-    /// Returns the first violation.
-    ///
-    /// # Errors
-    /// The first field that breaks its rule.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        for f in NUMERIC_PARAMS {
-            f.check(f.get(self)).map_err(|rule| ParamError {
-                field: f.name,
-                rule,
-            })?;
-        }
-        if self.zeta_low > self.zeta_high {
-            return Err(ParamError {
-                field: "zeta_low",
-                rule: "must be ≤ zeta_high",
-            });
-        }
-        // How long the admittance takes to lose 63 % of its speed once the
-        // person lets go, at the lowest damping: the low mode holds ζ_low
-        // for ever (the variable mode returns to ζ_high at zero power).
-        if self.mass_xy / (self.zeta_low * self.damping_xy) > MAX_COAST_TIME_S {
-            return Err(ParamError {
-                field: "mass_xy",
-                rule: COAST_RULE_XY,
-            });
-        }
-        if self.inertia_theta / (self.zeta_low * self.damping_theta) > MAX_COAST_TIME_S {
-            return Err(ParamError {
-                field: "inertia_theta",
-                rule: COAST_RULE_THETA,
-            });
-        }
-        Ok(())
-    }
-
-    /// Target inertia per axis `[M_d, M_d, m_θ]` (DESIGN §3 step 5).
-    #[must_use]
-    pub fn inertia(&self) -> [f64; 3] {
-        [self.mass_xy, self.mass_xy, self.inertia_theta]
-    }
-
-    /// Base damping per axis `[D_1, D_1, d_θ]` (DESIGN §3 step 5).
-    #[must_use]
-    pub fn damping(&self) -> [f64; 3] {
-        [self.damping_xy, self.damping_xy, self.damping_theta]
-    }
-
-    /// Velocity limits per axis `[v_max, v_max, ω_max]`.
-    #[must_use]
-    pub fn velocity_limits(&self) -> [f64; 3] {
-        [self.v_max_xy, self.v_max_xy, self.omega_max]
-    }
-
-    /// Applies a patch, validating the result as a whole: on error `self`
-    /// is untouched.
-    ///
-    /// # Errors
-    /// The first rule the patched parameters break.
-    pub fn apply(&mut self, patch: &ParamsPatch) -> Result<(), ParamError> {
-        let next = self.patched(patch);
-        next.validate()?;
-        *self = next;
-        Ok(())
-    }
-
-    /// The parameters with `patch` laid over them, not validated.
-    #[must_use]
-    pub fn patched(&self, patch: &ParamsPatch) -> Self {
-        let mut p = *self;
-        for f in NUMERIC_PARAMS {
-            if let Some(v) = f.in_patch(patch) {
-                f.set(&mut p, v);
-            }
-        }
-        if let Some(bap) = patch.bap {
-            p.bap = bap;
-        }
-        if let Some(mode) = patch.damping_mode {
-            p.damping_mode = mode;
-        }
-        if let Some(mode) = patch.bap_mode {
-            p.bap_mode = mode;
-        }
-        p
-    }
-
-    /// Parses a parameter file or request body: a JSON object holding any
-    /// subset of the names, laid over `self` and validated.
-    ///
-    /// # Errors
-    /// [`ParamsParseError::Json`] for malformed JSON, an unknown field or a
-    /// wrong type; [`ParamsParseError::Invalid`] for a broken rule.
-    pub fn patched_from_json(&self, json: &str) -> Result<Self, ParamsParseError> {
-        let patch: ParamsPatch = serde_json::from_str(json).map_err(ParamsParseError::Json)?;
-        let next = self.patched(&patch);
-        next.validate().map_err(ParamsParseError::Invalid)?;
-        Ok(next)
-    }
-}
-
-/// Why a parameter document was refused.
-#[derive(Debug, Error)]
-pub enum ParamsParseError {
-    /// Not JSON, an unknown field, or a value of the wrong type.
-    #[error("malformed parameters: {0}")]
-    Json(#[source] serde_json::Error),
-    /// Well-formed, but a value breaks its rule.
-    #[error(transparent)]
-    Invalid(ParamError),
-}
-
-/// A partial update: every field optional, unknown fields refused. Used by
-/// parameter files, `PATCH /api/params`, `tandem.toml`'s `[params]` and
-/// experiment runs.
-///
-/// A numeric field given as `null` is not "absent": it reads as NaN, so
-/// validation refuses it naming the field ([`FINITE_RULE`], a 422 from the
-/// server). A browser's `JSON.stringify(NaN)` is `null`, and serde_json
-/// writes a NaN as `null` too, so both directions agree. Only a key left
-/// out is `None`.
-#[allow(missing_docs)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct ParamsPatch {
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub mass_xy: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub inertia_theta: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub damping_xy: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub damping_theta: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub zeta_low: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub zeta_high: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub lambda: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub k1: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub k2: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub f0: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub beta: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub kappa: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub f_min: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub tau_v_max: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub v_max_xy: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub omega_max: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "bap_not_null",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub bap: Option<bool>,
-    #[serde(
-        default,
-        deserialize_with = "damping_mode_not_null",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub damping_mode: Option<DampingMode>,
-    #[serde(
-        default,
-        deserialize_with = "bap_mode::bap_mode_not_null",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub bap_mode: Option<BapMode>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub s_hat: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub b_hat: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "null_is_nan",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub tau_hat: Option<f64>,
-}
-
-/// `deserialize_with` for the numeric fields of [`ParamsPatch`]: a number
-/// is `Some(number)` and `null` is `Some(NaN)` (refused by validation,
-/// naming the field); a missing key never gets here (`default`: `None`).
-fn null_is_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
-    Ok(Some(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN)))
-}
-
-/// `deserialize_with` for [`ParamsPatch::bap`]: `null` is an error naming
-/// the field (there is no invalid boolean for validation to refuse).
-fn bap_not_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<bool>, D::Error> {
-    Option::<bool>::deserialize(d)?.map(Some).ok_or_else(|| {
-        serde::de::Error::custom(
-            "`bap`: null is not a boolean (send true or false, or leave the key out)",
-        )
-    })
-}
-
-/// `deserialize_with` for [`ParamsPatch::damping_mode`]: `null` is an error
-/// naming the field.
-fn damping_mode_not_null<'de, D: serde::Deserializer<'de>>(
-    d: D,
-) -> Result<Option<DampingMode>, D::Error> {
-    Option::<DampingMode>::deserialize(d)?.map(Some).ok_or_else(|| {
-        serde::de::Error::custom(
-            "`damping_mode`: null is not one of \"variable\", \"low\", \"high\" (leave the key out to keep it)",
-        )
-    })
+    tau_hat: f64 = 0.1 => number {
+        "τ̂", "s", Positive,
+        min 0.002: "shorter than one 2 ms tick the lag model ω_ℓ += (v_z − ω_ℓ)·dt/τ̂ overshoots",
+        max 2.0: "a robot that lags its command by seconds cannot be led",
+    },
 }
 
 #[cfg(test)]
@@ -480,3 +169,6 @@ mod tests;
 
 #[cfg(test)]
 mod envelope_tests;
+
+#[cfg(test)]
+mod table_tests;

@@ -1,13 +1,14 @@
-//! The nineteen numeric parameters of DESIGN §6 as one table: name, the
-//! paper's symbol, unit, sign rule, envelope (lower and upper bound, both
-//! inclusive, each with its physical reason) and accessors. Validation,
-//! patching, the dashboard's editor and the tests all walk this table, so a
-//! parameter and its bounds are added in one place (DESIGN §8, "Envelopes").
+//! The numeric parameters of DESIGN §6 as one table, [`super::NUMERIC_PARAMS`],
+//! built from the `number` rows of the parameter table (`params/mod.rs`):
+//! name, the paper's symbol, unit, sign rule, envelope (lower and upper
+//! bound, both inclusive, each with its physical reason) and accessors.
+//! Validation, the dashboard's editor, the JSON schema's bounds, the docs'
+//! envelope table and the tests all walk it (DESIGN §8, "Envelopes").
 //!
 //! Why every value needs an upper and a lower bound, not only a sign: the
 //! exact ZOH step of DESIGN §3 step 5 divides by ζ·D and takes
 //! exp(−ζ D dt / M); with ζ = D = 1e-200 their product underflows to 0 and
-//! the command is 0/0 = NaN. With the floors below, ζ·D ≥ 0.01 · 0.1 =
+//! the command is 0/0 = NaN. With the table's floors, ζ·D ≥ 0.01 · 0.1 =
 //! 0.001, M ≥ 0.1, so for any finite input and any dt > 0 both
 //! a = exp(−ζ D dt / M) ∈ [0, 1] and (1 − a)·u/(ζ D) are finite, and the
 //! step's absolute error stays at f64 rounding of max(|v|, |u|/(ζ D)). The
@@ -66,14 +67,18 @@ pub struct NumericParam {
     pub min: f64,
     /// The greatest value allowed (inclusive), in `unit`.
     pub max: f64,
+    /// Why no lower value is allowed (the docs' "why not lower").
+    pub min_why: &'static str,
+    /// Why no higher value is allowed (the docs' "why not higher").
+    pub max_why: &'static str,
     /// The lower bound as errors state it: number, unit and reason.
     pub min_rule: &'static str,
     /// The upper bound as errors state it: number, unit and reason.
     pub max_rule: &'static str,
-    get: fn(&Params) -> f64,
-    set: fn(&mut Params, f64),
-    in_patch: fn(&ParamsPatch) -> Option<f64>,
-    put: fn(&mut ParamsPatch, f64),
+    pub(super) get: fn(&Params) -> f64,
+    pub(super) set: fn(&mut Params, f64),
+    pub(super) in_patch: fn(&ParamsPatch) -> Option<f64>,
+    pub(super) put: fn(&mut ParamsPatch, f64),
 }
 
 impl NumericParam {
@@ -123,128 +128,15 @@ impl NumericParam {
     }
 }
 
-/// The row of [`NUMERIC_PARAMS`] named `name` (a DESIGN §6 name).
+/// The row of [`super::NUMERIC_PARAMS`] named `name` (a DESIGN §6 name).
 #[must_use]
 pub fn numeric_param(name: &str) -> Option<&'static NumericParam> {
-    NUMERIC_PARAMS.iter().find(|p| p.name == name)
-}
-
-/// A bound's rule text: "must be at least 1.0 kg (why)", no unit for a pure
-/// number. The unit comes as a token tree so `""` can be matched.
-macro_rules! bound_rule {
-    ($word:literal, $bound:literal, "", $why:literal) => {
-        concat!("must be ", $word, " ", stringify!($bound), " (", $why, ")")
-    };
-    ($word:literal, $bound:literal, $unit:tt, $why:literal) => {
-        concat!(
-            "must be ",
-            $word,
-            " ",
-            stringify!($bound),
-            " ",
-            $unit,
-            " (",
-            $why,
-            ")"
-        )
-    };
-}
-
-macro_rules! numeric_params {
-    ($(
-        $name:ident : $symbol:literal, $unit:tt, $sign:ident,
-        min $min:literal: $min_why:literal,
-        max $max:literal: $max_why:literal;
-    )*) => {
-        /// Every numeric parameter of DESIGN §6, in its order, with its
-        /// envelope.
-        pub const NUMERIC_PARAMS: &[NumericParam] = &[$(
-            NumericParam {
-                name: stringify!($name),
-                symbol: $symbol,
-                unit: $unit,
-                sign: Sign::$sign,
-                min: $min,
-                max: $max,
-                min_rule: bound_rule!("at least", $min, $unit, $min_why),
-                max_rule: bound_rule!("at most", $max, $unit, $max_why),
-                get: |p| p.$name,
-                set: |p, v| p.$name = v,
-                in_patch: |patch| patch.$name,
-                put: |patch, v| patch.$name = Some(v),
-            },
-        )*];
-    };
-}
-
-// The reasons: DESIGN §4 gives the MIGHTY's c = 0.4172 N per pressure unit
-// and its ±5-unit dead-zone (≈ ±2 N); the stop ramp decelerates at 2 m/s²
-// and 7.04 rad/s² (`StopRamp`); a person leads with tens of newtons through
-// a ~0.6 m lever (DESIGN §7). Each range holds the paper's §V value and the
-// translation experiment's ζ ∈ [0.4, 1.5] with a wide margin.
-numeric_params! {
-    mass_xy: "M_d", "kg", Positive,
-        min 1.0: "lighter, one 2 N sensor step (the MIGHTY's dead-zone, DESIGN §4) asks for more than the 2 m/s² of the stop ramp",
-        max 200.0: "heavier, a person's 100 N accelerates it at under 0.5 m/s²: it cannot be led";
-    inertia_theta: "m_θ", "kg·m²", Positive,
-        min 0.1: "lighter, a 1 N·m step asks for more than the 7 rad/s² of the stop ramp",
-        max 20.0: "heavier, a person's 20 N·m turns it at under 1 rad/s²";
-    damping_xy: "D_1", "N·s/m", Positive,
-        min 1.0: "less, a 1 N push at ζ = 1 asks for 1 m/s: sensor noise would walk the robot; with ζ ≥ 0.01 the ZOH divisor ζ·D stays ≥ 0.01, DESIGN §3 step 5",
-        max 1000.0: "more, at ζ = 1 a person needs over 100 N for 0.1 m/s";
-    damping_theta: "d_θ", "N·m·s/rad", Positive,
-        min 0.1: "less, a 0.1 N·m moment at ζ = 1 asks for 1 rad/s; with ζ ≥ 0.01 the ZOH divisor ζ·d_θ stays ≥ 0.001, DESIGN §3 step 5",
-        max 200.0: "more, at ζ = 1 a person needs over 20 N·m for 0.1 rad/s";
-    zeta_low: "ζ_low", "", Positive,
-        min 0.01: "ζ·D divides the ZOH step, DESIGN §3 step 5: below, the damping all but vanishes",
-        max 10.0: "ten times the base damping D: raise D instead";
-    zeta_high: "ζ_high", "", Positive,
-        min 0.01: "ζ·D divides the ZOH step, DESIGN §3 step 5: below, the damping all but vanishes",
-        max 10.0: "ten times the base damping D: raise D instead";
-    lambda: "λ", "1/W", Positive,
-        min 0.01: "smaller, ζ falls by 1/e only at 100 W of leading power: use damping_mode \"high\"",
-        max 100.0: "larger, ζ falls by 1/e at 0.01 W, within sensor noise: use damping_mode \"low\"";
-    k1: "k1", "", Positive,
-        min 0.01: "a thousandth of the paper's 10; bap = false turns the barrier off",
-        max 1000.0: "a hundred times the paper's 10; with f0 ≥ 2 N, ∂W/∂f_m stays finite at the 1e-3·f0 floor, DESIGN §3 step 3";
-    k2: "k2", "", Positive,
-        min 0.01: "a hundredth of the paper's 1; bap = false turns the barrier off",
-        max 100.0: "a hundred times the paper's 1: beyond, the barrier sits at its τ_v,max clamp as soon as it acts";
-    f0: "f0", "N", Positive,
-        min 2.0: "a region of effect narrower than the MIGHTY's ±2 N dead-zone cannot be sensed, DESIGN §4",
-        max 450.0: "wider than the deepest allowed f_min, the barrier would act on a cup at rest";
-    beta: "β", "m", Positive,
-        min 0.001: "shorter, the barrier's yaw sensitivity βκ vanishes",
-        max 0.2: "the chambers sit 14 mm off the cup's centre, DESIGN §4, the paper uses 40 mm: 0.2 m is off any suction cup";
-    kappa: "κ", "N/m", Positive,
-        min 0.1: "softer, the barrier's yaw sensitivity βκ vanishes",
-        max 10000.0: "stiffer than the cup's rubber lip can be";
-    f_min: "f_min", "N", Negative,
-        min -450.0: "the MIGHTY reads no tension below c·b ≈ −487 N at p_i = 0, DESIGN §4: a lower threshold could never be seen",
-        max -5.0: "a cup at rest reads within the ±2 N dead-zone, h(0) = −ln 4: a higher threshold would flag a resting cup";
-    tau_v_max: "τ_v,max", "N·m", Positive,
-        min 0.1: "a smaller clamp cannot turn the robot; bap = false turns the barrier off",
-        max 100.0: "a person's 100 N on the 0.6 m lever is 60 N·m: a larger barrier torque would overpower any person";
-    v_max_xy: "v_max", "m/s", Positive,
-        min 0.01: "slower, the robot cannot be led; stop halts it",
-        max 1.0: "the Go1's lateral trot limit, DESIGN §5";
-    omega_max: "ω_max", "rad/s", Positive,
-        min 0.01: "slower, the robot cannot be turned; stop halts it",
-        max 4.0: "the Go1's yaw trot limit, DESIGN §5";
-    s_hat: "ŝ", "N/rad", Positive,
-        min 1.0: "less, the person's yaw-rate estimate (Δδ)/(ŝ·T) of the predictive BAP divides by almost nothing",
-        max 100000.0: "a chamber moving 100 kN per radian would tear the seal at a 0.05° wobble";
-    b_hat: "b̂", "N·s/rad", Positive,
-        min 0.01: "less is no yaw-rate term at all (the predictor's b̂·Δω)",
-        max 10000.0: "a chamber moving 10 kN per rad/s would tear the seal at 0.01 rad/s";
-    tau_hat: "τ̂", "s", Positive,
-        min 0.002: "shorter than one 2 ms tick the lag model ω_ℓ += (v_z − ω_ℓ)·dt/τ̂ overshoots",
-        max 2.0: "a robot that lags its command by seconds cannot be led";
+    super::NUMERIC_PARAMS.iter().find(|p| p.name == name)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::PARAM_NAMES;
+    use super::super::{NUMERIC_PARAMS, PARAM_NAMES};
     use super::*;
 
     #[test]
