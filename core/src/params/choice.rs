@@ -44,6 +44,7 @@ pub struct ChoiceParam {
     /// Its values as text, in order ([`ChoiceValue::LABELS`]).
     pub labels: &'static [&'static str],
     pub(super) get: fn(&Params) -> usize,
+    pub(super) in_patch: fn(&ParamsPatch) -> Option<usize>,
     pub(super) put: fn(&mut ParamsPatch, usize),
 }
 
@@ -58,6 +59,13 @@ impl ChoiceParam {
     #[must_use]
     pub fn label(&self, p: &Params) -> &'static str {
         self.labels[self.index(p)]
+    }
+
+    /// The index in [`Self::labels`] of the value `patch` gives this
+    /// parameter, if any.
+    #[must_use]
+    pub fn in_patch(&self, patch: &ParamsPatch) -> Option<usize> {
+        (self.in_patch)(patch)
     }
 
     /// A patch that sets only this parameter, to its value number `index`

@@ -102,6 +102,7 @@ macro_rules! define_params {
                 name: stringify!($name),
                 labels: <$ty as $crate::params::ChoiceValue>::LABELS,
                 get: |p| $crate::params::choice::index_of(p.$name),
+                in_patch: |patch| patch.$name.map($crate::params::choice::index_of),
                 put: |patch, i| {
                     patch.$name = <$ty as $crate::params::ChoiceValue>::ALL.get(i).copied();
                 },

@@ -128,11 +128,13 @@ fn every_row_round_trips_through_a_patch() {
                 .map_or_else(|| wire.to_string(), str::to_owned);
             assert_eq!(text, *label, "{}", c.name);
             let back: ParamsPatch = serde_json::from_value(json).expect("de");
+            assert_eq!(c.in_patch(&back), Some(i), "{}", c.name);
             let p = base.patched(&back);
             assert_eq!((c.index(&p), c.label(&p)), (i, *label), "{}", c.name);
             assert_eq!(p.patched(&c.patch(c.index(&base))), base, "{}", c.name);
         }
         assert_eq!(c.patch(c.labels.len()), ParamsPatch::default());
+        assert_eq!(c.in_patch(&ParamsPatch::default()), None);
     }
     assert_eq!(
         choice_param("damping_mode").map(|c| c.label(&base)),
