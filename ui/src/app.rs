@@ -7,7 +7,7 @@ use tandem_core::protocol::trial::TrialReply;
 use crate::api::{Api, ControlAction, FeedEvent, Reply, Request, TelemetryFeed};
 use crate::gamepad::GamepadSource;
 use crate::model::drive::{self, DriveInput};
-use crate::model::params_form::patched_field;
+use crate::model::params_form::{patched_field, sets_a_choice};
 use crate::model::server_state::ServerState;
 use crate::model::telemetry::ServerMessage;
 use crate::state::Dashboard;
@@ -280,11 +280,7 @@ impl App {
                 }
                 (Request::PatchParams(patch), Err(e)) => {
                     match e.field.as_deref().or(patched_field(&patch)) {
-                        Some(name)
-                            if patch.bap.is_none()
-                                && patch.damping_mode.is_none()
-                                && patch.bap_mode.is_none() =>
-                        {
+                        Some(name) if !sets_a_choice(&patch) => {
                             s.form.refused(name, &e.message);
                         }
                         _ => s.last_error = Some(format!("change refused: {e}")),

@@ -1,9 +1,33 @@
 //! The parameter editor's state, without any drawing: one text buffer per
 //! numeric parameter of DESIGN §6, validated as it is typed with
 //! tandem-core's own `Params::patched` + `validate` (the rules the server
-//! applies), and the server's refusal kept next to the field it names.
+//! applies), and the server's refusal kept next to the field it names. The
+//! flags and modes come from the same table (`CHOICE_PARAMS`): the top bar
+//! draws its three, the editor every other.
 
-use tandem_core::params::{NUMERIC_PARAMS, NumericParam, Params, ParamsPatch};
+use tandem_core::params::{
+    CHOICE_PARAMS, ChoiceParam, NUMERIC_PARAMS, NumericParam, Params, ParamsPatch,
+};
+
+/// The flags and modes the top bar draws with controls of its own (the BAP
+/// box, the barrier's and the damping's selectors, each with its pending
+/// spinner and its probes); the editor draws every other `choice` row of
+/// tandem-core's table, so a new one appears without a new widget.
+pub const TOP_BAR_PARAMS: [&str; 3] = ["bap", "bap_mode", "damping_mode"];
+
+/// The non-numeric parameters the editor draws, in table order.
+pub fn editor_choices() -> impl Iterator<Item = &'static ChoiceParam> {
+    CHOICE_PARAMS
+        .iter()
+        .filter(|c| !TOP_BAR_PARAMS.contains(&c.name))
+}
+
+/// Whether `patch` sets a flag or a mode: its refusal is the bar's to
+/// show, not a numeric field's.
+#[must_use]
+pub fn sets_a_choice(patch: &ParamsPatch) -> bool {
+    CHOICE_PARAMS.iter().any(|c| c.in_patch(patch).is_some())
+}
 
 /// The editor state of one field.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -249,6 +273,27 @@ mod tests {
         *form.text_mut(v) = "0.8".into();
         form.edited(v, &server);
         assert_eq!(form.commit(v, &server).and_then(|p| p.v_max_xy), Some(0.8));
+    }
+
+    /// Every parameter of tandem-core's table has exactly one control: a
+    /// numeric field of the editor, a top-bar control, or a choice row of
+    /// the editor.
+    #[test]
+    fn every_parameter_is_drawn_once() {
+        use tandem_core::params::PARAM_NAMES;
+        for name in PARAM_NAMES {
+            let places = usize::from(index_of(name).is_some())
+                + usize::from(TOP_BAR_PARAMS.contains(&name))
+                + editor_choices().filter(|c| c.name == name).count();
+            assert_eq!(places, 1, "{name}");
+        }
+        for name in TOP_BAR_PARAMS {
+            assert!(CHOICE_PARAMS.iter().any(|c| c.name == name), "{name}");
+        }
+        let bap = CHOICE_PARAMS.iter().find(|c| c.name == "bap").expect("bap");
+        assert!(sets_a_choice(&bap.patch(1)));
+        assert!(!sets_a_choice(&NUMERIC_PARAMS[0].patch(2.0)));
+        assert!(!sets_a_choice(&ParamsPatch::default()));
     }
 
     #[test]

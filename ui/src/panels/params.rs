@@ -1,12 +1,14 @@
 //! The parameter editor: every numeric parameter of DESIGN §6, validated as
 //! it is typed (tandem-core's rules) and applied live on Enter or when the
 //! box loses focus. The server's refusal is shown under the field; each
-//! field's envelope (tandem-core's bounds) is its hover text.
+//! field's envelope (tandem-core's bounds) is its hover text. Below them,
+//! every flag or mode of tandem-core's table that the top bar does not
+//! draw, as a row of its values.
 
 use egui::{Color32, RichText, Ui};
 
 use crate::api::Request;
-use crate::model::params_form::hover_text;
+use crate::model::params_form::{editor_choices, hover_text};
 use crate::state::Dashboard;
 use tandem_core::params::NUMERIC_PARAMS;
 
@@ -67,6 +69,25 @@ pub fn params_ui(ui: &mut Ui, s: &mut Dashboard) {
         if let Some(msg) = state.server_error.as_ref().or(state.local_error.as_ref()) {
             ui.label(RichText::new(msg).color(ERROR).small());
         }
+    }
+    choices_ui(ui, s);
+}
+
+/// The flags and modes of tandem-core's table that the top bar does not
+/// draw: the name, then each value, the server's selected; a click on
+/// another sends the one-field patch (a refusal shows in the top bar).
+fn choices_ui(ui: &mut Ui, s: &mut Dashboard) {
+    for choice in editor_choices() {
+        let row = ui.horizontal(|ui| {
+            ui.add_sized([64.0, 18.0], egui::Label::new(choice.name));
+            let current = choice.index(&s.params);
+            for (i, label) in choice.labels.iter().enumerate() {
+                if ui.selectable_label(i == current, *label).clicked() && i != current {
+                    s.outbox.push(Request::PatchParams(choice.patch(i)));
+                }
+            }
+        });
+        s.probe.rect(choice.name, row.response.rect);
     }
 }
 

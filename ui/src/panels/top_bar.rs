@@ -173,7 +173,22 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
 fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
     let current = s.pending_bap_mode.unwrap_or(s.params.bap_mode);
     let on = s.pending_bap.unwrap_or(s.params.bap);
-    let options = [
+    let options = bap_mode_options();
+    if let Some(mode) = choose(ui, s, current, &options, BapMode::as_str, !on) {
+        s.pending_bap_mode = Some(mode);
+        s.outbox.push(Request::PatchParams(ParamsPatch {
+            bap_mode: Some(mode),
+            ..ParamsPatch::default()
+        }));
+    }
+    s.probe
+        .value("bap_mode", s.params.bap_mode.as_str().to_owned());
+}
+
+/// The barrier's modes as the bar offers them, in tandem-core's order
+/// (`BapMode::ALL`), each with its probe name and hover.
+fn bap_mode_options() -> [Choice<BapMode>; 3] {
+    [
         Choice {
             value: BapMode::Paper,
             probe: "bap_mode_paper",
@@ -195,31 +210,13 @@ fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
                  the paper's law until the estimate has converged",
             ),
         },
-    ];
-    if let Some(mode) = choose(ui, s, current, &options, BapMode::as_str, !on) {
-        s.pending_bap_mode = Some(mode);
-        s.outbox.push(Request::PatchParams(ParamsPatch {
-            bap_mode: Some(mode),
-            ..ParamsPatch::default()
-        }));
-    }
-    s.probe
-        .value("bap_mode", s.params.bap_mode.as_str().to_owned());
+    ]
 }
 
 fn damping_ui(ui: &mut Ui, s: &mut Dashboard) {
     ui.label("Damping:");
     let current = s.pending_damping.unwrap_or(s.params.damping_mode);
-    let choice = |value, probe| Choice {
-        value,
-        probe,
-        hover: None,
-    };
-    let options = [
-        choice(DampingMode::Variable, "damping_variable"),
-        choice(DampingMode::Low, "damping_low"),
-        choice(DampingMode::High, "damping_high"),
-    ];
+    let options = damping_options();
     if let Some(mode) = choose(ui, s, current, &options, DampingMode::as_str, false) {
         s.pending_damping = Some(mode);
         s.outbox.push(Request::PatchParams(ParamsPatch {
@@ -227,6 +224,21 @@ fn damping_ui(ui: &mut Ui, s: &mut Dashboard) {
             ..ParamsPatch::default()
         }));
     }
+}
+
+/// The damping modes as the bar offers them, in tandem-core's order
+/// (`DampingMode::ALL`), each with its probe name.
+fn damping_options() -> [Choice<DampingMode>; 3] {
+    let choice = |value, probe| Choice {
+        value,
+        probe,
+        hover: None,
+    };
+    [
+        choice(DampingMode::Variable, "damping_variable"),
+        choice(DampingMode::Low, "damping_low"),
+        choice(DampingMode::High, "damping_high"),
+    ]
 }
 
 /// One option of a mode selector: its value, its probe name, its hover.
@@ -284,4 +296,20 @@ fn window_ui(ui: &mut Ui, s: &mut Dashboard) {
             .suffix(" s"),
     )
     .on_hover_text("Width of the live window");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{bap_mode_options, damping_options};
+    use tandem_core::params::{BapMode, ChoiceValue, DampingMode};
+
+    /// The selectors offer every value tandem-core's table knows, in its
+    /// order: a new mode fails here until the bar shows it.
+    #[test]
+    fn the_selectors_offer_every_mode_in_cores_order() {
+        let bap: Vec<BapMode> = bap_mode_options().iter().map(|o| o.value).collect();
+        assert_eq!(bap, BapMode::ALL);
+        let damping: Vec<DampingMode> = damping_options().iter().map(|o| o.value).collect();
+        assert_eq!(damping, DampingMode::ALL);
+    }
 }
