@@ -1,6 +1,7 @@
 //! `define_params!`: the macro that turns the one parameter table (in
 //! `params/mod.rs`) into everything that names the parameters, so a new
-//! parameter is one row there and nothing else:
+//! parameter is one row there (a new mode also brings its enum, with its
+//! [`ChoiceValue`](super::ChoiceValue) impl):
 //!
 //! - [`Params`](super::Params) with its doc comments (hence the JSON
 //!   schema's descriptions) and its [`Default`], the paper's values;
