@@ -1,10 +1,12 @@
 //! The eframe app: [`App::logic`] drains telemetry and replies into the
 //! model, [`App::ui`] draws the panels and sends what they asked for.
 
-use tandem_core::params::Params;
+use tandem_core::params::{Params, ParamsPatch};
 use tandem_core::protocol::trial::TrialReply;
 
-use crate::api::{Api, ControlAction, FeedEvent, Reply, Request, TelemetryFeed};
+use crate::api::{
+    Api, ApiFailure, ControlAction, FeedEvent, Reply, Request, Response, TelemetryFeed,
+};
 use crate::gamepad::GamepadSource;
 use crate::model::drive::{self, DriveInput};
 use crate::model::params_form::patched_field;
@@ -29,7 +31,7 @@ pub struct App {
     /// The model the panels draw.
     pub state: Dashboard,
     events: Vec<FeedEvent>,
-    replies: Vec<Reply>,
+    replies: Vec<Response>,
     next_poll_s: f64,
     /// `GET /api/state` calls in a row that got no answer.
     unanswered_polls: u32,
@@ -245,7 +247,7 @@ impl App {
     fn drain_replies(&mut self) {
         self.replies.clear();
         self.api.poll(&mut self.replies);
-        for Reply { request, outcome } in self.replies.drain(..) {
+        for Response { request, outcome } in self.replies.drain(..) {
             let s = &mut self.state;
             // A 401 anywhere means the token is wrong or missing; any
             // answer that is not one means it is accepted.
@@ -254,64 +256,10 @@ impl App {
                 Err(e) if e.status.is_none() => {}
                 _ => s.auth_refused = false,
             }
-            match (request, outcome) {
-                (Request::GetState, Ok(body)) => {
-                    self.unanswered_polls = 0;
-                    if let Some(state) = ServerState::from_json(&body) {
-                        if let Some(p) = state.params {
-                            set_params(s, p);
-                        }
-                        s.server = state;
-                    }
-                }
-                (Request::GetParams, Ok(body)) => {
-                    if let Ok(p) = serde_json::from_str::<Params>(&body) {
-                        set_params(s, p);
-                    }
-                }
-                (Request::PatchParams(patch), Ok(body)) => {
-                    let p = serde_json::from_str::<Params>(&body)
-                        .unwrap_or_else(|_| s.params.patched(&patch));
-                    set_params(s, p);
-                    if let Some(name) = patched_field(&patch) {
-                        s.form.accepted(name, &s.params);
-                    }
-                    s.last_error = None;
-                }
-                (Request::PatchParams(patch), Err(e)) => {
-                    match e.field.as_deref().or(patched_field(&patch)) {
-                        Some(name)
-                            if patch.bap.is_none()
-                                && patch.damping_mode.is_none()
-                                && patch.bap_mode.is_none() =>
-                        {
-                            s.form.refused(name, &e.message);
-                        }
-                        _ => s.last_error = Some(format!("change refused: {e}")),
-                    }
-                    s.pending_bap = None;
-                    s.pending_damping = None;
-                    s.pending_bap_mode = None;
-                }
-                (Request::Control(a), Err(e)) => {
-                    if a == ControlAction::Manual {
-                        s.drive.refused(&e.to_string());
-                    }
-                    s.last_error = Some(format!("{} failed: {e}", a.as_str()));
-                }
-                (Request::Control(_) | Request::Automation(_), Ok(_)) => {
-                    s.last_error = None;
-                    s.outbox.push(Request::GetState);
-                }
-                (Request::Automation(arm), Err(e)) => {
-                    let what = if arm { "arming" } else { "disarming" };
-                    s.last_error = Some(format!("{what} automation failed: {e}"));
-                }
-                (Request::SimHand(_) | Request::Scenario(_), Err(e)) => {
-                    s.last_error = Some(format!("sim: {e}"));
-                }
-                (request @ (Request::GetState | Request::GetParams), Err(e)) => {
-                    if matches!(request, Request::GetState) && e.status.is_none() {
+            if matches!(request, Request::GetState) {
+                match &outcome {
+                    Ok(_) => self.unanswered_polls = 0,
+                    Err(e) if e.status.is_none() => {
                         self.unanswered_polls += 1;
                         if self.unanswered_polls >= UNANSWERED_POLLS && s.feed.is_connected() {
                             self.unanswered_polls = 0;
@@ -321,38 +269,130 @@ impl App {
                             ));
                         }
                     }
-                    let why = e.status.map_or(e.message, |c| format!("HTTP {c}"));
-                    s.server.control = Some(format!("unknown (state: {why})"));
+                    Err(_) => {}
                 }
-                (Request::SimHand(_) | Request::Scenario(_), Ok(_)) => {}
-                (Request::GetTrial, Ok(body)) => {
-                    if let Ok(labels) = serde_json::from_str::<TrialReply>(&body) {
-                        s.labels.sync(labels);
-                    }
-                }
-                (Request::PutTrial(sent), Ok(body)) => {
-                    let stored = serde_json::from_str::<TrialReply>(&body).unwrap_or(sent);
-                    s.labels.accepted(stored);
-                    s.last_error = None;
-                    // Read back what the server holds now.
-                    s.outbox.push(Request::GetTrial);
-                }
-                (Request::PutTrial(_), Err(e)) => {
-                    s.labels.refused(&e.message);
-                    s.last_error = Some(format!("labels refused: {e}"));
-                }
-                (Request::GetTrial, Err(e)) => {
-                    s.last_error = Some(format!("reading the labels failed: {e}"));
-                }
-                (
-                    request @ (Request::ListRecordings
-                    | Request::GetRecording(_)
-                    | Request::GetRecordingCsv(_)),
-                    outcome,
-                ) => s.on_recordings_reply(&request, outcome),
+            }
+            match outcome {
+                Ok(reply) => answered(s, request, reply),
+                Err(e) => failed(s, &request, e),
             }
         }
     }
+}
+
+/// Applies the server's typed answer to `request`.
+fn answered(s: &mut Dashboard, request: Request, reply: Reply) {
+    match reply {
+        Reply::State(state) => {
+            let state = ServerState::from_reply(*state);
+            if let Some(p) = state.params {
+                set_params(s, p);
+            }
+            s.server = state;
+        }
+        Reply::Params(p) => match request {
+            Request::PatchParams(patch) => patched(s, &patch, p),
+            _ => set_params(s, p),
+        },
+        Reply::Control(_) | Reply::Automation(_) => command_done(s),
+        Reply::Sim(_) => {}
+        Reply::Trial(labels) => match request {
+            Request::PutTrial(_) => labels_stored(s, labels),
+            _ => s.labels.sync(labels),
+        },
+        Reply::Recordings(_) | Reply::Recording(_) | Reply::Csv(_) => {
+            s.on_recordings_reply(&request, Ok(reply));
+        }
+        // What was sent stands in for an answer that could not be read.
+        Reply::Unreadable(why) => match request {
+            Request::PatchParams(patch) => {
+                let p = s.params.patched(&patch);
+                patched(s, &patch, p);
+            }
+            Request::PutTrial(sent) => labels_stored(s, sent),
+            Request::Control(_) | Request::Automation(_) => command_done(s),
+            Request::ListRecordings | Request::GetRecording(_) | Request::GetRecordingCsv(_) => {
+                s.on_recordings_reply(&request, Ok(Reply::Unreadable(why)));
+            }
+            Request::GetState
+            | Request::GetParams
+            | Request::GetTrial
+            | Request::SimHand(_)
+            | Request::Scenario(_) => {}
+        },
+    }
+}
+
+/// Shows why `request` failed, where it belongs.
+fn failed(s: &mut Dashboard, request: &Request, e: ApiFailure) {
+    match request {
+        Request::PatchParams(patch) => {
+            match e.field.as_deref().or(patched_field(patch)) {
+                Some(name)
+                    if patch.bap.is_none()
+                        && patch.damping_mode.is_none()
+                        && patch.bap_mode.is_none() =>
+                {
+                    s.form.refused(name, &e.message);
+                }
+                _ => s.last_error = Some(format!("change refused: {e}")),
+            }
+            s.pending_bap = None;
+            s.pending_damping = None;
+            s.pending_bap_mode = None;
+        }
+        Request::Control(a) => {
+            if *a == ControlAction::Manual {
+                s.drive.refused(&e.to_string());
+            }
+            s.last_error = Some(format!("{} failed: {e}", a.as_str()));
+        }
+        Request::Automation(arm) => {
+            let what = if *arm { "arming" } else { "disarming" };
+            s.last_error = Some(format!("{what} automation failed: {e}"));
+        }
+        Request::SimHand(_) | Request::Scenario(_) => {
+            s.last_error = Some(format!("sim: {e}"));
+        }
+        Request::GetState | Request::GetParams => {
+            let why = e.status.map_or(e.message, |c| format!("HTTP {c}"));
+            s.server.control = Some(format!("unknown (state: {why})"));
+        }
+        Request::PutTrial(_) => {
+            s.labels.refused(&e.message);
+            s.last_error = Some(format!("labels refused: {e}"));
+        }
+        Request::GetTrial => {
+            s.last_error = Some(format!("reading the labels failed: {e}"));
+        }
+        Request::ListRecordings | Request::GetRecording(_) | Request::GetRecordingCsv(_) => {
+            s.on_recordings_reply(request, Err(e));
+        }
+    }
+}
+
+/// A patch applied: the server's parameters `p`, the patched field's
+/// editor cleared.
+fn patched(s: &mut Dashboard, patch: &ParamsPatch, p: Params) {
+    set_params(s, p);
+    if let Some(name) = patched_field(patch) {
+        s.form.accepted(name, &s.params);
+    }
+    s.last_error = None;
+}
+
+/// A command went through: the old error goes, the state is read again.
+fn command_done(s: &mut Dashboard) {
+    s.last_error = None;
+    s.outbox.push(Request::GetState);
+}
+
+/// The server stored the labels `stored`; they are read back.
+fn labels_stored(s: &mut Dashboard, stored: TrialReply) {
+    s.labels.accepted(stored);
+    s.last_error = None;
+    // Read back what the server holds now.
+    s.outbox.push(Request::GetTrial);
 }
 
 /// Takes the server's parameters as the truth: the editor shows them and

@@ -26,7 +26,7 @@ use tandem_core::trial_record::TrialRecord;
 
 pub use super::fake_feed::{FakeFeed, synthetic_ticks};
 use super::request::ControlAction;
-use super::{Api, ApiFailure, Reply, Request};
+use super::{Api, ApiFailure, Request, Response};
 
 #[derive(Debug, Default)]
 struct ServerInner {
@@ -369,7 +369,7 @@ impl ServerInner {
 #[derive(Debug)]
 pub struct FakeApi {
     server: FakeServer,
-    ready: Vec<Reply>,
+    ready: Vec<Response>,
     /// The hand, timed by the app's clock (the fake's timer is the frame).
     hand: crate::model::hold::HandHold,
     /// The drive, timed the same way.
@@ -381,10 +381,10 @@ pub struct FakeApi {
 impl Api for FakeApi {
     fn send(&mut self, request: Request) {
         let outcome = self.server.answer(&request);
-        self.ready.push(Reply { request, outcome });
+        self.ready.push(Response::new(request, outcome));
     }
 
-    fn poll(&mut self, out: &mut Vec<Reply>) {
+    fn poll(&mut self, out: &mut Vec<Response>) {
         out.append(&mut self.ready);
     }
 

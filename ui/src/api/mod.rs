@@ -20,6 +20,7 @@ mod native_hand;
 mod native_http;
 #[cfg(not(target_arch = "wasm32"))]
 mod native_ws;
+mod reply;
 mod request;
 mod retry;
 #[cfg(target_arch = "wasm32")]
@@ -38,6 +39,7 @@ pub use failure::ApiFailure;
 pub use native_http::NativeApi;
 #[cfg(not(target_arch = "wasm32"))]
 pub use native_ws::NativeFeed;
+pub use reply::{Reply, Response};
 pub use request::{
     ControlAction, HandForce, Request, ScenarioKind, ScenarioPatch, ScenarioRequest,
 };
@@ -49,21 +51,12 @@ pub use web_ws::WebFeed;
 
 use crate::model::telemetry::ServerMessage;
 
-/// A finished request: what was asked and what came back.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Reply {
-    /// The request this answers.
-    pub request: Request,
-    /// The response body on a 2xx status, or why it failed.
-    pub outcome: Result<String, ApiFailure>,
-}
-
 /// The REST side. Sending never blocks the UI; replies arrive later.
 pub trait Api {
     /// Queues `request`.
     fn send(&mut self, request: Request);
-    /// Moves the replies that have arrived since the last call into `out`.
-    fn poll(&mut self, out: &mut Vec<Reply>);
+    /// Moves the answers that have arrived since the last call into `out`.
+    fn poll(&mut self, out: &mut Vec<Response>);
     /// Renews the operator's hand on the simulated object (`None`: let
     /// go), called every frame with the app's clock `now_s`. The transport
     /// posts it at a fixed rate on its own timer

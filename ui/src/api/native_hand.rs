@@ -6,7 +6,7 @@ use std::sync::mpsc::SyncSender;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
-use super::{Endpoint, HandForce, Reply, Request};
+use super::{Endpoint, HandForce, Request, Response};
 use crate::model::hold::HandHold;
 
 /// The app's end: renews the hold on the thread's clock.
@@ -23,7 +23,7 @@ impl NativeHand {
     /// The OS refused to start a thread.
     pub fn start(
         endpoint: &Endpoint,
-        replies: SyncSender<Reply>,
+        replies: SyncSender<Response>,
         wake: impl Fn() + Send + 'static,
     ) -> std::io::Result<Self> {
         let hold = Arc::new(Mutex::new(HandHold::default()));
@@ -50,7 +50,7 @@ impl NativeHand {
                         let request = Request::SimHand(force);
                         if let Err(e) = super::native_http::call(&agent, &endpoint, &request)
                             && replies
-                                .try_send(Reply {
+                                .try_send(Response {
                                     request,
                                     outcome: Err(e),
                                 })

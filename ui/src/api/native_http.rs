@@ -6,7 +6,7 @@
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::time::Duration;
 
-use super::{Api, ApiFailure, Endpoint, Reply, Request};
+use super::{Api, ApiFailure, Endpoint, Request, Response};
 
 const QUEUE: usize = 64;
 
@@ -23,9 +23,9 @@ const CSV_TIMEOUT: Duration = Duration::from_secs(120);
 pub struct NativeApi {
     normal: SyncSender<Request>,
     urgent: SyncSender<Request>,
-    replies: Receiver<Reply>,
+    replies: Receiver<Response>,
     /// Failures decided on this thread (queue full, worker gone).
-    local: Vec<Reply>,
+    local: Vec<Response>,
     /// The hand's fixed-rate sender.
     hand: super::native_hand::NativeHand,
     /// The manual drive's fixed-rate sender.
@@ -70,13 +70,13 @@ impl Api for NativeApi {
             Err(TrySendError::Full(r)) => (r, "request queue full: server too slow"),
             Err(TrySendError::Disconnected(r)) => (r, "HTTP worker stopped"),
         };
-        self.local.push(Reply {
+        self.local.push(Response {
             request: why.0,
             outcome: Err(ApiFailure::transport(why.1)),
         });
     }
 
-    fn poll(&mut self, out: &mut Vec<Reply>) {
+    fn poll(&mut self, out: &mut Vec<Response>) {
         out.append(&mut self.local);
         out.extend(self.replies.try_iter());
     }
@@ -97,7 +97,7 @@ impl Api for NativeApi {
 fn spawn_worker(
     name: &str,
     endpoint: &Endpoint,
-    replies: SyncSender<Reply>,
+    replies: SyncSender<Response>,
     wake: impl Fn() + Send + 'static,
 ) -> std::io::Result<SyncSender<Request>> {
     let (tx, rx) = sync_channel::<Request>(QUEUE);
@@ -114,7 +114,7 @@ fn spawn_worker(
             for request in rx {
                 let outcome = call(&agent, &endpoint, &request);
                 // The app is gone if this fails; nothing left to do.
-                if replies.send(Reply { request, outcome }).is_err() {
+                if replies.send(Response::new(request, outcome)).is_err() {
                     break;
                 }
                 wake();

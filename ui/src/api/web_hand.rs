@@ -11,7 +11,7 @@ use wasm_bindgen::JsCast;
 use wasm_bindgen::closure::Closure;
 use web_time::Instant;
 
-use super::{ApiFailure, Endpoint, HandForce, Reply, Request};
+use super::{ApiFailure, Endpoint, HandForce, Request, Response};
 use crate::model::hold::HandHold;
 
 /// The app's end: renews the hold; the interval lives as long as it does.
@@ -30,7 +30,7 @@ impl std::fmt::Debug for WebHand {
 impl WebHand {
     /// Starts the interval; failures go to `replies`. Without a window
     /// (not in a page) nothing is ever posted.
-    pub fn start(endpoint: &Endpoint, replies: Arc<Mutex<Vec<Reply>>>) -> Self {
+    pub fn start(endpoint: &Endpoint, replies: Arc<Mutex<Vec<Response>>>) -> Self {
         let hold = Rc::new(RefCell::new(HandHold::default()));
         let epoch = Instant::now();
         let shared = Rc::clone(&hold);
@@ -61,7 +61,7 @@ impl WebHand {
                     Err(e) => ApiFailure::transport(format!("server unreachable: {e}")),
                 };
                 if let Ok(mut q) = replies.lock() {
-                    q.push(Reply {
+                    q.push(Response {
                         request,
                         outcome: Err(failure),
                     });

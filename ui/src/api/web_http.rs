@@ -3,12 +3,12 @@
 
 use std::sync::{Arc, Mutex};
 
-use super::{Api, ApiFailure, Endpoint, Reply, Request};
+use super::{Api, ApiFailure, Endpoint, Request, Response};
 
 /// The real REST client for the browser.
 pub struct WebApi {
     endpoint: Endpoint,
-    replies: Arc<Mutex<Vec<Reply>>>,
+    replies: Arc<Mutex<Vec<Response>>>,
     wake: Arc<dyn Fn() + Send + Sync>,
     /// The hand's fixed-rate sender.
     hand: super::web_hand::WebHand,
@@ -74,13 +74,13 @@ impl Api for WebApi {
                 Err(e) => Err(ApiFailure::transport(format!("server unreachable: {e}"))),
             };
             if let Ok(mut q) = replies.lock() {
-                q.push(Reply { request, outcome });
+                q.push(Response::new(request, outcome));
             }
             wake();
         });
     }
 
-    fn poll(&mut self, out: &mut Vec<Reply>) {
+    fn poll(&mut self, out: &mut Vec<Response>) {
         if let Ok(mut q) = self.replies.lock() {
             out.append(&mut q);
         }

@@ -11,7 +11,7 @@
 use tandem_core::protocol::recordings::RecordingList;
 use tandem_core::trial_record::TrialRecord;
 
-use crate::api::{ApiFailure, Request};
+use crate::api::{ApiFailure, Reply, Request};
 use crate::model::review::{LoadedTrial, Review};
 use crate::model::trial_load::{is_trial_name, trial_from_csv};
 use crate::state::Dashboard;
@@ -104,25 +104,28 @@ impl Dashboard {
         self.window.live = true;
     }
 
-    /// Handles the reply to a recordings request.
-    pub fn on_recordings_reply(&mut self, request: &Request, outcome: Result<String, ApiFailure>) {
+    /// Handles the answer to a recordings request.
+    pub fn on_recordings_reply(&mut self, request: &Request, outcome: Result<Reply, ApiFailure>) {
         let b = &mut self.recordings;
         match (request, outcome) {
-            (Request::ListRecordings, Ok(body)) => {
+            (Request::ListRecordings, Ok(reply)) => {
                 b.listing = false;
-                match serde_json::from_str::<RecordingList>(&body) {
-                    Ok(list) => {
+                match reply {
+                    Reply::Recordings(list) => {
                         b.list = Some(list);
                         b.error = None;
                     }
-                    Err(e) => b.error = Some(format!("the listing did not parse: {e}")),
+                    Reply::Unreadable(e) => {
+                        b.error = Some(format!("the listing did not parse: {e}"));
+                    }
+                    _ => {}
                 }
             }
             (Request::ListRecordings, Err(e)) => {
                 b.listing = false;
                 b.error = Some(format!("listing the recordings failed: {e}"));
             }
-            (Request::GetRecordingCsv(name), Ok(body)) => {
+            (Request::GetRecordingCsv(name), Ok(Reply::Csv(body))) => {
                 if let Some(f) = b
                     .fetches
                     .iter_mut()
@@ -136,9 +139,10 @@ impl Dashboard {
                 b.error = Some(format!("opening {name} failed: {e}"));
             }
             (Request::GetRecording(name), outcome) => {
-                let record = outcome
-                    .ok()
-                    .and_then(|body| serde_json::from_str::<TrialRecord>(&body).ok());
+                let record = match outcome {
+                    Ok(Reply::Recording(record)) => Some(*record),
+                    _ => None,
+                };
                 if let Some(f) = b
                     .fetches
                     .iter_mut()

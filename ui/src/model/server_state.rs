@@ -26,14 +26,6 @@ pub struct ServerState {
 }
 
 impl ServerState {
-    /// Reads a state reply; `None` for what is not one.
-    #[must_use]
-    pub fn from_json(text: &str) -> Option<Self> {
-        serde_json::from_str::<StateReply>(text)
-            .ok()
-            .map(Self::from_reply)
-    }
-
     /// The lines of a typed reply.
     #[must_use]
     pub fn from_reply(reply: StateReply) -> Self {
@@ -77,27 +69,19 @@ mod tests {
     use super::*;
     use crate::api::fake::FakeServer;
     use crate::api::{Api, ControlAction, Reply, Request};
-    use serde_json::Value;
-
-    fn state_of(server: &FakeServer) -> String {
-        let mut api = server.api();
-        api.send(Request::GetState);
-        let mut out = Vec::new();
-        api.poll(&mut out);
-        let Some(Reply {
-            outcome: Ok(body), ..
-        }) = out.pop()
-        else {
-            panic!("no state")
-        };
-        body
-    }
 
     #[test]
     fn reads_the_typed_reply() {
         let server = FakeServer::new();
-        server.api().send(Request::Control(ControlAction::Start));
-        let s = ServerState::from_json(&state_of(&server)).expect("state");
+        let mut api = server.api();
+        api.send(Request::Control(ControlAction::Start));
+        api.send(Request::GetState);
+        let mut out = Vec::new();
+        api.poll(&mut out);
+        let Some(Ok(Reply::State(reply))) = out.pop().map(|r| r.outcome) else {
+            panic!("no state")
+        };
+        let s = ServerState::from_reply(*reply);
         assert_eq!(s.backend.as_deref(), Some("sim"));
         assert_eq!(s.control.as_deref(), Some("running"));
         assert!(s.params.expect("params").bap);
@@ -111,19 +95,5 @@ mod tests {
             s.loop_stats
                 .contains(&("period".into(), "2000.0 µs".into()))
         );
-    }
-
-    #[test]
-    fn no_key_is_guessed() {
-        // The old parser's alternatives are not the contract's names.
-        let guessed = r#"{"backend":{"kind":"sim"},"control_state":"running",
-            "link":{"robot":"ok"},"stats":{"missed":2}}"#;
-        assert_eq!(ServerState::from_json(guessed), None);
-        assert_eq!(ServerState::from_json("[]"), None);
-        assert_eq!(ServerState::from_json("nope"), None);
-        // A field a later server adds is ignored.
-        let mut v: Value = serde_json::from_str(&state_of(&FakeServer::new())).expect("json");
-        v["added_later"] = Value::Bool(true);
-        assert!(ServerState::from_json(&v.to_string()).is_some());
     }
 }

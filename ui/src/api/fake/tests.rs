@@ -2,7 +2,7 @@
 //! wire schemas, its behaviour to the API's rules.
 
 use super::*;
-use crate::api::{FeedEvent, TelemetryFeed};
+use crate::api::{FeedEvent, Reply, TelemetryFeed};
 use crate::api::{ScenarioKind, ScenarioPatch, ScenarioRequest};
 use crate::model::telemetry::ServerMessage;
 use serde_json::Value;
@@ -17,7 +17,6 @@ use tandem_core::protocol::reply_schema_for;
 #[test]
 fn every_reply_holds_to_the_servers_schema() {
     let server = FakeServer::new();
-    let mut api = server.api();
     let requests = [
         (Request::GetState, reply_schema_for::<StateReply>()),
         (Request::GetParams, reply_schema_for::<Params>()),
@@ -59,15 +58,18 @@ fn every_reply_holds_to_the_servers_schema() {
         ),
     ];
     for (request, schema) in requests {
-        api.send(request.clone());
-        let mut out = Vec::new();
-        api.poll(&mut out);
-        let body = match out.pop().map(|r| r.outcome) {
-            Some(Ok(body)) => body,
-            other => panic!("{request:?}: {other:?}"),
+        let body = match server.answer(&request) {
+            Ok(body) => body,
+            Err(e) => panic!("{request:?}: {e}"),
         };
         let value: Value = serde_json::from_str(&body).expect("json");
         check(&schema, &value).unwrap_or_else(|e| panic!("{request:?}: {e}\n{value}"));
+        // The client reads it as its route's typed reply.
+        let reply = Reply::decode(&request, body);
+        assert!(
+            !matches!(reply, Reply::Unreadable(_)),
+            "{request:?}: {reply:?}"
+        );
     }
     // A refusal carries the server's error body.
     let refused = invalid_body("k1", "must be finite and > 0");
