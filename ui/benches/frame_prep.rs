@@ -96,7 +96,7 @@ fn full_frame(c: &mut Criterion) {
         };
         frame(&mut app);
         app.state.window.live = false;
-        app.state.window.frozen = app.state.history.time_range().unwrap_or((0.0, 1.0));
+        app.state.window.frozen = app.state.live.history.time_range().unwrap_or((0.0, 1.0));
         frame(&mut app);
         group.bench_with_input(BenchmarkId::new("zoomed_out", points), &points, |b, _| {
             b.iter(|| frame(&mut app));

@@ -11,7 +11,6 @@ use crate::gamepad::GamepadSource;
 use crate::model::drive::{self, DriveInput};
 use crate::model::params_form::patched_field;
 use crate::model::server_state::ServerState;
-use crate::model::telemetry::ServerMessage;
 use crate::state::Dashboard;
 
 /// How often the app re-reads `GET /api/state` (and the parameters), so a
@@ -107,7 +106,7 @@ impl App {
         // reconnect timers and state polls keep running.
         // A held deadman is renewed every 20 ms, so a key-up is seen at
         // once and the hold never expires for want of frames.
-        let live = self.state.window.live && self.state.feed.is_connected();
+        let live = self.state.window.live && self.state.live.feed.is_connected();
         let period_ms = match (driving, live) {
             (true, _) => 20,
             (false, true) => 33,
@@ -148,10 +147,15 @@ impl App {
         let limits = drive::limits(&s.drive_link, report);
         let live = s.is_live();
         let open = s.drive_link.socket == crate::api::DriveSocket::Open;
-        if let Some(request) =
-            s.drive
-                .frame(input, focused, live, s.latest.as_ref(), open, limits, now)
-        {
+        if let Some(request) = s.drive.frame(
+            input,
+            focused,
+            live,
+            s.live.latest.as_ref(),
+            open,
+            limits,
+            now,
+        ) {
             s.outbox.push(request);
         }
         self.api.hold_drive(s.drive.target, now);
@@ -208,38 +212,13 @@ impl App {
         self.events.clear();
         self.feed.poll(&mut self.events);
         for event in self.events.drain(..) {
-            let s = &mut self.state;
-            s.feed.apply(&event, now);
-            match event {
-                FeedEvent::Opened => {
-                    // Re-read everything after a (re)connect.
-                    s.outbox.push(Request::GetParams);
-                    s.outbox.push(Request::GetState);
-                    s.outbox.push(Request::GetTrial);
-                }
-                FeedEvent::Message(ServerMessage::Lagged(lagged)) => {
-                    s.feed.count_server_drops(lagged.lost_messages);
-                }
-                FeedEvent::Message(ServerMessage::Telemetry(batch)) => {
-                    for r in &batch.records {
-                        let restarted = s.history.time_range().is_some_and(|(_, last)| r.t < last);
-                        if restarted {
-                            // Time went back: the server restarted (or a new
-                            // run began); the history restarts with it.
-                            s.path.clear();
-                            s.feed.notice = Some("the server restarted: new run".into());
-                        }
-                        s.history.push_record(r);
-                        s.path.offer([r.robot_pose[0], r.robot_pose[1]]);
-                    }
-                    s.ticks_received += batch.records.len() as u64;
-                    // Any telemetry message says the stream is alive.
-                    s.last_telemetry_s = Some(now);
-                    if let Some(last) = batch.records.last() {
-                        s.latest = Some(*last);
-                    }
-                }
-                _ => {}
+            self.state.live.apply(&event, now);
+            if matches!(event, FeedEvent::Opened) {
+                // Re-read everything after a (re)connect.
+                let s = &mut self.state;
+                s.outbox.push(Request::GetParams);
+                s.outbox.push(Request::GetState);
+                s.outbox.push(Request::GetTrial);
             }
         }
     }
@@ -252,16 +231,16 @@ impl App {
             // A 401 anywhere means the token is wrong or missing; any
             // answer that is not one means it is accepted.
             match &outcome {
-                Err(e) if e.status == Some(401) => s.auth_refused = true,
+                Err(e) if e.status == Some(401) => s.live.auth_refused = true,
                 Err(e) if e.status.is_none() => {}
-                _ => s.auth_refused = false,
+                _ => s.live.auth_refused = false,
             }
             if matches!(request, Request::GetState) {
                 match &outcome {
                     Ok(_) => self.unanswered_polls = 0,
                     Err(e) if e.status.is_none() => {
                         self.unanswered_polls += 1;
-                        if self.unanswered_polls >= UNANSWERED_POLLS && s.feed.is_connected() {
+                        if self.unanswered_polls >= UNANSWERED_POLLS && s.live.feed.is_connected() {
                             self.unanswered_polls = 0;
                             self.feed.reconnect(&format!(
                                 "the server stopped answering ({})",

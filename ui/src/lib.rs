@@ -27,7 +27,7 @@
 //!     app.ui(ui);
 //! });
 //! out.textures_delta.clear(); // no renderer here to upload the fonts
-//! assert_eq!(app.state.ticks_received, 500);
+//! assert_eq!(app.state.live.ticks_received, 500);
 //! ```
 
 pub mod api;

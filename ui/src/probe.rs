@@ -86,11 +86,14 @@ impl FrameRate {
 pub fn frame_figures(state: &mut crate::state::Dashboard, rate: &mut FrameRate) {
     let p = &mut state.probe;
     p.value("fps", format!("{:.2}", rate.frame(state.now_s)));
-    if let Some(r) = &state.latest {
+    if let Some(r) = &state.live.latest {
         p.value("drawn_t", format!("{:.3}", r.t));
     }
-    p.value("dropped", state.feed.dropped().to_string());
-    p.value("records_missing", state.feed.records_missing.to_string());
+    p.value("dropped", state.live.feed.dropped().to_string());
+    p.value(
+        "records_missing",
+        state.live.feed.records_missing.to_string(),
+    );
 }
 
 #[cfg(test)]

@@ -6,8 +6,8 @@ use tandem_core::control::{ControlMode, EstopPress};
 use tandem_core::params::{BapMode, DampingMode, Params};
 
 use crate::api::{ControlAction, HandForce, Request, ScenarioKind};
-use crate::model::feed::FeedStatus;
 use crate::model::labels_form::LabelsForm;
+use crate::model::live::Live;
 use crate::model::params_form::ParamsForm;
 use crate::model::path::Path;
 use crate::model::plot_prefs::PlotState;
@@ -17,9 +17,6 @@ use crate::model::server_state::ServerState;
 use crate::model::telemetry::TickRecord;
 use crate::model::{ColumnReducer, History};
 use crate::probe::Probe;
-
-/// Control period of the server (DESIGN §2), used until `hello` says.
-pub const DEFAULT_DT_S: f64 = 0.002;
 
 /// How the plots choose their time window.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,18 +77,10 @@ pub struct HandDrag {
 /// The dashboard's whole state.
 #[derive(Debug)]
 pub struct Dashboard {
-    /// Plotted history at the full rate.
-    pub history: History,
+    /// The live stream, its connection and whether the token is taken.
+    pub live: Live,
     /// Decimated series of the last frame.
     pub reducer: ColumnReducer,
-    /// The robot's path.
-    pub path: Path,
-    /// The newest tick record.
-    pub latest: Option<TickRecord>,
-    /// Tick records received in all.
-    pub ticks_received: u64,
-    /// Telemetry connection.
-    pub feed: FeedStatus,
     /// The last `GET /api/state`.
     pub server: ServerState,
     /// The server's parameters as last heard.
@@ -130,10 +119,6 @@ pub struct Dashboard {
     /// The page paints lite (a software rasteriser, `web_paint.rs`): the
     /// plots then skip their background fill.
     pub paint_lite: bool,
-    /// App time (s) the last telemetry records arrived.
-    pub last_telemetry_s: Option<f64>,
-    /// The server refused the token (HTTP 401) on the last request.
-    pub auth_refused: bool,
     /// `last_error` as the banner last stamped it, and when (app time).
     pub error_seen: (Option<String>, f64),
     /// The recordings browser and the trials being fetched.
@@ -152,12 +137,8 @@ impl Dashboard {
     #[must_use]
     pub fn new(history_secs: f64) -> Self {
         Self {
-            history: History::for_telemetry(history_secs, DEFAULT_DT_S),
+            live: Live::new(history_secs),
             reducer: ColumnReducer::default(),
-            path: Path::default(),
-            latest: None,
-            ticks_received: 0,
-            feed: FeedStatus::default(),
             server: ServerState::default(),
             params: Params::default(),
             params_known: false,
@@ -176,8 +157,6 @@ impl Dashboard {
             probe: Probe::default(),
             review: None,
             paint_lite: false,
-            last_telemetry_s: None,
-            auth_refused: false,
             error_seen: (None, 0.0),
             recordings: RecordingsBrowser::default(),
             plots: PlotState::default(),
@@ -198,7 +177,7 @@ impl Dashboard {
     /// The Reset button: while e-stopped it asks the operator to confirm
     /// clearing the latest e-stop (by number); otherwise it resets at once.
     pub fn reset_pressed(&mut self) {
-        match self.latest {
+        match self.live.latest {
             Some(r) if r.control == ControlMode::Estopped && r.estop.is_some() => {
                 self.confirm_reset = r.estop;
             }
@@ -221,10 +200,10 @@ impl Dashboard {
     /// pressing E-STOP.
     #[must_use]
     pub fn robot_still(&self) -> bool {
-        let record_still = self.latest.is_none_or(|r| {
+        let record_still = self.live.latest.is_none_or(|r| {
             r.control != ControlMode::Running && r.v.iter().all(|v| v.abs() < 1e-9)
         });
-        let known = self.latest.is_some() || self.server.reply.is_some();
+        let known = self.live.latest.is_some() || self.server.reply.is_some();
         let polled_still = self
             .server
             .reply
@@ -240,7 +219,7 @@ impl Dashboard {
             .server
             .backend
             .as_deref()
-            .or_else(|| self.feed.hello.as_ref().map(|h| h.backend.as_str()));
+            .or_else(|| self.live.feed.hello.as_ref().map(|h| h.backend.as_str()));
         backend.is_some_and(|b| b == "sim")
     }
 
@@ -252,7 +231,7 @@ impl Dashboard {
             if let Some(r) = &self.review {
                 return (r.a.start_s(), r.a.end_s().max(r.a.start_s() + 0.001));
             }
-            let end = self.history.time_range().map_or(0.0, |(_, last)| last);
+            let end = self.live.history.time_range().map_or(0.0, |(_, last)| last);
             (end - self.window.live_span_s, end)
         } else {
             self.window.frozen
@@ -279,7 +258,7 @@ impl Dashboard {
     /// Seconds since telemetry last arrived (`None` before the first).
     #[must_use]
     pub fn telemetry_age_s(&self) -> Option<f64> {
-        self.last_telemetry_s.map(|t| (self.now_s - t).max(0.0))
+        self.live.telemetry_age_s(self.now_s)
     }
 
     /// Whether what is shown is live: connected, telemetry fresh, token
@@ -292,7 +271,7 @@ impl Dashboard {
     /// The latest e-stop press: the newest record's, else the state's.
     #[must_use]
     pub fn shown_estop(&self) -> Option<EstopPress> {
-        self.latest.and_then(|r| r.estop).or_else(|| {
+        self.live.latest.and_then(|r| r.estop).or_else(|| {
             let e = self.server.reply.as_ref()?.estop?;
             Some(EstopPress {
                 seq: e.seq,
@@ -304,7 +283,9 @@ impl Dashboard {
     /// The history the plots draw: the trial under review, or the live one.
     #[must_use]
     pub fn plot_history(&self) -> &History {
-        self.review.as_ref().map_or(&self.history, |r| &r.a.history)
+        self.review
+            .as_ref()
+            .map_or(&self.live.history, |r| &r.a.history)
     }
 
     /// The trial overlaid on the plots (B of an A/B comparison) and the
@@ -333,13 +314,13 @@ impl Dashboard {
     pub fn shown_record(&self) -> Option<&TickRecord> {
         match &self.review {
             Some(r) => r.a.record_at(r.playhead_s),
-            None => self.latest.as_ref(),
+            None => self.live.latest.as_ref(),
         }
     }
 
     /// The robot path the top-down view draws.
     #[must_use]
     pub fn shown_path(&self) -> &Path {
-        self.review.as_ref().map_or(&self.path, |r| &r.a.path)
+        self.review.as_ref().map_or(&self.live.path, |r| &r.a.path)
     }
 }

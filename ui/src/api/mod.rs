@@ -32,6 +32,7 @@ mod web_http;
 #[cfg(target_arch = "wasm32")]
 mod web_ws;
 
+pub use crate::model::feed::FeedEvent;
 pub use drive_link::{DriveHello, DriveLink, DriveSocket};
 pub use endpoint::Endpoint;
 pub use failure::ApiFailure;
@@ -48,8 +49,6 @@ pub use retry::Backoff;
 pub use web_http::WebApi;
 #[cfg(target_arch = "wasm32")]
 pub use web_ws::WebFeed;
-
-use crate::model::telemetry::ServerMessage;
 
 /// The REST side. Sending never blocks the UI; replies arrive later.
 pub trait Api {
@@ -70,31 +69,6 @@ pub trait Api {
     fn hold_drive(&mut self, target: Option<[f64; 3]>, now_s: f64);
     /// What the transport knows of the drive connection.
     fn drive_link(&self) -> DriveLink;
-}
-
-/// What the telemetry connection reports.
-#[derive(Debug, Clone, PartialEq)]
-pub enum FeedEvent {
-    /// A connection attempt has started (`attempt` counts from 1 since the
-    /// last success).
-    Connecting {
-        /// Attempts since the last open connection.
-        attempt: u32,
-    },
-    /// The socket is open.
-    Opened,
-    /// A parsed message.
-    Message(ServerMessage),
-    /// The socket closed or could not open; another attempt follows after
-    /// `retry_in_s`.
-    Closed {
-        /// Why, in words.
-        reason: String,
-        /// Seconds until the next attempt.
-        retry_in_s: f64,
-    },
-    /// Messages this side dropped because the app fell behind.
-    LocalDrop(u64),
 }
 
 /// The telemetry side, reconnecting on its own.

@@ -89,7 +89,7 @@ impl Banner {
             }
             BannerKind::Disconnected => format!(
                 "no telemetry: {}; every value shown is old, controls are off (E-STOP still sends)",
-                s.feed.summary(s.now_s)
+                s.live.feed.summary(s.now_s)
             ),
             BannerKind::Stale => match s.telemetry_age_s() {
                 Some(age) => format!(
@@ -123,16 +123,16 @@ impl Banner {
 }
 
 fn kind_of(s: &Dashboard) -> BannerKind {
-    if s.auth_refused {
+    if s.live.auth_refused {
         return BannerKind::NoToken;
     }
-    if !s.feed.is_connected() {
+    if !s.live.feed.is_connected() {
         return BannerKind::Disconnected;
     }
     if s.telemetry_age_s().is_none_or(|age| age > STALE_AFTER_S) {
         return BannerKind::Stale;
     }
-    let Some(r) = s.latest.as_ref() else {
+    let Some(r) = s.live.latest.as_ref() else {
         return BannerKind::Stale;
     };
     match r.control {
@@ -175,7 +175,7 @@ pub fn availability(s: &Dashboard, action: ControlAction) -> Result<(), String> 
             kind.word().to_lowercase()
         ));
     }
-    let Some(r) = s.latest.as_ref() else {
+    let Some(r) = s.live.latest.as_ref() else {
         return Err("no telemetry yet".to_owned());
     };
     let latest = r.estop.map(|p| p.seq);

@@ -3,8 +3,34 @@
 //! message lost on the way (dropped by the server for a slow client, or
 //! here when the app fell behind).
 
-use crate::api::FeedEvent;
-use crate::model::telemetry::Hello;
+use crate::model::telemetry::{Hello, ServerMessage};
+
+/// What the telemetry connection reports. Defined here, with what reads
+/// it, so the model needs nothing of the transports that produce it
+/// (`api`'s `TelemetryFeed`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum FeedEvent {
+    /// A connection attempt has started (`attempt` counts from 1 since the
+    /// last success).
+    Connecting {
+        /// Attempts since the last open connection.
+        attempt: u32,
+    },
+    /// The socket is open.
+    Opened,
+    /// A parsed message.
+    Message(ServerMessage),
+    /// The socket closed or could not open; another attempt follows after
+    /// `retry_in_s`.
+    Closed {
+        /// Why, in words.
+        reason: String,
+        /// Seconds until the next attempt.
+        retry_in_s: f64,
+    },
+    /// Messages this side dropped because the app fell behind.
+    LocalDrop(u64),
+}
 
 /// Where the telemetry connection stands.
 #[derive(Debug, Clone, PartialEq)]
@@ -90,10 +116,10 @@ impl FeedStatus {
                 };
             }
             FeedEvent::LocalDrop(n) => self.local_dropped += n,
-            FeedEvent::Message(crate::model::telemetry::ServerMessage::Hello(h)) => {
+            FeedEvent::Message(ServerMessage::Hello(h)) => {
                 self.hello = Some(*h);
             }
-            FeedEvent::Message(crate::model::telemetry::ServerMessage::Telemetry(batch)) => {
+            FeedEvent::Message(ServerMessage::Telemetry(batch)) => {
                 for r in &batch.records {
                     if let Some(prev) = self.last_seq.filter(|&p| r.seq > p) {
                         self.records_missing += (r.seq - prev - 1).saturating_sub(r.skipped);
@@ -142,7 +168,6 @@ impl FeedStatus {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::telemetry::ServerMessage;
     use tandem_core::protocol::state::Backend;
 
     fn hello(backend: Backend) -> FeedEvent {

@@ -8,6 +8,7 @@ pub mod feed;
 pub mod history;
 pub mod hold;
 pub mod labels_form;
+pub mod live;
 pub mod params_form;
 pub mod path;
 pub mod plot_prefs;

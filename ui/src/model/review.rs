@@ -67,7 +67,7 @@ impl LoadedTrial {
     pub fn new(name: impl Into<String>, records: Vec<TickRecord>, markers: Vec<Marker>) -> Self {
         let mut history = History::for_telemetry(
             records.last().map_or(1.0, |r| r.t - records[0].t + 1.0),
-            crate::state::DEFAULT_DT_S,
+            crate::model::telemetry::DEFAULT_DT_S,
         );
         let mut path = Path::new(16_384, 0.005);
         for r in &records {

@@ -7,6 +7,9 @@
 pub use tandem_core::protocol::ws::{Hello, Lagged, ServerMessage, TelemetryBatch as Batch};
 pub use tandem_core::telemetry::TelemetryRecord as TickRecord;
 
+/// Control period of the server (DESIGN §2), used until `hello` says.
+pub const DEFAULT_DT_S: f64 = 0.002;
+
 /// Parses one text frame; `None` for what is not one of the server's
 /// messages (skipped: a later server may send more kinds).
 #[must_use]

@@ -51,6 +51,7 @@ fn body(ui: &mut Ui, s: &mut Dashboard) {
         .on_hover_text("of the drive's limits, at full key or stick");
     });
     let commanded = s
+        .live
         .latest
         .filter(|r| r.control == ControlMode::Manual)
         .map(|r| r.v);

@@ -14,12 +14,12 @@ const GOOD: Color32 = Color32::from_rgb(80, 190, 90);
 /// fit, so the plots above never move).
 pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
     ui.horizontal(|ui| {
-        let colour = match s.feed.state {
+        let colour = match s.live.feed.state {
             FeedState::Connected => GOOD,
             FeedState::Connecting { .. } => WARN,
             FeedState::Disconnected { .. } => BAD,
         };
-        let link = s.feed.summary(s.now_s);
+        let link = s.live.feed.summary(s.now_s);
         ui.label(RichText::new(format!("telemetry {link}")).color(colour));
         s.probe.value("link", link);
         ui.separator();
@@ -27,12 +27,19 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
             .server
             .backend
             .clone()
-            .or_else(|| s.feed.hello.as_ref().map(|h| h.backend.as_str().to_owned()))
+            .or_else(|| {
+                s.live
+                    .feed
+                    .hello
+                    .as_ref()
+                    .map(|h| h.backend.as_str().to_owned())
+            })
             .unwrap_or_else(|| "?".into());
         ui.label(format!("backend {backend}"));
         ui.separator();
         // The newest record first: the poll is up to a second old.
         let control = s
+            .live
             .latest
             .as_ref()
             .map(|r| r.control.as_str().to_owned())
@@ -40,20 +47,20 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
             .unwrap_or_else(|| "?".into());
         ui.label(format!("control {control}"));
         ui.separator();
-        ui.label(format!("ticks {}", s.ticks_received));
-        s.probe.value("ticks", s.ticks_received.to_string());
+        ui.label(format!("ticks {}", s.live.ticks_received));
+        s.probe.value("ticks", s.live.ticks_received.to_string());
         ui.separator();
-        let dropped = s.feed.dropped();
+        let dropped = s.live.feed.dropped();
         let text = format!(
             "dropped {dropped} (server {}, here {})",
-            s.feed.server_dropped, s.feed.local_dropped
+            s.live.feed.server_dropped, s.live.feed.local_dropped
         );
         ui.label(if dropped > 0 {
             RichText::new(text).color(WARN)
         } else {
             RichText::new(text)
         });
-        if let Some(r) = &s.latest {
+        if let Some(r) = &s.live.latest {
             if let Some(fault) = r.fault {
                 // The wire name (snake_case), e.g. `sensor_stale`.
                 let name = serde_json::to_value(fault)
@@ -70,7 +77,13 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
         }
         // A notice about a loss repeats the link state; show notices once
         // the link is back (e.g. "reconnected").
-        if let Some(n) = s.feed.notice.as_ref().filter(|_| s.feed.is_connected()) {
+        if let Some(n) = s
+            .live
+            .feed
+            .notice
+            .as_ref()
+            .filter(|_| s.live.feed.is_connected())
+        {
             ui.separator();
             ui.add(egui::Label::new(RichText::new(n).italics()).truncate());
         }
@@ -97,7 +110,7 @@ pub fn status_details_ui(ui: &mut Ui, s: &Dashboard) {
         .num_columns(2)
         .striped(true)
         .show(ui, |ui| {
-            let r = s.latest.as_ref();
+            let r = s.live.latest.as_ref();
             let robot = r
                 .map(|r| r.robot_link)
                 .or(s.server.reply.as_ref().map(|x| x.links.robot));

@@ -7,6 +7,7 @@ use tandem_core::params::{BapMode, DampingMode, ParamsPatch};
 
 use crate::api::{ControlAction, Request};
 use crate::model::banner::availability;
+use crate::model::telemetry::DEFAULT_DT_S;
 use crate::state::Dashboard;
 
 /// Draws the top bar. Start, Stop and Reset are off (with the reason as
@@ -106,6 +107,7 @@ fn confirm_reset_ui(ctx: &egui::Context, s: &mut Dashboard) {
 /// tells a latched stop from a ready button.
 pub fn estop_ui(ui: &mut Ui, s: &mut Dashboard) {
     let latched = s
+        .live
         .latest
         .as_ref()
         .is_some_and(|r| r.control == tandem_core::control::ControlMode::Estopped);
@@ -276,7 +278,7 @@ fn window_ui(ui: &mut Ui, s: &mut Dashboard) {
         }
         s.window.live = !live;
     }
-    let max_s = s.history.capacity_secs(crate::state::DEFAULT_DT_S);
+    let max_s = s.live.history.capacity_secs(DEFAULT_DT_S);
     ui.add(
         egui::DragValue::new(&mut s.window.live_span_s)
             .range(0.5..=max_s)

@@ -36,7 +36,7 @@ fn key(rig: &Rig, key: Key, pressed: bool) {
 
 /// The server's telemetry says `mode`.
 fn telemetry(rig: &mut Rig, mode: ControlMode, v: [f64; 3]) {
-    let t = rig.harness.state().state.latest.map_or(0.0, |r| r.t) + 0.1;
+    let t = rig.harness.state().state.live.latest.map_or(0.0, |r| r.t) + 0.1;
     rig.feed.push_ticks(
         vec![TickRecord {
             control: mode,

@@ -104,7 +104,7 @@ fn space_in_a_label_box_is_a_space_only_while_the_robot_stands_still() {
     rig.feed.push_ticks(synthetic_ticks(0.0, 5), 0);
     rig.harness.run();
     assert_eq!(
-        rig.harness.state().state.latest.map(|r| r.control),
+        rig.harness.state().state.live.latest.map(|r| r.control),
         Some(ControlMode::Running)
     );
     rig.harness.key_press(egui::Key::Space);

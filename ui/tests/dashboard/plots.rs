@@ -18,8 +18,8 @@ fn plots_contain_the_fed_data() {
     rig.feed.push_ticks(ticks, 0);
     rig.harness.run();
     let s = &rig.harness.state().state;
-    assert_eq!(s.ticks_received, 2500);
-    assert_eq!(s.history.span().len(), 2500);
+    assert_eq!(s.live.ticks_received, 2500);
+    assert_eq!(s.live.history.span().len(), 2500);
     let f3 = s.reducer.points(Signal::F3.index());
     assert!(!f3.is_empty());
     let lowest = f3.iter().map(|p| p.y).fold(f64::MAX, f64::min);
@@ -48,7 +48,7 @@ fn pause_freezes_the_window_while_recording_goes_on() {
     rig.harness.run();
     let s = &rig.harness.state().state;
     assert_eq!(s.plot_range(), frozen);
-    assert_eq!(s.history.span().len(), 2000);
+    assert_eq!(s.live.history.span().len(), 2000);
     rig.harness.get_by_label("Live").click();
     rig.harness.run();
     let (_, end) = rig.harness.state().state.plot_range();

@@ -213,7 +213,7 @@ fn a_recorded_trial_opens_over_its_whole_length_with_its_markers() {
     rig.feed.push_ticks(synthetic_ticks(0.0, 500), 0);
     rig.harness.run();
     let s = &rig.harness.state().state;
-    assert_eq!(s.history.span().len(), 500);
+    assert_eq!(s.live.history.span().len(), 500);
     assert_eq!(s.plot_history().time_range(), Some((0.0, 2.998)));
     // Space is still the E-STOP key.
     rig.server.clear_sent();
@@ -345,7 +345,7 @@ fn a_trial_file_opens_without_a_server() {
         );
     harness.run();
     let s = &harness.state().state;
-    assert!(!s.feed.is_connected());
+    assert!(!s.live.feed.is_connected());
     assert_eq!(s.plot_history().time_range(), Some((0.0, 1.998)));
     let kinds: Vec<MarkerKind> = s.plot_markers().iter().map(|m| m.kind).collect();
     assert!(kinds.contains(&MarkerKind::Param) && kinds.contains(&MarkerKind::Estop));
