@@ -93,7 +93,7 @@ impl App {
         self.drain_feed(now);
         self.drain_replies();
         let driving = self.drive(ctx, now);
-        self.state.stamp_message();
+        self.state.last_error.stamp(now);
         if now >= self.next_poll_s {
             self.next_poll_s = now + STATE_POLL_S;
             self.state.outbox.push(Request::GetState);
@@ -168,6 +168,7 @@ impl App {
                 s.drive_link.socket,
                 s.drive_link.sent,
                 s.last_error
+                    .text
                     .as_deref()
                     .map_or(String::new(), |e| format!("; last error: {e}"))
             ),
@@ -314,7 +315,7 @@ fn failed(s: &mut Dashboard, request: &Request, e: ApiFailure) {
                 {
                     s.form.refused(name, &e.message);
                 }
-                _ => s.last_error = Some(format!("change refused: {e}")),
+                _ => s.last_error.text = Some(format!("change refused: {e}")),
             }
             s.pending_bap = None;
             s.pending_damping = None;
@@ -324,14 +325,14 @@ fn failed(s: &mut Dashboard, request: &Request, e: ApiFailure) {
             if *a == ControlAction::Manual {
                 s.drive.refused(&e.to_string());
             }
-            s.last_error = Some(format!("{} failed: {e}", a.as_str()));
+            s.last_error.text = Some(format!("{} failed: {e}", a.as_str()));
         }
         Request::Automation(arm) => {
             let what = if *arm { "arming" } else { "disarming" };
-            s.last_error = Some(format!("{what} automation failed: {e}"));
+            s.last_error.text = Some(format!("{what} automation failed: {e}"));
         }
         Request::SimHand(_) | Request::Scenario(_) => {
-            s.last_error = Some(format!("sim: {e}"));
+            s.last_error.text = Some(format!("sim: {e}"));
         }
         Request::GetState | Request::GetParams => {
             let why = e.status.map_or(e.message, |c| format!("HTTP {c}"));
@@ -339,10 +340,10 @@ fn failed(s: &mut Dashboard, request: &Request, e: ApiFailure) {
         }
         Request::PutTrial(_) => {
             s.labels.refused(&e.message);
-            s.last_error = Some(format!("labels refused: {e}"));
+            s.last_error.text = Some(format!("labels refused: {e}"));
         }
         Request::GetTrial => {
-            s.last_error = Some(format!("reading the labels failed: {e}"));
+            s.last_error.text = Some(format!("reading the labels failed: {e}"));
         }
         Request::ListRecordings | Request::GetRecording(_) | Request::GetRecordingCsv(_) => {
             s.on_recordings_reply(request, Err(e));
@@ -357,19 +358,19 @@ fn patched(s: &mut Dashboard, patch: &ParamsPatch, p: Params) {
     if let Some(name) = patched_field(patch) {
         s.form.accepted(name, &s.params);
     }
-    s.last_error = None;
+    s.last_error.text = None;
 }
 
 /// A command went through: the old error goes, the state is read again.
 fn command_done(s: &mut Dashboard) {
-    s.last_error = None;
+    s.last_error.text = None;
     s.outbox.push(Request::GetState);
 }
 
 /// The server stored the labels `stored`; they are read back.
 fn labels_stored(s: &mut Dashboard, stored: TrialReply) {
     s.labels.accepted(stored);
-    s.last_error = None;
+    s.last_error.text = None;
     // Read back what the server holds now.
     s.outbox.push(Request::GetTrial);
 }

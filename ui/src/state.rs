@@ -6,7 +6,9 @@ use tandem_core::control::{ControlMode, EstopPress};
 use tandem_core::params::{BapMode, DampingMode, Params};
 
 use crate::api::{ControlAction, HandForce, Request, ScenarioKind};
+use crate::model::banner::{Banner, BannerKind, availability};
 use crate::model::labels_form::LabelsForm;
+use crate::model::last_error::LastError;
 use crate::model::live::Live;
 use crate::model::params_form::ParamsForm;
 use crate::model::path::Path;
@@ -95,8 +97,8 @@ pub struct Dashboard {
     pub pending_damping: Option<DampingMode>,
     /// A BAP mode sent and not yet confirmed by the server.
     pub pending_bap_mode: Option<BapMode>,
-    /// The last failed command, shown in the top bar.
-    pub last_error: Option<String>,
+    /// The last failed command, shown in the banner.
+    pub last_error: LastError,
     /// Plot window.
     pub window: PlotWindow,
     /// Scenario launcher.
@@ -119,8 +121,6 @@ pub struct Dashboard {
     /// The page paints lite (a software rasteriser, `web_paint.rs`): the
     /// plots then skip their background fill.
     pub paint_lite: bool,
-    /// `last_error` as the banner last stamped it, and when (app time).
-    pub error_seen: (Option<String>, f64),
     /// The recordings browser and the trials being fetched.
     pub recordings: RecordingsBrowser,
     /// The plots' choices: extra plots, hidden series, fixed ranges, the
@@ -146,7 +146,7 @@ impl Dashboard {
             pending_bap: None,
             pending_damping: None,
             pending_bap_mode: None,
-            last_error: None,
+            last_error: LastError::default(),
             window: PlotWindow::default(),
             scenario: ScenarioForm::default(),
             labels: LabelsForm::default(),
@@ -157,7 +157,6 @@ impl Dashboard {
             probe: Probe::default(),
             review: None,
             paint_lite: false,
-            error_seen: (None, 0.0),
             recordings: RecordingsBrowser::default(),
             plots: PlotState::default(),
             drive: crate::model::drive::DriveState::default(),
@@ -238,23 +237,6 @@ impl Dashboard {
         }
     }
 
-    /// Whether `last_error` was set within the last
-    /// [`MESSAGE_S`](crate::panels::banner::MESSAGE_S) (the banner shows it
-    /// that long in its reserved line).
-    #[must_use]
-    pub fn message_fresh(&self) -> bool {
-        self.last_error.is_some()
-            && self.error_seen.0 == self.last_error
-            && self.now_s - self.error_seen.1 < crate::panels::banner::MESSAGE_S
-    }
-
-    /// Stamps a new `last_error` with the time it appeared.
-    pub fn stamp_message(&mut self) {
-        if self.error_seen.0 != self.last_error {
-            self.error_seen = (self.last_error.clone(), self.now_s);
-        }
-    }
-
     /// Seconds since telemetry last arrived (`None` before the first).
     #[must_use]
     pub fn telemetry_age_s(&self) -> Option<f64> {
@@ -265,19 +247,21 @@ impl Dashboard {
     /// accepted. Otherwise every control but E-STOP is off.
     #[must_use]
     pub fn is_live(&self) -> bool {
-        crate::model::banner::Banner::of(self).kind.is_live()
+        BannerKind::of(&self.live, self.now_s).is_live()
     }
 
-    /// The latest e-stop press: the newest record's, else the state's.
+    /// What the state banner says now.
     #[must_use]
-    pub fn shown_estop(&self) -> Option<EstopPress> {
-        self.live.latest.and_then(|r| r.estop).or_else(|| {
-            let e = self.server.reply.as_ref()?.estop?;
-            Some(EstopPress {
-                seq: e.seq,
-                source: e.source,
-            })
-        })
+    pub fn banner(&self) -> Banner {
+        Banner::of(&self.live, &self.server, &self.params, self.now_s)
+    }
+
+    /// Whether `action` may be sent now (`Err`: why not).
+    ///
+    /// # Errors
+    /// The reason its button is off, as [`availability`] gives it.
+    pub fn availability(&self, action: ControlAction) -> Result<(), String> {
+        availability(&self.live, self.now_s, action)
     }
 
     /// The history the plots draw: the trial under review, or the live one.

@@ -7,26 +7,10 @@ use tandem_core::params::ParamsPatch;
 use tandem_core::protocol::control::{EmptyBody, EstopBody, ResetBody};
 use tandem_core::protocol::trial::TrialLabels;
 
-/// `POST /api/control/{action}`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ControlAction {
-    /// Start the controller.
-    Start,
-    /// Stop: zero velocity, then idle.
-    Stop,
-    /// Emergency stop: latches until a reset that names it.
-    Estop,
-    /// Clear a stop, a detachment or an e-stop, and the run's state. An
-    /// e-stop is cleared only by naming its number (DESIGN §8); the
-    /// dashboard names it after the operator confirmed.
-    Reset {
-        /// The e-stop press being cleared.
-        estop: Option<u64>,
-    },
-    /// Enter manual drive, from idle only: the robot then moves
-    /// only while the deadman's lease on `/ws/drive` holds.
-    Manual,
-}
+/// `POST /api/control/{action}`: the operator's control actions are the
+/// model's (which of them the state allows is its business); their route
+/// is mapped here with every other request's.
+pub use crate::model::control::ControlAction;
 
 impl ControlAction {
     /// The path segment.

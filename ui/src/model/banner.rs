@@ -1,7 +1,8 @@
 //! The state banner: one large, colour-coded word for where the
 //! controller stands, what clears a latch, and which controls the
-//! transition table allows now. Pure: it reads the [`Dashboard`] and draws
-//! nothing, so every state is tested without a window.
+//! transition table allows now. Pure: it reads the live side ([`Live`]),
+//! the last state read and the parameters, and draws nothing, so every
+//! state is tested without a window.
 //!
 //! The banner trusts only what is fresh: with the telemetry socket down,
 //! or no record for [`STALE_AFTER_S`], it says DISCONNECTED or STALE and
@@ -9,11 +10,13 @@
 //! route may still reach the server when the socket does not).
 
 use tandem_core::control::{ControlMode, ControlRequest, EstopPress, EstopSource, transition};
+use tandem_core::params::Params;
 use tandem_core::protocol::control::AutomationReply;
 use tandem_core::protocol::state::{SimPerson, SimReport};
 
-use crate::api::ControlAction;
-use crate::state::Dashboard;
+use crate::model::control::ControlAction;
+use crate::model::live::Live;
+use crate::model::server_state::ServerState;
 
 /// With the socket open, no telemetry for this long (app time, s) makes
 /// everything shown stale. The server sends a batch at least every 20 ms;
@@ -65,6 +68,34 @@ impl BannerKind {
     pub fn is_live(self) -> bool {
         !matches!(self, Self::NoToken | Self::Disconnected | Self::Stale)
     }
+
+    /// The state of the `live` side at app time `now_s`.
+    #[must_use]
+    pub fn of(live: &Live, now_s: f64) -> Self {
+        if live.auth_refused {
+            return Self::NoToken;
+        }
+        if !live.feed.is_connected() {
+            return Self::Disconnected;
+        }
+        if live
+            .telemetry_age_s(now_s)
+            .is_none_or(|age| age > STALE_AFTER_S)
+        {
+            return Self::Stale;
+        }
+        let Some(r) = live.latest.as_ref() else {
+            return Self::Stale;
+        };
+        match r.control {
+            ControlMode::Estopped => Self::Estopped,
+            ControlMode::Detached => Self::Detached,
+            ControlMode::Running => Self::Running,
+            ControlMode::Manual => Self::Manual,
+            ControlMode::Idle if r.v.iter().any(|v| v.abs() > 1e-9) => Self::Stopping,
+            ControlMode::Idle => Self::Idle,
+        }
+    }
 }
 
 /// What the banner says.
@@ -77,10 +108,12 @@ pub struct Banner {
 }
 
 impl Banner {
-    /// The banner for the dashboard now.
+    /// The banner of the `live` side at app time `now_s`; the last state
+    /// read (`server`) names a latched e-stop no record has named, the
+    /// parameters say how the law runs.
     #[must_use]
-    pub fn of(s: &Dashboard) -> Self {
-        let kind = kind_of(s);
+    pub fn of(live: &Live, server: &ServerState, params: &Params, now_s: f64) -> Self {
+        let kind = BannerKind::of(live, now_s);
         let detail = match kind {
             BannerKind::NoToken => {
                 "the server wants its token: open the URL `tandem serve` printed \
@@ -89,22 +122,22 @@ impl Banner {
             }
             BannerKind::Disconnected => format!(
                 "no telemetry: {}; every value shown is old, controls are off (E-STOP still sends)",
-                s.live.feed.summary(s.now_s)
+                live.feed.summary(now_s)
             ),
-            BannerKind::Stale => match s.telemetry_age_s() {
+            BannerKind::Stale => match live.telemetry_age_s(now_s) {
                 Some(age) => format!(
                     "no telemetry for {age:.1} s; every value shown is old, controls are off"
                 ),
                 None => "no telemetry yet; controls are off until it comes".to_owned(),
             },
-            BannerKind::Estopped => estop_detail(s.shown_estop()),
+            BannerKind::Estopped => estop_detail(shown_estop(live, server)),
             BannerKind::Detached => {
                 "the object left the cup: zero velocity, latched; Reset clears it, then Start"
                     .to_owned()
             }
             BannerKind::Stopping => "ramping the command to zero, then idle".to_owned(),
             BannerKind::Running => {
-                let p = &s.params;
+                let p = params;
                 format!(
                     "the admittance law drives the robot; BAP {}, damping {}",
                     if p.bap { "on" } else { "off" },
@@ -122,27 +155,15 @@ impl Banner {
     }
 }
 
-fn kind_of(s: &Dashboard) -> BannerKind {
-    if s.live.auth_refused {
-        return BannerKind::NoToken;
-    }
-    if !s.live.feed.is_connected() {
-        return BannerKind::Disconnected;
-    }
-    if s.telemetry_age_s().is_none_or(|age| age > STALE_AFTER_S) {
-        return BannerKind::Stale;
-    }
-    let Some(r) = s.live.latest.as_ref() else {
-        return BannerKind::Stale;
-    };
-    match r.control {
-        ControlMode::Estopped => BannerKind::Estopped,
-        ControlMode::Detached => BannerKind::Detached,
-        ControlMode::Running => BannerKind::Running,
-        ControlMode::Manual => BannerKind::Manual,
-        ControlMode::Idle if r.v.iter().any(|v| v.abs() > 1e-9) => BannerKind::Stopping,
-        ControlMode::Idle => BannerKind::Idle,
-    }
+/// The latest e-stop press: the newest record's, else the state's.
+fn shown_estop(live: &Live, server: &ServerState) -> Option<EstopPress> {
+    live.latest.and_then(|r| r.estop).or_else(|| {
+        let e = server.reply.as_ref()?.estop?;
+        Some(EstopPress {
+            seq: e.seq,
+            source: e.source,
+        })
+    })
 }
 
 fn estop_detail(press: Option<EstopPress>) -> String {
@@ -158,24 +179,25 @@ fn estop_detail(press: Option<EstopPress>) -> String {
     }
 }
 
-/// Whether `action` may be sent now: `Err` holds why not, for the
-/// button's tooltip. E-STOP is always allowed.
+/// Whether `action` may be sent now, judged on the `live` side at app time
+/// `now_s`: `Err` holds why not, for the button's tooltip. E-STOP is
+/// always allowed.
 ///
 /// # Errors
 /// The reason the button is off: stale or missing state, or the rule the
 /// transition table (`tandem_core::control::transition`) refuses it by.
-pub fn availability(s: &Dashboard, action: ControlAction) -> Result<(), String> {
+pub fn availability(live: &Live, now_s: f64, action: ControlAction) -> Result<(), String> {
     if action == ControlAction::Estop {
         return Ok(());
     }
-    let kind = kind_of(s);
+    let kind = BannerKind::of(live, now_s);
     if !kind.is_live() {
         return Err(format!(
             "{}: the state is unknown",
             kind.word().to_lowercase()
         ));
     }
-    let Some(r) = s.live.latest.as_ref() else {
+    let Some(r) = live.latest.as_ref() else {
         return Err("no telemetry yet".to_owned());
     };
     let latest = r.estop.map(|p| p.seq);

@@ -3,11 +3,13 @@
 
 pub mod banner;
 pub mod column_reducer;
+pub mod control;
 pub mod drive;
 pub mod feed;
 pub mod history;
 pub mod hold;
 pub mod labels_form;
+pub mod last_error;
 pub mod live;
 pub mod params_form;
 pub mod path;

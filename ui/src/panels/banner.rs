@@ -5,15 +5,13 @@
 
 use egui::{Color32, RichText, Ui};
 
-use crate::model::banner::{Banner, BannerKind, automation_line, person_line};
+use crate::model::banner::{BannerKind, automation_line, person_line};
 use crate::state::Dashboard;
 
 /// Height of the banner (points): fixed, whatever it says.
 const HEIGHT: f32 = 46.0;
 /// Width of the state word's box (points), the widest word's.
 const WORD_W: f32 = 190.0;
-/// A message stays this long (s) after it was set.
-pub const MESSAGE_S: f64 = 10.0;
 
 /// The banner's colours: background and text.
 #[must_use]
@@ -35,7 +33,7 @@ pub fn colours(kind: BannerKind) -> (Color32, Color32) {
 
 /// Draws the banner.
 pub fn banner_ui(ui: &mut Ui, s: &mut Dashboard) {
-    let banner = Banner::of(s);
+    let banner = s.banner();
     s.probe.value("banner", banner.kind.word());
     s.probe.value("live", banner.kind.is_live().to_string());
     let (fill, text) = colours(banner.kind);
@@ -75,9 +73,9 @@ pub fn banner_ui(ui: &mut Ui, s: &mut Dashboard) {
         "recording",
         recording.map_or(String::new(), |why| format!("recording failed: {why}")),
     );
-    let second = match (&s.last_error, automation, person) {
+    let second = match (&s.last_error.text, automation, person) {
         // The last message, in the banner's own line: it moves nothing.
-        (Some(e), _, _) if s.message_fresh() => RichText::new(format!("⚠ {e}"))
+        (Some(e), _, _) if s.last_error.is_fresh(s.now_s) => RichText::new(format!("⚠ {e}"))
             .color(Color32::from_rgb(255, 235, 120))
             .strong(),
         // A recorder that cannot write: the trial stopped, starts refused.

@@ -6,7 +6,6 @@ use egui::{Color32, RichText, Ui};
 use tandem_core::params::{BapMode, DampingMode, ParamsPatch};
 
 use crate::api::{ControlAction, Request};
-use crate::model::banner::availability;
 use crate::model::telemetry::DEFAULT_DT_S;
 use crate::state::Dashboard;
 
@@ -23,7 +22,7 @@ pub fn top_bar_ui(ui: &mut Ui, s: &mut Dashboard) {
             ("Stop", ControlAction::Stop),
             ("Reset", ControlAction::Reset { estop: None }),
         ] {
-            let allowed = availability(s, action);
+            let allowed = s.availability(action);
             let hover = match (&allowed, action) {
                 (Err(why), _) => format!("{label} is off: {why}"),
                 (Ok(()), ControlAction::Reset { .. }) => {
@@ -64,7 +63,7 @@ pub fn top_bar_ui(ui: &mut Ui, s: &mut Dashboard) {
     });
     confirm_reset_ui(ui.ctx(), s);
     s.probe
-        .value("error", s.last_error.clone().unwrap_or_default());
+        .value("error", s.last_error.text.clone().unwrap_or_default());
 }
 
 /// The question before an e-stop is cleared: its number and source, and

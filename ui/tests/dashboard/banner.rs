@@ -9,7 +9,7 @@ use tandem_core::protocol::state::{SimPerson, SimReport};
 use tandem_core::sim::ScenarioKind;
 use tandem_ui::api::fake::FakeFeed;
 use tandem_ui::api::{ControlAction, FeedEvent, Request};
-use tandem_ui::model::banner::{BannerKind, availability};
+use tandem_ui::model::banner::BannerKind;
 use tandem_ui::model::telemetry::TickRecord;
 
 use crate::support::{Rig, live_rig, rig_on};
@@ -68,7 +68,7 @@ fn the_banner_names_every_controller_state() {
 fn a_latched_estop_says_what_clears_it_and_the_button_shows_the_latch() {
     let mut rig = live_rig();
     feed_mode(&mut rig, ControlMode::Estopped, [0.0; 3], Some(PRESS));
-    let banner = tandem_ui::model::banner::Banner::of(&rig.harness.state().state);
+    let banner = rig.harness.state().state.banner();
     assert_eq!(banner.kind, BannerKind::Estopped);
     assert!(
         banner.detail.contains("e-stop #4 pressed by rest") && banner.detail.contains("Reset"),
@@ -79,7 +79,12 @@ fn a_latched_estop_says_what_clears_it_and_the_button_shows_the_latch() {
     rig.harness.get_by_label("E-STOPPED");
     // The transition table refuses Start while latched: off, with its rule.
     assert_eq!(probe(&rig, "start_enabled"), "false");
-    let why = availability(&rig.harness.state().state, ControlAction::Start).expect_err("off");
+    let why = rig
+        .harness
+        .state()
+        .state
+        .availability(ControlAction::Start)
+        .expect_err("off");
     assert!(why.contains("e-stop is latched"), "{why}");
     // Reset (which asks first) and Stop stay on.
     assert_eq!(probe(&rig, "reset_enabled"), "true");
@@ -91,10 +96,12 @@ fn running_refuses_reset_and_a_second_start() {
     let mut rig = live_rig();
     feed_mode(&mut rig, ControlMode::Running, [0.2, 0.0, 0.0], None);
     let s = &rig.harness.state().state;
-    let reset = availability(s, ControlAction::Reset { estop: None }).expect_err("off");
+    let reset = s
+        .availability(ControlAction::Reset { estop: None })
+        .expect_err("off");
     assert!(reset.contains("stop first"), "{reset}");
     assert_eq!(
-        availability(s, ControlAction::Start),
+        s.availability(ControlAction::Start),
         Err("already running".into())
     );
     rig.server.clear_sent();
@@ -169,7 +176,7 @@ fn a_refused_token_says_how_to_get_one() {
         rig.harness.step();
     }
     assert_eq!(probe(&rig, "banner"), "NO TOKEN");
-    let banner = tandem_ui::model::banner::Banner::of(&rig.harness.state().state);
+    let banner = rig.harness.state().state.banner();
     assert!(banner.detail.contains("?token="), "{}", banner.detail);
     rig.server.set_token_refused(false);
     for _ in 0..6 {
