@@ -144,10 +144,11 @@ impl App {
             .as_ref()
             .map(|r| (r.drive.v_max_xy, r.drive.omega_max))
             .filter(|&(v, w)| v > 0.0 && w > 0.0);
-        let limits = drive::limits(&s.drive_link, report);
+        let hello = s.drive_link.hello.map(|h| (h.v_max_xy, h.omega_max));
+        let limits = drive::limits(hello, report);
         let live = s.is_live();
         let open = s.drive_link.socket == crate::api::DriveSocket::Open;
-        if let Some(request) = s.drive.frame(
+        if let Some(action) = s.drive.frame(
             input,
             focused,
             live,
@@ -156,7 +157,7 @@ impl App {
             limits,
             now,
         ) {
-            s.outbox.push(request);
+            s.outbox.push(Request::Control(action));
         }
         self.api.hold_drive(s.drive.target, now);
         // For a test or bench outside the window: where the drive stands.

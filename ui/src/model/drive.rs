@@ -18,7 +18,7 @@
 use tandem_core::control::{ControlMode, ControlRequest, DriveLimits, transition};
 use tandem_core::sim::calibration_trial::YawChirp;
 
-use crate::api::{ControlAction, DriveLink, Request};
+use crate::model::control::ControlAction;
 use crate::model::telemetry::TickRecord;
 
 /// A press that has not brought the server into manual drive within this
@@ -143,25 +143,23 @@ impl Default for DriveState {
     }
 }
 
-/// The limits a target must keep: the server's hello, else its state's
-/// report, else the defaults (the server checks them again).
+/// The limits `(v_max_xy, omega_max)` a target must keep: those of the
+/// drive connection's hello, else those of the state's report, else the
+/// defaults (the server checks them again).
 #[must_use]
-pub fn limits(link: &DriveLink, report: Option<(f64, f64)>) -> (f64, f64) {
-    link.hello
-        .map(|h| (h.v_max_xy, h.omega_max))
-        .or(report)
-        .unwrap_or_else(|| {
-            let d = DriveLimits::default();
-            (d.v_max_xy, d.omega_max)
-        })
+pub fn limits(hello: Option<(f64, f64)>, report: Option<(f64, f64)>) -> (f64, f64) {
+    hello.or(report).unwrap_or_else(|| {
+        let d = DriveLimits::default();
+        (d.v_max_xy, d.omega_max)
+    })
 }
 
 impl DriveState {
     /// One frame: `input` with the window's `focused`, whether the state
     /// shown is `live` (fresh telemetry: no driving blind), the newest
     /// record, whether the drive socket is open and the limits
-    /// `(v_max_xy, omega_max)`. Returns the request a press needs, if any;
-    /// [`target`](Self::target) is what to hold.
+    /// `(v_max_xy, omega_max)`. Returns the control action a press needs
+    /// sent, if any; [`target`](Self::target) is what to hold.
     #[allow(clippy::too_many_arguments)] // one frame's readings, each named
     pub fn frame(
         &mut self,
@@ -172,7 +170,7 @@ impl DriveState {
         link_open: bool,
         limits: (f64, f64),
         now_s: f64,
-    ) -> Option<Request> {
+    ) -> Option<ControlAction> {
         if let Some(r) = record {
             self.measure(r);
         }
@@ -204,7 +202,7 @@ impl DriveState {
         }
         if let Session::Entering { at_s, asked: false } = self.session {
             if link_open {
-                request = Some(Request::Control(ControlAction::Manual));
+                request = Some(ControlAction::Manual);
                 self.session = Session::Entering {
                     at_s: now_s,
                     asked: true,

@@ -55,7 +55,7 @@ fn a_press_from_idle_asks_for_manual_once_and_a_release_lets_go() {
     let mut d = DriveState::default();
     let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
     let req = d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.0);
-    assert_eq!(req, Some(Request::Control(ControlAction::Manual)));
+    assert_eq!(req, Some(ControlAction::Manual));
     assert_eq!(d.target, Some([0.15, 0.0, 0.0]), "half speed by default");
     assert_eq!(
         d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.05),
@@ -209,15 +209,9 @@ fn the_measured_velocity_is_in_the_body_frame() {
 
 #[test]
 fn limits_come_from_the_hello_then_the_report_then_the_defaults() {
-    let mut link = DriveLink::default();
-    assert_eq!(limits(&link, None), (0.3, 0.6));
-    assert_eq!(limits(&link, Some((0.2, 0.4))), (0.2, 0.4));
-    link.hello = Some(crate::api::DriveHello {
-        v_max_xy: 0.1,
-        omega_max: 0.2,
-        lease_ms: 150,
-    });
-    assert_eq!(limits(&link, Some((0.2, 0.4))), (0.1, 0.2));
+    assert_eq!(limits(None, None), (0.3, 0.6));
+    assert_eq!(limits(None, Some((0.2, 0.4))), (0.2, 0.4));
+    assert_eq!(limits(Some((0.1, 0.2)), Some((0.2, 0.4))), (0.1, 0.2));
 }
 
 /// The request waits for the drive socket: the server's entry holds still
@@ -242,7 +236,7 @@ fn the_entry_waits_for_the_drive_socket() {
     );
     assert_eq!(
         d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.6),
-        Some(Request::Control(ControlAction::Manual))
+        Some(ControlAction::Manual)
     );
     // The answer's timeout counts from the request, not the press.
     d.frame(
@@ -309,7 +303,7 @@ fn the_calibration_trial_turns_on_the_spot_while_the_deadman_is_held() {
     let idle = record(ControlMode::Idle, 0.0, [0.0; 3]);
     let manual = record(ControlMode::Manual, 0.1, [0.0; 3]);
     let req = d.frame(forward(), true, true, Some(&idle), true, LIMITS, 0.0);
-    assert_eq!(req, Some(Request::Control(ControlAction::Manual)));
+    assert_eq!(req, Some(ControlAction::Manual));
     assert_eq!(d.target, Some([0.0; 3]), "still while entering");
     d.frame(forward(), true, true, Some(&manual), true, LIMITS, 1.0);
     assert_eq!(d.target, Some([0.0, 0.0, CONSOLE_CHIRP.omega_at(0.0)]));

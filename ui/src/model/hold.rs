@@ -14,7 +14,8 @@
 //! keeps pulling, or driving, for a UI that is gone. The end is sent once
 //! ([`Due::Release`]).
 
-use crate::api::HandForce;
+/// The hand's force, as `POST /api/sim/hand` takes it.
+use tandem_core::protocol::sim::HandRequest as HandForce;
 
 /// What the timer should send now.
 #[derive(Debug, Clone, Copy, PartialEq)]
