@@ -1,16 +1,11 @@
 //! The eframe app: [`App::logic`] drains telemetry and replies into the
 //! model, [`App::ui`] draws the panels and sends what they asked for.
 
-use tandem_core::params::{Params, ParamsPatch};
-use tandem_core::protocol::trial::TrialReply;
-
-use crate::api::{
-    Api, ApiFailure, ControlAction, FeedEvent, Reply, Request, Response, TelemetryFeed,
-};
+use crate::api::{Api, ControlAction, FeedEvent, Request, Response, TelemetryFeed};
 use crate::gamepad::GamepadSource;
 use crate::model::drive::{self, DriveInput};
-use crate::model::params_form::patched_field;
-use crate::model::server_state::ServerState;
+use crate::model::recordings::Slot;
+use crate::model::review::LoadedTrial;
 use crate::state::Dashboard;
 
 /// How often the app re-reads `GET /api/state` (and the parameters), so a
@@ -214,35 +209,23 @@ impl App {
         self.events.clear();
         self.feed.poll(&mut self.events);
         for event in self.events.drain(..) {
-            self.state.live.apply(&event, now);
-            if matches!(event, FeedEvent::Opened) {
-                // Re-read everything after a (re)connect.
-                let s = &mut self.state;
-                s.outbox.push(Request::GetParams);
-                s.outbox.push(Request::GetState);
-                s.outbox.push(Request::GetTrial);
-            }
+            self.state.on_feed(&event, now);
         }
     }
 
     fn drain_replies(&mut self) {
         self.replies.clear();
         self.api.poll(&mut self.replies);
-        for Response { request, outcome } in self.replies.drain(..) {
-            let s = &mut self.state;
-            // A 401 anywhere means the token is wrong or missing; any
-            // answer that is not one means it is accepted.
-            match &outcome {
-                Err(e) if e.status == Some(401) => s.live.auth_refused = true,
-                Err(e) if e.status.is_none() => {}
-                _ => s.live.auth_refused = false,
-            }
-            if matches!(request, Request::GetState) {
-                match &outcome {
+        for response in self.replies.drain(..) {
+            if matches!(response.request, Request::GetState) {
+                // The polls say whether the server still answers at all.
+                match &response.outcome {
                     Ok(_) => self.unanswered_polls = 0,
                     Err(e) if e.status.is_none() => {
                         self.unanswered_polls += 1;
-                        if self.unanswered_polls >= UNANSWERED_POLLS && s.live.feed.is_connected() {
+                        if self.unanswered_polls >= UNANSWERED_POLLS
+                            && self.state.live.feed.is_connected()
+                        {
                             self.unanswered_polls = 0;
                             self.feed.reconnect(&format!(
                                 "the server stopped answering ({})",
@@ -253,144 +236,21 @@ impl App {
                     Err(_) => {}
                 }
             }
-            match outcome {
-                Ok(reply) => answered(s, request, reply),
-                Err(e) => failed(s, &request, e),
-            }
+            self.state.on_response(response);
         }
     }
-}
 
-/// Applies the server's typed answer to `request`.
-fn answered(s: &mut Dashboard, request: Request, reply: Reply) {
-    match reply {
-        Reply::State(state) => {
-            let state = ServerState::from_reply(*state);
-            if let Some(p) = state.params {
-                set_params(s, p);
-            }
-            s.server = state;
-        }
-        Reply::Params(p) => match request {
-            Request::PatchParams(patch) => patched(s, &patch, p),
-            _ => set_params(s, p),
-        },
-        Reply::Control(_) | Reply::Automation(_) => command_done(s),
-        Reply::Sim(_) => {}
-        Reply::Trial(labels) => match request {
-            Request::PutTrial(_) => labels_stored(s, labels),
-            _ => s.labels.sync(labels),
-        },
-        Reply::Recordings(_) | Reply::Recording(_) | Reply::Csv(_) => {
-            s.on_recordings_reply(&request, Ok(reply));
-        }
-        // What was sent stands in for an answer that could not be read.
-        Reply::Unreadable(why) => match request {
-            Request::PatchParams(patch) => {
-                let p = s.params.patched(&patch);
-                patched(s, &patch, p);
-            }
-            Request::PutTrial(sent) => labels_stored(s, sent),
-            Request::Control(_) | Request::Automation(_) => command_done(s),
-            Request::ListRecordings | Request::GetRecording(_) | Request::GetRecordingCsv(_) => {
-                s.on_recordings_reply(&request, Ok(Reply::Unreadable(why)));
-            }
-            Request::GetState
-            | Request::GetParams
-            | Request::GetTrial
-            | Request::SimHand(_)
-            | Request::Scenario(_) => {}
-        },
+    /// Opens the server's recorded trial `name` for review (`?trial=NAME`
+    /// in the browser, `--trial NAME` natively); the requests leave with
+    /// the next frame.
+    pub fn open_trial(&mut self, name: &str) {
+        self.state.fetch_trial(name, Slot::A);
     }
-}
 
-/// Shows why `request` failed, where it belongs.
-fn failed(s: &mut Dashboard, request: &Request, e: ApiFailure) {
-    match request {
-        Request::PatchParams(patch) => {
-            match e.field.as_deref().or(patched_field(patch)) {
-                Some(name)
-                    if patch.bap.is_none()
-                        && patch.damping_mode.is_none()
-                        && patch.bap_mode.is_none() =>
-                {
-                    s.form.refused(name, &e.message);
-                }
-                _ => s.last_error.text = Some(format!("change refused: {e}")),
-            }
-            s.pending_bap = None;
-            s.pending_damping = None;
-            s.pending_bap_mode = None;
-        }
-        Request::Control(a) => {
-            if *a == ControlAction::Manual {
-                s.drive.refused(&e.to_string());
-            }
-            s.last_error.text = Some(format!("{} failed: {e}", a.as_str()));
-        }
-        Request::Automation(arm) => {
-            let what = if *arm { "arming" } else { "disarming" };
-            s.last_error.text = Some(format!("{what} automation failed: {e}"));
-        }
-        Request::SimHand(_) | Request::Scenario(_) => {
-            s.last_error.text = Some(format!("sim: {e}"));
-        }
-        Request::GetState | Request::GetParams => {
-            let why = e.status.map_or(e.message, |c| format!("HTTP {c}"));
-            s.server.control = Some(format!("unknown (state: {why})"));
-        }
-        Request::PutTrial(_) => {
-            s.labels.refused(&e.message);
-            s.last_error.text = Some(format!("labels refused: {e}"));
-        }
-        Request::GetTrial => {
-            s.last_error.text = Some(format!("reading the labels failed: {e}"));
-        }
-        Request::ListRecordings | Request::GetRecording(_) | Request::GetRecordingCsv(_) => {
-            s.on_recordings_reply(request, Err(e));
-        }
+    /// Reviews a trial already loaded (`--open FILE`).
+    pub fn open_loaded(&mut self, trial: LoadedTrial) {
+        self.state.open_loaded(trial, Slot::A);
     }
-}
-
-/// A patch applied: the server's parameters `p`, the patched field's
-/// editor cleared.
-fn patched(s: &mut Dashboard, patch: &ParamsPatch, p: Params) {
-    set_params(s, p);
-    if let Some(name) = patched_field(patch) {
-        s.form.accepted(name, &s.params);
-    }
-    s.last_error.text = None;
-}
-
-/// A command went through: the old error goes, the state is read again.
-fn command_done(s: &mut Dashboard) {
-    s.last_error.text = None;
-    s.outbox.push(Request::GetState);
-}
-
-/// The server stored the labels `stored`; they are read back.
-fn labels_stored(s: &mut Dashboard, stored: TrialReply) {
-    s.labels.accepted(stored);
-    s.last_error.text = None;
-    // Read back what the server holds now.
-    s.outbox.push(Request::GetTrial);
-}
-
-/// Takes the server's parameters as the truth: the editor shows them and
-/// requested toggles that they confirm are no longer pending.
-fn set_params(s: &mut Dashboard, p: Params) {
-    if s.pending_bap == Some(p.bap) {
-        s.pending_bap = None;
-    }
-    if s.pending_damping == Some(p.damping_mode) {
-        s.pending_damping = None;
-    }
-    if s.pending_bap_mode == Some(p.bap_mode) {
-        s.pending_bap_mode = None;
-    }
-    s.params = p;
-    s.params_known = true;
-    s.form.sync(&p);
 }
 
 impl eframe::App for App {

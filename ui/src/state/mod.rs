@@ -2,6 +2,9 @@
 //! panels draw from it and put the requests they want sent into
 //! [`Dashboard::outbox`]; the app sends them after the frame.
 
+mod inbox;
+mod review;
+
 use tandem_core::control::{ControlMode, EstopPress};
 use tandem_core::params::{BapMode, DampingMode, Params};
 

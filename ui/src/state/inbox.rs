@@ -1,0 +1,192 @@
+//! What comes in, applied to the piece it changes: the telemetry
+//! connection's events to the live side, and each REST answer, a typed
+//! [`Reply`] or the failure, to the editor, the labels, the recordings or
+//! the banner's message. Matching is on the reply's type; the request
+//! answered adds only what the reply cannot say (which field a patch set,
+//! which trial a file belongs to).
+
+use tandem_core::params::{Params, ParamsPatch};
+use tandem_core::protocol::trial::TrialReply;
+
+use super::Dashboard;
+use crate::api::{ApiFailure, ControlAction, FeedEvent, Reply, Request, Response};
+use crate::model::params_form::patched_field;
+use crate::model::server_state::ServerState;
+
+impl Dashboard {
+    /// Applies an event of the telemetry connection at app time `now_s`;
+    /// after a (re)connect everything is read again.
+    pub fn on_feed(&mut self, event: &FeedEvent, now_s: f64) {
+        self.live.apply(event, now_s);
+        if matches!(event, FeedEvent::Opened) {
+            self.outbox.push(Request::GetParams);
+            self.outbox.push(Request::GetState);
+            self.outbox.push(Request::GetTrial);
+        }
+    }
+
+    /// Applies the answer to a request.
+    pub fn on_response(&mut self, Response { request, outcome }: Response) {
+        // A 401 anywhere means the token is wrong or missing; any answer
+        // that is not one means it is accepted.
+        match &outcome {
+            Err(e) if e.status == Some(401) => self.live.auth_refused = true,
+            Err(e) if e.status.is_none() => {}
+            _ => self.live.auth_refused = false,
+        }
+        match outcome {
+            Ok(reply) => self.answered(request, reply),
+            Err(e) => self.failed(&request, e),
+        }
+    }
+
+    /// Takes the server's parameters as the truth: the editor shows them and
+    /// requested toggles that they confirm are no longer pending.
+    pub fn set_params(&mut self, p: Params) {
+        if self.pending_bap == Some(p.bap) {
+            self.pending_bap = None;
+        }
+        if self.pending_damping == Some(p.damping_mode) {
+            self.pending_damping = None;
+        }
+        if self.pending_bap_mode == Some(p.bap_mode) {
+            self.pending_bap_mode = None;
+        }
+        self.params = p;
+        self.params_known = true;
+        self.form.sync(&p);
+    }
+
+    /// The server's typed answer to `request`.
+    fn answered(&mut self, request: Request, reply: Reply) {
+        match reply {
+            Reply::State(state) => {
+                let state = ServerState::from_reply(*state);
+                if let Some(p) = state.params {
+                    self.set_params(p);
+                }
+                self.server = state;
+            }
+            Reply::Params(p) => match request {
+                Request::PatchParams(patch) => self.patched(&patch, p),
+                _ => self.set_params(p),
+            },
+            Reply::Control(_) | Reply::Automation(_) => self.command_done(),
+            Reply::Sim(_) => {}
+            Reply::Trial(labels) => match request {
+                Request::PutTrial(_) => self.labels_stored(labels),
+                _ => self.labels.sync(labels),
+            },
+            Reply::Recordings(list) => self.recordings.listed(list),
+            Reply::Recording(record) => {
+                if let Request::GetRecording(name) = request {
+                    self.record_came(&name, Some(*record));
+                }
+            }
+            Reply::Csv(csv) => {
+                if let Request::GetRecordingCsv(name) = request {
+                    self.csv_came(&name, csv);
+                }
+            }
+            Reply::Unreadable(why) => self.unreadable(request, &why),
+        }
+    }
+
+    /// A 2xx answer that is not its route's reply: what was sent stands in
+    /// for it where it can, the rest is shown or let be.
+    fn unreadable(&mut self, request: Request, why: &str) {
+        match request {
+            Request::PatchParams(patch) => {
+                let p = self.params.patched(&patch);
+                self.patched(&patch, p);
+            }
+            Request::PutTrial(sent) => self.labels_stored(sent),
+            Request::Control(_) | Request::Automation(_) => self.command_done(),
+            Request::ListRecordings => self
+                .recordings
+                .listing_failed(format!("the listing did not parse: {why}")),
+            Request::GetRecording(name) => self.record_came(&name, None),
+            Request::GetState
+            | Request::GetParams
+            | Request::GetTrial
+            | Request::SimHand(_)
+            | Request::Scenario(_)
+            | Request::GetRecordingCsv(_) => {}
+        }
+    }
+
+    /// Shows why `request` failed, where it belongs.
+    fn failed(&mut self, request: &Request, e: ApiFailure) {
+        match request {
+            Request::PatchParams(patch) => {
+                match e.field.as_deref().or(patched_field(patch)) {
+                    Some(name)
+                        if patch.bap.is_none()
+                            && patch.damping_mode.is_none()
+                            && patch.bap_mode.is_none() =>
+                    {
+                        self.form.refused(name, &e.message);
+                    }
+                    _ => self.last_error.text = Some(format!("change refused: {e}")),
+                }
+                self.pending_bap = None;
+                self.pending_damping = None;
+                self.pending_bap_mode = None;
+            }
+            Request::Control(a) => {
+                if *a == ControlAction::Manual {
+                    self.drive.refused(&e.to_string());
+                }
+                self.last_error.text = Some(format!("{} failed: {e}", a.as_str()));
+            }
+            Request::Automation(arm) => {
+                let what = if *arm { "arming" } else { "disarming" };
+                self.last_error.text = Some(format!("{what} automation failed: {e}"));
+            }
+            Request::SimHand(_) | Request::Scenario(_) => {
+                self.last_error.text = Some(format!("sim: {e}"));
+            }
+            Request::GetState | Request::GetParams => {
+                let why = e.status.map_or(e.message, |c| format!("HTTP {c}"));
+                self.server.control = Some(format!("unknown (state: {why})"));
+            }
+            Request::PutTrial(_) => {
+                self.labels.refused(&e.message);
+                self.last_error.text = Some(format!("labels refused: {e}"));
+            }
+            Request::GetTrial => {
+                self.last_error.text = Some(format!("reading the labels failed: {e}"));
+            }
+            Request::ListRecordings => self
+                .recordings
+                .listing_failed(format!("listing the recordings failed: {e}")),
+            Request::GetRecordingCsv(name) => self
+                .recordings
+                .csv_failed(name, format!("opening {name} failed: {e}")),
+            Request::GetRecording(name) => self.record_came(name, None),
+        }
+    }
+
+    /// A patch applied: the server's parameters `p`, the patched field's
+    /// editor cleared.
+    fn patched(&mut self, patch: &ParamsPatch, p: Params) {
+        self.set_params(p);
+        if let Some(name) = patched_field(patch) {
+            self.form.accepted(name, &self.params);
+        }
+        self.last_error.text = None;
+    }
+
+    /// A command went through: the old error goes, the state is read again.
+    fn command_done(&mut self) {
+        self.last_error.text = None;
+        self.outbox.push(Request::GetState);
+    }
+
+    /// The server stored the labels `stored`: shown, and read back.
+    fn labels_stored(&mut self, stored: TrialReply) {
+        self.labels.accepted(stored);
+        self.last_error.text = None;
+        self.outbox.push(Request::GetTrial);
+    }
+}
