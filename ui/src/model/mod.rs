@@ -13,6 +13,7 @@ pub mod last_error;
 pub mod live;
 pub mod params_form;
 pub mod path;
+pub mod pending;
 pub mod plot_prefs;
 pub mod recordings;
 pub mod review;

@@ -141,7 +141,7 @@ pub fn estop_ui(ui: &mut Ui, s: &mut Dashboard) {
 }
 
 fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
-    let mut on = s.pending_bap.unwrap_or(s.params.bap);
+    let mut on = s.pending.bap.unwrap_or(s.params.bap);
     let r = ui
         .checkbox(&mut on, "BAP")
         .on_hover_text("Barrier artificial potential: turn the robot before the object tears off");
@@ -150,10 +150,10 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
     // Sent and not yet answered: a test must not click again while it is.
     s.probe.value(
         "bap_pending",
-        s.pending_bap.map(|b| b.to_string()).unwrap_or_default(),
+        s.pending.bap.map(|b| b.to_string()).unwrap_or_default(),
     );
     if r.changed() {
-        s.pending_bap = Some(on);
+        s.pending.bap = Some(on);
         s.outbox.push(Request::PatchParams(ParamsPatch {
             bap: Some(on),
             ..ParamsPatch::default()
@@ -162,7 +162,7 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
     // The spinner's room is kept whether or not it spins, so the
     // damping buttons never move under the pointer.
     let (rect, _) = ui.allocate_exact_size(egui::vec2(16.0, 16.0), egui::Sense::hover());
-    if s.pending_bap.is_some() {
+    if s.pending.bap.is_some() {
         egui::Spinner::new().size(14.0).paint_at(ui, rect);
     }
 }
@@ -172,8 +172,8 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
 /// Shown dimmed while BAP is off, when neither acts; it can still be
 /// chosen for the next BAP on.
 fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
-    let current = s.pending_bap_mode.unwrap_or(s.params.bap_mode);
-    let on = s.pending_bap.unwrap_or(s.params.bap);
+    let current = s.pending.bap_mode.unwrap_or(s.params.bap_mode);
+    let on = s.pending.bap.unwrap_or(s.params.bap);
     let options = [
         Choice {
             value: BapMode::Paper,
@@ -198,7 +198,7 @@ fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
         },
     ];
     if let Some(mode) = choose(ui, s, current, &options, BapMode::as_str, !on) {
-        s.pending_bap_mode = Some(mode);
+        s.pending.bap_mode = Some(mode);
         s.outbox.push(Request::PatchParams(ParamsPatch {
             bap_mode: Some(mode),
             ..ParamsPatch::default()
@@ -210,7 +210,7 @@ fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
 
 fn damping_ui(ui: &mut Ui, s: &mut Dashboard) {
     ui.label("Damping:");
-    let current = s.pending_damping.unwrap_or(s.params.damping_mode);
+    let current = s.pending.damping.unwrap_or(s.params.damping_mode);
     let choice = |value, probe| Choice {
         value,
         probe,
@@ -222,7 +222,7 @@ fn damping_ui(ui: &mut Ui, s: &mut Dashboard) {
         choice(DampingMode::High, "damping_high"),
     ];
     if let Some(mode) = choose(ui, s, current, &options, DampingMode::as_str, false) {
-        s.pending_damping = Some(mode);
+        s.pending.damping = Some(mode);
         s.outbox.push(Request::PatchParams(ParamsPatch {
             damping_mode: Some(mode),
             ..ParamsPatch::default()

@@ -43,15 +43,7 @@ impl Dashboard {
     /// Takes the server's parameters as the truth: the editor shows them and
     /// requested toggles that they confirm are no longer pending.
     pub fn set_params(&mut self, p: Params) {
-        if self.pending_bap == Some(p.bap) {
-            self.pending_bap = None;
-        }
-        if self.pending_damping == Some(p.damping_mode) {
-            self.pending_damping = None;
-        }
-        if self.pending_bap_mode == Some(p.bap_mode) {
-            self.pending_bap_mode = None;
-        }
+        self.pending.confirmed(&p);
         self.params = p;
         self.params_known = true;
         self.form.sync(&p);
@@ -129,9 +121,7 @@ impl Dashboard {
                     }
                     _ => self.last_error.text = Some(format!("change refused: {e}")),
                 }
-                self.pending_bap = None;
-                self.pending_damping = None;
-                self.pending_bap_mode = None;
+                self.pending.refused();
             }
             Request::Control(a) => {
                 if *a == ControlAction::Manual {

@@ -6,7 +6,7 @@ mod inbox;
 mod review;
 
 use tandem_core::control::{ControlMode, EstopPress};
-use tandem_core::params::{BapMode, DampingMode, Params};
+use tandem_core::params::Params;
 
 use crate::api::{ControlAction, HandForce, Request, ScenarioKind};
 use crate::model::banner::{Banner, BannerKind, availability};
@@ -15,6 +15,7 @@ use crate::model::last_error::LastError;
 use crate::model::live::Live;
 use crate::model::params_form::ParamsForm;
 use crate::model::path::Path;
+use crate::model::pending::PendingModes;
 use crate::model::plot_prefs::PlotState;
 use crate::model::recordings::RecordingsBrowser;
 use crate::model::review::{Marker, Review};
@@ -94,12 +95,8 @@ pub struct Dashboard {
     pub params_known: bool,
     /// The parameter editor.
     pub form: ParamsForm,
-    /// BAP value requested and not yet confirmed.
-    pub pending_bap: Option<bool>,
-    /// Damping mode requested and not yet confirmed.
-    pub pending_damping: Option<DampingMode>,
-    /// A BAP mode sent and not yet confirmed by the server.
-    pub pending_bap_mode: Option<BapMode>,
+    /// Mode switches sent and not yet confirmed.
+    pub pending: PendingModes,
     /// The last failed command, shown in the banner.
     pub last_error: LastError,
     /// Plot window.
@@ -146,9 +143,7 @@ impl Dashboard {
             params: Params::default(),
             params_known: false,
             form: ParamsForm::default(),
-            pending_bap: None,
-            pending_damping: None,
-            pending_bap_mode: None,
+            pending: PendingModes::default(),
             last_error: LastError::default(),
             window: PlotWindow::default(),
             scenario: ScenarioForm::default(),
