@@ -18,6 +18,9 @@ const STATE_POLL_S: f64 = 1.0;
 /// when the socket never says so).
 const UNANSWERED_POLLS: u32 = 2;
 
+/// What [`App::on_frame`] calls after each drawn frame.
+type FrameSink = Box<dyn FnMut(&mut Dashboard, u64)>;
+
 /// The dashboard app, generic over its connections through two traits.
 pub struct App {
     api: Box<dyn Api>,
@@ -32,9 +35,9 @@ pub struct App {
     /// The least time between frames (the page's pacing, `pace.rs`;
     /// zero natively).
     pub repaint_floor: std::time::Duration,
-    /// The native console's `--probe-file`, if asked.
-    #[cfg(not(target_arch = "wasm32"))]
-    probe_file: Option<crate::probe_file::ProbeFile>,
+    /// Called after each drawn frame: where the probe is published (the
+    /// page's canvas, the native console's `--probe-file`), if anywhere.
+    frame_sink: Option<FrameSink>,
     /// Where a gamepad is read, if the platform has one.
     gamepad: Option<Box<dyn GamepadSource>>,
 }
@@ -60,8 +63,7 @@ impl App {
             next_poll_s: 0.0,
             unanswered_polls: 0,
             repaint_floor: std::time::Duration::ZERO,
-            #[cfg(not(target_arch = "wasm32"))]
-            probe_file: None,
+            frame_sink: None,
             gamepad: None,
         }
     }
@@ -178,25 +180,23 @@ impl App {
         self.flush();
         // Renewed every frame; the transport posts it at its own rate.
         self.api.hold_hand(self.state.drag.force, self.state.now_s);
-        #[cfg(target_arch = "wasm32")]
-        {
-            // Lets a browser test see that frames are drawn, and how often.
-            self.state
-                .probe
-                .value("frame", ui.ctx().cumulative_frame_nr().to_string());
-            crate::web::publish_probe(&mut self.state);
+        if let Some(sink) = &mut self.frame_sink {
+            sink(&mut self.state, ui.ctx().cumulative_frame_nr());
         }
-        #[cfg(not(target_arch = "wasm32"))]
-        if let Some(file) = &mut self.probe_file {
-            file.frame(&mut self.state, ui.ctx().cumulative_frame_nr());
-        }
+    }
+
+    /// Calls `sink` after each drawn frame with the state and egui's frame
+    /// number, to publish the probe where a test or a bench reads it.
+    pub fn on_frame(&mut self, sink: impl FnMut(&mut Dashboard, u64) + 'static) {
+        self.frame_sink = Some(Box::new(sink));
     }
 
     /// Writes the probe with each frame's figures to `path` (the native
     /// console's `--probe-file`, for `tandem bench ui --native`).
     #[cfg(not(target_arch = "wasm32"))]
     pub fn write_probe_to(&mut self, path: std::path::PathBuf) {
-        self.probe_file = Some(crate::probe_file::ProbeFile::new(path));
+        let mut file = crate::probe_file::ProbeFile::new(path);
+        self.on_frame(move |state, frame| file.frame(state, frame));
     }
 
     fn flush(&mut self) {

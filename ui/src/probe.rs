@@ -5,6 +5,8 @@
 
 use std::collections::{BTreeMap, VecDeque};
 
+use crate::model::live::Live;
+
 /// Named rectangles and values of the last frame.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Probe {
@@ -77,23 +79,19 @@ impl FrameRate {
     }
 }
 
-/// Adds a drawn frame's figures to the probe: `fps` (over the last
-/// second), the newest drawn record's tick time `drawn_t`, and what was
-/// lost on the way: `dropped` (messages, counted by the server's `lagged`
-/// and here) and `records_missing` (gaps in the records' grid index). The
-/// page writes them on its canvas, the native console into its
-/// `--probe-file`.
-pub fn frame_figures(state: &mut crate::state::Dashboard, rate: &mut FrameRate) {
-    let p = &mut state.probe;
-    p.value("fps", format!("{:.2}", rate.frame(state.now_s)));
-    if let Some(r) = &state.live.latest {
-        p.value("drawn_t", format!("{:.3}", r.t));
+/// Adds a drawn frame's figures to `probe`: `fps` (over the last second,
+/// at app time `now_s`), the newest record's tick time `drawn_t`, and what
+/// was lost on the way: `dropped` (messages, counted by the server's
+/// `lagged` and here) and `records_missing` (gaps in the records' grid
+/// index), all read off the `live` side. The page writes them on its
+/// canvas, the native console into its `--probe-file`.
+pub fn frame_figures(probe: &mut Probe, rate: &mut FrameRate, live: &Live, now_s: f64) {
+    probe.value("fps", format!("{:.2}", rate.frame(now_s)));
+    if let Some(r) = &live.latest {
+        probe.value("drawn_t", format!("{:.3}", r.t));
     }
-    p.value("dropped", state.live.feed.dropped().to_string());
-    p.value(
-        "records_missing",
-        state.live.feed.records_missing.to_string(),
-    );
+    probe.value("dropped", live.feed.dropped().to_string());
+    probe.value("records_missing", live.feed.records_missing.to_string());
 }
 
 #[cfg(test)]

@@ -33,7 +33,7 @@ impl ProbeFile {
 
     /// A frame was drawn (`frame` is egui's frame counter).
     pub fn frame(&mut self, state: &mut Dashboard, frame: u64) {
-        frame_figures(state, &mut self.rate);
+        frame_figures(&mut state.probe, &mut self.rate, &state.live, state.now_s);
         state.probe.value("frame", frame.to_string());
         if state.now_s < self.next_write_s {
             return;

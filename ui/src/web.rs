@@ -8,7 +8,7 @@ use wasm_bindgen::prelude::*;
 
 use crate::App;
 use crate::api::{Endpoint, WebApi, WebFeed};
-use crate::probe::FrameRate;
+use crate::probe::{FrameRate, frame_figures};
 use crate::state::Dashboard;
 
 /// Seconds of full-rate history kept in the browser.
@@ -66,6 +66,7 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
                 });
                 let mut app = App::new(Box::new(api), Box::new(feed), HISTORY_S);
                 app.set_gamepad(Box::new(crate::gamepad::BrowserGamepads));
+                app.on_frame(publish_probe);
                 if let Some(name) = &trial {
                     app.open_trial(name);
                 }
@@ -114,18 +115,20 @@ fn web_options(renderer: Option<&str>) -> eframe::WebOptions {
 }
 
 /// Called once per drawn frame: adds the frame's figures to the probe —
-/// `fps` (over the last second), the newest drawn record's tick time
-/// `drawn_t`, and what was lost on the way: `dropped` (messages, counted
-/// by the server's `lagged` and here) and `records_missing` (gaps in the
-/// records' grid index) — and writes it onto the canvas as `data-probe`
-/// when it changed.
-pub fn publish_probe(state: &mut Dashboard) {
+/// egui's `frame` number (so a browser test sees that frames are drawn,
+/// and how often), `fps` (over the last second), the newest drawn record's
+/// tick time `drawn_t`, and what was lost on the way: `dropped` (messages,
+/// counted by the server's `lagged` and here) and `records_missing` (gaps
+/// in the records' grid index) — and writes it onto the canvas as
+/// `data-probe` when it changed.
+fn publish_probe(state: &mut Dashboard, frame: u64) {
+    state.probe.value("frame", frame.to_string());
     CANVAS.with(|c| {
         let mut sink = c.borrow_mut();
         let Some(sink) = sink.as_mut() else {
             return;
         };
-        crate::probe::frame_figures(state, &mut sink.rate);
+        frame_figures(&mut state.probe, &mut sink.rate, &state.live, state.now_s);
         let json = state.probe.to_json();
         if sink.last != json {
             // A failed attribute write only hides the probe from tests.
