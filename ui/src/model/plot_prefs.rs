@@ -1,8 +1,8 @@
 //! What the reader chose about the plots: which plots are shown
 //! beside the seven of the paper, which series are hidden, which plots keep
-//! a fixed y range, and where the cursor was. Kept in the
-//! [`Dashboard`](crate::state::Dashboard) so it lasts across frames and
-//! between live and review.
+//! a fixed y range, and where the cursor was. Kept in the dashboard's
+//! state (`state::Dashboard`) so it lasts across frames and between live
+//! and review.
 
 use std::collections::{BTreeMap, HashSet};
 use std::sync::{Arc, Mutex};

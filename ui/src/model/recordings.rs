@@ -2,9 +2,9 @@
 //! from `GET /api/recordings`, and a trial opened as A (review) or B (the
 //! overlay) from `GET /api/recordings/NAME.csv` and
 //! `GET /api/recordings/NAME` (its `NAME.trial.json`; a trial without one
-//! still opens, its markers then read off the records). The requests are
-//! sent, and a trial that came opened, by the dashboard's state
-//! (`crate::state`); this keeps what is listed and what is on its way.
+//! still opens, its markers then read off the records). The dashboard's
+//! state sends the requests and opens a trial once it came; this keeps
+//! what is listed and what is on its way.
 
 use tandem_core::protocol::recordings::RecordingList;
 use tandem_core::trial_record::TrialRecord;
@@ -128,5 +128,28 @@ impl RecordingsBrowser {
         let csv = f.csv.unwrap_or_default();
         let record = f.record.flatten();
         Some((trial_from_csv(&f.name, &csv, record.as_ref()), f.slot))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_trial_opens_once_both_files_came_and_only_trial_names_are_asked() {
+        let mut b = RecordingsBrowser::default();
+        assert!(!b.fetch("../etc", Slot::A), "never put in a URL");
+        assert_eq!(b.error.as_deref(), Some("`../etc` is not a trial name"));
+        assert!(b.fetch("trial-1", Slot::B));
+        b.csv_came("trial-1", "not a log".into());
+        assert!(b.next_ready().is_none(), "the trial file is still out");
+        b.record_came("trial-1", None);
+        let (trial, slot) = b.next_ready().expect("both came");
+        assert_eq!(slot, Slot::B);
+        assert!(trial.is_err_and(|e| e.starts_with("trial-1.csv")));
+        assert_eq!(b.loading().count(), 0);
+        assert!(b.fetch("trial-2", Slot::A));
+        b.csv_failed("trial-2", "opening trial-2 failed".into());
+        assert_eq!(b.loading().count(), 0, "given up");
     }
 }

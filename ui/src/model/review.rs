@@ -1,14 +1,12 @@
 //! Review of a recorded trial: what the plots and the top-down
 //! view draw when they show a trial instead of the live stream.
 //!
-//! This file holds the contract between the review model (loading a trial,
-//! the playhead, the A/B overlay) and the panels that draw it: the plots
-//! read [`Dashboard::plot_history`](crate::state::Dashboard::plot_history),
-//! [`plot_overlay`](crate::state::Dashboard::plot_overlay),
-//! [`plot_markers`](crate::state::Dashboard::plot_markers) and
-//! [`playhead_s`](crate::state::Dashboard::playhead_s); the top-down view
-//! reads [`shown_record`](crate::state::Dashboard::shown_record) and
-//! [`shown_path`](crate::state::Dashboard::shown_path).
+//! This file holds the review model (loading a trial, the playhead, the
+//! A/B overlay) that the panels draw through the dashboard's state, which
+//! chooses between a trial under review and the live stream: the plots
+//! read `state::Dashboard`'s `plot_history`, `plot_overlay`,
+//! `plot_markers` and `playhead_s`; the top-down view reads its
+//! `shown_record` and `shown_path`.
 
 use crate::model::History;
 use crate::model::path::Path;

@@ -63,37 +63,3 @@ impl ServerState {
         }
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::api::fake::FakeServer;
-    use crate::api::{Api, ControlAction, Reply, Request};
-
-    #[test]
-    fn reads_the_typed_reply() {
-        let server = FakeServer::new();
-        let mut api = server.api();
-        api.send(Request::Control(ControlAction::Start));
-        api.send(Request::GetState);
-        let mut out = Vec::new();
-        api.poll(&mut out);
-        let Some(Ok(Reply::State(reply))) = out.pop().map(|r| r.outcome) else {
-            panic!("no state")
-        };
-        let s = ServerState::from_reply(*reply);
-        assert_eq!(s.backend.as_deref(), Some("sim"));
-        assert_eq!(s.control.as_deref(), Some("running"));
-        assert!(s.params.expect("params").bap);
-        assert!(s.links.contains(&("robot".into(), "ok".into())));
-        assert!(
-            s.loop_stats.contains(&("ticks".into(), "1000".into())),
-            "{:?}",
-            s.loop_stats
-        );
-        assert!(
-            s.loop_stats
-                .contains(&("period".into(), "2000.0 µs".into()))
-        );
-    }
-}

@@ -306,3 +306,6 @@ impl Dashboard {
         self.review.as_ref().map_or(&self.live.path, |r| &r.a.path)
     }
 }
+
+#[cfg(test)]
+mod tests;
