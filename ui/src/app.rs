@@ -1,5 +1,5 @@
 //! The eframe app: [`App::logic`] drains telemetry and replies into the
-//! model, [`App::ui`] draws the panels and sends what they asked for.
+//! state, [`App::ui`] draws the panels and sends what they asked for.
 
 use crate::api::{Api, ControlAction, FeedEvent, Request, Response, TelemetryFeed};
 use crate::gamepad::GamepadSource;
@@ -25,7 +25,7 @@ type FrameSink = Box<dyn FnMut(&mut Dashboard, u64)>;
 pub struct App {
     api: Box<dyn Api>,
     feed: Box<dyn TelemetryFeed>,
-    /// The model the panels draw.
+    /// The state the panels draw.
     pub state: Dashboard,
     events: Vec<FeedEvent>,
     replies: Vec<Response>,

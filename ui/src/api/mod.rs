@@ -5,7 +5,9 @@
 //! [`Api`] and [`TelemetryFeed`] are the two traits the app talks to. The
 //! real implementations are in `native_*` (named threads, ureq and
 //! tungstenite) and `web_*` (the browser's fetch and WebSocket); [`fake`]
-//! holds in-memory stand-ins for tests.
+//! holds in-memory stand-ins for tests. Every answer comes back as a
+//! [`Response`]: the request and its typed [`Reply`] (decoded by the
+//! transport that made the request, `reply.rs`) or why it failed.
 
 mod drive_link;
 mod endpoint;
@@ -54,7 +56,8 @@ pub use web_ws::WebFeed;
 pub trait Api {
     /// Queues `request`.
     fn send(&mut self, request: Request);
-    /// Moves the answers that have arrived since the last call into `out`.
+    /// Moves the answers that have arrived since the last call into `out`,
+    /// their replies typed.
     fn poll(&mut self, out: &mut Vec<Response>);
     /// Renews the operator's hand on the simulated object (`None`: let
     /// go), called every frame with the app's clock `now_s`. The transport

@@ -1,6 +1,9 @@
 //! Everything the panels read and change, minus the connections: the
-//! panels draw from it and put the requests they want sent into
-//! [`Dashboard::outbox`]; the app sends them after the frame.
+//! model's pieces put together in one [`Dashboard`]. What comes in is
+//! applied to the piece it changes (`inbox.rs`), a trial is opened and left
+//! in one place (`review.rs`); the panels draw from it and put the requests
+//! they want sent into [`Dashboard::outbox`], which the app sends after the
+//! frame.
 
 mod inbox;
 mod review;
@@ -80,7 +83,7 @@ pub struct HandDrag {
     pub force: Option<HandForce>,
 }
 
-/// The dashboard's whole state.
+/// The dashboard's whole state, one field per piece.
 #[derive(Debug)]
 pub struct Dashboard {
     /// The live stream, its connection and whether the token is taken.
