@@ -1,15 +1,11 @@
 //! The eframe app: [`App::logic`] drains telemetry and replies into the
-//! model, [`App::ui`] draws the panels and sends what they asked for.
+//! state, [`App::ui`] draws the panels and sends what they asked for.
 
-use tandem_core::params::Params;
-use tandem_core::protocol::trial::TrialReply;
-
-use crate::api::{Api, ControlAction, FeedEvent, Reply, Request, TelemetryFeed};
+use crate::api::{Api, ControlAction, FeedEvent, Request, Response, TelemetryFeed};
 use crate::gamepad::GamepadSource;
 use crate::model::drive::{self, DriveInput};
-use crate::model::params_form::{patched_field, sets_a_choice};
-use crate::model::server_state::ServerState;
-use crate::model::telemetry::ServerMessage;
+use crate::model::recordings::Slot;
+use crate::model::review::LoadedTrial;
 use crate::state::Dashboard;
 
 /// How often the app re-reads `GET /api/state` (and the parameters), so a
@@ -22,23 +18,26 @@ const STATE_POLL_S: f64 = 1.0;
 /// when the socket never says so).
 const UNANSWERED_POLLS: u32 = 2;
 
+/// What [`App::on_frame`] calls after each drawn frame.
+type FrameSink = Box<dyn FnMut(&mut Dashboard, u64)>;
+
 /// The dashboard app, generic over its connections through two traits.
 pub struct App {
     api: Box<dyn Api>,
     feed: Box<dyn TelemetryFeed>,
-    /// The model the panels draw.
+    /// The state the panels draw.
     pub state: Dashboard,
     events: Vec<FeedEvent>,
-    replies: Vec<Reply>,
+    replies: Vec<Response>,
     next_poll_s: f64,
     /// `GET /api/state` calls in a row that got no answer.
     unanswered_polls: u32,
     /// The least time between frames (the page's pacing, `pace.rs`;
     /// zero natively).
     pub repaint_floor: std::time::Duration,
-    /// The native console's `--probe-file`, if asked.
-    #[cfg(not(target_arch = "wasm32"))]
-    probe_file: Option<crate::probe_file::ProbeFile>,
+    /// Called after each drawn frame: where the probe is published (the
+    /// page's canvas, the native console's `--probe-file`), if anywhere.
+    frame_sink: Option<FrameSink>,
     /// Where a gamepad is read, if the platform has one.
     gamepad: Option<Box<dyn GamepadSource>>,
 }
@@ -64,8 +63,7 @@ impl App {
             next_poll_s: 0.0,
             unanswered_polls: 0,
             repaint_floor: std::time::Duration::ZERO,
-            #[cfg(not(target_arch = "wasm32"))]
-            probe_file: None,
+            frame_sink: None,
             gamepad: None,
         }
     }
@@ -92,7 +90,7 @@ impl App {
         self.drain_feed(now);
         self.drain_replies();
         let driving = self.drive(ctx, now);
-        self.state.stamp_message();
+        self.state.last_error.stamp(now);
         if now >= self.next_poll_s {
             self.next_poll_s = now + STATE_POLL_S;
             self.state.outbox.push(Request::GetState);
@@ -105,7 +103,7 @@ impl App {
         // reconnect timers and state polls keep running.
         // A held deadman is renewed every 20 ms, so a key-up is seen at
         // once and the hold never expires for want of frames.
-        let live = self.state.window.live && self.state.feed.is_connected();
+        let live = self.state.window.live && self.state.live.feed.is_connected();
         let period_ms = match (driving, live) {
             (true, _) => 20,
             (false, true) => 33,
@@ -143,14 +141,20 @@ impl App {
             .as_ref()
             .map(|r| (r.drive.v_max_xy, r.drive.omega_max))
             .filter(|&(v, w)| v > 0.0 && w > 0.0);
-        let limits = drive::limits(&s.drive_link, report);
+        let hello = s.drive_link.hello.map(|h| (h.v_max_xy, h.omega_max));
+        let limits = drive::limits(hello, report);
         let live = s.is_live();
         let open = s.drive_link.socket == crate::api::DriveSocket::Open;
-        if let Some(request) =
-            s.drive
-                .frame(input, focused, live, s.latest.as_ref(), open, limits, now)
-        {
-            s.outbox.push(request);
+        if let Some(action) = s.drive.frame(
+            input,
+            focused,
+            live,
+            s.live.latest.as_ref(),
+            open,
+            limits,
+            now,
+        ) {
+            s.outbox.push(Request::Control(action));
         }
         self.api.hold_drive(s.drive.target, now);
         // For a test or bench outside the window: where the drive stands.
@@ -162,6 +166,7 @@ impl App {
                 s.drive_link.socket,
                 s.drive_link.sent,
                 s.last_error
+                    .text
                     .as_deref()
                     .map_or(String::new(), |e| format!("; last error: {e}"))
             ),
@@ -175,25 +180,23 @@ impl App {
         self.flush();
         // Renewed every frame; the transport posts it at its own rate.
         self.api.hold_hand(self.state.drag.force, self.state.now_s);
-        #[cfg(target_arch = "wasm32")]
-        {
-            // Lets a browser test see that frames are drawn, and how often.
-            self.state
-                .probe
-                .value("frame", ui.ctx().cumulative_frame_nr().to_string());
-            crate::web::publish_probe(&mut self.state);
-        }
-        #[cfg(not(target_arch = "wasm32"))]
-        if let Some(file) = &mut self.probe_file {
-            file.frame(&mut self.state, ui.ctx().cumulative_frame_nr());
+        if let Some(sink) = &mut self.frame_sink {
+            sink(&mut self.state, ui.ctx().cumulative_frame_nr());
         }
     }
 
+    /// Calls `sink` after each drawn frame with the state and egui's frame
+    /// number, to publish the probe where a test or a bench reads it.
+    pub fn on_frame(&mut self, sink: impl FnMut(&mut Dashboard, u64) + 'static) {
+        self.frame_sink = Some(Box::new(sink));
+    }
+
     /// Writes the probe with each frame's figures to `path` (the native
-    /// console's `--probe-file`, for `tandem-dev bench ui --native`).
+    /// console's `--probe-file`, for `tandem bench ui --native`).
     #[cfg(not(target_arch = "wasm32"))]
     pub fn write_probe_to(&mut self, path: std::path::PathBuf) {
-        self.probe_file = Some(crate::probe_file::ProbeFile::new(path));
+        let mut file = crate::probe_file::ProbeFile::new(path);
+        self.on_frame(move |state, frame| file.frame(state, frame));
     }
 
     fn flush(&mut self) {
@@ -206,110 +209,23 @@ impl App {
         self.events.clear();
         self.feed.poll(&mut self.events);
         for event in self.events.drain(..) {
-            let s = &mut self.state;
-            s.feed.apply(&event, now);
-            match event {
-                FeedEvent::Opened => {
-                    // Re-read everything after a (re)connect.
-                    s.outbox.push(Request::GetParams);
-                    s.outbox.push(Request::GetState);
-                    s.outbox.push(Request::GetTrial);
-                }
-                FeedEvent::Message(ServerMessage::Lagged(lagged)) => {
-                    s.feed.count_server_drops(lagged.lost_messages);
-                }
-                FeedEvent::Message(ServerMessage::Telemetry(batch)) => {
-                    for r in &batch.records {
-                        let restarted = s.history.time_range().is_some_and(|(_, last)| r.t < last);
-                        if restarted {
-                            // Time went back: the server restarted (or a new
-                            // run began); the history restarts with it.
-                            s.path.clear();
-                            s.feed.notice = Some("the server restarted: new run".into());
-                        }
-                        s.history.push_record(r);
-                        s.path.offer([r.robot_pose[0], r.robot_pose[1]]);
-                    }
-                    s.ticks_received += batch.records.len() as u64;
-                    // Any telemetry message says the stream is alive.
-                    s.last_telemetry_s = Some(now);
-                    if let Some(last) = batch.records.last() {
-                        s.latest = Some(*last);
-                    }
-                }
-                _ => {}
-            }
+            self.state.on_feed(&event, now);
         }
     }
 
     fn drain_replies(&mut self) {
         self.replies.clear();
         self.api.poll(&mut self.replies);
-        for Reply { request, outcome } in self.replies.drain(..) {
-            let s = &mut self.state;
-            // A 401 anywhere means the token is wrong or missing; any
-            // answer that is not one means it is accepted.
-            match &outcome {
-                Err(e) if e.status == Some(401) => s.auth_refused = true,
-                Err(e) if e.status.is_none() => {}
-                _ => s.auth_refused = false,
-            }
-            match (request, outcome) {
-                (Request::GetState, Ok(body)) => {
-                    self.unanswered_polls = 0;
-                    if let Some(state) = ServerState::from_json(&body) {
-                        if let Some(p) = state.params {
-                            set_params(s, p);
-                        }
-                        s.server = state;
-                    }
-                }
-                (Request::GetParams, Ok(body)) => {
-                    if let Ok(p) = serde_json::from_str::<Params>(&body) {
-                        set_params(s, p);
-                    }
-                }
-                (Request::PatchParams(patch), Ok(body)) => {
-                    let p = serde_json::from_str::<Params>(&body)
-                        .unwrap_or_else(|_| s.params.patched(&patch));
-                    set_params(s, p);
-                    if let Some(name) = patched_field(&patch) {
-                        s.form.accepted(name, &s.params);
-                    }
-                    s.last_error = None;
-                }
-                (Request::PatchParams(patch), Err(e)) => {
-                    match e.field.as_deref().or(patched_field(&patch)) {
-                        Some(name) if !sets_a_choice(&patch) => {
-                            s.form.refused(name, &e.message);
-                        }
-                        _ => s.last_error = Some(format!("change refused: {e}")),
-                    }
-                    s.pending_bap = None;
-                    s.pending_damping = None;
-                    s.pending_bap_mode = None;
-                }
-                (Request::Control(a), Err(e)) => {
-                    if a == ControlAction::Manual {
-                        s.drive.refused(&e.to_string());
-                    }
-                    s.last_error = Some(format!("{} failed: {e}", a.as_str()));
-                }
-                (Request::Control(_) | Request::Automation(_), Ok(_)) => {
-                    s.last_error = None;
-                    s.outbox.push(Request::GetState);
-                }
-                (Request::Automation(arm), Err(e)) => {
-                    let what = if arm { "arming" } else { "disarming" };
-                    s.last_error = Some(format!("{what} automation failed: {e}"));
-                }
-                (Request::SimHand(_) | Request::Scenario(_), Err(e)) => {
-                    s.last_error = Some(format!("sim: {e}"));
-                }
-                (request @ (Request::GetState | Request::GetParams), Err(e)) => {
-                    if matches!(request, Request::GetState) && e.status.is_none() {
+        for response in self.replies.drain(..) {
+            if matches!(response.request, Request::GetState) {
+                // The polls say whether the server still answers at all.
+                match &response.outcome {
+                    Ok(_) => self.unanswered_polls = 0,
+                    Err(e) if e.status.is_none() => {
                         self.unanswered_polls += 1;
-                        if self.unanswered_polls >= UNANSWERED_POLLS && s.feed.is_connected() {
+                        if self.unanswered_polls >= UNANSWERED_POLLS
+                            && self.state.live.feed.is_connected()
+                        {
                             self.unanswered_polls = 0;
                             self.feed.reconnect(&format!(
                                 "the server stopped answering ({})",
@@ -317,55 +233,24 @@ impl App {
                             ));
                         }
                     }
-                    let why = e.status.map_or(e.message, |c| format!("HTTP {c}"));
-                    s.server.control = Some(format!("unknown (state: {why})"));
+                    Err(_) => {}
                 }
-                (Request::SimHand(_) | Request::Scenario(_), Ok(_)) => {}
-                (Request::GetTrial, Ok(body)) => {
-                    if let Ok(labels) = serde_json::from_str::<TrialReply>(&body) {
-                        s.labels.sync(labels);
-                    }
-                }
-                (Request::PutTrial(sent), Ok(body)) => {
-                    let stored = serde_json::from_str::<TrialReply>(&body).unwrap_or(sent);
-                    s.labels.accepted(stored);
-                    s.last_error = None;
-                    // Read back what the server holds now.
-                    s.outbox.push(Request::GetTrial);
-                }
-                (Request::PutTrial(_), Err(e)) => {
-                    s.labels.refused(&e.message);
-                    s.last_error = Some(format!("labels refused: {e}"));
-                }
-                (Request::GetTrial, Err(e)) => {
-                    s.last_error = Some(format!("reading the labels failed: {e}"));
-                }
-                (
-                    request @ (Request::ListRecordings
-                    | Request::GetRecording(_)
-                    | Request::GetRecordingCsv(_)),
-                    outcome,
-                ) => s.on_recordings_reply(&request, outcome),
             }
+            self.state.on_response(response);
         }
     }
-}
 
-/// Takes the server's parameters as the truth: the editor shows them and
-/// requested toggles that they confirm are no longer pending.
-fn set_params(s: &mut Dashboard, p: Params) {
-    if s.pending_bap == Some(p.bap) {
-        s.pending_bap = None;
+    /// Opens the server's recorded trial `name` for review (`?trial=NAME`
+    /// in the browser, `--trial NAME` natively); the requests leave with
+    /// the next frame.
+    pub fn open_trial(&mut self, name: &str) {
+        self.state.fetch_trial(name, Slot::A);
     }
-    if s.pending_damping == Some(p.damping_mode) {
-        s.pending_damping = None;
+
+    /// Reviews a trial already loaded (`--open FILE`).
+    pub fn open_loaded(&mut self, trial: LoadedTrial) {
+        self.state.open_loaded(trial, Slot::A);
     }
-    if s.pending_bap_mode == Some(p.bap_mode) {
-        s.pending_bap_mode = None;
-    }
-    s.params = p;
-    s.params_known = true;
-    s.form.sync(&p);
 }
 
 impl eframe::App for App {

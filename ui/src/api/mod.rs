@@ -5,7 +5,9 @@
 //! [`Api`] and [`TelemetryFeed`] are the two traits the app talks to. The
 //! real implementations are in `native_*` (named threads, ureq and
 //! tungstenite) and `web_*` (the browser's fetch and WebSocket); [`fake`]
-//! holds in-memory stand-ins for tests.
+//! holds in-memory stand-ins for tests. Every answer comes back as a
+//! [`Response`]: the request and its typed [`Reply`] (decoded by the
+//! transport that made the request, `reply.rs`) or why it failed.
 
 mod drive_link;
 mod endpoint;
@@ -20,6 +22,7 @@ mod native_hand;
 mod native_http;
 #[cfg(not(target_arch = "wasm32"))]
 mod native_ws;
+mod reply;
 mod request;
 mod retry;
 #[cfg(target_arch = "wasm32")]
@@ -31,6 +34,7 @@ mod web_http;
 #[cfg(target_arch = "wasm32")]
 mod web_ws;
 
+pub use crate::model::feed::FeedEvent;
 pub use drive_link::{DriveHello, DriveLink, DriveSocket};
 pub use endpoint::Endpoint;
 pub use failure::ApiFailure;
@@ -38,6 +42,7 @@ pub use failure::ApiFailure;
 pub use native_http::NativeApi;
 #[cfg(not(target_arch = "wasm32"))]
 pub use native_ws::NativeFeed;
+pub use reply::{Reply, Response};
 pub use request::{
     ControlAction, HandForce, Request, ScenarioKind, ScenarioPatch, ScenarioRequest,
 };
@@ -47,23 +52,13 @@ pub use web_http::WebApi;
 #[cfg(target_arch = "wasm32")]
 pub use web_ws::WebFeed;
 
-use crate::model::telemetry::ServerMessage;
-
-/// A finished request: what was asked and what came back.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Reply {
-    /// The request this answers.
-    pub request: Request,
-    /// The response body on a 2xx status, or why it failed.
-    pub outcome: Result<String, ApiFailure>,
-}
-
 /// The REST side. Sending never blocks the UI; replies arrive later.
 pub trait Api {
     /// Queues `request`.
     fn send(&mut self, request: Request);
-    /// Moves the replies that have arrived since the last call into `out`.
-    fn poll(&mut self, out: &mut Vec<Reply>);
+    /// Moves the answers that have arrived since the last call into `out`,
+    /// their replies typed.
+    fn poll(&mut self, out: &mut Vec<Response>);
     /// Renews the operator's hand on the simulated object (`None`: let
     /// go), called every frame with the app's clock `now_s`. The transport
     /// posts it at a fixed rate on its own timer
@@ -77,31 +72,6 @@ pub trait Api {
     fn hold_drive(&mut self, target: Option<[f64; 3]>, now_s: f64);
     /// What the transport knows of the drive connection.
     fn drive_link(&self) -> DriveLink;
-}
-
-/// What the telemetry connection reports.
-#[derive(Debug, Clone, PartialEq)]
-pub enum FeedEvent {
-    /// A connection attempt has started (`attempt` counts from 1 since the
-    /// last success).
-    Connecting {
-        /// Attempts since the last open connection.
-        attempt: u32,
-    },
-    /// The socket is open.
-    Opened,
-    /// A parsed message.
-    Message(ServerMessage),
-    /// The socket closed or could not open; another attempt follows after
-    /// `retry_in_s`.
-    Closed {
-        /// Why, in words.
-        reason: String,
-        /// Seconds until the next attempt.
-        retry_in_s: f64,
-    },
-    /// Messages this side dropped because the app fell behind.
-    LocalDrop(u64),
 }
 
 /// The telemetry side, reconnecting on its own.

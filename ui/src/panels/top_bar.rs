@@ -6,7 +6,7 @@ use egui::{Color32, RichText, Ui};
 use tandem_core::params::{BapMode, DampingMode, ParamsPatch};
 
 use crate::api::{ControlAction, Request};
-use crate::model::banner::availability;
+use crate::model::telemetry::DEFAULT_DT_S;
 use crate::state::Dashboard;
 
 /// Draws the top bar. Start, Stop and Reset are off (with the reason as
@@ -22,7 +22,7 @@ pub fn top_bar_ui(ui: &mut Ui, s: &mut Dashboard) {
             ("Stop", ControlAction::Stop),
             ("Reset", ControlAction::Reset { estop: None }),
         ] {
-            let allowed = availability(s, action);
+            let allowed = s.availability(action);
             let hover = match (&allowed, action) {
                 (Err(why), _) => format!("{label} is off: {why}"),
                 (Ok(()), ControlAction::Reset { .. }) => {
@@ -63,7 +63,7 @@ pub fn top_bar_ui(ui: &mut Ui, s: &mut Dashboard) {
     });
     confirm_reset_ui(ui.ctx(), s);
     s.probe
-        .value("error", s.last_error.clone().unwrap_or_default());
+        .value("error", s.last_error.text.clone().unwrap_or_default());
 }
 
 /// The question before an e-stop is cleared: its number and source, and
@@ -106,6 +106,7 @@ fn confirm_reset_ui(ctx: &egui::Context, s: &mut Dashboard) {
 /// tells a latched stop from a ready button.
 pub fn estop_ui(ui: &mut Ui, s: &mut Dashboard) {
     let latched = s
+        .live
         .latest
         .as_ref()
         .is_some_and(|r| r.control == tandem_core::control::ControlMode::Estopped);
@@ -140,7 +141,7 @@ pub fn estop_ui(ui: &mut Ui, s: &mut Dashboard) {
 }
 
 fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
-    let mut on = s.pending_bap.unwrap_or(s.params.bap);
+    let mut on = s.pending.bap.unwrap_or(s.params.bap);
     let r = ui
         .checkbox(&mut on, "BAP")
         .on_hover_text("Barrier artificial potential: turn the robot before the object tears off");
@@ -149,10 +150,10 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
     // Sent and not yet answered: a test must not click again while it is.
     s.probe.value(
         "bap_pending",
-        s.pending_bap.map(|b| b.to_string()).unwrap_or_default(),
+        s.pending.bap.map(|b| b.to_string()).unwrap_or_default(),
     );
     if r.changed() {
-        s.pending_bap = Some(on);
+        s.pending.bap = Some(on);
         s.outbox.push(Request::PatchParams(ParamsPatch {
             bap: Some(on),
             ..ParamsPatch::default()
@@ -161,7 +162,7 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
     // The spinner's room is kept whether or not it spins, so the
     // damping buttons never move under the pointer.
     let (rect, _) = ui.allocate_exact_size(egui::vec2(16.0, 16.0), egui::Sense::hover());
-    if s.pending_bap.is_some() {
+    if s.pending.bap.is_some() {
         egui::Spinner::new().size(14.0).paint_at(ui, rect);
     }
 }
@@ -171,11 +172,11 @@ fn bap_ui(ui: &mut Ui, s: &mut Dashboard) {
 /// Shown dimmed while BAP is off, when neither acts; it can still be
 /// chosen for the next BAP on.
 fn bap_mode_ui(ui: &mut Ui, s: &mut Dashboard) {
-    let current = s.pending_bap_mode.unwrap_or(s.params.bap_mode);
-    let on = s.pending_bap.unwrap_or(s.params.bap);
+    let current = s.pending.bap_mode.unwrap_or(s.params.bap_mode);
+    let on = s.pending.bap.unwrap_or(s.params.bap);
     let options = bap_mode_options();
     if let Some(mode) = choose(ui, s, current, &options, BapMode::as_str, !on) {
-        s.pending_bap_mode = Some(mode);
+        s.pending.bap_mode = Some(mode);
         s.outbox.push(Request::PatchParams(ParamsPatch {
             bap_mode: Some(mode),
             ..ParamsPatch::default()
@@ -215,10 +216,10 @@ fn bap_mode_options() -> [Choice<BapMode>; 3] {
 
 fn damping_ui(ui: &mut Ui, s: &mut Dashboard) {
     ui.label("Damping:");
-    let current = s.pending_damping.unwrap_or(s.params.damping_mode);
+    let current = s.pending.damping.unwrap_or(s.params.damping_mode);
     let options = damping_options();
     if let Some(mode) = choose(ui, s, current, &options, DampingMode::as_str, false) {
-        s.pending_damping = Some(mode);
+        s.pending.damping = Some(mode);
         s.outbox.push(Request::PatchParams(ParamsPatch {
             damping_mode: Some(mode),
             ..ParamsPatch::default()
@@ -288,7 +289,7 @@ fn window_ui(ui: &mut Ui, s: &mut Dashboard) {
         }
         s.window.live = !live;
     }
-    let max_s = s.history.capacity_secs(crate::state::DEFAULT_DT_S);
+    let max_s = s.live.history.capacity_secs(DEFAULT_DT_S);
     ui.add(
         egui::DragValue::new(&mut s.window.live_span_s)
             .range(0.5..=max_s)

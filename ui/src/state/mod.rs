@@ -1,15 +1,24 @@
 //! Everything the panels read and change, minus the connections: the
-//! panels draw from it and put the requests they want sent into
-//! [`Dashboard::outbox`]; the app sends them after the frame.
+//! model's pieces put together in one [`Dashboard`]. What comes in is
+//! applied to the piece it changes (`inbox.rs`), a trial is opened and left
+//! in one place (`review.rs`); the panels draw from it and put the requests
+//! they want sent into [`Dashboard::outbox`], which the app sends after the
+//! frame.
+
+mod inbox;
+mod review;
 
 use tandem_core::control::{ControlMode, EstopPress};
-use tandem_core::params::{BapMode, DampingMode, Params};
+use tandem_core::params::Params;
 
 use crate::api::{ControlAction, HandForce, Request, ScenarioKind};
-use crate::model::feed::FeedStatus;
+use crate::model::banner::{Banner, BannerKind, availability};
 use crate::model::labels_form::LabelsForm;
+use crate::model::last_error::LastError;
+use crate::model::live::Live;
 use crate::model::params_form::ParamsForm;
 use crate::model::path::Path;
+use crate::model::pending::PendingModes;
 use crate::model::plot_prefs::PlotState;
 use crate::model::recordings::RecordingsBrowser;
 use crate::model::review::{Marker, Review};
@@ -17,9 +26,6 @@ use crate::model::server_state::ServerState;
 use crate::model::telemetry::TickRecord;
 use crate::model::{ColumnReducer, History};
 use crate::probe::Probe;
-
-/// Control period of the server (DESIGN §2), used until `hello` says.
-pub const DEFAULT_DT_S: f64 = 0.002;
 
 /// How the plots choose their time window.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,21 +83,13 @@ pub struct HandDrag {
     pub force: Option<HandForce>,
 }
 
-/// The dashboard's whole state.
+/// The dashboard's whole state, one field per piece.
 #[derive(Debug)]
 pub struct Dashboard {
-    /// Plotted history at the full rate.
-    pub history: History,
+    /// The live stream, its connection and whether the token is taken.
+    pub live: Live,
     /// Decimated series of the last frame.
     pub reducer: ColumnReducer,
-    /// The robot's path.
-    pub path: Path,
-    /// The newest tick record.
-    pub latest: Option<TickRecord>,
-    /// Tick records received in all.
-    pub ticks_received: u64,
-    /// Telemetry connection.
-    pub feed: FeedStatus,
     /// The last `GET /api/state`.
     pub server: ServerState,
     /// The server's parameters as last heard.
@@ -100,14 +98,10 @@ pub struct Dashboard {
     pub params_known: bool,
     /// The parameter editor.
     pub form: ParamsForm,
-    /// BAP value requested and not yet confirmed.
-    pub pending_bap: Option<bool>,
-    /// Damping mode requested and not yet confirmed.
-    pub pending_damping: Option<DampingMode>,
-    /// A BAP mode sent and not yet confirmed by the server.
-    pub pending_bap_mode: Option<BapMode>,
-    /// The last failed command, shown in the top bar.
-    pub last_error: Option<String>,
+    /// Mode switches sent and not yet confirmed.
+    pub pending: PendingModes,
+    /// The last failed command, shown in the banner.
+    pub last_error: LastError,
     /// Plot window.
     pub window: PlotWindow,
     /// Scenario launcher.
@@ -130,12 +124,6 @@ pub struct Dashboard {
     /// The page paints lite (a software rasteriser, `web_paint.rs`): the
     /// plots then skip their background fill.
     pub paint_lite: bool,
-    /// App time (s) the last telemetry records arrived.
-    pub last_telemetry_s: Option<f64>,
-    /// The server refused the token (HTTP 401) on the last request.
-    pub auth_refused: bool,
-    /// `last_error` as the banner last stamped it, and when (app time).
-    pub error_seen: (Option<String>, f64),
     /// The recordings browser and the trials being fetched.
     pub recordings: RecordingsBrowser,
     /// The plots' choices: extra plots, hidden series, fixed ranges, the
@@ -152,20 +140,14 @@ impl Dashboard {
     #[must_use]
     pub fn new(history_secs: f64) -> Self {
         Self {
-            history: History::for_telemetry(history_secs, DEFAULT_DT_S),
+            live: Live::new(history_secs),
             reducer: ColumnReducer::default(),
-            path: Path::default(),
-            latest: None,
-            ticks_received: 0,
-            feed: FeedStatus::default(),
             server: ServerState::default(),
             params: Params::default(),
             params_known: false,
             form: ParamsForm::default(),
-            pending_bap: None,
-            pending_damping: None,
-            pending_bap_mode: None,
-            last_error: None,
+            pending: PendingModes::default(),
+            last_error: LastError::default(),
             window: PlotWindow::default(),
             scenario: ScenarioForm::default(),
             labels: LabelsForm::default(),
@@ -176,9 +158,6 @@ impl Dashboard {
             probe: Probe::default(),
             review: None,
             paint_lite: false,
-            last_telemetry_s: None,
-            auth_refused: false,
-            error_seen: (None, 0.0),
             recordings: RecordingsBrowser::default(),
             plots: PlotState::default(),
             drive: crate::model::drive::DriveState::default(),
@@ -198,7 +177,7 @@ impl Dashboard {
     /// The Reset button: while e-stopped it asks the operator to confirm
     /// clearing the latest e-stop (by number); otherwise it resets at once.
     pub fn reset_pressed(&mut self) {
-        match self.latest {
+        match self.live.latest {
             Some(r) if r.control == ControlMode::Estopped && r.estop.is_some() => {
                 self.confirm_reset = r.estop;
             }
@@ -221,10 +200,10 @@ impl Dashboard {
     /// pressing E-STOP.
     #[must_use]
     pub fn robot_still(&self) -> bool {
-        let record_still = self.latest.is_none_or(|r| {
+        let record_still = self.live.latest.is_none_or(|r| {
             r.control != ControlMode::Running && r.v.iter().all(|v| v.abs() < 1e-9)
         });
-        let known = self.latest.is_some() || self.server.reply.is_some();
+        let known = self.live.latest.is_some() || self.server.reply.is_some();
         let polled_still = self
             .server
             .reply
@@ -240,7 +219,7 @@ impl Dashboard {
             .server
             .backend
             .as_deref()
-            .or_else(|| self.feed.hello.as_ref().map(|h| h.backend.as_str()));
+            .or_else(|| self.live.feed.hello.as_ref().map(|h| h.backend.as_str()));
         backend.is_some_and(|b| b == "sim")
     }
 
@@ -252,59 +231,46 @@ impl Dashboard {
             if let Some(r) = &self.review {
                 return (r.a.start_s(), r.a.end_s().max(r.a.start_s() + 0.001));
             }
-            let end = self.history.time_range().map_or(0.0, |(_, last)| last);
+            let end = self.live.history.time_range().map_or(0.0, |(_, last)| last);
             (end - self.window.live_span_s, end)
         } else {
             self.window.frozen
         }
     }
 
-    /// Whether `last_error` was set within the last
-    /// [`MESSAGE_S`](crate::panels::banner::MESSAGE_S) (the banner shows it
-    /// that long in its reserved line).
-    #[must_use]
-    pub fn message_fresh(&self) -> bool {
-        self.last_error.is_some()
-            && self.error_seen.0 == self.last_error
-            && self.now_s - self.error_seen.1 < crate::panels::banner::MESSAGE_S
-    }
-
-    /// Stamps a new `last_error` with the time it appeared.
-    pub fn stamp_message(&mut self) {
-        if self.error_seen.0 != self.last_error {
-            self.error_seen = (self.last_error.clone(), self.now_s);
-        }
-    }
-
     /// Seconds since telemetry last arrived (`None` before the first).
     #[must_use]
     pub fn telemetry_age_s(&self) -> Option<f64> {
-        self.last_telemetry_s.map(|t| (self.now_s - t).max(0.0))
+        self.live.telemetry_age_s(self.now_s)
     }
 
     /// Whether what is shown is live: connected, telemetry fresh, token
     /// accepted. Otherwise every control but E-STOP is off.
     #[must_use]
     pub fn is_live(&self) -> bool {
-        crate::model::banner::Banner::of(self).kind.is_live()
+        BannerKind::of(&self.live, self.now_s).is_live()
     }
 
-    /// The latest e-stop press: the newest record's, else the state's.
+    /// What the state banner says now.
     #[must_use]
-    pub fn shown_estop(&self) -> Option<EstopPress> {
-        self.latest.and_then(|r| r.estop).or_else(|| {
-            let e = self.server.reply.as_ref()?.estop?;
-            Some(EstopPress {
-                seq: e.seq,
-                source: e.source,
-            })
-        })
+    pub fn banner(&self) -> Banner {
+        Banner::of(&self.live, &self.server, &self.params, self.now_s)
+    }
+
+    /// Whether `action` may be sent now (`Err`: why not).
+    ///
+    /// # Errors
+    /// The reason its button is off, as [`availability`] gives it.
+    pub fn availability(&self, action: ControlAction) -> Result<(), String> {
+        availability(&self.live, self.now_s, action)
     }
 
     /// The history the plots draw: the trial under review, or the live one.
     #[must_use]
     pub fn plot_history(&self) -> &History {
-        self.review.as_ref().map_or(&self.history, |r| &r.a.history)
+        self.review
+            .as_ref()
+            .map_or(&self.live.history, |r| &r.a.history)
     }
 
     /// The trial overlaid on the plots (B of an A/B comparison) and the
@@ -333,13 +299,16 @@ impl Dashboard {
     pub fn shown_record(&self) -> Option<&TickRecord> {
         match &self.review {
             Some(r) => r.a.record_at(r.playhead_s),
-            None => self.latest.as_ref(),
+            None => self.live.latest.as_ref(),
         }
     }
 
     /// The robot path the top-down view draws.
     #[must_use]
     pub fn shown_path(&self) -> &Path {
-        self.review.as_ref().map_or(&self.path, |r| &r.a.path)
+        self.review.as_ref().map_or(&self.live.path, |r| &r.a.path)
     }
 }
+
+#[cfg(test)]
+mod tests;
