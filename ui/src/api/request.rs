@@ -5,6 +5,7 @@
 use tandem_core::control::EstopSource;
 use tandem_core::params::ParamsPatch;
 use tandem_core::protocol::control::{EmptyBody, EstopBody, ResetBody};
+use tandem_core::protocol::routes::{self, Route};
 use tandem_core::protocol::trial::TrialLabels;
 
 /// `POST /api/control/{action}`: the operator's control actions are the
@@ -13,7 +14,7 @@ use tandem_core::protocol::trial::TrialLabels;
 pub use crate::model::control::ControlAction;
 
 impl ControlAction {
-    /// The path segment.
+    /// The action's name (its route's last segment; probe names).
     #[must_use]
     pub fn as_str(self) -> &'static str {
         match self {
@@ -71,33 +72,45 @@ pub enum Request {
 }
 
 impl Request {
+    /// The route it takes: its one declaration in the protocol
+    /// (`tandem_core::protocol::routes`), which the server's router and
+    /// OpenAPI document are built from too.
+    #[must_use]
+    pub fn route(&self) -> Route {
+        match self {
+            Self::GetState => routes::STATE,
+            Self::GetParams => routes::GET_PARAMS,
+            Self::PatchParams(_) => routes::PATCH_PARAMS,
+            Self::Control(ControlAction::Start) => routes::START,
+            Self::Control(ControlAction::Stop) => routes::STOP,
+            Self::Control(ControlAction::Estop) => routes::ESTOP,
+            Self::Control(ControlAction::Reset { .. }) => routes::RESET,
+            Self::Control(ControlAction::Manual) => routes::MANUAL,
+            Self::SimHand(_) => routes::SIM_HAND,
+            Self::Scenario(_) => routes::SIM_SCENARIO,
+            Self::GetTrial => routes::GET_TRIAL,
+            Self::PutTrial(_) => routes::PUT_TRIAL,
+            Self::ListRecordings => routes::RECORDINGS,
+            Self::GetRecording(_) | Self::GetRecordingCsv(_) => routes::RECORDING,
+            Self::Automation(true) => routes::ARM,
+            Self::Automation(false) => routes::DISARM,
+        }
+    }
+
     /// HTTP method.
     #[must_use]
     pub fn method(&self) -> &'static str {
-        match self {
-            Self::GetState | Self::GetParams | Self::GetTrial => "GET",
-            Self::ListRecordings | Self::GetRecording(_) | Self::GetRecordingCsv(_) => "GET",
-            Self::PatchParams(_) => "PATCH",
-            Self::PutTrial(_) => "PUT",
-            Self::Control(_) | Self::SimHand(_) | Self::Scenario(_) | Self::Automation(_) => "POST",
-        }
+        self.route().method.as_str()
     }
 
     /// Path below the server's base URL.
     #[must_use]
     pub fn path(&self) -> String {
+        let route = self.route();
         match self {
-            Self::GetState => "/api/state".into(),
-            Self::GetParams | Self::PatchParams(_) => "/api/params".into(),
-            Self::Control(a) => format!("/api/control/{}", a.as_str()),
-            Self::SimHand(_) => "/api/sim/hand".into(),
-            Self::Scenario(_) => "/api/sim/scenario".into(),
-            Self::GetTrial | Self::PutTrial(_) => "/api/trial".into(),
-            Self::ListRecordings => "/api/recordings".into(),
-            Self::GetRecording(name) => format!("/api/recordings/{name}"),
-            Self::GetRecordingCsv(name) => format!("/api/recordings/{name}.csv"),
-            Self::Automation(true) => "/api/automation/arm".into(),
-            Self::Automation(false) => "/api/automation/disarm".into(),
+            Self::GetRecording(name) => route.path_with(&[name]),
+            Self::GetRecordingCsv(name) => route.path_with(&[&format!("{name}.csv")]),
+            _ => route.path.to_owned(),
         }
     }
 
