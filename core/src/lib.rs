@@ -36,6 +36,7 @@ pub mod logs;
 pub mod loop_stats;
 pub mod mighty;
 pub mod params;
+pub mod preflight;
 pub mod protocol;
 pub mod sim;
 pub mod telemetry;
