@@ -32,6 +32,7 @@ pub mod links;
 pub mod live;
 pub mod operator;
 pub mod origin;
+pub mod preflight;
 pub mod realtime;
 pub mod recorder;
 mod server;
