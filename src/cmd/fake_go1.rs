@@ -45,6 +45,10 @@ pub struct FakeGo1Args {
     /// Corrupt the CRC of every N-th HighState (0: never).
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub corrupt_every: u64,
+    /// Answer nothing: take commands and never send a HighState (a robot
+    /// in the wrong mode, asleep, or on another network).
+    #[arg(long)]
+    pub silent: bool,
     /// Write every command received as a CSV row (t_s, mode, gait, vx, vy,
     /// yaw rate, level flag, speed level, foot raise and body height, euler).
     #[arg(long, value_name = "cmds.csv")]
@@ -185,6 +189,7 @@ pub fn run(args: &FakeGo1Args) -> anyhow::Result<()> {
     };
     let peer = FakeGo1Peer::spawn_with_sinks(config, sinks, || {})
         .with_context(|| format!("listening on {}", args.listen))?;
+    peer.set_muted(args.silent);
     println!("fake-go1 listening on {}", peer.local_addr());
     std::io::stdout().flush()?;
     let mut last = peer.stats();

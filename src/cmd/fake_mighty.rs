@@ -48,6 +48,11 @@ pub struct FakeMightyArgs {
     /// Noise seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Swap two chambers' pressure columns on the wire, e.g. `1,4` (P1 and
+    /// P4, of 1…4): a miswired cup, the fault the pre-flight's bias check
+    /// finds (docs/hardware.md says which swaps it can see at rest).
+    #[arg(long, value_name = "A,B", value_parser = parse_swap)]
+    pub swap_chambers: Option<(usize, usize)>,
     /// Stop after this long, s (default: run until `quit`, q or a signal).
     #[arg(long, value_parser = parse_non_negative)]
     pub duration_s: Option<f64>,
@@ -59,6 +64,21 @@ fn parse_rate_hz(text: &str) -> Result<f64, String> {
     let rate: f64 = text.parse().map_err(|e| format!("{e}"))?;
     check_rate_hz(rate)
         .map_err(|_| format!("must be finite and within {MIN_RATE_HZ} … {MAX_RATE_HZ} Hz"))
+}
+
+/// `--swap-chambers A,B`: two different chambers of 1…4, as 0-based indices.
+fn parse_swap(text: &str) -> Result<(usize, usize), String> {
+    const RULE: &str = "must be two different chamber numbers of 1…4, e.g. 1,4";
+    let (a, b) = text.split_once(',').ok_or(RULE)?;
+    let chamber = |t: &str| match t.trim().parse::<usize>() {
+        Ok(n @ 1..=4) => Ok(n - 1),
+        _ => Err(RULE.to_owned()),
+    };
+    let (a, b) = (chamber(a)?, chamber(b)?);
+    if a == b {
+        return Err(RULE.to_owned());
+    }
+    Ok((a, b))
 }
 
 /// A finite number.
@@ -99,6 +119,7 @@ pub fn run(args: &FakeMightyArgs) -> anyhow::Result<()> {
             ..CupInput::default()
         },
         script,
+        swap_chambers: args.swap_chambers,
     };
     let cup = Arc::new(FakeMighty::start(config).context("starting the stand-in cup")?);
     if let Some(link) = &args.link {

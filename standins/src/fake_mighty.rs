@@ -59,6 +59,9 @@ pub struct FakeMightyConfig {
     pub initial: CupInput,
     /// Timed events, applied as their time comes.
     pub script: CupScript,
+    /// Two chambers (0-based, P1…P4) whose pressure columns are swapped on
+    /// the wire: a miswired cup, for the pre-flight's bias check.
+    pub swap_chambers: Option<(usize, usize)>,
 }
 
 impl Default for FakeMightyConfig {
@@ -70,6 +73,7 @@ impl Default for FakeMightyConfig {
             seed: 1,
             initial: CupInput::default(),
             script: CupScript::default(),
+            swap_chambers: None,
         }
     }
 }
@@ -143,6 +147,7 @@ impl FakeMighty {
             cup: SimulatedCup::new(config.calibration, config.noise_pressure, config.seed),
             period: Duration::from_secs_f64(1.0 / rate_hz),
             script: config.script,
+            swap: config.swap_chambers.filter(|&(a, b)| a < 4 && b < 4),
         };
         let thread = std::thread::Builder::new()
             .name("fake-mighty".into())
@@ -249,6 +254,7 @@ struct Streamer {
     cup: SimulatedCup,
     period: Duration,
     script: CupScript,
+    swap: Option<(usize, usize)>,
 }
 
 impl Streamer {
@@ -269,7 +275,11 @@ impl Streamer {
             }
             let state = *lock(&self.control.state);
             if !state.stalled && !self.control.stop.load(Ordering::Relaxed) {
-                let line = format_line(&self.cup.pressures(&state.input));
+                let mut pressures = self.cup.pressures(&state.input);
+                if let Some((a, b)) = self.swap {
+                    pressures.chambers.swap(a, b);
+                }
+                let line = format_line(&pressures);
                 let written = lock(&self.control.pty).write_all_or_drop(line.as_bytes());
                 let counter = match written {
                     Ok(true) => &self.control.lines_written,
