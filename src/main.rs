@@ -33,6 +33,9 @@ enum Command {
     Trials(cmd::trials::TrialsArgs),
     /// Fit the MIGHTY calibration from recorded pressures (DESIGN §4).
     Calibrate(cmd::calibrate::CalibrateArgs),
+    /// The pre-flight: the robot link, the sensor, the calibration and the
+    /// host's loop, checked against their limits (nothing moves).
+    Doctor(cmd::doctor::DoctorArgs),
     /// A stand-in Go1 on a UDP port (DESIGN §5).
     FakeGo1(cmd::fake_go1::FakeGo1Args),
     /// A stand-in MIGHTY cup on a pseudo-terminal (DESIGN §4).
@@ -61,6 +64,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Bench(args)) => cmd::bench::run(&args),
         Some(Command::Trials(args)) => cmd::trials::run(&args),
         Some(Command::Calibrate(args)) => cmd::calibrate::run(&args),
+        Some(Command::Doctor(args)) => cmd::doctor::run(&args),
         Some(Command::FakeGo1(args)) => cmd::fake_go1::run(&args),
         Some(Command::FakeMighty(args)) => cmd::fake_mighty::run(&args),
         Some(Command::Sim(args)) => cmd::sim::run(&args),

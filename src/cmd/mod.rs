@@ -7,6 +7,7 @@ pub mod bench_udp;
 pub mod calibrate;
 pub mod calibrate_bap;
 pub mod controller_args;
+pub mod doctor;
 pub mod export;
 pub mod fake_go1;
 pub mod fake_mighty;

@@ -79,7 +79,7 @@ pub enum StandArg {
 }
 
 /// The go1 backend's flags (over `[go1]` of the file).
-#[derive(Debug, Default, Args)]
+#[derive(Debug, Clone, Default, Args)]
 pub struct Go1Args {
     /// The Go1 (default 192.168.123.161:8082; Wi-Fi: 192.168.12.1:8082).
     #[arg(long, value_name = "ADDR")]

@@ -4,6 +4,7 @@
 
 mod calibrate;
 mod calibrate_bap;
+mod doctor;
 mod export;
 mod go1_sdk;
 mod hardware;

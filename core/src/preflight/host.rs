@@ -6,9 +6,11 @@
 use super::verdict;
 use crate::protocol::preflight::PreflightCheck;
 
-/// Largest p99 of the wake-up lateness, µs: half the 2 ms tick,
-/// so the HighCmd still leaves well inside its period.
-pub const LOOP_P99_LIMIT_US: f64 = 1000.0;
+/// Largest p99 of the wake-up lateness, µs: one 2 ms tick, so 99 of
+/// 100 commands leave before the next is due (a busy 2-core machine with
+/// SCHED_FIFO measured 1.1 to 2.3 ms while others compiled; an idle one
+/// tens of µs).
+pub const LOOP_P99_LIMIT_US: f64 = 2000.0;
 /// Largest single stall, µs (worst lateness or longest period beyond the
 /// nominal one): half the robot link's 100 ms timeout, so one stall cannot
 /// by itself take the loop near a link fault.

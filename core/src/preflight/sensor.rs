@@ -10,8 +10,8 @@
 //! the calibration file does not carry its fit's residual). A swapped or
 //! miswired chamber shows as two chambers off in opposite directions, by
 //! the difference of their biases at this p_v; chambers whose biases are
-//! closer than the dead-zone (P1↔P2, P1↔P3 with the authors' constants at
-//! p_v = 300) are invisible at rest, which is why the sign check under load
+//! closer than the dead-zone (with the authors' constants at p_v = 300,
+//! every pair but P1↔P4) are invisible at rest, which is why the sign check under load
 //! exists.
 
 use super::{fail, fraction, pass, skipped, verdict};

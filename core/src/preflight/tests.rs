@@ -247,7 +247,7 @@ fn the_vacuum_is_held_to_what_was_asked() {
 #[test]
 fn a_stalled_loop_fails_by_its_p99_or_its_worst_stall() {
     let mut m = healthy();
-    m.host.lateness_p99_us = 1500.0;
+    m.host.lateness_p99_us = 2500.0;
     assert_eq!(failed(&m), ["loop"]);
     let mut m = healthy();
     m.host.period_max_us = 202_000.0; // a 200 ms stall
