@@ -33,6 +33,7 @@ pub mod live;
 pub mod operator;
 pub mod origin;
 pub mod preflight;
+pub mod preflight_board;
 pub mod realtime;
 pub mod recorder;
 mod server;

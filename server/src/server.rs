@@ -24,6 +24,7 @@ use crate::experiments::ExperimentStore;
 use crate::http::{self, Connections, HttpConfig};
 use crate::live::Live;
 use crate::operator::{Operator, OperatorParts};
+use crate::preflight_board::PreflightBoard;
 use crate::recorder::{Recorder, RecorderSetup};
 use crate::telemetry::{ClientRegistry, FoxgloveStats, PumpConfig, StatusBoard, spawn_pump};
 use crate::trial_labels::LabelStore;
@@ -137,6 +138,9 @@ impl Server {
         // The trial labels: the API sets them, the recorder reads them at
         // each trial's start.
         let labels = Arc::new(LabelStore::default());
+        // The pre-flight's verdict: the operator layer's Start gate reads
+        // it, the recorder files its overrides in every trial's events.
+        let preflight = Arc::new(PreflightBoard::default());
         let recorder = match &config.recordings_dir {
             Some(dir) => Some(
                 Recorder::spawn(
@@ -150,6 +154,7 @@ impl Server {
                         calibration: calibration_in_force(kind, &config.go1.calibration),
                         health: recorder_health.clone(),
                         max_commands: config.recordings_max_trial_commands,
+                        preflight: preflight.clone(),
                     },
                     handles.sim_starts.take(),
                 )
@@ -208,6 +213,7 @@ impl Server {
             sim_world: config.sim_world,
             drive: Arc::new(drive),
             drive_limits: config.control.supervisor.drive,
+            preflight,
         }));
         let downloads = Arc::new(tokio::sync::Semaphore::new(crate::api::MAX_DOWNLOADS));
         let state = AppState {

@@ -125,6 +125,10 @@ pub const SIM_SCENARIO: Route = Route::new(Post, "/api/sim/scenario");
 pub const CALIBRATION_RECORD: Route = Route::new(Post, "/api/calibration/record");
 /// `POST /api/calibration/bap`.
 pub const CALIBRATION_BAP: Route = Route::new(Post, "/api/calibration/bap");
+/// `GET /api/preflight`: runs the pre-flight on the live links (go1).
+pub const PREFLIGHT: Route = Route::new(Get, "/api/preflight");
+/// `POST /api/preflight/override`.
+pub const PREFLIGHT_OVERRIDE: Route = Route::new(Post, "/api/preflight/override");
 /// `POST /api/experiments`.
 pub const SUBMIT_EXPERIMENT: Route = Route::new(Post, "/api/experiments");
 /// `GET /api/experiments/{id}`.
@@ -145,7 +149,7 @@ pub const TELEMETRY_WS: Route = Route::new(Get, "/ws/telemetry");
 pub const DRIVE_WS: Route = Route::new(Get, "/ws/drive");
 
 /// Every route, in the order the document lists them.
-pub const ALL: [Route; 26] = [
+pub const ALL: [Route; 28] = [
     HEALTH,
     STATE,
     GET_PARAMS,
@@ -163,6 +167,8 @@ pub const ALL: [Route; 26] = [
     SIM_SCENARIO,
     CALIBRATION_RECORD,
     CALIBRATION_BAP,
+    PREFLIGHT,
+    PREFLIGHT_OVERRIDE,
     SUBMIT_EXPERIMENT,
     EXPERIMENT,
     CANCEL_EXPERIMENT,

@@ -119,17 +119,18 @@ pub struct TrialEvent {
     pub seq: u64,
     /// Trial time (s) of that tick, an exact grid time.
     pub t: f64,
-    /// `param`, `start`, `stop`, `reset`, `estop`, `mode`, `fault` or
-    /// `detached`.
+    /// `param`, `start`, `stop`, `reset`, `estop`, `mode`, `fault`,
+    /// `detached` or `preflight_override` (a failed pre-flight check the
+    /// operator went on without: every trial opens with one per override).
     pub kind: String,
     /// The parameter's name (DESIGN §6) for `param`, the e-stop's source
-    /// for `estop`; empty otherwise.
+    /// for `estop`, the check for `preflight_override`; empty otherwise.
     pub field: String,
     /// The value before, as text (`0.5`, `true`, `variable`, `idle`);
     /// empty where there is none.
     pub from: String,
     /// The value after, as text; for `fault` the fault, for `estop` the
-    /// press's number.
+    /// press's number, for `preflight_override` the operator's reason.
     pub to: String,
 }
 

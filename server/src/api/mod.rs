@@ -17,6 +17,7 @@ mod experiments;
 mod guard;
 mod openapi;
 mod params;
+mod preflight;
 mod recordings;
 mod sim;
 mod state;
@@ -80,6 +81,8 @@ fn table() -> Vec<(Route, MethodRouter<AppState>)> {
         routes::SIM_SCENARIO => sim::scenario,
         routes::CALIBRATION_RECORD => calibration::record,
         routes::CALIBRATION_BAP => calibration_bap::fit,
+        routes::PREFLIGHT => preflight::run,
+        routes::PREFLIGHT_OVERRIDE => preflight::override_check,
         routes::SUBMIT_EXPERIMENT => experiments::submit,
         routes::EXPERIMENT => experiments::report,
         routes::CANCEL_EXPERIMENT => experiments::cancel,

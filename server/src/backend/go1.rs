@@ -68,8 +68,17 @@ impl EmergencyStop for Go1Stop {
 pub struct HardwareHandle {
     /// Link health for `GET /api/state`.
     pub status: Arc<HardwareStatus>,
-    /// Raw pressures for `POST /api/calibration/record`.
+    /// Raw pressures for `POST /api/calibration/record` and the live
+    /// pre-flight's bias check.
     pub recorder: Arc<PressureRecorder>,
+    /// The calibration file loaded at start (`None`: the authors'
+    /// constants): the live pre-flight checks it again.
+    pub calibration: Option<std::path::PathBuf>,
+    /// The stand command's mode byte: what the robot should report while
+    /// the loop is stopped.
+    pub stand_mode: u8,
+    /// The `levelFlag` the loop sends.
+    pub level_flag: u8,
 }
 
 /// The Go1 + MIGHTY backend.
@@ -129,6 +138,9 @@ impl Go1Backend {
         let handle = HardwareHandle {
             status: Arc::clone(&status),
             recorder: sensor.recorder(),
+            calibration: settings.calibration.clone(),
+            stand_mode: link.stand_cmd().mode.0,
+            level_flag: settings.level_flag,
         };
         let backend = Self {
             samples: sensor.samples(),

@@ -175,6 +175,10 @@ impl Operator {
         role: Role,
         labels: Option<TrialLabels>,
     ) -> Result<ControlReply, OperatorError> {
+        // Shadow mode (the robot sent only the stand command) is not part
+        // of this server yet: every Start here is live, so it is held
+        // until the pre-flight passed or was overridden (robot only).
+        self.preflight_gate(false)?;
         let Some(labels) = labels else {
             return self.request(role, ControlRequest::Start).await;
         };

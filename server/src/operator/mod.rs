@@ -20,6 +20,7 @@ mod error;
 mod estop;
 mod labels;
 mod params;
+mod preflight;
 mod sim;
 
 use std::path::PathBuf;
@@ -37,6 +38,7 @@ use crate::backend::sim::SimHandle;
 use crate::control::ControlInbox;
 use crate::control::automation::AutomationBoard;
 use crate::control::drive::DriveHandle;
+use crate::preflight_board::PreflightBoard;
 use crate::recorder::RecorderHandle;
 use crate::telemetry::StatusBoard;
 use crate::trial_labels::LabelStore;
@@ -73,6 +75,9 @@ pub struct OperatorParts {
     pub drive: Arc<DriveHandle>,
     /// Manual drive's limits (`[drive]`).
     pub drive_limits: tandem_core::control::DriveLimits,
+    /// The pre-flight's verdict and overrides: a live Start on the robot
+    /// waits for them ([`preflight`]).
+    pub preflight: Arc<PreflightBoard>,
 }
 
 /// The operator layer: cheap to share as `Arc<Operator>`.

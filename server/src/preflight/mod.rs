@@ -11,18 +11,17 @@
 //! - [`calibration`]: loads the file `serve` would use
 //!   ([`crate::links::calibration_file`]);
 //! - [`live`]: the same figures from a running go1 server's live links
-//!   (their counters over a window), for `GET /api/preflight`;
-//! - [`board`]: the server's verdict and the operator's overrides, read by
-//!   the operator layer's Start gate and by the recorder.
+//!   (their counters over a window), for `GET /api/preflight`.
+//!
+//! The server's verdict and the operator's overrides are
+//! [`crate::preflight_board`], a leaf the operator layer's Start gate and
+//! the recorder read without importing the links.
 //!
 //! The host's loop is measured by running the real server's control loop
 //! (the binary's `bench loop` code); its figures come in as
 //! [`tandem_core::preflight::HostMeasurement`].
 
-pub mod board;
 pub mod calibration;
 pub mod live;
 pub mod robot;
 pub mod sensor;
-
-pub use board::PreflightBoard;

@@ -24,12 +24,13 @@ use tandem_core::trial::record::{
     TrialLoopStats, TrialRecord,
 };
 use tandem_core::trial::recording::{
-    TrialCutter, TrialStep, param_changes, record_events, request_event,
+    TrialCutter, TrialEvent, TrialStep, param_changes, record_events, request_event,
 };
 
 use super::files::utc_stamp;
 use super::trial::{Trial, TrialError, TrialMeta};
 use super::trial_json::{JSON_EVERY, software, write_atomically};
+use crate::preflight_board::PreflightBoard;
 use crate::trial_labels::LabelStore;
 
 /// A trial file lists at most this many commands: at ~0.6 kB each about
@@ -59,6 +60,9 @@ pub struct RecorderSetup {
     /// Most commands a trial file lists (`[recordings] max_trial_commands`);
     /// events, several a command, at most [`EVENTS_PER_COMMAND`] times that.
     pub max_commands: usize,
+    /// The pre-flight's overrides: every trial opens with one
+    /// `preflight_override` event per override in force.
+    pub preflight: Arc<PreflightBoard>,
 }
 
 /// The state as of the last record seen: what a trial that begins with
@@ -367,6 +371,16 @@ impl Session {
         let (first_seq, period_ns) = (t.record.first_seq, t.record.period_ns);
         let time = grid_time_s(r.seq, first_seq, period_ns);
         let mut events = Vec::new();
+        if first {
+            // A check the operator went on without, and why: part of the
+            // trial's record from its first tick.
+            for o in self.setup.preflight.overrides() {
+                let mut e = TrialEvent::new(r.seq, time, "preflight_override");
+                e.field = o.check;
+                e.to = o.reason;
+                events.push(e);
+            }
+        }
         for c in &self.pending {
             match c.command {
                 AppliedCommand::Params { params: next } => {

@@ -32,6 +32,7 @@ fn setup(dir: &Path) -> RecorderSetup {
         calibration: None,
         health: Arc::new(super::RecorderHealth::new(super::OnFailure::Stop)),
         max_commands: super::DEFAULT_MAX_TRIAL_COMMANDS,
+        preflight: Arc::default(),
     }
 }
 

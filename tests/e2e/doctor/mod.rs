@@ -6,6 +6,7 @@
 //! (checks that could not be measured are `skipped`, naming the cause).
 
 mod faults;
+mod gate;
 
 use std::io::{BufRead, BufReader};
 use std::process::{Child, ExitStatus, Stdio};

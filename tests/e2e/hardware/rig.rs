@@ -96,10 +96,31 @@ pub fn moving(r: &ReceivedCmd) -> bool {
     walk_velocity(r).is_some_and(|v| v.iter().any(|x| *x != 0.0))
 }
 
+/// Runs the server's pre-flight and overrides whatever the stand-ins
+/// fail (a test rig is not a lab), so a live Start is allowed.
+pub async fn clear_preflight(served: &Served) {
+    let (status, reply) = served.api("GET", "/api/preflight", None).await;
+    assert_eq!(status, 200, "{reply}");
+    if reply["start_allowed"] == true {
+        return;
+    }
+    for c in reply["report"]["checks"].as_array().expect("checks") {
+        if c["ok"] == false {
+            let body = serde_json::json!({"check": c["name"], "reason": "stand-in rig in a test"});
+            let (status, body) = served
+                .api("POST", "/api/preflight/override", Some(body))
+                .await;
+            assert_eq!(status, 200, "{body}");
+        }
+    }
+}
+
 /// Waits until both links report ok, then starts the controller and checks
 /// it stays running. On a machine busy enough to starve the stand-ins for
 /// 100 ms a link fault halts it at once (as it must); then this waits for
 /// the links and starts again, a few times.
+/// The go1 backend holds the first Start on the pre-flight: cleared
+/// here once ([`clear_preflight`]).
 pub async fn start_running(served: &Served) {
     for _ in 0..5 {
         let start = Instant::now();
@@ -119,6 +140,11 @@ pub async fn start_running(served: &Served) {
             tokio::time::sleep(Duration::from_millis(20)).await;
         }
         let (status, body) = served.api_text("POST", "/api/control/start", None).await;
+        if status == 409 && body.contains("pre-flight") {
+            // Once per server: the go1 backend holds Start on it.
+            clear_preflight(served).await;
+            continue;
+        }
         assert_eq!(status, 200, "start: {body}");
         tokio::time::sleep(Duration::from_millis(50)).await;
         let (_, s) = served.api("GET", "/api/state", None).await;
