@@ -86,6 +86,10 @@ impl Operator {
         transition(from, request, latest.and_then(|r| r.estop).map(|p| p.seq))
             .map_err(|e| conflict(&request, from, e.refusal))?;
         if request == ControlRequest::Start {
+            // Who asks and what the table allows come first; then whether
+            // the robot is ready: on the robot a live start is held until
+            // the pre-flight passed or was overridden.
+            self.preflight_gate(false)?;
             self.recorder_admits().await?;
         }
         let mut cmd = self
@@ -175,10 +179,6 @@ impl Operator {
         role: Role,
         labels: Option<TrialLabels>,
     ) -> Result<ControlReply, OperatorError> {
-        // Shadow mode (the robot sent only the stand command) is not part
-        // of this server yet: every Start here is live, so it is held
-        // until the pre-flight passed or was overridden (robot only).
-        self.preflight_gate(false)?;
         let Some(labels) = labels else {
             return self.request(role, ControlRequest::Start).await;
         };

@@ -39,10 +39,15 @@ pub(crate) struct StandIns {
     pub pty: String,
     _robot: Killed,
     _cup: Killed,
+    /// A doctor run measures rates and the loop's lateness: it takes the
+    /// heavy tests' turn, so neither it nor they are judged on each
+    /// other's load. Dropped last, after the stand-ins are killed.
+    _turn: std::sync::MutexGuard<'static, ()>,
 }
 
 impl StandIns {
     pub fn start(robot_flags: &[&str], cup_flags: &[&str]) -> Self {
+        let turn = crate::support::heavy();
         let mut robot = Killed(
             tandem()
                 .args(["fake-go1", "--listen", "127.0.0.1:0"])
@@ -73,6 +78,7 @@ impl StandIns {
             pty,
             _robot: robot,
             _cup: cup,
+            _turn: turn,
         }
     }
 

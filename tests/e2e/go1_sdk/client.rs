@@ -13,7 +13,7 @@ use std::io::{BufRead, BufReader};
 use std::net::UdpSocket;
 use std::path::Path;
 use std::process::{Child, Stdio};
-use std::sync::{Mutex, MutexGuard, PoisonError};
+use std::sync::MutexGuard;
 use std::time::Duration;
 
 use serde_json::Value;
@@ -63,11 +63,11 @@ const CMD_FIELDS: [(&str, &str, usize); 12] = [
     ("foot_raise_height_m", "foot_raise_height", 0),
 ];
 
-/// The three drives take turns: each is a 2 ms loop in Python and a
-/// stand-in, and on 2 cores they would make each other late.
+/// The three drives take turns, and the heavy tests' turn too: each is a
+/// 2 ms loop in Python and a stand-in, and on 2 cores a loop beside them
+/// makes the SDK miss states (it must take nine in ten).
 fn one_at_a_time() -> MutexGuard<'static, ()> {
-    static TURN: Mutex<()> = Mutex::new(());
-    TURN.lock().unwrap_or_else(PoisonError::into_inner)
+    crate::support::heavy()
 }
 
 struct Killed(Child);
