@@ -111,6 +111,11 @@ pub struct TelemetryRecord {
     /// (`paper`) or f̂ (`predictive`); in force like `bap`.
     #[serde(default)]
     pub bap_mode: BapMode,
+    /// Shadow mode was in force this tick: the command fields (`v`, the
+    /// mode's walk or stand) are what the controller would command, and
+    /// the robot was sent only the stand command (docs/hardware.md).
+    #[serde(default)]
+    pub shadow: bool,
     /// The controller's estimators after the tick (the predictor and the
     /// online estimate): carried to the recorder, which puts the last
     /// ones before a trial into its start snapshot. Not on the wire.
@@ -146,6 +151,8 @@ pub struct RecordContext {
     pub skipped: u64,
     /// The backend's detachment signal.
     pub cup_detached: bool,
+    /// Shadow mode in force.
+    pub shadow: bool,
 }
 
 impl TelemetryRecord {
@@ -188,6 +195,7 @@ impl TelemetryRecord {
             f_hat: t.f_hat,
             f_hat_m: t.f_hat_m,
             bap_mode: params.bap_mode,
+            shadow: ctx.shadow,
             estimators: out.estimators,
         }
     }

@@ -30,6 +30,7 @@ mod fault;
 mod link;
 mod mode;
 mod schedule;
+mod shadow;
 mod start_guard;
 mod stop_ramp;
 mod supervisor;
@@ -41,6 +42,7 @@ pub use fault::{Fault, FaultAction, fault_policy};
 pub use link::LinkStatus;
 pub use mode::{ControlMode, ControlRequest, Refusal, TransitionRefused, transition};
 pub use schedule::{TickPlan, TickSchedule};
+pub use shadow::{ShadowGround, manual_admitted, sent_command, shadow_change};
 pub use start_guard::StartGuard;
 pub use stop_ramp::StopRamp;
 pub use supervisor::{

@@ -117,11 +117,19 @@ pub enum Refusal {
     ResetWhileDriving,
     /// Start asked for while the measured wrench exceeds the start guard.
     Preloaded,
+    /// Live asked for while a link is not ok (shadow mode, [`super::shadow`]).
+    ShadowLinkNotOk,
+    /// Live asked for while the robot does not report standing still.
+    ShadowRobotNotStanding,
+    /// Shadow entered or left while the controller commands motion.
+    ShadowWhileMoving,
+    /// Manual drive asked for in shadow mode.
+    ManualInShadow,
 }
 
 impl Refusal {
     /// Every rule, in code order.
-    pub const ALL: [Self; 9] = [
+    pub const ALL: [Self; 13] = [
         Self::ResetWhileRunning,
         Self::EstopLatched,
         Self::DetachedLatched,
@@ -131,6 +139,10 @@ impl Refusal {
         Self::ManualDriveOn,
         Self::ResetWhileDriving,
         Self::Preloaded,
+        Self::ShadowLinkNotOk,
+        Self::ShadowRobotNotStanding,
+        Self::ShadowWhileMoving,
+        Self::ManualInShadow,
     ];
 
     /// The rule, in words.
@@ -155,6 +167,18 @@ impl Refusal {
             }
             Self::Preloaded => {
                 "the object is already pulled or turned: start only while the measured force is at most control.start_max_force_n and the torque at most control.start_max_torque_nm (started into a preload, the robot leaps)"
+            }
+            Self::ShadowLinkNotOk => {
+                "shadow mode is left for live only while both links are ok (links.robot and links.sensor in GET /api/state)"
+            }
+            Self::ShadowRobotNotStanding => {
+                "shadow mode is left for live only while the robot reports standing still (mode idle, force stand or walk in place, speed at most 0.05)"
+            }
+            Self::ShadowWhileMoving => {
+                "stop first: shadow mode is entered or left only while the controller commands the robot to stand (not while running, driving or ramping down)"
+            }
+            Self::ManualInShadow => {
+                "manual drive is refused in shadow mode: the robot is sent only the stand command, so a drive would show nothing but the keys; leave shadow first"
             }
         }
     }

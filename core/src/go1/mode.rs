@@ -29,6 +29,24 @@ impl Mode {
     pub const RECOVERY_STAND: Self = Self(8);
 }
 
+/// Body speed (m/s) and yaw rate (rad/s) within which a robot counts as
+/// still: the bound DESIGN §8 puts on what one corrupted input may move it.
+pub const STILL_SPEED: f32 = 0.05;
+
+impl Mode {
+    /// Whether a robot reporting this mode, body `velocity` (m/s) and
+    /// `yaw_speed` (rad/s) stands: idle, force stand, or walk marking time
+    /// in place (what `--stand zero-walk` sends), each within
+    /// [`STILL_SPEED`]. Lying down, damping, standing up or recovering is
+    /// not standing: a walk command sent then is one the robot is not
+    /// ready to take, which is why leaving shadow mode asks for it.
+    #[must_use]
+    pub fn standing(self, velocity: [f32; 3], yaw_speed: f32) -> bool {
+        let still = velocity[0].hypot(velocity[1]) <= STILL_SPEED && yaw_speed.abs() <= STILL_SPEED;
+        matches!(self, Self::IDLE | Self::FORCE_STAND | Self::WALK) && still
+    }
+}
+
 /// High-level `gaitType` byte.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(transparent)]
@@ -45,4 +63,27 @@ impl Gait {
     pub const CLIMB_STAIR: Self = Self(3);
     /// 4: trot over obstacles.
     pub const TROT_OBSTACLE: Self = Self(4);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn standing_is_a_still_robot_in_a_standing_mode() {
+        for mode in [Mode::IDLE, Mode::FORCE_STAND, Mode::WALK] {
+            assert!(mode.standing([0.0, 0.01, 0.0], 0.02), "{mode:?}");
+            assert!(!mode.standing([0.2, 0.0, 0.0], 0.0), "{mode:?} walking");
+            assert!(!mode.standing([0.0; 3], 0.3), "{mode:?} turning");
+            assert!(!mode.standing([f32::NAN, 0.0, 0.0], 0.0), "{mode:?} NaN");
+        }
+        for mode in [
+            Mode::STAND_DOWN,
+            Mode::STAND_UP,
+            Mode::DAMPING,
+            Mode::RECOVERY_STAND,
+        ] {
+            assert!(!mode.standing([0.0; 3], 0.0), "{mode:?}");
+        }
+    }
 }

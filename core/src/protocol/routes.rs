@@ -109,6 +109,8 @@ pub const ESTOP: Route = Route::new(Post, "/api/control/estop");
 pub const RESET: Route = Route::new(Post, "/api/control/reset");
 /// `POST /api/control/manual`.
 pub const MANUAL: Route = Route::new(Post, "/api/control/manual");
+/// `PUT /api/shadow`: enter or leave shadow mode.
+pub const SHADOW: Route = Route::new(Put, "/api/shadow");
 /// `POST /api/automation/arm`.
 pub const ARM: Route = Route::new(Post, "/api/automation/arm");
 /// `POST /api/automation/disarm`.
@@ -145,7 +147,7 @@ pub const TELEMETRY_WS: Route = Route::new(Get, "/ws/telemetry");
 pub const DRIVE_WS: Route = Route::new(Get, "/ws/drive");
 
 /// Every route, in the order the document lists them.
-pub const ALL: [Route; 26] = [
+pub const ALL: [Route; 27] = [
     HEALTH,
     STATE,
     GET_PARAMS,
@@ -155,6 +157,7 @@ pub const ALL: [Route; 26] = [
     ESTOP,
     RESET,
     MANUAL,
+    SHADOW,
     ARM,
     DISARM,
     GET_TRIAL,

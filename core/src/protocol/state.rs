@@ -55,6 +55,11 @@ pub struct StateReply<H = HardwareObject> {
     pub params: Params,
     /// The object is off.
     pub detached: bool,
+    /// Shadow mode (as the loop's latest tick has it): the controller
+    /// runs and its commands are recorded and shown, but the robot is sent
+    /// only the stand command (`PUT /api/shadow`, docs/hardware.md).
+    #[serde(default)]
+    pub shadow: bool,
     /// The latest e-stop press and whether it still latches; `null`
     /// before the first. A reset names `seq`.
     pub estop: Option<EstopState>,

@@ -34,6 +34,7 @@ pub(super) fn sample_state() -> StateReply {
         damping_mode: Params::default().damping_mode,
         params: Params::default(),
         detached: false,
+        shadow: false,
         estop: Some(EstopState {
             seq: 2,
             source: EstopSource::Dashboard,
@@ -85,6 +86,11 @@ fn every_reply_conforms_to_its_own_schema() {
         ..TelemetryRecord::default()
     };
     conforms(&ControlReply::from(&record));
+    let shadow = conforms(&super::shadow::ShadowReply::from(&TelemetryRecord {
+        shadow: true,
+        ..record
+    }));
+    assert_eq!(shadow["shadow"], true);
     conforms(&SimReply {
         accepted: true,
         person: Person::Arc,
@@ -145,6 +151,15 @@ fn request_bodies_read_what_their_schemas_allow() {
     let parsed: ScenarioRequest =
         serde_json::from_value(json!({"scenario": "arc", "angle_deg": 90.0})).expect("parses");
     assert_eq!(parsed.keys.angle_deg, Some(90.0));
+    let schema = schema_for::<super::shadow::ShadowBody>();
+    check(&schema, &json!({"shadow": false})).expect("a boolean");
+    for refused in [
+        json!({}),
+        json!({"shadow": 1}),
+        json!({"shadow": true, "on": true}),
+    ] {
+        check(&schema, &refused).expect_err("shadow is a required boolean, alone");
+    }
 }
 
 #[test]
@@ -175,6 +190,7 @@ fn the_wire_names_are_the_documented_ones() {
             "loop",
             "params",
             "recording_failed",
+            "shadow",
             "sim",
             "t",
             "telemetry"

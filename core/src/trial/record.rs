@@ -142,6 +142,13 @@ pub struct TrialRecord {
     /// versions that had no manual drive: `admittance`).
     #[serde(default)]
     pub kind: TrialKind,
+    /// A trial in shadow mode: the controller ran on the live sensor and
+    /// robot state, its commands are the rows' `v`, and the robot was sent
+    /// only the stand command (absent in files before shadow mode: live).
+    /// Shadow changes only while the controller commands stand, so a
+    /// trial is all shadow or all live.
+    #[serde(default)]
+    pub shadow: bool,
     /// Subject, condition and notes in force when it started.
     pub labels: TrialLabels,
     /// `sim` or `go1`.

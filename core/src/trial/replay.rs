@@ -164,6 +164,7 @@ impl<'a> Resumed<'a> {
                 verdict: input.verdict_in_effect(),
                 skipped: input.skipped_periods,
                 cup_detached: input.detached,
+                shadow: self.trial.shadow,
                 ..ctx
             },
         );

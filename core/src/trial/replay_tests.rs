@@ -157,6 +157,7 @@ fn eventful_trial() -> (TrialRecord, Vec<TelemetryRecord>) {
         format: TRIAL_FORMAT.to_owned(),
         version: TRIAL_VERSION,
         name: "trial-test".to_owned(),
+        shadow: false,
         kind: crate::trial::record::TrialKind::Admittance,
         labels: TrialLabels::default(),
         backend: "sim".to_owned(),

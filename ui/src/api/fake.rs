@@ -335,6 +335,7 @@ impl ServerInner {
             damping_mode: self.params.damping_mode,
             params: self.params,
             detached: false,
+            shadow: false,
             estop: self.estop.map(|p| EstopState {
                 seq: p.seq,
                 source: p.source,
