@@ -118,6 +118,8 @@ impl Server {
             ControlThreadConfig {
                 control: config.control,
                 params: config.params,
+                // Shadow works on every backend: the send point is the loop's.
+                shadow: config.go1.shadow,
             },
             ControlLinks {
                 commands,

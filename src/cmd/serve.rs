@@ -1,6 +1,7 @@
 //! `tandem serve [--config tandem.toml] [--backend sim|go1] [--listen ADDR]
 //! [--token T]` plus the go1 backend's `--robot ADDR --local-port P
-//! --level-flag F --stand idle|zero-walk --sensor PATH --calibration FILE`
+//! --level-flag F --stand idle|zero-walk --sensor PATH --calibration FILE
+//! --shadow`
 //! (docs/hardware.md) and `--foxglove ADDR [--foxglove-allow-remote]
 //! [--foxglove-control]` (docs/foxglove.md): binds the socket, resolves the configuration (flags over
 //! `TANDEM_TOKEN` over the file over defaults) and runs the server until
@@ -99,6 +100,11 @@ pub struct Go1Args {
     /// Calibration JSON (default: the authors' constants).
     #[arg(long, value_name = "FILE")]
     pub calibration: Option<PathBuf>,
+    /// Start in shadow mode: the controller runs on the live sensor and
+    /// robot state, the robot is sent only the stand command until the
+    /// operator leaves shadow (`PUT /api/shadow`; default `[go1] shadow`).
+    #[arg(long)]
+    pub shadow: bool,
 }
 
 impl Go1Args {
@@ -130,6 +136,7 @@ impl Go1Args {
         if let Some(c) = &self.calibration {
             go1.calibration = Some(c.clone());
         }
+        go1.shadow |= self.shadow;
         Ok(())
     }
 }

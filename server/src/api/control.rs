@@ -1,5 +1,6 @@
-//! `POST /api/control/start|stop|estop|reset|manual` and
-//! `POST /api/automation/arm|disarm` (DESIGN §8): each reads its body
+//! `POST /api/control/start|stop|estop|reset|manual`,
+//! `POST /api/automation/arm|disarm` and `PUT /api/shadow` (DESIGN §8):
+//! each reads its body
 //! into the operator layer's request and answers with its verdict
 //! ([`crate::operator`] holds the rules: the transition table, who may
 //! reset which e-stop, the recorder's admission).
@@ -18,6 +19,7 @@ use tandem_core::control::{EstopSource, Role};
 use tandem_core::protocol::control::{
     AutomationReply, ControlReply, EmptyBody, EstopBody, ResetBody,
 };
+use tandem_core::protocol::shadow::ShadowReply;
 
 use super::error::ApiError;
 use super::guard::is_json;
@@ -43,6 +45,18 @@ pub async fn manual(
 ) -> Result<Json<ControlReply>, ApiError> {
     body::optional::<EmptyBody>(&body)?;
     Ok(Json(op.manual(role).await?))
+}
+
+/// `PUT /api/shadow {"shadow": true|false}`: enter or leave shadow mode
+/// (leaving: the operator's token only, 409 naming the rule the loop
+/// refused it by).
+pub async fn shadow(
+    State(op): State<Arc<Operator>>,
+    Extension(role): Extension<Role>,
+    body: Bytes,
+) -> Result<Json<ShadowReply>, ApiError> {
+    let shadow = body::shadow(&body)?;
+    Ok(Json(op.set_shadow(role, shadow).await?))
 }
 
 /// Ramp to zero, idle.

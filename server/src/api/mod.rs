@@ -72,6 +72,7 @@ fn table() -> Vec<(Route, MethodRouter<AppState>)> {
         routes::ESTOP => control::estop,
         routes::RESET => control::reset,
         routes::MANUAL => control::manual,
+        routes::SHADOW => control::shadow,
         routes::ARM => control::arm_automation,
         routes::DISARM => control::disarm_automation,
         routes::GET_TRIAL => trial::get_trial,

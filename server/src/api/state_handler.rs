@@ -46,6 +46,7 @@ pub async fn get_state(
         damping_mode: latest.map_or(params.damping_mode, |r| r.damping_mode),
         params,
         detached: record.detached,
+        shadow: record.shadow,
         estop: record.estop.map(|p| EstopState {
             seq: p.seq,
             source: p.source,

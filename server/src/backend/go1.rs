@@ -222,6 +222,8 @@ impl Backend for Go1Backend {
             robot_pose,
             sensor_link,
             robot_link,
+            robot_standing: robot
+                .is_some_and(|r| r.mode.standing(r.velocity_m_per_s, r.yaw_speed_rad_per_s)),
             sensor_verdict: held.verdict,
         }
     }

@@ -52,6 +52,10 @@ pub struct SensorReading {
     pub sensor_link: LinkStatus,
     /// The robot link's health.
     pub robot_link: LinkStatus,
+    /// The robot reports standing still (Go1: its mode and velocity,
+    /// `tandem_core::go1::Mode::standing`; sim: the simulated robot at
+    /// rest): what leaving shadow mode for live asks for.
+    pub robot_standing: bool,
     /// The plausibility gate's verdict on the held sample (DESIGN §8).
     pub sensor_verdict: Verdict,
 }

@@ -226,6 +226,10 @@ impl Backend for SimBackend {
             robot_pose: sample.robot_pose,
             sensor_link: LinkStatus::Ok,
             robot_link: LinkStatus::Ok,
+            robot_standing: {
+                let [vx, vy, w] = sample.robot_velocity.map(|x| x as f32);
+                tandem_core::go1::Mode::IDLE.standing([vx, vy, 0.0], w)
+            },
             sensor_verdict: self.verdict,
         }
     }

@@ -28,6 +28,9 @@ pub struct Go1Section {
     pub sensor: Option<PathBuf>,
     /// Calibration JSON (default: the authors' constants).
     pub calibration: Option<PathBuf>,
+    /// Start in shadow mode (default false): the controller runs, the
+    /// robot is sent only the stand command until the operator leaves it.
+    pub shadow: Option<bool>,
     /// No good HighState for this long while running → stop (ms).
     pub robot_timeout_ms: Option<u64>,
     /// No sensor sample for this long while running → stop (ms).
@@ -52,6 +55,9 @@ pub struct Go1Settings {
     pub sensor: Option<PathBuf>,
     /// Calibration file; `None` uses the authors' constants.
     pub calibration: Option<PathBuf>,
+    /// Start in shadow mode (docs/hardware.md); the sim backend takes it
+    /// too (its simulated robot then stands).
+    pub shadow: bool,
     /// HighState timeout (s).
     pub robot_timeout_s: f64,
     /// Sensor timeout (s).
@@ -74,6 +80,7 @@ impl Default for Go1Settings {
             stand: StandCommand::Idle,
             sensor: None,
             calibration: None,
+            shadow: false,
             robot_timeout_s: ms_to_s(DEFAULT_ROBOT_TIMEOUT_MS),
             sensor_timeout_s: ms_to_s(DEFAULT_SENSOR_TIMEOUT_MS),
             plausibility: PlausibilityConfig::default(),
@@ -117,6 +124,7 @@ impl Go1Section {
             stand: self.stand.unwrap_or(d.stand),
             sensor: self.sensor.clone(),
             calibration: self.calibration.clone(),
+            shadow: self.shadow.unwrap_or(d.shadow),
             robot_timeout_s: ms_to_s(robot_timeout_ms),
             sensor_timeout_s: ms_to_s(sensor_timeout_ms),
             plausibility: self.plausibility,
@@ -147,13 +155,14 @@ mod tests {
         assert_eq!(d, Go1Settings::default());
         assert_eq!(d.robot_addr.to_string(), "192.168.123.161:8082");
         let s: Go1Section = toml::from_str(
-            "robot = \"127.0.0.1:9000\"\nlevel_flag = 0\nstand = \"zero_walk\"\nsensor_timeout_ms = 500",
+            "robot = \"127.0.0.1:9000\"\nlevel_flag = 0\nstand = \"zero_walk\"\nsensor_timeout_ms = 500\nshadow = true",
         )
         .expect("toml");
         let v = s.validate().expect("valid");
         assert_eq!(v.robot_addr.port(), 9000);
         assert_eq!(v.level_flag, 0);
         assert_eq!(v.stand, StandCommand::ZeroWalk);
+        assert!(v.shadow && !d.shadow, "shadow is off unless asked for");
         assert!((v.sensor_timeout_s - 0.5).abs() < 1e-12);
     }
 

@@ -31,6 +31,14 @@ pub enum ControlCommand {
         /// The parameters.
         params: Params,
     },
+    /// Enter (`true`) or leave shadow mode, judged by the loop against
+    /// the tick it is applied before (`tandem_core::control::shadow_change`).
+    Shadow {
+        /// Sequence number.
+        seq: u64,
+        /// Shadow mode asked for.
+        shadow: bool,
+    },
 }
 
 impl ControlCommand {
@@ -38,7 +46,7 @@ impl ControlCommand {
     #[must_use]
     pub fn seq(&self) -> u64 {
         match self {
-            Self::Request { seq, .. } | Self::Params { seq, .. } => *seq,
+            Self::Request { seq, .. } | Self::Params { seq, .. } | Self::Shadow { seq, .. } => *seq,
         }
     }
 }

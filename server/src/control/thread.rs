@@ -1,8 +1,9 @@
 //! The control thread: a named OS thread ticking on the absolute 2 ms
 //! grid. Per tick, in order: wait for the deadline (sleep, then spin), plan
 //! the tick (skip missed periods, real dt), apply queued commands, read
-//! the backend, run the supervisor, send the command, push one telemetry
-//! record, count the statistics. In steady state it never allocates,
+//! the backend, run the supervisor, send the command (the stand command
+//! instead in shadow mode), push one telemetry record, count the
+//! statistics. In steady state it never allocates,
 //! locks, logs, or makes a syscall other than the sleep and link I/O.
 
 use std::sync::Arc;
@@ -11,8 +12,8 @@ use std::thread::JoinHandle;
 
 use rtrb::Producer;
 use tandem_core::control::{
-    ControlMode, ControlRequest, EstopSource, RobotCommand, Supervisor, SupervisorInput,
-    TickSchedule,
+    ControlMode, ControlRequest, EstopSource, LinkStatus, RobotCommand, ShadowGround, Supervisor,
+    SupervisorInput, TickSchedule, manual_admitted, sent_command, shadow_change,
 };
 use tandem_core::loop_stats::{LoopStats, LoopStatsSnapshot};
 use tandem_core::params::Params;
@@ -46,6 +47,9 @@ pub struct ControlThreadConfig {
     pub control: ControlConfig,
     /// Parameters at start.
     pub params: Params,
+    /// Start in shadow mode (`--shadow`, `[go1] shadow`): the loop owns
+    /// the flag from then on and changes it only on an operator's request.
+    pub shadow: bool,
 }
 
 /// The rings and flags the loop talks through.
@@ -150,6 +154,14 @@ fn run_loop<B: Backend>(
     let mut since_stats = 0;
     let mut signal_pressed = false;
     let mut params_seq = 0;
+    let mut shadow = config.shadow;
+    // What a change of shadow mode is judged on: the last tick run (none
+    // yet: links unknown, so leaving shadow is refused).
+    let mut ground = ShadowGround {
+        sensor_link: LinkStatus::Down,
+        robot_link: LinkStatus::Down,
+        ..ShadowGround::default()
+    };
     loop {
         clock::wait_until(schedule.next_deadline_ns(), config.control.spin_ns);
         let wake_ns = clock::now_ns();
@@ -167,6 +179,10 @@ fn run_loop<B: Backend>(
             };
             cmd_seq = cmd.seq();
             let outcome = match cmd {
+                ControlCommand::Request {
+                    request: ControlRequest::Manual,
+                    ..
+                } if shadow => manual_admitted(shadow).map_err(Some),
                 ControlCommand::Request { request, .. } => {
                     let was = supervisor.mode();
                     let result = supervisor.request(request);
@@ -208,6 +224,11 @@ fn run_loop<B: Backend>(
                     }
                     applied
                 }
+                // Nothing but this request changes shadow mode: not a
+                // reset, a start, a fault or a link that comes back.
+                ControlCommand::Shadow { shadow: to, .. } => shadow_change(shadow, to, &ground)
+                    .map(|()| shadow = to)
+                    .map_err(Some),
             };
             links.commands.resolve(cmd_seq, outcome);
         }
@@ -250,12 +271,21 @@ fn run_loop<B: Backend>(
             drive: links.drive.intent(wake_ns),
         };
         let out = supervisor.tick(&input);
+        // Where the command is sent, after every path that makes one (the
+        // law, manual drive, the ramp, an e-stop): in shadow the robot
+        // gets the stand command and the record keeps the computed one.
         let command = if stopping {
             RobotCommand::STOP
         } else {
-            out.command
+            sent_command(&out.command, shadow)
         };
         backend.command(&command);
+        ground = ShadowGround {
+            sensor_link: reading.sensor_link,
+            robot_link: reading.robot_link,
+            robot_standing: reading.robot_standing,
+            commanded: out.command.drive,
+        };
         let record = TelemetryRecord::new(
             &out,
             supervisor.params(),
@@ -272,6 +302,7 @@ fn run_loop<B: Backend>(
                 verdict: input.verdict_in_effect(),
                 skipped: plan.skipped,
                 cup_detached: reading.detached,
+                shadow,
             },
         );
         if links.records.push(record).is_err() {

@@ -1,11 +1,12 @@
 //! The Foxglove port's services (the Call Service panel): start, stop,
-//! e-stop and reset, each the operator layer's request with the body REST
-//! takes and the transition table's answer. On a read-only port every one
+//! e-stop, reset and shadow mode, each the operator layer's request with
+//! the body REST takes and the loop's answer. On a read-only port every one
 //! but the e-stop is refused before anything is queued.
 
 use tandem_core::foxglove::ws::{Service, ServiceSchema};
 use tandem_core::protocol::control::{ControlReply, EmptyBody, ResetBody};
 use tandem_core::protocol::schemars::JsonSchema;
+use tandem_core::protocol::shadow::{ShadowBody, ShadowReply};
 use tandem_core::protocol::trial::TrialLabels;
 use tandem_core::protocol::{reply_schema_for, schema_for};
 
@@ -22,15 +23,18 @@ pub enum Action {
     Stop,
     /// Reset, naming the e-stop press it clears.
     Reset,
+    /// Enter or leave shadow mode (`PUT /api/shadow`'s body and reply).
+    Shadow,
 }
 
 /// The services, by id (index + 1): the request each makes, `None` for
 /// the e-stop (pressed at once by the session, never queued).
-pub const SERVICES: [(&str, Option<Action>); 4] = [
+pub const SERVICES: [(&str, Option<Action>); 5] = [
     ("/tandem/start", Some(Action::Start)),
     ("/tandem/stop", Some(Action::Stop)),
     ("/tandem/estop", None),
     ("/tandem/reset", Some(Action::Reset)),
+    ("/tandem/shadow", Some(Action::Shadow)),
 ];
 
 /// What a service call asks for, once [`resolve`]d.
@@ -66,9 +70,14 @@ pub fn advertised() -> Vec<Service> {
             let request = match kind {
                 Some(Action::Start) => schema::<TrialLabels>("tandem.StartRequest", true),
                 Some(Action::Reset) => schema::<ResetBody>("tandem.ResetRequest", true),
+                Some(Action::Shadow) => schema::<ShadowBody>("tandem.ShadowRequest", true),
                 Some(Action::Stop) | None => schema::<EmptyBody>("tandem.Empty", true),
             };
-            let response = schema::<ControlReply>("tandem.ControlReply", false);
+            let response = if *kind == Some(Action::Shadow) {
+                schema::<ShadowReply>("tandem.ShadowReply", false)
+            } else {
+                schema::<ControlReply>("tandem.ControlReply", false)
+            };
             Service {
                 id: u32::try_from(i + 1).unwrap_or(u32::MAX),
                 name,
@@ -113,7 +122,7 @@ pub fn resolve(id: u32, encoding: &str, control: bool) -> Result<Call, String> {
     Ok(Call::Control(name, action))
 }
 
-fn reply_json(reply: &ControlReply) -> Vec<u8> {
+fn reply_json<T: serde::Serialize>(reply: &T) -> Vec<u8> {
     serde_json::to_vec(reply).unwrap_or_default()
 }
 
@@ -136,8 +145,8 @@ pub async fn run(
     payload: &[u8],
 ) -> Result<Vec<u8>, String> {
     let role = Role::Operator;
-    let reply: Result<ControlReply, OperatorError> = async {
-        match action {
+    let reply: Result<Vec<u8>, OperatorError> = async {
+        let control = match action {
             Action::Start => op.start(role, body::start_labels(payload)?).await,
             Action::Stop => {
                 body::optional::<EmptyBody>(payload)?;
@@ -147,10 +156,13 @@ pub async fn run(
                 let reset: ResetBody = body::optional(payload)?;
                 op.reset(role, reset.estop).await
             }
-        }
+            Action::Shadow => {
+                let shadow = op.set_shadow(role, body::shadow(payload)?).await?;
+                return Ok(reply_json(&shadow));
+            }
+        };
+        control.map(|r| reply_json(&r))
     }
     .await;
-    reply
-        .map(|r| reply_json(&r))
-        .map_err(|e| format!("{name}: {e}"))
+    reply.map_err(|e| format!("{name}: {e}"))
 }

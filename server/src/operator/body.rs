@@ -88,3 +88,12 @@ pub fn start_labels(body: &[u8]) -> Result<Option<TrialLabels>, OperatorError> {
         .map(Some)
         .map_err(|e| bad_json(&e))
 }
+
+/// Shadow mode asked for: a whole `{"shadow": true|false}` (no other
+/// key; a missing one or one that is not a boolean refused by name).
+///
+/// # Errors
+/// A body that is not a [`tandem_core::protocol::shadow::ShadowBody`].
+pub fn shadow(body: &[u8]) -> Result<bool, OperatorError> {
+    parse::<tandem_core::protocol::shadow::ShadowBody>(body).map(|b| b.shadow)
+}

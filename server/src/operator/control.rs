@@ -175,6 +175,10 @@ impl Operator {
         role: Role,
         labels: Option<TrialLabels>,
     ) -> Result<ControlReply, OperatorError> {
+        // No shadow change lands between here and the loop's verdict, so
+        // `self.in_shadow()` is the mode this start runs in: a gate on
+        // starts holds only a live one (a start in shadow moves nothing).
+        let _shadow = self.shadow_lock.lock().await;
         let Some(labels) = labels else {
             return self.request(role, ControlRequest::Start).await;
         };
@@ -205,6 +209,10 @@ impl Operator {
     /// The caller's authority, the transition table, or the loop.
     pub async fn manual(&self, role: Role) -> Result<ControlReply, OperatorError> {
         operator_only(role)?;
+        if let Err(refusal) = tandem_core::control::manual_admitted(self.in_shadow()) {
+            let from = self.board().latest().map(|r| r.control).unwrap_or_default();
+            return Err(conflict(&ControlRequest::Manual, from, refusal));
+        }
         self.request(role, ControlRequest::Manual).await
     }
 

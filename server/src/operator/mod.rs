@@ -1,7 +1,7 @@
 //! The operator layer: the one way every door (REST, the Foxglove port,
 //! the dashboard through REST, and any door to come) writes into the
 //! control loop. It owns the loop's inbox, the e-stop word, the parameter
-//! patch and its lock, the trial labels, automation's arming, the drive
+//! patch and its lock, shadow mode's requests, the trial labels, automation's arming, the drive
 //! lease and the simulated person; a door reads its transport's bytes
 //! into the typed requests here ([`body`]), calls one method, and maps
 //! the [`OperatorError`] to its own form. So a request takes one path
@@ -20,6 +20,7 @@ mod error;
 mod estop;
 mod labels;
 mod params;
+mod shadow;
 mod sim;
 
 use std::path::PathBuf;
@@ -86,6 +87,9 @@ pub struct Operator {
     /// verdict: patches apply one after another, each on top of the last,
     /// and reach the recorder in the order the loop applied them.
     patch_lock: tokio::sync::Mutex<()>,
+    /// Held by a shadow change and by a start from their check to the
+    /// loop's verdict: a start knows whether it starts in shadow.
+    shadow_lock: tokio::sync::Mutex<()>,
 }
 
 impl Operator {
@@ -96,6 +100,7 @@ impl Operator {
             parts,
             automation: AutomationBoard::default(),
             patch_lock: tokio::sync::Mutex::new(()),
+            shadow_lock: tokio::sync::Mutex::new(()),
         }
     }
 
@@ -116,3 +121,6 @@ impl Operator {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod shadow_tests;

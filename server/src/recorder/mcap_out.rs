@@ -78,6 +78,7 @@ impl McapOut {
             ("name".to_owned(), name.to_owned()),
             ("backend".to_owned(), meta.backend.to_owned()),
             ("kind".to_owned(), meta.kind.to_owned()),
+            ("shadow".to_owned(), meta.shadow.to_string()),
             ("start_unix_ns".to_owned(), meta.start_unix_ns.to_string()),
             (
                 "tandem_version".to_owned(),

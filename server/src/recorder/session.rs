@@ -279,6 +279,7 @@ impl Session {
         let meta = TrialMeta {
             name: format!("trial-{}-{:03}", utc_stamp(unix_s), self.count),
             kind: kind.as_str(),
+            shadow: r.shadow,
             backend: self.setup.backend,
             params: self.before.params,
             start_unix_ns: now,
@@ -293,6 +294,7 @@ impl Session {
             version: TRIAL_VERSION,
             name: files.name().to_owned(),
             kind,
+            shadow: r.shadow,
             labels: self.setup.labels.get(),
             backend: self.setup.backend.to_owned(),
             software: software(),
@@ -306,7 +308,10 @@ impl Session {
             commands: Vec::new(),
             events: Vec::new(),
             scenario: self.scenario.clone(),
-            sim_start: self.sim_start(r.seq),
+            // In shadow the simulated robot stood while the rows' commands
+            // say where it would have gone: no world of the trial's start
+            // runs under them, so its what-if is open loop.
+            sim_start: self.sim_start(r.seq).filter(|_| !r.shadow),
             calibration: self.setup.calibration.clone(),
             loop_stats: TrialLoopStats::default(),
             metrics: None,

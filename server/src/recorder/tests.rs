@@ -164,6 +164,7 @@ fn a_flushed_unfinished_trial_is_readable() {
         name: "t".into(),
         backend: "sim",
         kind: "admittance",
+        shadow: false,
         params: Params::default(),
         start_unix_ns: 0,
         first_seq: 0,

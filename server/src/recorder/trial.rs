@@ -57,6 +57,9 @@ pub struct TrialMeta {
     /// `admittance` (a trial of the controller) or `manual` (a manual
     /// drive), as the MCAP metadata says.
     pub kind: &'static str,
+    /// The trial ran in shadow mode (the robot was sent only the stand
+    /// command), as the MCAP metadata's `shadow` says.
+    pub shadow: bool,
     /// Parameters in force at the start.
     pub params: Params,
     /// Wall-clock start (ns since the Unix epoch): the MCAP log times.

@@ -17,7 +17,7 @@ use serde_json::{Map, Value, json};
 use tandem_core::protocol::schemars::generate::Contract;
 use tandem_core::protocol::schemars::{JsonSchema, SchemaGenerator};
 use tandem_core::protocol::{
-    self, control, error, experiments, params, recordings, sim, state, trial, ws,
+    self, control, error, experiments, params, recordings, shadow, sim, state, trial, ws,
 };
 
 /// A schema of a type, its definitions collected by the generator.

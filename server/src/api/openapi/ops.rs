@@ -127,6 +127,20 @@ pub(super) const OPS: &[Op] = &[
         errors: CHANGE,
     },
     Op {
+        route: routes::SHADOW,
+        id: "setShadow",
+        summary: "Enter ({\"shadow\": true}) or leave shadow mode: the controller runs on the live sensor and robot state, its commands are recorded and shown (telemetry's v, shadow = true), the robot is sent only the stand command. Entering and leaving are refused (409 naming the rule) while the controller commands motion (running, driving, ramping down); leaving for live is refused while a link is not ok or the robot does not report standing still, and needs the operator's token (403 for the automation token). No reset, start, stop, e-stop, fault or reconnect changes it",
+        secured: true,
+        parameters: &[],
+        body: Some(schema::<shadow::ShadowBody>),
+        ok: Success::Json(
+            200,
+            "Shadow mode once the loop applied it",
+            schema::<shadow::ShadowReply>,
+        ),
+        errors: CHANGE,
+    },
+    Op {
         route: routes::ARM,
         id: "armAutomation",
         summary: "From a console (the operator's token; 403 for the automation token): let the automation token start the controller on the robot until the next e-stop press",
