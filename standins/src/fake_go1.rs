@@ -4,17 +4,18 @@
 //! serves one client address at a time, like the real robot (DESIGN §5).
 //! Its CRC is the encrypted form by default: the only one Unitree's SDK
 //! client accepts in its default mode (plain CRC only in its developer
-//! mode). Tests can make it send corrupted packets, go mute, and read back
+//! mode). Tests can make it send corrupted packets, go mute, report a mode
+//! of their choosing (a robot lying down), and read back
 //! every command it got and every state it sent.
 
 use std::collections::VecDeque;
 use std::net::{SocketAddr, UdpSocket};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU16, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use tandem_core::go1::{CrcForm, FakeGo1, HIGH_CMD_LEN, HIGH_STATE_LEN, HighCmd, HighState};
+use tandem_core::go1::{CrcForm, FakeGo1, HIGH_CMD_LEN, HIGH_STATE_LEN, HighCmd, HighState, Mode};
 
 /// How the stand-in behaves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -102,6 +103,8 @@ pub struct FakeGo1Stats {
 struct Shared {
     stop: AtomicBool,
     muted: AtomicBool,
+    /// The mode byte every state reports, + 1 (0: the model's own).
+    reported_mode: AtomicU16,
     injected: Mutex<VecDeque<Corruption>>,
     history: Mutex<VecDeque<ReceivedCmd>>,
     robot: Mutex<Option<FakeGo1>>,
@@ -233,6 +236,13 @@ impl FakeGo1Peer {
         self.shared.muted.store(muted, Ordering::Relaxed);
     }
 
+    /// Reports `mode` in every state whatever it was told (a robot lying
+    /// down, or taken over by its remote), or the model's own (`None`).
+    pub fn set_reported_mode(&self, mode: Option<Mode>) {
+        let word = mode.map_or(0, |m| u16::from(m.0) + 1);
+        self.shared.reported_mode.store(word, Ordering::Relaxed);
+    }
+
     /// The commands received so far (the newest `history_len`).
     #[must_use]
     pub fn commands(&self) -> Vec<ReceivedCmd> {
@@ -331,7 +341,10 @@ impl Server {
             sink(&received);
         }
         self.robot.on_cmd(&cmd, now_s);
-        let state = self.robot.step(now_s);
+        let mut state = self.robot.step(now_s);
+        if let Some(m) = shared.reported_mode.load(Ordering::Relaxed).checked_sub(1) {
+            state.mode = Mode(u8::try_from(m).unwrap_or(u8::MAX));
+        }
         if shared.muted.load(Ordering::Relaxed) {
             return;
         }
