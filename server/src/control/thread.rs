@@ -12,8 +12,8 @@ use std::thread::JoinHandle;
 
 use rtrb::Producer;
 use tandem_core::control::{
-    ControlMode, ControlRequest, EstopSource, LinkStatus, RobotCommand, ShadowGround, Supervisor,
-    SupervisorInput, TickSchedule, manual_admitted, sent_command, shadow_change,
+    ControlMode, ControlRequest, DriveMode, EstopSource, LinkStatus, RobotCommand, ShadowGround,
+    Supervisor, SupervisorInput, TickSchedule, manual_admitted, sent_command, shadow_change,
 };
 use tandem_core::loop_stats::{LoopStats, LoopStatsSnapshot};
 use tandem_core::params::Params;
@@ -186,6 +186,14 @@ fn run_loop<B: Backend>(
                 ControlCommand::Request { request, .. } => {
                     let was = supervisor.mode();
                     let result = supervisor.request(request);
+                    if matches!(
+                        supervisor.mode(),
+                        ControlMode::Running | ControlMode::Manual
+                    ) {
+                        // A shadow change later in this batch is judged
+                        // on the motion this request just began.
+                        ground.commanded = DriveMode::Walk;
+                    }
                     if result.is_ok() {
                         match request {
                             ControlRequest::Reset { .. } => backend.reset(),
