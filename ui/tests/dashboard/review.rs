@@ -93,6 +93,7 @@ fn recorded(
         version: TRIAL_VERSION,
         name: name.into(),
         kind: tandem_core::trial::record::TrialKind::Admittance,
+        shadow: false,
         labels: TrialLabels {
             subject: "S07".into(),
             condition: "bap on".into(),
