@@ -88,8 +88,10 @@ impl Operator {
         if request == ControlRequest::Start {
             // Who asks and what the table allows come first; then whether
             // the robot is ready: on the robot a live start is held until
-            // the pre-flight passed or was overridden.
-            self.preflight_gate(false)?;
+            // the pre-flight passed or was overridden. A start in shadow
+            // moves nothing and is never held (`start` holds the shadow
+            // lock, so the mode read here is the one the start runs in).
+            self.preflight_gate(self.in_shadow())?;
             self.recorder_admits().await?;
         }
         let mut cmd = self
@@ -179,6 +181,10 @@ impl Operator {
         role: Role,
         labels: Option<TrialLabels>,
     ) -> Result<ControlReply, OperatorError> {
+        // No shadow change lands between here and the loop's verdict, so
+        // `self.in_shadow()` is the mode this start runs in: a gate on
+        // starts holds only a live one (a start in shadow moves nothing).
+        let _shadow = self.shadow_lock.lock().await;
         let Some(labels) = labels else {
             return self.request(role, ControlRequest::Start).await;
         };
@@ -209,6 +215,10 @@ impl Operator {
     /// The caller's authority, the transition table, or the loop.
     pub async fn manual(&self, role: Role) -> Result<ControlReply, OperatorError> {
         operator_only(role)?;
+        if let Err(refusal) = tandem_core::control::manual_admitted(self.in_shadow()) {
+            let from = self.board().latest().map(|r| r.control).unwrap_or_default();
+            return Err(conflict(&ControlRequest::Manual, from, refusal));
+        }
         self.request(role, ControlRequest::Manual).await
     }
 
