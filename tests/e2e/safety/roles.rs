@@ -153,6 +153,10 @@ async fn on_the_robot_a_script_starts_only_armed_and_every_estop_disarms() {
         .await;
     assert_eq!((status, &body["armed"]), (200, &json!(true)), "{body}");
     assert_eq!(state(served).await["automation"]["armed"], true);
+    // The robot's first live start also waits for the pre-flight: the
+    // operator clears it, as at the robot; the script's authority is
+    // what this test is about.
+    crate::hardware::rig::clear_preflight(served).await;
     // Armed, the script starts it. The stand-in cup's first samples can
     // halt a start at once by a link fault (the hardware rig's
     // `start_running` retries alike); a halt leaves automation armed.
