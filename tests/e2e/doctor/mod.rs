@@ -14,24 +14,8 @@ use std::time::Duration;
 
 use serde_json::Value;
 
+use crate::support::child::{Killed, first_line};
 use crate::support::tandem;
-
-/// A child killed (and reaped) on drop.
-pub(crate) struct Killed(pub Child);
-
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn first_line(child: &mut Child) -> String {
-    let stdout = child.stdout.take().expect("stdout");
-    let mut line = String::new();
-    BufReader::new(stdout).read_line(&mut line).expect("line");
-    line.trim().to_owned()
-}
 
 /// The two stand-ins, started with extra flags.
 pub(crate) struct StandIns {

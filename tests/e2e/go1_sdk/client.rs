@@ -12,12 +12,13 @@
 use std::io::{BufRead, BufReader};
 use std::net::UdpSocket;
 use std::path::Path;
-use std::process::{Child, Stdio};
+use std::process::Stdio;
 use std::sync::MutexGuard;
 use std::time::Duration;
 
 use serde_json::Value;
 
+use crate::support::child::Killed;
 use crate::support::{Scratch, tandem};
 
 /// Recv() of a state accepted.
@@ -68,15 +69,6 @@ const CMD_FIELDS: [(&str, &str, usize); 12] = [
 /// makes the SDK miss states (it must take nine in ten).
 fn one_at_a_time() -> MutexGuard<'static, ()> {
     crate::support::heavy()
-}
-
-struct Killed(Child);
-
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
 }
 
 /// A port nobody holds now, for the SDK's local socket.

@@ -2,30 +2,15 @@
 //! `tandem fake-go1`, `tandem fake-mighty --pty` and `tandem serve
 //! --backend go1`.
 
-use std::io::{BufRead, BufReader, Write};
-use std::process::{Child, Stdio};
+use std::io::Write;
+use std::process::Stdio;
 use std::time::Duration;
 
+use crate::support::child::{Killed, first_line};
 use crate::support::served::Served;
 use crate::support::{Csv, Scratch, tandem};
 
 use super::rig::{f, serve_go1, start_running};
-
-struct Killed(Child);
-
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn first_line(child: &mut Child) -> String {
-    let stdout = child.stdout.take().expect("stdout");
-    let mut line = String::new();
-    BufReader::new(stdout).read_line(&mut line).expect("line");
-    line.trim().to_owned()
-}
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 // The guard serialises whole tests, each on its own runtime: no task of

@@ -2,6 +2,7 @@
 //! binary, and reading log CSVs by column name; a running server, HTTP and
 //! telemetry in the submodules.
 
+pub mod child;
 pub mod http;
 pub mod served;
 pub mod ws;
