@@ -70,6 +70,13 @@ impl Route {
         Self { method, path }
     }
 
+    /// Whether the route answers without a token: liveness only, so a
+    /// monitor can watch the server without holding the robot's keys.
+    #[must_use]
+    pub fn is_public(&self) -> bool {
+        *self == HEALTH
+    }
+
     /// The path with each `{…}` segment replaced by the next of `args`,
     /// in order (a segment with no argument left stays as written).
     #[must_use]

@@ -106,7 +106,7 @@ pub fn served_routes() -> Vec<Route> {
 pub fn router(state: AppState) -> Router {
     let (mut public, mut protected) = (Router::new(), Router::new());
     for (route, handler) in table() {
-        if route == routes::HEALTH {
+        if route.is_public() {
             public = public.route(route.path, handler);
         } else {
             protected = protected.route(route.path, handler);

@@ -61,7 +61,7 @@ async fn token_required_everywhere_but_health() {
         call(&app, "GET", "/api/health", None, None).await.0,
         StatusCode::OK
     );
-    for route in served_routes().iter().filter(|r| **r != routes::HEALTH) {
+    for route in served_routes().iter().filter(|r| !r.is_public()) {
         let (method, path) = (route.method, route.path);
         let (status, body) = call(&app, method.as_str(), path, None, None).await;
         assert_eq!(status, StatusCode::UNAUTHORIZED, "{method} {path}");

@@ -43,8 +43,6 @@ struct Op {
     route: tandem_core::protocol::routes::Route,
     id: &'static str,
     summary: &'static str,
-    /// Needs the token (all but health).
-    secured: bool,
     /// Path or query parameters: (name, in, schema).
     parameters: &'static [(&'static str, &'static str, &'static str)],
     body: Option<SchemaFn>,
@@ -140,7 +138,7 @@ fn operation(op: &Op, g: &mut SchemaGenerator, error: &Value) -> Value {
     let mut out = json!({
         "operationId": op.id,
         "summary": op.summary,
-        "security": if op.secured { json!([{ "bearer": [] }, { "token": [] }]) } else { json!([]) },
+        "security": if !op.route.is_public() { json!([{ "bearer": [] }, { "token": [] }]) } else { json!([]) },
         "responses": responses,
     });
     if !op.parameters.is_empty() {

@@ -12,7 +12,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::HEALTH,
         id: "health",
         summary: "Liveness; needs no token",
-        secured: false,
         parameters: &[],
         body: None,
         ok: Success::Json(200, "Up", schema::<state::HealthReply>),
@@ -22,7 +21,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::STATE,
         id: "getState",
         summary: "Backend, control state, BAP, damping mode, parameters, links, loop statistics",
-        secured: true,
         parameters: &[],
         body: None,
         ok: Success::Json(
@@ -36,7 +34,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::GET_PARAMS,
         id: "getParams",
         summary: "The parameters in force",
-        secured: true,
         parameters: &[],
         body: None,
         ok: Success::Json(200, "All parameters", schema::<params::ParamsReply>),
@@ -46,7 +43,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::PATCH_PARAMS,
         id: "patchParams",
         summary: "Partial update: all or nothing, effective at the next tick, admittance state kept",
-        secured: true,
         parameters: &[],
         body: Some(schema::<params::ParamsRequest>),
         ok: Success::Json(
@@ -60,7 +56,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::START,
         id: "start",
         summary: "Idle → running. The body may carry the trial labels (as PUT /api/trial: validated first, 422 and nothing queued if broken; set before the start is queued, put back if it is refused); none or {} keeps the labels in force. On the robot the automation token starts only while the operator has armed automation (403 naming token)",
-        secured: true,
         parameters: &[],
         body: Some(schema::<trial::StartBody>),
         ok: Success::Json(
@@ -74,7 +69,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::STOP,
         id: "stop",
         summary: "Ramp the command to zero and go idle",
-        secured: true,
         parameters: &[],
         body: Some(schema::<control::EmptyBody>),
         ok: Success::Json(
@@ -88,7 +82,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::ESTOP,
         id: "estop",
         summary: "Zero velocity at the next tick, latched until reset (never refused)",
-        secured: true,
         parameters: &[],
         body: Some(schema::<control::EstopBody>),
         ok: Success::Json(
@@ -102,7 +95,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::RESET,
         id: "reset",
         summary: "Clear a latch and the controller state (not while running); an e-stop latch only when the body names the latest press, and one a person pressed only with the operator's token (403 naming token for the automation token). It never restarts.",
-        secured: true,
         parameters: &[],
         body: Some(schema::<control::ResetBody>),
         ok: Success::Json(
@@ -116,7 +108,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::MANUAL,
         id: "manual",
         summary: "Idle → manual: the operator drives over /ws/drive while the deadman lease holds (drive.lease_ms); stop, an e-stop or a lost lease ends it. Refused (409) from running, e-stopped or detached; start and reset are refused while it drives. The operator's token only (403 for the automation token)",
-        secured: true,
         parameters: &[],
         body: Some(schema::<control::EmptyBody>),
         ok: Success::Json(
@@ -130,7 +121,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::SHADOW,
         id: "setShadow",
         summary: "Enter ({\"shadow\": true}) or leave shadow mode: the controller runs on the live sensor and robot state, its commands are recorded and shown (telemetry's v, shadow = true), the robot is sent only the stand command. Entering and leaving are refused (409 naming the rule) while the controller commands motion (running, driving, ramping down); leaving for live is refused while a link is not ok or the robot does not report standing still, and needs the operator's token (403 for the automation token). No reset, start, stop, e-stop, fault or reconnect changes it",
-        secured: true,
         parameters: &[],
         body: Some(schema::<shadow::ShadowBody>),
         ok: Success::Json(
@@ -144,7 +134,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::ARM,
         id: "armAutomation",
         summary: "From a console (the operator's token; 403 for the automation token): let the automation token start the controller on the robot until the next e-stop press",
-        secured: true,
         parameters: &[],
         body: Some(schema::<control::EmptyBody>),
         ok: Success::Json(
@@ -158,7 +147,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::DISARM,
         id: "disarmAutomation",
         summary: "Disarm automation (either token)",
-        secured: true,
         parameters: &[],
         body: Some(schema::<control::EmptyBody>),
         ok: Success::Json(
@@ -172,7 +160,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::GET_TRIAL,
         id: "getTrial",
         summary: "The labels of the next trials (subject, condition, notes)",
-        secured: true,
         parameters: &[],
         body: None,
         ok: Success::Json(200, "The labels in force", schema::<trial::TrialReply>),
@@ -182,7 +169,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::PUT_TRIAL,
         id: "putTrial",
         summary: "Set the labels of the next trials, the whole object (a key left out becomes \"\"): each at most 200 characters, no control characters (notes may hold line breaks and tabs). A trial takes the labels in force when it starts",
-        secured: true,
         parameters: &[],
         body: Some(schema::<trial::TrialLabels>),
         ok: Success::Json(200, "The labels stored", schema::<trial::TrialReply>),
@@ -198,7 +184,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::SIM_HAND,
         id: "simHand",
         summary: "The operator's force and moment on the object end (falls back to zero after 200 ms)",
-        secured: true,
         parameters: &[],
         body: Some(schema::<sim::HandRequest>),
         ok: Success::Json(200, "Accepted", schema::<sim::SimReply>),
@@ -208,7 +193,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::SIM_SCENARIO,
         id: "simScenario",
         summary: "Start a scripted person now",
-        secured: true,
         parameters: &[],
         body: Some(schema::<sim::ScenarioRequest>),
         ok: Success::Json(200, "Started", schema::<sim::SimReply>),
@@ -218,7 +202,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::CALIBRATION_RECORD,
         id: "calibrationRecord",
         summary: "Record the MIGHTY's raw pressures for duration_s (go1 backend); the reply is CSV time(sec),p3,p4,p5,p1,p2 for `tandem calibrate`",
-        secured: true,
         parameters: &[],
         body: Some(schema::<recordings::RecordRequest>),
         ok: Success::File(
@@ -242,7 +225,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::CALIBRATION_BAP,
         id: "calibrationBap",
         summary: "Fit the predictive BAP's s_hat, b_hat (at tau_hat, or the best of its grid) to a recorded trial, as `tandem calibrate bap` does; the reply's patch is not applied",
-        secured: true,
         parameters: &[],
         body: Some(schema::<recordings::BapFitRequest>),
         ok: Success::Json(200, "The fit", schema::<recordings::BapFitReply>),
@@ -262,7 +244,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::PREFLIGHT,
         id: "preflight",
         summary: "Run the pre-flight against the server's live links (go1 backend, a 3 s window; nothing is commanded but what the loop sends) and file its verdict: a live Start waits until one has passed in this server's life, or every failed check is overridden. The sim backend answers required false and no report",
-        secured: true,
         parameters: &[],
         body: None,
         ok: Success::Json(
@@ -276,7 +257,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::PREFLIGHT_OVERRIDE,
         id: "preflightOverride",
         summary: "Go on without a failed pre-flight check, saying why (operator's token only); the reason goes into every later trial's events as preflight_override",
-        secured: true,
         parameters: &[],
         body: Some(schema::<preflight::OverrideBody>),
         ok: Success::Json(
@@ -302,7 +282,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::SUBMIT_EXPERIMENT,
         id: "submitExperiment",
         summary: "Queue a batch of simulated runs",
-        secured: true,
         parameters: &[],
         body: Some(schema::<experiments::BatchRequest>),
         ok: Success::Json(202, "Queued", schema::<experiments::BatchAccepted>),
@@ -318,7 +297,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::EXPERIMENT,
         id: "experimentReport",
         summary: "Progress and metrics of a batch",
-        secured: true,
         parameters: &[ID],
         body: None,
         ok: Success::Json(200, "The report", schema::<experiments::BatchReport>),
@@ -328,7 +306,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::CANCEL_EXPERIMENT,
         id: "cancelExperiment",
         summary: "Cancel a batch (finished runs keep their results)",
-        secured: true,
         parameters: &[ID],
         body: None,
         ok: Success::Json(
@@ -342,7 +319,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::EXPERIMENT_RUN,
         id: "experimentRunCsv",
         summary: "A run's log CSV (`{k}.csv`, DESIGN §6)",
-        secured: true,
         parameters: &[ID, ("file", "path", "string")],
         body: None,
         ok: Success::File(200, "The log CSV", &["text/csv"]),
@@ -356,7 +332,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::RECORDINGS,
         id: "listRecordings",
         summary: "Recorded trials",
-        secured: true,
         parameters: &[],
         body: None,
         ok: Success::Json(200, "The trials", schema::<recordings::RecordingList>),
@@ -370,7 +345,6 @@ pub(super) const OPS: &[Op] = &[
                   TrialRecord of docs/trials.md); `?columns=authors` gives a CSV's first \
                   18 columns (the authors' header, DESIGN §6), `all` (the default) the \
                   file as it is",
-        secured: true,
         parameters: &[("file", "path", "string"), ("columns", "query", "string")],
         body: None,
         ok: Success::File(
@@ -399,7 +373,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::OPENAPI,
         id: "openapi",
         summary: "This document",
-        secured: true,
         parameters: &[],
         body: None,
         ok: Success::File(200, "OpenAPI 3.1", &["application/json"]),
@@ -409,7 +382,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::TELEMETRY_WS,
         id: "telemetry",
         summary: "WebSocket: hello, then batches of tick records, lagged notes (docs/server.md)",
-        secured: true,
         parameters: &[
             ("rate", "query", "number"),
             ("batch_ms", "query", "integer"),
@@ -432,7 +404,6 @@ pub(super) const OPS: &[Op] = &[
         route: routes::DRIVE_WS,
         id: "drive",
         summary: "WebSocket: the operator's deadman. One connection at a time (a second is closed with 1008); send {vx, vy, wz, seq} at 20–50 Hz while the deadman is held, or {released: true}; the server sends its limits, and names each message it refused",
-        secured: true,
         parameters: &[],
         body: None,
         ok: Success::Upgrade,
