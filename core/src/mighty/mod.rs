@@ -181,6 +181,16 @@ impl WrenchMap {
         Self { k }
     }
 
+    /// Row `axis` of K (0: f_x, 1: f_y, 2: τ_z): how much a unit force in
+    /// each chamber adds to that axis of u_h. The sign check reads which
+    /// chambers a push or a twist should load, and whether the cup can see
+    /// an axis at all (the MIGHTY's f_y row is zero: its chambers feel only
+    /// normal forces).
+    #[must_use]
+    pub fn row(&self, axis: usize) -> [f64; 4] {
+        std::array::from_fn(|i| self.k[(axis, i)])
+    }
+
     /// u_h for chamber forces `f`.
     #[must_use]
     pub fn apply(&self, f: &[f64; 4]) -> [f64; 3] {

@@ -18,6 +18,7 @@
 mod host;
 mod robot;
 mod sensor;
+pub mod sign_check;
 
 pub use host::{HostMeasurement, LOOP_MAX_LIMIT_US, LOOP_P99_LIMIT_US};
 pub use robot::{

@@ -11,7 +11,7 @@
 //! field added on one side only.
 //!
 //! One file per area, named after the routes: [`control`], [`params`],
-//! [`state`], [`preflight`], [`shadow`], [`sim`], [`experiments`], [`recordings`], [`ws`], [`error`].
+//! [`state`], [`preflight`], [`shadow`], [`sign_check`], [`sim`], [`experiments`], [`recordings`], [`ws`], [`error`].
 //! Types that already lived in the core (the tick record, the parameters,
 //! the e-stop press, the run spec…) derive their schemas where they are
 //! and are re-exported here. Wire names are the ones docs/server.md
@@ -27,6 +27,7 @@ pub mod preflight;
 pub mod recordings;
 pub mod routes;
 pub mod shadow;
+pub mod sign_check;
 pub mod sim;
 pub mod state;
 pub mod trial;
