@@ -36,6 +36,9 @@ enum Command {
     /// The pre-flight: the robot link, the sensor, the calibration and the
     /// host's loop, checked against their limits (nothing moves).
     Doctor(cmd::doctor::DoctorArgs),
+    /// The sign check of a running server's shadow trial: push forward,
+    /// pull left, twist clockwise, judged against DESIGN's signs.
+    SignCheck(cmd::sign_check::SignCheckArgs),
     /// A stand-in Go1 on a UDP port (DESIGN §5).
     FakeGo1(cmd::fake_go1::FakeGo1Args),
     /// A stand-in MIGHTY cup on a pseudo-terminal (DESIGN §4).
@@ -65,6 +68,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Trials(args)) => cmd::trials::run(&args),
         Some(Command::Calibrate(args)) => cmd::calibrate::run(&args),
         Some(Command::Doctor(args)) => cmd::doctor::run(&args),
+        Some(Command::SignCheck(args)) => cmd::sign_check::run(&args),
         Some(Command::FakeGo1(args)) => cmd::fake_go1::run(&args),
         Some(Command::FakeMighty(args)) => cmd::fake_mighty::run(&args),
         Some(Command::Sim(args)) => cmd::sim::run(&args),

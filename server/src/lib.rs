@@ -37,6 +37,7 @@ pub mod preflight_board;
 pub mod realtime;
 pub mod recorder;
 mod server;
+pub mod sign_check;
 pub mod streaming;
 pub mod telemetry;
 pub mod trial_labels;

@@ -53,6 +53,14 @@ pub struct FakeMightyArgs {
     /// finds (docs/hardware.md says which swaps it can see at rest).
     #[arg(long, value_name = "A,B", value_parser = parse_swap)]
     pub swap_chambers: Option<(usize, usize)>,
+    /// Hold one chamber's pressure at its no-load value, e.g. `3` (of
+    /// 1…4): a blocked tube, the fault the sign check names.
+    #[arg(long, value_name = "N", value_parser = parse_chamber)]
+    pub dead_chamber: Option<usize>,
+    /// Read the person's pull along x the other way (a mirrored f_x: a
+    /// mount or sign fault), the fault the sign check names.
+    #[arg(long)]
+    pub mirror_fx: bool,
     /// Stop after this long, s (default: run until `quit`, q or a signal).
     #[arg(long, value_parser = parse_non_negative)]
     pub duration_s: Option<f64>,
@@ -79,6 +87,14 @@ fn parse_swap(text: &str) -> Result<(usize, usize), String> {
         return Err(RULE.to_owned());
     }
     Ok((a, b))
+}
+
+/// `--dead-chamber N`: a chamber number of 1…4, as a 0-based index.
+fn parse_chamber(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(n @ 1..=4) => Ok(n - 1),
+        _ => Err("must be a chamber number of 1…4".to_owned()),
+    }
 }
 
 /// A finite number.
@@ -120,6 +136,8 @@ pub fn run(args: &FakeMightyArgs) -> anyhow::Result<()> {
         },
         script,
         swap_chambers: args.swap_chambers,
+        dead_chamber: args.dead_chamber,
+        mirror_fx: args.mirror_fx,
     };
     let cup = Arc::new(FakeMighty::start(config).context("starting the stand-in cup")?);
     if let Some(link) = &args.link {

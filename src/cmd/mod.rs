@@ -15,6 +15,7 @@ pub mod population;
 pub mod replay;
 pub mod replay_trial;
 pub mod serve;
+pub mod sign_check;
 pub mod sim;
 pub mod trials;
 #[cfg(feature = "ui")]

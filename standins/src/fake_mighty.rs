@@ -62,6 +62,12 @@ pub struct FakeMightyConfig {
     /// Two chambers (0-based, P1…P4) whose pressure columns are swapped on
     /// the wire: a miswired cup, for the pre-flight's bias check.
     pub swap_chambers: Option<(usize, usize)>,
+    /// A chamber (0-based) whose pressure stays at its no-load value: a
+    /// blocked tube, for the sign check.
+    pub dead_chamber: Option<usize>,
+    /// The person's pull along x reads the other way: a mirrored f_x (a
+    /// mount or a sign fault), for the sign check.
+    pub mirror_fx: bool,
 }
 
 impl Default for FakeMightyConfig {
@@ -74,6 +80,8 @@ impl Default for FakeMightyConfig {
             initial: CupInput::default(),
             script: CupScript::default(),
             swap_chambers: None,
+            dead_chamber: None,
+            mirror_fx: false,
         }
     }
 }
@@ -148,6 +156,9 @@ impl FakeMighty {
             period: Duration::from_secs_f64(1.0 / rate_hz),
             script: config.script,
             swap: config.swap_chambers.filter(|&(a, b)| a < 4 && b < 4),
+            dead: config.dead_chamber.filter(|&i| i < 4),
+            mirror_fx: config.mirror_fx,
+            calibration: config.calibration,
         };
         let thread = std::thread::Builder::new()
             .name("fake-mighty".into())
@@ -255,6 +266,9 @@ struct Streamer {
     period: Duration,
     script: CupScript,
     swap: Option<(usize, usize)>,
+    dead: Option<usize>,
+    mirror_fx: bool,
+    calibration: Calibration,
 }
 
 impl Streamer {
@@ -275,7 +289,16 @@ impl Streamer {
             }
             let state = *lock(&self.control.state);
             if !state.stalled && !self.control.stop.load(Ordering::Relaxed) {
-                let mut pressures = self.cup.pressures(&state.input);
+                let mut input = state.input;
+                if self.mirror_fx {
+                    input.pull_n = -input.pull_n;
+                }
+                let mut pressures = self.cup.pressures(&input);
+                if let Some(i) = self.dead {
+                    // No force reaches it: p_i = a_i p_v + b_i.
+                    let cal = &self.calibration;
+                    pressures.chambers[i] = cal.a[i] * pressures.vacuum + cal.b[i];
+                }
                 if let Some((a, b)) = self.swap {
                     pressures.chambers.swap(a, b);
                 }

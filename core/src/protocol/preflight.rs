@@ -72,7 +72,9 @@ impl PreflightReport {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OverrideBody {
-    /// The failed check's name, as the last pre-flight reported it.
+    /// The failed check's name, as the last pre-flight or sign check
+    /// reported it, or `sign_check` for the whole sign check (a bench
+    /// without a person at the object).
     #[schemars(length(min = 1, max = 64))]
     pub check: String,
     /// Why it is safe to go on: recorded in every later trial's events.
@@ -88,11 +90,18 @@ pub struct PreflightReply {
     /// The backend holds Start until the pre-flight passed (`go1`); the
     /// simulator never does.
     pub required: bool,
-    /// A live Start is allowed now: not required, or the last pre-flight
-    /// passed, or every check it failed is overridden.
+    /// A live Start is allowed now: not required, or both the pre-flight
+    /// and the sign check have passed in this server's life (or every
+    /// check they failed is overridden).
     pub start_allowed: bool,
+    /// Why a live Start is held, naming the check and what to do (`null`
+    /// when it is allowed).
+    pub held: Option<String>,
     /// The last pre-flight of this server's life (`null` before the first).
     pub report: Option<PreflightReport>,
+    /// The last finished sign check (`null` before the first; its progress
+    /// is `GET /api/sign-check`).
+    pub sign_check: Option<PreflightReport>,
     /// The overrides in force, in the order they were made.
     pub overrides: Vec<OverrideBody>,
 }

@@ -138,6 +138,12 @@ pub const CALIBRATION_BAP: Route = Route::new(Post, "/api/calibration/bap");
 pub const PREFLIGHT: Route = Route::new(Get, "/api/preflight");
 /// `POST /api/preflight/override`.
 pub const PREFLIGHT_OVERRIDE: Route = Route::new(Post, "/api/preflight/override");
+/// `GET /api/sign-check`: the sign check's progress and verdict.
+pub const SIGN_CHECK: Route = Route::new(Get, "/api/sign-check");
+/// `POST /api/sign-check`: starts the guided sign check.
+pub const SIGN_CHECK_START: Route = Route::new(Post, "/api/sign-check");
+/// `DELETE /api/sign-check`: cancels it.
+pub const SIGN_CHECK_CANCEL: Route = Route::new(Delete, "/api/sign-check");
 /// `POST /api/experiments`.
 pub const SUBMIT_EXPERIMENT: Route = Route::new(Post, "/api/experiments");
 /// `GET /api/experiments/{id}`.
@@ -158,7 +164,7 @@ pub const TELEMETRY_WS: Route = Route::new(Get, "/ws/telemetry");
 pub const DRIVE_WS: Route = Route::new(Get, "/ws/drive");
 
 /// Every route, in the order the document lists them.
-pub const ALL: [Route; 29] = [
+pub const ALL: [Route; 32] = [
     HEALTH,
     STATE,
     GET_PARAMS,
@@ -179,6 +185,9 @@ pub const ALL: [Route; 29] = [
     CALIBRATION_BAP,
     PREFLIGHT,
     PREFLIGHT_OVERRIDE,
+    SIGN_CHECK,
+    SIGN_CHECK_START,
+    SIGN_CHECK_CANCEL,
     SUBMIT_EXPERIMENT,
     EXPERIMENT,
     CANCEL_EXPERIMENT,

@@ -19,6 +19,7 @@ mod openapi;
 mod params;
 mod preflight;
 mod recordings;
+mod sign_check;
 mod sim;
 mod state;
 mod state_handler;
@@ -84,6 +85,9 @@ fn table() -> Vec<(Route, MethodRouter<AppState>)> {
         routes::CALIBRATION_BAP => calibration_bap::fit,
         routes::PREFLIGHT => preflight::run,
         routes::PREFLIGHT_OVERRIDE => preflight::override_check,
+        routes::SIGN_CHECK => sign_check::get,
+        routes::SIGN_CHECK_START => sign_check::start,
+        routes::SIGN_CHECK_CANCEL => sign_check::cancel,
         routes::SUBMIT_EXPERIMENT => experiments::submit,
         routes::EXPERIMENT => experiments::report,
         routes::CANCEL_EXPERIMENT => experiments::cancel,

@@ -22,6 +22,7 @@ mod labels;
 mod params;
 mod preflight;
 mod shadow;
+mod sign_check;
 mod sim;
 
 use std::path::PathBuf;
@@ -41,6 +42,7 @@ use crate::control::automation::AutomationBoard;
 use crate::control::drive::DriveHandle;
 use crate::preflight_board::PreflightBoard;
 use crate::recorder::RecorderHandle;
+use crate::sign_check::SignCheckRun;
 use crate::telemetry::StatusBoard;
 use crate::trial_labels::LabelStore;
 
@@ -95,6 +97,8 @@ pub struct Operator {
     /// Held by a shadow change and by a start from their check to the
     /// loop's verdict: a start knows whether it starts in shadow.
     shadow_lock: tokio::sync::Mutex<()>,
+    /// The sign check's progress and its task's generation.
+    sign_check: Arc<SignCheckRun>,
 }
 
 impl Operator {
@@ -106,6 +110,7 @@ impl Operator {
             automation: AutomationBoard::default(),
             patch_lock: tokio::sync::Mutex::new(()),
             shadow_lock: tokio::sync::Mutex::new(()),
+            sign_check: Arc::default(),
         }
     }
 

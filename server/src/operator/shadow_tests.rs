@@ -244,10 +244,11 @@ async fn leaving_shadow_is_refused_on_every_rule_and_changes_nothing() {
     assert!(!live.shadow);
     world.pulling.store(true, Ordering::Relaxed);
     until(&op, |r| !r.shadow && r.seq > 0).await;
-    // A live start on the robot also needs a pre-flight that passed.
-    let _ = op.file_preflight(tandem_core::protocol::preflight::PreflightReport::of(
-        Vec::new(),
-    ));
+    // A live start on the robot also needs a pre-flight and a sign
+    // check that passed.
+    let passed = || tandem_core::protocol::preflight::PreflightReport::of(Vec::new());
+    let _ = op.file_preflight(passed());
+    op.parts.preflight.record_sign_check(passed());
     op.start(Role::Operator, None).await.expect("start live");
     until(&op, |r| r.control == ControlMode::Running && r.v[0] > 0.01).await;
     tokio::time::sleep(Duration::from_millis(50)).await;

@@ -7,6 +7,7 @@
 
 mod faults;
 mod gate;
+mod sign_check;
 
 use std::io::{BufRead, BufReader};
 use std::process::{Child, ExitStatus, Stdio};

@@ -97,21 +97,39 @@ pub fn moving(r: &ReceivedCmd) -> bool {
 }
 
 /// Runs the server's pre-flight and overrides whatever the stand-ins
-/// fail (a test rig is not a lab), so a live Start is allowed.
-pub async fn clear_preflight(served: &Served) {
+/// fail (a test rig is not a lab); the gate's last answer.
+pub async fn waive_preflight(served: &Served) -> Value {
     let (status, reply) = served.api("GET", "/api/preflight", None).await;
     assert_eq!(status, 200, "{reply}");
-    if reply["start_allowed"] == true {
-        return;
-    }
+    // Each override answers the gate without running the pre-flight again.
+    let mut last = reply.clone();
     for c in reply["report"]["checks"].as_array().expect("checks") {
         if c["ok"] == false {
-            let body = serde_json::json!({"check": c["name"], "reason": "stand-in rig in a test"});
+            let body = waive(c["name"].as_str().expect("name"));
             let (status, body) = served
                 .api("POST", "/api/preflight/override", Some(body))
                 .await;
             assert_eq!(status, 200, "{body}");
+            last = body;
         }
+    }
+    last
+}
+
+fn waive(check: &str) -> Value {
+    serde_json::json!({"check": check, "reason": "stand-in rig in a test"})
+}
+
+/// [`waive_preflight`], and waives the sign check too (nobody is at the
+/// object to push it), so a live Start is allowed.
+pub async fn clear_preflight(served: &Served) {
+    let last = waive_preflight(served).await;
+    if last["start_allowed"] != true {
+        let (status, body) = served
+            .api("POST", "/api/preflight/override", Some(waive("sign_check")))
+            .await;
+        assert_eq!(status, 200, "{body}");
+        assert_eq!(body["start_allowed"], true, "{body:#}");
     }
 }
 

@@ -17,7 +17,8 @@ use serde_json::{Map, Value, json};
 use tandem_core::protocol::schemars::generate::Contract;
 use tandem_core::protocol::schemars::{JsonSchema, SchemaGenerator};
 use tandem_core::protocol::{
-    self, control, error, experiments, params, preflight, recordings, shadow, sim, state, trial, ws,
+    self, control, error, experiments, params, preflight, recordings, shadow, sign_check, sim,
+    state, trial, ws,
 };
 
 /// A schema of a type, its definitions collected by the generator.
@@ -78,7 +79,9 @@ fn default_words(status: u16) -> &'static str {
 
 // The table of operations, one entry per route.
 mod ops;
+mod ops_first_hour;
 use ops::OPS;
+use ops_first_hour::FIRST_HOUR_OPS;
 
 fn json_content(schema: Value) -> Value {
     let media = Map::from_iter([("schema".to_owned(), schema)]);
@@ -162,7 +165,7 @@ pub fn build() -> Value {
     let mut g = protocol::settings(Contract::Deserialize, "/components/schemas/").into_generator();
     let error = schema::<error::ErrorBody>(&mut g);
     let mut paths = Map::new();
-    for op in OPS {
+    for op in OPS.iter().chain(FIRST_HOUR_OPS) {
         let item = paths
             .entry(op.route.path)
             .or_insert_with(|| Value::Object(Map::new()));

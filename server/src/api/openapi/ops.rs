@@ -241,59 +241,6 @@ pub(super) const OPS: &[Op] = &[
         ],
     },
     Op {
-        route: routes::PREFLIGHT,
-        id: "preflight",
-        summary: "Run the pre-flight against the server's live links (go1 backend, a 3 s window; nothing is commanded but what the loop sends) and file its verdict: a live Start waits until one has passed in this server's life, or every failed check is overridden. The sim backend answers required false and no report",
-        parameters: &[],
-        body: None,
-        ok: Success::Json(
-            200,
-            "The report and the Start gate",
-            schema::<preflight::PreflightReply>,
-        ),
-        errors: &[(401, None)],
-    },
-    Op {
-        route: routes::PREFLIGHT_OVERRIDE,
-        id: "preflightOverride",
-        summary: "Go on without a failed pre-flight check, saying why (operator's token only); the reason goes into every later trial's events as preflight_override",
-        parameters: &[],
-        body: Some(schema::<preflight::OverrideBody>),
-        ok: Success::Json(
-            200,
-            "The report and the Start gate",
-            schema::<preflight::PreflightReply>,
-        ),
-        errors: &[
-            (400, None),
-            (401, None),
-            (403, Some("The automation token")),
-            (409, Some("The sim backend: nothing to override")),
-            (415, None),
-            (
-                422,
-                Some(
-                    "No pre-flight yet, a check that passed or does not exist, or an empty reason",
-                ),
-            ),
-        ],
-    },
-    Op {
-        route: routes::SUBMIT_EXPERIMENT,
-        id: "submitExperiment",
-        summary: "Queue a batch of simulated runs",
-        parameters: &[],
-        body: Some(schema::<experiments::BatchRequest>),
-        ok: Success::Json(202, "Queued", schema::<experiments::BatchAccepted>),
-        // 422 is `RunErrorBody` (below).
-        errors: &[
-            (400, Some("Malformed JSON")),
-            (401, None),
-            (403, None),
-            (415, None),
-        ],
-    },
-    Op {
         route: routes::EXPERIMENT,
         id: "experimentReport",
         summary: "Progress and metrics of a batch",
