@@ -7,6 +7,7 @@
 //! likely cause and holds Start; and through it all the stand-in Go1
 //! receives only stand commands.
 
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
@@ -96,16 +97,60 @@ fn check<'a>(reply: &'a Value, name: &str) -> &'a Value {
         .unwrap_or_else(|| panic!("no {name}: {reply:#}"))
 }
 
+/// `tandem sign-check` against the rig's server.
+fn cli(rig: &Rig) -> std::process::Command {
+    let mut cmd = crate::support::tandem();
+    cmd.args(["sign-check", "--json", "--server", &rig.served.base_url()])
+        .args(["--token", crate::support::served::TOKEN])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    cmd
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_cup_wired_right_passes_and_frees_the_start() {
-    let (rig, done) = sign_check(FakeMightyConfig::default()).await;
+async fn a_cup_wired_right_passes_through_the_cli_and_frees_the_start() {
+    let rig = Rig::start_with(
+        FakeGo1Config::default(),
+        FakeMightyConfig::default(),
+        &["--shadow"],
+    );
+    // Before the shadow trial runs, the server refuses, naming the rule.
+    let refused = cli(&rig).output().expect("sign-check ran");
+    assert!(!refused.status.success());
+    let said = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        said.contains("409") && said.contains("shadow trial"),
+        "{said}"
+    );
+
+    start_running(&rig.served).await;
+    let child = cli(&rig).spawn().expect("sign-check");
+    let since = Instant::now();
+    while rig.served.api("GET", "/api/sign-check", None).await.1["phase"] != "running" {
+        assert!(since.elapsed() < Duration::from_secs(10), "never started");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let done = follow_prompts(&rig).await;
+    let out = child.wait_with_output().expect("sign-check ended");
+    let printed: Value = serde_json::from_slice(&out.stdout).expect("its JSON");
+    assert!(
+        out.status.success(),
+        "{printed:#}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(printed, done, "the CLI prints the server's verdict");
     assert_eq!(done["phase"], "passed", "{done:#}");
-    assert_eq!(done["report"]["ok"], true);
+    let prompts = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        prompts.contains("step 2/4: push the object forward"),
+        "{prompts}"
+    );
     let push = check(&done, "sign_push_forward");
     assert!(
         push["value"].as_str().expect("value").starts_with("f_x +1"),
         "{push}"
     );
+    assert!(!rig.robot.commands().iter().any(moving));
     let (_, gate) = rig.served.api("GET", "/api/preflight", None).await;
     assert_eq!(gate["sign_check"]["ok"], true, "{gate:#}");
     let held = gate["held"].as_str().unwrap_or_default();
