@@ -12,6 +12,7 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use tandem_core::go1::CrcForm;
+use tandem_server::config::go1::parse_level_flag;
 use tandem_standins::fake_go1::{
     CommandSink, Corruption, FakeGo1Config, FakeGo1Peer, ReceivedCmd, SentState, Sinks, StateSink,
 };
@@ -45,6 +46,11 @@ pub struct FakeGo1Args {
     /// Corrupt the CRC of every N-th HighState (0: never).
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub corrupt_every: u64,
+    /// Take only commands with this levelFlag (e.g. `0x00`, as non-EDU
+    /// firmware): others are ignored and the robot reports force stand
+    /// (mode 1), as a robot deaf to Tandem's commands does (default: any).
+    #[arg(long, value_name = "FLAG", value_parser = parse_level_flag)]
+    pub level_flag: Option<u8>,
     /// Answer nothing: take commands and never send a HighState (a robot
     /// in the wrong mode, asleep, or on another network).
     #[arg(long)]
@@ -185,6 +191,7 @@ pub fn run(args: &FakeGo1Args) -> anyhow::Result<()> {
             CrcArg::Encrypted => CrcForm::Encrypted,
         },
         corrupt_every: args.corrupt_every,
+        level_flag: args.level_flag,
         ..FakeGo1Config::default()
     };
     let peer = FakeGo1Peer::spawn_with_sinks(config, sinks, || {})

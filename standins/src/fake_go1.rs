@@ -34,7 +34,16 @@ pub struct FakeGo1Config {
     pub corrupt_every: u64,
     /// How many received commands to keep for [`FakeGo1Peer::commands`].
     pub history_len: usize,
+    /// The `levelFlag` this robot's firmware takes (`None`: any). A
+    /// command with another flag is ignored, and the robot stays in the
+    /// mode its remote left it in ([`DEAF_MODE`]): the robot that does not
+    /// take Tandem's commands, which the pre-flight's `robot_mode` finds.
+    pub level_flag: Option<u8>,
 }
+
+/// The mode a robot deaf to the level flag sent reports: force stand, as
+/// its remote leaves it.
+pub const DEAF_MODE: Mode = Mode(1);
 
 impl Default for FakeGo1Config {
     fn default() -> Self {
@@ -45,6 +54,7 @@ impl Default for FakeGo1Config {
             crc_form: CrcForm::Encrypted,
             corrupt_every: 0,
             history_len: 4096,
+            level_flag: None,
         }
     }
 }
@@ -340,8 +350,14 @@ impl Server {
         if let Some(sink) = self.sinks.commands.as_mut() {
             sink(&received);
         }
-        self.robot.on_cmd(&cmd, now_s);
+        let deaf = self.config.level_flag.is_some_and(|f| f != cmd.level_flag);
+        if !deaf {
+            self.robot.on_cmd(&cmd, now_s);
+        }
         let mut state = self.robot.step(now_s);
+        if deaf {
+            state.mode = DEAF_MODE;
+        }
         if let Some(m) = shared.reported_mode.load(Ordering::Relaxed).checked_sub(1) {
             state.mode = Mode(u8::try_from(m).unwrap_or(u8::MAX));
         }

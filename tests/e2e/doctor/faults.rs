@@ -51,6 +51,23 @@ fn a_silent_robot_fails_the_link_check() {
 }
 
 #[test]
+fn a_robot_deaf_to_the_level_flag_fails_the_mode_check_naming_the_flag() {
+    let _one = exclusive();
+    // Non-EDU firmware: takes only levelFlag 0x00; the doctor sends 0xEE.
+    let s = StandIns::start(&["--level-flag", "0x00"], &[]);
+    let out = Outcome::of(s.doctor(&[]));
+    out.assert_only_failure("robot_mode");
+    let hint = out.check("robot_mode")["hint"]
+        .as_str()
+        .expect("hint")
+        .to_owned();
+    assert!(hint.contains("--level-flag 0x00"), "{hint}");
+    // With the flag it wants, the same robot passes.
+    let out = Outcome::of(s.doctor(&["--level-flag", "0x00"]));
+    assert_eq!(out.check("robot_mode")["ok"], true, "{:#}", out.report);
+}
+
+#[test]
 fn a_sensor_at_a_third_of_its_rate_fails_the_rate_check() {
     let _one = exclusive();
     let s = StandIns::start(&[], &["--rate-hz", "3.333"]);
