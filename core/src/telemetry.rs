@@ -116,6 +116,22 @@ pub struct TelemetryRecord {
     /// the robot was sent only the stand command (docs/hardware.md).
     #[serde(default)]
     pub shadow: bool,
+    /// The robot's body velocity [v_x, v_y, ω] in {B} (m/s, m/s, rad/s)
+    /// as the backend reports it (Go1: the HighState's `velocity` and
+    /// `yawSpeed`; sim: the simulated robot's): with `v` it is what the
+    /// robot's measured lag is fitted to ([`crate::control::lag_watch`]).
+    #[serde(default)]
+    pub robot_velocity: [f64; 3],
+    /// Age (s) of the sensor sample the tick held: from the moment the
+    /// link's reader took it (a monotonic stamp) to the tick's clock read;
+    /// grows by the tick between samples. `null` before the first sample.
+    #[serde(default)]
+    pub sample_age: Option<f64>,
+    /// Age (s) of the robot state the tick saw, likewise (Go1: the newest
+    /// good HighState; sim: 0, its robot is stepped in the tick). `null`
+    /// before the first.
+    #[serde(default)]
+    pub state_age: Option<f64>,
     /// The controller's estimators after the tick (the predictor and the
     /// online estimate): carried to the recorder, which puts the last
     /// ones before a trial into its start snapshot. Not on the wire.
@@ -153,6 +169,12 @@ pub struct RecordContext {
     pub cup_detached: bool,
     /// Shadow mode in force.
     pub shadow: bool,
+    /// The robot's reported body velocity.
+    pub robot_velocity: [f64; 3],
+    /// Age of the held sensor sample (s).
+    pub sample_age: Option<f64>,
+    /// Age of the robot state (s).
+    pub state_age: Option<f64>,
 }
 
 impl TelemetryRecord {
@@ -196,6 +218,9 @@ impl TelemetryRecord {
             f_hat_m: t.f_hat_m,
             bap_mode: params.bap_mode,
             shadow: ctx.shadow,
+            robot_velocity: ctx.robot_velocity,
+            sample_age: ctx.sample_age,
+            state_age: ctx.state_age,
             estimators: out.estimators,
         }
     }

@@ -14,7 +14,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use tandem_core::logs::format::{LogColumns, read_log_columns as core_read_log_columns};
-use tandem_core::trial::log::{TRIAL_COLUMNS, TrialInputRow, read_trial_log, verdict_text};
+use tandem_core::trial::log::{
+    MEASURED_COLUMNS, TRIAL_COLUMNS, TrialInputRow, read_trial_log, verdict_text,
+};
 use tandem_core::trial::record::TrialRecord;
 use tandem_core::trial::recording::fault_text;
 
@@ -68,7 +70,8 @@ fn int64(path: &std::path::Path, column: &str, values: &[u64]) -> PyResult<Vec<i
 /// (docs/trials.md): `seq`, `params_seq`, `skipped` as int64 arrays,
 /// `sample_fresh`, `cup_detached` as bool arrays, `mode`, `verdict`,
 /// `sensor_link`, `robot_link` as lists of their wire names and `fault` as
-/// a list of names or None.
+/// a list of names or None; then the five measured columns as float64
+/// (`robot_v_x(m/s)` … `state_age(sec)`, NaN where unknown).
 ///
 /// # Errors
 /// `OSError` for an unreadable file; `ValueError` naming the file and the
@@ -123,6 +126,20 @@ pub fn read_trial_columns<'py>(
             other => return Err(bad_file(&path, format!("unknown trial column `{other}`"))),
         };
         columns.append(column)?;
+    }
+    // What the links measured, float64 (an age not yet known, or a trial
+    // logged before the columns existed, reads NaN).
+    for (j, name) in MEASURED_COLUMNS.into_iter().enumerate() {
+        names.append(name)?;
+        let values: Vec<f64> = rows
+            .iter()
+            .map(|r| match j {
+                0..=2 => r.robot_velocity[j],
+                3 => r.sample_age_s.unwrap_or(f64::NAN),
+                _ => r.state_age_s.unwrap_or(f64::NAN),
+            })
+            .collect();
+        columns.append(PyArray1::from_vec(py, values).into_any())?;
     }
     Ok((names, columns))
 }

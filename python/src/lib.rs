@@ -51,9 +51,14 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("ValidationError", py.get_type::<errors::ValidationError>())?;
     m.add("LOG_COLUMNS", run::log_columns().collect::<Vec<_>>())?;
+    // A live trial's own columns, then what the links measured.
     m.add(
         "TRIAL_COLUMNS",
-        tandem_core::trial::log::TRIAL_COLUMNS.to_vec(),
+        tandem_core::trial::log::TRIAL_COLUMNS
+            .iter()
+            .chain(&tandem_core::trial::log::MEASURED_COLUMNS)
+            .copied()
+            .collect::<Vec<_>>(),
     )?;
     m.add_class::<controller::Controller>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;

@@ -17,7 +17,8 @@ if TYPE_CHECKING:
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-#: A live trial's own columns after the log's 24 (docs/trials.md).
+#: A live trial's own columns after the log's 24, then what the links
+#: measured (docs/trials.md).
 TRIAL_COLUMNS: List[str] = list(_native.TRIAL_COLUMNS)
 
 #: The columns of `df.attrs["events"]`.

@@ -70,6 +70,11 @@ def test_read_trial_has_the_trials_columns_labels_and_events(recorded_trial: Pat
         assert df[c].dtype == np.int64, c
     for c in ("sample_fresh", "cup_detached"):
         assert df[c].dtype == np.bool_, c
+    # what the links measured: the sim's sample is at most one 10 Hz period old
+    for c in ("robot_v_x(m/s)", "robot_v_y(m/s)", "robot_omega_z(rad/s)", "sample_age(sec)", "state_age(sec)"):
+        assert df[c].dtype == np.float64, c
+    assert df["sample_age(sec)"].between(0.0, 0.1 + 1e-9).all()
+    assert (df["state_age(sec)"] == 0.0).all()
     assert set(df["mode"]) <= {"idle", "running", "estopped", "detached"} and "running" in set(df["mode"])
     assert set(df["sensor_link"]) <= {"ok", "stale", "down"}
     # the DESIGN §6 columns are those read_log gives of the same file

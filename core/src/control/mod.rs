@@ -27,6 +27,7 @@ mod authority;
 mod drive;
 mod estop;
 mod fault;
+pub mod lag_watch;
 mod link;
 mod mode;
 mod schedule;
@@ -39,6 +40,7 @@ pub use authority::{AuthorityRefusal, AutomationArm, Role, may_reset, may_start,
 pub use drive::{DriveIntent, DriveLimits};
 pub use estop::{EstopPress, EstopSource, reset_admissible};
 pub use fault::{Fault, FaultAction, fault_policy};
+pub use lag_watch::{LagEstimate, LagReport, LagSample, LagWarning, LagWatch};
 pub use link::LinkStatus;
 pub use mode::{ControlMode, ControlRequest, Refusal, TransitionRefused, transition};
 pub use schedule::{TickPlan, TickSchedule};

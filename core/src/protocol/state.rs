@@ -5,7 +5,8 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-pub use crate::control::{ControlMode, EstopSource, LinkStatus};
+pub use crate::control::lag_watch::{LagAxis, LagStatus};
+pub use crate::control::{ControlMode, EstopSource, LagReport, LagWarning, LinkStatus};
 pub use crate::loop_stats::{DurationSummary, LoopStatsSnapshot};
 pub use crate::params::{DampingMode, Params};
 
@@ -99,6 +100,11 @@ pub struct StateReply<H = HardwareObject> {
     /// The Foxglove WebSocket port (docs/foxglove.md); absent while off.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub foxglove: Option<FoxgloveReply>,
+    /// The robot's measured velocity-tracking lag against τ̂, and the
+    /// warning while they differ by more than the tolerance
+    /// (docs/hardware.md).
+    #[serde(default)]
+    pub lag: LagReport,
 }
 
 /// The Foxglove WebSocket port's figures.

@@ -70,12 +70,25 @@ pub(super) fn sample_state() -> StateReply {
             lost_messages: 0,
             evicted: 0,
         }),
+        lag: crate::control::LagReport {
+            measured_s: Some(0.31),
+            tau_hat_s: 0.1,
+            tolerance_s: 0.025,
+            warning: Some(crate::control::LagWarning::TauHatTooShort),
+            axes: [crate::protocol::state::LagAxis {
+                segments: 12,
+                status: crate::protocol::state::LagStatus::Measured,
+                lag_s: Some(0.31),
+            }; 3],
+        },
     }
 }
 
 #[test]
 fn every_reply_conforms_to_its_own_schema() {
     let state = conforms(&sample_state());
+    assert_eq!(state["lag"]["warning"], "tau_hat_too_short");
+    assert_eq!(state["lag"]["axes"][2]["status"], "measured");
     // The documented shape (docs/server.md): flattened loop figures.
     assert!(state["loop"]["ticks"].is_u64() && state["loop"]["lateness"]["p99_us"].is_number());
     let record = TelemetryRecord {
@@ -113,10 +126,18 @@ fn every_reply_conforms_to_its_own_schema() {
     });
     let hello = conforms(&ServerMessage::Hello(Hello::default()));
     assert_eq!(hello["type"], "hello");
+    let measured = TelemetryRecord {
+        robot_velocity: [0.25, 0.0, -0.5],
+        sample_age: Some(0.05),
+        state_age: Some(0.001),
+        ..record
+    };
     let batch = conforms(&ServerMessage::Telemetry(TelemetryBatch {
-        records: vec![record; 2],
+        records: vec![record, measured],
     }));
     assert_eq!(batch["type"], "telemetry");
+    assert_eq!(batch["records"][0]["sample_age"], Value::Null);
+    assert_eq!(batch["records"][1]["state_age"], 0.001);
     conforms(&ServerMessage::Lagged(Lagged {
         lost_messages: 1,
         lost_messages_total: 3,
@@ -186,6 +207,7 @@ fn the_wire_names_are_the_documented_ones() {
             "drive",
             "estop",
             "foxglove",
+            "lag",
             "links",
             "loop",
             "params",

@@ -27,6 +27,10 @@ pub struct SimSample {
     pub u_h: [f64; 3],
     /// A new sensor sample arrived at this step.
     pub new_sample: bool,
+    /// World time (s) at which the held sample arrived (its delivery, after
+    /// the channel's latency): the sample's age is `time_s` − this.
+    #[serde(default)]
+    pub sample_at_s: f64,
     /// The true chamber forces now (N); 0 once detached.
     pub true_f_n: [f64; 4],
     /// Robot pose [x (m), y (m), θ (rad)], world frame.
@@ -47,6 +51,15 @@ pub struct SimSample {
     pub detached: bool,
     /// When it dropped (s); `None` while held.
     pub detached_at_s: Option<f64>,
+}
+
+impl SimSample {
+    /// Age (s) of the held sample: the time since it arrived (0 at the
+    /// step that brought it, then growing until the next one).
+    #[must_use]
+    pub fn sample_age_s(&self) -> f64 {
+        (self.time_s - self.sample_at_s).max(0.0)
+    }
 }
 
 /// A world's script starts with its clock (the serde default, so a world
@@ -190,6 +203,7 @@ impl SimWorld {
         self.last.f_n = self.sensor.held_n;
         self.last.u_h = self.wrench_map.apply(&self.last.f_n);
         self.last.new_sample = true;
+        self.last.sample_at_s = self.last.time_s;
     }
 
     /// The latest sample without stepping.
@@ -294,6 +308,11 @@ impl SimWorld {
             next.f_n = self.channel.held_n;
         }
         next.u_h = self.wrench_map.apply(&next.f_n);
+        next.sample_at_s = if next.new_sample {
+            t_s
+        } else {
+            self.last.sample_at_s
+        };
         self.last = next;
     }
 }

@@ -83,6 +83,10 @@ pub fn replay_closed_loop(
             RecordContext {
                 robot_pose: sample.robot_pose,
                 sample_fresh: sample.new_sample,
+                // As the sim backend reports them.
+                robot_velocity: sample.robot_velocity,
+                sample_age: Some(sample.sample_age_s()),
+                state_age: Some(0.0),
                 ..RecordContext::default()
             },
         );

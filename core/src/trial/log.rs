@@ -34,6 +34,19 @@ pub const TRIAL_COLUMNS: [&str; 10] = [
     "cup_detached",
 ];
 
+/// The last columns: what the links measured at the tick (the robot's
+/// reported body velocity, the held sample's and the robot state's ages,
+/// docs/hardware.md). The controller does not read them; a replay carries
+/// them over from the log, and a log without them (written before they
+/// were) still replays, its cells read as 0 and empty.
+pub const MEASURED_COLUMNS: [&str; 5] = [
+    "robot_v_x(m/s)",
+    "robot_v_y(m/s)",
+    "robot_omega_z(rad/s)",
+    "sample_age(sec)",
+    "state_age(sec)",
+];
+
 /// Every column of a live trial's CSV, in order.
 #[must_use]
 pub fn trial_header() -> String {
@@ -41,6 +54,7 @@ pub fn trial_header() -> String {
         .iter()
         .chain(&TANDEM_COLUMNS)
         .chain(&TRIAL_COLUMNS)
+        .chain(&MEASURED_COLUMNS)
         .copied()
         .collect::<Vec<_>>()
         .join(",")
@@ -164,6 +178,19 @@ pub fn format_line(line: &mut String, r: &TelemetryRecord, first_seq: u64, perio
         r.robot_link.as_str(),
         u8::from(r.cup_detached),
     );
+    // Before the newline: the measured columns (an age not yet known is
+    // an empty cell).
+    line.pop();
+    let [vx, vy, wz] = r.robot_velocity;
+    let _ = write!(line, ",{vx},{vy},{wz},");
+    if let Some(a) = r.sample_age {
+        let _ = write!(line, "{a}");
+    }
+    line.push(',');
+    if let Some(a) = r.state_age {
+        let _ = write!(line, "{a}");
+    }
+    line.push('\n');
 }
 
 /// What a tick saw, read back from a trial's CSV line.
@@ -195,6 +222,12 @@ pub struct TrialInputRow {
     pub mode: ControlMode,
     /// The tick's fault, as recorded.
     pub fault: Option<Fault>,
+    /// The robot's reported body velocity (0 in a log without it).
+    pub robot_velocity: [f64; 3],
+    /// The held sample's age (s), if the log has it.
+    pub sample_age_s: Option<f64>,
+    /// The robot state's age (s), if the log has it.
+    pub state_age_s: Option<f64>,
 }
 
 /// A whole trial CSV: its header line, each data line as written, and
@@ -261,6 +294,7 @@ pub fn read_trial_log<R: Read>(mut input: R) -> Result<TrialLog, LogReadError> {
         "f_4(N)",
     ])?;
     let other = ix(&TRIAL_COLUMNS)?;
+    let measured = MEASURED_COLUMNS.map(|n| names.iter().position(|h| *h == n));
     let mut out = TrialLog {
         header,
         lines: Vec::new(),
@@ -296,6 +330,16 @@ pub fn read_trial_log<R: Read>(mut input: R) -> Result<TrialLog, LogReadError> {
         let named = |j: usize| {
             parse_enum::<LinkStatus>(text(j)).ok_or_else(|| bad(TRIAL_COLUMNS[j], text(j)))
         };
+        // A measured cell: absent column or empty cell → None.
+        let measure = |j: usize| match measured[j].map(cell) {
+            None | Some("") => Ok(None),
+            Some(v) => v
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .map(Some)
+                .ok_or_else(|| bad(MEASURED_COLUMNS[j], v)),
+        };
         let fault = match text(2) {
             "" => None,
             v => Some(parse_enum::<Fault>(v).ok_or_else(|| bad("fault", v))?),
@@ -314,6 +358,13 @@ pub fn read_trial_log<R: Read>(mut input: R) -> Result<TrialLog, LogReadError> {
             dt_s: x[0],
             u_h: [x[1], x[2], x[3]],
             f: [x[4], x[5], x[6], x[7]],
+            robot_velocity: [
+                measure(0)?.unwrap_or(0.0),
+                measure(1)?.unwrap_or(0.0),
+                measure(2)?.unwrap_or(0.0),
+            ],
+            sample_age_s: measure(3)?,
+            state_age_s: measure(4)?,
         });
         out.lines.push(line.to_owned());
     }
@@ -363,6 +414,9 @@ mod tests {
                 seq: 3,
                 source: crate::control::EstopSource::Rest,
             }),
+            robot_velocity: [0.25, -0.125, 0.300_000_011_920_928_96],
+            sample_age: Some(0.0981),
+            state_age: None,
             ..TelemetryRecord::default()
         };
         let mut bytes = Vec::new();
@@ -384,6 +438,35 @@ mod tests {
             (1, true, true)
         );
         assert_eq!(row.sensor_link, LinkStatus::Stale);
+        assert_eq!(row.robot_velocity, r.robot_velocity);
+        assert_eq!((row.sample_age_s, row.state_age_s), (Some(0.0981), None));
+        assert!(log.lines[0].ends_with(",0.25,-0.125,0.30000001192092896,0.0981,"));
+    }
+
+    /// A trial logged before the measured columns existed still reads.
+    #[test]
+    fn a_log_without_the_measured_columns_reads_them_as_unknown() {
+        let mut bytes = Vec::new();
+        let mut w = TrialLogWriter::new(&mut bytes, 0, 2_000_000).expect("header");
+        w.write(&TelemetryRecord {
+            robot_velocity: [1.0; 3],
+            sample_age: Some(0.05),
+            ..TelemetryRecord::default()
+        })
+        .expect("row");
+        drop(w);
+        let text = String::from_utf8(bytes).expect("utf8");
+        let cut = |line: &str| {
+            let cells: Vec<&str> = line.split(',').collect();
+            cells[..cells.len() - MEASURED_COLUMNS.len()].join(",")
+        };
+        let old: String = text.lines().map(|l| cut(l) + "\n").collect();
+        let row = read_trial_log(old.as_bytes()).expect("read").rows[0];
+        assert_eq!(row.robot_velocity, [0.0; 3]);
+        assert_eq!((row.sample_age_s, row.state_age_s), (None, None));
+        let bad = text.replace(",0.05,", ",soon,");
+        let e = read_trial_log(bad.as_bytes()).expect_err("bad age");
+        assert!(e.to_string().contains("`sample_age(sec)`"), "{e}");
     }
 
     #[test]

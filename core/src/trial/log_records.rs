@@ -5,8 +5,8 @@
 //! The authors' 18 columns of DESIGN §6 are required; Tandem's columns and
 //! the live trial's ([`crate::trial::log::TRIAL_COLUMNS`]) are read when
 //! present, so a `tandem sim` log (29 columns) opens as well as a live
-//! trial's (34). What a log does not hold comes back as the record's
-//! default, except:
+//! trial's (39, with [`crate::trial::log::MEASURED_COLUMNS`]). What a
+//! log does not hold comes back as the record's default, except:
 //! - `t` is the log's `time(sec)`, the trial's own time from 0;
 //! - `robot_pose` is the controller pose (the log has no robot pose);
 //! - `control` is `running` when the log has no `mode` column;
@@ -19,7 +19,7 @@ use serde::de::DeserializeOwned;
 use crate::control::{ControlMode, Fault, LinkStatus};
 use crate::logs::format::{AUTHORS_COLUMNS, LogReadError, TANDEM_COLUMNS};
 use crate::telemetry::TelemetryRecord;
-use crate::trial::log::{TRIAL_COLUMNS, parse_enum, verdict_of};
+use crate::trial::log::{MEASURED_COLUMNS, TRIAL_COLUMNS, parse_enum, verdict_of};
 
 /// The column positions of a log's header, by name.
 struct Columns {
@@ -29,6 +29,8 @@ struct Columns {
     tandem: [Option<usize>; 11],
     /// The live trial's 10, each if present.
     trial: [Option<usize>; 10],
+    /// What the links measured, each if present.
+    measured: [Option<usize>; 5],
 }
 
 impl Columns {
@@ -44,6 +46,7 @@ impl Columns {
             authors,
             tandem: TANDEM_COLUMNS.map(find),
             trial: TRIAL_COLUMNS.map(find),
+            measured: MEASURED_COLUMNS.map(find),
         })
     }
 }
@@ -172,6 +175,19 @@ fn record_of(row: &Row<'_>, c: &Columns) -> Result<TelemetryRecord, LogReadError
     if let Some((i, n)) = trial(9) {
         r.cup_detached = row.flag(i, n)?;
     }
+    let measured = |j: usize| c.measured[j].map(|i| (i, MEASURED_COLUMNS[j]));
+    for k in 0..3 {
+        if let Some((i, n)) = measured(k) {
+            r.robot_velocity[k] = row.num(i, n)?;
+        }
+    }
+    let age = |j: usize| match measured(j) {
+        Some((i, _)) if row.text(i).is_empty() => Ok(None),
+        Some((i, n)) => row.num(i, n).map(Some),
+        None => Ok(None),
+    };
+    r.sample_age = age(3)?;
+    r.state_age = age(4)?;
     Ok(r)
 }
 
@@ -249,6 +265,9 @@ mod tests {
             robot_link: LinkStatus::Ok,
             cup_detached: seq == 12,
             detached: seq == 12,
+            robot_velocity: [0.5 * k, 0.0, -0.25],
+            sample_age: (seq > 10).then_some(0.004),
+            state_age: Some(0.0),
             barrier_violated: seq == 11,
             estop: Some(EstopPress {
                 seq: 3,

@@ -75,6 +75,10 @@ pub fn replay_trial(
                 sensor_link: row.sensor_link,
                 robot_link: row.robot_link,
                 sample_fresh: row.sample_fresh,
+                // Measured live, not computed: carried over.
+                robot_velocity: row.robot_velocity,
+                sample_age: row.sample_age_s,
+                state_age: row.state_age_s,
                 ..RecordContext::default()
             },
         ));

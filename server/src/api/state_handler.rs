@@ -7,7 +7,7 @@ use std::sync::atomic::Ordering;
 
 use axum::Json;
 use axum::extract::State;
-use tandem_core::control::ControlMode;
+use tandem_core::control::{ControlMode, LagReport};
 use tandem_core::protocol::state::{
     Backend, EstopState, Links, LoopReply, StateReply, TelemetryReply,
 };
@@ -74,5 +74,6 @@ pub async fn get_state(
         sim: op.sim_report(),
         drive: op.drive_report(),
         foxglove: books.foxglove.report(),
+        lag: LagReport::judge(&live.board.lag(), params.tau_hat),
     }))
 }

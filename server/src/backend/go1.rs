@@ -99,6 +99,11 @@ pub struct Go1Backend {
     status: Arc<HardwareStatus>,
 }
 
+/// A HighState's f32 as telemetry carries it: no NaN on the wire.
+fn finite_or_zero(x: f32) -> f64 {
+    if x.is_finite() { f64::from(x) } else { 0.0 }
+}
+
 fn age_s(age: Option<Duration>) -> f64 {
     age.map_or(f64::INFINITY, |d| d.as_secs_f64())
 }
@@ -212,8 +217,7 @@ impl Backend for Go1Backend {
         let robot = self.link.latest();
         // Telemetry carries no NaN: a HighState's non-finite pose reads 0.
         let robot_pose = robot.map_or([0.0; 3], |r| {
-            [r.position_m[0], r.position_m[1], r.imu_rpy_rad[2]]
-                .map(|x| if x.is_finite() { f64::from(x) } else { 0.0 })
+            [r.position_m[0], r.position_m[1], r.imu_rpy_rad[2]].map(finite_or_zero)
         });
         self.status.store(
             &self.link.health(now),
@@ -237,6 +241,12 @@ impl Backend for Go1Backend {
             robot_standing: robot
                 .is_some_and(|r| r.mode.standing(r.velocity_m_per_s, r.yaw_speed_rad_per_s)),
             sensor_verdict: held.verdict,
+            robot_velocity: robot.map_or([0.0; 3], |r| {
+                let [vx, vy, _] = r.velocity_m_per_s;
+                [vx, vy, r.yaw_speed_rad_per_s].map(finite_or_zero)
+            }),
+            sample_age_s: sample_age.map(|d| d.as_secs_f64()),
+            state_age_s: robot_age.map(|d| d.as_secs_f64()),
         }
     }
 

@@ -58,6 +58,13 @@ pub struct SensorReading {
     pub robot_standing: bool,
     /// The plausibility gate's verdict on the held sample (DESIGN §8).
     pub sensor_verdict: Verdict,
+    /// The robot's reported body velocity [v_x, v_y, ω] in {B}.
+    pub robot_velocity: [f64; 3],
+    /// Age (s) of the held sample at this tick (from the reader's receive
+    /// stamp); `None` before the first.
+    pub sample_age_s: Option<f64>,
+    /// Age (s) of the robot state at this tick; `None` before the first.
+    pub state_age_s: Option<f64>,
 }
 
 /// What the API keeps of the backend it drives (each only for its kind).

@@ -231,6 +231,10 @@ impl Backend for SimBackend {
                 tandem_core::go1::Mode::IDLE.standing([vx, vy, 0.0], w)
             },
             sensor_verdict: self.verdict,
+            robot_velocity: sample.robot_velocity,
+            sample_age_s: Some(sample.sample_age_s()),
+            // The simulated robot is stepped in this tick.
+            state_age_s: Some(0.0),
         }
     }
 
@@ -403,6 +407,40 @@ mod tests {
         assert_ne!(b.world.observe().hand_m, start, "plays from the start on");
         let s = handle.report().script_s.expect("playing");
         assert!((s - arc.start_delay_s - 0.5).abs() < 0.01, "{s}");
+    }
+
+    /// The sim's sensor samples at 10 Hz and holds: the age is the time
+    /// since the held sample, 0 at a fresh one; the robot's velocity is
+    /// the simulated robot's, following the command.
+    #[test]
+    fn ages_and_the_robot_velocity_are_the_simulated_ones() {
+        let (mut b, _) = SimBackend::new(SimConfig::default()).expect("valid");
+        b.command(&RobotCommand {
+            velocity_body: [0.3, 0.0, 0.5],
+            drive: tandem_core::control::DriveMode::Walk,
+        });
+        let mut oldest = 0.0_f64;
+        for k in 0..500 {
+            let r = tick(&mut b, k);
+            let age = r.sample_age_s.expect("an age");
+            if r.fresh {
+                assert!(age.abs() < 1e-12, "tick {k}: fresh but {age}");
+            }
+            oldest = oldest.max(age);
+            assert_eq!(r.state_age_s, Some(0.0));
+        }
+        assert!((oldest - 0.098).abs() < 1e-9, "held up to 98 ms: {oldest}");
+        let r = tick(&mut b, 500);
+        assert!(
+            (r.robot_velocity[0] - 0.3).abs() < 0.01,
+            "{:?}",
+            r.robot_velocity
+        );
+        assert!(
+            (r.robot_velocity[2] - 0.5).abs() < 0.01,
+            "{:?}",
+            r.robot_velocity
+        );
     }
 
     #[test]

@@ -311,6 +311,9 @@ fn run_loop<B: Backend>(
                 skipped: plan.skipped,
                 cup_detached: reading.detached,
                 shadow,
+                robot_velocity: reading.robot_velocity,
+                sample_age: reading.sample_age_s,
+                state_age: reading.state_age_s,
             },
         );
         if links.records.push(record).is_err() {

@@ -10,6 +10,7 @@ use std::thread::JoinHandle;
 use axum::extract::ws::Utf8Bytes;
 use rtrb::Consumer;
 use serde::Serialize;
+use tandem_core::control::{LagSample, LagWatch};
 use tandem_core::loop_stats::LoopStatsSnapshot;
 use tandem_core::telemetry::{TelemetryRecord, batches};
 use tokio::sync::broadcast;
@@ -88,6 +89,7 @@ pub fn spawn_pump(
             let flush_ns = config.flush_ns.max(1);
             let mut next = config.epoch_ns + config.offset_ns;
             let mut buf: Vec<TelemetryRecord> = Vec::with_capacity(records.buffer().capacity());
+            let mut lag = LagFeed::default();
             loop {
                 clock::sleep_until(next);
                 let now = clock::now_ns();
@@ -124,6 +126,10 @@ pub fn spawn_pump(
                         });
                     }
                 }
+                if !buf.is_empty() {
+                    buf.iter().for_each(|r| lag.push(r));
+                    board.publish_lag(lag.watch.estimate());
+                }
                 board.publish(buf.last().copied(), snapshot);
                 for chunk in batches(&buf) {
                     let batch = TelemetryBatch {
@@ -140,6 +146,35 @@ pub fn spawn_pump(
                 }
             }
         })
+}
+
+/// The lag watch fed from the records in loop order: each record's
+/// reported velocity is paired with the command the previous record sent
+/// (its `v`, or the stand's zero in shadow mode), which was in force until
+/// this tick. A gap in the ticks (a dropped record) breaks the pairing.
+#[derive(Debug, Default)]
+struct LagFeed {
+    watch: LagWatch,
+    previous: Option<(u64, [f64; 3])>,
+}
+
+impl LagFeed {
+    fn push(&mut self, r: &TelemetryRecord) {
+        let sent = if r.shadow { [0.0; 3] } else { r.v };
+        let commanded = match self.previous {
+            Some((seq, v)) if seq.wrapping_add(1) == r.seq => Some(v),
+            _ => None,
+        };
+        self.previous = Some((r.seq, sent));
+        self.watch.push(&LagSample {
+            dt_s: r.dt,
+            commanded: commanded.unwrap_or([0.0; 3]),
+            reported: r.robot_velocity,
+            // No pairing: as if the state were unknown (the watch starts
+            // its segment again).
+            state_age_s: commanded.and(r.state_age),
+        });
+    }
 }
 
 /// Hands `records` and the commands applied among them to the recorder

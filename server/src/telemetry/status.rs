@@ -1,11 +1,12 @@
-//! The status board: the latest telemetry record and loop statistics as
-//! the pump last saw them, for `GET /api/state` and for handlers that wait
+//! The status board: the latest telemetry record, loop statistics and
+//! the robot's measured lag as the pump last saw them, for `GET /api/state` and for handlers that wait
 //! until the loop has applied their command. Only the pump writes it (the
 //! control thread never touches it).
 
 use std::sync::Mutex;
 use std::time::Duration;
 
+use tandem_core::control::LagEstimate;
 use tandem_core::loop_stats::LoopStatsSnapshot;
 use tandem_core::params::Params;
 use tandem_core::telemetry::TelemetryRecord;
@@ -19,6 +20,7 @@ struct Board {
     stats: LoopStatsSnapshot,
     applied: AppliedParams,
     loop_ended: bool,
+    lag: LagEstimate,
 }
 
 /// Shared between the pump thread (writer) and the API (readers).
@@ -87,6 +89,19 @@ impl StatusBoard {
             }
         }
         self.changed.notify_waiters();
+    }
+
+    /// The robot's measured lag, as the pump last fitted it.
+    #[must_use]
+    pub fn lag(&self) -> LagEstimate {
+        self.board.lock().map(|b| b.lag).unwrap_or_default()
+    }
+
+    /// Pump: the lag fitted over the records it has seen.
+    pub fn publish_lag(&self, lag: LagEstimate) {
+        if let Ok(mut b) = self.board.lock() {
+            b.lag = lag;
+        }
     }
 
     /// Pump: the loop has ended.

@@ -362,6 +362,7 @@ impl ServerInner {
             sim: self.sim,
             drive: tandem_core::protocol::drive::DriveReport::default(),
             foxglove: None,
+            lag: tandem_core::protocol::state::LagReport::default(),
         }
     }
 }

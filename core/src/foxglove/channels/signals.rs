@@ -87,6 +87,10 @@ pub struct Pose {
     pub pose: [f64; 3],
     /// Robot pose x, y (m), theta (rad).
     pub robot_pose: [f64; 3],
+    /// The robot's reported body velocity v_x, v_y (m/s), omega (rad/s).
+    /// Absent in recordings made before the channel had it.
+    #[serde(default)]
+    pub robot_velocity: [f64; 3],
 }
 
 /// `/links`.
@@ -99,6 +103,15 @@ pub struct Links {
     pub robot_link: LinkStatus,
     /// The sensor link.
     pub sensor_link: LinkStatus,
+    /// Age (s) of the held sensor sample; absent before the first (a
+    /// plain number when present: Lichtblick reads no nullable types).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
+    pub sample_age: Option<f64>,
+    /// Age (s) of the robot state; absent before the first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
+    pub state_age: Option<f64>,
 }
 
 /// The record channels, in the order of [`encode_record`]'s buffers: a
@@ -159,6 +172,7 @@ pub fn encode_record(r: &TelemetryRecord, t: f64, out: &mut [Vec<u8>; 5]) {
             t,
             pose: r.pose,
             robot_pose: r.robot_pose,
+            robot_velocity: r.robot_velocity,
         },
     );
     let _ = serde_json::to_writer(
@@ -167,6 +181,8 @@ pub fn encode_record(r: &TelemetryRecord, t: f64, out: &mut [Vec<u8>; 5]) {
             t,
             robot_link: r.robot_link,
             sensor_link: r.sensor_link,
+            sample_age: r.sample_age,
+            state_age: r.state_age,
         },
     );
 }
@@ -199,11 +215,12 @@ pub fn decode_into(r: &mut TelemetryRecord, topic: &str, data: &[u8]) -> bool {
             }
             "/pose" => {
                 let m: Pose = serde_json::from_slice(data).ok()?;
-                (r.pose, r.robot_pose) = (m.pose, m.robot_pose);
+                (r.pose, r.robot_pose, r.robot_velocity) = (m.pose, m.robot_pose, m.robot_velocity);
             }
             "/links" => {
                 let m: Links = serde_json::from_slice(data).ok()?;
                 (r.robot_link, r.sensor_link) = (m.robot_link, m.sensor_link);
+                (r.sample_age, r.state_age) = (m.sample_age, m.state_age);
             }
             _ => return None,
         }

@@ -306,6 +306,9 @@ fn record_messages_read_back_into_the_record() {
         pose: [1.0, 2.0, 3.0],
         robot_pose: [4.0, 5.0, 6.0],
         sample_fresh: true,
+        robot_velocity: [0.5, -0.25, 0.125],
+        sample_age: Some(0.098),
+        state_age: Some(0.001),
         ..TelemetryRecord::default()
     };
     let mut out: [Vec<u8>; 5] = Default::default();
@@ -331,6 +334,8 @@ fn record_messages_read_back_into_the_record() {
         )
     };
     assert_eq!(fields(&back), fields(&r));
+    let measured = |x: &TelemetryRecord| (x.robot_velocity, x.sample_age, x.state_age);
+    assert_eq!(measured(&back), measured(&r));
     assert!(!decode_into(&mut back, "/nope", &out[0]));
     assert!(
         !decode_into(&mut back, "/barrier", b"{\"t\": 1}"),
