@@ -2,8 +2,8 @@
 //! go1` against a stand-in Go1 over loopback UDP and a stand-in MIGHTY cup
 //! on a real pseudo-terminal. `rig` holds the harness; `control_path`
 //! checks what reaches the robot, `safety` the stop rules, `shadow` shadow
-//! mode (only stand reaches the robot), `cli` the three
-//! binaries together.
+//! mode (only stand reaches the robot), `timing` the measured ages and
+//! lag, `cli` the three binaries together.
 
 // Commands are compared bit for bit with the controller's output on purpose.
 #![allow(clippy::float_cmp)]
@@ -14,4 +14,5 @@ mod drive;
 pub(crate) mod rig;
 mod safety;
 mod shadow;
+mod timing;
 mod trial_replay;
