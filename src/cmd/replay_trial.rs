@@ -14,7 +14,9 @@ use anyhow::Context;
 use tandem_core::params::Params;
 use tandem_core::telemetry::TelemetryRecord;
 use tandem_core::trial::closed_loop::{SimStart, replay_closed_loop};
-use tandem_core::trial::log::{TrialLog, TrialLogWriter, format_line, read_trial_log};
+use tandem_core::trial::log::{
+    TrialLog, TrialLogWriter, format_line, read_trial_log, without_measured,
+};
 use tandem_core::trial::record::TrialRecord;
 use tandem_core::trial::replay::{OutcomeAccumulator, WhatIf, replay_trial};
 
@@ -95,7 +97,14 @@ pub fn run(trial: &Path, output: Option<&Path>, args: &ControllerArgs) -> anyhow
     let mut rows: Vec<TelemetryRecord> = Vec::with_capacity(log.rows.len());
     replay_trial(&record, &log, None, |r| rows.push(*r)).context("replay")?;
     let out = File::create(output).with_context(|| format!("creating {}", output.display()))?;
-    let mut writer = TrialLogWriter::new(BufWriter::new(out), record.first_seq, record.period_ns)?;
+    // In the recording's own columns (a log from before the measured ones
+    // is written as it was).
+    let mut writer = TrialLogWriter::like(
+        BufWriter::new(out),
+        record.first_seq,
+        record.period_ns,
+        &log,
+    )?;
     for r in &rows {
         writer.write(r)?;
     }
@@ -167,7 +176,12 @@ fn print_what_if(
             let (mut same, mut line, mut row) = (true, String::new(), 0);
             replay_closed_loop(record, log, start, None, |r| {
                 format_line(&mut line, r, record.first_seq, record.period_ns);
-                same &= log.lines.get(row).is_some_and(|l| l == line.trim_end());
+                let shown = if log.measured {
+                    line.trim_end()
+                } else {
+                    without_measured(line.trim_end())
+                };
+                same &= log.lines.get(row).is_some_and(|l| l == shown);
                 row += 1;
             })
             .context("the closed-loop replay")?;

@@ -5,7 +5,7 @@
 //! The authors' 18 columns of DESIGN §6 are required; Tandem's columns and
 //! the live trial's ([`crate::trial::log::TRIAL_COLUMNS`]) are read when
 //! present, so a `tandem sim` log (29 columns) opens as well as a live
-//! trial's (39, with [`crate::trial::log::MEASURED_COLUMNS`]). What a
+//! trial's (44, with [`crate::trial::log::MEASURED_COLUMNS`]). What a
 //! log does not hold comes back as the record's default, except:
 //! - `t` is the log's `time(sec)`, the trial's own time from 0;
 //! - `robot_pose` is the controller pose (the log has no robot pose);
