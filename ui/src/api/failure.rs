@@ -11,6 +11,9 @@ pub struct ApiFailure {
     pub message: String,
     /// The parameter the server names as the culprit, if any.
     pub field: Option<String>,
+    /// The rule the server names, if any: for a 409 the why of a refusal
+    /// (leaving shadow while the robot does not stand still).
+    pub rule: Option<String>,
 }
 
 impl ApiFailure {
@@ -21,6 +24,7 @@ impl ApiFailure {
             status: None,
             message: message.into(),
             field: None,
+            rule: None,
         }
     }
 
@@ -35,6 +39,7 @@ impl ApiFailure {
                 status: Some(status),
                 message: e.error,
                 field: e.field,
+                rule: e.rule,
             };
         }
         let line = body.lines().next().unwrap_or_default().trim();
@@ -47,6 +52,19 @@ impl ApiFailure {
             status: Some(status),
             message,
             field: None,
+            rule: None,
+        }
+    }
+
+    /// The message with the server's rule when it gave one the message
+    /// does not already hold.
+    #[must_use]
+    pub fn with_rule(&self) -> String {
+        match &self.rule {
+            Some(rule) if !self.message.contains(rule.as_str()) => {
+                format!("{self} ({rule})")
+            }
+            _ => self.to_string(),
         }
     }
 }

@@ -25,6 +25,8 @@ use tandem_core::protocol::trial::TrialLabels;
 use tandem_core::trial::record::TrialRecord;
 
 pub use super::fake_feed::{FakeFeed, synthetic_ticks};
+
+mod hardware;
 use super::request::ControlAction;
 use super::{Api, ApiFailure, Request, Response};
 
@@ -58,6 +60,8 @@ struct ServerInner {
     automation_required: bool,
     /// Why the recorder cannot write, as `/api/state` says.
     recording_failed: Option<String>,
+    /// The robot side: pre-flight and shadow mode.
+    hardware: hardware::FakeHardware,
 }
 
 /// A fake server shared between the test and the [`FakeApi`] it hands out.
@@ -84,6 +88,26 @@ impl FakeServer {
     /// Says the recorder cannot write, and why (`None`: it can).
     pub fn set_recording_failed(&self, why: Option<&str>) {
         self.lock().recording_failed = why.map(str::to_owned);
+    }
+
+    /// Says, as the robot's server does, that the backend is `go1`, whose
+    /// pre-flight runs report `report` and hold Start until one passes or
+    /// each failed check is overridden.
+    pub fn set_go1(&self, report: tandem_core::protocol::preflight::PreflightReport) {
+        let mut s = self.lock();
+        s.hardware.go1 = true;
+        s.hardware.report = Some(report);
+    }
+
+    /// Refuses (409, with `rule`) to leave shadow mode while set.
+    pub fn refuse_leaving_shadow(&self, rule: Option<&str>) {
+        self.lock().hardware.refuse_leaving = rule.map(str::to_owned);
+    }
+
+    /// Shadow mode as the server holds it.
+    #[must_use]
+    pub fn shadow(&self) -> bool {
+        self.lock().hardware.shadow
     }
 
     /// A client of this server, to give to the app.
@@ -213,6 +237,18 @@ impl FakeServer {
                     )),
                 }
             }
+            Request::Control(ControlAction::Start)
+                if !s.hardware.shadow && !s.hardware.reply().start_allowed =>
+            {
+                Err(ApiFailure::from_response(
+                    409,
+                    &json(&ErrorBody {
+                        error: "start held by the pre-flight".into(),
+                        field: None,
+                        rule: None,
+                    }),
+                ))
+            }
             Request::Control(action) => {
                 s.control = action.as_str().to_owned();
                 s.mode = match action {
@@ -259,6 +295,12 @@ impl FakeServer {
                 .recording(name)
                 .map(|(_, csv, _)| csv.clone())
                 .ok_or_else(not_found),
+            Request::GetPreflight => Ok(s.hardware.run()),
+            Request::OverridePreflight(o) => s.hardware.override_check(o),
+            Request::PutShadow(to) => {
+                let mode = s.mode;
+                s.hardware.set_shadow(*to, mode)
+            }
             // Validated with tandem-core's rules, as the server does.
             Request::PutTrial(labels) => match labels.validate() {
                 Ok(()) => {
@@ -329,13 +371,17 @@ impl ServerInner {
     /// `GET /api/state` of an idle sim server with this fake's state.
     fn state_reply(&self) -> StateReply {
         StateReply {
-            backend: Backend::Sim,
+            backend: if self.hardware.go1 {
+                Backend::Go1
+            } else {
+                Backend::Sim
+            },
             control: self.mode,
             bap: self.params.bap,
             damping_mode: self.params.damping_mode,
             params: self.params,
             detached: false,
-            shadow: false,
+            shadow: self.hardware.shadow,
             estop: self.estop.map(|p| EstopState {
                 seq: p.seq,
                 source: p.source,

@@ -6,7 +6,9 @@
 use serde::de::DeserializeOwned;
 use tandem_core::params::Params;
 use tandem_core::protocol::control::{AutomationReply, ControlReply};
+use tandem_core::protocol::preflight::PreflightReply;
 use tandem_core::protocol::recordings::RecordingList;
+use tandem_core::protocol::shadow::ShadowReply;
 use tandem_core::protocol::sim::SimReply;
 use tandem_core::protocol::state::StateReply;
 use tandem_core::protocol::trial::TrialReply;
@@ -37,6 +39,11 @@ pub enum Reply {
     /// `GET /api/recordings/NAME.csv`: the log, as text (parsed into a
     /// trial by the model).
     Csv(String),
+    /// `GET /api/preflight` and `POST /api/preflight/override`: the last
+    /// run's report and the Start gate.
+    Preflight(Box<PreflightReply>),
+    /// `PUT /api/shadow`: shadow mode as the tick that applied it shows it.
+    Shadow(ShadowReply),
     /// A 2xx body that is not its route's reply (a proxy's page, a server
     /// of another version): why, in serde's words.
     Unreadable(String),
@@ -56,6 +63,10 @@ impl Reply {
             Request::ListRecordings => typed(&body, Self::Recordings),
             Request::GetRecording(_) => typed(&body, |r| Self::Recording(Box::new(r))),
             Request::GetRecordingCsv(_) => Self::Csv(body),
+            Request::GetPreflight | Request::OverridePreflight(_) => {
+                typed(&body, |r| Self::Preflight(Box::new(r)))
+            }
+            Request::PutShadow(_) => typed(&body, Self::Shadow),
         }
     }
 }

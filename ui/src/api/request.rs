@@ -5,7 +5,9 @@
 use tandem_core::control::EstopSource;
 use tandem_core::params::ParamsPatch;
 use tandem_core::protocol::control::{EmptyBody, EstopBody, ResetBody};
+use tandem_core::protocol::preflight::OverrideBody;
 use tandem_core::protocol::routes::{self, Route};
+use tandem_core::protocol::shadow::ShadowBody;
 use tandem_core::protocol::trial::TrialLabels;
 
 /// `POST /api/control/{action}`: the operator's control actions are the
@@ -69,6 +71,14 @@ pub enum Request {
     /// a script may start the controller on the robot until the next
     /// e-stop.
     Automation(bool),
+    /// `GET /api/preflight`: runs the pre-flight (about 3 s on the robot)
+    /// and answers its report and the Start gate.
+    GetPreflight,
+    /// `POST /api/preflight/override`: goes on without a failed check,
+    /// saying why.
+    OverridePreflight(OverrideBody),
+    /// `PUT /api/shadow`: enter (true) or leave (false) shadow mode.
+    PutShadow(bool),
 }
 
 impl Request {
@@ -94,6 +104,9 @@ impl Request {
             Self::GetRecording(_) | Self::GetRecordingCsv(_) => routes::RECORDING,
             Self::Automation(true) => routes::ARM,
             Self::Automation(false) => routes::DISARM,
+            Self::GetPreflight => routes::PREFLIGHT,
+            Self::OverridePreflight(_) => routes::PREFLIGHT_OVERRIDE,
+            Self::PutShadow(_) => routes::SHADOW,
         }
     }
 
@@ -118,7 +131,7 @@ impl Request {
     #[must_use]
     pub fn body(&self) -> Option<String> {
         let json = match self {
-            Self::GetState | Self::GetParams | Self::GetTrial => return None,
+            Self::GetState | Self::GetParams | Self::GetTrial | Self::GetPreflight => return None,
             Self::ListRecordings | Self::GetRecording(_) | Self::GetRecordingCsv(_) => return None,
             // The e-stop says who pressed it; a reset names the e-stop.
             Self::Control(ControlAction::Estop) => serde_json::to_string(&EstopBody {
@@ -133,6 +146,8 @@ impl Request {
             Self::SimHand(h) => serde_json::to_string(h),
             Self::Scenario(s) => serde_json::to_string(s),
             Self::PutTrial(labels) => serde_json::to_string(labels),
+            Self::OverridePreflight(o) => serde_json::to_string(o),
+            Self::PutShadow(shadow) => serde_json::to_string(&ShadowBody { shadow: *shadow }),
         };
         // These types always serialise; an empty object is a safe fallback.
         Some(json.unwrap_or_else(|_| "{}".into()))
@@ -210,6 +225,28 @@ mod tests {
         let r = Request::GetRecording("trial-1".into());
         assert_eq!(r.path(), "/api/recordings/trial-1");
         assert_eq!(Request::ListRecordings.path(), "/api/recordings");
+        let r = Request::GetPreflight;
+        assert_eq!(
+            (r.method(), r.path().as_str(), r.body()),
+            ("GET", "/api/preflight", None)
+        );
+        let r = Request::OverridePreflight(OverrideBody {
+            check: "sensor_rate".into(),
+            reason: "bench cup".into(),
+        });
+        assert_eq!(
+            (r.method(), r.path().as_str(), r.body().as_deref()),
+            (
+                "POST",
+                "/api/preflight/override",
+                Some(r#"{"check":"sensor_rate","reason":"bench cup"}"#)
+            )
+        );
+        let r = Request::PutShadow(false);
+        assert_eq!(
+            (r.method(), r.path().as_str(), r.body().as_deref()),
+            ("PUT", "/api/shadow", Some(r#"{"shadow":false}"#))
+        );
     }
 
     /// Every body the dashboard sends holds to the schema of the type the
@@ -267,6 +304,14 @@ mod tests {
                 }),
                 schema_for::<ScenarioRequest>(),
             ),
+            (
+                Request::OverridePreflight(OverrideBody {
+                    check: "loop".into(),
+                    reason: "a busy laptop".into(),
+                }),
+                schema_for::<OverrideBody>(),
+            ),
+            (Request::PutShadow(true), schema_for::<ShadowBody>()),
         ];
         for (request, schema) in cases {
             let body = request.body().expect("a body");

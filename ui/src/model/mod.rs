@@ -15,11 +15,13 @@ pub mod params_form;
 pub mod path;
 pub mod pending;
 pub mod plot_prefs;
+pub mod preflight;
 pub mod recordings;
 pub mod review;
 pub mod review_play;
 pub mod ring;
 pub mod server_state;
+pub mod shadow;
 pub mod telemetry;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod trial_file;

@@ -4,7 +4,7 @@
 //! server adds are ignored until the contract names them.
 
 use tandem_core::params::Params;
-use tandem_core::protocol::state::StateReply;
+use tandem_core::protocol::state::{LagReport, LagWarning, StateReply};
 
 /// The parts of the server's state the dashboard shows.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -61,5 +61,66 @@ impl ServerState {
             loop_stats,
             reply: Some(reply),
         }
+    }
+}
+
+/// The measured lag against τ̂ in words, and whether it is a warning
+/// (`GET /api/state` → `lag`).
+#[must_use]
+pub fn lag_line(lag: &LagReport) -> (String, bool) {
+    let measured = lag
+        .measured_s
+        .map_or("not measured yet (turn the robot)".to_owned(), |m| {
+            format!("{:.0} ms", m * 1e3)
+        });
+    let versus = format!(
+        "robot lag {measured}, τ̂ {:.0} ms (±{:.0} ms)",
+        lag.tau_hat_s * 1e3,
+        lag.tolerance_s * 1e3
+    );
+    match lag.warning {
+        None => (versus, false),
+        Some(LagWarning::TauHatTooShort) => (
+            format!("{versus}: τ̂ too short, the barrier predicts too little; set τ̂ to the lag"),
+            true,
+        ),
+        Some(LagWarning::TauHatTooLong) => (format!("{versus}: τ̂ longer than the lag"), true),
+        Some(LagWarning::NotTracking) => (
+            format!("{versus}: the robot's yaw rate does not follow the command"),
+            true,
+        ),
+    }
+}
+
+/// An age in ms, or a dash before the first.
+#[must_use]
+pub fn age_text(age_s: Option<f64>) -> String {
+    age_s.map_or("–".to_owned(), |a| format!("{:.1} ms", a * 1e3))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_lag_line_warns_only_with_a_warning() {
+        let mut lag = LagReport {
+            tau_hat_s: 0.1,
+            tolerance_s: 0.025,
+            ..LagReport::default()
+        };
+        let (text, warn) = lag_line(&lag);
+        assert!(!warn && text.contains("not measured yet"), "{text}");
+        lag.measured_s = Some(0.3);
+        lag.warning = Some(LagWarning::TauHatTooShort);
+        let (text, warn) = lag_line(&lag);
+        assert!(warn, "{text}");
+        assert!(
+            text.contains("robot lag 300 ms, τ̂ 100 ms (±25 ms)"),
+            "{text}"
+        );
+        assert!(text.contains("too short"), "{text}");
+        assert_eq!(age_text(None), "–");
+        assert_eq!(age_text(Some(0.0215)), "21.5 ms");
     }
 }

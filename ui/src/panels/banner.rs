@@ -1,7 +1,7 @@
 //! The state banner under the control bar: the state in one large,
 //! colour-coded word with what it means and what clears it, the simulated
 //! person's line, and a reserved line for the last message, so that a
-//! refusal never moves a button.
+//! refusal never moves a button; in shadow mode a SHADOW badge.
 
 use egui::{Color32, RichText, Ui};
 
@@ -12,6 +12,8 @@ use crate::state::Dashboard;
 const HEIGHT: f32 = 46.0;
 /// Width of the state word's box (points), the widest word's.
 const WORD_W: f32 = 190.0;
+/// Width of the SHADOW badge (points).
+const SHADOW_W: f32 = 130.0;
 
 /// The banner's colours: background and text.
 #[must_use]
@@ -49,9 +51,27 @@ pub fn banner_ui(ui: &mut Ui, s: &mut Dashboard) {
         egui::FontId::proportional(26.0),
         text,
     );
+    // In shadow a badge at the right end, whatever the state: the robot
+    // is sent only the stand command, so no motion on screen is real.
+    let shadow = s.in_shadow() == Some(true);
+    s.probe.value("banner_shadow", shadow.to_string());
+    let badge_w = if shadow { SHADOW_W } else { 0.0 };
+    if shadow {
+        let badge =
+            egui::Rect::from_min_max(egui::pos2(rect.max.x - SHADOW_W, rect.min.y), rect.max);
+        ui.painter()
+            .rect_filled(badge, 4.0, Color32::from_rgb(240, 190, 40));
+        ui.painter().text(
+            badge.center(),
+            egui::Align2::CENTER_CENTER,
+            "SHADOW",
+            egui::FontId::proportional(22.0),
+            Color32::BLACK,
+        );
+    }
     let rest = egui::Rect::from_min_max(
         egui::pos2(rect.min.x + WORD_W + 8.0, rect.min.y + 2.0),
-        egui::pos2(rect.max.x - 6.0, rect.max.y - 2.0),
+        egui::pos2(rect.max.x - 6.0 - badge_w, rect.max.y - 2.0),
     );
     let mut child = ui.new_child(egui::UiBuilder::new().max_rect(rest));
     child.spacing_mut().item_spacing.y = 1.0;

@@ -2,16 +2,20 @@
 //! requests it wants sent. [`dashboard_ui`] lays them out: the control bar
 //! on top (E-STOP always visible), status at the bottom, parameters and
 //! scenarios on the left, the top-down view on the right with the manual
-//! drive under it, plots in the middle. The trial labels sit under the scenarios, closed by default.
+//! drive under it, plots in the middle. The trial labels sit under the
+//! scenarios, closed by default. On the robot the pre-flight and the
+//! shadow toggle sit above the drive.
 
 pub mod banner;
 mod drive;
 mod labels;
 mod params;
 mod plots;
+mod preflight;
 mod recordings;
 mod review;
 mod scenario;
+mod shadow;
 mod status;
 mod top_bar;
 mod topdown;
@@ -20,9 +24,11 @@ pub use drive::drive_ui;
 pub use labels::labels_ui;
 pub use params::params_ui;
 pub use plots::plots_ui;
+pub use preflight::preflight_ui;
 pub use recordings::recordings_ui;
 pub use review::{publish_view, review_ui};
 pub use scenario::scenario_ui;
+pub use shadow::shadow_ui;
 pub use status::{automation_ui, status_details_ui, status_line_ui};
 pub use top_bar::{estop_ui, top_bar_ui};
 pub use topdown::topdown_ui;
@@ -64,8 +70,11 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
             topdown_ui(ui, s);
             ui.separator();
             egui::ScrollArea::vertical().show(ui, |ui| {
-                // Who may start the robot is the first thing in sight.
+                // Who may start the robot is the first thing in sight,
+                // then what holds Start and whether the robot moves at all.
                 automation_ui(ui, s);
+                preflight_ui(ui, s);
+                shadow_ui(ui, s);
                 // Positioning the robot sits beside the view it moves in.
                 ui.add_enabled_ui(live, |ui| drive_ui(ui, s));
                 ui.separator();

@@ -1,9 +1,12 @@
 //! Status: the connection (and its reconnects), backend, control state,
-//! link health, loop statistics and telemetry losses.
+//! link health, the held sample's and the robot state's ages, the
+//! robot's measured lag against τ̂ (its warning in the bottom line too),
+//! loop statistics and telemetry losses.
 
 use egui::{Color32, RichText, Ui};
 
 use crate::model::feed::FeedState;
+use crate::model::server_state::{age_text, lag_line};
 use crate::state::Dashboard;
 
 const WARN: Color32 = Color32::from_rgb(230, 160, 40);
@@ -69,6 +72,13 @@ pub fn status_line_ui(ui: &mut Ui, s: &mut Dashboard) {
                     .unwrap_or_default();
                 ui.label(RichText::new(format!("fault: {name}")).color(BAD).strong());
             }
+            if let Some(lag) = s.server.reply.as_ref().map(|x| &x.lag)
+                && lag.warning.is_some()
+            {
+                let (text, _) = lag_line(lag);
+                s.probe.value("lag_warning", text.clone());
+                ui.label(RichText::new(format!("lag: {text}")).color(WARN).strong());
+            }
             if r.detached {
                 ui.label(RichText::new("OBJECT DETACHED").color(BAD).strong());
             } else if r.barrier_violated {
@@ -132,9 +142,17 @@ pub fn status_details_ui(ui: &mut Ui, s: &Dashboard) {
                 };
                 ui.label(paint(text.to_owned(), colour));
                 ui.end_row();
+                // How old what the tick acted on was (docs/hardware.md).
+                for (name, age) in [("sample age", r.sample_age), ("state age", r.state_age)] {
+                    ui.label(RichText::new(name).strong());
+                    ui.label(paint(age_text(age), Color32::LIGHT_GRAY));
+                    ui.end_row();
+                }
             }
         });
     if let Some(reply) = &s.server.reply {
+        let (text, warn) = lag_line(&reply.lag);
+        ui.label(paint(text, if warn { WARN } else { Color32::LIGHT_GRAY }));
         let st = &reply.loop_stats.stats;
         let over = if st.overruns > 0 { WARN } else { GOOD };
         ui.label(paint(

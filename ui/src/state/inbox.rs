@@ -80,6 +80,11 @@ impl Dashboard {
                     self.csv_came(&name, csv);
                 }
             }
+            Reply::Preflight(reply) => self.preflight.answered(*reply),
+            Reply::Shadow(reply) => {
+                self.shadow.confirmed(&reply);
+                self.command_done();
+            }
             Reply::Unreadable(why) => self.unreadable(request, &why),
         }
     }
@@ -98,6 +103,11 @@ impl Dashboard {
                 .recordings
                 .listing_failed(format!("the listing did not parse: {why}")),
             Request::GetRecording(name) => self.record_came(&name, None),
+            Request::GetPreflight | Request::OverridePreflight(_) => self
+                .preflight
+                .failed(format!("the pre-flight's answer did not parse: {why}")),
+            // Taken (2xx); the next record says which mode is in force.
+            Request::PutShadow(_) => self.shadow.asked = None,
             Request::GetState
             | Request::GetParams
             | Request::GetTrial
@@ -150,6 +160,18 @@ impl Dashboard {
                 .recordings
                 .csv_failed(name, format!("opening {name} failed: {e}")),
             Request::GetRecording(name) => self.record_came(name, None),
+            Request::GetPreflight => self.preflight.failed(format!("the pre-flight failed: {e}")),
+            Request::OverridePreflight(o) => self.preflight.failed(format!(
+                "override of `{}` refused: {}",
+                o.check,
+                e.with_rule()
+            )),
+            Request::PutShadow(to) => {
+                let what = if *to { "entering" } else { "leaving" };
+                let why = format!("{what} shadow refused: {}", e.with_rule());
+                self.shadow.refused(why.clone());
+                self.last_error.text = Some(why);
+            }
         }
     }
 

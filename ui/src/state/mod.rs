@@ -133,6 +133,10 @@ pub struct Dashboard {
     pub drive: crate::model::drive::DriveState,
     /// What the transport knows of the drive connection, this frame.
     pub drive_link: crate::api::DriveLink,
+    /// The pre-flight panel (go1 backend).
+    pub preflight: crate::model::preflight::Preflight,
+    /// The shadow toggle's request and refusal.
+    pub shadow: crate::model::shadow::ShadowToggle,
 }
 
 impl Dashboard {
@@ -162,6 +166,8 @@ impl Dashboard {
             plots: PlotState::default(),
             drive: crate::model::drive::DriveState::default(),
             drive_link: crate::api::DriveLink::default(),
+            preflight: crate::model::preflight::Preflight::default(),
+            shadow: crate::model::shadow::ShadowToggle::default(),
         }
     }
 
@@ -223,6 +229,17 @@ impl Dashboard {
         backend.is_some_and(|b| b == "sim")
     }
 
+    /// The backend is the robot (the pre-flight panel is shown).
+    #[must_use]
+    pub fn is_go1(&self) -> bool {
+        let backend = self
+            .server
+            .backend
+            .as_deref()
+            .or_else(|| self.live.feed.hello.as_ref().map(|h| h.backend.as_str()));
+        backend.is_some_and(|b| b == "go1")
+    }
+
     /// The time window the plots show now.
     #[must_use]
     pub fn plot_range(&self) -> (f64, f64) {
@@ -262,7 +279,42 @@ impl Dashboard {
     /// # Errors
     /// The reason its button is off, as [`availability`] gives it.
     pub fn availability(&self, action: ControlAction) -> Result<(), String> {
-        availability(&self.live, self.now_s, action)
+        availability(&self.live, self.now_s, action)?;
+        let shadow = self.in_shadow().unwrap_or(false);
+        match self.preflight.start_hold(shadow) {
+            Some(why) if action == ControlAction::Start => Err(why),
+            _ => Ok(()),
+        }
+    }
+
+    /// The pre-flight's Run button: queues the run unless one is on its
+    /// way.
+    pub fn run_preflight(&mut self) {
+        if self.preflight.run() {
+            self.outbox.push(Request::GetPreflight);
+        }
+    }
+
+    /// The Override button of `check`: queued with the typed reason, or
+    /// the panel says why not.
+    pub fn override_check(&mut self, check: &str) {
+        if let Ok(body) = self.preflight.override_body(check) {
+            self.outbox.push(Request::OverridePreflight(body));
+        }
+    }
+
+    /// The shadow toggle: asks for the other mode (once known, one
+    /// request at a time).
+    pub fn toggle_shadow(&mut self) {
+        if let Some(to) = self.in_shadow().and_then(|now| self.shadow.toggle(now)) {
+            self.outbox.push(Request::PutShadow(to));
+        }
+    }
+
+    /// Whether shadow mode is in force (`None`: not known yet).
+    #[must_use]
+    pub fn in_shadow(&self) -> Option<bool> {
+        crate::model::shadow::in_force(self.live.latest.as_ref(), &self.server)
     }
 
     /// The history the plots draw: the trial under review, or the live one.
@@ -312,3 +364,6 @@ impl Dashboard {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod robot_tests;

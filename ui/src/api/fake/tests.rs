@@ -56,7 +56,47 @@ fn every_reply_holds_to_the_servers_schema() {
             }),
             reply_schema_for::<TrialLabels>(),
         ),
+        (
+            Request::PutShadow(true),
+            reply_schema_for::<tandem_core::protocol::shadow::ShadowReply>(),
+        ),
+        (
+            Request::GetPreflight,
+            reply_schema_for::<tandem_core::protocol::preflight::PreflightReply>(),
+        ),
     ];
+    // The robot's pre-flight and its override, on a go1 fake after the
+    // simulator's (which reports no run and holds nothing).
+    let go1 = FakeServer::new();
+    go1.set_go1(tandem_core::protocol::preflight::PreflightReport::of(vec![
+        tandem_core::protocol::preflight::PreflightCheck {
+            name: "loop".into(),
+            value: "p99 400 µs".into(),
+            limit: "≤ 250 µs".into(),
+            ok: false,
+            status: tandem_core::protocol::preflight::CheckStatus::Fail,
+            hint: "a quieter machine".into(),
+        },
+    ]));
+    let robot = [
+        Request::GetPreflight,
+        Request::OverridePreflight(tandem_core::protocol::preflight::OverrideBody {
+            check: "loop".into(),
+            reason: "a test".into(),
+        }),
+        Request::GetState,
+    ];
+    for request in robot {
+        let body = go1
+            .answer(&request)
+            .unwrap_or_else(|e| panic!("{request:?}: {e}"));
+        let value: Value = serde_json::from_str(&body).expect("json");
+        let schema = match request {
+            Request::GetState => reply_schema_for::<StateReply>(),
+            _ => reply_schema_for::<tandem_core::protocol::preflight::PreflightReply>(),
+        };
+        check(&schema, &value).unwrap_or_else(|e| panic!("{request:?}: {e}\n{value}"));
+    }
     for (request, schema) in requests {
         let body = match server.answer(&request) {
             Ok(body) => body,
