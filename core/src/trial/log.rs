@@ -34,6 +34,19 @@ pub const TRIAL_COLUMNS: [&str; 10] = [
     "cup_detached",
 ];
 
+/// The last columns: what the links measured at the tick (the robot's
+/// reported body velocity, the held sample's and the robot state's ages,
+/// docs/hardware.md). The controller does not read them; a replay carries
+/// them over from the log, and a log without them (written before they
+/// were) still replays, its cells read as 0 and empty.
+pub const MEASURED_COLUMNS: [&str; 5] = [
+    "robot_v_x(m/s)",
+    "robot_v_y(m/s)",
+    "robot_omega_z(rad/s)",
+    "sample_age(sec)",
+    "state_age(sec)",
+];
+
 /// Every column of a live trial's CSV, in order.
 #[must_use]
 pub fn trial_header() -> String {
@@ -41,6 +54,7 @@ pub fn trial_header() -> String {
         .iter()
         .chain(&TANDEM_COLUMNS)
         .chain(&TRIAL_COLUMNS)
+        .chain(&MEASURED_COLUMNS)
         .copied()
         .collect::<Vec<_>>()
         .join(",")
@@ -90,6 +104,8 @@ pub struct TrialLogWriter<W: Write> {
     first_seq: u64,
     period_ns: u64,
     line: String,
+    /// Write [`MEASURED_COLUMNS`] (a replay of a log without them does not).
+    measured: bool,
 }
 
 impl<W: Write> TrialLogWriter<W> {
@@ -104,6 +120,23 @@ impl<W: Write> TrialLogWriter<W> {
             first_seq,
             period_ns,
             line: String::with_capacity(1024),
+            measured: true,
+        })
+    }
+
+    /// Writes `log`'s own header, and then its columns: a replay of a log
+    /// written before [`MEASURED_COLUMNS`] writes it as it was.
+    ///
+    /// # Errors
+    /// Any I/O error of `out`.
+    pub fn like(mut out: W, first_seq: u64, period_ns: u64, log: &TrialLog) -> io::Result<Self> {
+        writeln!(out, "{}", log.header)?;
+        Ok(Self {
+            out,
+            first_seq,
+            period_ns,
+            line: String::with_capacity(1024),
+            measured: log.measured,
         })
     }
 
@@ -113,6 +146,11 @@ impl<W: Write> TrialLogWriter<W> {
     /// Any I/O error of `out`.
     pub fn write(&mut self, r: &TelemetryRecord) -> io::Result<()> {
         format_line(&mut self.line, r, self.first_seq, self.period_ns);
+        if !self.measured {
+            let kept = without_measured(self.line.trim_end()).len();
+            self.line.truncate(kept);
+            self.line.push('\n');
+        }
         self.out.write_all(self.line.as_bytes())
     }
 
@@ -164,6 +202,28 @@ pub fn format_line(line: &mut String, r: &TelemetryRecord, first_seq: u64, perio
         r.robot_link.as_str(),
         u8::from(r.cup_detached),
     );
+    // Before the newline: the measured columns (an age not yet known is
+    // an empty cell).
+    line.pop();
+    let [vx, vy, wz] = r.robot_velocity;
+    let _ = write!(line, ",{vx},{vy},{wz},");
+    if let Some(a) = r.sample_age {
+        let _ = write!(line, "{a}");
+    }
+    line.push(',');
+    if let Some(a) = r.state_age {
+        let _ = write!(line, "{a}");
+    }
+    line.push('\n');
+}
+
+/// A line (no newline) without its last [`MEASURED_COLUMNS`] cells: what
+/// a log written before them has.
+#[must_use]
+pub fn without_measured(line: &str) -> &str {
+    line.rsplitn(MEASURED_COLUMNS.len() + 1, ',')
+        .last()
+        .unwrap_or(line)
 }
 
 /// What a tick saw, read back from a trial's CSV line.
@@ -195,6 +255,12 @@ pub struct TrialInputRow {
     pub mode: ControlMode,
     /// The tick's fault, as recorded.
     pub fault: Option<Fault>,
+    /// The robot's reported body velocity (0 in a log without it).
+    pub robot_velocity: [f64; 3],
+    /// The held sample's age (s), if the log has it.
+    pub sample_age_s: Option<f64>,
+    /// The robot state's age (s), if the log has it.
+    pub state_age_s: Option<f64>,
 }
 
 /// A whole trial CSV: its header line, each data line as written, and
@@ -207,6 +273,9 @@ pub struct TrialLog {
     pub lines: Vec<String>,
     /// What each tick saw, one per line.
     pub rows: Vec<TrialInputRow>,
+    /// The header has [`MEASURED_COLUMNS`] (a log written before them
+    /// has not).
+    pub measured: bool,
 }
 
 pub(crate) fn parse_enum<T: DeserializeOwned>(text: &str) -> Option<T> {
@@ -261,10 +330,12 @@ pub fn read_trial_log<R: Read>(mut input: R) -> Result<TrialLog, LogReadError> {
         "f_4(N)",
     ])?;
     let other = ix(&TRIAL_COLUMNS)?;
+    let measured = MEASURED_COLUMNS.map(|n| names.iter().position(|h| *h == n));
     let mut out = TrialLog {
         header,
         lines: Vec::new(),
         rows: Vec::new(),
+        measured: measured.iter().all(Option::is_some),
     };
     for (k, line) in lines.enumerate() {
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
@@ -296,6 +367,16 @@ pub fn read_trial_log<R: Read>(mut input: R) -> Result<TrialLog, LogReadError> {
         let named = |j: usize| {
             parse_enum::<LinkStatus>(text(j)).ok_or_else(|| bad(TRIAL_COLUMNS[j], text(j)))
         };
+        // A measured cell: absent column or empty cell → None.
+        let measure = |j: usize| match measured[j].map(cell) {
+            None | Some("") => Ok(None),
+            Some(v) => v
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .map(Some)
+                .ok_or_else(|| bad(MEASURED_COLUMNS[j], v)),
+        };
         let fault = match text(2) {
             "" => None,
             v => Some(parse_enum::<Fault>(v).ok_or_else(|| bad("fault", v))?),
@@ -314,6 +395,13 @@ pub fn read_trial_log<R: Read>(mut input: R) -> Result<TrialLog, LogReadError> {
             dt_s: x[0],
             u_h: [x[1], x[2], x[3]],
             f: [x[4], x[5], x[6], x[7]],
+            robot_velocity: [
+                measure(0)?.unwrap_or(0.0),
+                measure(1)?.unwrap_or(0.0),
+                measure(2)?.unwrap_or(0.0),
+            ],
+            sample_age_s: measure(3)?,
+            state_age_s: measure(4)?,
         });
         out.lines.push(line.to_owned());
     }
@@ -324,78 +412,5 @@ pub fn read_trial_log<R: Read>(mut input: R) -> Result<TrialLog, LogReadError> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::control::EstopPress;
-
-    #[test]
-    fn grid_times_print_exactly() {
-        assert_eq!(grid_time_s(2058 + 7, 7, 2_000_000).to_string(), "4.116");
-        // A time summed tick by tick is not the grid time.
-        let summed = (0..2058).fold(0.0, |t: f64, _| t + 0.002);
-        assert_ne!(summed.to_string(), "4.116", "{summed}");
-        for k in 0..100_000u64 {
-            let text = grid_time_s(k, 0, 2_000_000).to_string();
-            assert!(text.len() <= 8, "{k}: {text}");
-        }
-    }
-
-    #[test]
-    fn a_line_reads_back_as_what_the_tick_saw() {
-        let r = TelemetryRecord {
-            seq: 1007,
-            dt: 0.0023,
-            u_h: [1.5, -0.25, 0.125],
-            f: [-1.0, -2.0, -3.0, -4.5],
-            control: ControlMode::Running,
-            fault: Some(Fault::Overrun),
-            params_seq: 4,
-            sample_fresh: true,
-            verdict: Verdict::Rejected(Rejection {
-                reason: RejectReason::Jump,
-                field: SampleField::F2,
-            }),
-            skipped: 1,
-            sensor_link: LinkStatus::Stale,
-            robot_link: LinkStatus::Ok,
-            cup_detached: true,
-            estop: Some(EstopPress {
-                seq: 3,
-                source: crate::control::EstopSource::Rest,
-            }),
-            ..TelemetryRecord::default()
-        };
-        let mut bytes = Vec::new();
-        let mut w = TrialLogWriter::new(&mut bytes, 1000, 2_000_000).expect("header");
-        w.write(&r).expect("row");
-        drop(w);
-        let log = read_trial_log(bytes.as_slice()).expect("read");
-        assert_eq!(log.header, trial_header());
-        assert!(log.lines[0].starts_with("0.014,"), "{}", log.lines[0]);
-        let row = log.rows[0];
-        assert_eq!((row.seq, row.params_seq), (1007, 4));
-        assert_eq!(row.dt_s, 0.0023);
-        assert_eq!((row.u_h, row.f), (r.u_h, r.f));
-        assert_eq!(row.mode, ControlMode::Running);
-        assert_eq!(row.fault, Some(Fault::Overrun));
-        assert!(matches!(row.verdict, Verdict::Rejected(_)));
-        assert_eq!(
-            (row.skipped, row.sample_fresh, row.cup_detached),
-            (1, true, true)
-        );
-        assert_eq!(row.sensor_link, LinkStatus::Stale);
-    }
-
-    #[test]
-    fn a_bad_cell_names_its_row_and_column() {
-        let mut bytes = Vec::new();
-        let mut w = TrialLogWriter::new(&mut bytes, 0, 2_000_000).expect("header");
-        w.write(&TelemetryRecord::default()).expect("row");
-        drop(w);
-        let text = String::from_utf8(bytes)
-            .expect("utf8")
-            .replace(",idle,", ",flying,");
-        let e = read_trial_log(text.as_bytes()).expect_err("bad mode");
-        assert!(e.to_string().contains("row 1, column `mode`"), "{e}");
-    }
-}
+#[path = "log_tests.rs"]
+mod tests;
