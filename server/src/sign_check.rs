@@ -88,6 +88,9 @@ impl SignCheckRun {
             step_timeout_s: self.config.step_timeout_s,
             report: s.report.clone(),
             aborted_because: s.aborted_because.clone(),
+            // The gate is the pre-flight board's; the operator layer fills it in.
+            start_allowed: true,
+            held: None,
         }
     }
 

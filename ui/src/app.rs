@@ -91,6 +91,7 @@ impl App {
         self.drain_replies();
         let driving = self.drive(ctx, now);
         self.state.last_error.stamp(now);
+        self.state.poll_sign_check();
         if now >= self.next_poll_s {
             self.next_poll_s = now + STATE_POLL_S;
             self.state.outbox.push(Request::GetState);

@@ -90,4 +90,9 @@ pub struct SignCheckReply {
     pub report: Option<PreflightReport>,
     /// Why the last one ended early (`null` unless aborted).
     pub aborted_because: Option<String>,
+    /// A live Start is allowed now, by the pre-flight and the sign check
+    /// together (as `GET /api/preflight` says, without running it again).
+    pub start_allowed: bool,
+    /// Why a live Start is held (`null` when it is not).
+    pub held: Option<String>,
 }

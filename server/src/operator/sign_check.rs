@@ -18,10 +18,15 @@ use crate::sign_check::drive;
 const NEEDS_SHADOW_TRIAL: &str = "the sign check runs in a shadow trial, where the robot only stands: enter shadow mode (PUT /api/shadow) and start the controller, then run it";
 
 impl Operator {
-    /// Where the sign check stands.
+    /// Where the sign check stands, and the Start gate after it.
     #[must_use]
     pub fn sign_check(&self) -> SignCheckReply {
-        self.sign_check.reply()
+        let gate = self.preflight();
+        SignCheckReply {
+            start_allowed: gate.start_allowed,
+            held: gate.held,
+            ..self.sign_check.reply()
+        }
     }
 
     /// Starts the guided sign check on the loop's records.

@@ -99,6 +99,21 @@ impl FakeServer {
         s.hardware.report = Some(report);
     }
 
+    /// A sign check has passed in this server's life.
+    pub fn pass_sign_check(&self) {
+        let mut s = self.lock();
+        s.hardware.sign_passed = true;
+        s.hardware.sign_report = Some(tandem_core::protocol::preflight::PreflightReport::of(
+            Vec::new(),
+        ));
+    }
+
+    /// What the next sign check ends with (each of its reads advances one
+    /// step; by default every check passes).
+    pub fn set_sign_check_result(&self, report: tandem_core::protocol::preflight::PreflightReport) {
+        self.lock().hardware.sign_result = Some(report);
+    }
+
     /// Refuses (409, with `rule`) to leave shadow mode while set.
     pub fn refuse_leaving_shadow(&self, rule: Option<&str>) {
         self.lock().hardware.refuse_leaving = rule.map(str::to_owned);
@@ -297,6 +312,9 @@ impl FakeServer {
                 .ok_or_else(not_found),
             Request::GetPreflight => Ok(s.hardware.run()),
             Request::OverridePreflight(o) => s.hardware.override_check(o),
+            Request::StartSignCheck => s.hardware.start_sign_check(),
+            Request::GetSignCheck => Ok(s.hardware.sign_check_step()),
+            Request::CancelSignCheck => s.hardware.cancel_sign_check(),
             Request::PutShadow(to) => {
                 let mode = s.mode;
                 s.hardware.set_shadow(*to, mode)

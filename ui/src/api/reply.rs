@@ -9,6 +9,7 @@ use tandem_core::protocol::control::{AutomationReply, ControlReply};
 use tandem_core::protocol::preflight::PreflightReply;
 use tandem_core::protocol::recordings::RecordingList;
 use tandem_core::protocol::shadow::ShadowReply;
+use tandem_core::protocol::sign_check::SignCheckReply;
 use tandem_core::protocol::sim::SimReply;
 use tandem_core::protocol::state::StateReply;
 use tandem_core::protocol::trial::TrialReply;
@@ -44,6 +45,8 @@ pub enum Reply {
     Preflight(Box<PreflightReply>),
     /// `PUT /api/shadow`: shadow mode as the tick that applied it shows it.
     Shadow(ShadowReply),
+    /// `GET|POST|DELETE /api/sign-check`: the sign check's progress.
+    SignCheck(Box<SignCheckReply>),
     /// A 2xx body that is not its route's reply (a proxy's page, a server
     /// of another version): why, in serde's words.
     Unreadable(String),
@@ -67,6 +70,9 @@ impl Reply {
                 typed(&body, |r| Self::Preflight(Box::new(r)))
             }
             Request::PutShadow(_) => typed(&body, Self::Shadow),
+            Request::GetSignCheck | Request::StartSignCheck | Request::CancelSignCheck => {
+                typed(&body, |r| Self::SignCheck(Box::new(r)))
+            }
         }
     }
 }

@@ -79,6 +79,12 @@ pub enum Request {
     OverridePreflight(OverrideBody),
     /// `PUT /api/shadow`: enter (true) or leave (false) shadow mode.
     PutShadow(bool),
+    /// `GET /api/sign-check`: where the guided sign check stands.
+    GetSignCheck,
+    /// `POST /api/sign-check`: starts it in the running shadow trial.
+    StartSignCheck,
+    /// `DELETE /api/sign-check`: cancels the running one.
+    CancelSignCheck,
 }
 
 impl Request {
@@ -107,6 +113,9 @@ impl Request {
             Self::GetPreflight => routes::PREFLIGHT,
             Self::OverridePreflight(_) => routes::PREFLIGHT_OVERRIDE,
             Self::PutShadow(_) => routes::SHADOW,
+            Self::GetSignCheck => routes::SIGN_CHECK,
+            Self::StartSignCheck => routes::SIGN_CHECK_START,
+            Self::CancelSignCheck => routes::SIGN_CHECK_CANCEL,
         }
     }
 
@@ -133,6 +142,7 @@ impl Request {
         let json = match self {
             Self::GetState | Self::GetParams | Self::GetTrial | Self::GetPreflight => return None,
             Self::ListRecordings | Self::GetRecording(_) | Self::GetRecordingCsv(_) => return None,
+            Self::GetSignCheck | Self::CancelSignCheck => return None,
             // The e-stop says who pressed it; a reset names the e-stop.
             Self::Control(ControlAction::Estop) => serde_json::to_string(&EstopBody {
                 source: Some(EstopSource::Dashboard),
@@ -141,7 +151,8 @@ impl Request {
                 serde_json::to_string(&ResetBody { estop: *estop })
             }
             Self::Control(ControlAction::Start | ControlAction::Stop | ControlAction::Manual)
-            | Self::Automation(_) => serde_json::to_string(&EmptyBody {}),
+            | Self::Automation(_)
+            | Self::StartSignCheck => serde_json::to_string(&EmptyBody {}),
             Self::PatchParams(p) => serde_json::to_string(p),
             Self::SimHand(h) => serde_json::to_string(h),
             Self::Scenario(s) => serde_json::to_string(s),

@@ -22,6 +22,7 @@ pub mod review_play;
 pub mod ring;
 pub mod server_state;
 pub mod shadow;
+pub mod sign_check;
 pub mod telemetry;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod trial_file;

@@ -9,6 +9,9 @@ use std::collections::BTreeMap;
 
 use tandem_core::protocol::preflight::{CheckStatus, OverrideBody, PreflightCheck, PreflightReply};
 
+/// The override that waives the whole sign check (the server's name).
+pub const WHOLE_SIGN_CHECK: &str = "sign_check";
+
 /// The server's longest override reason (`OverrideBody::reason`).
 pub const MAX_REASON_CHARS: usize = 200;
 
@@ -35,6 +38,9 @@ pub struct Preflight {
     pub error: Option<String>,
     /// The reason typed beside each check, by name.
     pub reasons: BTreeMap<String, String>,
+    /// The Start gate as a sign check's answer gave it, when that came
+    /// after the pre-flight's (`start_allowed`, `held`).
+    pub newer_gate: Option<(bool, Option<String>)>,
 }
 
 impl Preflight {
@@ -58,6 +64,13 @@ impl Preflight {
             self.reasons.remove(&o.check);
         }
         self.reply = Some(reply);
+        self.newer_gate = None;
+    }
+
+    /// The Start gate a sign check's answer carries (newer than the last
+    /// pre-flight's).
+    pub fn gate_changed(&mut self, start_allowed: bool, held: Option<String>) {
+        self.newer_gate = Some((start_allowed, held));
     }
 
     /// A run or override failed: why, shown in the panel.
@@ -73,8 +86,22 @@ impl Preflight {
             return Vec::new();
         };
         let checks = reply.report.as_ref().map_or(&[][..], |r| &r.checks);
+        let signs = reply.sign_check.as_ref().map_or(&[][..], |r| &r.checks);
+        let sign_passed = reply.sign_check.as_ref().is_some_and(|r| r.ok);
+        // The whole sign check, waivable on a bench with nobody at the
+        // object, while none has passed (the server's `sign_check`).
+        let whole = (reply.required && !sign_passed).then(|| PreflightCheck {
+            name: WHOLE_SIGN_CHECK.to_owned(),
+            value: "no sign check has passed in this server's life".to_owned(),
+            limit: "a sign check passed, or waived with a reason".to_owned(),
+            ok: false,
+            status: CheckStatus::Skipped,
+            hint: "run the sign check in a shadow trial (below), or waive it where nobody is at the object to push it".to_owned(),
+        });
         checks
             .iter()
+            .chain(signs)
+            .chain(whole.as_ref())
             .map(|c| {
                 let overridden = reply
                     .overrides
@@ -124,8 +151,15 @@ impl Preflight {
     #[must_use]
     pub fn start_hold(&self, shadow: bool) -> Option<String> {
         let reply = self.reply.as_ref()?;
-        if shadow || !reply.required || reply.start_allowed {
+        let (allowed, held) = self
+            .newer_gate
+            .clone()
+            .unwrap_or((reply.start_allowed, reply.held.clone()));
+        if shadow || !reply.required || allowed {
             return None;
+        }
+        if let Some(why) = held {
+            return Some(format!("Start is held: {why}"));
         }
         let open: Vec<String> = self
             .rows()

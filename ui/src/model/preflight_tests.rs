@@ -32,6 +32,9 @@ fn held() -> PreflightReply {
             check: "sensor_bias".into(),
             reason: "bench".into(),
         }],
+        held: None,
+        // A sign check passed: these tests are about the pre-flight's rows.
+        sign_check: Some(PreflightReport::of(Vec::new())),
     }
 }
 
@@ -110,4 +113,42 @@ fn a_passed_or_unknown_gate_holds_nothing() {
     assert_eq!(p.start_hold(false), None, "the simulator");
     p.failed("HTTP 503".into());
     assert_eq!(p.error.as_deref(), Some("HTTP 503"));
+}
+
+#[test]
+fn the_sign_checks_rows_and_its_waiver_join_the_table_and_the_gate_follows_it() {
+    let mut p = Preflight::default();
+    p.answered(PreflightReply {
+        start_allowed: false,
+        held: Some("no sign check has passed in this server's life".into()),
+        report: Some(PreflightReport::of(vec![check(
+            "robot_link",
+            CheckStatus::Pass,
+        )])),
+        sign_check: Some(PreflightReport::of(vec![
+            check("sign_rest", CheckStatus::Pass),
+            check("sign_chambers", CheckStatus::Fail),
+        ])),
+        overrides: Vec::new(),
+        ..held()
+    });
+    let open: Vec<String> = p
+        .rows()
+        .into_iter()
+        .filter(|r| r.may_override)
+        .map(|r| r.check.name)
+        .collect();
+    assert_eq!(open, ["sign_chambers", WHOLE_SIGN_CHECK]);
+    let hold = p.start_hold(false).expect("held");
+    assert!(hold.contains("no sign check has passed"), "{hold}");
+    // A sign check's answer after it carries the newer gate.
+    p.gate_changed(true, None);
+    assert_eq!(p.start_hold(false), None);
+    p.gate_changed(false, Some("the sign check `sign_chambers` failed".into()));
+    assert!(
+        p.start_hold(false)
+            .expect("held")
+            .contains("`sign_chambers`")
+    );
+    assert_eq!(p.start_hold(true), None, "shadow is never held");
 }

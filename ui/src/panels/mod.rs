@@ -16,6 +16,7 @@ mod recordings;
 mod review;
 mod scenario;
 mod shadow;
+mod sign_check;
 mod status;
 mod top_bar;
 mod topdown;

@@ -1,8 +1,9 @@
 //! The pre-flight panel (go1 backend): the Run button (the server
 //! measures for about 3 s), the table of the server's checks — each with
 //! its value, limit, pass / fail / skipped and hint — an override with a
-//! reason for each check that did not pass, and why Start is held while
-//! the pre-flight holds it.
+//! reason for each check that did not pass (the sign check's too), why
+//! Start is held while the pre-flight or the sign check holds it, and the
+//! sign check itself ([`super::sign_check`]).
 
 use egui::{Color32, RichText, Ui};
 use tandem_core::protocol::preflight::CheckStatus;
@@ -79,6 +80,8 @@ fn body(ui: &mut Ui, s: &mut Dashboard) {
     for row in &rows {
         row_ui(ui, s, row);
     }
+    ui.separator();
+    super::sign_check::sign_check_ui(ui, s);
 }
 
 /// The row's status word: what the server said, or that it is overridden.

@@ -81,6 +81,11 @@ impl Dashboard {
                 }
             }
             Reply::Preflight(reply) => self.preflight.answered(*reply),
+            Reply::SignCheck(reply) => {
+                self.preflight
+                    .gate_changed(reply.start_allowed, reply.held.clone());
+                self.sign_check.answered(*reply);
+            }
             Reply::Shadow(reply) => {
                 self.shadow.confirmed(&reply);
                 self.command_done();
@@ -108,6 +113,9 @@ impl Dashboard {
                 .failed(format!("the pre-flight's answer did not parse: {why}")),
             // Taken (2xx); the next record says which mode is in force.
             Request::PutShadow(_) => self.shadow.asked = None,
+            Request::GetSignCheck | Request::StartSignCheck | Request::CancelSignCheck => self
+                .sign_check
+                .failed(format!("the sign check's answer did not parse: {why}")),
             Request::GetState
             | Request::GetParams
             | Request::GetTrial
@@ -164,6 +172,16 @@ impl Dashboard {
             Request::OverridePreflight(o) => self.preflight.failed(format!(
                 "override of `{}` refused: {}",
                 o.check,
+                e.with_rule()
+            )),
+            Request::GetSignCheck => self
+                .sign_check
+                .failed(format!("reading the sign check failed: {e}")),
+            Request::StartSignCheck => self
+                .sign_check
+                .failed(format!("the sign check refused: {}", e.with_rule())),
+            Request::CancelSignCheck => self.sign_check.failed(format!(
+                "cancelling the sign check failed: {}",
                 e.with_rule()
             )),
             Request::PutShadow(to) => {

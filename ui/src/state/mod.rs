@@ -137,6 +137,8 @@ pub struct Dashboard {
     pub preflight: crate::model::preflight::Preflight,
     /// The shadow toggle's request and refusal.
     pub shadow: crate::model::shadow::ShadowToggle,
+    /// The sign check's progress (go1 backend, in a shadow trial).
+    pub sign_check: crate::model::sign_check::SignCheckView,
 }
 
 impl Dashboard {
@@ -168,6 +170,7 @@ impl Dashboard {
             drive_link: crate::api::DriveLink::default(),
             preflight: crate::model::preflight::Preflight::default(),
             shadow: crate::model::shadow::ShadowToggle::default(),
+            sign_check: crate::model::sign_check::SignCheckView::default(),
         }
     }
 
@@ -292,6 +295,28 @@ impl Dashboard {
     pub fn run_preflight(&mut self) {
         if self.preflight.run() {
             self.outbox.push(Request::GetPreflight);
+        }
+    }
+
+    /// The sign check's Start button: queued unless a request is on its
+    /// way or one runs.
+    pub fn start_sign_check(&mut self) {
+        if self.sign_check.start() {
+            self.outbox.push(Request::StartSignCheck);
+        }
+    }
+
+    /// The sign check's Cancel button.
+    pub fn cancel_sign_check(&mut self) {
+        if self.sign_check.cancel() {
+            self.outbox.push(Request::CancelSignCheck);
+        }
+    }
+
+    /// Reads a running sign check's progress when it is due.
+    pub fn poll_sign_check(&mut self) {
+        if self.sign_check.poll_due(self.now_s) {
+            self.outbox.push(Request::GetSignCheck);
         }
     }
 

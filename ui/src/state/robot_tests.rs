@@ -31,6 +31,8 @@ fn go1_server() -> FakeServer {
         hint: "the cup's firmware rate".into(),
     };
     server.set_go1(PreflightReport::of(vec![failed]));
+    // These tests are about the pre-flight: its sign check has passed.
+    server.pass_sign_check();
     server
 }
 
@@ -116,4 +118,62 @@ fn shadow_is_entered_and_a_refusal_to_leave_it_is_shown() {
     ask_all(&server, &mut s);
     assert!(s.preflight.start_hold(false).is_some(), "held when live");
     assert_eq!(s.preflight.start_hold(true), None);
+}
+
+#[test]
+fn the_sign_check_is_followed_to_its_verdict_and_frees_the_start() {
+    let server = FakeServer::new();
+    server.set_go1(PreflightReport::of(Vec::new()));
+    let mut s = Dashboard::new(1.0);
+    s.outbox.push(Request::GetState);
+    ask_all(&server, &mut s);
+    s.run_preflight();
+    ask_all(&server, &mut s);
+    let hold = s
+        .preflight
+        .start_hold(false)
+        .expect("the sign check holds it");
+    assert!(hold.contains("sign check"), "{hold}");
+    // Outside shadow mode the server refuses, and the panel says why.
+    s.start_sign_check();
+    ask_all(&server, &mut s);
+    assert!(
+        s.sign_check
+            .error
+            .as_deref()
+            .is_some_and(|e| e.contains("shadow")),
+        "{:?}",
+        s.sign_check
+    );
+    s.outbox.push(Request::PutShadow(true));
+    s.start_sign_check();
+    ask_all(&server, &mut s);
+    assert!(s.sign_check.running(), "{:?}", s.sign_check);
+    let mut prompts = Vec::new();
+    for k in 0..20 {
+        s.now_s = f64::from(k);
+        s.poll_sign_check();
+        ask_all(&server, &mut s);
+        prompts.extend(s.sign_check.prompt().map(str::to_owned));
+        if !s.sign_check.running() {
+            break;
+        }
+    }
+    assert!(
+        prompts
+            .iter()
+            .any(|p| p.starts_with("push the object forward")),
+        "{prompts:?}"
+    );
+    assert_eq!(
+        s.sign_check.status(),
+        "passed: every sign and chamber as DESIGN says"
+    );
+    assert_eq!(
+        s.preflight.start_hold(false),
+        None,
+        "the verdict's gate is taken"
+    );
+    s.poll_sign_check();
+    assert!(s.outbox.is_empty(), "a finished check is not polled");
 }
