@@ -59,14 +59,14 @@ async fn finished_trials(served: &Served, dir: &Path, n: usize) -> Vec<String> {
     }
 }
 
-/// A trial's files are whole: every CSV line has the 39 columns, time runs
+/// A trial's files are whole: every CSV line has the 44 columns, time runs
 /// from 0 and strictly increases (two writers in one file would break it),
 /// and the MCAP's messages all read.
 fn assert_whole(dir: &Path, name: &str, min_rows: usize) {
     let csv = Csv::read(&dir.join(format!("{name}.csv")));
-    assert_eq!(csv.header.len(), 39, "{name}");
+    assert_eq!(csv.header.len(), 44, "{name}");
     assert!(
-        csv.rows.iter().all(|r| r.len() == 39),
+        csv.rows.iter().all(|r| r.len() == 44),
         "{name}: ragged rows"
     );
     assert!(

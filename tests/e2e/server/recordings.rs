@@ -140,8 +140,8 @@ async fn a_recording_survives_sigkill() {
         .filter(|l| l.ends_with('\n'))
         .collect();
     assert!(
-        whole.lines().skip(1).all(|l| l.split(',').count() == 39),
-        "every whole line has 39 fields (18 of DESIGN §6, 11 of Tandem's, 10 of the trial's own)"
+        whole.lines().skip(1).all(|l| l.split(',').count() == 44),
+        "every whole line has 44 fields (18 of DESIGN §6, 11 of Tandem's, 10 of the trial's own, 5 the links measured)"
     );
     let path = scratch.path("whole.csv");
     std::fs::write(&path, whole).expect("write");
