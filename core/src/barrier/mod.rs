@@ -6,6 +6,7 @@
 
 pub mod calibration;
 pub mod calibration_log;
+pub mod lag_fit;
 pub mod predictive;
 pub mod rls;
 
