@@ -1,6 +1,7 @@
 //! `tandem calibrate bias|scale`: the MIGHTY calibration fits of DESIGN §4
 //! (paper Remark 2) from recorded raw pressures, written as calibration JSON;
-//! `tandem calibrate bap`: the predictive BAP's constants.
+//! `tandem calibrate bap`: the predictive BAP's constants; `tandem
+//! calibrate lag`: the robot's lag.
 
 use std::fs::File;
 use std::io::BufReader;
@@ -29,6 +30,8 @@ pub enum CalibrateStep {
     Scale(ScaleArgs),
     /// Fit the predictive BAP's s_hat, b_hat, tau_hat from a recorded trial.
     Bap(super::calibrate_bap::BapArgs),
+    /// Measure the robot's lag tau_hat from a recorded back-and-forth drive.
+    Lag(super::calibrate_lag::LagArgs),
 }
 
 /// `tandem calibrate bias`.
@@ -73,6 +76,7 @@ pub fn run(args: &CalibrateArgs) -> anyhow::Result<()> {
         CalibrateStep::Bias(a) => bias(a),
         CalibrateStep::Scale(a) => scale(a),
         CalibrateStep::Bap(a) => super::calibrate_bap::run(a),
+        CalibrateStep::Lag(a) => super::calibrate_lag::run(a),
     }
 }
 

@@ -6,6 +6,7 @@ pub mod bench_flood;
 pub mod bench_udp;
 pub mod calibrate;
 pub mod calibrate_bap;
+pub mod calibrate_lag;
 pub mod controller_args;
 pub mod doctor;
 pub mod export;

@@ -11,12 +11,13 @@
 //! field added on one side only.
 //!
 //! One file per area, named after the routes: [`control`], [`params`],
-//! [`state`], [`preflight`], [`shadow`], [`sim`], [`experiments`], [`recordings`], [`ws`], [`error`].
+//! [`state`], [`preflight`], [`shadow`], [`sim`], [`experiments`], [`recordings`], [`calibration`], [`ws`], [`error`].
 //! Types that already lived in the core (the tick record, the parameters,
 //! the e-stop press, the run spec…) derive their schemas where they are
 //! and are re-exported here. Wire names are the ones docs/server.md
 //! documents; changing one is a breaking change of the API.
 
+pub mod calibration;
 pub mod conformance;
 pub mod control;
 pub mod drive;

@@ -134,6 +134,8 @@ pub const SIM_SCENARIO: Route = Route::new(Post, "/api/sim/scenario");
 pub const CALIBRATION_RECORD: Route = Route::new(Post, "/api/calibration/record");
 /// `POST /api/calibration/bap`.
 pub const CALIBRATION_BAP: Route = Route::new(Post, "/api/calibration/bap");
+/// `POST /api/calibration/lag`: the robot's lag from a recorded drive.
+pub const CALIBRATION_LAG: Route = Route::new(Post, "/api/calibration/lag");
 /// `GET /api/preflight`: runs the pre-flight on the live links (go1).
 pub const PREFLIGHT: Route = Route::new(Get, "/api/preflight");
 /// `POST /api/preflight/override`.
@@ -158,7 +160,7 @@ pub const TELEMETRY_WS: Route = Route::new(Get, "/ws/telemetry");
 pub const DRIVE_WS: Route = Route::new(Get, "/ws/drive");
 
 /// Every route, in the order the document lists them.
-pub const ALL: [Route; 29] = [
+pub const ALL: [Route; 30] = [
     HEALTH,
     STATE,
     GET_PARAMS,
@@ -177,6 +179,7 @@ pub const ALL: [Route; 29] = [
     SIM_SCENARIO,
     CALIBRATION_RECORD,
     CALIBRATION_BAP,
+    CALIBRATION_LAG,
     PREFLIGHT,
     PREFLIGHT_OVERRIDE,
     SUBMIT_EXPERIMENT,

@@ -9,6 +9,7 @@
 mod auth;
 mod calibration;
 mod calibration_bap;
+mod calibration_lag;
 mod control;
 mod download;
 mod drive;
@@ -82,6 +83,7 @@ fn table() -> Vec<(Route, MethodRouter<AppState>)> {
         routes::SIM_SCENARIO => sim::scenario,
         routes::CALIBRATION_RECORD => calibration::record,
         routes::CALIBRATION_BAP => calibration_bap::fit,
+        routes::CALIBRATION_LAG => calibration_lag::fit,
         routes::PREFLIGHT => preflight::run,
         routes::PREFLIGHT_OVERRIDE => preflight::override_check,
         routes::SUBMIT_EXPERIMENT => experiments::submit,

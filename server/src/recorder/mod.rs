@@ -4,6 +4,7 @@
 //! log CSV, an MCAP file, an events list and `NAME.trial.json` in the
 //! recordings directory ([`session`] keeps the books).
 
+pub mod drive_log;
 mod files;
 mod health;
 mod mcap_out;

@@ -8,6 +8,7 @@
 // Commands are compared bit for bit with the controller's output on purpose.
 #![allow(clippy::float_cmp)]
 
+mod calibration_lag;
 mod cli;
 mod control_path;
 mod drive;

@@ -17,7 +17,8 @@ use serde_json::{Map, Value, json};
 use tandem_core::protocol::schemars::generate::Contract;
 use tandem_core::protocol::schemars::{JsonSchema, SchemaGenerator};
 use tandem_core::protocol::{
-    self, control, error, experiments, params, preflight, recordings, shadow, sim, state, trial, ws,
+    self, calibration, control, error, experiments, params, preflight, recordings, shadow, sim,
+    state, trial, ws,
 };
 
 /// A schema of a type, its definitions collected by the generator.

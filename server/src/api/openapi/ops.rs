@@ -241,6 +241,35 @@ pub(super) const OPS: &[Op] = &[
         ],
     },
     Op {
+        route: routes::CALIBRATION_LAG,
+        id: "calibrationLag",
+        summary: "Measure the robot's lag tau_hat from a recorded back-and-forth drive (the yaw rate commanded against the heading the robot reported), as `tandem calibrate lag` does, with its spread, R² and the fitted-versus-measured curve; with apply, its patch goes through PATCH /api/params's rules",
+        parameters: &[],
+        body: Some(schema::<calibration::LagFitRequest>),
+        ok: Success::Json(
+            200,
+            "The fit (and, with apply, the set applied)",
+            schema::<calibration::LagFitReply>,
+        ),
+        errors: &[
+            (400, None),
+            (401, None),
+            (403, None),
+            (409, Some("Recording is off")),
+            (415, None),
+            (
+                422,
+                Some(
+                    "The trial is no usable drive (the reason named), or the patch breaks a parameter's rule; nothing applied",
+                ),
+            ),
+            (
+                503,
+                Some("Two fits run now, or the loop did not take the patch"),
+            ),
+        ],
+    },
+    Op {
         route: routes::PREFLIGHT,
         id: "preflight",
         summary: "Run the pre-flight against the server's live links (go1 backend, a 3 s window; nothing is commanded but what the loop sends) and file its verdict: a live Start waits until one has passed in this server's life, or every failed check is overridden. The sim backend answers required false and no report",
