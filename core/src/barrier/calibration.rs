@@ -47,6 +47,9 @@ pub struct BapFit {
     pub samples: usize,
     /// R² of the regression at the chosen τ̂.
     pub r_squared: f64,
+    /// The standard errors of ŝ and b̂ (N/rad, N·s/rad): the residual
+    /// variance times the diagonal of (XᵀX)⁻¹, over the rows regressed.
+    pub standard_errors: [f64; 2],
 }
 
 /// Why no fit could be made.
@@ -174,6 +177,8 @@ pub struct TauFit {
     /// The last three samples, oldest first.
     window: [Sample; 3],
     samples: usize,
+    /// Rows regressed (second differences taken).
+    rows: usize,
     /// Σx², Σxy, Σy², Σxz, Σyz, Σz² of x = Δ²θ_ℓ, y = Δ²ω_ℓ, z = Δ²δ.
     sums: [f64; 6],
 }
@@ -195,6 +200,7 @@ impl TauFit {
             last_cmd: 0.0,
             window: [([0.0; 3], 0, false); 3],
             samples: 0,
+            rows: 0,
             sums: [0.0; 6],
         }
     }
@@ -224,6 +230,7 @@ impl TauFit {
             let w = &self.window;
             if self.samples >= 3 && w[0].1 == w[2].1 && w.iter().all(|s| s.2) {
                 let ([x, y], z) = second_differences([w[0].0, w[1].0, w[2].0]);
+                self.rows += 1;
                 for (sum, term) in
                     self.sums
                         .iter_mut()
@@ -260,12 +267,18 @@ impl TauFit {
         let b_hat = (syz * sxx - sxz * sxy) / det;
         let explained = s_hat * sxz + b_hat * syz;
         let r_squared = if szz > 0.0 { explained / szz } else { 0.0 };
+        #[allow(clippy::cast_precision_loss)] // rows ≪ 2^52
+        let variance = (szz - explained).max(0.0) / (self.rows.max(3) - 2) as f64;
         Ok(BapFit {
             s_hat,
             b_hat,
             tau_hat: self.gains.tau_hat,
             samples: self.samples,
             r_squared,
+            standard_errors: [
+                (variance * syy / det).abs().sqrt(),
+                (variance * sxx / det).abs().sqrt(),
+            ],
         })
     }
 }

@@ -135,6 +135,28 @@ pub fn check_usable(fit: &BapFit) -> Result<(), FitRefusal> {
     }
 }
 
+/// How many standard errors the applied ŝ, b̂ sit from their estimates,
+/// on the safe side (docs/controller.md, "The safe side").
+pub const SAFE_SIDE_SE: f64 = 2.0;
+
+/// ŝ and b̂ moved to the safe side of the predictive barrier: ŝ up and b̂
+/// down by [`SAFE_SIDE_SE`] standard errors, each kept in its envelope. A
+/// ŝ set low loses what the law holds in the stiff-cup model while one set
+/// high costs little; b̂ set high costs arcs, set low none
+/// (docs/experiments.md, "Mis-set constants").
+#[must_use]
+pub fn safe_side(fit: &BapFit) -> (f64, f64) {
+    let keep = |name: &str, v: f64| match numeric_param(name) {
+        Some(p) => v.clamp(p.min, p.max),
+        None => v,
+    };
+    let [s_se, b_se] = fit.standard_errors;
+    (
+        keep("s_hat", fit.s_hat + SAFE_SIDE_SE * s_se),
+        keep("b_hat", fit.b_hat - SAFE_SIDE_SE * b_se),
+    )
+}
+
 /// Reads a log CSV, fits ŝ, b̂ at `tau_hat` (or the grid's best τ̂ when
 /// `None`) and checks the fit.
 ///
@@ -176,6 +198,7 @@ mod tests {
             tau_hat: 0.1,
             samples: 100,
             r_squared,
+            standard_errors: [10.0, 2.0],
         }
     }
 

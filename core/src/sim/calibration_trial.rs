@@ -50,6 +50,25 @@ impl Default for YawChirp {
 }
 
 impl YawChirp {
+    /// The guided calibration's cup excitation (docs/experiments.md, "A
+    /// calibration that drops nothing"): ±0.5°, 0.5 → 2 Hz over 40 s (at
+    /// most 0.11 rad/s and 1.4 rad/s², inside the drive's 0.6 rad/s and
+    /// 2 rad/s²). Half the former amplitude: a stiff cup's 1.5 kN/rad
+    /// moves the chambers by about 13 N at 0.5°, against the 46 N margin
+    /// a resting cup has; the same top frequency, since the fit's second
+    /// differences at 10 Hz see little below 0.5 Hz; twice as long, to
+    /// average a noisy sensor down.
+    pub const GUIDED: Self = Self {
+        amplitude_rad: 0.5 * std::f64::consts::PI / 180.0,
+        start_hz: 0.5,
+        end_hz: 2.0,
+        duration_s: 40.0,
+    };
+    /// The guard of the guided trial (N): once the held sample's margin
+    /// f_m falls below the barrier's f0 (20 N, where the paper's barrier
+    /// begins to act) the excitation stops and the robot comes to rest.
+    pub const GUIDED_GUARD_F_M_N: f64 = 20.0;
+
     /// The commanded yaw rate ω (rad/s) at `t_s` into the trial.
     #[must_use]
     pub fn omega_at(&self, t_s: f64) -> f64 {
@@ -85,22 +104,68 @@ pub fn run_calibration_trial(
 pub fn run_yaw_trial(
     scenario: &Scenario,
     duration_s: f64,
-    mut omega_at: impl FnMut(f64) -> f64,
-    mut sink: impl FnMut(&BapTick, &SimSample),
+    omega_at: impl FnMut(f64) -> f64,
+    sink: impl FnMut(&BapTick, &SimSample),
 ) -> Result<Vec<BapTick>, ScenarioError> {
+    run_guarded_yaw_trial(scenario, duration_s, omega_at, f64::NEG_INFINITY, sink).map(|t| t.ticks)
+}
+
+/// A trial run under a guard: the ticks, and when the guard stopped it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GuardedTrial {
+    /// What the fit reads, up to the stop (or the release).
+    pub ticks: Vec<BapTick>,
+    /// When the held sample's margin fell below the guard (s into the
+    /// trial); `None` if it never did.
+    pub stopped_at_s: Option<f64>,
+    /// The least margin f_m = h(f) − f_min (N, the default f_min) of the
+    /// held samples, and of the true chamber forces.
+    pub min_f_m_n: f64,
+    /// The object let go.
+    pub detached: bool,
+}
+
+/// [`run_yaw_trial`] with a guard on the cup's margin, as the guided
+/// calibration drives it: once the held sample's f_m = h(f) − f_min
+/// (DESIGN §3 step 3, the default f_min) falls below `guard_f_m_n` the
+/// excitation stops, the robot is commanded to rest, and the trial ends
+/// 1 s later (what the dashboard does when it lets go of the deadman).
+///
+/// # Errors
+/// A scenario value that breaks its rule.
+pub fn run_guarded_yaw_trial(
+    scenario: &Scenario,
+    duration_s: f64,
+    mut omega_at: impl FnMut(f64) -> f64,
+    guard_f_m_n: f64,
+    mut sink: impl FnMut(&BapTick, &SimSample),
+) -> Result<GuardedTrial, ScenarioError> {
     let mut world = SimWorld::new(*scenario, PersonMode::Scripted)?;
     world.hold_script();
+    let f_min = crate::params::Params::default().f_min;
+    let margin = |f: &[f64; 4]| crate::barrier::smooth_min(f).0 - f_min;
     let dt_s = CONTROL_PERIOD_S;
     // A trial is no longer than a scenario may be (NaN: no ticks).
-    let n = (duration_s.clamp(0.0, MAX_DURATION_S) / dt_s).round() as usize;
+    let mut n = (duration_s.clamp(0.0, MAX_DURATION_S) / dt_s).round() as usize;
     let mut ticks = Vec::with_capacity(n);
     let mut sample = world.observe();
-    for k in 0..n {
-        if sample.detached {
-            break;
-        }
+    let mut stopped_at_s = None;
+    let mut min_f_m_n = f64::INFINITY;
+    let mut k = 0usize;
+    while k < n && !sample.detached {
+        let held = margin(&sample.f_n);
+        min_f_m_n = min_f_m_n.min(held).min(margin(&sample.true_f_n));
         #[allow(clippy::cast_precision_loss)] // k < 2^52
-        let omega = omega_at((k + 1) as f64 * dt_s);
+        let t = (k + 1) as f64 * dt_s;
+        if stopped_at_s.is_none() && held < guard_f_m_n {
+            stopped_at_s = Some(t);
+            n = n.min(k + (1.0 / dt_s) as usize);
+        }
+        let omega = if stopped_at_s.is_some() {
+            0.0
+        } else {
+            omega_at(t)
+        };
         let tick = BapTick {
             dt_s,
             omega_cmd: omega,
@@ -110,8 +175,14 @@ pub fn run_yaw_trial(
         sink(&tick, &sample);
         ticks.push(tick);
         sample = world.step([0.0, 0.0, omega], dt_s);
+        k += 1;
     }
-    Ok(ticks)
+    Ok(GuardedTrial {
+        ticks,
+        stopped_at_s,
+        min_f_m_n,
+        detached: sample.detached,
+    })
 }
 
 #[cfg(test)]
@@ -251,6 +322,55 @@ mod tests {
         });
         assert!(off.detached && paper.detached, "{off:?} {paper:?}");
         assert!(!predictive.detached, "{fit:?}: {predictive:?}");
+    }
+
+    /// The guard stops an excitation that would tear the object off
+    /// while the cup still holds, and the guided chirp never reaches it
+    /// for the stiff-cup person the unguarded chirp takes within 20 N of
+    /// the limit.
+    #[test]
+    fn the_guard_stops_the_excitation_before_the_object_lets_go() {
+        let s = Scenario::new(ScenarioKind::Translate);
+        let violent = YawChirp {
+            amplitude_rad: 4f64.to_radians(),
+            ..YawChirp::default()
+        };
+        let run = |c: YawChirp, guard: f64| {
+            run_guarded_yaw_trial(&s, c.duration_s, |t| c.omega_at(t), guard, |_, _| {})
+                .expect("valid")
+        };
+        let unguarded = run(violent, f64::NEG_INFINITY);
+        assert!(unguarded.detached && unguarded.stopped_at_s.is_none());
+        let guarded = run(violent, YawChirp::GUIDED_GUARD_F_M_N);
+        assert!(!guarded.detached, "{:?}", guarded.min_f_m_n);
+        let stop = guarded.stopped_at_s.expect("the guard acted");
+        assert!(guarded.ticks.len() as f64 * CONTROL_PERIOD_S <= stop + 1.0 + 1e-9);
+        let stiff = Scenario {
+            person_model: crate::sim::PersonModel::DampedEnd,
+            person_stiffness_n_per_m: 250.0,
+            person_damping_ns_per_m: 60.0,
+            lever_m: 0.8,
+            sensor_hz: 10.0,
+            robot_lag_s: 0.12,
+            ..Scenario::new(ScenarioKind::Arc)
+        };
+        let margin = |c: YawChirp| {
+            run_guarded_yaw_trial(
+                &stiff,
+                c.duration_s,
+                |t| c.omega_at(t),
+                f64::NEG_INFINITY,
+                |_, _| {},
+            )
+            .expect("valid")
+            .min_f_m_n
+        };
+        let (former, guided) = (margin(YawChirp::default()), margin(YawChirp::GUIDED));
+        assert!(former < 25.0, "{former}");
+        assert!(
+            guided > YawChirp::GUIDED_GUARD_F_M_N + 10.0,
+            "{guided} against {former}"
+        );
     }
 
     #[test]
