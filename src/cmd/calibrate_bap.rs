@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::Args;
-use tandem_core::barrier::calibration_log::{LogFit, LogFitError, fit_log};
+use tandem_core::barrier::calibration_log::{LogFit, LogFitError, fit_log, safe_side};
 
 /// `tandem calibrate bap`.
 #[derive(Debug, Args)]
@@ -17,7 +17,8 @@ pub struct BapArgs {
     /// DESIGN §6 with `dt(sec)` (a `tandem sim` log).
     #[arg(long, value_name = "DIR/NAME")]
     pub trial: PathBuf,
-    /// Where to write `{"s_hat": …, "b_hat": …, "tau_hat": …}`.
+    /// Where to write `{"s_hat": …, "b_hat": …, "tau_hat": …}` (ŝ and b̂
+    /// on their safe side, two standard errors up and down).
     #[arg(long, value_name = "params.json")]
     pub output: Option<PathBuf>,
     /// The robot's lag τ̂ (s), when known from its own response to a
@@ -65,14 +66,21 @@ pub fn run(args: &BapArgs) -> anyhow::Result<()> {
         ),
         Err(e) => return Err(e).with_context(|| format!("BAP fit of {}", path.display())),
     };
+    let (s_hat, b_hat) = safe_side(&fit);
     println!(
-        "predictive BAP fit over {} samples ({ticks} ticks): s_hat = {:.1} N/rad, b_hat = {:.2} N·s/rad, tau_hat = {:.3} s, R² = {:.4}",
-        fit.samples, fit.s_hat, fit.b_hat, fit.tau_hat, fit.r_squared
+        "predictive BAP fit over {} samples ({ticks} ticks): s_hat = {:.1} ± {:.1} N/rad, b_hat = {:.2} ± {:.2} N·s/rad, tau_hat = {:.3} s, R² = {:.4}; on the safe side: s_hat = {s_hat:.1}, b_hat = {b_hat:.2}",
+        fit.samples,
+        fit.s_hat,
+        fit.standard_errors[0],
+        fit.b_hat,
+        fit.standard_errors[1],
+        fit.tau_hat,
+        fit.r_squared
     );
     if let Some(out) = &args.output {
         let patch = serde_json::json!({
-            "s_hat": fit.s_hat,
-            "b_hat": fit.b_hat,
+            "s_hat": s_hat,
+            "b_hat": b_hat,
             "tau_hat": fit.tau_hat,
         });
         std::fs::write(out, format!("{patch:#}\n"))

@@ -58,6 +58,10 @@ pub struct BapFitRequest {
     /// absent: the τ̂ of 0.002 s, 0.01 … 0.4 s that fits best.
     #[serde(default)]
     pub tau_hat: Option<f64>,
+    /// Apply the fit's patch through `PATCH /api/params`'s rules once it
+    /// is made; a refused fit applies nothing.
+    #[serde(default)]
+    pub apply: bool,
 }
 
 /// The reply of `POST /api/calibration/bap`: a fit every rule takes. The
@@ -73,8 +77,15 @@ pub struct BapFitReply {
     pub ticks: usize,
     /// R² of the regression Δ²δ = ŝ·Δ²θ_ℓ + b̂·Δ²ω_ℓ.
     pub r_squared: f64,
-    /// `{"s_hat", "b_hat", "tau_hat"}` for `PATCH /api/params`.
+    /// ŝ, b̂ as estimated (N/rad, N·s/rad), before the safe side.
+    pub estimate: [f64; 2],
+    /// Their standard errors.
+    pub standard_errors: [f64; 2],
+    /// `{"s_hat", "b_hat", "tau_hat"}` for `PATCH /api/params`: ŝ two
+    /// standard errors up, b̂ two down (the safe side, docs/controller.md).
     pub patch: BapPatch,
+    /// With `apply`: the set the loop applied; otherwise `null`.
+    pub applied: Option<crate::params::Params>,
 }
 
 /// The predictive BAP's constants as a parameter patch.

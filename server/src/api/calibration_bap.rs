@@ -7,12 +7,14 @@
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::State;
-use tandem_core::barrier::calibration_log::{LogFitError, fit_log};
+use tandem_core::barrier::calibration_log::{LogFitError, fit_log, safe_side};
 use tandem_core::logs::format::LogReadError;
+use tandem_core::params::ParamsPatch;
 use tandem_core::protocol::recordings::{BapFitReply, BapFitRequest, BapPatch};
 
 use super::error::ApiError;
 use super::state::Recordings;
+use crate::operator::Operator;
 use crate::recorder::is_recording_file;
 
 /// The rule of `trial`.
@@ -46,9 +48,11 @@ fn refused(e: &LogFitError) -> ApiError {
 
 /// Fits the trial named in the body; 200 with [`BapFitReply`], or 422
 /// naming `trial`, `tau_hat`, `s_hat`, `b_hat` or `r_squared` and the rule
-/// the request or the fit broke.
+/// the request or the fit broke. With `apply`, the patch goes through
+/// [`Operator::patch_params`] (the envelopes of `PATCH /api/params`).
 pub async fn fit(
     State(rec): State<std::sync::Arc<Recordings>>,
+    State(op): State<std::sync::Arc<Operator>>,
     body: Bytes,
 ) -> Result<Json<BapFitReply>, ApiError> {
     let req: BapFitRequest = serde_json::from_slice(&body).map_err(|e| ApiError::bad_json(&e))?;
@@ -77,15 +81,31 @@ pub async fn fit(
     .flatten()
     .ok_or_else(|| ApiError::invalid("trial", TRIAL_RULE))?;
     let done = fitted.map_err(|e| refused(&e))?;
+    let (s_hat, b_hat) = safe_side(&done.fit);
+    let patch = BapPatch {
+        s_hat,
+        b_hat,
+        tau_hat: done.fit.tau_hat,
+    };
+    let applied = if req.apply {
+        let p = ParamsPatch {
+            s_hat: Some(patch.s_hat),
+            b_hat: Some(patch.b_hat),
+            tau_hat: Some(patch.tau_hat),
+            ..ParamsPatch::default()
+        };
+        Some(op.patch_params(&p).await?)
+    } else {
+        None
+    };
     Ok(Json(BapFitReply {
         trial: req.trial,
         samples: done.fit.samples,
         ticks: done.ticks,
         r_squared: done.fit.r_squared,
-        patch: BapPatch {
-            s_hat: done.fit.s_hat,
-            b_hat: done.fit.b_hat,
-            tau_hat: done.fit.tau_hat,
-        },
+        estimate: [done.fit.s_hat, done.fit.b_hat],
+        standard_errors: done.fit.standard_errors,
+        patch,
+        applied,
     }))
 }

@@ -168,6 +168,32 @@ async fn a_drive_that_turns_the_robot_back_and_forth_calibrates_the_predictive_b
     let tau = reply["patch"]["tau_hat"].as_f64().expect("tau_hat");
     assert!((tau - 0.1).abs() < 0.011, "{reply}");
     refusals(&served, &scratch, &name, &dir).await;
+    // One action fits and applies, through the envelopes: the set the
+    // loop applied carries exactly the fit's patch (ŝ, b̂ on their safe
+    // side).
+    let (status, applied) = served
+        .api(
+            "POST",
+            "/api/calibration/bap",
+            Some(json!({"trial": name, "tau_hat": 0.1, "apply": true})),
+        )
+        .await;
+    assert_eq!(status, 200, "{applied}");
+    let (_, params) = served.api("GET", "/api/params", None).await;
+    for k in ["s_hat", "b_hat", "tau_hat"] {
+        let want = applied["patch"][k].as_f64().map(f64::to_bits);
+        assert_eq!(
+            applied["applied"][k].as_f64().map(f64::to_bits),
+            want,
+            "{k}: {applied}"
+        );
+        assert_eq!(params[k].as_f64().map(f64::to_bits), want, "{k}: {params}");
+    }
+    assert!(
+        applied["patch"]["s_hat"].as_f64() >= applied["estimate"][0].as_f64()
+            && applied["patch"]["b_hat"].as_f64() <= applied["estimate"][1].as_f64(),
+        "the safe side: ŝ up, b̂ down: {applied}"
+    );
     // The running server takes the patch with the predictive law on.
     let mut body = patch.clone();
     body["bap_mode"] = "predictive".into();
@@ -202,6 +228,7 @@ async fn refusals(served: &Served, scratch: &Scratch, name: &str, dir: &std::pat
         (json!({"trial": name, "tau_hat": 0.001}), "tau_hat"),
         (json!({"trial": name, "tau_hat": 5.0}), "tau_hat"),
         (json!({"trial": "still"}), "trial"),
+        (json!({"trial": "still", "apply": true}), "trial"),
     ] {
         let (status, reply) = served
             .api("POST", "/api/calibration/bap", Some(body.clone()))
