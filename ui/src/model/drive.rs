@@ -32,16 +32,14 @@ const MEASURE_SPAN_S: f64 = 0.1;
 /// The speed slider's range, as a fraction of the drive's limits.
 pub const SPEED_RANGE: (f64, f64) = (0.1, 1.0);
 
-/// The predictive BAP's calibration trial as the console plays it
-/// (docs/experiments.md): ±1° of heading swept from 0.2 to 1.5 Hz over
-/// 20 s, at most 0.16 rad/s and 1.6 rad/s², inside the drive's default
-/// 0.6 rad/s and 2 rad/s², so its ramp passes it unchanged.
-pub const CONSOLE_CHIRP: YawChirp = YawChirp {
-    amplitude_rad: 0.017_453_292_519_943_295,
-    start_hz: 0.2,
-    end_hz: 1.5,
-    duration_s: 20.0,
-};
+/// The predictive BAP's calibration trial as the console plays it: the
+/// guided trial (docs/experiments.md, "A calibration that drops
+/// nothing"), ±0.5° of heading swept from 0.5 to 2 Hz over 40 s, at most
+/// 0.11 rad/s and 1.4 rad/s², inside the drive's default 0.6 rad/s and
+/// 2 rad/s², so its ramp passes it unchanged. It stops, as if the
+/// deadman were let go, once the cup's margin f_m falls below
+/// [`YawChirp::GUIDED_GUARD_F_M_N`].
+pub const CONSOLE_CHIRP: YawChirp = YawChirp::GUIDED;
 
 /// One frame's reading of a deadman and its axes.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -199,6 +197,18 @@ impl DriveState {
             self.session = Session::Stopped(
                 "the state is not live (no fresh telemetry): release and press again".to_owned(),
             );
+        }
+        // The trial's guard: the excitation must never take the object
+        // toward its limit, whatever the person and cup are.
+        let guard = YawChirp::GUIDED_GUARD_F_M_N;
+        if let Some(r) = record.filter(|r| r.f_m < guard)
+            && self.calibration
+            && self.session == Session::Driving
+        {
+            self.session = Session::Stopped(format!(
+                "the cup's margin f_m fell to {:.1} N, below the calibration's guard of {guard} N: the turn stopped; release, and ask the person to hold more loosely",
+                r.f_m
+            ));
         }
         if let Session::Entering { at_s, asked: false } = self.session {
             if link_open {

@@ -1,10 +1,12 @@
 use super::*;
 
+/// A record of a cup at rest: f_m = h(0) − f_min = 48 − ln 4 N.
 fn record(control: ControlMode, t: f64, pose: [f64; 3]) -> TickRecord {
     TickRecord {
         control,
         t,
         robot_pose: pose,
+        f_m: 48.0 - 4f64.ln(),
         ..TickRecord::default()
     }
 }
@@ -309,7 +311,7 @@ fn the_calibration_trial_turns_on_the_spot_while_the_deadman_is_held() {
     assert_eq!(d.target, Some([0.0, 0.0, CONSOLE_CHIRP.omega_at(0.0)]));
     assert_eq!(d.calibration_s(1.0), Some(0.0));
     let mut peak = 0.0f64;
-    for k in 1..=200 {
+    for k in 1..=400 {
         let t = f64::from(k) * 0.1;
         d.frame(forward(), true, true, Some(&manual), true, LIMITS, 1.0 + t);
         let [vx, vy, w] = d.target.expect("driving");
@@ -321,7 +323,7 @@ fn the_calibration_trial_turns_on_the_spot_while_the_deadman_is_held() {
         }
     }
     assert!(peak > 0.1 && peak <= LIMITS.1, "{peak}");
-    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 30.0);
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 42.0);
     assert_eq!(d.target, Some([0.0; 3]), "done: still");
     // A release lets go; the next press plays it from the start.
     d.frame(
@@ -331,11 +333,11 @@ fn the_calibration_trial_turns_on_the_spot_while_the_deadman_is_held() {
         Some(&manual),
         true,
         LIMITS,
-        31.0,
+        43.0,
     );
     assert_eq!(d.target, None);
-    assert_eq!(d.calibration_s(31.0), None);
-    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 40.0);
+    assert_eq!(d.calibration_s(43.0), None);
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 50.0);
     assert_eq!(d.target, Some([0.0, 0.0, CONSOLE_CHIRP.omega_at(0.0)]));
     // Disarmed, the keys drive again.
     d.calibration = false;
@@ -343,11 +345,44 @@ fn the_calibration_trial_turns_on_the_spot_while_the_deadman_is_held() {
     assert_eq!(d.target, Some([0.15, 0.0, 0.0]));
 }
 
+/// The guard: once the cup's margin falls below 20 N the turn stops, as
+/// if the deadman were let go, and says why; the keys never trip it.
+#[test]
+fn the_calibration_turn_stops_when_the_cups_margin_nears_its_limit() {
+    let mut d = DriveState {
+        calibration: true,
+        ..DriveState::default()
+    };
+    let manual = record(ControlMode::Manual, 0.1, [0.0; 3]);
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 0.0);
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 0.5);
+    assert!(d.target.is_some(), "driving");
+    let strained = TickRecord {
+        f_m: 19.0,
+        ..manual
+    };
+    d.frame(forward(), true, true, Some(&strained), true, LIMITS, 0.6);
+    assert_eq!(d.target, None, "stopped");
+    assert!(
+        matches!(&d.session, Session::Stopped(why) if why.contains("19.0 N")),
+        "{:?}",
+        d.session
+    );
+    // Held on, it stays stopped even once the margin recovers.
+    d.frame(forward(), true, true, Some(&manual), true, LIMITS, 0.7);
+    assert_eq!(d.target, None);
+    // Driving by the keys, a strained cup is the barrier's business.
+    let mut keys = DriveState::default();
+    keys.frame(forward(), true, true, Some(&manual), true, LIMITS, 0.0);
+    keys.frame(forward(), true, true, Some(&strained), true, LIMITS, 0.5);
+    assert!(keys.target.is_some_and(|t| t[0] > 0.0), "{:?}", keys.target);
+}
+
 #[test]
 fn the_console_chirp_is_the_trials_within_the_drives_defaults() {
     let d = DriveLimits::default();
     let a = CONSOLE_CHIRP.amplitude_rad;
-    assert!((a - 1f64.to_radians()).abs() < 1e-15);
+    assert!((a - 0.5f64.to_radians()).abs() < 1e-15);
     let peak_rate = a * std::f64::consts::TAU * CONSOLE_CHIRP.end_hz;
     let peak_accel = peak_rate * std::f64::consts::TAU * CONSOLE_CHIRP.end_hz;
     assert!(peak_rate < d.omega_max, "{peak_rate}");
