@@ -259,6 +259,14 @@ impl FakeServer {
                 .recording(name)
                 .map(|(_, csv, _)| csv.clone())
                 .ok_or_else(not_found),
+            // The fake records nothing: there is no trial to fit.
+            Request::CalibrateLag(_) | Request::CalibrateBap(_) => Err(ApiFailure::from_response(
+                422,
+                &invalid_body(
+                    "trial",
+                    "must name a recorded trial (`GET /api/recordings`)",
+                ),
+            )),
             // Validated with tandem-core's rules, as the server does.
             Request::PutTrial(labels) => match labels.validate() {
                 Ok(()) => {

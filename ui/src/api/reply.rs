@@ -5,8 +5,9 @@
 
 use serde::de::DeserializeOwned;
 use tandem_core::params::Params;
+use tandem_core::protocol::calibration::LagFitReply;
 use tandem_core::protocol::control::{AutomationReply, ControlReply};
-use tandem_core::protocol::recordings::RecordingList;
+use tandem_core::protocol::recordings::{BapFitReply, RecordingList};
 use tandem_core::protocol::sim::SimReply;
 use tandem_core::protocol::state::StateReply;
 use tandem_core::protocol::trial::TrialReply;
@@ -37,6 +38,10 @@ pub enum Reply {
     /// `GET /api/recordings/NAME.csv`: the log, as text (parsed into a
     /// trial by the model).
     Csv(String),
+    /// `POST /api/calibration/lag`.
+    LagFit(Box<LagFitReply>),
+    /// `POST /api/calibration/bap`.
+    BapFit(Box<BapFitReply>),
     /// A 2xx body that is not its route's reply (a proxy's page, a server
     /// of another version): why, in serde's words.
     Unreadable(String),
@@ -56,6 +61,8 @@ impl Reply {
             Request::ListRecordings => typed(&body, Self::Recordings),
             Request::GetRecording(_) => typed(&body, |r| Self::Recording(Box::new(r))),
             Request::GetRecordingCsv(_) => Self::Csv(body),
+            Request::CalibrateLag(_) => typed(&body, |r| Self::LagFit(Box::new(r))),
+            Request::CalibrateBap(_) => typed(&body, |r| Self::BapFit(Box::new(r))),
         }
     }
 }

@@ -4,7 +4,9 @@
 
 use tandem_core::control::EstopSource;
 use tandem_core::params::ParamsPatch;
+use tandem_core::protocol::calibration::LagFitRequest;
 use tandem_core::protocol::control::{EmptyBody, EstopBody, ResetBody};
+use tandem_core::protocol::recordings::BapFitRequest;
 use tandem_core::protocol::routes::{self, Route};
 use tandem_core::protocol::trial::TrialLabels;
 
@@ -69,6 +71,11 @@ pub enum Request {
     /// a script may start the controller on the robot until the next
     /// e-stop.
     Automation(bool),
+    /// `POST /api/calibration/lag`: the robot's lag from a recorded drive.
+    CalibrateLag(LagFitRequest),
+    /// `POST /api/calibration/bap`: ŝ, b̂ from a recorded cup trial (with
+    /// `apply`, the one action that applies the calibration).
+    CalibrateBap(BapFitRequest),
 }
 
 impl Request {
@@ -94,6 +101,8 @@ impl Request {
             Self::GetRecording(_) | Self::GetRecordingCsv(_) => routes::RECORDING,
             Self::Automation(true) => routes::ARM,
             Self::Automation(false) => routes::DISARM,
+            Self::CalibrateLag(_) => routes::CALIBRATION_LAG,
+            Self::CalibrateBap(_) => routes::CALIBRATION_BAP,
         }
     }
 
@@ -133,6 +142,8 @@ impl Request {
             Self::SimHand(h) => serde_json::to_string(h),
             Self::Scenario(s) => serde_json::to_string(s),
             Self::PutTrial(labels) => serde_json::to_string(labels),
+            Self::CalibrateLag(r) => serde_json::to_string(r),
+            Self::CalibrateBap(r) => serde_json::to_string(r),
         };
         // These types always serialise; an empty object is a safe fallback.
         Some(json.unwrap_or_else(|_| "{}".into()))
@@ -266,6 +277,21 @@ mod tests {
                     },
                 }),
                 schema_for::<ScenarioRequest>(),
+            ),
+            (
+                Request::CalibrateLag(LagFitRequest {
+                    trial: "t".into(),
+                    apply: false,
+                }),
+                schema_for::<LagFitRequest>(),
+            ),
+            (
+                Request::CalibrateBap(BapFitRequest {
+                    trial: "t".into(),
+                    tau_hat: Some(0.15),
+                    apply: true,
+                }),
+                schema_for::<BapFitRequest>(),
             ),
         ];
         for (request, schema) in cases {

@@ -2,6 +2,7 @@
 //! it can be tested and benchmarked without a window.
 
 pub mod banner;
+pub mod calibration;
 pub mod column_reducer;
 pub mod control;
 pub mod drive;

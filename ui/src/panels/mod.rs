@@ -5,6 +5,7 @@
 //! drive under it, plots in the middle. The trial labels sit under the scenarios, closed by default.
 
 pub mod banner;
+mod calibration;
 mod drive;
 mod labels;
 mod params;
@@ -16,6 +17,7 @@ mod status;
 mod top_bar;
 mod topdown;
 
+pub use calibration::calibration_ui;
 pub use drive::drive_ui;
 pub use labels::labels_ui;
 pub use params::params_ui;
@@ -68,6 +70,8 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
                 automation_ui(ui, s);
                 // Positioning the robot sits beside the view it moves in.
                 ui.add_enabled_ui(live, |ui| drive_ui(ui, s));
+                ui.separator();
+                ui.add_enabled_ui(live, |ui| calibration_ui(ui, s));
                 ui.separator();
                 status_details_ui(ui, s);
             });

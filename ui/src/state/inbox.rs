@@ -80,6 +80,13 @@ impl Dashboard {
                     self.csv_came(&name, csv);
                 }
             }
+            Reply::LagFit(fit) => self.calibration.lag_fitted(*fit),
+            Reply::BapFit(fit) => {
+                if let Some(p) = fit.applied {
+                    self.set_params(p);
+                }
+                self.calibration.cup_fitted(*fit);
+            }
             Reply::Unreadable(why) => self.unreadable(request, &why),
         }
     }
@@ -98,6 +105,9 @@ impl Dashboard {
                 .recordings
                 .listing_failed(format!("the listing did not parse: {why}")),
             Request::GetRecording(name) => self.record_came(&name, None),
+            Request::CalibrateLag(_) | Request::CalibrateBap(_) => self
+                .calibration
+                .refused(format!("the fit's answer did not parse: {why}")),
             Request::GetState
             | Request::GetParams
             | Request::GetTrial
@@ -150,6 +160,9 @@ impl Dashboard {
                 .recordings
                 .csv_failed(name, format!("opening {name} failed: {e}")),
             Request::GetRecording(name) => self.record_came(name, None),
+            Request::CalibrateLag(_) | Request::CalibrateBap(_) => self
+                .calibration
+                .refused(format!("refused, nothing applied: {e}")),
         }
     }
 

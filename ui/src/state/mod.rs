@@ -133,6 +133,8 @@ pub struct Dashboard {
     pub drive: crate::model::drive::DriveState,
     /// What the transport knows of the drive connection, this frame.
     pub drive_link: crate::api::DriveLink,
+    /// The barrier's guided calibration.
+    pub calibration: crate::model::calibration::Calibration,
 }
 
 impl Dashboard {
@@ -162,6 +164,7 @@ impl Dashboard {
             plots: PlotState::default(),
             drive: crate::model::drive::DriveState::default(),
             drive_link: crate::api::DriveLink::default(),
+            calibration: crate::model::calibration::Calibration::default(),
         }
     }
 
