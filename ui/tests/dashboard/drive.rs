@@ -42,6 +42,9 @@ fn telemetry(rig: &mut Rig, mode: ControlMode, v: [f64; 3]) {
             control: mode,
             t,
             v,
+            // A cup at rest: f_m = h(0) − f_min (the calibration trial
+            // stops at a margin under 20 N).
+            f_m: 48.0 - 4f64.ln(),
             ..TickRecord::default()
         }],
         0,
