@@ -9,6 +9,7 @@
 mod auth;
 mod calibration;
 mod calibration_bap;
+mod calibration_lag;
 mod control;
 mod download;
 mod drive;
@@ -83,6 +84,7 @@ fn table() -> Vec<(Route, MethodRouter<AppState>)> {
         routes::SIM_SCENARIO => sim::scenario,
         routes::CALIBRATION_RECORD => calibration::record,
         routes::CALIBRATION_BAP => calibration_bap::fit,
+        routes::CALIBRATION_LAG => calibration_lag::fit,
         routes::PREFLIGHT => preflight::run,
         routes::PREFLIGHT_OVERRIDE => preflight::override_check,
         routes::SIGN_CHECK => sign_check::get,

@@ -99,21 +99,6 @@ impl FakeServer {
         s.hardware.report = Some(report);
     }
 
-    /// A sign check has passed in this server's life.
-    pub fn pass_sign_check(&self) {
-        let mut s = self.lock();
-        s.hardware.sign_passed = true;
-        s.hardware.sign_report = Some(tandem_core::protocol::preflight::PreflightReport::of(
-            Vec::new(),
-        ));
-    }
-
-    /// What the next sign check ends with (each of its reads advances one
-    /// step; by default every check passes).
-    pub fn set_sign_check_result(&self, report: tandem_core::protocol::preflight::PreflightReport) {
-        self.lock().hardware.sign_result = Some(report);
-    }
-
     /// Refuses (409, with `rule`) to leave shadow mode while set.
     pub fn refuse_leaving_shadow(&self, rule: Option<&str>) {
         self.lock().hardware.refuse_leaving = rule.map(str::to_owned);
@@ -319,6 +304,14 @@ impl FakeServer {
                 let mode = s.mode;
                 s.hardware.set_shadow(*to, mode)
             }
+            // The fake records nothing: there is no trial to fit.
+            Request::CalibrateLag(_) | Request::CalibrateBap(_) => Err(ApiFailure::from_response(
+                422,
+                &invalid_body(
+                    "trial",
+                    "must name a recorded trial (`GET /api/recordings`)",
+                ),
+            )),
             // Validated with tandem-core's rules, as the server does.
             Request::PutTrial(labels) => match labels.validate() {
                 Ok(()) => {

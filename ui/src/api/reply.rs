@@ -5,9 +5,10 @@
 
 use serde::de::DeserializeOwned;
 use tandem_core::params::Params;
+use tandem_core::protocol::calibration::LagFitReply;
 use tandem_core::protocol::control::{AutomationReply, ControlReply};
 use tandem_core::protocol::preflight::PreflightReply;
-use tandem_core::protocol::recordings::RecordingList;
+use tandem_core::protocol::recordings::{BapFitReply, RecordingList};
 use tandem_core::protocol::shadow::ShadowReply;
 use tandem_core::protocol::sign_check::SignCheckReply;
 use tandem_core::protocol::sim::SimReply;
@@ -47,6 +48,10 @@ pub enum Reply {
     Shadow(ShadowReply),
     /// `GET|POST|DELETE /api/sign-check`: the sign check's progress.
     SignCheck(Box<SignCheckReply>),
+    /// `POST /api/calibration/lag`.
+    LagFit(Box<LagFitReply>),
+    /// `POST /api/calibration/bap`.
+    BapFit(Box<BapFitReply>),
     /// A 2xx body that is not its route's reply (a proxy's page, a server
     /// of another version): why, in serde's words.
     Unreadable(String),
@@ -73,6 +78,8 @@ impl Reply {
             Request::GetSignCheck | Request::StartSignCheck | Request::CancelSignCheck => {
                 typed(&body, |r| Self::SignCheck(Box::new(r)))
             }
+            Request::CalibrateLag(_) => typed(&body, |r| Self::LagFit(Box::new(r))),
+            Request::CalibrateBap(_) => typed(&body, |r| Self::BapFit(Box::new(r))),
         }
     }
 }

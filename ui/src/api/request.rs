@@ -4,8 +4,10 @@
 
 use tandem_core::control::EstopSource;
 use tandem_core::params::ParamsPatch;
+use tandem_core::protocol::calibration::LagFitRequest;
 use tandem_core::protocol::control::{EmptyBody, EstopBody, ResetBody};
 use tandem_core::protocol::preflight::OverrideBody;
+use tandem_core::protocol::recordings::BapFitRequest;
 use tandem_core::protocol::routes::{self, Route};
 use tandem_core::protocol::shadow::ShadowBody;
 use tandem_core::protocol::trial::TrialLabels;
@@ -85,6 +87,11 @@ pub enum Request {
     StartSignCheck,
     /// `DELETE /api/sign-check`: cancels the running one.
     CancelSignCheck,
+    /// `POST /api/calibration/lag`: the robot's lag from a recorded drive.
+    CalibrateLag(LagFitRequest),
+    /// `POST /api/calibration/bap`: ŝ, b̂ from a recorded cup trial (with
+    /// `apply`, the one action that applies the calibration).
+    CalibrateBap(BapFitRequest),
 }
 
 impl Request {
@@ -116,6 +123,8 @@ impl Request {
             Self::GetSignCheck => routes::SIGN_CHECK,
             Self::StartSignCheck => routes::SIGN_CHECK_START,
             Self::CancelSignCheck => routes::SIGN_CHECK_CANCEL,
+            Self::CalibrateLag(_) => routes::CALIBRATION_LAG,
+            Self::CalibrateBap(_) => routes::CALIBRATION_BAP,
         }
     }
 
@@ -159,6 +168,8 @@ impl Request {
             Self::PutTrial(labels) => serde_json::to_string(labels),
             Self::OverridePreflight(o) => serde_json::to_string(o),
             Self::PutShadow(shadow) => serde_json::to_string(&ShadowBody { shadow: *shadow }),
+            Self::CalibrateLag(r) => serde_json::to_string(r),
+            Self::CalibrateBap(r) => serde_json::to_string(r),
         };
         // These types always serialise; an empty object is a safe fallback.
         Some(json.unwrap_or_else(|_| "{}".into()))
@@ -323,6 +334,21 @@ mod tests {
                 schema_for::<OverrideBody>(),
             ),
             (Request::PutShadow(true), schema_for::<ShadowBody>()),
+            (
+                Request::CalibrateLag(LagFitRequest {
+                    trial: "t".into(),
+                    apply: false,
+                }),
+                schema_for::<LagFitRequest>(),
+            ),
+            (
+                Request::CalibrateBap(BapFitRequest {
+                    trial: "t".into(),
+                    tau_hat: Some(0.15),
+                    apply: true,
+                }),
+                schema_for::<BapFitRequest>(),
+            ),
         ];
         for (request, schema) in cases {
             let body = request.body().expect("a body");

@@ -7,6 +7,7 @@
 //! shadow toggle sit above the drive.
 
 pub mod banner;
+mod calibration;
 mod drive;
 mod labels;
 mod params;
@@ -21,6 +22,7 @@ mod status;
 mod top_bar;
 mod topdown;
 
+pub use calibration::calibration_ui;
 pub use drive::drive_ui;
 pub use labels::labels_ui;
 pub use params::params_ui;
@@ -78,6 +80,8 @@ pub fn dashboard_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
                 shadow_ui(ui, s);
                 // Positioning the robot sits beside the view it moves in.
                 ui.add_enabled_ui(live, |ui| drive_ui(ui, s));
+                ui.separator();
+                ui.add_enabled_ui(live, |ui| calibration_ui(ui, s));
                 ui.separator();
                 status_details_ui(ui, s);
             });

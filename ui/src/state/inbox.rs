@@ -90,6 +90,13 @@ impl Dashboard {
                 self.shadow.confirmed(&reply);
                 self.command_done();
             }
+            Reply::LagFit(fit) => self.calibration.lag_fitted(*fit),
+            Reply::BapFit(fit) => {
+                if let Some(p) = fit.applied {
+                    self.set_params(p);
+                }
+                self.calibration.cup_fitted(*fit);
+            }
             Reply::Unreadable(why) => self.unreadable(request, &why),
         }
     }
@@ -116,6 +123,9 @@ impl Dashboard {
             Request::GetSignCheck | Request::StartSignCheck | Request::CancelSignCheck => self
                 .sign_check
                 .failed(format!("the sign check's answer did not parse: {why}")),
+            Request::CalibrateLag(_) | Request::CalibrateBap(_) => self
+                .calibration
+                .refused(format!("the fit's answer did not parse: {why}")),
             Request::GetState
             | Request::GetParams
             | Request::GetTrial
@@ -190,6 +200,9 @@ impl Dashboard {
                 self.shadow.refused(why.clone());
                 self.last_error.text = Some(why);
             }
+            Request::CalibrateLag(_) | Request::CalibrateBap(_) => self
+                .calibration
+                .refused(format!("refused, nothing applied: {e}")),
         }
     }
 

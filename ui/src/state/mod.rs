@@ -139,6 +139,8 @@ pub struct Dashboard {
     pub shadow: crate::model::shadow::ShadowToggle,
     /// The sign check's progress (go1 backend, in a shadow trial).
     pub sign_check: crate::model::sign_check::SignCheckView,
+    /// The barrier's guided calibration.
+    pub calibration: crate::model::calibration::Calibration,
 }
 
 impl Dashboard {
@@ -171,6 +173,7 @@ impl Dashboard {
             preflight: crate::model::preflight::Preflight::default(),
             shadow: crate::model::shadow::ShadowToggle::default(),
             sign_check: crate::model::sign_check::SignCheckView::default(),
+            calibration: crate::model::calibration::Calibration::default(),
         }
     }
 

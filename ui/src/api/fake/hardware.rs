@@ -241,3 +241,19 @@ fn conflict(rule: &str) -> ApiFailure {
         }),
     )
 }
+
+/// The robot side's scripting, for tests.
+impl super::FakeServer {
+    /// A sign check has passed in this server's life.
+    pub fn pass_sign_check(&self) {
+        let mut s = self.lock();
+        s.hardware.sign_passed = true;
+        s.hardware.sign_report = Some(PreflightReport::of(Vec::new()));
+    }
+
+    /// What the next sign check ends with (each of its reads advances one
+    /// step; by default every check passes).
+    pub fn set_sign_check_result(&self, report: PreflightReport) {
+        self.lock().hardware.sign_result = Some(report);
+    }
+}
