@@ -8,8 +8,11 @@
 //! steady). This is that regression as recursive least squares with
 //! exponential forgetting, one update per new sample, allocation-free.
 //!
-//! What it hands the barrier is biased to the safe side:
-//! ŝ two standard errors low, b̂ two standard errors high. Until the
+//! What it hands the barrier is biased: ŝ two standard errors low, b̂
+//! two standard errors high. That is the opposite of the side the offline
+//! calibration takes (ŝ high, b̂ low: docs/controller.md, "The safe
+//! side", shown on a population after this rule was set); the adaptive
+//! mode keeps its own rule and its own figures until it is measured again. Until the
 //! estimate has converged (enough excited samples, ŝ known to within
 //! [`CONVERGED_REL_SE`], both inside their parameter envelopes) it hands
 //! nothing, and the controller falls back to the paper's law.

@@ -20,8 +20,9 @@ pub fn calibration_ui(ui: &mut egui::Ui, s: &mut Dashboard) {
 fn steps(ui: &mut egui::Ui, s: &mut Dashboard) {
     let step = s.calibration.step();
     ui.label(
-        "1. Lag: no object on the cup, a cleared space. Hold Shift and turn with Q / E \
-         back and forth (about 1 s each way, at least 4 reversals), then name the trial.",
+        "1. Lag: no object, the cup on a light plate (its vacuum held), a cleared space. \
+         Hold Shift and turn with Q / E back and forth (about 1 s each way, \
+         at least 4 reversals), then name the trial.",
     );
     ui.horizontal(|ui| {
         ui.label("lag trial");
