@@ -108,20 +108,19 @@ impl PreflightBoard {
                 ));
             }
         } else {
-            let (stage, what) = if SIGN_CHECK_NAMES.contains(&body.check.as_str()) {
-                (&s.sign, "sign check")
+            let (stage, none_yet) = if SIGN_CHECK_NAMES.contains(&body.check.as_str()) {
+                (
+                    &s.sign,
+                    "no sign check has finished yet: run one (POST /api/sign-check), or override `sign_check` as a whole",
+                )
             } else {
-                (&s.preflight, "pre-flight")
+                (
+                    &s.preflight,
+                    "no pre-flight has run yet: GET /api/preflight first",
+                )
             };
             let Some(last) = &stage.last else {
-                return Err(held(
-                    "check",
-                    if what == "sign check" {
-                        "no sign check has finished yet: run one (POST /api/sign-check), or override `sign_check` as a whole"
-                    } else {
-                        "no pre-flight has run yet: GET /api/preflight first"
-                    },
-                ));
+                return Err(held("check", none_yet));
             };
             match last.check(&body.check) {
                 Some(c) if c.status != CheckStatus::Pass => {}

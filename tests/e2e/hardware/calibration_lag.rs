@@ -15,28 +15,9 @@ use tandem_standins::fake_go1::FakeGo1Config;
 use tandem_standins::fake_mighty::FakeMightyConfig;
 use tokio_tungstenite::tungstenite::Message;
 
-use super::rig::Rig;
+use super::rig::{Rig, links_up};
 use crate::support::served::TOKEN;
 use crate::support::{Scratch, run, tandem};
-
-/// Waits until both links are up and the robot has answered.
-async fn links_up(rig: &Rig) {
-    let start = Instant::now();
-    loop {
-        let (_, s) = rig.served.api("GET", "/api/state", None).await;
-        if s["links"]["robot"] == "ok"
-            && s["links"]["sensor"] == "ok"
-            && s["hardware"]["robot"]["good"].as_u64() > Some(0)
-        {
-            return;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(10),
-            "links not ok: {s}"
-        );
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
-}
 
 /// Holds the deadman on `/ws/drive` for `seconds`, streaming `target(t)`
 /// = (vx, wz) at 50 Hz, then lets go (the lease runs out, the robot ramps
@@ -119,7 +100,7 @@ async fn measures_the_lag_of_a_robot_lagging(tau: f64) {
         FakeMightyConfig::default(),
         &["--recordings", dir.to_str().expect("utf-8")],
     );
-    links_up(&rig).await;
+    links_up(&rig.served).await;
     drive(&rig, 9.0, back_and_forth).await;
     let name = complete_trials(&dir, 1).remove(0);
     let (_, list) = rig.served.api("GET", "/api/recordings", None).await;

@@ -14,7 +14,7 @@ use tokio_tungstenite::tungstenite::Message;
 
 use serde_json::Value;
 
-use super::rig::{Rig, f, records_until, walk_velocity};
+use super::rig::{Rig, f, links_up, records_until, walk_velocity};
 use super::safety::{assert_only_zero_from, robot_sent};
 use crate::support::served::TOKEN;
 use crate::support::ws::next_json;
@@ -24,21 +24,7 @@ async fn the_deadman_walks_the_go1_and_its_silence_stops_it() {
     let rig = Rig::start(FakeGo1Config::default(), FakeMightyConfig::default());
     let mut telemetry = rig.telemetry().await;
     // Both links up before the drive (a stale link would end it).
-    let start = Instant::now();
-    loop {
-        let (_, s) = rig.served.api("GET", "/api/state", None).await;
-        if s["links"]["robot"] == "ok"
-            && s["links"]["sensor"] == "ok"
-            && s["hardware"]["robot"]["good"].as_u64() > Some(0)
-        {
-            break;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(10),
-            "links not ok: {s}"
-        );
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
+    links_up(&rig.served).await;
     let url = format!("ws://{}/ws/drive?token={TOKEN}", rig.served.addr);
     let (mut ws, _) = tokio_tungstenite::connect_async(url)
         .await

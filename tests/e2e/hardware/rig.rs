@@ -3,7 +3,7 @@
 //! (`FakeMighty`, a real pty), plus helpers to read what the robot got.
 
 use std::process::Command;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use serde_json::Value;
 use tandem_core::go1::Mode;
@@ -133,6 +133,22 @@ pub async fn clear_preflight(served: &Served) {
     }
 }
 
+/// Whether `state` shows both links ok with a sample and a HighState
+/// taken: before the first tick the board shows defaults.
+pub fn links_ready(state: &Value) -> bool {
+    state["links"]["robot"] == "ok"
+        && state["links"]["sensor"] == "ok"
+        && state["hardware"]["sensor"]["sample_seq"].as_u64() > Some(0)
+        && state["hardware"]["robot"]["good"].as_u64() > Some(0)
+}
+
+/// Waits (10 s at most) until [`links_ready`].
+pub async fn links_up(served: &Served) {
+    served
+        .state_until(Duration::from_secs(10), links_ready)
+        .await;
+}
+
 /// Waits until both links report ok, then starts the controller and checks
 /// it stays running. On a machine busy enough to starve the stand-ins for
 /// 100 ms a link fault halts it at once (as it must); then this waits for
@@ -141,22 +157,7 @@ pub async fn clear_preflight(served: &Served) {
 /// here once ([`clear_preflight`]).
 pub async fn start_running(served: &Served) {
     for _ in 0..5 {
-        let start = Instant::now();
-        loop {
-            let (_, s) = served.api("GET", "/api/state", None).await;
-            // Before the first tick the board shows defaults: wait for a
-            // sample and a HighState as well.
-            let seen = s["hardware"]["sensor"]["sample_seq"].as_u64() > Some(0)
-                && s["hardware"]["robot"]["good"].as_u64() > Some(0);
-            if seen && s["links"]["robot"] == "ok" && s["links"]["sensor"] == "ok" {
-                break;
-            }
-            assert!(
-                start.elapsed() < Duration::from_secs(10),
-                "links not ok: {s}"
-            );
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        }
+        links_up(served).await;
         let (status, body) = served.api_text("POST", "/api/control/start", None).await;
         if status == 409 && body.contains("pre-flight") {
             // Once per server: the go1 backend holds Start on it.

@@ -139,20 +139,8 @@ async fn in_shadow_the_stand_in_go1_receives_only_stand_commands() {
     // A shadow trial is a trial: recorded, marked, replayable.
     let (name, trial) = finished_trial(&dir).await;
     assert_eq!(trial["shadow"], true, "{}", trial["shadow"]);
-    let mcap = std::fs::read(dir.join(format!("{name}.mcap"))).expect("mcap");
-    let summary = mcap::Summary::read(&mcap)
-        .expect("summary")
-        .expect("finished");
-    let meta = summary
-        .metadata_indexes
-        .iter()
-        .find(|m| m.name == "trial")
-        .expect("trial metadata");
-    let record = mcap::read::metadata(&mcap, meta).expect("metadata");
-    assert_eq!(
-        record.metadata.get("shadow").map(String::as_str),
-        Some("true")
-    );
+    let metadata = crate::support::mcap_trial_metadata(&dir.join(format!("{name}.mcap")));
+    assert_eq!(metadata.get("shadow").map(String::as_str), Some("true"));
     assert_replays_exactly(&dir, &name, &scratch.path("replayed.csv"));
 }
 

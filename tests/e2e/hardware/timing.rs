@@ -13,7 +13,7 @@ use tandem_standins::fake_go1::FakeGo1Config;
 use tandem_standins::fake_mighty::FakeMightyConfig;
 use tokio_tungstenite::tungstenite::Message;
 
-use super::rig::{Rig, f, records_for};
+use super::rig::{Rig, f, links_up, records_for};
 use crate::support::heavy;
 use crate::support::served::TOKEN;
 use crate::support::ws::next_json;
@@ -32,13 +32,7 @@ fn quantile(values: &mut [f64], p: f64) -> f64 {
 /// for `seconds`, and returns the telemetry meanwhile.
 async fn turn_back_and_forth(rig: &Rig, seconds: f64) -> Vec<Value> {
     let mut telemetry = rig.telemetry().await;
-    rig.served
-        .state_until(Duration::from_secs(10), |s| {
-            s["links"]["robot"] == "ok"
-                && s["links"]["sensor"] == "ok"
-                && s["hardware"]["robot"]["good"].as_u64() > Some(0)
-        })
-        .await;
+    links_up(&rig.served).await;
     let url = format!("ws://{}/ws/drive?token={TOKEN}", rig.served.addr);
     let (mut drive, _) = tokio_tungstenite::connect_async(url)
         .await

@@ -149,20 +149,8 @@ async fn a_console_that_stops_sending_or_closes_ramps_the_robot_to_idle() {
     for t in &manual {
         assert_eq!(t["kind"], "manual", "{t}");
         let name = t["name"].as_str().expect("name");
-        let mcap = std::fs::read(dir.join(format!("{name}.mcap"))).expect("mcap");
-        let summary = mcap::Summary::read(&mcap)
-            .expect("summary")
-            .expect("finished");
-        let meta = summary
-            .metadata_indexes
-            .iter()
-            .find(|m| m.name == "trial")
-            .expect("trial metadata");
-        let record = mcap::read::metadata(&mcap, meta).expect("metadata");
-        assert_eq!(
-            record.metadata.get("kind").map(String::as_str),
-            Some("manual")
-        );
+        let metadata = crate::support::mcap_trial_metadata(&dir.join(format!("{name}.mcap")));
+        assert_eq!(metadata.get("kind").map(String::as_str), Some("manual"));
     }
 }
 

@@ -165,3 +165,20 @@ pub fn python() -> Option<PathBuf> {
     );
     None
 }
+
+/// The `trial` metadata record of a finished trial's MCAP at `path` (the
+/// trial's labels, kind and shadow flag, as the recorder wrote them).
+pub fn mcap_trial_metadata(path: &std::path::Path) -> std::collections::BTreeMap<String, String> {
+    let mcap = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let summary = mcap::Summary::read(&mcap)
+        .expect("summary")
+        .expect("finished");
+    let meta = summary
+        .metadata_indexes
+        .iter()
+        .find(|m| m.name == "trial")
+        .expect("trial metadata");
+    mcap::read::metadata(&mcap, meta)
+        .expect("metadata")
+        .metadata
+}
