@@ -17,6 +17,10 @@ command -v cc >/dev/null || need_apt+=(gcc)
 # The Foxglove e2e test runs the protocol's reference client in Node.js.
 command -v node >/dev/null || need_apt+=(nodejs)
 command -v npm >/dev/null || need_apt+=(npm)
+# The DDS tests run in a network namespace of their own (multicast on
+# its loopback): unshare (util-linux) and ip (iproute2).
+command -v unshare >/dev/null || need_apt+=(util-linux)
+command -v ip >/dev/null || need_apt+=(iproute2)
 # A plain cargo build of tandem-python (python/, the Python package's
 # crate: its lint and test build) links libpython, as pyo3 does outside
 # maturin; the headers and the library come with python3-dev.
@@ -49,11 +53,16 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 pyenv="$root/target/pyenv"
 requirements="$root/scripts/python-requirements.txt"
 if ! { cmp -s "$requirements" "$pyenv/requirements.txt" &&
-  "$pyenv/bin/python" -c 'import mcap.reader, pandas, numpy, pytest, maturin, optuna, ray, matplotlib, unitree_legged_sdk.robot_interface' >/dev/null 2>&1; }; then
+  "$pyenv/bin/python" -c 'import mcap.reader, pandas, numpy, pytest, maturin, optuna, ray, matplotlib, unitree_legged_sdk.robot_interface, cyclonedds.domain, importlib.metadata as m; m.version("unitree-sdk2")' >/dev/null 2>&1; }; then
   echo "making the Python venv $pyenv"
   mkdir -p "$root/target"
   python3 -m venv "$pyenv"
   "$pyenv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements"
+  # Unitree's Go2 SDK as published pins cyclonedds==0.10.2, an sdist that
+  # needs a C CycloneDDS: take its code alone, on the wheel above
+  # Its __init__ also imports a `b2` package it does not ship; the tests
+  # register an empty one before importing it (tests/dds/unitree.py).
+  "$pyenv/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps unitree-sdk2==1.0.1
   cp "$requirements" "$pyenv/requirements.txt"
 fi
 

@@ -32,6 +32,7 @@ pub mod control;
 pub mod effort;
 pub mod foxglove;
 pub mod go1;
+pub mod go2;
 pub mod logs;
 pub mod loop_stats;
 pub mod mighty;

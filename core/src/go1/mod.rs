@@ -33,7 +33,7 @@ pub use high_cmd::{
     HIGH_CMD_LEN, HighCmd, VX_MAX_M_PER_S, VX_MIN_M_PER_S, VY_MAX_M_PER_S, YAW_SPEED_MAX_RAD_PER_S,
 };
 pub use high_state::{FOOT_CONTACT_MIN_RAW, HIGH_STATE_LEN, HighState, foot_contact};
-pub use mode::{Gait, Mode};
+pub use mode::{Gait, Mode, STILL_SPEED};
 pub use state_parts::{BmsState, Imu, MotorState};
 
 /// The two bytes every Go1 packet starts with.

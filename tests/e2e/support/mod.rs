@@ -4,6 +4,7 @@
 
 pub mod child;
 pub mod http;
+pub mod netns;
 pub mod served;
 pub mod ws;
 
