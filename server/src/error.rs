@@ -19,6 +19,9 @@ pub enum ServerError {
     /// The hardware backend could not open its links.
     #[error("the go1 backend: {0}")]
     Hardware(#[from] crate::backend::go1::Go1BackendError),
+    /// The Go2 backend could not start.
+    #[error(transparent)]
+    Go2(#[from] crate::backend::go2::Go2BackendError),
     /// A configuration rule, checked again at start.
     #[error("{0}")]
     Config(#[from] crate::ConfigError),

@@ -14,6 +14,7 @@ use tokio::sync::broadcast;
 
 use crate::api::{AppState, Books, Experiments, PageFiles, Recordings, Sockets, Tokens, router};
 use crate::backend::go1::Go1Backend;
+use crate::backend::go2::Go2Backend;
 use crate::backend::sim::SimBackend;
 use crate::backend::{Backend, BackendHandles, BackendKind};
 use crate::config::ServerConfig;
@@ -69,6 +70,7 @@ impl Server {
                 let handles = BackendHandles {
                     sim: Some(handle),
                     hardware: None,
+                    go2: None,
                     sim_starts: Some(backend.record_starts()),
                 };
                 Self::start_with(backend, handles, config, token)
@@ -79,6 +81,17 @@ impl Server {
                 let handles = BackendHandles {
                     sim: None,
                     hardware: Some(handle),
+                    go2: None,
+                    sim_starts: None,
+                };
+                Self::start_with(backend, handles, config, token)
+            }
+            BackendKind::Go2 => {
+                let (backend, handle) = Go2Backend::open(&config.go2).map_err(ServerError::Go2)?;
+                let handles = BackendHandles {
+                    sim: None,
+                    hardware: None,
+                    go2: Some(handle),
                     sim_starts: None,
                 };
                 Self::start_with(backend, handles, config, token)
@@ -120,7 +133,10 @@ impl Server {
                 control: config.control,
                 params: config.params,
                 // Shadow works on every backend: the send point is the loop's.
-                shadow: config.go1.shadow,
+                shadow: match kind {
+                    BackendKind::Go2 => config.go2.shadow,
+                    _ => config.go1.shadow,
+                },
             },
             ControlLinks {
                 commands,
@@ -153,7 +169,13 @@ impl Server {
                         period_ns: config.control.period_ns,
                         supervisor: config.control.supervisor,
                         labels: labels.clone(),
-                        calibration: calibration_in_force(kind, &config.go1.calibration),
+                        calibration: calibration_in_force(
+                            kind,
+                            match kind {
+                                BackendKind::Go2 => &config.go2.calibration,
+                                _ => &config.go1.calibration,
+                            },
+                        ),
                         health: recorder_health.clone(),
                         max_commands: config.recordings_max_trial_commands,
                         preflight: preflight.clone(),
@@ -243,6 +265,7 @@ impl Server {
                 realtime: thread.realtime.clone(),
                 connections: connections.clone(),
                 hardware: handles.hardware,
+                go2: handles.go2,
                 foxglove: Arc::new(FoxgloveStats::new(
                     config.foxglove,
                     Duration::from_millis(config.telemetry.evict_after_ms),
@@ -422,13 +445,13 @@ pub fn random_token() -> Result<String, ServerError> {
     Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
 }
 
-/// The calibration a go1 trial records: the file in force and its
+/// The calibration a robot's trial records: the file in force and its
 /// content (JSON when it parses, else text), or the authors' constants.
 fn calibration_in_force(
     kind: crate::config::BackendKind,
     file: &Option<std::path::PathBuf>,
 ) -> Option<serde_json::Value> {
-    if kind != crate::config::BackendKind::Go1 {
+    if !kind.is_robot() {
         return None;
     }
     let Some(path) = file else {

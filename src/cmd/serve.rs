@@ -1,6 +1,7 @@
-//! `tandem serve [--config tandem.toml] [--backend sim|go1] [--listen ADDR]
+//! `tandem serve [--config tandem.toml] [--backend sim|go1|go2] [--listen ADDR]
 //! [--token T]` plus the go1 backend's `--robot ADDR --local-port P
-//! --level-flag F --stand idle|zero-walk --sensor PATH --calibration FILE
+//! --level-flag F --stand idle|zero-walk`, the go2 backend's `--interface
+//! IFACE --domain N`, both robots' `--sensor PATH --calibration FILE
 //! --shadow`
 //! (docs/hardware.md) and `--foxglove ADDR [--foxglove-allow-remote]
 //! [--foxglove-control]` (docs/foxglove.md): binds the socket, resolves the configuration (flags over
@@ -14,6 +15,7 @@ use clap::{Args, ValueEnum};
 use tandem_server::api::PageFile;
 use tandem_server::backend::BackendKind;
 use tandem_server::config::go1::{Go1Settings, parse_level_flag};
+use tandem_server::config::go2::{Go2Settings, MAX_DOMAIN};
 use tandem_server::config::{check_token, check_tokens_differ};
 use tandem_server::links::go1_udp::StandCommand;
 use tandem_server::{ConfigFile, Listeners, ServerConfig};
@@ -25,6 +27,8 @@ pub enum BackendArg {
     Sim,
     /// The Unitree Go1 + MIGHTY cup.
     Go1,
+    /// The Unitree Go2 (DDS) + MIGHTY cup.
+    Go2,
 }
 
 /// Arguments of `tandem serve`.
@@ -79,7 +83,7 @@ pub enum StandArg {
     ZeroWalk,
 }
 
-/// The go1 backend's flags (over `[go1]` of the file).
+/// The robot backends' flags (over `[go1]` and `[go2]` of the file).
 #[derive(Debug, Clone, Default, Args)]
 pub struct Go1Args {
     /// The Go1 (default 192.168.123.161:8082; Wi-Fi: 192.168.12.1:8082).
@@ -102,12 +106,37 @@ pub struct Go1Args {
     pub calibration: Option<PathBuf>,
     /// Start in shadow mode: the controller runs on the live sensor and
     /// robot state, the robot is sent only the stand command until the
-    /// operator leaves shadow (`PUT /api/shadow`; default `[go1] shadow`).
+    /// operator leaves shadow (`PUT /api/shadow`; default `[go1] shadow`
+    /// or `[go2] shadow`).
     #[arg(long)]
     pub shadow: bool,
+    /// Go2: the network interface on the robot's network, a name (eth0)
+    /// or its address (default: every interface).
+    #[arg(long, value_name = "IFACE")]
+    pub interface: Option<String>,
+    /// Go2: the DDS domain (default 0, the robot's).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(0..=i64::from(MAX_DOMAIN)))]
+    pub domain: Option<u16>,
 }
 
 impl Go1Args {
+    /// Lays the flags over the `[go2]` settings.
+    fn apply_go2(&self, go2: &mut Go2Settings) {
+        if let Some(i) = &self.interface {
+            go2.interface = Some(i.clone());
+        }
+        if let Some(d) = self.domain {
+            go2.domain = d;
+        }
+        if let Some(s) = &self.sensor {
+            go2.sensor = Some(s.clone());
+        }
+        if let Some(c) = &self.calibration {
+            go2.calibration = Some(c.clone());
+        }
+        go2.shadow |= self.shadow;
+    }
+
     /// Lays the flags over the file's settings.
     ///
     /// # Errors
@@ -155,9 +184,11 @@ pub fn resolve(args: &ServeArgs) -> anyhow::Result<ServerConfig> {
         config.backend = match b {
             BackendArg::Sim => BackendKind::Sim,
             BackendArg::Go1 => BackendKind::Go1,
+            BackendArg::Go2 => BackendKind::Go2,
         };
     }
     args.go1.apply(&mut config.go1)?;
+    args.go1.apply_go2(&mut config.go2);
     if let Some(dir) = &args.recordings {
         config.recordings_dir = Some(dir.clone());
     }
@@ -198,7 +229,7 @@ pub fn resolve(args: &ServeArgs) -> anyhow::Result<ServerConfig> {
 /// filters them (default `info`).
 pub fn init_logging() {
     let filter = tracing_subscriber::EnvFilter::try_from_env("TANDEM_LOG")
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,rustdds=warn"));
     let _ = tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_env_filter(filter)

@@ -19,6 +19,8 @@ pub enum Backend {
     Sim,
     /// The Unitree Go1 over UDP and the MIGHTY cup over serial (DESIGN §4–5).
     Go1,
+    /// The Unitree Go2 over DDS and the MIGHTY cup over serial.
+    Go2,
 }
 
 impl Backend {
@@ -28,6 +30,7 @@ impl Backend {
         match self {
             Self::Sim => "sim",
             Self::Go1 => "go1",
+            Self::Go2 => "go2",
         }
     }
 }

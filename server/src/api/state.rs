@@ -48,6 +48,8 @@ pub struct Books {
     pub connections: Arc<Connections>,
     /// The hardware links (go1 backend only).
     pub hardware: Option<HardwareHandle>,
+    /// The Go2 links (go2 backend only).
+    pub go2: Option<crate::backend::go2::Go2Handle>,
     /// The Foxglove port's books.
     pub foxglove: Arc<FoxgloveStats>,
     /// The recorder (absent when recording is off): its health.

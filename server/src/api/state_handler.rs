@@ -15,7 +15,7 @@ use tandem_core::protocol::state::{
 use super::error::ApiError;
 use super::state::{Books, Sockets};
 use crate::backend::BackendKind;
-use crate::backend::go1_status::HardwareReport;
+use crate::backend::go2_status::LinksReport;
 use crate::live::Live;
 use crate::operator::Operator;
 
@@ -24,6 +24,7 @@ pub(super) fn wire_backend(kind: BackendKind) -> Backend {
     match kind {
         BackendKind::Sim => Backend::Sim,
         BackendKind::Go1 => Backend::Go1,
+        BackendKind::Go2 => Backend::Go2,
     }
 }
 
@@ -33,12 +34,16 @@ pub async fn get_state(
     State(live): State<Arc<Live>>,
     State(books): State<Arc<Books>>,
     State(sockets): State<Arc<Sockets>>,
-) -> Result<Json<StateReply<HardwareReport>>, ApiError> {
+) -> Result<Json<StateReply<LinksReport>>, ApiError> {
     // The set the loop published as applied (it owns the parameters).
     let params = live.board.applied_params().params;
     let latest = live.board.latest();
     let record = latest.unwrap_or_default();
-    let hardware = books.hardware.as_ref().map(|h| h.status.report());
+    let hardware = match (&books.hardware, &books.go2) {
+        (Some(h), _) => Some(LinksReport::Go1(h.status.report())),
+        (None, Some(g)) => Some(LinksReport::Go2(g.status.report())),
+        (None, None) => None,
+    };
     Ok(Json(StateReply {
         backend: wire_backend(live.backend),
         control: record.control,

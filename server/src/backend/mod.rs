@@ -15,6 +15,8 @@
 
 pub mod go1;
 pub mod go1_status;
+pub mod go2;
+pub mod go2_status;
 pub mod sim;
 
 use std::sync::Arc;
@@ -74,6 +76,8 @@ pub struct BackendHandles {
     pub sim: Option<sim::SimHandle>,
     /// The hardware links' status and recorder.
     pub hardware: Option<go1::HardwareHandle>,
+    /// The Go2 links' status.
+    pub go2: Option<go2::Go2Handle>,
     /// Sim: the world's state at each start, for the recorder (the
     /// closed-loop what-if of a trial).
     pub sim_starts: Option<rtrb::Consumer<tandem_core::trial::closed_loop::SimStart>>,

@@ -13,6 +13,7 @@
 pub mod control;
 pub mod foxglove;
 pub mod go1;
+pub mod go2;
 pub mod recordings;
 pub mod server;
 pub mod sim;
@@ -29,6 +30,7 @@ use thiserror::Error;
 pub use control::{ControlConfig, ControlSection};
 pub use foxglove::{FoxgloveConfig, FoxgloveSection};
 pub use go1::{Go1Section, Go1Settings};
+pub use go2::{Go2Section, Go2Settings};
 pub use recordings::{DEFAULT_MAX_TRIAL_COMMANDS, ExperimentsSection, RecordingsSection};
 pub use server::{
     BackendKind, DEFAULT_LISTEN, HttpConfig, ServerSection, check_token, check_tokens_differ,
@@ -89,6 +91,8 @@ pub struct ConfigFile {
     pub sim: SimSection,
     /// `[go1]`: the hardware backend.
     pub go1: Go1Section,
+    /// `[go2]`: the Go2 (DDS) backend.
+    pub go2: Go2Section,
     /// `[recordings]`: trials of the live loop.
     pub recordings: RecordingsSection,
     /// `[experiments]`: scripted batches.
@@ -127,6 +131,8 @@ pub struct ServerConfig {
     pub sim_world: ScenarioPatch,
     /// The hardware backend.
     pub go1: Go1Settings,
+    /// The Go2 backend.
+    pub go2: Go2Settings,
     /// Where trials are recorded (`None`: recording off).
     pub recordings_dir: Option<std::path::PathBuf>,
     /// `[recordings] on_failure`.
@@ -191,6 +197,7 @@ impl ConfigFile {
         let telemetry = self.telemetry.validate(&self.control)?;
         let sim = self.sim.validate()?;
         let go1 = self.go1.validate()?;
+        let go2 = self.go2.validate()?;
         let mut params = Params::default();
         params
             .apply(&self.params)
@@ -207,6 +214,7 @@ impl ConfigFile {
             sim,
             sim_world: self.sim.world,
             go1,
+            go2,
             recordings_dir: self.recordings.dir(),
             recordings_on_failure: self.recordings.on_failure,
             recordings_min_free_minutes: self.recordings.min_free_minutes()?,

@@ -21,6 +21,9 @@ pub enum BackendKind {
     Sim,
     /// The Unitree Go1 over UDP and the MIGHTY cup over serial (DESIGN §4–5).
     Go1,
+    /// The Unitree Go2 over DDS (Unitree SDK2's sport service) and the
+    /// MIGHTY cup over serial.
+    Go2,
 }
 
 impl BackendKind {
@@ -30,7 +33,15 @@ impl BackendKind {
         match self {
             Self::Sim => "sim",
             Self::Go1 => "go1",
+            Self::Go2 => "go2",
         }
+    }
+
+    /// A real robot: Start needs the operator (or armed automation), and
+    /// trials need their labels.
+    #[must_use]
+    pub fn is_robot(self) -> bool {
+        matches!(self, Self::Go1 | Self::Go2)
     }
 }
 
@@ -40,7 +51,7 @@ impl BackendKind {
 pub struct ServerSection {
     /// Listen address (default 127.0.0.1:8080).
     pub listen: Option<String>,
-    /// `sim` (default) or `go1`.
+    /// `sim` (default), `go1` or `go2`.
     pub backend: Option<BackendKind>,
     /// API token (default random; `TANDEM_TOKEN` and `--token` win).
     pub token: Option<String>,

@@ -30,6 +30,7 @@
 
 pub mod calibration_file;
 pub mod go1_udp;
+pub mod go2;
 pub mod latest_sample;
 pub mod line_framer;
 pub mod mighty_serial;

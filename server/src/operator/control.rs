@@ -16,7 +16,6 @@ use tandem_core::protocol::trial::TrialLabels;
 use tandem_core::telemetry::TelemetryRecord;
 
 use super::{ACK_TIMEOUT, Operator, OperatorError};
-use crate::backend::BackendKind;
 use crate::control::{ControlCommand, Outcome, QueuedCommand};
 
 /// How long a request whose withdrawal lost the race waits for the loop
@@ -80,7 +79,7 @@ impl Operator {
             may_reset(role, latest)?;
         }
         if request == ControlRequest::Start {
-            let on_robot = self.backend() == BackendKind::Go1;
+            let on_robot = self.backend().is_robot();
             may_start(role, on_robot, self.automation.is_armed(self.estop_word()))?;
         }
         transition(from, request, latest.and_then(|r| r.estop).map(|p| p.seq))

@@ -10,7 +10,6 @@ use tandem_core::protocol::control::AutomationReply;
 use tandem_core::protocol::trial::TrialLabels;
 
 use super::{Operator, OperatorError};
-use crate::backend::BackendKind;
 
 impl Operator {
     /// The labels now.
@@ -52,7 +51,7 @@ impl Operator {
     pub fn automation(&self) -> AutomationReply {
         AutomationReply {
             armed: self.automation.is_armed(self.estop_word()),
-            required: self.backend() == BackendKind::Go1,
+            required: self.backend().is_robot(),
         }
     }
 }

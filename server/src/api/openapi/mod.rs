@@ -10,7 +10,7 @@
 
 use std::sync::OnceLock;
 
-use crate::backend::go1_status::HardwareReport;
+use crate::backend::go2_status::LinksReport;
 use axum::http::header::CONTENT_TYPE;
 use axum::response::IntoResponse;
 use serde_json::{Map, Value, json};

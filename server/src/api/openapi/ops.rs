@@ -23,11 +23,7 @@ pub(super) const OPS: &[Op] = &[
         summary: "Backend, control state, BAP, damping mode, parameters, links, loop statistics",
         parameters: &[],
         body: None,
-        ok: Success::Json(
-            200,
-            "The state",
-            schema::<state::StateReply<HardwareReport>>,
-        ),
+        ok: Success::Json(200, "The state", schema::<state::StateReply<LinksReport>>),
         errors: &[(401, None), (503, None)],
     },
     Op {
