@@ -41,6 +41,8 @@ enum Command {
     SignCheck(cmd::sign_check::SignCheckArgs),
     /// A stand-in Go1 on a UDP port (DESIGN §5).
     FakeGo1(cmd::fake_go1::FakeGo1Args),
+    /// A stand-in Go2 sport service on DDS (Unitree SDK2's topics).
+    FakeGo2(cmd::fake_go2::FakeGo2Args),
     /// A stand-in MIGHTY cup on a pseudo-terminal (DESIGN §4).
     FakeMighty(cmd::fake_mighty::FakeMightyArgs),
     /// Measure the server (`tandem bench loop`, `tandem bench flood`,
@@ -70,6 +72,7 @@ fn main() -> anyhow::Result<()> {
         Some(Command::Doctor(args)) => cmd::doctor::run(&args),
         Some(Command::SignCheck(args)) => cmd::sign_check::run(&args),
         Some(Command::FakeGo1(args)) => cmd::fake_go1::run(&args),
+        Some(Command::FakeGo2(args)) => cmd::fake_go2::run(&args),
         Some(Command::FakeMighty(args)) => cmd::fake_mighty::run(&args),
         Some(Command::Sim(args)) => cmd::sim::run(&args),
         Some(Command::Population(args)) => cmd::population::run(&args),

@@ -11,6 +11,7 @@ pub mod controller_args;
 pub mod doctor;
 pub mod export;
 pub mod fake_go1;
+pub mod fake_go2;
 pub mod fake_mighty;
 pub mod population;
 pub mod replay;

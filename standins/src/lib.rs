@@ -34,6 +34,7 @@
 
 pub mod cup_commands;
 pub mod fake_go1;
+pub mod fake_go2;
 pub mod fake_mighty;
 pub mod keyboard;
 pub mod pty;
