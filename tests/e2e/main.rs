@@ -7,6 +7,7 @@ mod calibrate_bap;
 mod doctor;
 mod export;
 mod go1_sdk;
+mod go2_sdk;
 mod hardware;
 mod pandas_example;
 mod population;
