@@ -21,6 +21,7 @@
 //!   under streaming load.
 
 pub mod control_loop;
+pub mod dds;
 pub mod estop_load;
 pub mod flood;
 mod flood_clients;

@@ -245,7 +245,7 @@ fn wait_reply(link: &mut Go1Link, sent_at: Instant, window: Duration) -> Option<
 }
 
 /// Sleeps to `SPIN_MARGIN` before `deadline`, then spins to it.
-fn sleep_until(deadline: Instant) {
+pub(crate) fn sleep_until(deadline: Instant) {
     let now = Instant::now();
     if let Some(ahead) = deadline.checked_duration_since(now)
         && ahead > SPIN_MARGIN

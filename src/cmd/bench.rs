@@ -1,6 +1,6 @@
 //! `tandem bench loop --seconds S --clients N[,M…]`: the control loop's
 //! lateness and overruns and the tick-to-client latency, per client count;
-//! `tandem bench udp`, `tandem bench flood` and `tandem bench estop` in
+//! `tandem bench udp`, `tandem bench dds`, `tandem bench flood` and `tandem bench estop` in
 //! their own files. The dashboard's benches (`bench ui`, `bench drive`) are
 //! `tandem-dev`'s (dev/), a developer tool outside this binary.
 
@@ -22,6 +22,8 @@ enum BenchCommand {
     Loop(LoopArgs),
     /// Go1 link: UDP round trip and HighCmd send-time jitter.
     Udp(super::bench_udp::UdpArgs),
+    /// State → command latency: the Go2's DDS link beside the Go1's UDP.
+    Dds(super::bench_dds::DdsArgs),
     /// The REST e-stop's answer time under a flood of connections.
     Flood(super::bench_flood::FloodArgs),
     /// The e-stop's round trip, idle and under streaming load.
@@ -62,6 +64,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let a = match &args.what {
         BenchCommand::Loop(a) => a,
         BenchCommand::Udp(u) => return super::bench_udp::run(u),
+        BenchCommand::Dds(d) => return super::bench_dds::run(d),
         BenchCommand::Flood(f) => return super::bench_flood::run(f),
         BenchCommand::Estop(e) => return super::bench_estop::run(e),
     };

@@ -1,6 +1,7 @@
 //! One module per subcommand, plus the flags they share.
 
 pub mod bench;
+pub mod bench_dds;
 pub mod bench_estop;
 pub mod bench_flood;
 pub mod bench_udp;

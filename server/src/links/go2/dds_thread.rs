@@ -24,7 +24,7 @@ use tandem_core::go2::wire::{
     Request, RequestHeader, RequestIdentity, RequestPolicy, Response, SportModeState,
 };
 
-use super::{Go2Command, Go2Health, Go2LinkConfig, Go2LinkError, Go2State, POLL, WATCHDOG};
+use super::{Go2Command, Go2Health, Go2LinkConfig, Go2LinkError, Go2State, POLL, Tick, WATCHDOG};
 
 /// While stopped, StopMove again this often.
 pub const STOP_REPEAT: Duration = Duration::from_secs(1);
@@ -41,8 +41,9 @@ const PENDING: usize = 8;
 
 /// The thread's ends of the rings and flags.
 pub(super) struct Ends {
-    pub commands: rtrb::Consumer<Go2Command>,
+    pub commands: rtrb::Consumer<Tick>,
     pub states: rtrb::Producer<Go2State>,
+    pub latencies: rtrb::Producer<Duration>,
     pub health: Arc<Go2Health>,
     pub forced: Arc<AtomicBool>,
     pub closing: Arc<AtomicBool>,
@@ -202,6 +203,8 @@ fn run(config: &Go2LinkConfig, mut ends: Ends, ready: &SyncSender<Result<(), Go2
     let mut last_stamp = None;
     let mut last_command_at: Option<Instant> = None;
     let mut stopped_since: Option<(Instant, Instant)> = Some((Instant::now(), Instant::now()));
+    // The newest state a published Move answered: each state is timed once.
+    let mut answered: Option<Instant> = None;
     while !ends.closing.load(Ordering::SeqCst) {
         let now = Instant::now();
         if !health.report().api_version_ok && now.duration_since(version_at) >= VERSION_RETRY {
@@ -237,8 +240,10 @@ fn run(config: &Go2LinkConfig, mut ends: Ends, ready: &SyncSender<Result<(), Go2
             }
         }
         let mut newest = None;
-        while let Ok(c) = ends.commands.pop() {
-            newest = Some(c);
+        let mut answers = None;
+        while let Ok(t) = ends.commands.pop() {
+            newest = Some(t.command);
+            answers = t.answers;
             last_command_at = Some(now);
         }
         let silent = last_command_at.is_none_or(|t| now.duration_since(t) > WATCHDOG);
@@ -250,6 +255,10 @@ fn run(config: &Go2LinkConfig, mut ends: Ends, ready: &SyncSender<Result<(), Go2
         if let Some(v) = walk {
             stopped_since = None;
             publish(&mut caller, ApiId::MOVE, sport::move_parameter(v), true);
+            if let Some(at) = answers.filter(|a| answered.is_none_or(|b| *a > b)) {
+                answered = Some(at);
+                let _ = ends.latencies.push(at.elapsed());
+            }
         } else if forced || silent || newest == Some(Go2Command::Stop) {
             match &mut stopped_since {
                 None => {

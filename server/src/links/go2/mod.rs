@@ -34,6 +34,9 @@ pub const WATCHDOG: Duration = Duration::from_millis(20);
 pub const POLL: Duration = Duration::from_micros(250);
 /// Commands and states the rings hold (a tick's worth is one of each).
 const RING: usize = 256;
+/// State → Move latencies kept for a reader (`tandem bench dds`); without
+/// one the ring fills and the newest are dropped, costing nothing.
+const LATENCY_RING: usize = 8192;
 
 /// One tick's command to the robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,10 +75,19 @@ pub enum Go2LinkError {
     Thread(#[from] std::io::Error),
 }
 
+/// A command and the state it answers (when that state arrived), so the
+/// DDS thread can time state → Move.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Tick {
+    command: Go2Command,
+    answers: Option<Instant>,
+}
+
 /// The control thread's end of the link.
 #[derive(Debug)]
 pub struct Go2Link {
-    commands: rtrb::Producer<Go2Command>,
+    commands: rtrb::Producer<Tick>,
+    latencies: rtrb::Consumer<Duration>,
     states: rtrb::Consumer<Go2State>,
     latest: Option<Go2State>,
     health: Arc<Go2Health>,
@@ -111,6 +123,7 @@ impl Go2Link {
     pub fn open(config: &Go2LinkConfig) -> Result<Self, Go2LinkError> {
         let (commands, command_rx) = rtrb::RingBuffer::new(RING);
         let (state_tx, states) = rtrb::RingBuffer::new(RING);
+        let (latency_tx, latencies) = rtrb::RingBuffer::new(LATENCY_RING);
         let health = Arc::new(Go2Health::default());
         let forced = Arc::new(AtomicBool::new(false));
         let closing = Arc::new(AtomicBool::new(false));
@@ -120,6 +133,7 @@ impl Go2Link {
             dds_thread::Ends {
                 commands: command_rx,
                 states: state_tx,
+                latencies: latency_tx,
                 health: Arc::clone(&health),
                 forced: Arc::clone(&forced),
                 closing: Arc::clone(&closing),
@@ -137,6 +151,7 @@ impl Go2Link {
         }
         Ok(Self {
             commands,
+            latencies,
             states,
             latest: None,
             health,
@@ -170,8 +185,18 @@ impl Go2Link {
     /// Hands the tick's command to the DDS thread (never blocks: a full
     /// ring drops it and the watchdog stops the robot if that lasts).
     pub fn send(&mut self, command: Go2Command) {
-        if self.commands.push(command).is_err() {
+        let answers = self.latest.map(|s| s.received_at);
+        if self.commands.push(Tick { command, answers }).is_err() {
             self.health.count_ring_full();
+        }
+    }
+
+    /// Takes the state → Move latencies measured since the last call: from
+    /// a state's arrival on the DDS thread to the publishing of the first
+    /// Move the loop answered it with.
+    pub fn take_latencies(&mut self, into: &mut Vec<Duration>) {
+        while let Ok(d) = self.latencies.pop() {
+            into.push(d);
         }
     }
 

@@ -1,8 +1,10 @@
-//! Link-level tests over real loopback UDP and real ptys (nothing mocked).
+//! Link-level tests over real loopback UDP, DDS on this machine and real
+//! ptys (nothing mocked).
 
 use std::time::{Duration, Instant};
 
 mod go1_link;
+mod go2_link;
 mod mighty_link;
 
 /// Polls `cond` every millisecond until it holds; panics after `timeout`.
