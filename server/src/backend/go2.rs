@@ -58,8 +58,9 @@ struct Go2Stop(Go2ForceStop);
 impl EmergencyStop for Go2Stop {
     fn command_zero(&self) {
         // The DDS thread sends StopMove within one poll and only stops
-        // from then on, whatever the control thread still asks.
-        self.0.force();
+        // from then on, whatever the control thread still asks; the hook
+        // exits the process next, so this waits for the StopMove to leave.
+        self.0.force_and_wait();
     }
 }
 

@@ -342,11 +342,55 @@ fn check_summary(summary: &Value) {
     );
     let after_estop = &reqs[mark("estopped")..];
     assert!(!walks_in(after_estop), "no Move after the e-stop");
-    let last_two = &reqs[reqs.len() - 2..];
+    // The close sends StopMove and a zero Move (their order on the wire
+    // may change when DDS repairs a lost sample); nothing walks after.
+    let at_exit = &reqs[mark("sigterm")..];
+    assert!(stops_in(at_exit), "StopMove at SIGTERM");
     assert!(
-        mark("sigterm") < reqs.len() - 2
-            && stop_move(&last_two[0])
-            && move_of(&last_two[1]) == Some([0.0; 3]),
-        "the last requests are StopMove and a zero Move: {last_two:?}"
+        at_exit.iter().any(|r| move_of(r) == Some([0.0; 3])),
+        "a zero Move at SIGTERM"
     );
+    assert!(!walks_in(at_exit), "no walk at SIGTERM");
+}
+
+/// A panic while the Go2 walks: the panic hook forces the link's stop and
+/// waits for its StopMove to leave before the process dies, so the SDK
+/// robot's last requests are StopMove and a zero Move after a walk.
+#[test]
+fn a_panic_while_walking_ends_in_stop_move() {
+    if !netns::inside("go2_sdk::robot::a_panic_while_walking_ends_in_stop_move") {
+        return;
+    }
+    let Some(python) = sdk2_python() else { return };
+    tokio::runtime::Runtime::new()
+        .expect("runtime")
+        .block_on(async {
+            let robot = SdkGo2::spawn(&python);
+            robot.event("ready", Duration::from_secs(30));
+            let cup = FakeMighty::start(FakeMightyConfig::default()).expect("fake cup");
+            let mut cmd = serve_command("127.0.0.1:0");
+            cmd.args(["--backend", "go2", "--sensor"])
+                .arg(cup.slave_path())
+                .env("TANDEM_TEST_PANIC_AFTER_MS", "6000");
+            let mut served = Served::spawn(&mut cmd);
+            assert!(cup.apply(&CupCommand::Pull(10.0)));
+            start_running(&served).await;
+            let status = served
+                .wait_exit(Duration::from_secs(15))
+                .expect("dies after the injected panic");
+            assert_eq!(status.code(), Some(101), "{status:?}");
+            let summary = robot.quit();
+            let reqs = summary["requests"].as_array().expect("requests");
+            assert!(reqs.iter().any(moving), "it walked before the panic");
+            let last_walk = reqs.iter().rposition(moving).expect("a walk");
+            let after = &reqs[last_walk..];
+            assert!(
+                after.iter().any(stop_move),
+                "StopMove after the last walk: {after:?}"
+            );
+            assert!(
+                !reqs.last().is_some_and(moving),
+                "the last request is no walk"
+            );
+        });
 }

@@ -46,6 +46,8 @@ pub(super) struct Ends {
     pub latencies: rtrb::Producer<Duration>,
     pub health: Arc<Go2Health>,
     pub forced: Arc<AtomicBool>,
+    /// Set once the StopMove a forced stop asked for is written.
+    pub forced_sent: Arc<AtomicBool>,
     pub closing: Arc<AtomicBool>,
 }
 
@@ -248,6 +250,12 @@ fn run(config: &Go2LinkConfig, mut ends: Ends, ready: &SyncSender<Result<(), Go2
         }
         let silent = last_command_at.is_none_or(|t| now.duration_since(t) > WATCHDOG);
         let forced = ends.forced.load(Ordering::Relaxed);
+        if forced && !ends.forced_sent.load(Ordering::Relaxed) {
+            // At once, stopped or not: the panic hook waits for this.
+            stop_now(&mut caller);
+            stopped_since = Some((now, now));
+            ends.forced_sent.store(true, Ordering::SeqCst);
+        }
         let walk = match newest {
             Some(Go2Command::Move(v)) if !forced => Some(v),
             _ => None,

@@ -92,6 +92,7 @@ pub struct Go2Link {
     latest: Option<Go2State>,
     health: Arc<Go2Health>,
     forced: Arc<AtomicBool>,
+    forced_sent: Arc<AtomicBool>,
     closing: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
@@ -99,18 +100,40 @@ pub struct Go2Link {
 /// The panic hook's path to the robot: the DDS thread obeys the flag
 /// within one poll, whatever the control thread does.
 #[derive(Debug, Clone)]
-pub struct Go2ForceStop(Arc<AtomicBool>);
+pub struct Go2ForceStop {
+    forced: Arc<AtomicBool>,
+    sent: Arc<AtomicBool>,
+}
+
+/// How long [`Go2ForceStop::force_and_wait`] waits for the StopMove.
+pub const FORCE_WAIT: Duration = Duration::from_millis(100);
+/// After the StopMove is written, time for RustDDS's event loop to send it
+/// before the process may exit.
+const FORCE_GRACE: Duration = Duration::from_millis(20);
 
 impl Go2ForceStop {
     /// Stops the robot from now on (StopMove and zero Moves only).
     pub fn force(&self) {
-        self.0.store(true, Ordering::SeqCst);
+        self.forced.store(true, Ordering::SeqCst);
+    }
+
+    /// [`Self::force`], then waits (at most [`FORCE_WAIT`]) until the DDS
+    /// thread has written the StopMove and it has had time to leave: the
+    /// panic hook exits the process right after, and a stop still in a
+    /// queue is no stop.
+    pub fn force_and_wait(&self) {
+        self.force();
+        let start = Instant::now();
+        while !self.sent.load(Ordering::SeqCst) && start.elapsed() < FORCE_WAIT {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        std::thread::sleep(FORCE_GRACE);
     }
 
     /// Whether a stop was forced.
     #[must_use]
     pub fn is_forced(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
+        self.forced.load(Ordering::Relaxed)
     }
 }
 
@@ -126,6 +149,7 @@ impl Go2Link {
         let (latency_tx, latencies) = rtrb::RingBuffer::new(LATENCY_RING);
         let health = Arc::new(Go2Health::default());
         let forced = Arc::new(AtomicBool::new(false));
+        let forced_sent = Arc::new(AtomicBool::new(false));
         let closing = Arc::new(AtomicBool::new(false));
         let (ready_tx, ready_rx) = std::sync::mpsc::sync_channel(1);
         let thread = dds_thread::spawn(
@@ -136,6 +160,7 @@ impl Go2Link {
                 latencies: latency_tx,
                 health: Arc::clone(&health),
                 forced: Arc::clone(&forced),
+                forced_sent: Arc::clone(&forced_sent),
                 closing: Arc::clone(&closing),
             },
             ready_tx,
@@ -156,6 +181,7 @@ impl Go2Link {
             latest: None,
             health,
             forced,
+            forced_sent,
             closing,
             thread: Some(thread),
         })
@@ -216,7 +242,10 @@ impl Go2Link {
     /// The panic hook's handle.
     #[must_use]
     pub fn force_stop(&self) -> Go2ForceStop {
-        Go2ForceStop(Arc::clone(&self.forced))
+        Go2ForceStop {
+            forced: Arc::clone(&self.forced),
+            sent: Arc::clone(&self.forced_sent),
+        }
     }
 }
 
