@@ -3,8 +3,8 @@
 //! channel publisher of `SportModeState_`, decoding every request with
 //! the SDK's own IDL). `tandem serve --backend go2` stands, walks under
 //! manual drive and under the controller (the stand-in MIGHTY pushing),
-//! and stops by stop, a stale robot, e-stop and SIGTERM; each stop path
-//! ends in StopMove. `/api/state` must show the state the SDK published.
+//! and stops by stop, a stale robot, a lost vacuum, e-stop, SIGTERM and
+//! a panic; each stop path ends in StopMove. `/api/state` must show the state the SDK published.
 
 use std::io::{BufRead, BufReader, Write};
 use std::process::{Child, ChildStdin, Command, Stdio};
@@ -242,6 +242,23 @@ async fn drive(python: &std::path::Path) {
     let (status, reply) = served.api("POST", "/api/control/reset", None).await;
     assert_eq!(status, 200, "reset after the fault: {reply}");
 
+    // The vacuum lost while walking: detached, latched, StopMove.
+    start_running(&served).await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    robot.mark("before-vacuum");
+    assert!(cup.apply(&CupCommand::VacuumLost(true)));
+    let off = served
+        .state_until(Duration::from_secs(3), |s| s["control"] == "detached")
+        .await;
+    assert_eq!(off["hardware"]["sensor"]["vacuum_lost"], true, "{off}");
+    robot.mark("detached");
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    robot.mark("detached-held");
+    assert!(cup.apply(&CupCommand::VacuumLost(false)));
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let (status, reply) = served.api("POST", "/api/control/reset", None).await;
+    assert_eq!(status, 200, "reset after the object is back: {reply}");
+
     // Again, ended by the e-stop.
     start_running(&served).await;
     tokio::time::sleep(Duration::from_millis(400)).await;
@@ -333,8 +350,20 @@ fn check_summary(summary: &Value) {
         "no Move to a stale robot"
     );
     assert!(
-        walks_in(segment("stale-held", "before-estop")),
+        walks_in(segment("stale-held", "before-vacuum")),
         "walked after the reset"
+    );
+    assert!(
+        stops_in(segment("before-vacuum", "detached-held")),
+        "the lost vacuum sent StopMove"
+    );
+    assert!(
+        !walks_in(segment("detached", "detached-held")),
+        "no Move to a detached object"
+    );
+    assert!(
+        walks_in(segment("detached-held", "before-estop")),
+        "walked after the object was back and reset"
     );
     assert!(
         stops_in(segment("before-estop", "estopped")),
@@ -391,6 +420,67 @@ fn a_panic_while_walking_ends_in_stop_move() {
             assert!(
                 !reqs.last().is_some_and(moving),
                 "the last request is no walk"
+            );
+        });
+}
+
+/// Shadow mode on the Go2: the controller runs on the pushed cup, the
+/// robot is sent only stops (StopMove and zero Moves) until the operator
+/// stops and leaves shadow; started again, it walks.
+#[test]
+fn shadow_on_the_go2_sends_only_stops() {
+    if !netns::inside("go2_sdk::robot::shadow_on_the_go2_sends_only_stops") {
+        return;
+    }
+    let Some(python) = sdk2_python() else { return };
+    tokio::runtime::Runtime::new()
+        .expect("runtime")
+        .block_on(async {
+            let mut robot = SdkGo2::spawn(&python);
+            robot.event("ready", Duration::from_secs(30));
+            let cup = FakeMighty::start(FakeMightyConfig::default()).expect("fake cup");
+            let mut cmd = serve_command("127.0.0.1:0");
+            cmd.args(["--backend", "go2", "--shadow", "--sensor"])
+                .arg(cup.slave_path());
+            let served = Served::spawn(&mut cmd);
+            assert!(cup.apply(&CupCommand::Pull(10.0)));
+            start_running(&served).await;
+            robot.mark("shadow");
+            tokio::time::sleep(Duration::from_millis(600)).await;
+            let (_, s) = served.api("GET", "/api/state", None).await;
+            assert_eq!(
+                (s["shadow"].as_bool(), s["control"].as_str()),
+                (Some(true), Some("running")),
+                "{s}"
+            );
+            robot.mark("shadowed");
+            let (status, reply) = served.api("POST", "/api/control/stop", None).await;
+            assert_eq!(status, 200, "{reply}");
+            served
+                .state_until(Duration::from_secs(3), |s| s["control"] == "idle")
+                .await;
+            // The stop's ramp is over (2 m/s² from at most 1 m/s).
+            tokio::time::sleep(Duration::from_millis(800)).await;
+            let (status, reply) = served
+                .api("PUT", "/api/shadow", Some(json!({"shadow": false})))
+                .await;
+            assert_eq!(status, 200, "leave shadow: {reply}");
+            start_running(&served).await;
+            tokio::time::sleep(Duration::from_millis(400)).await;
+            robot.mark("live");
+            let summary = robot.quit();
+            let reqs = summary["requests"].as_array().expect("requests");
+            let at =
+                |n: &str| usize::try_from(summary["marks"][n].as_u64().expect(n)).expect("fits");
+            let shadowed = &reqs[at("shadow")..at("shadowed")];
+            assert!(!shadowed.iter().any(moving), "a walk in shadow");
+            assert!(
+                shadowed.iter().any(|r| move_of(r) == Some([0.0; 3])),
+                "zero Moves in shadow"
+            );
+            assert!(
+                reqs[at("shadowed")..at("live")].iter().any(moving),
+                "walks once live"
             );
         });
 }
