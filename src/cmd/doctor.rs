@@ -14,7 +14,7 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use tandem_core::preflight::{
-    Measurements, ROBOT_WINDOW_S, SENSOR_WINDOW_S, VacuumExpectation, judge,
+    Measurements, ROBOT_WINDOW_S, RobotLinkMeasurement, SENSOR_WINDOW_S, VacuumExpectation, judge,
 };
 use tandem_core::protocol::preflight::{CheckStatus, PreflightReport};
 use tandem_server::backend::BackendKind;
@@ -157,7 +157,7 @@ pub fn run(args: &DoctorArgs) -> anyhow::Result<()> {
     let phase = phases.first().context("the loop ran no phase")?;
     let host = host_of(&phase.loop_stats, period_us, phase.seconds, &phase.realtime);
     let report = judge(&Measurements {
-        robot,
+        robot: RobotLinkMeasurement::Go1(robot),
         sensor,
         calibration,
         host,

@@ -15,11 +15,13 @@
 //! assert_eq!(report.first_failed.as_deref(), Some("robot_link"));
 //! ```
 
+mod go2_robot;
 mod host;
 mod robot;
 mod sensor;
 pub mod sign_check;
 
+pub use go2_robot::{GO2_RATE_MIN_HZ, Go2RobotMeasurement};
 pub use host::{HostMeasurement, LOOP_MAX_LIMIT_US, LOOP_P99_LIMIT_US};
 pub use robot::{
     CRC_ERROR_LIMIT, ROBOT_BATTERY_MIN_PERCENT, ROBOT_RATE_MIN_HZ, ROBOT_WINDOW_S, RobotMeasurement,
@@ -31,7 +33,10 @@ pub use sensor::{
 
 use crate::protocol::preflight::{CheckStatus, PreflightCheck, PreflightReport};
 
-/// The check names, in the order they run (the JSON's `name`s).
+/// The check names with the go1 backend, in the order they run (the
+/// JSON's `name`s). With the go2 backend the robot's five are
+/// `robot_link`, `robot_rate`, `robot_service`, `robot_state`,
+/// `robot_mode`.
 pub const CHECK_NAMES: [&str; 13] = [
     "robot_link",
     "robot_crc",
@@ -51,8 +56,8 @@ pub const CHECK_NAMES: [&str; 13] = [
 /// Everything one pre-flight measured.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Measurements {
-    /// The Go1 link over its window.
-    pub robot: RobotMeasurement,
+    /// The robot link over its window.
+    pub robot: RobotLinkMeasurement,
     /// The MIGHTY link over its window.
     pub sensor: SensorMeasurement,
     /// The calibration file.
@@ -61,10 +66,28 @@ pub struct Measurements {
     pub host: HostMeasurement,
 }
 
+/// What the robot link measured, by robot.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RobotLinkMeasurement {
+    /// The Go1 over UDP.
+    Go1(RobotMeasurement),
+    /// The Go2 over DDS.
+    Go2(Go2RobotMeasurement),
+}
+
+impl Default for RobotLinkMeasurement {
+    fn default() -> Self {
+        Self::Go1(RobotMeasurement::default())
+    }
+}
+
 /// Judges every check, in order.
 #[must_use]
 pub fn judge(m: &Measurements) -> PreflightReport {
-    let mut checks = robot::checks(&m.robot);
+    let mut checks = match &m.robot {
+        RobotLinkMeasurement::Go1(r) => robot::checks(r),
+        RobotLinkMeasurement::Go2(r) => go2_robot::checks(r),
+    };
     checks.extend(sensor::checks(&m.sensor, &m.calibration));
     checks.push(host::check(&m.host));
     PreflightReport::of(checks)

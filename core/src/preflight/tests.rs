@@ -1,10 +1,18 @@
 use super::*;
 use crate::protocol::preflight::CheckStatus;
 
+/// The Go1's part of `m`.
+fn go1(m: &mut Measurements) -> &mut RobotMeasurement {
+    match &mut m.robot {
+        RobotLinkMeasurement::Go1(r) => r,
+        RobotLinkMeasurement::Go2(_) => panic!("a Go1 measurement"),
+    }
+}
+
 /// What healthy stand-ins give.
 fn healthy() -> Measurements {
     Measurements {
-        robot: RobotMeasurement {
+        robot: RobotLinkMeasurement::Go1(RobotMeasurement {
             addr: "127.0.0.1:8082".into(),
             window_s: 2.0,
             sent: 1000,
@@ -16,7 +24,7 @@ fn healthy() -> Measurements {
             commanded_mode: 0,
             level_flag: 0xEE,
             ..RobotMeasurement::default()
-        },
+        }),
         sensor: SensorMeasurement {
             port: Ok("/dev/pts/3".into()),
             window_s: 3.0,
@@ -67,10 +75,10 @@ fn healthy_measurements_pass_every_named_check_in_order() {
 #[test]
 fn a_silent_robot_fails_the_link_and_skips_the_rest_of_the_robot() {
     let mut m = healthy();
-    m.robot = RobotMeasurement {
+    m.robot = RobotLinkMeasurement::Go1(RobotMeasurement {
         sent: 1000,
         ..RobotMeasurement::default()
-    };
+    });
     let report = judge(&m);
     assert_eq!(report.first_failed.as_deref(), Some("robot_link"));
     assert_eq!(failed(&m), ["robot_link"]);
@@ -80,7 +88,7 @@ fn a_silent_robot_fails_the_link_and_skips_the_rest_of_the_robot() {
         assert!(c.hint.contains("robot_link"), "{c:?}");
     }
     // States from elsewhere name --robot.
-    m.robot.foreign = 40;
+    go1(&mut m).foreign = 40;
     let c = judge(&m).check("robot_link").cloned().expect("listed");
     assert!(c.hint.contains("--robot"), "{c:?}");
 }
@@ -88,11 +96,11 @@ fn a_silent_robot_fails_the_link_and_skips_the_rest_of_the_robot() {
 #[test]
 fn crc_errors_above_one_percent_fail_the_crc_check_only() {
     let mut m = healthy();
-    m.robot.crc_errors = 10;
-    m.robot.good = 990;
+    go1(&mut m).crc_errors = 10;
+    go1(&mut m).good = 990;
     assert!(judge(&m).ok, "1 % is within the limit");
-    m.robot.crc_errors = 50;
-    m.robot.good = 950;
+    go1(&mut m).crc_errors = 50;
+    go1(&mut m).good = 950;
     assert_eq!(failed(&m), ["robot_crc"]);
     let c = judge(&m).check("robot_crc").cloned().expect("listed");
     assert!(c.value.contains("encrypted"), "the good ones' form: {c:?}");
@@ -101,23 +109,23 @@ fn crc_errors_above_one_percent_fail_the_crc_check_only() {
 #[test]
 fn the_rate_fails_below_400_hz_and_names_repeats() {
     let mut m = healthy();
-    m.robot.good = 799;
-    m.robot.repeated = 201;
+    go1(&mut m).good = 799;
+    go1(&mut m).repeated = 201;
     assert_eq!(failed(&m), ["robot_rate"]);
     let c = judge(&m).check("robot_rate").cloned().expect("listed");
     assert!(c.hint.contains("repeated"), "{c:?}");
-    m.robot.good = 800;
+    go1(&mut m).good = 800;
     assert!(judge(&m).ok);
 }
 
 #[test]
 fn a_robot_deaf_to_the_stand_command_names_the_other_level_flag() {
     let mut m = healthy();
-    m.robot.mode = Some(7);
+    go1(&mut m).mode = Some(7);
     assert_eq!(failed(&m), ["robot_mode"]);
     let c = judge(&m).check("robot_mode").cloned().expect("listed");
     assert!(c.hint.contains("--level-flag 0x00"), "{c:?}");
-    m.robot.level_flag = 0;
+    go1(&mut m).level_flag = 0;
     let c = judge(&m).check("robot_mode").cloned().expect("listed");
     assert!(c.hint.contains("--level-flag 0xEE"), "{c:?}");
 }
@@ -125,9 +133,9 @@ fn a_robot_deaf_to_the_stand_command_names_the_other_level_flag() {
 #[test]
 fn a_low_battery_fails_the_state_but_an_unreported_one_does_not() {
     let mut m = healthy();
-    m.robot.battery_percent = Some(12);
+    go1(&mut m).battery_percent = Some(12);
     assert_eq!(failed(&m), ["robot_state"]);
-    m.robot.battery_percent = Some(0);
+    go1(&mut m).battery_percent = Some(0);
     assert!(judge(&m).ok);
 }
 

@@ -49,13 +49,19 @@ pub async fn record(
     State(live): State<Arc<Live>>,
     body: Bytes,
 ) -> Result<Response, ApiError> {
-    let hardware = books.hardware.as_ref().ok_or_else(|| ApiError::Conflict {
-        message: format!(
-            "the {} backend has no pressure sensor to record",
-            live.backend.as_str()
-        ),
-        rule: "only with --backend go1".to_owned(),
-    })?;
+    let recorder = match (&books.hardware, &books.go2) {
+        (Some(h), _) => Arc::clone(&h.recorder),
+        (None, Some(g)) => Arc::clone(&g.recorder),
+        (None, None) => {
+            return Err(ApiError::Conflict {
+                message: format!(
+                    "the {} backend has no pressure sensor to record",
+                    live.backend.as_str()
+                ),
+                rule: "only with a robot backend (--backend go1 or go2)".to_owned(),
+            });
+        }
+    };
     let req: RecordRequest = serde_json::from_slice(&body).map_err(|e| ApiError::bad_json(&e))?;
     if !(req.duration_s.is_finite() && req.duration_s > 0.0 && req.duration_s <= MAX_RECORD_S) {
         return Err(ApiError::invalid(
@@ -63,7 +69,7 @@ pub async fn record(
             "must be finite, > 0 and ≤ 600 s",
         ));
     }
-    let recorder = &*hardware.recorder;
+    let recorder = &*recorder;
     recorder.start().map_err(|busy| ApiError::Conflict {
         message: busy.to_string(),
         rule: "one recording at a time".to_owned(),

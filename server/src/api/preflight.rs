@@ -1,5 +1,6 @@
 //! `GET /api/preflight` and `POST /api/preflight/override`: the server's
-//! pre-flight (docs/hardware.md, "Pre-flight"). With the go1 backend a GET
+//! pre-flight (docs/hardware.md, "Pre-flight"). With a robot backend (go1,
+//! go2) a GET
 //! runs the checks against the server's own live links (a 3 s window; the
 //! loop keeps sending what it sends, the stand command while stopped) and
 //! files the verdict the Start gate reads; with the simulator there is
@@ -19,27 +20,37 @@ use super::error::ApiError;
 use super::state::Books;
 use crate::live::Live;
 use crate::operator::{Operator, body};
-use crate::preflight::live::{LiveLinks, host_of, measure};
+use crate::preflight::live::{LiveLinks, LiveRobot, host_of, measure};
 
 /// The rate the MIGHTY is meant to send (DESIGN §4: the paper's 10 Hz).
 pub const SENSOR_HZ: f64 = 10.0;
 
-/// Runs the pre-flight on the live links (go1) and answers the verdict.
+/// Runs the pre-flight on the live links (go1, go2) and answers the verdict.
 pub async fn run(
     State(op): State<Arc<Operator>>,
     State(live): State<Arc<Live>>,
     State(books): State<Arc<Books>>,
 ) -> Result<Json<PreflightReply>, ApiError> {
-    let Some(hardware) = books.hardware.as_ref() else {
-        return Ok(Json(op.preflight()));
-    };
-    let links = LiveLinks {
-        status: Arc::clone(&hardware.status),
-        recorder: Arc::clone(&hardware.recorder),
-        calibration: hardware.calibration.clone(),
-        sensor_hz: SENSOR_HZ,
-        stand_mode: hardware.stand_mode,
-        level_flag: hardware.level_flag,
+    let links = match (&books.hardware, &books.go2) {
+        (Some(h), _) => LiveLinks {
+            robot: LiveRobot::Go1 {
+                status: Arc::clone(&h.status),
+                stand_mode: h.stand_mode,
+                level_flag: h.level_flag,
+            },
+            recorder: Arc::clone(&h.recorder),
+            calibration: h.calibration.clone(),
+            sensor_hz: SENSOR_HZ,
+        },
+        (None, Some(g)) => LiveLinks {
+            robot: LiveRobot::Go2 {
+                status: Arc::clone(&g.status),
+            },
+            recorder: Arc::clone(&g.recorder),
+            calibration: g.calibration.clone(),
+            sensor_hz: SENSOR_HZ,
+        },
+        (None, None) => return Ok(Json(op.preflight())),
     };
     let stats = Arc::clone(&live.board);
     let period_us = live.period_s * 1e6;

@@ -26,6 +26,7 @@ use crate::links::calibration_file::{self, CalibrationFileError};
 use crate::links::go2::{Go2Command, Go2ForceStop, Go2Link, Go2LinkConfig, Go2LinkError};
 use crate::links::latest_sample::{SampleReader, SensorSample};
 use crate::links::mighty_serial::{MightyLink, SerialConfig, SerialError};
+use crate::links::pressure_recorder::PressureRecorder;
 use crate::links::serial_health::SerialHealthReader;
 
 /// Why the Go2 backend could not start.
@@ -48,8 +49,14 @@ pub enum Go2BackendError {
 /// What the API keeps of the Go2 backend.
 #[derive(Debug, Clone)]
 pub struct Go2Handle {
-    /// Link health for `GET /api/state`.
+    /// Link health for `GET /api/state` and the live pre-flight.
     pub status: Arc<Go2Status>,
+    /// Raw pressures for `POST /api/calibration/record` and the live
+    /// pre-flight's bias check.
+    pub recorder: Arc<PressureRecorder>,
+    /// The calibration file loaded at start (`None`: the authors'
+    /// constants): the live pre-flight checks it again.
+    pub calibration: Option<std::path::PathBuf>,
 }
 
 #[derive(Debug)]
@@ -119,6 +126,11 @@ impl Go2Backend {
             sensor.health_reader(),
             sensor.gate_board(),
         ));
+        let handle = Go2Handle {
+            status: Arc::clone(&status),
+            recorder: sensor.recorder(),
+            calibration: settings.calibration.clone(),
+        };
         let backend = Self {
             stop: Arc::new(Go2Stop(link.force_stop())),
             samples: sensor.samples(),
@@ -130,9 +142,9 @@ impl Go2Backend {
             sensor_timeout: Duration::from_secs_f64(settings.sensor_timeout_s),
             links_ok: false,
             vacuum_lost: false,
-            status: Arc::clone(&status),
+            status,
         };
-        Ok((backend, Go2Handle { status }))
+        Ok((backend, handle))
     }
 
     /// The tick's command, after this backend's own rule.

@@ -39,6 +39,9 @@ pub struct Go2RobotReport {
     pub velocity: Option<[f64; 3]>,
     /// Its pose [x m, y m, yaw rad]: odometry position and IMU yaw.
     pub pose: Option<[f64; 3]>,
+    /// It stands still on its feet (mode 0, 1 or 3, not moving): what
+    /// leaving shadow and the pre-flight's `robot_mode` ask for.
+    pub standing: bool,
 }
 
 /// `GET /api/state` → `hardware` with the go2 backend.
@@ -60,8 +63,8 @@ pub struct Go2Status {
     sensor_path: PathBuf,
     serial: SerialHealthReader,
     gate: Arc<GateBoard>,
-    /// age ns, mode, error code, vx, vy, wz, x, y, yaw (f64 bits).
-    robot: [AtomicU64; 9],
+    /// age ns, mode, error code, vx, vy, wz, x, y, yaw (f64 bits), standing.
+    robot: [AtomicU64; 10],
     sample_age_ns: AtomicU64,
     sample_seq: AtomicU64,
     vacuum_lost: AtomicBool,
@@ -119,6 +122,7 @@ impl Go2Status {
                 f64::from(r.position_m[0]).to_bits(),
                 f64::from(r.position_m[1]).to_bits(),
                 f64::from(r.rpy_rad[2]).to_bits(),
+                u64::from(r.standing()),
             ];
             for (slot, w) in self.robot[1..].iter().zip(words) {
                 slot.store(w, Ordering::Relaxed);
@@ -133,7 +137,7 @@ impl Go2Status {
     /// API: a snapshot.
     #[must_use]
     pub fn report(&self) -> Go2HardwareReport {
-        let w: [u64; 9] = std::array::from_fn(|i| self.robot[i].load(Ordering::Relaxed));
+        let w: [u64; 10] = std::array::from_fn(|i| self.robot[i].load(Ordering::Relaxed));
         let seen = w[1] != NONE;
         let f = |i: usize| f64::from_bits(w[i]);
         Go2HardwareReport {
@@ -146,6 +150,7 @@ impl Go2Status {
                 error_code: seen.then(|| u32::try_from(w[2]).unwrap_or(u32::MAX)),
                 velocity: seen.then(|| [f(3), f(4), f(5)]),
                 pose: seen.then(|| [f(6), f(7), f(8)]),
+                standing: seen && w[9] == 1,
             },
             sensor: SensorLinkReport {
                 path: self.sensor_path.clone(),

@@ -8,13 +8,12 @@ use tandem_core::control::{Role, operator_only};
 use tandem_core::protocol::preflight::{OverrideBody, PreflightReply, PreflightReport};
 
 use super::{Operator, OperatorError};
-use crate::backend::BackendKind;
 
 impl Operator {
-    /// The backend holds Start on the pre-flight (the robot's).
+    /// The backend holds Start on the pre-flight (a robot's).
     #[must_use]
     pub fn preflight_required(&self) -> bool {
-        self.parts.backend == BackendKind::Go1
+        self.parts.backend.is_robot()
     }
 
     /// Whether a Start may go as far as the pre-flight is concerned.

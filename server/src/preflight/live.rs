@@ -1,4 +1,5 @@
-//! The pre-flight against a running go1 server's own links: the robot
+//! The pre-flight against a running robot server's own links (go1 or
+//! go2): the robot
 //! and sensor cannot be opened a second time (the robot serves one client,
 //! the port one reader), so the live run reads the links' counters before
 //! and after a window while the loop keeps sending what it sends (the
@@ -12,29 +13,67 @@ use std::time::Duration;
 
 use tandem_core::loop_stats::LoopStatsSnapshot;
 use tandem_core::preflight::{
-    HostMeasurement, Measurements, RobotMeasurement, SENSOR_WINDOW_S, SensorMeasurement,
-    VacuumExpectation,
+    Go2RobotMeasurement, HostMeasurement, Measurements, RobotLinkMeasurement, RobotMeasurement,
+    SENSOR_WINDOW_S, SensorMeasurement, VacuumExpectation,
 };
 use tandem_core::protocol::state::RealtimeReport;
 
-use crate::backend::go1_status::{CrcReport, HardwareReport, HardwareStatus};
+use crate::backend::go1_status::{CrcReport, HardwareReport, HardwareStatus, SensorLinkReport};
+use crate::backend::go2_status::{Go2HardwareReport, Go2Status};
 use crate::links::pressure_recorder::{PressureRecorder, Recording};
+
+/// The robot link the live run reads, by robot.
+#[derive(Debug, Clone)]
+pub enum LiveRobot {
+    /// The Go1's counters (and what its stand command carries).
+    Go1 {
+        /// The links' counters, as `GET /api/state` shows them.
+        status: Arc<HardwareStatus>,
+        /// The stand command's mode byte.
+        stand_mode: u8,
+        /// The `levelFlag` the loop sends.
+        level_flag: u8,
+    },
+    /// The Go2's counters.
+    Go2 {
+        /// The links' counters, as `GET /api/state` shows them.
+        status: Arc<Go2Status>,
+    },
+}
 
 /// What the live run reads.
 #[derive(Debug, Clone)]
 pub struct LiveLinks {
-    /// The links' counters, as `GET /api/state` shows them.
-    pub status: Arc<HardwareStatus>,
+    /// The robot link.
+    pub robot: LiveRobot,
     /// The raw pressures the reader thread parses.
     pub recorder: Arc<PressureRecorder>,
     /// The calibration file `serve` loaded (`None`: the authors' constants).
     pub calibration: Option<PathBuf>,
     /// The rate the cup should send, Hz.
     pub sensor_hz: f64,
-    /// The stand command's mode byte.
-    pub stand_mode: u8,
-    /// The `levelFlag` the loop sends.
-    pub level_flag: u8,
+}
+
+/// One snapshot of the links.
+enum Snapshot {
+    Go1(HardwareReport),
+    Go2(Go2HardwareReport),
+}
+
+impl Snapshot {
+    fn of(robot: &LiveRobot) -> Self {
+        match robot {
+            LiveRobot::Go1 { status, .. } => Self::Go1(status.report()),
+            LiveRobot::Go2 { status } => Self::Go2(status.report()),
+        }
+    }
+
+    fn sensor(&self) -> &SensorLinkReport {
+        match self {
+            Self::Go1(r) => &r.sensor,
+            Self::Go2(r) => &r.sensor,
+        }
+    }
 }
 
 /// The host's figures from the loop's statistics.
@@ -64,23 +103,39 @@ pub fn host_of(
 pub async fn measure(links: &LiveLinks, host: impl FnOnce() -> HostMeasurement) -> Measurements {
     let window = Duration::from_secs_f64(SENSOR_WINDOW_S);
     let (cal, calibration) = super::calibration::load(links.calibration.as_deref());
-    let before = links.status.report();
+    let before = Snapshot::of(&links.robot);
     // Busy with a calibration recording: the counters still count, only
     // the bias is not measured.
     let recording = links.recorder.start().is_ok();
     tokio::time::sleep(window).await;
-    let after = links.status.report();
+    let after = Snapshot::of(&links.robot);
     let rec = if recording {
         links.recorder.finish()
     } else {
         Recording::default()
     };
-    let robot = robot_of(&before, &after, links, window.as_secs_f64());
+    let window_s = window.as_secs_f64();
+    let robot = match (&before, &after, &links.robot) {
+        (
+            Snapshot::Go1(b),
+            Snapshot::Go1(a),
+            LiveRobot::Go1 {
+                stand_mode,
+                level_flag,
+                ..
+            },
+        ) => RobotLinkMeasurement::Go1(robot_of(b, a, (*stand_mode, *level_flag), window_s)),
+        (Snapshot::Go2(b), Snapshot::Go2(a), _) => {
+            RobotLinkMeasurement::Go2(go2_robot_of(b, a, window_s))
+        }
+        _ => RobotLinkMeasurement::default(),
+    };
+    let (before, after) = (before.sensor(), after.sensor());
     let mut sensor = SensorMeasurement {
-        port: if after.sensor.health.connected {
-            Ok(after.sensor.path.display().to_string())
+        port: if after.health.connected {
+            Ok(after.path.display().to_string())
         } else {
-            Err(format!("{} is not connected", after.sensor.path.display()))
+            Err(format!("{} is not connected", after.path.display()))
         },
         window_s: window.as_secs_f64(),
         expected_hz: links.sensor_hz,
@@ -89,8 +144,8 @@ pub async fn measure(links: &LiveLinks, host: impl FnOnce() -> HostMeasurement) 
     };
     super::sensor::fill(
         &mut sensor,
-        &(before.sensor.health, before.sensor.plausibility),
-        &(after.sensor.health, after.sensor.plausibility),
+        &(before.health, before.plausibility.clone()),
+        &(after.health, after.plausibility.clone()),
         &rec,
         &cal,
     );
@@ -102,10 +157,37 @@ pub async fn measure(links: &LiveLinks, host: impl FnOnce() -> HostMeasurement) 
     }
 }
 
+fn go2_robot_of(
+    before: &Go2HardwareReport,
+    after: &Go2HardwareReport,
+    window_s: f64,
+) -> Go2RobotMeasurement {
+    let (b, a) = (&before.go2, &after.go2);
+    let d = |x: u64, y: u64| y.saturating_sub(x);
+    let states = d(b.health.states, a.health.states);
+    let fresh = states > 0;
+    Go2RobotMeasurement {
+        network: match &a.interface {
+            Some(i) => format!("DDS domain {} on {i}", a.domain),
+            None => format!("DDS domain {}", a.domain),
+        },
+        window_s,
+        states,
+        foreign: d(b.health.foreign, a.health.foreign),
+        repeated: d(b.health.repeated, a.health.repeated),
+        api_version_ok: a.health.api_version_ok,
+        reply_errors: d(b.health.reply_errors, a.health.reply_errors),
+        last_reply_code: a.health.last_reply_code,
+        error_code: a.error_code.filter(|_| fresh),
+        mode: a.mode.filter(|_| fresh),
+        standing: fresh && a.standing,
+    }
+}
+
 fn robot_of(
     before: &HardwareReport,
     after: &HardwareReport,
-    links: &LiveLinks,
+    (stand_mode, level_flag): (u8, u8),
     window_s: f64,
 ) -> RobotMeasurement {
     let (b, a) = (&before.robot.health, &after.robot.health);
@@ -129,7 +211,7 @@ fn robot_of(
         }),
         mode: after.robot.mode.filter(|_| d(b.good, a.good) > 0),
         battery_percent: after.robot.battery_percent,
-        commanded_mode: links.stand_mode,
-        level_flag: links.level_flag,
+        commanded_mode: stand_mode,
+        level_flag,
     }
 }

@@ -157,6 +157,25 @@ async fn drive(python: &std::path::Path) {
     }
     assert_eq!(g["last_reply_code"], 0, "{g}");
 
+    // A live Start is held on the pre-flight, as on the Go1; the robot's
+    // checks pass against the SDK's Go2.
+    let (status, body) = served.api_text("POST", "/api/control/start", None).await;
+    assert_eq!(status, 409, "{body}");
+    assert!(body.contains("pre-flight"), "{body}");
+    let (status, pf) = served.api("GET", "/api/preflight", None).await;
+    assert_eq!(status, 200, "{pf}");
+    let checks = pf["report"]["checks"].as_array().expect("checks");
+    for name in [
+        "robot_link",
+        "robot_rate",
+        "robot_service",
+        "robot_state",
+        "robot_mode",
+    ] {
+        let c = checks.iter().find(|c| c["name"] == name).expect(name);
+        assert_eq!(c["ok"], true, "{c}");
+    }
+
     // Manual drive: the deadman walks it forward; the SDK's odometry shows.
     let url = format!("ws://{}/ws/drive?token={TOKEN}", served.addr);
     let (mut drive, _) = tokio_tungstenite::connect_async(url).await.expect("drive");
