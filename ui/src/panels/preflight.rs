@@ -1,4 +1,4 @@
-//! The pre-flight panel (go1 backend): the Run button (the server
+//! The pre-flight panel (a robot backend): the Run button (the server
 //! measures for about 3 s), the table of the server's checks — each with
 //! its value, limit, pass / fail / skipped and hint — an override with a
 //! reason for each check that did not pass (the sign check's too), why
@@ -17,7 +17,7 @@ const SKIP: Color32 = Color32::from_rgb(230, 160, 40);
 
 /// Draws the panel; nothing on the simulator, which has no pre-flight.
 pub fn preflight_ui(ui: &mut Ui, s: &mut Dashboard) {
-    if !s.is_go1() {
+    if !s.is_robot() {
         return;
     }
     egui::CollapsingHeader::new(RichText::new("Pre-flight").strong())

@@ -17,7 +17,7 @@ const BAD: Color32 = Color32::from_rgb(230, 80, 60);
 /// either backend in it).
 pub fn shadow_ui(ui: &mut Ui, s: &mut Dashboard) {
     let now = s.in_shadow();
-    if !s.is_go1() && now != Some(true) {
+    if !s.is_robot() && now != Some(true) {
         return;
     }
     ui.horizontal(|ui| {

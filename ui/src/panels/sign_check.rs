@@ -1,4 +1,4 @@
-//! The sign check, inside the pre-flight panel (go1 backend): its Start
+//! The sign check, inside the pre-flight panel (a robot backend): its Start
 //! button (on in a running shadow trial), the prompt the person at the
 //! object follows, shown big, how long the force has held, Cancel, and the
 //! verdict; the verdict's rows (and their overrides) are the pre-flight

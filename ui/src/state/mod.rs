@@ -235,15 +235,16 @@ impl Dashboard {
         backend.is_some_and(|b| b == "sim")
     }
 
-    /// The backend is the robot (the pre-flight panel is shown).
+    /// The backend is a robot, the Go1 or the Go2 (the pre-flight panel is
+    /// shown).
     #[must_use]
-    pub fn is_go1(&self) -> bool {
+    pub fn is_robot(&self) -> bool {
         let backend = self
             .server
             .backend
             .as_deref()
             .or_else(|| self.live.feed.hello.as_ref().map(|h| h.backend.as_str()));
-        backend.is_some_and(|b| b == "go1")
+        backend.is_some_and(|b| b == "go1" || b == "go2")
     }
 
     /// The time window the plots show now.

@@ -42,7 +42,7 @@ fn a_failed_check_holds_start_until_overridden_with_a_reason() {
     let mut s = Dashboard::new(1.0);
     s.outbox.push(Request::GetState);
     ask_all(&server, &mut s);
-    assert!(s.is_go1());
+    assert!(s.is_robot());
     s.run_preflight();
     s.run_preflight();
     assert_eq!(s.outbox, [Request::GetPreflight], "one run at a time");
