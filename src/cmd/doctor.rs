@@ -1,11 +1,14 @@
-//! `tandem doctor [--config tandem.toml] [--robot ADDR] [--sensor PATH]
-//! [--calibration FILE] [--json]`: the pre-flight before a session at the
-//! robot (docs/hardware.md, "Pre-flight"). Opens the Go1 link and the
-//! MIGHTY link with the settings `serve --backend go1` would use, runs
+//! `tandem doctor [--config tandem.toml] [--backend go1|go2] [--robot ADDR]
+//! [--interface IFACE --domain N] [--sensor PATH] [--calibration FILE]
+//! [--json]`: the pre-flight before a session at the robot
+//! (docs/hardware.md, "Pre-flight"). Opens the robot's link (the Go1's
+//! UDP, or the Go2's DDS) and the MIGHTY link with the settings
+//! `serve --backend go1|go2` would use, runs
 //! the real control loop for a few seconds, and prints one table (or one
 //! JSON object): check, measured value, limit, pass/fail, and what to do.
-//! Exits non-zero naming the first failed check. Only the stand command is
-//! ever sent: nothing here moves the robot.
+//! Exits non-zero naming the first failed check. Only the stand command
+//! (the Go2: StopMove and zero Moves) is ever sent: nothing here moves the
+//! robot.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -18,11 +21,13 @@ use tandem_core::preflight::{
 };
 use tandem_core::protocol::preflight::{CheckStatus, PreflightReport};
 use tandem_server::backend::BackendKind;
+use tandem_server::config::go2::interface_address;
 use tandem_server::links::go1_udp::Go1LinkConfig;
+use tandem_server::links::go2::Go2LinkConfig;
 use tandem_server::links::mighty_serial::SerialConfig;
 use tandem_server::preflight::live::host_of;
 use tandem_server::preflight::sensor::SensorExpectation;
-use tandem_server::preflight::{calibration, robot, sensor};
+use tandem_server::preflight::{calibration, go2_robot, robot, sensor};
 
 use super::serve::{BackendArg, Go1Args, ServeArgs, resolve, runtime};
 use crate::bench::control_loop::{BenchConfig, bench_loop};
@@ -39,9 +44,12 @@ pub enum VacuumArg {
 /// Arguments of `tandem doctor`.
 #[derive(Debug, Args)]
 pub struct DoctorArgs {
-    /// Configuration file, as for `serve` (its `[go1]` table).
+    /// Configuration file, as for `serve` (its `[go1]` or `[go2]` table).
     #[arg(long, value_name = "tandem.toml")]
     pub config: Option<PathBuf>,
+    /// The robot: go1 (default) or go2.
+    #[arg(long, value_enum)]
+    pub backend: Option<BackendArg>,
     #[command(flatten)]
     pub go1: Go1Args,
     /// The rate the cup is meant to send, Hz (the paper's: 10).
@@ -91,35 +99,89 @@ fn parse_loop_seconds(text: &str) -> Result<f64, String> {
 /// Bad flags or configuration, a socket that cannot be bound, or a failed
 /// check.
 pub fn run(args: &DoctorArgs) -> anyhow::Result<()> {
+    let on_go2 = args.backend == Some(BackendArg::Go2);
+    if args.backend == Some(BackendArg::Sim) {
+        anyhow::bail!("--backend sim: the pre-flight checks a robot (go1 or go2)");
+    }
     let mut config = resolve(&ServeArgs {
         config: args.config.clone(),
-        backend: Some(BackendArg::Go1),
+        backend: Some(if on_go2 {
+            BackendArg::Go2
+        } else {
+            BackendArg::Go1
+        }),
         go1: args.go1.clone(),
         ..ServeArgs::default()
     })?;
-    let go1 = config.go1.clone();
-    let link = Go1LinkConfig {
-        robot_addr: go1.robot_addr,
-        local_port: go1.local_port,
-        level_flag: go1.level_flag,
-        stand: go1.stand,
-        ..Go1LinkConfig::default()
-    };
-    progress(&format!(
-        "robot {} ({ROBOT_WINDOW_S} s) and sensor ({SENSOR_WINDOW_S} s)…",
-        go1.robot_addr
-    ));
+    let (go1, go2) = (config.go1.clone(), config.go2.clone());
+    let window = Duration::from_secs_f64(ROBOT_WINDOW_S);
     // The robot and the sensor are measured side by side: separate links,
     // separate threads, and the robot's window fits in the sensor's.
-    let robot_thread = std::thread::Builder::new()
-        .name("doctor-robot".into())
-        .spawn(move || robot::measure(&link, Duration::from_secs_f64(ROBOT_WINDOW_S)))
-        .context("starting the robot measurement")?;
-    let (cal, calibration) = calibration::load(go1.calibration.as_deref());
+    let robot_thread = if on_go2 {
+        let interface = go2
+            .interface
+            .as_deref()
+            .map(interface_address)
+            .transpose()
+            .map_err(|rule| anyhow::anyhow!("go2.interface: {rule}"))?;
+        let network = match &go2.interface {
+            Some(i) => format!("DDS domain {} on {i}", go2.domain),
+            None => format!("DDS domain {}", go2.domain),
+        };
+        progress(&format!(
+            "robot on {network} (discovery, then {ROBOT_WINDOW_S} s) and sensor ({SENSOR_WINDOW_S} s)…"
+        ));
+        let link = Go2LinkConfig {
+            domain: go2.domain,
+            interface,
+        };
+        std::thread::Builder::new()
+            .name("doctor-robot".into())
+            .spawn(move || {
+                go2_robot::measure(&link, network, window)
+                    .map(RobotLinkMeasurement::Go2)
+                    .map_err(anyhow::Error::from)
+            })
+            .context("starting the robot measurement")?
+    } else {
+        let link = Go1LinkConfig {
+            robot_addr: go1.robot_addr,
+            local_port: go1.local_port,
+            level_flag: go1.level_flag,
+            stand: go1.stand,
+            ..Go1LinkConfig::default()
+        };
+        progress(&format!(
+            "robot {} ({ROBOT_WINDOW_S} s) and sensor ({SENSOR_WINDOW_S} s)…",
+            go1.robot_addr
+        ));
+        std::thread::Builder::new()
+            .name("doctor-robot".into())
+            .spawn(move || {
+                robot::measure(&link, window)
+                    .map(RobotLinkMeasurement::Go1)
+                    .map_err(anyhow::Error::from)
+            })
+            .context("starting the robot measurement")?
+    };
+    let (sensor_port, calibration_file, plausibility) = if on_go2 {
+        (
+            go2.sensor.clone(),
+            go2.calibration.clone(),
+            go2.plausibility,
+        )
+    } else {
+        (
+            go1.sensor.clone(),
+            go1.calibration.clone(),
+            go1.plausibility,
+        )
+    };
+    let (cal, calibration) = calibration::load(calibration_file.as_deref());
     let serial = SerialConfig {
-        port: go1.sensor.clone(),
+        port: sensor_port,
         calibration: cal,
-        plausibility: go1.plausibility,
+        plausibility,
         ..SerialConfig::default()
     };
     let sensor = sensor::measure(
@@ -157,7 +219,7 @@ pub fn run(args: &DoctorArgs) -> anyhow::Result<()> {
     let phase = phases.first().context("the loop ran no phase")?;
     let host = host_of(&phase.loop_stats, period_us, phase.seconds, &phase.realtime);
     let report = judge(&Measurements {
-        robot: RobotLinkMeasurement::Go1(robot),
+        robot,
         sensor,
         calibration,
         host,

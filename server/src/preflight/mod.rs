@@ -6,11 +6,13 @@
 //!
 //! - [`robot`]: binds the Go1 link ([`crate::links::go1_udp`]) and listens
 //!   for two seconds while sending the stand command;
+//! - [`go2_robot`]: opens the Go2 link ([`crate::links::go2`]) and listens
+//!   for two seconds after discovery while sending only stops;
 //! - [`sensor`]: opens the MIGHTY link ([`crate::links::mighty_serial`],
 //!   its framer, parser and plausibility gate) and reads three seconds;
 //! - [`calibration`]: loads the file `serve` would use
 //!   ([`crate::links::calibration_file`]);
-//! - [`live`]: the same figures from a running go1 server's live links
+//! - [`live`]: the same figures from a running robot server's live links
 //!   (their counters over a window), for `GET /api/preflight`.
 //!
 //! The server's verdict and the operator's overrides are
@@ -22,6 +24,7 @@
 //! [`tandem_core::preflight::HostMeasurement`].
 
 pub mod calibration;
+pub mod go2_robot;
 pub mod live;
 pub mod robot;
 pub mod sensor;

@@ -7,6 +7,7 @@
 
 mod faults;
 mod gate;
+mod go2;
 mod sign_check;
 
 use std::io::{BufRead, BufReader};
