@@ -3,10 +3,9 @@
 //!
 //! Each poll ([`super::POLL`]) it takes every state (keeping the robot's
 //! writer only, and only states whose stamp moved), every reply to its own
-//! calls, and the loop's newest command; then it publishes: a Move for
-//! each new walking command, or — stopped — StopMove and a zero Move on
-//! entering the stop, again every [`STOP_REPEAT`] and [`ZERO_MOVE_REPEAT`]
-//! while it lasts. QoS: requests reliable (keep last 16), as CycloneDDS's
+//! calls, and the loop's newest command; then it publishes what the stop
+//! duty ([`super::duty`]) says: a Move for each new walking command, or
+//! StopMove and a zero Move on entering a stop and again while it lasts. QoS: requests reliable (keep last 16), as CycloneDDS's
 //! writer default that the SDK uses, so any reader matches; replies and
 //! states best effort (keep last), which matches any writer, and a lost
 //! state is replaced 2 ms later.
@@ -24,12 +23,9 @@ use tandem_core::go2::wire::{
     Request, RequestHeader, RequestIdentity, RequestPolicy, Response, SportModeState,
 };
 
-use super::{Go2Command, Go2Health, Go2LinkConfig, Go2LinkError, Go2State, POLL, Tick, WATCHDOG};
+use super::duty::StopDuty;
+use super::{Go2Health, Go2LinkConfig, Go2LinkError, Go2State, POLL, Tick};
 
-/// While stopped, StopMove again this often.
-pub const STOP_REPEAT: Duration = Duration::from_secs(1);
-/// While stopped, a zero Move this often.
-pub const ZERO_MOVE_REPEAT: Duration = Duration::from_millis(100);
 /// After the last StopMove at close, time for RustDDS to send it.
 const CLOSE_GRACE: Duration = Duration::from_millis(100);
 /// Until the sport service answers the api version call, it is asked
@@ -132,7 +128,6 @@ impl Caller {
     }
 }
 
-#[allow(clippy::too_many_lines)]
 fn run(config: &Go2LinkConfig, mut ends: Ends, ready: &SyncSender<Result<(), Go2LinkError>>) {
     let domain = config.domain;
     let mut builder = DomainParticipantBuilder::new(domain);
@@ -203,8 +198,7 @@ fn run(config: &Go2LinkConfig, mut ends: Ends, ready: &SyncSender<Result<(), Go2
     stop_now(&mut caller);
     let mut robot_writer = None;
     let mut last_stamp = None;
-    let mut last_command_at: Option<Instant> = None;
-    let mut stopped_since: Option<(Instant, Instant)> = Some((Instant::now(), Instant::now()));
+    let mut duty = StopDuty::new(Instant::now());
     // The newest state a published Move answered: each state is timed once.
     let mut answered: Option<Instant> = None;
     while !ends.closing.load(Ordering::SeqCst) {
@@ -246,47 +240,31 @@ fn run(config: &Go2LinkConfig, mut ends: Ends, ready: &SyncSender<Result<(), Go2
         while let Ok(t) = ends.commands.pop() {
             newest = Some(t.command);
             answers = t.answers;
-            last_command_at = Some(now);
         }
-        let silent = last_command_at.is_none_or(|t| now.duration_since(t) > WATCHDOG);
         let forced = ends.forced.load(Ordering::Relaxed);
-        if forced && !ends.forced_sent.load(Ordering::Relaxed) {
-            // At once, stopped or not: the panic hook waits for this.
-            stop_now(&mut caller);
-            stopped_since = Some((now, now));
+        let act = duty.poll(now, newest, forced);
+        if act.watchdog {
+            health.count_watchdog_stop();
+        }
+        if act.stop_move {
+            publish(&mut caller, ApiId::STOP_MOVE, "{}".into(), false);
+        }
+        if act.zero_move {
+            publish(
+                &mut caller,
+                ApiId::MOVE,
+                sport::move_parameter([0.0; 3]),
+                true,
+            );
+        }
+        if forced && duty.forced_sent() {
             ends.forced_sent.store(true, Ordering::SeqCst);
         }
-        let walk = match newest {
-            Some(Go2Command::Move(v)) if !forced => Some(v),
-            _ => None,
-        };
-        if let Some(v) = walk {
-            stopped_since = None;
+        if let Some(v) = act.walk {
             publish(&mut caller, ApiId::MOVE, sport::move_parameter(v), true);
             if let Some(at) = answers.filter(|a| answered.is_none_or(|b| *a > b)) {
                 answered = Some(at);
                 let _ = ends.latencies.push(at.elapsed());
-            }
-        } else if forced || silent || newest == Some(Go2Command::Stop) {
-            match &mut stopped_since {
-                None => {
-                    if silent && last_command_at.is_some() && !forced {
-                        health.count_watchdog_stop();
-                    }
-                    stop_now(&mut caller);
-                    stopped_since = Some((now, now));
-                }
-                Some((stop_at, zero_at)) => {
-                    if now.duration_since(*stop_at) >= STOP_REPEAT {
-                        publish(&mut caller, ApiId::STOP_MOVE, "{}".into(), false);
-                        *stop_at = now;
-                    }
-                    if now.duration_since(*zero_at) >= ZERO_MOVE_REPEAT {
-                        let zero = sport::move_parameter([0.0; 3]);
-                        publish(&mut caller, ApiId::MOVE, zero, true);
-                        *zero_at = now;
-                    }
-                }
             }
         }
         std::thread::sleep(POLL);

@@ -8,14 +8,15 @@
 //! ([`Go2Link`]); the `go2-dds` thread ([`dds_thread`]) owns the
 //! participant, publishes the requests and reads the states and replies.
 //!
-//! Stops are the link's own duty, never the robot's: what a Go2 does when
-//! Moves stop coming is not documented. The DDS thread sends StopMove and
-//! a zero Move on entering a stop (the loop's stand command, the panic
-//! hook's force flag, or no command from the loop for
+//! Stops are the link's own duty ([`duty`]), never the robot's: what a
+//! Go2 does when Moves stop coming is not documented. The DDS thread sends
+//! StopMove and a zero Move on entering a stop (the loop's stand command,
+//! the panic hook's force flag, or no command from the loop for
 //! [`WATCHDOG`]), repeats them while stopped, and sends them once more as
 //! the link closes.
 
 mod dds_thread;
+pub mod duty;
 mod health;
 mod state;
 
