@@ -39,6 +39,7 @@ pub mod mighty;
 pub mod params;
 pub mod preflight;
 pub mod protocol;
+pub mod ros2;
 pub mod sim;
 pub mod telemetry;
 pub mod trial;

@@ -28,16 +28,20 @@ pub enum EstopSource {
     /// A script, by the automation token (whatever source its body names):
     /// the one source the automation token may reset ([`super::Role`]).
     Script,
+    /// A ROS 2 node, on the e-stop topic (`tandem serve --ros2
+    /// --ros2-control`, docs/ros2.md).
+    Ros2,
 }
 
 impl EstopSource {
     /// Every source, in code order.
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 6] = [
         Self::Rest,
         Self::Dashboard,
         Self::Foxglove,
         Self::Signal,
         Self::Script,
+        Self::Ros2,
     ];
 
     /// The wire name.
@@ -49,6 +53,7 @@ impl EstopSource {
             Self::Foxglove => "foxglove",
             Self::Signal => "signal",
             Self::Script => "script",
+            Self::Ros2 => "ros2",
         }
     }
 
@@ -59,6 +64,7 @@ impl EstopSource {
             Self::Foxglove => 2,
             Self::Signal => 3,
             Self::Script => 4,
+            Self::Ros2 => 5,
         }
     }
 
@@ -68,6 +74,7 @@ impl EstopSource {
             2 => Self::Foxglove,
             3 => Self::Signal,
             4 => Self::Script,
+            5 => Self::Ros2,
             _ => Self::Rest,
         }
     }
