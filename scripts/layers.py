@@ -6,7 +6,7 @@
   (a module is a file `x.rs` or a folder `x/`; an edge is a `crate::x`
   path used anywhere in it).
 - In the server, the doors (REST in `api`, the Foxglove port in
-  `foxglove`) reach the loop through the operator layer (`operator`): no
+  `foxglove`, the ROS 2 participant in `ros2`) reach the loop through the operator layer (`operator`): no
   door imports another door, and no module but the composition root
   (`server`, the crate root) imports a door.
 
@@ -21,7 +21,7 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # The server's doors into the loop, and who may wire them together.
-DOORS = {"api", "foxglove"}
+DOORS = {"api", "foxglove", "ros2"}
 COMPOSITION = {"server", "(root)"}
 
 CRATE_PATH = re.compile(r"\bcrate::(\{[^;]*?\}|[a-z_][a-z0-9_]*)", re.S)

@@ -22,6 +22,14 @@ pub enum ServerError {
     /// A configuration rule, checked again at start.
     #[error("{0}")]
     Config(#[from] crate::ConfigError),
+    /// A door (the ROS 2 participant) could not open.
+    #[error("{door}: {reason}")]
+    Door {
+        /// Its name.
+        door: &'static str,
+        /// Why, in its own words.
+        reason: String,
+    },
     /// An OS call failed.
     #[error("{context}: {source}")]
     Io {

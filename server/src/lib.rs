@@ -36,6 +36,7 @@ pub mod preflight;
 pub mod preflight_board;
 pub mod realtime;
 pub mod recorder;
+pub mod ros2;
 mod server;
 pub mod sign_check;
 pub mod streaming;
@@ -121,6 +122,19 @@ pub async fn run(
         }
         None => None,
     };
+    let ros2 = if config.ros2.enabled {
+        config.ros2.check().map_err(ServerError::Config)?;
+        let door = server.serve_ros2(&config.ros2)?;
+        if config.ros2.control {
+            tracing::warn!(
+                "ROS 2 control on: anyone on DDS domain {} can e-stop and stop the robot",
+                config.ros2.domain
+            );
+        }
+        Some(door)
+    } else {
+        None
+    };
     let mut out = std::io::stdout().lock();
     let _ = writeln!(out, "Tandem dashboard: {}", dashboard_url(addr, &token));
     if let Some(at) = foxglove {
@@ -130,6 +144,20 @@ pub async fn run(
             "read-only"
         };
         let _ = writeln!(out, "Tandem Foxglove: ws://{at} ({mode})");
+    }
+    if let Some(door) = &ros2 {
+        let mode = if config.ros2.control {
+            "control: e-stop and stop"
+        } else {
+            "publish only"
+        };
+        let _ = writeln!(
+            out,
+            "Tandem ROS 2: domain {}, namespace {}, {} topics ({mode})",
+            config.ros2.domain,
+            config.ros2.namespace,
+            door.published.len() + door.subscribed.len()
+        );
     }
     let _ = writeln!(out, "Tandem automation token (scripts): {script_token}");
     let _ = out.flush();

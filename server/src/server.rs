@@ -320,6 +320,28 @@ impl Server {
         })
     }
 
+    /// Joins the ROS 2 graph ([`crate::ros2`]) with `config`: publishing
+    /// until the server stops, and reading the e-stop and stop topics only
+    /// with `config.control`. What it announces.
+    ///
+    /// # Errors
+    /// DDS refused the participant, a name breaks ROS 2's rules, or the
+    /// control loop has stopped already.
+    pub fn serve_ros2(
+        &self,
+        config: &crate::config::Ros2Config,
+    ) -> Result<crate::ros2::Ros2Door, ServerError> {
+        let pieces = crate::ros2::Pieces {
+            op: self.state.operator.clone(),
+            live: self.state.live.clone(),
+            epoch_ns: self.epoch_ns,
+        };
+        crate::ros2::spawn(config, pieces).map_err(|e| ServerError::Door {
+            door: "ros2",
+            reason: e.to_string(),
+        })
+    }
+
     /// The handlers' state (for [`router`] and tests).
     #[must_use]
     pub fn state(&self) -> AppState {

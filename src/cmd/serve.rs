@@ -2,8 +2,9 @@
 //! [--token T]` plus the go1 backend's `--robot ADDR --local-port P
 //! --level-flag F --stand idle|zero-walk --sensor PATH --calibration FILE
 //! --shadow`
-//! (docs/hardware.md) and `--foxglove ADDR [--foxglove-allow-remote]
-//! [--foxglove-control]` (docs/foxglove.md): binds the socket, resolves the configuration (flags over
+//! (docs/hardware.md), `--foxglove ADDR [--foxglove-allow-remote]
+//! [--foxglove-control]` (docs/foxglove.md) and `--ros2 [--ros2-domain N]
+//! [--ros2-namespace NS] [--ros2-control]` (docs/ros2.md): binds the socket, resolves the configuration (flags over
 //! `TANDEM_TOKEN` over the file over defaults) and runs the server until
 //! SIGINT or SIGTERM.
 
@@ -66,6 +67,23 @@ pub struct ServeArgs {
     /// Foxglove port (without: read-only, the e-stop only).
     #[arg(long)]
     pub foxglove_control: bool,
+    /// Join the ROS 2 graph on DDS (docs/ros2.md): the wrench, cmd_vel,
+    /// /tf, /diagnostics and the telemetry record; default `[ros2]
+    /// enabled`, else off.
+    #[arg(long)]
+    pub ros2: bool,
+    /// The DDS domain (the lab's ROS_DOMAIN_ID; default `[ros2] domain`,
+    /// else 0).
+    #[arg(long, value_name = "N")]
+    pub ros2_domain: Option<u16>,
+    /// The namespace of Tandem's topics (default `[ros2] namespace`, else
+    /// /tandem).
+    #[arg(long, value_name = "NS")]
+    pub ros2_namespace: Option<String>,
+    /// Read the e-stop and stop topics from ROS 2 (without: publish only,
+    /// no reader at all).
+    #[arg(long)]
+    pub ros2_control: bool,
     #[command(flatten)]
     pub go1: Go1Args,
 }
@@ -175,6 +193,15 @@ pub fn resolve(args: &ServeArgs) -> anyhow::Result<ServerConfig> {
     config.foxglove.allow_remote |= args.foxglove_allow_remote;
     config.foxglove.control |= args.foxglove_control;
     config.foxglove.check()?;
+    config.ros2.enabled |= args.ros2;
+    if let Some(domain) = args.ros2_domain {
+        config.ros2.domain = domain;
+    }
+    if let Some(ns) = &args.ros2_namespace {
+        config.ros2.namespace.clone_from(ns);
+    }
+    config.ros2.control |= args.ros2_control;
+    config.ros2.check()?;
     let from_env = std::env::var("TANDEM_TOKEN").ok().filter(|t| !t.is_empty());
     if let Some(token) = args.token.clone().or(from_env) {
         check_token(&token).map_err(|rule| anyhow::anyhow!("token {rule}"))?;

@@ -14,6 +14,7 @@ pub mod control;
 pub mod foxglove;
 pub mod go1;
 pub mod recordings;
+pub mod ros2;
 pub mod server;
 pub mod sim;
 pub mod telemetry;
@@ -30,6 +31,7 @@ pub use control::{ControlConfig, ControlSection};
 pub use foxglove::{FoxgloveConfig, FoxgloveSection};
 pub use go1::{Go1Section, Go1Settings};
 pub use recordings::{DEFAULT_MAX_TRIAL_COMMANDS, ExperimentsSection, RecordingsSection};
+pub use ros2::{Ros2Config, Ros2Section};
 pub use server::{
     BackendKind, DEFAULT_LISTEN, HttpConfig, ServerSection, check_token, check_tokens_differ,
 };
@@ -99,6 +101,8 @@ pub struct ConfigFile {
     pub foxglove: FoxgloveSection,
     /// `[drive]`: manual drive's limits and lease.
     pub drive: tandem_core::control::DriveLimits,
+    /// `[ros2]`: the ROS 2 participant.
+    pub ros2: Ros2Section,
 }
 
 /// Everything the server needs, validated.
@@ -141,6 +145,8 @@ pub struct ServerConfig {
     pub params: Params,
     /// The Foxglove WebSocket port.
     pub foxglove: FoxgloveConfig,
+    /// The ROS 2 participant.
+    pub ros2: Ros2Config,
 }
 
 impl Default for ServerConfig {
@@ -214,6 +220,7 @@ impl ConfigFile {
             experiment_workers: self.experiments.validate()?,
             params,
             foxglove: self.foxglove.validate()?,
+            ros2: self.ros2.validate()?,
         })
     }
 }
@@ -244,6 +251,7 @@ mod tests {
             "[sim.world]\nspeed = 1",
             "[drive]\nspeed = 1",
             "[foxglove]\nport = 1",
+            "[ros2]\ndomain_id = 1",
         ] {
             let e = ConfigFile::parse(text, "t.toml").expect_err(text);
             let msg = e.to_string();
@@ -258,6 +266,8 @@ mod tests {
             ("[drive]\nv_max_xy = 0.9", "drive.v_max_xy"),
             ("[drive]\nlease_ms = 5", "drive.lease_ms"),
             ("[foxglove]\nlisten = \"0.0.0.0:8765\"", "foxglove.listen"),
+            ("[ros2]\ndomain = 300", "ros2.domain"),
+            ("[ros2]\nnamespace = \"tandem\"", "ros2.namespace"),
             ("[control]\nspin_us = 5000", "control.spin_us"),
             ("[control]\nmax_dt_ms = 1.0", "control.max_dt_ms"),
             (
