@@ -12,6 +12,7 @@ mod pandas_example;
 mod population;
 mod recordings_python;
 mod replay;
+mod ros2;
 mod safety;
 mod server;
 mod sim;
