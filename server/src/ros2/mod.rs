@@ -13,11 +13,15 @@
 //! is no reset and no start from ROS 2, so nothing on the graph can undo
 //! an e-stop. Every DDS thread is RustDDS's or this door's own: the
 //! control thread never waits for DDS.
+//!
+//! [`wrench_input`] is a link, not a door: the person's wrench from a ROS
+//! 2 force sensor into a latest-sample cell, for a backend to read.
 
 mod control;
 mod publisher;
 mod qos;
 mod rates;
+pub mod wrench_input;
 
 use std::sync::Arc;
 

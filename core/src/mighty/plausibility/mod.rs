@@ -151,6 +151,27 @@ impl PlausibilityGate {
         self.count(judged, snapshot)
     }
 
+    /// Judges a sample that carries only the wrench u_h (a force sensor on
+    /// ROS 2, no pressures, no chamber forces): the non-finite rule and the
+    /// wrench's jump rules, with the same confirmation of a step or a ramp
+    /// as a MIGHTY sample. Counts the verdict.
+    pub fn check_wrench(&mut self, u_h: &[f64; 3]) -> Verdict {
+        let snapshot = Snapshot {
+            vacuum: 0.0,
+            f: [0.0; 4],
+            u_h: *u_h,
+        };
+        let judged = match self.static_rules(None, &snapshot) {
+            None => self.jump_rules(&snapshot),
+            Some(rejection) => {
+                self.previous = None;
+                self.before_previous = None;
+                Err(rejection)
+            }
+        };
+        self.count(judged, snapshot)
+    }
+
     /// Books a verdict.
     fn count(&mut self, judged: Result<bool, Rejection>, snapshot: Snapshot) -> Verdict {
         let c = &mut self.counts;

@@ -388,3 +388,33 @@ fn the_simulators_scenarios_pass_the_force_rules() {
         Verdict::Accepted
     );
 }
+
+#[test]
+fn a_wrench_only_sample_meets_the_wrench_rules() {
+    let mut g = gate();
+    assert_eq!(g.check_wrench(&[1.0, 0.0, 0.0]), Verdict::Accepted);
+    assert_eq!(g.check_wrench(&[3.0, -1.0, 0.1]), Verdict::Accepted);
+    // One spike of 40 N: a jump, refused.
+    assert_eq!(
+        g.check_wrench(&[43.0, -1.0, 0.1]),
+        rejected(RejectReason::Jump, SampleField::FX)
+    );
+    // Back where it was: accepted; then a real step, confirmed by its
+    // second sample.
+    assert_eq!(g.check_wrench(&[3.0, -1.0, 0.1]), Verdict::Accepted);
+    assert_eq!(
+        g.check_wrench(&[3.0, -1.0, 2.0]),
+        rejected(RejectReason::Jump, SampleField::TauZ)
+    );
+    assert_eq!(g.check_wrench(&[3.0, -1.0, 2.0]), Verdict::Accepted);
+    assert_eq!(
+        g.check_wrench(&[f64::NAN, 0.0, 0.0]),
+        rejected(RejectReason::NonFinite, SampleField::FX)
+    );
+    // A run of refusals halts as for a MIGHTY sample.
+    let mut last = Verdict::Accepted;
+    for _ in 0..3 {
+        last = g.check_wrench(&[0.0, f64::INFINITY, 0.0]);
+    }
+    assert!(matches!(last, Verdict::Implausible(_)), "{last:?}");
+}
