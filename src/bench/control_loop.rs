@@ -151,6 +151,11 @@ async fn phase(config: &BenchConfig, clients: usize) -> Result<PhaseReport, Serv
     } else {
         None
     };
+    // `[ros2] enabled` in the bench's --config: the loop measured with
+    // the ROS 2 participant publishing beside it.
+    if config.server.ros2.enabled {
+        let _ = server.serve_ros2(&config.server.ros2)?;
+    }
     let (stop_server, server_stopped) = tokio::sync::oneshot::channel::<()>();
     let serving = tokio::spawn(server.serve(listener, async {
         let _ = server_stopped.await;

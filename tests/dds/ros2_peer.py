@@ -112,7 +112,8 @@ def collect(seconds):
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         for key, r in readers.items():
-            got[key].extend(r.take(N=1000))
+            # An invalid sample marks a writer gone (Tandem stopping).
+            got[key].extend(x for x in r.take(N=1000) if type(x).__name__ != "InvalidSample")
         time.sleep(0.01)
     w, c, tf, d, t = (got[k] for k in ("wrench", "cmd_vel", "tf", "diagnostics", "telemetry"))
     last_d = d[-1].status[0] if d else None

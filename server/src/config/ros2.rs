@@ -3,7 +3,9 @@
 //! participant on DDS, off by default. It publishes only, unless control
 //! is asked for: then, and only then, it reads the e-stop and stop topics
 //! (a ROS 2 graph has no authentication; anyone on the domain could
-//! write them).
+//! write them). The namespace may not be the root: Tandem publishes the
+//! command it computes on `cmd_vel`, and `/cmd_vel` is what robot base
+//! drivers subscribe to, so a driver on the graph would obey it.
 
 use serde::Deserialize;
 use tandem_core::ros2::names::check_namespace;
@@ -69,6 +71,12 @@ impl Ros2Config {
             ));
         }
         check_namespace(&self.namespace).map_err(|e| invalid("ros2.namespace", e.rule))?;
+        if self.namespace == "/" {
+            return Err(invalid(
+                "ros2.namespace",
+                "must not be the root: Tandem's command would be /cmd_vel, the topic robot drivers obey",
+            ));
+        }
         Ok(())
     }
 }
@@ -118,6 +126,7 @@ mod tests {
             ("/tandem/", "slash"),
             ("/tan-dem", "ASCII"),
             ("/1x", "digit"),
+            ("/", "robot drivers obey"),
         ] {
             let s = Ros2Section {
                 namespace: Some(ns.into()),

@@ -148,3 +148,27 @@ fn publishes_every_topic_and_follows_the_push_read_only() {
         s["control"] == "running"
     });
 }
+
+#[test]
+fn a_namespace_that_breaks_a_rule_is_refused_naming_the_key() {
+    for (ns, rule) in [
+        ("/1dog", "digit"),
+        ("/", "robot drivers obey"),
+        ("tandem", "start with '/'"),
+    ] {
+        let out = crate::support::run(crate::support::tandem().args([
+            "serve",
+            "--listen",
+            "127.0.0.1:0",
+            "--ros2",
+            "--ros2-namespace",
+            ns,
+        ]));
+        assert!(!out.status.success(), "{ns} accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("ros2.namespace") && err.contains(rule),
+            "{ns}: {err}"
+        );
+    }
+}
