@@ -248,6 +248,7 @@ impl Server {
                     Duration::from_millis(config.telemetry.evict_after_ms),
                 )),
                 recorder: recorder_handle.clone(),
+                ros2: Arc::new(crate::telemetry::Ros2Stats::default()),
             }),
             recordings: Arc::new(Recordings {
                 recorder: recorder_handle.clone(),
@@ -335,6 +336,7 @@ impl Server {
             op: self.state.operator.clone(),
             live: self.state.live.clone(),
             epoch_ns: self.epoch_ns,
+            books: self.state.books.ros2.clone(),
         };
         crate::ros2::spawn(config, pieces).map_err(|e| ServerError::Door {
             door: "ros2",

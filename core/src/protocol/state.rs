@@ -105,6 +105,27 @@ pub struct StateReply<H = HardwareObject> {
     /// (docs/hardware.md).
     #[serde(default)]
     pub lag: LagReport,
+    /// The ROS 2 participant (docs/ros2.md); absent while off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ros2: Option<Ros2Reply>,
+}
+
+/// The ROS 2 participant's settings and figures.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct Ros2Reply {
+    /// The DDS domain.
+    pub domain: u16,
+    /// The namespace of Tandem's topics.
+    pub namespace: String,
+    /// The e-stop and stop topics are read (`--ros2-control`).
+    pub control: bool,
+    /// Samples written, every topic together.
+    pub written: u64,
+    /// Writes DDS refused.
+    pub failed: u64,
+    /// Loop records the participant lost while it lagged behind the
+    /// telemetry broadcast (its topics then skipped a sample).
+    pub lost_records: u64,
 }
 
 /// The Foxglove WebSocket port's figures.

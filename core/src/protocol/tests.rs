@@ -81,6 +81,14 @@ pub(super) fn sample_state() -> StateReply {
                 lag_s: Some(0.31),
             }; 3],
         },
+        ros2: Some(super::state::Ros2Reply {
+            domain: 42,
+            namespace: "/lab/dog_1".into(),
+            control: true,
+            written: 1200,
+            failed: 0,
+            lost_records: 3,
+        }),
     }
 }
 
@@ -212,6 +220,7 @@ fn the_wire_names_are_the_documented_ones() {
             "loop",
             "params",
             "recording_failed",
+            "ros2",
             "shadow",
             "sim",
             "t",

@@ -50,6 +50,8 @@ pub struct Books {
     pub hardware: Option<HardwareHandle>,
     /// The Foxglove port's books.
     pub foxglove: Arc<FoxgloveStats>,
+    /// The ROS 2 participant's books.
+    pub ros2: Arc<crate::telemetry::Ros2Stats>,
     /// The recorder (absent when recording is off): its health.
     pub recorder: Option<RecorderHandle>,
 }

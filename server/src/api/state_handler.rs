@@ -75,5 +75,6 @@ pub async fn get_state(
         drive: op.drive_report(),
         foxglove: books.foxglove.report(),
         lag: LagReport::judge(&live.board.lag(), params.tau_hat),
+        ros2: books.ros2.report(),
     }))
 }

@@ -30,11 +30,12 @@ use tandem_core::ros2::names::NameError;
 use thiserror::Error;
 
 pub use control::{ESTOP, STOP};
-pub use publisher::{CMD_VEL, DIAGNOSTICS, PublisherBooks, TELEMETRY, TF, WRENCH};
+pub use publisher::{CMD_VEL, DIAGNOSTICS, TELEMETRY, TF, WRENCH};
 
 use crate::config::Ros2Config;
 use crate::live::Live;
 use crate::operator::Operator;
+use crate::telemetry::Ros2Stats;
 
 /// Why the participant could not start.
 #[derive(Debug, Error)]
@@ -85,6 +86,8 @@ pub struct Pieces {
     pub live: Arc<Live>,
     /// CLOCK_MONOTONIC (ns) of the loop's t = 0.
     pub epoch_ns: u64,
+    /// The door's books (`GET /api/state`'s `ros2`).
+    pub books: Arc<Ros2Stats>,
 }
 
 /// A running participant.
@@ -95,7 +98,7 @@ pub struct Ros2Door {
     /// The topics read (empty without control).
     pub subscribed: Vec<TopicPlan>,
     /// The writers' counts.
-    pub books: Arc<PublisherBooks>,
+    pub books: Arc<Ros2Stats>,
 }
 
 /// Unix ns of the monotonic time `epoch_ns`.
@@ -114,7 +117,12 @@ fn unix_of_monotonic(epoch_ns: u64) -> u64 {
 /// DDS refused the participant or an entity, a name breaks ROS 2's rules,
 /// or the loop has stopped.
 pub fn spawn(config: &Ros2Config, pieces: Pieces) -> Result<Ros2Door, Ros2Error> {
-    let Pieces { op, live, epoch_ns } = pieces;
+    let Pieces {
+        op,
+        live,
+        epoch_ns,
+        books,
+    } = pieces;
     let records = live
         .telemetry
         .upgrade()
@@ -130,7 +138,6 @@ pub fn spawn(config: &Ros2Config, pieces: Pieces) -> Result<Ros2Door, Ros2Error>
         let readers = control::Readers::create(&dp, &config.namespace, &mut subscribed)?;
         control::spawn(readers, op);
     }
-    let books = Arc::new(PublisherBooks::default());
     let feed = publisher::Feed {
         records,
         period_s: live.period_s,
@@ -138,6 +145,7 @@ pub fn spawn(config: &Ros2Config, pieces: Pieces) -> Result<Ros2Door, Ros2Error>
         backend: live.backend.as_str(),
     };
     let _thread = publisher::spawn(writers, feed, books.clone(), dp)?;
+    let _ = books.running.set(config.clone());
     Ok(Ros2Door {
         published,
         subscribed,

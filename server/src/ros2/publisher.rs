@@ -8,7 +8,7 @@
 //! (the pump's end, at shutdown).
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::Ordering;
 
 use rustdds::no_key::DataWriter;
 use rustdds::{CDRSerializerAdapter, DomainParticipant, Publisher, TopicKind};
@@ -25,7 +25,7 @@ use tokio::sync::broadcast::{self, error::RecvError};
 
 use super::rates::{self, Decimator};
 use super::{Ros2Error, TopicPlan, qos};
-use crate::telemetry::TelemetryBatch;
+use crate::telemetry::{Ros2Stats, TelemetryBatch};
 
 /// The topics Tandem publishes: relative names go under the namespace.
 pub const WRENCH: &str = "wrench";
@@ -39,17 +39,6 @@ pub const TF: &str = "/tf";
 pub const DIAGNOSTICS: &str = "/diagnostics";
 
 type Writer<M> = DataWriter<M, CDRSerializerAdapter<M>>;
-
-/// What the writers have done, shared with the server.
-#[derive(Debug, Default)]
-pub struct PublisherBooks {
-    /// Samples written, every topic together.
-    pub written: AtomicU64,
-    /// Writes DDS refused.
-    pub failed: AtomicU64,
-    /// Records lost while this thread lagged on the broadcast.
-    pub lost_records: AtomicU64,
-}
 
 /// The five writers.
 pub struct Writers {
@@ -200,7 +189,7 @@ pub struct Feed {
 /// Counts a write (the sample is gone either way: a refused one is
 /// counted, never retried, so this thread keeps up with the loop).
 #[allow(clippy::needless_pass_by_value)] // Takes the write's own result.
-fn count<E>(books: &PublisherBooks, r: Result<(), E>) {
+fn count<E>(books: &Ros2Stats, r: Result<(), E>) {
     let counter = if r.is_ok() {
         &books.written
     } else {
@@ -209,13 +198,7 @@ fn count<E>(books: &PublisherBooks, r: Result<(), E>) {
     counter.fetch_add(1, Ordering::Relaxed);
 }
 
-fn publish(
-    w: &Writers,
-    s: &mut Schedule,
-    feed: &Feed,
-    books: &PublisherBooks,
-    r: &TelemetryRecord,
-) {
+fn publish(w: &Writers, s: &mut Schedule, feed: &Feed, books: &Ros2Stats, r: &TelemetryRecord) {
     // t ≥ 0 and far below 2⁶⁴ ns.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let stamp = feed.unix_at_t0_ns + (r.t.max(0.0) * 1e9) as u64;
@@ -247,7 +230,7 @@ fn publish(
 pub fn spawn(
     writers: Writers,
     mut feed: Feed,
-    books: Arc<PublisherBooks>,
+    books: Arc<Ros2Stats>,
     participant: DomainParticipant,
 ) -> std::io::Result<std::thread::JoinHandle<()>> {
     std::thread::Builder::new()

@@ -6,9 +6,11 @@
 mod clients;
 mod foxglove_stats;
 mod pump;
+mod ros2_stats;
 mod status;
 
 pub use clients::{ClientRegistry, ClientSlot, Eviction, Full, STALLED_FOR_ADMISSION};
 pub use foxglove_stats::FoxgloveStats;
 pub use pump::{PumpConfig, TelemetryBatch, spawn_pump};
+pub use ros2_stats::Ros2Stats;
 pub use status::StatusBoard;

@@ -53,6 +53,8 @@ fn the_estop_topic_latches_the_estop_and_ros2_cannot_clear_it() {
         written.elapsed()
     );
     assert_eq!(state["estop"]["source"], "ros2", "{state}");
+    assert_eq!(state["ros2"]["control"], true, "{state}");
+    assert_eq!(state["ros2"]["namespace"], ns, "{state}");
     let seq = state["estop"]["seq"].clone();
 
     // Nothing from ROS 2 clears it: a stop is refused by the transition

@@ -144,6 +144,17 @@ fn publishes_every_topic_and_follows_the_push_read_only() {
     let (_, state) = served.api_blocking("GET", "/api/state", None);
     assert_eq!(state["control"], "running", "{state}");
     assert!(state["estop"].is_null(), "{state}");
+    let ros2 = &state["ros2"];
+    assert_eq!(
+        (ros2["domain"].as_u64(), ros2["control"].as_bool()),
+        (Some(3), Some(false)),
+        "{state}"
+    );
+    assert_eq!(ros2["namespace"], "/tandem");
+    assert!(
+        f(&ros2["written"]) > 500.0 && f(&ros2["failed"]) == 0.0,
+        "{ros2}"
+    );
     let _ = state_until(&served, Duration::from_secs(1), |s| {
         s["control"] == "running"
     });

@@ -420,6 +420,7 @@ impl ServerInner {
             drive: tandem_core::protocol::drive::DriveReport::default(),
             foxglove: None,
             lag: tandem_core::protocol::state::LagReport::default(),
+            ros2: None,
         }
     }
 }
