@@ -8,6 +8,8 @@ stdout.
 Commands:
   matched SECONDS      wait until every topic has a writer; report each
   collect SECONDS      read for SECONDS; summarise each topic
+  estop_rtt TEXT       write TEXT on estop; time until /diagnostics shows
+                       the e-stop (ERROR, source ros2)
   publish NAME TEXT    write std_msgs/String TEXT on NAME (estop, stop, and
                        reset and start, which Tandem must never read)
   quit
@@ -175,6 +177,32 @@ def publish(name, text):
     out({"published": name, "matched_readers": n})
 
 
+def estop_rtt(text):
+    """The e-stop's round trip as a ROS 2 node sees it: from the write to
+    the first /diagnostics sample that shows it latched from ROS 2."""
+    w = writers["estop"]
+    end = time.monotonic() + 3.0
+    while time.monotonic() < end and not w.get_matched_subscriptions():
+        time.sleep(0.05)
+    time.sleep(0.3)
+    d = readers["diagnostics"]
+    while d.take(N=1000):
+        pass
+    sent = time.monotonic()
+    w.write(m.String(data=text))
+    while time.monotonic() < sent + 5.0:
+        for x in d.take(N=100):
+            if type(x).__name__ == "InvalidSample":
+                continue
+            s = x.status[0]
+            values = {kv.key: kv.value for kv in s.values}
+            if s.level == 2 and values.get("estop_source") == "ros2":
+                out({"estop_rtt_ms": (time.monotonic() - sent) * 1e3})
+                return
+        time.sleep(0.0005)
+    out({"estop_rtt_ms": None})
+
+
 out({"ready": True})
 for line in sys.stdin:
     cmd = line.split(maxsplit=2)
@@ -184,6 +212,8 @@ for line in sys.stdin:
         matched(float(cmd[1]))
     elif cmd[0] == "collect":
         collect(float(cmd[1]))
+    elif cmd[0] == "estop_rtt":
+        estop_rtt(line.split(maxsplit=1)[1].strip() if len(cmd) > 1 else "")
     elif cmd[0] == "publish":
         publish(cmd[1], cmd[2].strip() if len(cmd) > 2 else "")
     elif cmd[0] == "quit":

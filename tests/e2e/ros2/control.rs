@@ -4,7 +4,7 @@
 //! is refused while e-stopped, and there is no reset or start topic to
 //! write).
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use super::topics::{assert_topics, state_until};
 use super::{PUSH, Peer, dds_python};
@@ -36,22 +36,17 @@ fn the_estop_topic_latches_the_estop_and_ros2_cannot_clear_it() {
         s["control"] == "running"
     });
 
-    let sent = peer.ask(
-        "publish estop e2e: the person let go",
-        Duration::from_secs(10),
-    );
-    let written = Instant::now();
-    assert_eq!(
-        sent["matched_readers"], 1,
-        "Tandem reads the e-stop: {sent}"
-    );
-    let state = state_until(&served, Duration::from_secs(5), |s| {
+    // The round trip as the graph sees it: the write on the e-stop topic,
+    // then the first /diagnostics that shows the e-stop latched from ROS 2.
+    let rtt = peer.ask("estop_rtt e2e: the person let go", Duration::from_secs(15));
+    let rtt_ms = rtt["estop_rtt_ms"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("the diagnostics never showed the e-stop: {rtt}"));
+    eprintln!("ROS 2 e-stop: write → /diagnostics ERROR (source ros2) in {rtt_ms:.1} ms");
+    assert!(rtt_ms < 1000.0, "{rtt_ms} ms");
+    let state = state_until(&served, Duration::from_secs(1), |s| {
         s["control"] == "estopped"
     });
-    eprintln!(
-        "ROS 2 e-stop written → /api/state estopped within {:?} (20 ms polls)",
-        written.elapsed()
-    );
     assert_eq!(state["estop"]["source"], "ros2", "{state}");
     assert_eq!(state["ros2"]["control"], true, "{state}");
     assert_eq!(state["ros2"]["namespace"], ns, "{state}");
