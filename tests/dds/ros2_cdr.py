@@ -21,7 +21,6 @@ def build(cls, value):
     for field in dataclasses.fields(cls):
         v = value[field.name]
         hint = hints[field.name]
-        inner = typing.get_args(hint)
         if isinstance(v, dict):
             kwargs[field.name] = build(hint, v)
         elif isinstance(v, list) and v and isinstance(v[0], dict):
@@ -29,7 +28,6 @@ def build(cls, value):
             kwargs[field.name] = [build(item, x) for x in v]
         else:
             kwargs[field.name] = v
-        del inner
     return cls(**kwargs)
 
 
