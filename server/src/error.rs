@@ -22,6 +22,9 @@ pub enum ServerError {
     /// The Go2 backend could not start.
     #[error(transparent)]
     Go2(#[from] crate::backend::go2::Go2BackendError),
+    /// The ROS 2 base backend could not start.
+    #[error(transparent)]
+    Ros2Base(#[from] crate::backend::ros2_base::Ros2BaseError),
     /// A configuration rule, checked again at start.
     #[error("{0}")]
     Config(#[from] crate::ConfigError),

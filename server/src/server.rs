@@ -15,6 +15,7 @@ use tokio::sync::broadcast;
 use crate::api::{AppState, Books, Experiments, PageFiles, Recordings, Sockets, Tokens, router};
 use crate::backend::go1::Go1Backend;
 use crate::backend::go2::Go2Backend;
+use crate::backend::ros2_base::Ros2BaseBackend;
 use crate::backend::sim::SimBackend;
 use crate::backend::{Backend, BackendHandles, BackendKind};
 use crate::config::ServerConfig;
@@ -71,6 +72,7 @@ impl Server {
                     sim: Some(handle),
                     hardware: None,
                     go2: None,
+                    ros2_base: None,
                     sim_starts: Some(backend.record_starts()),
                 };
                 Self::start_with(backend, handles, config, token)
@@ -82,6 +84,20 @@ impl Server {
                     sim: None,
                     hardware: Some(handle),
                     go2: None,
+                    ros2_base: None,
+                    sim_starts: None,
+                };
+                Self::start_with(backend, handles, config, token)
+            }
+            BackendKind::Ros2 => {
+                let (backend, handle) =
+                    Ros2BaseBackend::open(&config.ros2_base, config.ros2.domain)
+                        .map_err(ServerError::Ros2Base)?;
+                let handles = BackendHandles {
+                    sim: None,
+                    hardware: None,
+                    go2: None,
+                    ros2_base: Some(handle),
                     sim_starts: None,
                 };
                 Self::start_with(backend, handles, config, token)
@@ -92,6 +108,7 @@ impl Server {
                     sim: None,
                     hardware: None,
                     go2: Some(handle),
+                    ros2_base: None,
                     sim_starts: None,
                 };
                 Self::start_with(backend, handles, config, token)
@@ -135,6 +152,7 @@ impl Server {
                 // Shadow works on every backend: the send point is the loop's.
                 shadow: match kind {
                     BackendKind::Go2 => config.go2.shadow,
+                    BackendKind::Ros2 => config.ros2_base.shadow,
                     _ => config.go1.shadow,
                 },
             },
@@ -173,6 +191,7 @@ impl Server {
                             kind,
                             match kind {
                                 BackendKind::Go2 => &config.go2.calibration,
+                                BackendKind::Ros2 => &config.ros2_base.calibration,
                                 _ => &config.go1.calibration,
                             },
                         ),
@@ -266,6 +285,7 @@ impl Server {
                 connections: connections.clone(),
                 hardware: handles.hardware,
                 go2: handles.go2,
+                ros2_base: handles.ros2_base,
                 foxglove: Arc::new(FoxgloveStats::new(
                     config.foxglove,
                     Duration::from_millis(config.telemetry.evict_after_ms),

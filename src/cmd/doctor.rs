@@ -100,8 +100,16 @@ fn parse_loop_seconds(text: &str) -> Result<f64, String> {
 /// check.
 pub fn run(args: &DoctorArgs) -> anyhow::Result<()> {
     let on_go2 = args.backend == Some(BackendArg::Go2);
-    if args.backend == Some(BackendArg::Sim) {
-        anyhow::bail!("--backend sim: the pre-flight checks a robot (go1 or go2)");
+    match args.backend {
+        Some(BackendArg::Sim) => {
+            anyhow::bail!("--backend sim: the pre-flight checks a robot (go1 or go2)")
+        }
+        Some(BackendArg::Ros2) => {
+            anyhow::bail!(
+                "--backend ros2: the pre-flight has no checks for a ROS 2 base yet (go1 or go2)"
+            )
+        }
+        _ => {}
     }
     let mut config = resolve(&ServeArgs {
         config: args.config.clone(),

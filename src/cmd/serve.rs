@@ -17,6 +17,7 @@ use tandem_server::api::PageFile;
 use tandem_server::backend::BackendKind;
 use tandem_server::config::go1::{Go1Settings, parse_level_flag};
 use tandem_server::config::go2::{Go2Settings, MAX_DOMAIN};
+use tandem_server::config::ros2_base::Ros2BaseSettings;
 use tandem_server::config::{check_token, check_tokens_differ};
 use tandem_server::links::go1_udp::StandCommand;
 use tandem_server::{ConfigFile, Listeners, ServerConfig};
@@ -30,6 +31,9 @@ pub enum BackendArg {
     Go1,
     /// The Unitree Go2 (DDS) + MIGHTY cup.
     Go2,
+    /// A ROS 2 mobile base (Twist on --cmd-vel, Odometry on --odom) +
+    /// MIGHTY cup.
+    Ros2,
 }
 
 /// Arguments of `tandem serve`.
@@ -132,12 +136,37 @@ pub struct Go1Args {
     /// or its address (default: every interface).
     #[arg(long, value_name = "IFACE")]
     pub interface: Option<String>,
+    /// ROS 2 base: its command topic, `geometry_msgs/msg/Twist`
+    /// (default `[ros2_base] cmd_vel`, else /cmd_vel).
+    #[arg(long, value_name = "TOPIC")]
+    pub cmd_vel: Option<String>,
+    /// ROS 2 base: its odometry topic, `nav_msgs/msg/Odometry` (default
+    /// `[ros2_base] odom`, else /odom).
+    #[arg(long, value_name = "TOPIC")]
+    pub odom: Option<String>,
     /// Go2: the DDS domain (default 0, the robot's).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(0..=i64::from(MAX_DOMAIN)))]
     pub domain: Option<u16>,
 }
 
 impl Go1Args {
+    /// Lays the flags over the `[ros2_base]` settings.
+    fn apply_ros2_base(&self, base: &mut Ros2BaseSettings) {
+        if let Some(t) = &self.cmd_vel {
+            base.cmd_vel = t.clone();
+        }
+        if let Some(t) = &self.odom {
+            base.odom = t.clone();
+        }
+        if let Some(s) = &self.sensor {
+            base.sensor = Some(s.clone());
+        }
+        if let Some(c) = &self.calibration {
+            base.calibration = Some(c.clone());
+        }
+        base.shadow |= self.shadow;
+    }
+
     /// Lays the flags over the `[go2]` settings.
     fn apply_go2(&self, go2: &mut Go2Settings) {
         if let Some(i) = &self.interface {
@@ -203,10 +232,13 @@ pub fn resolve(args: &ServeArgs) -> anyhow::Result<ServerConfig> {
             BackendArg::Sim => BackendKind::Sim,
             BackendArg::Go1 => BackendKind::Go1,
             BackendArg::Go2 => BackendKind::Go2,
+            BackendArg::Ros2 => BackendKind::Ros2,
         };
     }
     args.go1.apply(&mut config.go1)?;
     args.go1.apply_go2(&mut config.go2);
+    args.go1.apply_ros2_base(&mut config.ros2_base);
+    config.ros2_base.dds_topics()?;
     if let Some(dir) = &args.recordings {
         config.recordings_dir = Some(dir.clone());
     }

@@ -21,6 +21,8 @@ pub enum Backend {
     Go1,
     /// The Unitree Go2 over DDS and the MIGHTY cup over serial.
     Go2,
+    /// A ROS 2 mobile base and the MIGHTY cup over serial.
+    Ros2,
 }
 
 impl Backend {
@@ -31,6 +33,7 @@ impl Backend {
             Self::Sim => "sim",
             Self::Go1 => "go1",
             Self::Go2 => "go2",
+            Self::Ros2 => "ros2",
         }
     }
 }

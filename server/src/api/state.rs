@@ -50,6 +50,8 @@ pub struct Books {
     pub hardware: Option<HardwareHandle>,
     /// The Go2 links (go2 backend only).
     pub go2: Option<crate::backend::go2::Go2Handle>,
+    /// The ROS 2 base's links (ros2 backend only).
+    pub ros2_base: Option<crate::backend::ros2_base::Ros2BaseHandle>,
     /// The Foxglove port's books.
     pub foxglove: Arc<FoxgloveStats>,
     /// The ROS 2 participant's books.

@@ -25,6 +25,7 @@ pub(super) fn wire_backend(kind: BackendKind) -> Backend {
         BackendKind::Sim => Backend::Sim,
         BackendKind::Go1 => Backend::Go1,
         BackendKind::Go2 => Backend::Go2,
+        BackendKind::Ros2 => Backend::Ros2,
     }
 }
 
@@ -42,7 +43,10 @@ pub async fn get_state(
     let hardware = match (&books.hardware, &books.go2) {
         (Some(h), _) => Some(LinksReport::Go1(h.status.report())),
         (None, Some(g)) => Some(LinksReport::Go2(g.status.report())),
-        (None, None) => None,
+        (None, None) => books
+            .ros2_base
+            .as_ref()
+            .map(|b| LinksReport::Ros2(b.status.report())),
     };
     Ok(Json(StateReply {
         backend: wire_backend(live.backend),

@@ -173,4 +173,6 @@ pub enum LinksReport {
     Go1(super::go1_status::HardwareReport),
     /// The go2 backend's.
     Go2(Go2HardwareReport),
+    /// The ros2 backend's.
+    Ros2(super::ros2_base::Ros2BaseReport),
 }

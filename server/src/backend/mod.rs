@@ -17,6 +17,7 @@ pub mod go1;
 pub mod go1_status;
 pub mod go2;
 pub mod go2_status;
+pub mod ros2_base;
 pub mod sim;
 
 use std::sync::Arc;
@@ -78,6 +79,8 @@ pub struct BackendHandles {
     pub hardware: Option<go1::HardwareHandle>,
     /// The Go2 links' status.
     pub go2: Option<go2::Go2Handle>,
+    /// The ROS 2 base's links' status.
+    pub ros2_base: Option<ros2_base::Ros2BaseHandle>,
     /// Sim: the world's state at each start, for the recorder (the
     /// closed-loop what-if of a trial).
     pub sim_starts: Option<rtrb::Consumer<tandem_core::trial::closed_loop::SimStart>>,

@@ -16,6 +16,7 @@ pub mod go1;
 pub mod go2;
 pub mod recordings;
 pub mod ros2;
+pub mod ros2_base;
 pub mod server;
 pub mod sim;
 pub mod telemetry;
@@ -34,6 +35,7 @@ pub use go1::{Go1Section, Go1Settings};
 pub use go2::{Go2Section, Go2Settings};
 pub use recordings::{DEFAULT_MAX_TRIAL_COMMANDS, ExperimentsSection, RecordingsSection};
 pub use ros2::{Ros2Config, Ros2Section};
+pub use ros2_base::{Ros2BaseSection, Ros2BaseSettings};
 pub use server::{
     BackendKind, DEFAULT_LISTEN, HttpConfig, ServerSection, check_token, check_tokens_differ,
 };
@@ -107,6 +109,8 @@ pub struct ConfigFile {
     pub drive: tandem_core::control::DriveLimits,
     /// `[ros2]`: the ROS 2 participant.
     pub ros2: Ros2Section,
+    /// `[ros2_base]`: a ROS 2 mobile base as the robot.
+    pub ros2_base: Ros2BaseSection,
 }
 
 /// Everything the server needs, validated.
@@ -153,6 +157,8 @@ pub struct ServerConfig {
     pub foxglove: FoxgloveConfig,
     /// The ROS 2 participant.
     pub ros2: Ros2Config,
+    /// `--backend ros2`'s base.
+    pub ros2_base: Ros2BaseSettings,
 }
 
 impl Default for ServerConfig {
@@ -229,6 +235,7 @@ impl ConfigFile {
             params,
             foxglove: self.foxglove.validate()?,
             ros2: self.ros2.validate()?,
+            ros2_base: self.ros2_base.validate()?,
         })
     }
 }

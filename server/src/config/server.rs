@@ -24,6 +24,9 @@ pub enum BackendKind {
     /// The Unitree Go2 over DDS (Unitree SDK2's sport service) and the
     /// MIGHTY cup over serial.
     Go2,
+    /// A ROS 2 mobile base (Twist on cmd_vel, Odometry back) and the
+    /// MIGHTY cup over serial.
+    Ros2,
 }
 
 impl BackendKind {
@@ -34,6 +37,7 @@ impl BackendKind {
             Self::Sim => "sim",
             Self::Go1 => "go1",
             Self::Go2 => "go2",
+            Self::Ros2 => "ros2",
         }
     }
 
@@ -41,7 +45,7 @@ impl BackendKind {
     /// trials need their labels.
     #[must_use]
     pub fn is_robot(self) -> bool {
-        matches!(self, Self::Go1 | Self::Go2)
+        matches!(self, Self::Go1 | Self::Go2 | Self::Ros2)
     }
 }
 
@@ -51,7 +55,7 @@ impl BackendKind {
 pub struct ServerSection {
     /// Listen address (default 127.0.0.1:8080).
     pub listen: Option<String>,
-    /// `sim` (default), `go1` or `go2`.
+    /// `sim` (default), `go1`, `go2` or `ros2`.
     pub backend: Option<BackendKind>,
     /// API token (default random; `TANDEM_TOKEN` and `--token` win).
     pub token: Option<String>,

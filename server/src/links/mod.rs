@@ -35,8 +35,10 @@ pub mod latest_sample;
 pub mod line_framer;
 pub mod mighty_serial;
 pub mod pressure_recorder;
+pub mod ros2_base;
 pub mod sensor_gate;
 pub mod serial_health;
+pub mod stop_duty;
 
 #[cfg(test)]
 mod tests;

@@ -8,12 +8,14 @@ use tandem_core::control::{Role, operator_only};
 use tandem_core::protocol::preflight::{OverrideBody, PreflightReply, PreflightReport};
 
 use super::{Operator, OperatorError};
+use crate::backend::BackendKind;
 
 impl Operator {
-    /// The backend holds Start on the pre-flight (a robot's).
+    /// The backend holds Start on the pre-flight (the Go1's and the Go2's,
+    /// whose checks exist; a ROS 2 base has none yet).
     #[must_use]
     pub fn preflight_required(&self) -> bool {
-        self.parts.backend.is_robot()
+        matches!(self.parts.backend, BackendKind::Go1 | BackendKind::Go2)
     }
 
     /// Whether a Start may go as far as the pre-flight is concerned.

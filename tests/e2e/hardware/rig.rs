@@ -134,14 +134,16 @@ pub async fn clear_preflight(served: &Served) {
 }
 
 /// Whether `state` shows both links ok with a sample and a HighState
-/// taken (a Go1's HighState or a Go2's state): before the first tick the
+/// taken (a Go1's HighState, a Go2's state, a ROS 2 base's odometry):
+/// before the first tick the
 /// board shows defaults.
 pub fn links_ready(state: &Value) -> bool {
     state["links"]["robot"] == "ok"
         && state["links"]["sensor"] == "ok"
         && state["hardware"]["sensor"]["sample_seq"].as_u64() > Some(0)
         && (state["hardware"]["robot"]["good"].as_u64() > Some(0)
-            || state["hardware"]["go2"]["states"].as_u64() > Some(0))
+            || state["hardware"]["go2"]["states"].as_u64() > Some(0)
+            || state["hardware"]["base"]["states"].as_u64() > Some(0))
 }
 
 /// Waits (10 s at most) until [`links_ready`].

@@ -6,6 +6,7 @@
 //! network namespace of its own (`support::netns`: multicast on `lo`, as
 //! RTPS discovery needs), so tests never see one another's participants.
 
+mod base;
 mod control;
 mod topics;
 

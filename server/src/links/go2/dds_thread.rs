@@ -4,7 +4,7 @@
 //! Each poll ([`super::POLL`]) it takes every state (keeping the robot's
 //! writer only, and only states whose stamp moved), every reply to its own
 //! calls, and the loop's newest command; then it publishes what the stop
-//! duty ([`super::duty`]) says: a Move for each new walking command, or
+//! duty ([`crate::links::stop_duty`]) says: a Move for each new walking command, or
 //! StopMove and a zero Move on entering a stop and again while it lasts. QoS: requests reliable (keep last 16), as CycloneDDS's
 //! writer default that the SDK uses, so any reader matches; replies and
 //! states best effort (keep last), which matches any writer, and a lost
@@ -23,8 +23,8 @@ use tandem_core::go2::wire::{
     Request, RequestHeader, RequestIdentity, RequestPolicy, Response, SportModeState,
 };
 
-use super::duty::StopDuty;
 use super::{Go2Health, Go2LinkConfig, Go2LinkError, Go2State, POLL, Tick};
+use crate::links::stop_duty::StopDuty;
 
 /// After the last StopMove at close, time for RustDDS to send it.
 const CLOSE_GRACE: Duration = Duration::from_millis(100);

@@ -8,7 +8,7 @@
 //! ([`Go2Link`]); the `go2-dds` thread ([`dds_thread`]) owns the
 //! participant, publishes the requests and reads the states and replies.
 //!
-//! Stops are the link's own duty ([`duty`]), never the robot's: what a
+//! Stops are the link's own duty ([`crate::links::stop_duty`]), never the robot's: what a
 //! Go2 does when Moves stop coming is not documented. The DDS thread sends
 //! StopMove and a zero Move on entering a stop (the loop's stand command,
 //! the panic hook's force flag, or no command from the loop for
@@ -16,7 +16,6 @@
 //! the link closes.
 
 mod dds_thread;
-pub mod duty;
 mod health;
 mod state;
 
@@ -28,9 +27,7 @@ use std::time::{Duration, Instant};
 pub use health::{Go2Health, Go2HealthReport};
 pub use state::Go2State;
 
-/// How long the DDS thread waits for the loop's next command before it
-/// stops the robot itself (ten 2 ms ticks).
-pub const WATCHDOG: Duration = Duration::from_millis(20);
+pub use crate::links::stop_duty::{LinkCommand as Go2Command, WATCHDOG};
 /// The DDS thread's poll period: its added latency, at most.
 pub const POLL: Duration = Duration::from_micros(250);
 /// Commands and states the rings hold (a tick's worth is one of each).
@@ -38,15 +35,6 @@ const RING: usize = 256;
 /// State → Move latencies kept for a reader (`tandem bench dds`); without
 /// one the ring fills and the newest are dropped, costing nothing.
 const LATENCY_RING: usize = 8192;
-
-/// One tick's command to the robot.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Go2Command {
-    /// Walk at [v_x m/s, v_y m/s, ω rad/s] in {B} (clamped to Move's limits).
-    Move([f64; 3]),
-    /// Stand still: StopMove and a zero Move.
-    Stop,
-}
 
 /// Where and how the link talks.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]

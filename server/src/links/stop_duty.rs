@@ -1,14 +1,27 @@
-//! The Go2 link's stop duty as a pure state machine: given the loop's
-//! newest command (if one came since the last poll), the panic hook's
-//! force flag and the time, what the DDS thread publishes now. A robot's
-//! own timeout is never relied on (what a Go2 does when Moves stop is not
-//! documented): every stop is StopMove and a zero Move, sent at once on
-//! entering it and repeated while it lasts, and the loop's silence is a
-//! stop of its own.
+//! A DDS robot link's stop duty as a pure state machine (the Go2's and a
+//! ROS 2 base's): given the loop's newest command (if one came since the
+//! last poll), the panic hook's force flag and the time, what the link's
+//! thread publishes now. A robot's own timeout is never relied on (what a
+//! Go2 does when Moves stop is not documented, and a base driver's
+//! command timeout is its own setting): every stop is sent at once on
+//! entering it (the Go2: StopMove and a zero Move; a base: a zero Twist)
+//! and repeated while it lasts, and the loop's silence is a stop of its
+//! own.
 
 use std::time::{Duration, Instant};
 
-use super::{Go2Command, WATCHDOG};
+/// How long the link's thread waits for the loop's next command before it
+/// stops the robot itself (ten 2 ms ticks).
+pub const WATCHDOG: Duration = Duration::from_millis(20);
+
+/// One tick's command to a DDS robot link.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LinkCommand {
+    /// Walk at [v_x m/s, v_y m/s, ω rad/s] in {B} (clamped by the link).
+    Move([f64; 3]),
+    /// Stand still.
+    Stop,
+}
 
 /// While stopped, StopMove again this often.
 pub const STOP_REPEAT: Duration = Duration::from_secs(1);
@@ -18,9 +31,9 @@ pub const ZERO_MOVE_REPEAT: Duration = Duration::from_millis(100);
 /// What to publish on this poll.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Actions {
-    /// A StopMove.
+    /// A StopMove (the Go2's verb; a base sends a zero Twist).
     pub stop_move: bool,
-    /// A zero Move.
+    /// A zero Move (a base: a zero Twist).
     pub zero_move: bool,
     /// A Move at this velocity.
     pub walk: Option<[f64; 3]>,
@@ -60,7 +73,7 @@ impl StopDuty {
 
     /// One poll: `newest` is the loop's newest command since the last
     /// poll (`None`: none came), `forced` the panic hook's flag.
-    pub fn poll(&mut self, now: Instant, newest: Option<Go2Command>, forced: bool) -> Actions {
+    pub fn poll(&mut self, now: Instant, newest: Option<LinkCommand>, forced: bool) -> Actions {
         if newest.is_some() {
             self.last_command_at = Some(now);
         }
@@ -77,14 +90,14 @@ impl StopDuty {
             .last_command_at
             .is_none_or(|t| now.duration_since(t) > WATCHDOG);
         match newest {
-            Some(Go2Command::Move(v)) => {
+            Some(LinkCommand::Move(v)) => {
                 self.stopped = None;
                 Actions {
                     walk: Some(v),
                     ..Actions::default()
                 }
             }
-            Some(Go2Command::Stop) => self.enter_or_repeat(now, false),
+            Some(LinkCommand::Stop) => self.enter_or_repeat(now, false),
             None if silent => self.enter_or_repeat(now, self.last_command_at.is_some()),
             None => Actions::default(),
         }
@@ -128,7 +141,7 @@ impl StopDuty {
 mod tests {
     use super::*;
 
-    const WALK: Go2Command = Go2Command::Move([0.3, 0.0, 0.1]);
+    const WALK: LinkCommand = LinkCommand::Move([0.3, 0.0, 0.1]);
 
     fn ms(t0: Instant, n: u64) -> Instant {
         t0 + Duration::from_millis(n)
@@ -147,16 +160,16 @@ mod tests {
             Actions::default(),
             "between ticks"
         );
-        let stop = d.poll(ms(t0, 4), Some(Go2Command::Stop), false);
+        let stop = d.poll(ms(t0, 4), Some(LinkCommand::Stop), false);
         assert!(
             stop.stop_move && stop.zero_move && !stop.watchdog,
             "{stop:?}"
         );
-        let held = d.poll(ms(t0, 6), Some(Go2Command::Stop), false);
+        let held = d.poll(ms(t0, 6), Some(LinkCommand::Stop), false);
         assert_eq!(held, Actions::default(), "sent once on entering");
-        let zero = d.poll(ms(t0, 105), Some(Go2Command::Stop), false);
+        let zero = d.poll(ms(t0, 105), Some(LinkCommand::Stop), false);
         assert!(zero.zero_move && !zero.stop_move, "{zero:?}");
-        let again = d.poll(ms(t0, 1005), Some(Go2Command::Stop), false);
+        let again = d.poll(ms(t0, 1005), Some(LinkCommand::Stop), false);
         assert!(again.stop_move, "StopMove every second: {again:?}");
     }
 
@@ -182,7 +195,7 @@ mod tests {
     fn a_forced_stop_is_sent_at_once_even_when_stopped_and_never_walks() {
         let t0 = Instant::now();
         let mut d = StopDuty::new(t0);
-        let _ = d.poll(ms(t0, 2), Some(Go2Command::Stop), false);
+        let _ = d.poll(ms(t0, 2), Some(LinkCommand::Stop), false);
         assert!(!d.forced_sent());
         let f = d.poll(ms(t0, 3), Some(WALK), true);
         assert!(f.stop_move && f.zero_move && f.walk.is_none(), "{f:?}");
