@@ -187,14 +187,7 @@ impl Server {
                         period_ns: config.control.period_ns,
                         supervisor: config.control.supervisor,
                         labels: labels.clone(),
-                        calibration: calibration_in_force(
-                            kind,
-                            match kind {
-                                BackendKind::Go2 => &config.go2.calibration,
-                                BackendKind::Ros2 => &config.ros2_base.calibration,
-                                _ => &config.go1.calibration,
-                            },
-                        ),
+                        calibration: crate::recorder::calibration_in_force(kind, config),
                         health: recorder_health.clone(),
                         max_commands: config.recordings_max_trial_commands,
                         preflight: preflight.clone(),
@@ -487,22 +480,4 @@ pub fn random_token() -> Result<String, ServerError> {
         source: std::io::Error::other(e.to_string()),
     })?;
     Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
-}
-
-/// The calibration a robot's trial records: the file in force and its
-/// content (JSON when it parses, else text), or the authors' constants.
-fn calibration_in_force(
-    kind: crate::config::BackendKind,
-    file: &Option<std::path::PathBuf>,
-) -> Option<serde_json::Value> {
-    if !kind.is_robot() {
-        return None;
-    }
-    let Some(path) = file else {
-        return Some(serde_json::json!({"file": null, "constants": "the authors'"}));
-    };
-    let text = std::fs::read_to_string(path).unwrap_or_default();
-    let content =
-        serde_json::from_str::<serde_json::Value>(&text).unwrap_or(serde_json::Value::String(text));
-    Some(serde_json::json!({"file": path.display().to_string(), "content": content}))
 }

@@ -4,6 +4,7 @@
 //! log CSV, an MCAP file, an events list and `NAME.trial.json` in the
 //! recordings directory ([`session`] keeps the books).
 
+mod calibration_in_force;
 pub mod drive_log;
 mod files;
 mod health;
@@ -15,6 +16,7 @@ mod session;
 mod trial;
 mod trial_json;
 
+pub use calibration_in_force::calibration_in_force;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};

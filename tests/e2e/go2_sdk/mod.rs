@@ -12,6 +12,8 @@
 
 mod client;
 mod robot;
+mod sdk_go2;
+mod stops;
 mod wire;
 
 use std::path::PathBuf;

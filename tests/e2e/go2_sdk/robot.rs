@@ -6,9 +6,6 @@
 //! and stops by stop, a stale robot, a lost vacuum, e-stop, SIGTERM and
 //! a panic; each stop path ends in StopMove. `/api/state` must show the state the SDK published.
 
-use std::io::{BufRead, BufReader, Write};
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{Receiver, sync_channel};
 use std::time::{Duration, Instant};
 
 use futures_util::SinkExt;
@@ -17,7 +14,8 @@ use tandem_standins::cup_commands::CupCommand;
 use tandem_standins::fake_mighty::{FakeMighty, FakeMightyConfig};
 use tokio_tungstenite::tungstenite::Message;
 
-use super::{script, sdk2_python};
+use super::sdk_go2::SdkGo2;
+use super::sdk2_python;
 use crate::hardware::rig::{f, start_running};
 use crate::support::netns;
 use crate::support::served::{Served, TOKEN, serve_command};
@@ -25,83 +23,6 @@ use crate::support::ws::next_json;
 
 /// The SDK robot's starting pose (x m, y m, yaw rad), away from zero.
 const POSE: [f64; 3] = [1.25, -0.5, 0.3];
-
-/// The Python robot: its stdin for commands, its JSON lines as they come.
-struct SdkGo2 {
-    child: Child,
-    stdin: ChildStdin,
-    lines: Receiver<Value>,
-}
-
-impl SdkGo2 {
-    fn spawn(python: &std::path::Path) -> Self {
-        let mut child = Command::new(python)
-            .current_dir(script(""))
-            .arg(script("sdk_go2.py"))
-            .args(["--pose", "1.25", "-0.5", "0.3"])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("spawn the SDK robot");
-        let stdin = child.stdin.take().expect("stdin");
-        let stdout = child.stdout.take().expect("stdout");
-        let (tx, lines) = sync_channel(4096);
-        std::thread::Builder::new()
-            .name("sdk-go2-out".into())
-            .spawn(move || {
-                for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-                    // The SDK prints its own lines ("[Server] …").
-                    if let Ok(v) = serde_json::from_str::<Value>(&line) {
-                        let _ = tx.send(v);
-                    }
-                }
-            })
-            .expect("reader thread");
-        Self {
-            child,
-            stdin,
-            lines,
-        }
-    }
-
-    fn say(&mut self, line: &str) {
-        writeln!(self.stdin, "{line}").expect("write to the SDK robot");
-        self.stdin.flush().expect("flush");
-    }
-
-    /// Notes how many requests it has taken now; the state it last published.
-    fn mark(&mut self, name: &str) -> Value {
-        self.say(&format!("mark {name}"));
-        self.event("marked", Duration::from_secs(5))["last_state"].clone()
-    }
-
-    fn event(&self, kind: &str, within: Duration) -> Value {
-        let end = Instant::now() + within;
-        while let Some(left) = end.checked_duration_since(Instant::now()) {
-            match self.lines.recv_timeout(left) {
-                Ok(v) if v["event"] == kind => return v,
-                Ok(_) => {}
-                Err(_) => break,
-            }
-        }
-        panic!("the SDK robot said no {kind} within {within:?}");
-    }
-
-    fn quit(mut self) -> Value {
-        self.say("quit");
-        let summary = self.event("summary", Duration::from_secs(30));
-        let _ = self.child.wait();
-        summary
-    }
-}
-
-impl Drop for SdkGo2 {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
 
 async fn go2_report(served: &Served) -> Value {
     let (_, state) = served.api("GET", "/api/state", None).await;
@@ -297,7 +218,7 @@ async fn drive(python: &std::path::Path) {
 }
 
 /// A Move's velocity, or `None` for any other request.
-fn move_of(r: &Value) -> Option<[f64; 3]> {
+pub(super) fn move_of(r: &Value) -> Option<[f64; 3]> {
     if r[2] != 1008 {
         return None;
     }
@@ -305,11 +226,11 @@ fn move_of(r: &Value) -> Option<[f64; 3]> {
     Some([f(&p["x"]), f(&p["y"]), f(&p["z"])])
 }
 
-fn moving(r: &Value) -> bool {
+pub(super) fn moving(r: &Value) -> bool {
     move_of(r).is_some_and(|v| v.iter().any(|x| *x != 0.0))
 }
 
-fn stop_move(r: &Value) -> bool {
+pub(super) fn stop_move(r: &Value) -> bool {
     r[2] == 1003
 }
 
@@ -399,107 +320,4 @@ fn check_summary(summary: &Value) {
         "a zero Move at SIGTERM"
     );
     assert!(!walks_in(at_exit), "no walk at SIGTERM");
-}
-
-/// A panic while the Go2 walks: the panic hook forces the link's stop and
-/// waits for its StopMove to leave before the process dies, so the SDK
-/// robot's last requests are StopMove and a zero Move after a walk.
-#[test]
-fn a_panic_while_walking_ends_in_stop_move() {
-    if !netns::inside("go2_sdk::robot::a_panic_while_walking_ends_in_stop_move") {
-        return;
-    }
-    let Some(python) = sdk2_python() else { return };
-    tokio::runtime::Runtime::new()
-        .expect("runtime")
-        .block_on(async {
-            let robot = SdkGo2::spawn(&python);
-            robot.event("ready", Duration::from_secs(30));
-            let cup = FakeMighty::start(FakeMightyConfig::default()).expect("fake cup");
-            let mut cmd = serve_command("127.0.0.1:0");
-            cmd.args(["--backend", "go2", "--sensor"])
-                .arg(cup.slave_path())
-                .env("TANDEM_TEST_PANIC_AFTER_MS", "6000");
-            let mut served = Served::spawn(&mut cmd);
-            assert!(cup.apply(&CupCommand::Pull(10.0)));
-            start_running(&served).await;
-            let status = served
-                .wait_exit(Duration::from_secs(15))
-                .expect("dies after the injected panic");
-            assert_eq!(status.code(), Some(101), "{status:?}");
-            let summary = robot.quit();
-            let reqs = summary["requests"].as_array().expect("requests");
-            assert!(reqs.iter().any(moving), "it walked before the panic");
-            let last_walk = reqs.iter().rposition(moving).expect("a walk");
-            let after = &reqs[last_walk..];
-            assert!(
-                after.iter().any(stop_move),
-                "StopMove after the last walk: {after:?}"
-            );
-            assert!(
-                !reqs.last().is_some_and(moving),
-                "the last request is no walk"
-            );
-        });
-}
-
-/// Shadow mode on the Go2: the controller runs on the pushed cup, the
-/// robot is sent only stops (StopMove and zero Moves) until the operator
-/// stops and leaves shadow; started again, it walks.
-#[test]
-fn shadow_on_the_go2_sends_only_stops() {
-    if !netns::inside("go2_sdk::robot::shadow_on_the_go2_sends_only_stops") {
-        return;
-    }
-    let Some(python) = sdk2_python() else { return };
-    tokio::runtime::Runtime::new()
-        .expect("runtime")
-        .block_on(async {
-            let mut robot = SdkGo2::spawn(&python);
-            robot.event("ready", Duration::from_secs(30));
-            let cup = FakeMighty::start(FakeMightyConfig::default()).expect("fake cup");
-            let mut cmd = serve_command("127.0.0.1:0");
-            cmd.args(["--backend", "go2", "--shadow", "--sensor"])
-                .arg(cup.slave_path());
-            let served = Served::spawn(&mut cmd);
-            assert!(cup.apply(&CupCommand::Pull(10.0)));
-            start_running(&served).await;
-            robot.mark("shadow");
-            tokio::time::sleep(Duration::from_millis(600)).await;
-            let (_, s) = served.api("GET", "/api/state", None).await;
-            assert_eq!(
-                (s["shadow"].as_bool(), s["control"].as_str()),
-                (Some(true), Some("running")),
-                "{s}"
-            );
-            robot.mark("shadowed");
-            let (status, reply) = served.api("POST", "/api/control/stop", None).await;
-            assert_eq!(status, 200, "{reply}");
-            served
-                .state_until(Duration::from_secs(3), |s| s["control"] == "idle")
-                .await;
-            // The stop's ramp is over (2 m/s² from at most 1 m/s).
-            tokio::time::sleep(Duration::from_millis(800)).await;
-            let (status, reply) = served
-                .api("PUT", "/api/shadow", Some(json!({"shadow": false})))
-                .await;
-            assert_eq!(status, 200, "leave shadow: {reply}");
-            start_running(&served).await;
-            tokio::time::sleep(Duration::from_millis(400)).await;
-            robot.mark("live");
-            let summary = robot.quit();
-            let reqs = summary["requests"].as_array().expect("requests");
-            let at =
-                |n: &str| usize::try_from(summary["marks"][n].as_u64().expect(n)).expect("fits");
-            let shadowed = &reqs[at("shadow")..at("shadowed")];
-            assert!(!shadowed.iter().any(moving), "a walk in shadow");
-            assert!(
-                shadowed.iter().any(|r| move_of(r) == Some([0.0; 3])),
-                "zero Moves in shadow"
-            );
-            assert!(
-                reqs[at("shadowed")..at("live")].iter().any(moving),
-                "walks once live"
-            );
-        });
 }
