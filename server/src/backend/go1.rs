@@ -20,30 +20,23 @@ use std::time::{Duration, Instant};
 
 use tandem_core::control::{DriveMode, LinkStatus, RobotCommand};
 use tandem_core::go1::HighCmd;
-use tandem_core::mighty::plausibility::Verdict;
 
+use super::cup_side::{CupError, CupSide};
 use super::go1_status::HardwareStatus;
 use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
 use crate::config::Go1Settings;
-use crate::links::calibration_file::{self, CalibrationFileError};
 use crate::links::go1_udp::{Go1Link, Go1LinkConfig, Go1LinkError, Go1ZeroSender};
-use crate::links::latest_sample::{SampleReader, SensorSample};
-use crate::links::mighty_serial::{MightyLink, SerialConfig, SerialError};
 use crate::links::pressure_recorder::PressureRecorder;
-use crate::links::serial_health::SerialHealthReader;
 
 /// Why the hardware backend could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum Go1BackendError {
-    /// The calibration file.
+    /// The cup's calibration file or serial port.
     #[error(transparent)]
-    Calibration(#[from] CalibrationFileError),
+    Cup(#[from] CupError),
     /// The UDP socket.
     #[error(transparent)]
     Link(#[from] Go1LinkError),
-    /// The serial port.
-    #[error(transparent)]
-    Serial(#[from] SerialError),
 }
 
 /// The panic hook's and e-stop's path to the robot: a flag the backend
@@ -86,12 +79,8 @@ pub struct HardwareHandle {
 pub struct Go1Backend {
     link: Go1Link,
     // Owns the reader thread: dropped (and joined) with the backend.
-    _sensor: MightyLink,
-    samples: SampleReader,
-    serial: SerialHealthReader,
-    held: Option<SensorSample>,
+    cup: CupSide,
     robot_timeout: Duration,
-    sensor_timeout: Duration,
     /// The links as the last `read` reported them.
     links_ok: bool,
     vacuum_lost: bool,
@@ -115,7 +104,6 @@ impl Go1Backend {
     /// # Errors
     /// [`Go1BackendError`] naming the file, socket or port.
     pub fn open(settings: &Go1Settings) -> Result<(Self, HardwareHandle), Go1BackendError> {
-        let calibration = calibration_file::load(settings.calibration.as_deref())?;
         let link = Go1Link::bind(&Go1LinkConfig {
             robot_addr: settings.robot_addr,
             local_port: settings.local_port,
@@ -123,12 +111,13 @@ impl Go1Backend {
             stand: settings.stand,
             ..Go1LinkConfig::default()
         })?;
-        let sensor = MightyLink::open(&SerialConfig {
-            port: settings.sensor.clone(),
-            calibration,
-            plausibility: settings.plausibility,
-            ..SerialConfig::default()
-        })?;
+        let cup = CupSide::open(
+            settings.sensor.as_deref(),
+            settings.calibration.as_deref(),
+            settings.plausibility,
+            settings.sensor_timeout_s,
+        )?;
+        let sensor = cup.link();
         let stop = Arc::new(Go1Stop {
             zero: link.zero_sender()?,
             forced: AtomicBool::new(false),
@@ -148,13 +137,9 @@ impl Go1Backend {
             level_flag: settings.level_flag,
         };
         let backend = Self {
-            samples: sensor.samples(),
-            serial: sensor.health_reader(),
-            _sensor: sensor,
+            cup,
             link,
-            held: None,
             robot_timeout: Duration::from_secs_f64(settings.robot_timeout_s),
-            sensor_timeout: Duration::from_secs_f64(settings.sensor_timeout_s),
             links_ok: false,
             vacuum_lost: false,
             stop,
@@ -187,33 +172,12 @@ impl Backend for Go1Backend {
     fn read(&mut self, _time: &TickTime) -> SensorReading {
         let now = Instant::now();
         self.link.drain(now);
-        let fresh = match self.samples.latest() {
-            Some(s) if self.held.is_none_or(|h| h.seq != s.seq) => {
-                self.held = Some(s);
-                true
-            }
-            _ => false,
-        };
+        let cup = self.cup.tick(now);
         let robot_age = self.link.last_good_age(now);
-        let sample_age = self.held.map(|s| s.age(now));
         let robot_link =
             LinkStatus::classify(true, age_s(robot_age), self.robot_timeout.as_secs_f64());
-        let sensor_link = LinkStatus::classify(
-            self.serial.connected(),
-            age_s(sample_age),
-            self.sensor_timeout.as_secs_f64(),
-        );
-        let held = self.held.unwrap_or(SensorSample {
-            seq: 0,
-            received_at: now,
-            pressures: tandem_core::mighty::Pressures::default(),
-            chamber_forces_n: [0.0; 4],
-            u_h: [0.0; 3],
-            vacuum_lost: false,
-            verdict: Verdict::Accepted,
-        });
-        self.links_ok = robot_link == LinkStatus::Ok && sensor_link == LinkStatus::Ok;
-        self.vacuum_lost = held.vacuum_lost;
+        self.links_ok = robot_link == LinkStatus::Ok && cup.link == LinkStatus::Ok;
+        self.vacuum_lost = cup.held.vacuum_lost;
         let robot = self.link.latest();
         // Telemetry carries no NaN: a HighState's non-finite pose reads 0.
         let robot_pose = robot.map_or([0.0; 3], |r| {
@@ -223,29 +187,29 @@ impl Backend for Go1Backend {
             &self.link.health(now),
             robot_age,
             robot,
-            sample_age,
-            held.seq,
-            held.vacuum_lost,
+            cup.age,
+            cup.held.seq,
+            cup.held.vacuum_lost,
         );
         SensorReading {
-            u_h: held.u_h,
-            f: held.chamber_forces_n,
-            fresh,
+            u_h: cup.held.u_h,
+            f: cup.held.chamber_forces_n,
+            fresh: cup.fresh,
             // A lost vacuum latches only once the gate accepted the sample
             // that says so (one corrupted p_v must not latch); meanwhile a
             // rejected sample holds zero, and `high_cmd` stands.
-            detached: held.vacuum_lost && held.verdict.is_accepted(),
+            detached: cup.detached(),
             robot_pose,
-            sensor_link,
+            sensor_link: cup.link,
             robot_link,
             robot_standing: robot
                 .is_some_and(|r| r.mode.standing(r.velocity_m_per_s, r.yaw_speed_rad_per_s)),
-            sensor_verdict: held.verdict,
+            sensor_verdict: cup.held.verdict,
             robot_velocity: robot.map_or([0.0; 3], |r| {
                 let [vx, vy, _] = r.velocity_m_per_s;
                 [vx, vy, r.yaw_speed_rad_per_s].map(finite_or_zero)
             }),
-            sample_age_s: sample_age.map(|d| d.as_secs_f64()),
+            sample_age_s: cup.age.map(|d| d.as_secs_f64()),
             state_age_s: robot_age.map(|d| d.as_secs_f64()),
         }
     }
@@ -260,7 +224,7 @@ impl Backend for Go1Backend {
     fn reset(&mut self) {
         // Re-check the links from scratch: the next read classifies them
         // anew, and a sample still saying "vacuum lost" latches again.
-        self.held = None;
+        self.cup.reset();
     }
 
     fn emergency_stop(&self) -> Arc<dyn EmergencyStop> {

@@ -16,34 +16,27 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use tandem_core::control::{DriveMode, LinkStatus, RobotCommand};
-use tandem_core::mighty::plausibility::Verdict;
 
+use super::cup_side::{CupError, CupSide};
 use super::go2_status::Go2Status;
 use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
 use crate::config::Go2Settings;
 use crate::config::go2::interface_address;
-use crate::links::calibration_file::{self, CalibrationFileError};
 use crate::links::go2::{Go2Command, Go2ForceStop, Go2Link, Go2LinkConfig, Go2LinkError};
-use crate::links::latest_sample::{SampleReader, SensorSample};
-use crate::links::mighty_serial::{MightyLink, SerialConfig, SerialError};
 use crate::links::pressure_recorder::PressureRecorder;
-use crate::links::serial_health::SerialHealthReader;
 
 /// Why the Go2 backend could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum Go2BackendError {
-    /// The calibration file.
+    /// The cup's calibration file or serial port.
     #[error(transparent)]
-    Calibration(#[from] CalibrationFileError),
+    Cup(#[from] CupError),
     /// The interface setting.
     #[error("go2.interface: {0}")]
     Interface(String),
     /// DDS.
     #[error(transparent)]
     Link(#[from] Go2LinkError),
-    /// The serial port.
-    #[error(transparent)]
-    Serial(#[from] SerialError),
 }
 
 /// What the API keeps of the Go2 backend.
@@ -75,12 +68,8 @@ impl EmergencyStop for Go2Stop {
 #[derive(Debug)]
 pub struct Go2Backend {
     link: Go2Link,
-    _sensor: MightyLink,
-    samples: SampleReader,
-    serial: SerialHealthReader,
-    held: Option<SensorSample>,
+    cup: CupSide,
     robot_timeout: Duration,
-    sensor_timeout: Duration,
     links_ok: bool,
     vacuum_lost: bool,
     stop: Arc<Go2Stop>,
@@ -102,19 +91,19 @@ impl Go2Backend {
     /// # Errors
     /// [`Go2BackendError`] naming the file, interface, DDS entity or port.
     pub fn open(settings: &Go2Settings) -> Result<(Self, Go2Handle), Go2BackendError> {
-        let calibration = calibration_file::load(settings.calibration.as_deref())?;
         let interface = settings
             .interface
             .as_deref()
             .map(interface_address)
             .transpose()
             .map_err(Go2BackendError::Interface)?;
-        let sensor = MightyLink::open(&SerialConfig {
-            port: settings.sensor.clone(),
-            calibration,
-            plausibility: settings.plausibility,
-            ..SerialConfig::default()
-        })?;
+        let cup = CupSide::open(
+            settings.sensor.as_deref(),
+            settings.calibration.as_deref(),
+            settings.plausibility,
+            settings.sensor_timeout_s,
+        )?;
+        let sensor = cup.link();
         let link = Go2Link::open(&Go2LinkConfig {
             domain: settings.domain,
             interface,
@@ -133,13 +122,9 @@ impl Go2Backend {
         };
         let backend = Self {
             stop: Arc::new(Go2Stop(link.force_stop())),
-            samples: sensor.samples(),
-            serial: sensor.health_reader(),
-            _sensor: sensor,
+            cup,
             link,
-            held: None,
             robot_timeout: Duration::from_secs_f64(settings.robot_timeout_s),
-            sensor_timeout: Duration::from_secs_f64(settings.sensor_timeout_s),
             links_ok: false,
             vacuum_lost: false,
             status,
@@ -168,49 +153,31 @@ impl Backend for Go2Backend {
     fn read(&mut self, _time: &TickTime) -> SensorReading {
         let now = Instant::now();
         self.link.drain();
-        let fresh = match self.samples.latest() {
-            Some(s) if self.held.is_none_or(|h| h.seq != s.seq) => {
-                self.held = Some(s);
-                true
-            }
-            _ => false,
-        };
+        let cup = self.cup.tick(now);
         let robot_age = self.link.last_good_age(now);
-        let sample_age = self.held.map(|s| s.age(now));
         let robot_link =
             LinkStatus::classify(true, age_s(robot_age), self.robot_timeout.as_secs_f64());
-        let sensor_link = LinkStatus::classify(
-            self.serial.connected(),
-            age_s(sample_age),
-            self.sensor_timeout.as_secs_f64(),
-        );
-        let held = self.held.unwrap_or(SensorSample {
-            seq: 0,
-            received_at: now,
-            pressures: tandem_core::mighty::Pressures::default(),
-            chamber_forces_n: [0.0; 4],
-            u_h: [0.0; 3],
-            vacuum_lost: false,
-            verdict: Verdict::Accepted,
-        });
-        self.links_ok = robot_link == LinkStatus::Ok && sensor_link == LinkStatus::Ok;
-        self.vacuum_lost = held.vacuum_lost;
+        self.links_ok = robot_link == LinkStatus::Ok && cup.link == LinkStatus::Ok;
+        self.vacuum_lost = cup.held.vacuum_lost;
         let robot = self.link.latest();
-        self.status
-            .store((robot_age, robot), sample_age, held.seq, held.vacuum_lost);
+        self.status.store(
+            (robot_age, robot),
+            cup.age,
+            cup.held.seq,
+            cup.held.vacuum_lost,
+        );
         SensorReading {
-            u_h: held.u_h,
-            f: held.chamber_forces_n,
-            fresh,
-            // As on the Go1: a lost vacuum latches only from an accepted sample.
-            detached: held.vacuum_lost && held.verdict.is_accepted(),
+            u_h: cup.held.u_h,
+            f: cup.held.chamber_forces_n,
+            fresh: cup.fresh,
+            detached: cup.detached(),
             robot_pose: robot.map_or([0.0; 3], |r| {
                 [r.position_m[0], r.position_m[1], r.rpy_rad[2]].map(finite_or_zero)
             }),
-            sensor_link,
+            sensor_link: cup.link,
             robot_link,
             robot_standing: robot.is_some_and(|r| r.standing()),
-            sensor_verdict: held.verdict,
+            sensor_verdict: cup.held.verdict,
             robot_velocity: robot.map_or([0.0; 3], |r| {
                 [
                     r.velocity_m_per_s[0],
@@ -219,7 +186,7 @@ impl Backend for Go2Backend {
                 ]
                 .map(finite_or_zero)
             }),
-            sample_age_s: sample_age.map(|d| d.as_secs_f64()),
+            sample_age_s: cup.age.map(|d| d.as_secs_f64()),
             state_age_s: robot_age.map(|d| d.as_secs_f64()),
         }
     }
@@ -230,7 +197,7 @@ impl Backend for Go2Backend {
     }
 
     fn reset(&mut self) {
-        self.held = None;
+        self.cup.reset();
         self.link.reset();
     }
 

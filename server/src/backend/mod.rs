@@ -13,6 +13,7 @@
 //! Their settings come validated from [`crate::config`] (`[sim]`, `[go1]`);
 //! the configuration depends on no backend.
 
+pub mod cup_side;
 pub mod go1;
 pub mod go1_status;
 pub mod go2;

@@ -15,15 +15,12 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 use tandem_core::control::{DriveMode, LinkStatus, RobotCommand};
-use tandem_core::mighty::plausibility::Verdict;
 use tandem_core::protocol::schemars::{self, JsonSchema};
 
+use super::cup_side::{CupError, CupSide};
 use super::go1_status::SensorLinkReport;
 use super::{Backend, BackendKind, EmergencyStop, SensorReading, TickTime};
 use crate::config::{ConfigError, Ros2BaseSettings};
-use crate::links::calibration_file::{self, CalibrationFileError};
-use crate::links::latest_sample::{SampleReader, SensorSample};
-use crate::links::mighty_serial::{MightyLink, SerialConfig, SerialError};
 use crate::links::ros2_base::{
     BaseHealth, BaseHealthReport, BaseLink, BaseLinkConfig, BaseLinkError, BaseState, LinkCommand,
 };
@@ -36,18 +33,15 @@ const STILL: f64 = 0.05;
 /// Why the backend could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum Ros2BaseError {
-    /// The calibration file.
+    /// The cup's calibration file or serial port.
     #[error(transparent)]
-    Calibration(#[from] CalibrationFileError),
+    Cup(#[from] CupError),
     /// A topic.
     #[error(transparent)]
     Config(#[from] ConfigError),
     /// DDS.
     #[error(transparent)]
     Link(#[from] BaseLinkError),
-    /// The serial port.
-    #[error(transparent)]
-    Serial(#[from] SerialError),
 }
 
 /// `GET /api/state` → `hardware` with the ros2 backend.
@@ -178,12 +172,8 @@ impl EmergencyStop for BaseStop {
 #[derive(Debug)]
 pub struct Ros2BaseBackend {
     link: BaseLink,
-    _sensor: MightyLink,
-    samples: SampleReader,
-    serial: SerialHealthReader,
-    held: Option<SensorSample>,
+    cup: CupSide,
     robot_timeout: Duration,
-    sensor_timeout: Duration,
     links_ok: bool,
     vacuum_lost: bool,
     stop: Arc<BaseStop>,
@@ -204,14 +194,14 @@ impl Ros2BaseBackend {
         settings: &Ros2BaseSettings,
         domain: u16,
     ) -> Result<(Self, Ros2BaseHandle), Ros2BaseError> {
-        let calibration = calibration_file::load(settings.calibration.as_deref())?;
         let (cmd_vel, odom) = settings.dds_topics()?;
-        let sensor = MightyLink::open(&SerialConfig {
-            port: settings.sensor.clone(),
-            calibration,
-            plausibility: settings.plausibility,
-            ..SerialConfig::default()
-        })?;
+        let cup = CupSide::open(
+            settings.sensor.as_deref(),
+            settings.calibration.as_deref(),
+            settings.plausibility,
+            settings.sensor_timeout_s,
+        )?;
+        let sensor = cup.link();
         let link = BaseLink::open(&BaseLinkConfig {
             domain,
             cmd_vel,
@@ -228,13 +218,9 @@ impl Ros2BaseBackend {
         });
         let backend = Self {
             stop: Arc::new(BaseStop(link.force_flag())),
-            samples: sensor.samples(),
-            serial: sensor.health_reader(),
-            _sensor: sensor,
+            cup,
             link,
-            held: None,
             robot_timeout: Duration::from_secs_f64(settings.robot_timeout_s),
-            sensor_timeout: Duration::from_secs_f64(settings.sensor_timeout_s),
             links_ok: false,
             vacuum_lost: false,
             status: Arc::clone(&status),
@@ -251,50 +237,32 @@ impl Backend for Ros2BaseBackend {
     fn read(&mut self, _time: &TickTime) -> SensorReading {
         let now = Instant::now();
         self.link.drain();
-        let fresh = match self.samples.latest() {
-            Some(s) if self.held.is_none_or(|h| h.seq != s.seq) => {
-                self.held = Some(s);
-                true
-            }
-            _ => false,
-        };
+        let cup = self.cup.tick(now);
         let robot_age = self.link.last_good_age(now);
-        let sample_age = self.held.map(|s| s.age(now));
         let robot_link =
             LinkStatus::classify(true, age_s(robot_age), self.robot_timeout.as_secs_f64());
-        let sensor_link = LinkStatus::classify(
-            self.serial.connected(),
-            age_s(sample_age),
-            self.sensor_timeout.as_secs_f64(),
-        );
-        let held = self.held.unwrap_or(SensorSample {
-            seq: 0,
-            received_at: now,
-            pressures: tandem_core::mighty::Pressures::default(),
-            chamber_forces_n: [0.0; 4],
-            u_h: [0.0; 3],
-            vacuum_lost: false,
-            verdict: Verdict::Accepted,
-        });
-        self.links_ok = robot_link == LinkStatus::Ok && sensor_link == LinkStatus::Ok;
-        self.vacuum_lost = held.vacuum_lost;
+        self.links_ok = robot_link == LinkStatus::Ok && cup.link == LinkStatus::Ok;
+        self.vacuum_lost = cup.held.vacuum_lost;
         let base = self.link.latest();
-        self.status
-            .store(robot_age, base, (sample_age, held.seq, held.vacuum_lost));
+        self.status.store(
+            robot_age,
+            base,
+            (cup.age, cup.held.seq, cup.held.vacuum_lost),
+        );
         SensorReading {
-            u_h: held.u_h,
-            f: held.chamber_forces_n,
-            fresh,
-            detached: held.vacuum_lost && held.verdict.is_accepted(),
+            u_h: cup.held.u_h,
+            f: cup.held.chamber_forces_n,
+            fresh: cup.fresh,
+            detached: cup.detached(),
             robot_pose: base.map_or([0.0; 3], |b| [b.position_m[0], b.position_m[1], b.yaw_rad]),
-            sensor_link,
+            sensor_link: cup.link,
             robot_link,
             robot_standing: base.is_some_and(|b| {
                 b.velocity[0].hypot(b.velocity[1]) <= STILL && b.velocity[2].abs() <= STILL
             }),
-            sensor_verdict: held.verdict,
+            sensor_verdict: cup.held.verdict,
             robot_velocity: base.map_or([0.0; 3], |b| b.velocity),
-            sample_age_s: sample_age.map(|d| d.as_secs_f64()),
+            sample_age_s: cup.age.map(|d| d.as_secs_f64()),
             state_age_s: robot_age.map(|d| d.as_secs_f64()),
         }
     }
@@ -312,7 +280,7 @@ impl Backend for Ros2BaseBackend {
     }
 
     fn reset(&mut self) {
-        self.held = None;
+        self.cup.reset();
         self.link.reset();
     }
 
