@@ -22,6 +22,11 @@ pub struct FakeGo2Args {
     /// The DDS domain (the Go2's is 0).
     #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=i64::from(MAX_DOMAIN)))]
     pub domain: u16,
+    /// The interface to appear on: an address, or `any` (default
+    /// 127.0.0.1: loopback only, so a stand-in never shows on a lab's
+    /// network beside a real Go2).
+    #[arg(long, default_value = "127.0.0.1", value_name = "ADDR")]
+    pub interface: String,
     /// State rate, Hz (1 … 1000).
     #[arg(long, default_value_t = 500.0, value_parser = parse_rate_hz)]
     pub rate_hz: f64,
@@ -108,6 +113,13 @@ pub fn run(args: &FakeGo2Args) -> anyhow::Result<()> {
     let peer = FakeGo2Peer::spawn(
         &FakeGo2Config {
             domain: args.domain,
+            only_networks: if args.interface == "any" {
+                Vec::new()
+            } else {
+                vec![args.interface.parse().with_context(|| {
+                    format!("--interface {}: an IP address or `any`", args.interface)
+                })?]
+            },
             rate_hz: args.rate_hz,
             time_constant_s: args.time_constant_s,
             move_timeout_s: args.move_timeout_s,

@@ -23,6 +23,10 @@ use tandem_core::go2::wire::{Request, Response, SportModeState};
 pub struct FakeGo2Config {
     /// The DDS domain.
     pub domain: u16,
+    /// The interfaces it announces itself on and joins multicast on
+    /// (default loopback only: a stand-in must not appear on a lab's
+    /// network beside a real robot); empty: every interface.
+    pub only_networks: Vec<std::net::IpAddr>,
     /// State rate (Hz): the SDK's stand-in publishes at 500.
     pub rate_hz: f64,
     /// Velocity lag (s).
@@ -37,6 +41,7 @@ impl Default for FakeGo2Config {
     fn default() -> Self {
         Self {
             domain: 0,
+            only_networks: vec![std::net::IpAddr::from([127, 0, 0, 1])],
             rate_hz: 500.0,
             time_constant_s: tandem_core::go2::fake_robot::DEFAULT_TIME_CONSTANT_S,
             move_timeout_s: tandem_core::go2::fake_robot::DEFAULT_MOVE_TIMEOUT_S,
@@ -114,9 +119,11 @@ impl FakeGo2Peer {
                 reason: e.to_string(),
             }
         };
-        let dp = DomainParticipantBuilder::new(domain)
-            .build()
-            .map_err(err("participant"))?;
+        let mut builder = DomainParticipantBuilder::new(domain);
+        if !config.only_networks.is_empty() {
+            builder = builder.with_only_networks(config.only_networks.iter().copied());
+        }
+        let dp = builder.build().map_err(err("participant"))?;
         let (out_q, in_q) = (qos(true), qos(false));
         let topic = |name: &str, ty: &str, q: &QosPolicies| {
             dp.create_topic(name.into(), ty.into(), q, TopicKind::NoKey)

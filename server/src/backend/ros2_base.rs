@@ -239,8 +239,10 @@ impl Backend for Ros2BaseBackend {
         self.link.drain();
         let cup = self.cup.tick(now);
         let robot_age = self.link.last_good_age(now);
+        // Two writers of the odometry: which base is this? Down, no walk.
+        let sole = !self.link.health_ref().contested(now);
         let robot_link =
-            LinkStatus::classify(true, age_s(robot_age), self.robot_timeout.as_secs_f64());
+            LinkStatus::classify(sole, age_s(robot_age), self.robot_timeout.as_secs_f64());
         self.links_ok = robot_link == LinkStatus::Ok && cup.link == LinkStatus::Ok;
         self.vacuum_lost = cup.held.vacuum_lost;
         let base = self.link.latest();

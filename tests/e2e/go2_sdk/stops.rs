@@ -3,16 +3,18 @@
 
 use std::time::Duration;
 
+use futures_util::SinkExt;
 use serde_json::json;
 use tandem_standins::cup_commands::CupCommand;
 use tandem_standins::fake_mighty::{FakeMighty, FakeMightyConfig};
+use tokio_tungstenite::tungstenite::Message;
 
 use super::robot::{move_of, moving, stop_move};
 use super::sdk_go2::SdkGo2;
 use super::sdk2_python;
 use crate::hardware::rig::start_running;
 use crate::support::netns;
-use crate::support::served::{Served, serve_command};
+use crate::support::served::{Served, TOKEN, serve_command};
 
 /// A panic while the Go2 walks: the panic hook forces the link's stop and
 /// waits for its StopMove to leave before the process dies, so the SDK
@@ -113,6 +115,82 @@ fn shadow_on_the_go2_sends_only_stops() {
             assert!(
                 reqs[at("shadowed")..at("live")].iter().any(moving),
                 "walks once live"
+            );
+        });
+}
+
+/// A second Go2 service on the domain (here `tandem fake-go2` beside the
+/// SDK's Go2): Tandem's Moves would reach both, whichever robot's state it
+/// read, so the link reads `down` while another writer of the state is
+/// heard, and nothing walks, neither a Start nor manual drive; once it is
+/// gone the link comes back.
+#[test]
+fn a_second_robot_on_the_domain_holds_everything() {
+    if !netns::inside("go2_sdk::stops::a_second_robot_on_the_domain_holds_everything") {
+        return;
+    }
+    let Some(python) = sdk2_python() else { return };
+    tokio::runtime::Runtime::new()
+        .expect("runtime")
+        .block_on(async {
+            let mut robot = SdkGo2::spawn(&python);
+            robot.event("ready", Duration::from_secs(30));
+            let cup = FakeMighty::start(FakeMightyConfig::default()).expect("fake cup");
+            let mut cmd = serve_command("127.0.0.1:0");
+            cmd.args(["--backend", "go2", "--sensor"])
+                .arg(cup.slave_path());
+            let served = Served::spawn(&mut cmd);
+            crate::hardware::rig::links_up(&served).await;
+            robot.mark("alone");
+            let other = crate::support::child::Killed(
+                crate::support::tandem()
+                    .arg("fake-go2")
+                    .stdout(std::process::Stdio::null())
+                    .spawn()
+                    .expect("fake-go2"),
+            );
+            let s = served
+                .state_until(Duration::from_secs(10), |s| {
+                    s["links"]["robot"] == "down" && s["hardware"]["go2"]["contested"] == true
+                })
+                .await;
+            assert!(s["hardware"]["go2"]["foreign"].as_u64() > Some(0), "{s}");
+            robot.mark("contested");
+            assert!(cup.apply(&CupCommand::Pull(10.0)));
+            let (status, body) = served.api_text("POST", "/api/control/start", None).await;
+            let (_, after) = served.api("GET", "/api/state", None).await;
+            assert!(
+                status != 200 || after["control"] != "running",
+                "a start on a contested link: {status} {body} {after}"
+            );
+            // Manual drive: whatever the API allows, the robot is not driven.
+            let url = format!("ws://{}/ws/drive?token={TOKEN}", served.addr);
+            let (mut drive, _) = tokio_tungstenite::connect_async(url).await.expect("drive");
+            let _ = served.api_text("POST", "/api/control/manual", None).await;
+            for seq in 1..25 {
+                let m = json!({"vx": 0.25, "vy": 0.0, "wz": 0.2, "seq": seq});
+                let _ = drive.send(Message::Text(m.to_string().into())).await;
+                tokio::time::sleep(Duration::from_millis(20)).await;
+            }
+            drop(drive);
+            robot.mark("held");
+            drop(other);
+            served
+                .state_until(Duration::from_secs(10), |s| s["links"]["robot"] == "ok")
+                .await;
+            let summary = robot.quit();
+            let reqs = summary["requests"].as_array().expect("requests");
+            let at =
+                |n: &str| usize::try_from(summary["marks"][n].as_u64().expect(n)).expect("fits");
+            assert!(
+                !reqs[at("contested")..at("held")].iter().any(moving),
+                "a walk while another robot shared the domain"
+            );
+            assert!(
+                reqs[at("contested")..at("held")]
+                    .iter()
+                    .any(|r| move_of(r) == Some([0.0; 3])),
+                "the stop went on being sent"
             );
         });
 }

@@ -228,6 +228,12 @@ impl Go2Link {
         Arc::clone(&self.health)
     }
 
+    /// The counters, borrowed (control thread: no reference count).
+    #[must_use]
+    pub fn health_ref(&self) -> &Go2Health {
+        &self.health
+    }
+
     /// The panic hook's handle.
     #[must_use]
     pub fn force_stop(&self) -> Go2ForceStop {

@@ -54,9 +54,17 @@ pub struct BaseState {
     pub velocity: [f64; 3],
 }
 
+/// While another writer of the odometry was heard this recently, the link
+/// cannot tell which base it talks to: it reads `down`, and nothing walks.
+pub const CONTESTED_HOLD: Duration = Duration::from_secs(1);
+
+const NEVER: u64 = u64::MAX;
+
 /// The link's counters.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct BaseHealth {
+    epoch: Instant,
+    foreign_at_ns: AtomicU64,
     states: AtomicU64,
     foreign: AtomicU64,
     repeated: AtomicU64,
@@ -76,6 +84,9 @@ pub struct BaseHealthReport {
     pub states: u64,
     /// Samples from another writer on the topic, ignored.
     pub foreign: u64,
+    /// Another writer was heard within the last second: the link reads
+    /// `down` and nothing walks (a Twist reaches every base listening).
+    pub contested: bool,
     /// Samples whose stamp did not move, ignored.
     pub repeated: u64,
     /// Samples with a non-finite pose or twist, ignored.
@@ -92,9 +103,46 @@ pub struct BaseHealthReport {
     pub dropped: u64,
 }
 
+impl Default for BaseHealth {
+    fn default() -> Self {
+        Self {
+            epoch: Instant::now(),
+            foreign_at_ns: AtomicU64::new(NEVER),
+            states: AtomicU64::default(),
+            foreign: AtomicU64::default(),
+            repeated: AtomicU64::default(),
+            non_finite: AtomicU64::default(),
+            twists: AtomicU64::default(),
+            zero_twists: AtomicU64::default(),
+            watchdog_stops: AtomicU64::default(),
+            write_errors: AtomicU64::default(),
+            dropped: AtomicU64::default(),
+        }
+    }
+}
+
 impl BaseHealth {
     fn add(c: &AtomicU64) {
         c.fetch_add(1, Ordering::Relaxed);
+    }
+
+    fn count_foreign(&self) {
+        Self::add(&self.foreign);
+        let ns = u64::try_from(self.epoch.elapsed().as_nanos()).unwrap_or(NEVER - 1);
+        self.foreign_at_ns.store(ns, Ordering::Relaxed);
+    }
+
+    /// Another writer of the odometry was heard within [`CONTESTED_HOLD`]
+    /// of `now` (control thread: one atomic load).
+    #[must_use]
+    pub fn contested(&self, now: Instant) -> bool {
+        let at = self.foreign_at_ns.load(Ordering::Relaxed);
+        if at == NEVER {
+            return false;
+        }
+        let now_ns = u64::try_from(now.saturating_duration_since(self.epoch).as_nanos())
+            .unwrap_or(NEVER - 1);
+        now_ns.saturating_sub(at) < u64::try_from(CONTESTED_HOLD.as_nanos()).unwrap_or(NEVER)
     }
 
     /// The counters now.
@@ -104,6 +152,7 @@ impl BaseHealth {
         BaseHealthReport {
             states: l(&self.states),
             foreign: l(&self.foreign),
+            contested: self.contested(Instant::now()),
             repeated: l(&self.repeated),
             non_finite: l(&self.non_finite),
             twists: l(&self.twists),
@@ -224,6 +273,12 @@ impl BaseLink {
     #[must_use]
     pub fn health(&self) -> Arc<BaseHealth> {
         Arc::clone(&self.health)
+    }
+
+    /// The counters, borrowed (control thread: no reference count).
+    #[must_use]
+    pub fn health_ref(&self) -> &BaseHealth {
+        &self.health
     }
 
     /// The panic hook's flag: from its setting on, only zero Twists.

@@ -163,7 +163,7 @@ fn run(config: &BaseLinkConfig, mut ends: Ends, ready: &SyncSender<Result<(), Ba
         while let Ok(Some(sample)) = reader.take_next_sample() {
             let from = sample.sample_info().writer_guid();
             if *base_writer.get_or_insert(from) != from {
-                BaseHealth::add(&health.foreign);
+                health.count_foreign();
                 continue;
             }
             let Some(state) = state_of(sample.value(), Instant::now()) else {

@@ -170,12 +170,17 @@ fn closing_the_link_sends_stop_move() {
 }
 
 #[test]
-fn a_second_writer_of_the_state_is_foreign() {
+fn a_second_writer_of_the_state_is_foreign_and_contests_the_link() {
     let (mut link, _peer, _taken) = linked(104);
-    let (_other, _) = peer(104);
+    assert!(!link.health_ref().contested(Instant::now()), "one writer");
+    let other = peer(104).0;
     wait_until(Duration::from_secs(10), || {
         link.health().report().foreign > 10
     });
+    assert!(
+        link.health_ref().contested(Instant::now()),
+        "two writers: which robot?"
+    );
     link.drain();
     let before = link.health().report().states;
     std::thread::sleep(Duration::from_millis(100));
@@ -183,4 +188,9 @@ fn a_second_writer_of_the_state_is_foreign() {
         link.health().report().states > before,
         "the first robot is still heard"
     );
+    // The second one gone: the link is its own again after the hold.
+    drop(other);
+    wait_until(Duration::from_secs(5), || {
+        !link.health_ref().contested(Instant::now())
+    });
 }
