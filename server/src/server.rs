@@ -187,7 +187,10 @@ impl Server {
                         period_ns: config.control.period_ns,
                         supervisor: config.control.supervisor,
                         labels: labels.clone(),
-                        calibration: crate::recorder::calibration_in_force(kind, config),
+                        calibration: crate::recorder::calibration_in_force(
+                            kind.is_robot(),
+                            config.calibration_file(kind),
+                        ),
                         health: recorder_health.clone(),
                         max_commands: config.recordings_max_trial_commands,
                         preflight: preflight.clone(),

@@ -169,6 +169,20 @@ impl Default for ServerConfig {
     }
 }
 
+impl ServerConfig {
+    /// The MIGHTY calibration file the robot backend `kind` loads (`None`:
+    /// the authors' constants, or the simulator).
+    #[must_use]
+    pub fn calibration_file(&self, kind: BackendKind) -> Option<&std::path::Path> {
+        match kind {
+            BackendKind::Sim => None,
+            BackendKind::Go1 => self.go1.calibration.as_deref(),
+            BackendKind::Go2 => self.go2.calibration.as_deref(),
+            BackendKind::Ros2 => self.ros2_base.calibration.as_deref(),
+        }
+    }
+}
+
 impl ConfigFile {
     /// Parses TOML text (`path` names it in errors).
     ///

@@ -2,17 +2,16 @@
 //! its content (JSON when it parses, else text), or the authors'
 //! constants; nothing for the simulator.
 
-use crate::config::{BackendKind, ServerConfig};
+use std::path::Path;
 
-/// What the trial's metadata says of the calibration in force.
+/// What the trial's metadata says of the calibration in force: `None` off
+/// the robot; `file` is the one `serve` loaded (`None`: the authors'
+/// constants).
 #[must_use]
-pub fn calibration_in_force(kind: BackendKind, config: &ServerConfig) -> Option<serde_json::Value> {
-    let file = match kind {
-        BackendKind::Sim => return None,
-        BackendKind::Go1 => &config.go1.calibration,
-        BackendKind::Go2 => &config.go2.calibration,
-        BackendKind::Ros2 => &config.ros2_base.calibration,
-    };
+pub fn calibration_in_force(robot: bool, file: Option<&Path>) -> Option<serde_json::Value> {
+    if !robot {
+        return None;
+    }
     let Some(path) = file else {
         return Some(serde_json::json!({"file": null, "constants": "the authors'"}));
     };
