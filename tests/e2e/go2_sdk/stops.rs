@@ -34,12 +34,14 @@ fn a_panic_while_walking_ends_in_stop_move() {
             let mut cmd = serve_command("127.0.0.1:0");
             cmd.args(["--backend", "go2", "--sensor"])
                 .arg(cup.slave_path())
-                .env("TANDEM_TEST_PANIC_AFTER_MS", "6000");
+                // Time for the links, the pre-flight's 3 s window and a
+                // walk on a loaded machine before the panic.
+                .env("TANDEM_TEST_PANIC_AFTER_MS", "12000");
             let mut served = Served::spawn(&mut cmd);
             assert!(cup.apply(&CupCommand::Pull(10.0)));
             start_running(&served).await;
             let status = served
-                .wait_exit(Duration::from_secs(15))
+                .wait_exit(Duration::from_secs(25))
                 .expect("dies after the injected panic");
             assert_eq!(status.code(), Some(101), "{status:?}");
             let summary = robot.quit();
