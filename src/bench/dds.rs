@@ -6,7 +6,8 @@
 //!   stand-in on a domain of its own. A state arrives on the `go2-dds`
 //!   thread, waits in the ring for the next tick's drain, the tick's Move
 //!   goes back through the command ring, and the DDS thread times it when
-//!   it publishes that Move (`Go2Link::take_latencies`).
+//!   it publishes that Move (`Go2Link::take_latencies`). The stand-in
+//!   publishes at 487 Hz, so the arrivals sweep the tick's phases.
 //! - Go1 (UDP): the real [`Go1Link`] against an in-process `fake-go1`,
 //!   which answers each HighCmd with a HighState. The bench stamps the
 //!   HighState's arrival (polling for it, which the loop does not), and
@@ -28,6 +29,11 @@ use super::udp::{Quantiles, sleep_until};
 
 /// The loop's period.
 const PERIOD: Duration = Duration::from_millis(2);
+/// The stand-in Go2's state rate: not a multiple of the loop's 500 Hz, so
+/// the states' arrivals sweep every phase of the tick. At 500 Hz the two
+/// grids keep one offset for a whole run, and the median is wherever that
+/// offset fell (0.3 ms in one run, 1.9 ms in the next).
+const GO2_STATE_HZ: f64 = 487.0;
 
 /// What one link measured.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -69,6 +75,7 @@ fn go2(duration: Duration, domain: u16) -> std::io::Result<LinkLatency> {
     let _robot = FakeGo2Peer::spawn(
         &FakeGo2Config {
             domain,
+            rate_hz: GO2_STATE_HZ,
             ..FakeGo2Config::default()
         },
         None,
