@@ -65,6 +65,7 @@ const NEVER: u64 = u64::MAX;
 pub struct BaseHealth {
     epoch: Instant,
     foreign_at_ns: AtomicU64,
+    relock: AtomicBool,
     states: AtomicU64,
     foreign: AtomicU64,
     repeated: AtomicU64,
@@ -108,6 +109,7 @@ impl Default for BaseHealth {
         Self {
             epoch: Instant::now(),
             foreign_at_ns: AtomicU64::new(NEVER),
+            relock: AtomicBool::default(),
             states: AtomicU64::default(),
             foreign: AtomicU64::default(),
             repeated: AtomicU64::default(),
@@ -264,9 +266,11 @@ impl BaseLink {
         }
     }
 
-    /// Forgets the newest state.
+    /// Forgets the newest state and lets the link's thread take the next
+    /// writer it hears (a driver restarted is a new writer).
     pub fn reset(&mut self) {
         self.latest = None;
+        self.health.relock.store(true, Ordering::Relaxed);
     }
 
     /// The counters.

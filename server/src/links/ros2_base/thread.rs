@@ -160,6 +160,10 @@ fn run(config: &BaseLinkConfig, mut ends: Ends, ready: &SyncSender<Result<(), Ba
     let mut pending_walk: Option<[f64; 3]> = None;
     while !ends.closing.load(Ordering::SeqCst) {
         let now = Instant::now();
+        if health.relock.swap(false, Ordering::Relaxed) {
+            base_writer = None;
+            last_stamp = None;
+        }
         while let Ok(Some(sample)) = reader.take_next_sample() {
             let from = sample.sample_info().writer_guid();
             if *base_writer.get_or_insert(from) != from {
