@@ -29,6 +29,7 @@
 #![cfg_attr(test, allow(clippy::float_cmp))]
 
 pub mod calibration_file;
+pub mod foreign_watch;
 pub mod go1_udp;
 pub mod go2;
 pub mod latest_sample;

@@ -2,23 +2,18 @@
 //! thread in relaxed atomics and read by `GET /api/state` as a snapshot.
 
 use std::sync::atomic::{AtomicBool, AtomicI64, AtomicU64, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use serde::Serialize;
+
+use crate::links::foreign_watch::ForeignWatch;
 use tandem_core::protocol::schemars::{self, JsonSchema};
 
-/// While another writer of the state was heard this recently, the link
-/// cannot tell which robot it talks to: it reads `down`, and nothing walks.
-pub const CONTESTED_HOLD: Duration = Duration::from_secs(1);
-
-const NEVER: u64 = u64::MAX;
-
 /// Shared counters.
-#[derive(Debug)]
+#[derive(Debug, Default)]
 pub struct Go2Health {
-    epoch: Instant,
-    /// When a foreign state last came (ns since `epoch`; `NEVER`).
-    foreign_at_ns: AtomicU64,
+    /// When a foreign state last came.
+    foreign_at: ForeignWatch,
     states: AtomicU64,
     foreign: AtomicU64,
     repeated: AtomicU64,
@@ -73,30 +68,6 @@ pub struct Go2HealthReport {
     pub write_errors: u64,
 }
 
-impl Default for Go2Health {
-    fn default() -> Self {
-        Self {
-            epoch: Instant::now(),
-            foreign_at_ns: AtomicU64::new(NEVER),
-            states: AtomicU64::default(),
-            foreign: AtomicU64::default(),
-            repeated: AtomicU64::default(),
-            state_ring_full: AtomicU64::default(),
-            command_ring_full: AtomicU64::default(),
-            moves: AtomicU64::default(),
-            stop_moves: AtomicU64::default(),
-            watchdog_stops: AtomicU64::default(),
-            replies: AtomicU64::default(),
-            reply_errors: AtomicU64::default(),
-            last_reply_code: AtomicI64::default(),
-            last_reply_ns: AtomicU64::default(),
-            api_version_ok: AtomicBool::default(),
-            write_errors: AtomicU64::default(),
-            relock: AtomicBool::default(),
-        }
-    }
-}
-
 fn add(c: &AtomicU64) {
     c.fetch_add(1, Ordering::Relaxed);
 }
@@ -107,21 +78,15 @@ impl Go2Health {
     }
     pub(super) fn count_foreign(&self) {
         add(&self.foreign);
-        let ns = u64::try_from(self.epoch.elapsed().as_nanos()).unwrap_or(NEVER - 1);
-        self.foreign_at_ns.store(ns, Ordering::Relaxed);
+        self.foreign_at.note();
     }
 
-    /// Another writer of the state was heard within [`CONTESTED_HOLD`] of
-    /// `now` (control thread: one atomic load).
+    /// Another writer of the state was heard within
+    /// [`crate::links::foreign_watch::CONTESTED_HOLD`] of `now` (control
+    /// thread: one atomic load).
     #[must_use]
     pub fn contested(&self, now: Instant) -> bool {
-        let at = self.foreign_at_ns.load(Ordering::Relaxed);
-        if at == NEVER {
-            return false;
-        }
-        let now_ns = u64::try_from(now.saturating_duration_since(self.epoch).as_nanos())
-            .unwrap_or(NEVER - 1);
-        now_ns.saturating_sub(at) < u64::try_from(CONTESTED_HOLD.as_nanos()).unwrap_or(NEVER)
+        self.foreign_at.contested(now)
     }
     pub(super) fn count_repeated(&self) {
         add(&self.repeated);

@@ -21,6 +21,7 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 use tandem_core::protocol::schemars::{self, JsonSchema};
 
+use crate::links::foreign_watch::ForeignWatch;
 pub use crate::links::stop_duty::LinkCommand;
 
 /// Shortest time between two walking Twists.
@@ -54,17 +55,10 @@ pub struct BaseState {
     pub velocity: [f64; 3],
 }
 
-/// While another writer of the odometry was heard this recently, the link
-/// cannot tell which base it talks to: it reads `down`, and nothing walks.
-pub const CONTESTED_HOLD: Duration = Duration::from_secs(1);
-
-const NEVER: u64 = u64::MAX;
-
 /// The link's counters.
-#[derive(Debug)]
+#[derive(Debug, Default)]
 pub struct BaseHealth {
-    epoch: Instant,
-    foreign_at_ns: AtomicU64,
+    foreign_at: ForeignWatch,
     relock: AtomicBool,
     states: AtomicU64,
     foreign: AtomicU64,
@@ -104,25 +98,6 @@ pub struct BaseHealthReport {
     pub dropped: u64,
 }
 
-impl Default for BaseHealth {
-    fn default() -> Self {
-        Self {
-            epoch: Instant::now(),
-            foreign_at_ns: AtomicU64::new(NEVER),
-            relock: AtomicBool::default(),
-            states: AtomicU64::default(),
-            foreign: AtomicU64::default(),
-            repeated: AtomicU64::default(),
-            non_finite: AtomicU64::default(),
-            twists: AtomicU64::default(),
-            zero_twists: AtomicU64::default(),
-            watchdog_stops: AtomicU64::default(),
-            write_errors: AtomicU64::default(),
-            dropped: AtomicU64::default(),
-        }
-    }
-}
-
 impl BaseHealth {
     fn add(c: &AtomicU64) {
         c.fetch_add(1, Ordering::Relaxed);
@@ -130,21 +105,15 @@ impl BaseHealth {
 
     fn count_foreign(&self) {
         Self::add(&self.foreign);
-        let ns = u64::try_from(self.epoch.elapsed().as_nanos()).unwrap_or(NEVER - 1);
-        self.foreign_at_ns.store(ns, Ordering::Relaxed);
+        self.foreign_at.note();
     }
 
-    /// Another writer of the odometry was heard within [`CONTESTED_HOLD`]
-    /// of `now` (control thread: one atomic load).
+    /// Another writer of the odometry was heard within
+    /// [`crate::links::foreign_watch::CONTESTED_HOLD`] of `now` (control
+    /// thread: one atomic load).
     #[must_use]
     pub fn contested(&self, now: Instant) -> bool {
-        let at = self.foreign_at_ns.load(Ordering::Relaxed);
-        if at == NEVER {
-            return false;
-        }
-        let now_ns = u64::try_from(now.saturating_duration_since(self.epoch).as_nanos())
-            .unwrap_or(NEVER - 1);
-        now_ns.saturating_sub(at) < u64::try_from(CONTESTED_HOLD.as_nanos()).unwrap_or(NEVER)
+        self.foreign_at.contested(now)
     }
 
     /// The counters now.
